@@ -1,0 +1,303 @@
+//! The planners' collision world: a voxel grid over the flight volume,
+//! occupied where a vehicle centre could touch an obstacle.
+//!
+//! Conservative by construction: a voxel is marked when its centre lies
+//! within `radius + half_diagonal` of an obstacle, so any point of the voxel
+//! within `radius` of an obstacle marks it (triangle inequality), and no voxel
+//! further than one half diagonal beyond the inflated obstacle is marked.
+
+use rayon::prelude::*;
+
+use crate::geometry::{Aabb, Vec3};
+use crate::obstacles::ObstacleSet;
+
+/// Slack against rounding in the marking test and the traversal.
+const EPS: f64 = 1e-9;
+
+/// What the planners ask of a map. Implemented by the voxel grid and, later,
+/// by other obstacle representations (clusters), so planners stay agnostic.
+pub trait CollisionWorld: Sync {
+    /// The volume the vehicle centre may occupy.
+    fn bounds(&self) -> Aabb;
+    fn point_free(&self, p: Vec3) -> bool;
+    /// Free only if every point of the segment is free.
+    fn segment_free(&self, a: Vec3, b: Vec3) -> bool;
+    /// Like `segment_free`, but obstacles count only inside `area` (GPRM's
+    /// grid area); the parts of the segment outside it are treated as free.
+    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool;
+}
+
+#[derive(Clone, Debug)]
+pub struct VoxelGrid {
+    /// Minimum corner of voxel (0, 0, 0).
+    pub origin: Vec3,
+    pub resolution: f64,
+    pub dims: [usize; 3],
+    /// The flight volume; points outside it are blocked.
+    pub bounds: Aabb,
+    /// One byte per voxel, x fastest: 1 = occupied.
+    pub cells: Vec<u8>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error("grid resolution must be positive and finite, got {0}")]
+    BadResolution(f64),
+    #[error("flight volume must have positive size, got min {min:?} max {max:?}")]
+    BadBounds { min: [f64; 3], max: [f64; 3] },
+    #[error("the grid would have {0} voxels (over 2e9); use a coarser resolution")]
+    TooLarge(u128),
+}
+
+impl VoxelGrid {
+    /// An all-free grid covering `bounds`.
+    pub fn empty(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(GridError::BadResolution(resolution));
+        }
+        let ext = bounds.extent();
+        if !(ext.is_finite() && ext.min_element() > 0.0) {
+            return Err(GridError::BadBounds {
+                min: bounds.min.to_array(),
+                max: bounds.max.to_array(),
+            });
+        }
+        let n = |e: f64| ((e / resolution - EPS).ceil() as usize).max(1);
+        let dims = [n(ext.x), n(ext.y), n(ext.z)];
+        let total = dims.iter().map(|&d| d as u128).product::<u128>();
+        if total > 2_000_000_000 {
+            return Err(GridError::TooLarge(total));
+        }
+        Ok(Self {
+            origin: bounds.min,
+            resolution,
+            dims,
+            bounds,
+            cells: vec![0; total as usize],
+        })
+    }
+
+    /// Rasterise `obstacles` inflated by the vehicle `radius`.
+    pub fn from_obstacles(
+        obstacles: &ObstacleSet,
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+    ) -> Result<Self, GridError> {
+        let mut grid = Self::empty(bounds, resolution)?;
+        let reach = radius + grid.half_diagonal() + EPS;
+        let marked: Vec<Vec<usize>> = obstacles
+            .obstacles
+            .par_iter()
+            .map(|o| {
+                let mut hits = Vec::new();
+                let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else {
+                    return hits;
+                };
+                for z in lo[2]..=hi[2] {
+                    for y in lo[1]..=hi[1] {
+                        for x in lo[0]..=hi[0] {
+                            let c = grid.center([x, y, z]);
+                            if o.distance_to_point(c) <= reach {
+                                hits.push(grid.linear([x, y, z]));
+                            }
+                        }
+                    }
+                }
+                hits
+            })
+            .collect();
+        for i in marked.into_iter().flatten() {
+            grid.cells[i] = 1;
+        }
+        Ok(grid)
+    }
+
+    pub fn half_diagonal(&self) -> f64 {
+        0.5 * self.resolution * 3f64.sqrt()
+    }
+
+    pub fn center(&self, v: [usize; 3]) -> Vec3 {
+        self.origin
+            + (Vec3::new(v[0] as f64, v[1] as f64, v[2] as f64) + Vec3::splat(0.5)) * self.resolution
+    }
+
+    #[inline]
+    pub fn linear(&self, v: [usize; 3]) -> usize {
+        v[0] + self.dims[0] * (v[1] + self.dims[1] * v[2])
+    }
+
+    /// The voxel holding `p`, unclamped (may lie outside the grid).
+    #[inline]
+    fn voxel_of(&self, p: Vec3) -> [i64; 3] {
+        let q = (p - self.origin) / self.resolution;
+        [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64]
+    }
+
+    /// Inclusive voxel index range covering a box, clamped to the grid.
+    pub fn voxel_range(&self, b: &Aabb) -> Option<([usize; 3], [usize; 3])> {
+        let lo = self.voxel_of(b.min);
+        let hi = self.voxel_of(b.max);
+        let mut l = [0usize; 3];
+        let mut h = [0usize; 3];
+        for a in 0..3 {
+            let max = self.dims[a] as i64 - 1;
+            if hi[a] < 0 || lo[a] > max {
+                return None;
+            }
+            l[a] = lo[a].clamp(0, max) as usize;
+            h[a] = hi[a].clamp(0, max) as usize;
+        }
+        Some((l, h))
+    }
+
+    #[inline]
+    fn occupied_voxel(&self, v: [i64; 3]) -> bool {
+        if v.iter().zip(self.dims).any(|(&c, d)| c < 0 || c >= d as i64) {
+            return true;
+        }
+        self.cells[self.linear([v[0] as usize, v[1] as usize, v[2] as usize])] != 0
+    }
+
+    pub fn occupied_count(&self) -> usize {
+        self.cells.iter().filter(|&&c| c != 0).count()
+    }
+
+    /// Exact voxel traversal (Amanatides & Woo) of segment `a`-`b`: true when
+    /// every voxel it crosses is free. The step count per axis is fixed in
+    /// advance, so rounding can never make the walk overshoot or loop.
+    fn traverse_free(&self, a: Vec3, b: Vec3) -> bool {
+        let mut v = self.voxel_of(a);
+        let end = self.voxel_of(b);
+        if self.occupied_voxel(v) {
+            return false;
+        }
+        let d = b - a;
+        let mut remaining = [0i64; 3];
+        let mut step = [0i64; 3];
+        let mut t_max = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        for axis in 0..3 {
+            remaining[axis] = (end[axis] - v[axis]).abs();
+            step[axis] = (end[axis] - v[axis]).signum();
+            if remaining[axis] > 0 && d[axis] != 0.0 {
+                let boundary = self.origin[axis]
+                    + (v[axis] + (step[axis] > 0) as i64) as f64 * self.resolution;
+                t_max[axis] = (boundary - a[axis]) / d[axis];
+                t_delta[axis] = self.resolution / d[axis].abs();
+            }
+        }
+        let total: i64 = remaining.iter().sum();
+        for _ in 0..total {
+            let axis = (0..3)
+                .filter(|&i| remaining[i] > 0)
+                .min_by(|&i, &j| t_max[i].total_cmp(&t_max[j]))
+                .expect("steps remain");
+            v[axis] += step[axis];
+            remaining[axis] -= 1;
+            t_max[axis] += t_delta[axis];
+            if self.occupied_voxel(v) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Occupancy as a flat array (x fastest) for inspection and figures.
+    pub fn cells(&self) -> &[u8] {
+        &self.cells
+    }
+}
+
+impl CollisionWorld for VoxelGrid {
+    fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    fn point_free(&self, p: Vec3) -> bool {
+        self.bounds.contains(p) && !self.occupied_voxel(self.voxel_of(p))
+    }
+
+    fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
+        self.bounds.contains(a) && self.bounds.contains(b) && self.traverse_free(a, b)
+    }
+
+    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
+        if !(self.bounds.contains(a) && self.bounds.contains(b)) {
+            return false;
+        }
+        match area.clip_segment(a, b) {
+            None => true,
+            Some((t0, t1)) => {
+                let d = b - a;
+                self.traverse_free(a + d * t0, a + d * t1)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exact::ExactChecker;
+    use proptest::prelude::*;
+
+    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    fn bounds() -> Aabb {
+        Aabb::new(Vec3::ZERO, Vec3::new(10.0, 10.0, 4.0))
+    }
+
+    #[test]
+    fn inflation_is_euclidean_not_a_cube() {
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(5.0, 5.0, 2.0), Vec3::splat(0.5), I).unwrap();
+        let g = VoxelGrid::from_obstacles(&set, bounds(), 0.1, 1.0).unwrap();
+        // Beside a face, within the radius: blocked.
+        assert!(!g.point_free(Vec3::new(6.4, 5.0, 2.0)));
+        // Diagonally off a corner: the cube inflation would block it, the
+        // Euclidean one does not (distance to the corner ~1.27 m).
+        assert!(g.point_free(Vec3::new(6.25, 6.25, 2.0 + 0.5 + 0.3)));
+        assert!(g.point_free(Vec3::new(7.0, 5.0, 2.0)));
+    }
+
+    #[test]
+    fn segment_through_wall_is_blocked_and_beside_is_free() {
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(5.0, 5.0, 2.0), Vec3::new(0.1, 5.0, 2.0), I).unwrap();
+        let g = VoxelGrid::from_obstacles(&set, bounds(), 0.1, 0.3).unwrap();
+        assert!(!g.segment_free(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0)));
+        assert!(g.segment_free(Vec3::new(1.0, 1.0, 2.0), Vec3::new(4.0, 9.0, 1.0)));
+        // Obstacles outside the area are ignored.
+        let area = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 10.0, 4.0));
+        assert!(g.segment_free_within(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0), &area));
+        let area = Aabb::new(Vec3::ZERO, Vec3::new(6.0, 10.0, 4.0));
+        assert!(!g.segment_free_within(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0), &area));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn grid_is_never_optimistic(
+            c in prop::array::uniform3(1.0f64..9.0),
+            h in prop::array::uniform3(0.05f64..2.0),
+            yaw in -3.2f64..3.2,
+            a in prop::array::uniform3(0.0f64..4.0),
+            b in prop::array::uniform3(0.0f64..4.0),
+            radius in 0.0f64..0.8,
+        ) {
+            let (s, co) = yaw.sin_cos();
+            let rot = [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]];
+            let mut set = ObstacleSet::new();
+            set.add_box(Vec3::new(c[0], c[1], c[2].min(3.0)), Vec3::from_array(h), rot).unwrap();
+            let bnd = bounds();
+            let g = VoxelGrid::from_obstacles(&set, bnd, 0.2, radius).unwrap();
+            let exact = ExactChecker::new(&set, bnd, radius);
+            let pa = Vec3::new(a[0] * 2.5, a[1] * 2.5, a[2]);
+            let pb = Vec3::new(b[0] * 2.5, b[1] * 2.5, b[2]);
+            if g.segment_free(pa, pb) {
+                prop_assert!(exact.segment_free(pa, pb));
+            }
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! sarpath-core: the hot loops of sarpath.
+//!
+//! The layers follow OMPL's split: a state space (`geometry::Aabb` volumes),
+//! validity checkers (`grid::VoxelGrid` for planners, `exact::ExactChecker`
+//! as the independent judge of executed paths), roadmaps and graph search,
+//! and planners that combine them.
+
+pub mod exact;
+pub mod geometry;
+pub mod grid;
+pub mod obstacles;
+
+pub use geometry::{Aabb, Vec3};

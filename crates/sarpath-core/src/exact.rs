@@ -2,6 +2,8 @@
 //! at the vehicle radius. It shares no code with the voxel grid, so it can
 //! judge the paths the planners produce.
 
+use std::sync::Arc;
+
 use parry3d_f64::math::Pose;
 use parry3d_f64::query;
 use parry3d_f64::shape::{Ball, Segment};
@@ -9,8 +11,8 @@ use parry3d_f64::shape::{Ball, Segment};
 use crate::geometry::{Aabb, Vec3};
 use crate::obstacles::{Obstacle, ObstacleSet};
 
-pub struct ExactChecker<'a> {
-    pub obstacles: &'a ObstacleSet,
+pub struct ExactChecker {
+    pub obstacles: Arc<ObstacleSet>,
     /// The volume the vehicle centre must stay in.
     pub bounds: Aabb,
     pub radius: f64,
@@ -41,8 +43,8 @@ fn aabb_segment_lower_bound(bx: &Aabb, a: Vec3, b: Vec3) -> f64 {
     gap.length()
 }
 
-impl<'a> ExactChecker<'a> {
-    pub fn new(obstacles: &'a ObstacleSet, bounds: Aabb, radius: f64) -> Self {
+impl ExactChecker {
+    pub fn new(obstacles: Arc<ObstacleSet>, bounds: Aabb, radius: f64) -> Self {
         Self {
             obstacles,
             bounds,
@@ -118,8 +120,8 @@ mod tests {
 
     #[test]
     fn segment_past_box_at_known_distance() {
-        let set = world();
-        let c = ExactChecker::new(&set, Aabb::new(Vec3::splat(-10.0), Vec3::splat(20.0)), 0.5);
+        let set = Arc::new(world());
+        let c = ExactChecker::new(set, Aabb::new(Vec3::splat(-10.0), Vec3::splat(20.0)), 0.5);
         let d = c.segment_distance(Vec3::new(2.0, 7.0, 5.0), Vec3::new(8.0, 7.0, 5.0));
         assert!((d - 1.0).abs() < 1e-9, "{d}");
         assert!(c.segment_free(Vec3::new(2.0, 7.0, 5.0), Vec3::new(8.0, 7.0, 5.0)));
@@ -128,8 +130,8 @@ mod tests {
 
     #[test]
     fn inside_closed_mesh_is_collision() {
-        let set = world();
-        let c = ExactChecker::new(&set, Aabb::new(Vec3::splat(-10.0), Vec3::splat(20.0)), 0.1);
+        let set = Arc::new(world());
+        let c = ExactChecker::new(set, Aabb::new(Vec3::splat(-10.0), Vec3::splat(20.0)), 0.1);
         assert_eq!(c.point_distance(Vec3::splat(0.5)), 0.0);
         assert!(!c.point_free(Vec3::splat(0.5)));
         assert!((c.point_distance(Vec3::new(0.5, 0.5, 3.0)) - 2.0).abs() < 1e-9);
@@ -137,8 +139,8 @@ mod tests {
 
     #[test]
     fn leaving_the_volume_is_not_free() {
-        let set = ObstacleSet::new();
-        let c = ExactChecker::new(&set, Aabb::new(Vec3::ZERO, Vec3::splat(1.0)), 0.1);
+        let set = Arc::new(ObstacleSet::new());
+        let c = ExactChecker::new(set, Aabb::new(Vec3::ZERO, Vec3::splat(1.0)), 0.1);
         assert!(c.segment_free(Vec3::splat(0.2), Vec3::splat(0.8)));
         assert!(!c.segment_free(Vec3::splat(0.2), Vec3::splat(1.2)));
     }

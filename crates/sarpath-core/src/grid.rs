@@ -292,7 +292,7 @@ mod tests {
             set.add_box(Vec3::new(c[0], c[1], c[2].min(3.0)), Vec3::from_array(h), rot).unwrap();
             let bnd = bounds();
             let g = VoxelGrid::from_obstacles(&set, bnd, 0.2, radius).unwrap();
-            let exact = ExactChecker::new(&set, bnd, radius);
+            let exact = ExactChecker::new(std::sync::Arc::new(set), bnd, radius);
             let pa = Vec3::new(a[0] * 2.5, a[1] * 2.5, a[2]);
             let pb = Vec3::new(b[0] * 2.5, b[1] * 2.5, b[2]);
             if g.segment_free(pa, pb) {

@@ -9,5 +9,8 @@ pub mod exact;
 pub mod geometry;
 pub mod grid;
 pub mod obstacles;
+pub mod planner;
+pub mod roadmap;
+pub mod sampling;
 
 pub use geometry::{Aabb, Vec3};

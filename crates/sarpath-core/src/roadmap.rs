@@ -1,0 +1,158 @@
+//! Roadmaps: nodes joined to their k nearest neighbours within a radius by
+//! collision-free edges, and shortest paths over them.
+
+use std::num::NonZero;
+
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use ordered_float::OrderedFloat;
+use rayon::prelude::*;
+
+use crate::geometry::Vec3;
+
+type Cost = OrderedFloat<f64>;
+
+#[derive(Clone, Debug, Default)]
+pub struct Roadmap {
+    pub nodes: Vec<Vec3>,
+    /// Undirected adjacency: `(neighbour, edge length)`.
+    pub adjacency: Vec<Vec<(u32, f64)>>,
+    pub edges_tried: usize,
+    pub edges_kept: usize,
+}
+
+impl Roadmap {
+    /// Join every node to at most `k` nearest other nodes within `radius`
+    /// (`f64::INFINITY` for no limit), keeping the edges `edge_free` accepts.
+    /// A pair found from both ends is checked once.
+    pub fn connect(
+        nodes: Vec<Vec3>,
+        k: usize,
+        radius: f64,
+        edge_free: impl Fn(Vec3, Vec3) -> bool + Sync,
+    ) -> Self {
+        let n = nodes.len();
+        let mut adjacency = vec![Vec::new(); n];
+        if n < 2 || k == 0 {
+            return Self { nodes, adjacency, ..Self::default() };
+        }
+        let points: Vec<[f64; 3]> = nodes.iter().map(|p| p.to_array()).collect();
+        let tree: ImmutableKdTree<f64, 3> =
+            ImmutableKdTree::new_from_slice(&points).expect("finite node coordinates");
+        let max_sq = if radius.is_finite() { radius * radius } else { f64::MAX };
+        let want = NonZero::new(k + 1).expect("k + 1 > 0");
+        let mut pairs: Vec<(u32, u32)> = points
+            .iter()
+            .enumerate()
+            .flat_map(|(i, p)| {
+                tree.query(p)
+                    .nearest_n::<SquaredEuclidean<f64>>(want)
+                    .within(max_sq)
+                    .execute()
+                    .into_iter()
+                    .map(|r| r.item as usize)
+                    .filter(move |&j| j != i)
+                    .take(k)
+                    .map(move |j| (i.min(j) as u32, i.max(j) as u32))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let kept: Vec<bool> = pairs
+            .par_iter()
+            .with_min_len(64)
+            .map(|&(i, j)| edge_free(nodes[i as usize], nodes[j as usize]))
+            .collect();
+        let mut edges_kept = 0;
+        for (&(i, j), ok) in pairs.iter().zip(kept) {
+            if ok {
+                let len = nodes[i as usize].distance(nodes[j as usize]);
+                adjacency[i as usize].push((j, len));
+                adjacency[j as usize].push((i, len));
+                edges_kept += 1;
+            }
+        }
+        Self { nodes, adjacency, edges_tried: pairs.len(), edges_kept }
+    }
+
+    fn successors(&self, i: u32) -> impl Iterator<Item = (u32, Cost)> + '_ {
+        self.adjacency[i as usize]
+            .iter()
+            .map(|&(j, w)| (j, OrderedFloat(w)))
+    }
+
+    /// Dijkstra from `start` to `goal`: the node indices and the length.
+    pub fn shortest_path(&self, start: u32, goal: u32) -> Option<(Vec<u32>, f64)> {
+        pathfinding::directed::dijkstra::dijkstra(
+            &start,
+            |&i| self.successors(i),
+            |&i| i == goal,
+        )
+        .map(|(p, c)| (p, c.0))
+    }
+
+    /// The `k` shortest loopless paths (Yen), in non-decreasing length.
+    pub fn k_shortest_paths(&self, start: u32, goal: u32, k: usize) -> Vec<(Vec<u32>, f64)> {
+        pathfinding::directed::yen::yen(&start, |&i| self.successors(i), |&i| i == goal, k)
+            .into_iter()
+            .map(|(p, c)| (p, c.0))
+            .collect()
+    }
+
+    pub fn points(&self, path: &[u32]) -> Vec<Vec3> {
+        path.iter().map(|&i| self.nodes[i as usize]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(n: usize) -> Vec<Vec3> {
+        (0..n).map(|i| Vec3::new(i as f64, 0.0, 0.0)).collect()
+    }
+
+    #[test]
+    fn k_nearest_within_radius() {
+        let r = Roadmap::connect(line(5), 2, 1.5, |_, _| true);
+        // Each node reaches only its direct neighbours within 1.5 m.
+        assert_eq!(r.edges_tried, 4);
+        assert_eq!(r.adjacency[2].len(), 2);
+        let r = Roadmap::connect(line(5), 2, f64::INFINITY, |_, _| true);
+        // Without a radius, the two nearest: (0,1),(0,2),(1,2),(2,3),(2,4),(3,4)
+        assert_eq!(r.edges_tried, 6);
+    }
+
+    #[test]
+    fn blocked_edges_are_dropped_and_dijkstra_goes_around() {
+        let nodes = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+        ];
+        let r = Roadmap::connect(nodes, 2, f64::INFINITY, |a, b| (a.y + b.y) > 0.0);
+        assert_eq!((r.edges_tried, r.edges_kept), (3, 2));
+        let (p, len) = r.shortest_path(0, 1).unwrap();
+        assert_eq!(p, vec![0, 2, 1]);
+        assert!((len - 2.0 * 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn yen_paths_are_loopless_and_sorted() {
+        let nodes: Vec<Vec3> = (0..30)
+            .map(|i| Vec3::new((i % 6) as f64, (i / 6) as f64, 0.0))
+            .collect();
+        let r = Roadmap::connect(nodes, 4, 1.5, |_, _| true);
+        let paths = r.k_shortest_paths(0, 29, 5);
+        assert_eq!(paths.len(), 5);
+        for w in paths.windows(2) {
+            assert!(w[0].1 <= w[1].1);
+        }
+        for (p, _) in &paths {
+            let mut s = p.clone();
+            s.sort();
+            s.dedup();
+            assert_eq!(s.len(), p.len());
+        }
+    }
+}

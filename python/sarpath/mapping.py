@@ -1,0 +1,18 @@
+"""Maps the planners plan on. For now the ground-truth map: the scene's
+obstacles rasterised into the inflated voxel grid."""
+
+from __future__ import annotations
+
+from sarpath import _core
+from sarpath.sim import GroundTruth
+
+
+def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
+    scene = truth.scene
+    return _core.VoxelGrid.from_obstacles(
+        truth.obstacles,
+        list(scene.bounds.min),
+        list(scene.bounds.max),
+        scene.grid.resolution,
+        scene.vehicle.radius,
+    )

@@ -1,0 +1,92 @@
+"""The simulator's ground truth: the true obstacles of a scene, the exact
+checker that judges every executed segment, and the scene checks that need
+real geometry (start or goal inside an inflated obstacle)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sarpath import _core
+from sarpath.scenario import ObstacleGeometry, Scene, SceneError
+
+
+def is_closed_oriented(triangles: np.ndarray) -> bool:
+    """True when every directed edge appears once and its reverse once: the
+    mesh is closed and consistently oriented, so it has an inside."""
+    t = np.asarray(triangles, dtype=np.int64)
+    if len(t) == 0:
+        return False
+    edges = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    directed = np.unique(edges, axis=0)
+    if len(directed) != len(edges):
+        return False
+    reversed_ = np.unique(edges[:, ::-1], axis=0)
+    return bool(np.array_equal(directed, reversed_))
+
+
+def core_obstacles(geometry: ObstacleGeometry) -> _core.Obstacles:
+    triangles = [np.ascontiguousarray(t, dtype=np.uint32) for t in geometry.mesh_triangles]
+    return _core.Obstacles(
+        geometry.box_centers,
+        geometry.box_half_extents,
+        geometry.box_rotations,
+        [np.ascontiguousarray(v, dtype=np.float64) for v in geometry.mesh_vertices],
+        triangles,
+        [is_closed_oriented(t) for t in triangles],
+    )
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """What the world really is. Planners never see it; the loop uses it to
+    validate every executed segment."""
+
+    scene: Scene
+    obstacles: _core.Obstacles
+    checker: _core.ExactChecker
+
+    @classmethod
+    def of(cls, scene: Scene) -> "GroundTruth":
+        obstacles = core_obstacles(scene.obstacle_geometry())
+        checker = _core.ExactChecker(
+            obstacles, list(scene.bounds.min), list(scene.bounds.max), scene.vehicle.radius
+        )
+        return cls(scene, obstacles, checker)
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return self.checker.segments_free(_rows(a), _rows(b))
+
+    def segments_distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return self.checker.segments_distance(_rows(a), _rows(b))
+
+    def point_distance(self, p) -> float:
+        p = _rows(p)
+        return float(self.checker.segments_distance(p, p)[0])
+
+
+def _rows(a) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
+
+
+def check_endpoints(truth: GroundTruth, grid: _core.VoxelGrid | None = None) -> None:
+    """Start and goal must be clear of every obstacle by the vehicle radius
+    (exact check) and free in the planners' grid."""
+    scene = truth.scene
+    r = scene.vehicle.radius
+    label = scene.source.name if scene.source is not None else scene.name
+    for name in ("start", "goal"):
+        p = np.asarray(getattr(scene, name), dtype=np.float64)
+        d = truth.point_distance(p)
+        if d <= r:
+            raise SceneError(
+                f"{label}: {name} {p.tolist()} is inside an obstacle inflated by the vehicle "
+                f"radius {r} m (it is {d:.3f} m from the nearest obstacle)"
+            )
+        if grid is not None and not grid.points_free(p.reshape(1, 3))[0]:
+            raise SceneError(
+                f"{label}: {name} {p.tolist()} is {d:.3f} m from the nearest obstacle, within one "
+                f"voxel ({grid.resolution} m) of the inflated obstacle the planners see; "
+                "move it further away or use a finer grid.resolution"
+            )

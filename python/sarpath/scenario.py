@@ -1,0 +1,800 @@
+"""Scene files: model, loading, validation and world-frame obstacle geometry.
+
+A scene is a YAML file describing the flight volume, the vehicle, start and
+goal, and the obstacles (axis-aligned boxes, oriented boxes and triangle
+meshes).  See ``docs/scenes.md`` for the file format.
+
+Typical use::
+
+    from sarpath.scenario import load_scene
+    scene = load_scene("demo")                  # built-in scene by name
+    scene = load_scene("my_site/rubble.yaml")   # or a file
+    geo = scene.obstacle_geometry()              # numpy arrays for the core
+
+Every problem with a scene file is reported as a :class:`SceneError` whose
+message names the file, the field and the offending value.
+
+This module deliberately does not import the compiled core
+(``sarpath._core``); checks that need exact collision tests (start or goal
+inside an inflated obstacle) are done elsewhere.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import functools
+import math
+import numbers
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import numpy as np
+import yaml
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+__all__ = [
+    "SceneError",
+    "Scene",
+    "Bounds",
+    "Vehicle",
+    "Grid",
+    "BoxObstacle",
+    "OrientedBoxObstacle",
+    "MeshObstacle",
+    "Obstacle",
+    "ObstacleGeometry",
+    "load_scene",
+    "parse_scene",
+    "builtin_dir",
+    "builtin_scenes",
+    "rpy_to_matrix",
+]
+
+SCENE_SUFFIXES = (".yaml", ".yml")
+MESH_SUFFIXES = (".obj", ".stl", ".ply")
+_NAME_RE = re.compile(r"^[a-z0-9_-]+$")
+
+
+class SceneError(ValueError):
+    """A scene file (or scene name) could not be loaded.
+
+    The message is plain words, one line per problem, each naming the file,
+    the field path (e.g. ``obstacles[2].size``) and the offending value.
+    ``file`` is the label of the file (or ``None``), ``problems`` the list of
+    individual problem lines without the file prefix.
+    """
+
+    def __init__(self, message: str, *, file: str | None = None, problems: list[str] | None = None):
+        self.file = file
+        self.problems = list(problems) if problems is not None else [message]
+        if file is not None:
+            message = "\n".join(f"{file}: {p}" for p in self.problems)
+        super().__init__(message)
+
+
+# --------------------------------------------------------------------------
+# value formatting and field validators
+# --------------------------------------------------------------------------
+
+
+def _fmt(v: Any) -> str:
+    """Format a raw (YAML-ish) value for an error message."""
+    if v is None:
+        return "null"
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, numbers.Real):
+        f = float(v)
+        if math.isnan(f):
+            return "nan"
+        if math.isinf(f):
+            return "inf" if f > 0 else "-inf"
+        return repr(f) if isinstance(v, (float, np.floating)) else str(v)
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, str):
+        return repr(v)
+    return repr(v)
+
+
+def _err(message: str) -> PydanticCustomError:
+    # the message is passed through the context so braces in it are harmless
+    return PydanticCustomError("scene_value", "{message}", {"message": message})
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+
+
+def _field_name(info: ValidationInfo | None, default: str = "value") -> str:
+    name = getattr(info, "field_name", None)
+    return name or default
+
+
+def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
+    name = _field_name(info, "vector")
+    items = v.tolist() if isinstance(v, np.ndarray) else v
+    if not isinstance(items, (list, tuple)) or len(items) != 3 or not all(_is_number(x) for x in items):
+        raise _err(f"{name} must be a list of 3 numbers [x, y, z], got {_fmt(v)}")
+    out = tuple(float(x) for x in items)
+    if not all(math.isfinite(x) for x in out):
+        raise _err(f"{name} must contain finite numbers only (no NaN or infinity), got {_fmt(v)}")
+    return out  # type: ignore[return-value]
+
+
+def _positive_vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
+    out = _vec3(v, info)
+    if not all(x > 0 for x in out):
+        raise _err(f"{_field_name(info, 'size')} must be positive, got {_fmt(list(out))}")
+    return out
+
+
+def _positive_float(v: Any, info: ValidationInfo) -> float:
+    name = _field_name(info)
+    if not _is_number(v):
+        raise _err(f"{name} must be a number, got {_fmt(v)}")
+    f = float(v)
+    if not math.isfinite(f):
+        raise _err(f"{name} must be a finite number, got {_fmt(v)}")
+    if f <= 0:
+        raise _err(f"{name} must be positive, got {_fmt(v)}")
+    return f
+
+
+def _none_to(default_factory):
+    def conv(v: Any) -> Any:
+        return default_factory() if v is None else v
+
+    return conv
+
+
+Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
+PositiveVec3 = Annotated[tuple[float, float, float], BeforeValidator(_positive_vec3)]
+PositiveFloat = Annotated[float, BeforeValidator(_positive_float)]
+
+
+def rpy_to_matrix(rpy_deg: Any) -> np.ndarray:
+    """Rotation matrix from roll, pitch, yaw in DEGREES.
+
+    ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (intrinsic Z-Y'-X'' / extrinsic
+    X-Y-Z), so a body-frame vector ``v`` maps to the world as ``R @ v``.
+    """
+    roll, pitch, yaw = np.radians(np.asarray(rpy_deg, dtype=np.float64).reshape(3))
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ ry @ rx
+
+
+# --------------------------------------------------------------------------
+# models
+# --------------------------------------------------------------------------
+
+_CONFIG = ConfigDict(extra="forbid", frozen=True)
+
+
+class Bounds(BaseModel):
+    """Flight volume for the vehicle CENTRE (metres, world frame)."""
+
+    model_config = _CONFIG
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _check_order(self) -> "Bounds":
+        if not all(hi > lo for lo, hi in zip(self.min, self.max)):
+            raise _err(
+                f"max must be greater than min on every axis, got min {_fmt(list(self.min))} "
+                f"max {_fmt(list(self.max))}"
+            )
+        return self
+
+    def contains(self, p: Any, margin: float = 0.0) -> bool:
+        """True if point ``p`` lies inside the volume (boundary included)."""
+        q = np.asarray(p, dtype=np.float64).reshape(3)
+        lo, hi = np.asarray(self.min), np.asarray(self.max)
+        return bool(np.all(q >= lo + margin) and np.all(q <= hi - margin))
+
+    @property
+    def extent(self) -> tuple[float, float, float]:
+        return tuple(hi - lo for lo, hi in zip(self.min, self.max))  # type: ignore[return-value]
+
+
+class Vehicle(BaseModel):
+    """The vehicle, modelled as a sphere."""
+
+    model_config = _CONFIG
+    radius: PositiveFloat = 0.5
+
+
+class Grid(BaseModel):
+    """Collision voxel grid."""
+
+    model_config = _CONFIG
+    resolution: PositiveFloat = 0.1
+
+
+class BoxObstacle(BaseModel):
+    """Axis-aligned box."""
+
+    model_config = _CONFIG
+    type: Literal["box"]
+    center: Vec3
+    size: PositiveVec3
+
+
+class OrientedBoxObstacle(BaseModel):
+    """Box rotated by roll/pitch/yaw (degrees) about its centre."""
+
+    model_config = _CONFIG
+    type: Literal["oriented_box"]
+    center: Vec3
+    size: PositiveVec3
+    rpy: Vec3
+
+    def rotation(self) -> np.ndarray:
+        return rpy_to_matrix(self.rpy)
+
+
+def _resolve_mesh_path(file: str, info: ValidationInfo | None) -> Path:
+    ctx = getattr(info, "context", None) or {}
+    base = Path(ctx.get("base_dir") or os.getcwd())
+    return Path(os.path.abspath(base / Path(file).expanduser()))
+
+
+class MeshObstacle(BaseModel):
+    """Triangle mesh (OBJ/STL/PLY) placed by scale, rotation and translation.
+
+    ``file`` is relative to the folder of the scene file.  World vertices are
+    ``R(rpy) @ (scale * v) + translation``.
+    """
+
+    model_config = _CONFIG
+    type: Literal["mesh"]
+    file: str
+    scale: PositiveFloat = 1.0
+    translation: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+    _resolved: Path | None = PrivateAttr(default=None)
+
+    @field_validator("file", mode="before")
+    @classmethod
+    def _check_file(cls, v: Any, info: ValidationInfo) -> str:
+        if not isinstance(v, (str, os.PathLike)) or not str(v).strip():
+            raise _err(f"file must be a path to an .obj, .stl or .ply file, got {_fmt(v)}")
+        v = os.fspath(v)
+        path = _resolve_mesh_path(v, info)
+        if path.suffix.lower() not in MESH_SUFFIXES:
+            raise _err(f"unsupported mesh format {path.suffix or '(no extension)'!r} for {path} (use .obj, .stl or .ply)")
+        if not path.is_file():
+            raise _err(f"mesh file not found: {path}")
+        try:
+            _load_mesh_file(path)
+        except ValueError as e:
+            raise _err(str(e)) from None
+        return v
+
+    @model_validator(mode="after")
+    def _remember_path(self, info: ValidationInfo) -> "MeshObstacle":
+        self._resolved = _resolve_mesh_path(self.file, info)
+        return self
+
+    @property
+    def path(self) -> Path:
+        """Absolute path of the mesh file."""
+        return self._resolved if self._resolved is not None else _resolve_mesh_path(self.file, None)
+
+    def rotation(self) -> np.ndarray:
+        return rpy_to_matrix(self.rpy)
+
+    def world_mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """(vertices (V,3) float64, triangles (F,3) uint32) in the world frame."""
+        verts, tris = _load_mesh_file(self.path)
+        world = (self.scale * verts) @ self.rotation().T + np.asarray(self.translation)
+        return np.ascontiguousarray(world, dtype=np.float64), tris
+
+
+Obstacle = Annotated[Union[BoxObstacle, OrientedBoxObstacle, MeshObstacle], Field(discriminator="type")]
+OBSTACLE_TYPES: dict[str, type[BaseModel]] = {
+    "box": BoxObstacle,
+    "oriented_box": OrientedBoxObstacle,
+    "mesh": MeshObstacle,
+}
+
+
+@functools.lru_cache(maxsize=64)
+def _load_mesh_cached(path: str, mtime_ns: int, size: int) -> tuple[np.ndarray, np.ndarray]:
+    import trimesh  # imported lazily: it is slow to import
+
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as e:  # trimesh raises many kinds of errors
+        raise ValueError(f"could not read mesh file {path}: {e}") from None
+    faces = getattr(mesh, "faces", None)
+    verts = getattr(mesh, "vertices", None)
+    if faces is None or verts is None or len(faces) == 0:
+        raise ValueError(f"mesh file {path} contains no triangles")
+    verts = np.ascontiguousarray(verts, dtype=np.float64)
+    faces = np.ascontiguousarray(faces, dtype=np.uint32)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise ValueError(f"mesh file {path} is not a triangle mesh")
+    if not np.all(np.isfinite(verts)):
+        raise ValueError(f"mesh file {path} has non-finite vertex coordinates")
+    verts.setflags(write=False)
+    faces.setflags(write=False)
+    return verts, faces
+
+
+def _load_mesh_file(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Load (vertices, faces) once per file version (cached on path, mtime, size)."""
+    st = Path(path).stat()
+    return _load_mesh_cached(str(path), st.st_mtime_ns, st.st_size)
+
+
+@dataclass(frozen=True)
+class ObstacleGeometry:
+    """All obstacles in the world frame, as arrays ready for the Rust core.
+
+    Boxes (axis-aligned and oriented) are in ``box_*``: centre, half extents
+    and rotation (body to world; identity for axis-aligned boxes).  Meshes are
+    one entry per mesh obstacle in ``mesh_vertices`` / ``mesh_triangles``.
+    ``box_obstacle_index`` / ``mesh_obstacle_index`` give, for each entry, its
+    index in ``Scene.obstacles`` (for error messages).  Arrays are read-only.
+    """
+
+    box_centers: np.ndarray
+    box_half_extents: np.ndarray
+    box_rotations: np.ndarray
+    mesh_vertices: list[np.ndarray] = field(default_factory=list)
+    mesh_triangles: list[np.ndarray] = field(default_factory=list)
+    box_obstacle_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    mesh_obstacle_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    @property
+    def n_boxes(self) -> int:
+        return int(self.box_centers.shape[0])
+
+    @property
+    def n_meshes(self) -> int:
+        return len(self.mesh_vertices)
+
+    def box_corners(self) -> np.ndarray:
+        """(N, 8, 3) world-frame corners of every box."""
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=np.float64)
+        local = signs[None, :, :] * self.box_half_extents[:, None, :]  # (N,8,3)
+        return np.einsum("nij,nkj->nki", self.box_rotations, local) + self.box_centers[:, None, :]
+
+
+class Scene(BaseModel):
+    """A validated scene.  Build it with :func:`load_scene` or :func:`parse_scene`."""
+
+    model_config = _CONFIG
+
+    name: str
+    description: Annotated[str, BeforeValidator(_none_to(str))] = ""
+    bounds: Bounds
+    vehicle: Annotated[Vehicle, BeforeValidator(_none_to(dict))] = Vehicle()
+    start: Vec3
+    goal: Vec3
+    goal_tolerance: PositiveFloat = 0.5
+    grid: Annotated[Grid, BeforeValidator(_none_to(dict))] = Grid()
+    obstacles: Annotated[list[Obstacle], BeforeValidator(_none_to(list))] = []
+    planners: Annotated[dict[str, Annotated[dict[str, Any], BeforeValidator(_none_to(dict))]],
+                        BeforeValidator(_none_to(dict))] = {}
+
+    _source: Path | None = PrivateAttr(default=None)
+    _geometry: ObstacleGeometry | None = PrivateAttr(default=None)
+
+    @field_validator("name", mode="before")
+    @classmethod
+    def _check_name(cls, v: Any) -> str:
+        if not isinstance(v, str) or not _NAME_RE.match(v):
+            raise _err(
+                f"name must use only lower-case letters, digits, '_' and '-' (pattern [a-z0-9_-]+), got {_fmt(v)}"
+            )
+        return v
+
+    @model_validator(mode="after")
+    def _check_start_goal(self) -> "Scene":
+        problems = []
+        for label, p in (("start", self.start), ("goal", self.goal)):
+            if not self.bounds.contains(p):
+                problems.append(
+                    f"{label} {_fmt(list(p))} is outside the flight volume "
+                    f"min {_fmt(list(self.bounds.min))} max {_fmt(list(self.bounds.max))}"
+                )
+        if problems:
+            raise _err("\n".join(problems))
+        return self
+
+    # ---- accessors --------------------------------------------------------
+
+    @property
+    def source(self) -> Path | None:
+        """The file this scene was loaded from (``None`` if built in memory)."""
+        return self._source
+
+    def preset(self, planner: str) -> dict[str, Any]:
+        """Preset parameters of ``planner`` from the ``planners`` section ({} if none)."""
+        return copy.deepcopy(self.planners.get(planner, {}))
+
+    def obstacle_geometry(self) -> ObstacleGeometry:
+        """World-frame obstacle arrays (computed once, then cached)."""
+        if self._geometry is None:
+            self._geometry = _build_geometry(self.obstacles)
+        return self._geometry
+
+    def replace(self, **changes: Any) -> "Scene":
+        """A re-validated copy with some top-level fields replaced.
+
+        Example: ``scene.replace(start=[1, 2, 1.5], vehicle={"radius": 0.3})``.
+        Raises :class:`SceneError`.
+        """
+        data = self.model_dump(mode="python")
+        # keep the mesh models (with their resolved paths) unless replaced
+        data["obstacles"] = list(self.obstacles)
+        data.update(changes)
+        base = self._source.parent if self._source is not None else None
+        label = self._source.name if self._source is not None else self.name
+        scene = parse_scene(data, base_dir=base, label=label)
+        scene._source = self._source
+        return scene
+
+    def to_yaml_dict(self, relative_to: str | Path | None = None) -> dict[str, Any]:
+        """Plain-data form of the scene (what :meth:`dump` writes).
+
+        With ``relative_to`` (a folder), mesh file paths are rewritten relative
+        to it when the mesh lies inside it, else made absolute; without it they
+        are kept as written.
+        """
+        data = self.model_dump(mode="json")
+        if relative_to is not None:
+            target = Path(os.path.abspath(relative_to))
+            for o, d in zip(self.obstacles, data["obstacles"]):
+                if isinstance(o, MeshObstacle):
+                    # relative if the mesh is inside the target folder, else absolute
+                    try:
+                        d["file"] = o.path.resolve().relative_to(target.resolve()).as_posix()
+                    except ValueError:
+                        d["file"] = o.path.as_posix()
+        return data
+
+    def dump(self, path: str | Path) -> Path:
+        """Write the scene as YAML; ``load_scene(path)`` gives an equal scene."""
+        path = Path(path)
+        data = self.to_yaml_dict(relative_to=path.parent if str(path.parent) else ".")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(dump_yaml(data), encoding="utf-8")
+        return path
+
+
+def _build_geometry(obstacles: list[Any]) -> ObstacleGeometry:
+    centers, halves, rots, box_idx = [], [], [], []
+    mverts, mtris, mesh_idx = [], [], []
+    for i, o in enumerate(obstacles):
+        if isinstance(o, (BoxObstacle, OrientedBoxObstacle)):
+            centers.append(o.center)
+            halves.append([s / 2.0 for s in o.size])
+            rots.append(o.rotation() if isinstance(o, OrientedBoxObstacle) else np.eye(3))
+            box_idx.append(i)
+        elif isinstance(o, MeshObstacle):
+            v, t = o.world_mesh()
+            v.setflags(write=False)
+            mverts.append(v)
+            mtris.append(t)
+            mesh_idx.append(i)
+
+    def ro(a: np.ndarray) -> np.ndarray:
+        a = np.ascontiguousarray(a)
+        a.setflags(write=False)
+        return a
+
+    return ObstacleGeometry(
+        box_centers=ro(np.asarray(centers, dtype=np.float64).reshape(-1, 3)),
+        box_half_extents=ro(np.asarray(halves, dtype=np.float64).reshape(-1, 3)),
+        box_rotations=ro(np.asarray(rots, dtype=np.float64).reshape(-1, 3, 3)),
+        mesh_vertices=mverts,
+        mesh_triangles=mtris,
+        box_obstacle_index=ro(np.asarray(box_idx, dtype=np.int64)),
+        mesh_obstacle_index=ro(np.asarray(mesh_idx, dtype=np.int64)),
+    )
+
+
+# --------------------------------------------------------------------------
+# translating pydantic errors into plain words
+# --------------------------------------------------------------------------
+
+
+def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
+    """The model class addressed by a (tag-stripped-or-not) pydantic loc."""
+    cur: Any = Scene
+    for part in loc:
+        if isinstance(cur, type) and issubclass(cur, BaseModel) and isinstance(part, str):
+            if cur is Scene and part == "obstacles":
+                cur = "obstacle_list"
+                continue
+            finfo = cur.model_fields.get(part)
+            ann = getattr(finfo, "annotation", None)
+            cur = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+        elif cur == "obstacle_list" and isinstance(part, int):
+            cur = "obstacle"
+        elif cur == "obstacle" and isinstance(part, str):
+            cur = OBSTACLE_TYPES.get(part)
+        else:
+            return None
+        if cur is None:
+            return None
+    return cur if isinstance(cur, type) else None
+
+
+def _strip_tags(loc: tuple[Any, ...]) -> tuple[Any, ...]:
+    """Remove the discriminator tag pydantic inserts after ``obstacles[i]``."""
+    out: list[Any] = []
+    for i, part in enumerate(loc):
+        if (
+            i >= 2
+            and loc[i - 2] == "obstacles"
+            and isinstance(loc[i - 1], int)
+            and part in OBSTACLE_TYPES
+            and len(out) == i  # nothing stripped before
+        ):
+            continue
+        out.append(part)
+    return tuple(out)
+
+
+def _loc_str(loc: tuple[Any, ...]) -> str:
+    s = ""
+    for part in loc:
+        if isinstance(part, int):
+            s += f"[{part}]"
+        else:
+            s += ("." if s else "") + str(part)
+    return s
+
+
+def _describe(err: dict[str, Any]) -> list[str]:
+    raw_loc = tuple(err.get("loc", ()))
+    loc = _strip_tags(raw_loc)
+    where = _loc_str(loc)
+    typ = err.get("type", "")
+    ctx = err.get("ctx") or {}
+    value = err.get("input")
+
+    if typ == "scene_value":
+        lines = str(ctx.get("message", err.get("msg", ""))).split("\n")
+        return [f"{where}: {line}" if where else line for line in lines]
+    if typ == "extra_forbidden":
+        key = loc[-1] if loc else "?"
+        parent = _loc_str(loc[:-1]) or "the top level"
+        model = _model_at(raw_loc[:-1])
+        hint = ""
+        if model is not None:
+            allowed = [k for k in model.model_fields]
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (allowed keys: {', '.join(allowed)})"
+        return [f"unknown key {str(key)!r} at {parent}{hint}"]
+    if typ == "missing":
+        return [f"{where}: required key is missing"]
+    if typ == "union_tag_invalid":
+        return [
+            f"{where}.type: unknown obstacle type {ctx.get('tag')!r} "
+            f"(expected one of: {', '.join(OBSTACLE_TYPES)})"
+        ]
+    if typ == "union_tag_not_found":
+        return [f"{where}: obstacle has no 'type' key (expected one of: {', '.join(OBSTACLE_TYPES)})"]
+    if typ in ("model_attributes_type", "model_type", "dict_type"):
+        return [f"{where or 'scene'}: must be a mapping of key: value pairs, got {_fmt(value)}"]
+    if typ == "list_type":
+        return [f"{where}: must be a list, got {_fmt(value)}"]
+    if typ in ("string_type", "str_type"):
+        return [f"{where}: must be text, got {_fmt(value)}"]
+    msg = err.get("msg", "invalid value")
+    msg = msg[:1].lower() + msg[1:]
+    return [f"{where}: {msg}, got {_fmt(value)}" if where else f"{msg}, got {_fmt(value)}"]
+
+
+def _translate(e: ValidationError, label: str) -> SceneError:
+    problems: list[str] = []
+    for err in e.errors(include_url=False):
+        for line in _describe(err):
+            if line not in problems:
+                problems.append(line)
+    return SceneError("; ".join(problems), file=label, problems=problems)
+
+
+# --------------------------------------------------------------------------
+# YAML in and out
+# --------------------------------------------------------------------------
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys instead of silently keeping the last."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue
+        key = loader.construct_object(key_node, deep=True)
+        try:
+            dup = key in seen
+        except TypeError:
+            continue  # unhashable key: let the normal constructor complain
+        if dup:
+            raise yaml.constructor.ConstructorError(
+                "while constructing a mapping", node.start_mark, f"found duplicate key {key!r}", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _yaml_error(e: yaml.YAMLError, label: str) -> SceneError:
+    mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+    problem = getattr(e, "problem", None) or str(e)
+    context = getattr(e, "context", None)
+    text = f"invalid YAML: {problem}"
+    if context:
+        text += f" ({context})"
+    if mark is not None:
+        text = f"line {mark.line + 1}, column {mark.column + 1}: {text}"
+    return SceneError(text, file=label)
+
+
+class _FlowList(list):
+    pass
+
+
+class _FlowDict(dict):
+    pass
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(_FlowList, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True))
+_Dumper.add_representer(_FlowDict, lambda d, v: d.represent_mapping("tag:yaml.org,2002:map", v, flow_style=True))
+
+
+def _is_scalar(v: Any) -> bool:
+    return v is None or isinstance(v, (str, bool, int, float))
+
+
+def _flowify(v: Any) -> Any:
+    """Short lists and 'leaf' mappings in flow style, the rest in block style."""
+    if isinstance(v, (list, tuple)):
+        if all(_is_scalar(x) for x in v):
+            return _FlowList(v)
+        return [_flowify(x) for x in v]
+    if isinstance(v, dict):
+        items = {k: _flowify(x) for k, x in v.items()}
+        if items and all(_is_scalar(x) or isinstance(x, _FlowList) for x in items.values()):
+            return _FlowDict(items)
+        return items
+    return v
+
+
+def dump_yaml(data: dict[str, Any]) -> str:
+    """YAML text for a plain-data scene, in the style of the built-in files."""
+    return yaml.dump(_flowify(data), Dumper=_Dumper, sort_keys=False, width=200, allow_unicode=True)
+
+
+# --------------------------------------------------------------------------
+# loading
+# --------------------------------------------------------------------------
+
+
+def builtin_dir() -> Path:
+    """Folder of the built-in scenes."""
+    return Path(__file__).parent / "scenarios"
+
+
+def _builtin_files() -> dict[str, Path]:
+    d = builtin_dir()
+    if not d.is_dir():
+        return {}
+    files: dict[str, Path] = {}
+    for p in sorted(d.iterdir()):
+        if p.suffix.lower() in SCENE_SUFFIXES and p.is_file():
+            files.setdefault(p.stem, p)
+    return files
+
+
+def builtin_scenes() -> list[tuple[str, str]]:
+    """(name, description) of every built-in scene, sorted by name."""
+    out = []
+    for name, p in _builtin_files().items():
+        try:
+            data = yaml.safe_load(p.read_text(encoding="utf-8"))
+            desc = data.get("description", "") if isinstance(data, dict) else ""
+        except (OSError, yaml.YAMLError):
+            desc = ""
+        out.append((name, str(desc or "").strip()))
+    return sorted(out)
+
+
+def parse_scene(data: Any, *, base_dir: str | Path | None = None, label: str = "<scene>") -> Scene:
+    """Validate already-parsed data (a mapping) into a :class:`Scene`.
+
+    ``base_dir`` is the folder mesh paths are relative to (default: the
+    current directory); ``label`` names the source in error messages.
+    """
+    if not isinstance(data, dict):
+        kind = "empty" if data is None else f"a {type(data).__name__}"
+        raise SceneError(
+            f"the top level must be a mapping of keys (name, bounds, start, goal, ...), but it is {kind}",
+            file=label,
+        )
+    ctx = {"base_dir": str(base_dir) if base_dir is not None else None}
+    try:
+        return Scene.model_validate(data, context=ctx)
+    except ValidationError as e:
+        raise _translate(e, label) from None
+
+
+def load_scene(source: str | Path) -> Scene:
+    """Load a scene from a .yaml/.yml file, or a built-in scene by name.
+
+    Raises :class:`SceneError` with a plain-words message on any problem.
+    """
+    text = os.fspath(source)
+    p = Path(text).expanduser()
+    builtins = _builtin_files()
+    looks_like_path = (
+        isinstance(source, Path) or p.suffix.lower() in SCENE_SUFFIXES or "/" in text or os.sep in text
+    )
+    if not looks_like_path:
+        if text in builtins:
+            p, label = builtins[text], builtins[text].name
+        elif p.is_file():
+            label = text
+        else:
+            names = ", ".join(builtins) or "(none found in " + str(builtin_dir()) + ")"
+            raise SceneError(
+                f"unknown scene {text!r}: it is not a .yaml file and not a built-in scene "
+                f"(built-in scenes: {names})"
+            )
+    else:
+        label = text
+    if not p.exists():
+        raise SceneError(f"scene file not found: {Path(os.path.abspath(p))}", file=label)
+    if p.is_dir():
+        raise SceneError(f"{Path(os.path.abspath(p))} is a folder, not a scene file", file=label)
+    try:
+        raw = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise SceneError(f"could not read the file: {e}", file=label) from None
+    try:
+        data = yaml.load(raw, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as e:
+        raise _yaml_error(e, label) from None
+    scene = parse_scene(data, base_dir=Path(os.path.abspath(p)).parent, label=label)
+    scene._source = Path(os.path.abspath(p))
+    return scene

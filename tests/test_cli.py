@@ -1,0 +1,41 @@
+import json
+
+from typer.testing import CliRunner
+
+from sarpath.cli import app
+
+runner = CliRunner()
+
+
+def test_run_writes_summary_json_and_figure(tmp_path):
+    r = runner.invoke(app, ["run", "demo", "--seed", "2", "--set", "n_samples=120", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    for row in ("Mean planning time (s)", "Iterations", "Samples", "Neighbours", "Distance flown (m)"):
+        assert row in r.output
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["success"] and result["params"]["n_samples"] == 120 and result["seed"] == 2
+    png = (tmp_path / "trajectory.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_run_with_a_scene_file(tmp_path):
+    from helpers import wall_scene
+
+    path = wall_scene().dump(tmp_path / "wall.yaml")
+    r = runner.invoke(app, ["run", str(path), "--seed", "1"])
+    assert r.exit_code == 0, r.output
+    assert "goal reached" in r.output
+
+
+def test_bad_input_exits_2_with_a_message():
+    r = runner.invoke(app, ["run", "demo", "--set", "k_neighbours=0"])
+    assert r.exit_code == 2 and "prm.k_neighbours" in r.output
+    r = runner.invoke(app, ["run", "nowhere"])
+    assert r.exit_code == 2 and "unknown scene 'nowhere'" in r.output
+    r = runner.invoke(app, ["run", "demo", "--planner", "astar"])
+    assert r.exit_code == 2 and "unknown planner" in r.output
+
+
+def test_scenes_lists_builtins():
+    r = runner.invoke(app, ["scenes"])
+    assert r.exit_code == 0 and "demo" in r.output and "cluttered" in r.output

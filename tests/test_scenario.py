@@ -1,0 +1,530 @@
+"""Tests for sarpath.scenario: loading, validation messages, geometry, dump."""
+
+from __future__ import annotations
+
+import ast
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sarpath import scenario
+from sarpath.scenario import (
+    MeshObstacle,
+    ObstacleGeometry,
+    Scene,
+    SceneError,
+    builtin_dir,
+    builtin_scenes,
+    load_scene,
+    parse_scene,
+    rpy_to_matrix,
+)
+
+REPO = Path(__file__).resolve().parent.parent
+SCENARIOS = REPO / "scenarios"
+
+TETRA_OBJ = """\
+v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+f 1 3 2
+f 1 2 4
+f 1 4 3
+f 2 3 4
+"""
+
+
+def minimal(**over):
+    data = {
+        "name": "t",
+        "bounds": {"min": [0, 0, 0], "max": [10, 10, 5]},
+        "start": [1, 1, 1],
+        "goal": [9, 9, 1],
+        "obstacles": [{"type": "box", "center": [5, 5, 1], "size": [1, 1, 2]}],
+    }
+    data.update(over)
+    return data
+
+
+def write(tmp_path: Path, data, name="scene.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return p
+
+
+def error_of(tmp_path: Path, data, name="scene.yaml") -> str:
+    """Message of the SceneError raised when loading ``data``; it starts with the path as given."""
+    p = write(tmp_path, data, name)
+    with pytest.raises(SceneError) as ei:
+        load_scene(p)
+    return str(ei.value)
+
+
+# ----------------------------------------------------------------- built-ins
+
+
+def test_builtin_dir_points_at_repo_scenarios():
+    assert builtin_dir() == Path(scenario.__file__).parent / "scenarios"
+    assert (builtin_dir() / "demo.yaml").resolve() == (SCENARIOS / "demo.yaml").resolve()
+
+
+def test_builtin_scenes_listed_sorted_with_descriptions():
+    scenes = builtin_scenes()
+    names = [n for n, _ in scenes]
+    assert names == sorted(names)
+    assert {"demo", "cluttered"} <= set(names)
+    assert all(isinstance(d, str) and d for _, d in scenes)
+
+
+@pytest.mark.parametrize("name", [n for n, _ in builtin_scenes()])
+def test_builtin_loads(name):
+    s = load_scene(name)
+    assert isinstance(s, Scene)
+    assert s.name == name
+    assert s.bounds.contains(s.start) and s.bounds.contains(s.goal)
+    assert s.source is not None and s.source.name == f"{name}.yaml"
+    g = s.obstacle_geometry()
+    assert isinstance(g, ObstacleGeometry)
+    n = g.n_boxes
+    assert g.box_centers.shape == (n, 3) and g.box_centers.dtype == np.float64
+    assert g.box_half_extents.shape == (n, 3) and np.all(g.box_half_extents > 0)
+    assert g.box_rotations.shape == (n, 3, 3) and g.box_rotations.dtype == np.float64
+    assert np.allclose(np.einsum("nij,nkj->nik", g.box_rotations, g.box_rotations), np.eye(3), atol=1e-12)
+    for v, t in zip(g.mesh_vertices, g.mesh_triangles):
+        assert v.ndim == 2 and v.shape[1] == 3 and v.dtype == np.float64
+        assert t.ndim == 2 and t.shape[1] == 3 and t.dtype == np.uint32
+        assert t.max() < len(v)
+    assert len(g.box_obstacle_index) + len(g.mesh_obstacle_index) == len(s.obstacles)
+
+
+def test_load_by_path_equals_builtin():
+    a = load_scene("demo")
+    b = load_scene(SCENARIOS / "demo.yaml")
+    c = load_scene(str(SCENARIOS / "demo.yaml"))
+    assert a.model_dump() == b.model_dump() == c.model_dump()
+
+
+def test_demo_contents():
+    s = load_scene("demo")
+    types = [o.type for o in s.obstacles]
+    assert types.count("mesh") == 1 and types.count("oriented_box") >= 1 and types.count("box") >= 4
+    assert s.vehicle.radius == 0.5
+    assert 14.0 <= math.dist(s.start, s.goal) <= 18.0
+    assert s.preset("prm") == {"n_samples": 200, "k_neighbours": 10}
+    faces = len(s.obstacle_geometry().mesh_triangles[0])
+    assert 10 <= faces <= 50
+
+
+def test_cluttered_contents_and_clearance():
+    s = load_scene("cluttered")
+    assert s.bounds.extent[0] == pytest.approx(30) and s.bounds.extent[1] == pytest.approx(30)
+    assert 90 <= len(s.obstacles) <= 110
+    assert any(o.type == "oriented_box" for o in s.obstacles)
+    assert s.preset("prm") == {"n_samples": 400, "k_neighbours": 15}
+    # opposite corners
+    lo, hi = np.array(s.bounds.min), np.array(s.bounds.max)
+    assert np.all(np.abs(np.array(s.start)[:2] - lo[:2]) < 5) and np.all(np.abs(np.array(s.goal)[:2] - hi[:2]) < 5)
+    g = s.obstacle_geometry()
+    for p in (s.start, s.goal):
+        d = box_distances(np.array([p]), g)
+        assert d.min() >= 1.5 + s.vehicle.radius - 1e-9
+
+
+def test_cluttered_generator_is_deterministic(tmp_path):
+    out = tmp_path / "c.yaml"
+    subprocess.run(
+        [sys.executable, str(REPO / "benchmarks" / "make_cluttered_scene.py"), "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    assert out.read_bytes() == (SCENARIOS / "cluttered.yaml").read_bytes()
+
+
+# ---------------------------------------------- conservative solvability
+
+
+def box_distances(points: np.ndarray, g: ObstacleGeometry) -> np.ndarray:
+    """(P, N) exact distances from points to every box of the geometry."""
+    local = np.einsum("nji,pnj->pni", g.box_rotations, points[:, None, :] - g.box_centers[None])
+    q = np.maximum(np.abs(local) - g.box_half_extents[None], 0.0)
+    return np.sqrt((q * q).sum(-1))
+
+
+def aabb_lower_bound(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
+    """Lower bound of the distance from points to a mesh: distance to its bounding box."""
+    lo, hi = verts.min(axis=0), verts.max(axis=0)
+    q = np.maximum(np.maximum(lo - points, points - hi), 0.0)
+    return np.sqrt((q * q).sum(-1))
+
+
+def reachable(scene: Scene, h: float) -> bool:
+    lo, hi = np.array(scene.bounds.min), np.array(scene.bounds.max)
+    axes = [np.arange(lo[k], hi[k] + 1e-9, h) for k in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1)
+    pts = grid.reshape(-1, 3)
+    g = scene.obstacle_geometry()
+    clear = np.full(len(pts), np.inf)
+    for chunk in range(0, len(pts), 20000):
+        sl = slice(chunk, chunk + 20000)
+        if g.n_boxes:
+            clear[sl] = box_distances(pts[sl], g).min(axis=1)
+    for v in g.mesh_vertices:
+        clear = np.minimum(clear, aabb_lower_bound(pts, v))
+    free = (clear > scene.vehicle.radius + h / 2).reshape(grid.shape[:3])
+    s = tuple(np.round((np.array(scene.start) - lo) / h).astype(int))
+    t = tuple(np.round((np.array(scene.goal) - lo) / h).astype(int))
+    assert free[s] and free[t]
+    reached = np.zeros_like(free)
+    reached[s] = True
+    front = reached.copy()
+    while front.any():
+        grown = np.zeros_like(front)
+        for ax in range(3):
+            n = front.shape[ax]
+            a, b = [slice(None)] * 3, [slice(None)] * 3
+            a[ax], b[ax] = slice(0, n - 1), slice(1, n)
+            grown[tuple(b)] |= front[tuple(a)]
+            grown[tuple(a)] |= front[tuple(b)]
+        front = grown & free & ~reached
+        reached |= front
+        if reached[t]:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("name", ["demo", "cluttered"])
+def test_builtin_scene_is_solvable(name):
+    assert reachable(load_scene(name), h=0.25)
+
+
+def test_demo_is_not_trivial():
+    s = load_scene("demo")
+    seg = np.linspace(s.start, s.goal, 400)
+    d = box_distances(seg, s.obstacle_geometry()).min(axis=1)
+    assert d.min() < s.vehicle.radius  # the straight line is blocked
+
+
+# ------------------------------------------------------------------ errors
+
+
+def test_unknown_key_top_level(tmp_path):
+    msg = error_of(tmp_path, minimal(colour="red"))
+    assert "scene.yaml" in msg and "unknown key 'colour'" in msg and "top level" in msg
+
+
+def test_unknown_key_in_obstacle(tmp_path):
+    data = minimal()
+    data["obstacles"][0]["colour"] = "red"
+    msg = error_of(tmp_path, data)
+    assert "unknown key 'colour' at obstacles[0]" in msg
+    assert "box" not in msg.split("at obstacles[0]")[0]  # no pydantic tag leaking into the path
+
+
+def test_unknown_key_nested_suggests(tmp_path):
+    msg = error_of(tmp_path, minimal(vehicle={"raduis": 0.4}))
+    assert "unknown key 'raduis' at vehicle" in msg and "'radius'" in msg
+
+
+def test_negative_size(tmp_path):
+    data = minimal()
+    data["obstacles"].append({"type": "box", "center": [1, 2, 3], "size": [1, -2, 1]})
+    msg = error_of(tmp_path, data)
+    assert msg == f"{tmp_path / 'scene.yaml'}: obstacles[1].size: size must be positive, got [1.0, -2.0, 1.0]"
+
+
+def test_nan_in_vector(tmp_path):
+    p = write(tmp_path, yaml.safe_dump(minimal()).replace("- 9\n- 9\n- 1\n", "- 9\n- .nan\n- 1\n"))
+    assert ".nan" in p.read_text()
+    with pytest.raises(SceneError) as ei:
+        load_scene(p)
+    msg = str(ei.value)
+    assert "goal" in msg and "nan" in msg and "finite" in msg
+
+
+def test_inf_in_oriented_box(tmp_path):
+    data = minimal()
+    data["obstacles"].append({"type": "oriented_box", "center": [1, 2, 3], "size": [1, 1, 1], "rpy": [0, 0, float("inf")]})
+    msg = error_of(tmp_path, data)
+    assert "obstacles[1].rpy" in msg and "inf" in msg
+
+
+def test_wrong_vector_length(tmp_path):
+    msg = error_of(tmp_path, minimal(start=[1, 2]))
+    assert "start" in msg and "3 numbers" in msg and "[1, 2]" in msg
+
+
+def test_start_outside(tmp_path):
+    msg = error_of(tmp_path, minimal(start=[25, 5, 1.5]))
+    assert "start [25.0, 5.0, 1.5] is outside the flight volume" in msg
+    assert "[0.0, 0.0, 0.0]" in msg and "[10.0, 10.0, 5.0]" in msg
+
+
+def test_goal_outside(tmp_path):
+    msg = error_of(tmp_path, minimal(goal=[5, 5, -1]))
+    assert "goal [5.0, 5.0, -1.0] is outside the flight volume" in msg
+
+
+def test_both_outside_reported(tmp_path):
+    msg = error_of(tmp_path, minimal(start=[-1, 0, 0], goal=[11, 0, 0]))
+    lines = msg.splitlines()
+    assert len(lines) == 2 and all(line.startswith(f"{tmp_path / 'scene.yaml'}: ") for line in lines)
+    assert "start [-1.0, 0.0, 0.0]" in lines[0] and "goal [11.0, 0.0, 0.0]" in lines[1]
+
+
+def test_missing_mesh_file(tmp_path):
+    data = minimal()
+    data["obstacles"].append({"type": "mesh", "file": "meshes/rock.obj"})
+    msg = error_of(tmp_path, data)
+    assert "obstacles[1].file: mesh file not found:" in msg
+    assert str(tmp_path / "meshes" / "rock.obj") in msg
+
+
+def test_mesh_without_faces(tmp_path):
+    (tmp_path / "empty.obj").write_text("v 0 0 0\nv 1 0 0\n")
+    data = minimal()
+    data["obstacles"].append({"type": "mesh", "file": "empty.obj"})
+    msg = error_of(tmp_path, data)
+    assert "obstacles[1].file" in msg and "empty.obj" in msg
+
+
+def test_unsupported_mesh_format(tmp_path):
+    (tmp_path / "rock.dae").write_text("x")
+    data = minimal()
+    data["obstacles"].append({"type": "mesh", "file": "rock.dae"})
+    assert ".dae" in error_of(tmp_path, data)
+
+
+def test_malformed_yaml_gives_line(tmp_path):
+    msg = error_of(tmp_path, "name: t\nbounds: {min: [0, 0, 0], max: [1, 1, 1]\nstart: [0, 0, 0]\n")
+    assert msg.startswith(f"{tmp_path / 'scene.yaml'}: line 3") and "invalid YAML" in msg
+
+
+def test_top_level_not_mapping(tmp_path):
+    msg = error_of(tmp_path, "- 1\n- 2\n")
+    assert "top level must be a mapping" in msg and "list" in msg
+    assert "empty" in error_of(tmp_path, "", name="empty.yaml")
+
+
+def test_duplicate_key(tmp_path):
+    msg = error_of(tmp_path, "name: t\nname: u\n")
+    assert "duplicate key 'name'" in msg and "line 2" in msg
+
+
+def test_unknown_builtin_name_lists_builtins():
+    with pytest.raises(SceneError) as ei:
+        load_scene("no_such_scene")
+    msg = str(ei.value)
+    assert "'no_such_scene'" in msg and "demo" in msg and "cluttered" in msg
+
+
+def test_missing_scene_file(tmp_path):
+    with pytest.raises(SceneError, match="scene file not found"):
+        load_scene(tmp_path / "nope.yaml")
+
+
+def test_unknown_obstacle_type(tmp_path):
+    data = minimal()
+    data["obstacles"].append({"type": "sphere", "center": [1, 1, 1]})
+    msg = error_of(tmp_path, data)
+    assert "obstacles[1].type" in msg and "'sphere'" in msg and "oriented_box" in msg
+
+
+def test_missing_required_field(tmp_path):
+    data = minimal()
+    del data["bounds"]
+    assert error_of(tmp_path, data) == f"{tmp_path / 'scene.yaml'}: bounds: required key is missing"
+    data = minimal()
+    data["obstacles"].append({"type": "oriented_box", "center": [1, 1, 1], "size": [1, 1, 1]})
+    assert "obstacles[1].rpy: required key is missing" in error_of(tmp_path, data)
+
+
+def test_bad_name_and_scalars(tmp_path):
+    assert "'Demo Scene'" in error_of(tmp_path, minimal(name="Demo Scene"))
+    msg = error_of(tmp_path, minimal(vehicle={"radius": -0.5}))
+    assert "vehicle.radius" in msg and "-0.5" in msg
+    msg = error_of(tmp_path, minimal(goal_tolerance=0))
+    assert "goal_tolerance" in msg and "positive" in msg
+    msg = error_of(tmp_path, minimal(grid={"resolution": "fine"}))
+    assert "grid.resolution" in msg and "'fine'" in msg
+
+
+def test_inverted_bounds(tmp_path):
+    msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0], "max": [10, 0, 5]}))
+    assert msg.startswith(f"{tmp_path / 'scene.yaml'}: bounds: max must be greater than min")
+
+
+def test_scene_error_is_value_error():
+    assert issubclass(SceneError, ValueError)
+    with pytest.raises(ValueError):
+        parse_scene(minimal(colour=1))
+
+
+# ------------------------------------------------------------- defaults etc.
+
+
+def test_defaults_and_nulls():
+    s = parse_scene(minimal(obstacles=None, planners=None))
+    assert s.description == "" and s.vehicle.radius == 0.5 and s.goal_tolerance == 0.5
+    assert s.grid.resolution == 0.1 and s.obstacles == [] and s.planners == {}
+    g = s.obstacle_geometry()
+    assert g.box_centers.shape == (0, 3) and g.box_rotations.shape == (0, 3, 3) and g.mesh_vertices == []
+
+
+def test_preset_is_a_copy():
+    s = parse_scene(minimal(planners={"prm": {"n_samples": 10, "radii": [1, 2]}}))
+    p = s.preset("prm")
+    assert p == {"n_samples": 10, "radii": [1, 2]}
+    p["radii"].append(3)
+    assert s.preset("prm")["radii"] == [1, 2]
+    assert s.preset("gprm") == {}
+
+
+def test_scene_is_frozen_and_replace_revalidates():
+    s = load_scene("demo")
+    with pytest.raises(Exception):
+        s.start = (0.0, 0.0, 0.0)  # type: ignore[misc]
+    t = s.replace(start=[3, 6, 2])
+    assert t.start == (3.0, 6.0, 2.0) and t.source == s.source and t.obstacles == s.obstacles
+    with pytest.raises(SceneError, match="start"):
+        s.replace(start=[100, 0, 0])
+
+
+# --------------------------------------------------------------- geometry
+
+
+def test_rpy_yaw_90_maps_x_to_y():
+    R = rpy_to_matrix([0, 0, 90])
+    assert np.allclose(R @ [1, 0, 0], [0, 1, 0])
+    s = parse_scene(minimal(obstacles=[
+        {"type": "oriented_box", "center": [5, 5, 1], "size": [4, 1, 1], "rpy": [0, 0, 90]},
+        {"type": "box", "center": [2, 2, 1], "size": [1, 1, 1]},
+    ]))
+    g = s.obstacle_geometry()
+    assert np.allclose(g.box_rotations[0] @ [1, 0, 0], [0, 1, 0])
+    assert np.allclose(g.box_rotations[1], np.eye(3))
+    assert np.allclose(g.box_half_extents[0], [2, 0.5, 0.5])
+    corners = g.box_corners()[0]
+    # the long side (x in the body) now runs along world y
+    assert np.allclose(corners.min(0), [4.5, 3, 0.5]) and np.allclose(corners.max(0), [5.5, 7, 1.5])
+
+
+def test_rpy_convention_zyx():
+    # R = Rz(yaw) Ry(pitch) Rx(roll): roll first (about x), then pitch, then yaw
+    R = rpy_to_matrix([90, 0, 90])
+    assert np.allclose(R @ [0, 1, 0], [0, 0, 1])  # Rx(90) sends y to z; Rz leaves z
+    assert np.allclose(R @ [1, 0, 0], [0, 1, 0])
+    assert np.allclose(rpy_to_matrix([0, 90, 0]) @ [1, 0, 0], [0, 0, -1])
+
+
+@given(st.tuples(*[st.floats(-360, 360, allow_nan=False)] * 3))
+@settings(max_examples=50, deadline=None)
+def test_rpy_is_rotation(rpy):
+    R = rpy_to_matrix(rpy)
+    assert np.allclose(R @ R.T, np.eye(3), atol=1e-12) and np.isclose(np.linalg.det(R), 1.0)
+
+
+def test_mesh_vertices_transformed(tmp_path):
+    (tmp_path / "tetra.obj").write_text(TETRA_OBJ)
+    data = minimal(obstacles=[{"type": "mesh", "file": "tetra.obj", "scale": 2.0,
+                               "translation": [5, 5, 1], "rpy": [0, 0, 90]}])
+    s = load_scene(write(tmp_path, data))
+    g = s.obstacle_geometry()
+    assert g.n_boxes == 0 and g.n_meshes == 1 and list(g.mesh_obstacle_index) == [0]
+    v, t = g.mesh_vertices[0], g.mesh_triangles[0]
+    assert t.dtype == np.uint32 and t.shape == (4, 3)
+    # body (1,0,0) -> scaled (2,0,0) -> yaw 90 (0,2,0) -> + (5,5,1)
+    expected = {(5.0, 5.0, 1.0), (5.0, 7.0, 1.0), (3.0, 5.0, 1.0), (5.0, 5.0, 3.0)}
+    got = {tuple(np.round(p, 9) + 0.0) for p in v}
+    assert got == expected
+    assert isinstance(s.obstacles[0], MeshObstacle) and s.obstacles[0].path == tmp_path / "tetra.obj"
+
+
+def test_geometry_cached_and_meshes_loaded_once(tmp_path, monkeypatch):
+    import trimesh
+
+    (tmp_path / "tetra.obj").write_text(TETRA_OBJ)
+    calls = []
+    real = trimesh.load
+    monkeypatch.setattr(trimesh, "load", lambda *a, **k: calls.append(a) or real(*a, **k))
+    scenario._load_mesh_cached.cache_clear()
+    p = write(tmp_path, minimal(obstacles=[{"type": "mesh", "file": "tetra.obj"}] * 2))
+    s = load_scene(p)
+    g = s.obstacle_geometry()
+    assert s.obstacle_geometry() is g
+    load_scene(p).obstacle_geometry()
+    assert len(calls) == 1
+    with pytest.raises(ValueError):
+        g.box_centers[...] = 0  # read-only
+
+
+# ----------------------------------------------------------------- dump
+
+
+def _same_scene(a: Scene, b: Scene):
+    da, db = a.model_dump(), b.model_dump()
+    for d in (da, db):
+        for o in d["obstacles"]:
+            o.pop("file", None)
+    assert da == db
+    ga, gb = a.obstacle_geometry(), b.obstacle_geometry()
+    for f in ("box_centers", "box_half_extents", "box_rotations"):
+        assert np.array_equal(getattr(ga, f), getattr(gb, f))
+    for x, y in zip(ga.mesh_vertices + ga.mesh_triangles, gb.mesh_vertices + gb.mesh_triangles):
+        assert np.array_equal(x, y)
+    assert [o.path for o in a.obstacles if o.type == "mesh"] == [o.path for o in b.obstacles if o.type == "mesh"]
+
+
+@pytest.mark.parametrize("name", ["demo", "cluttered"])
+def test_dump_roundtrip_elsewhere(tmp_path, name):
+    s = load_scene(name)
+    out = s.dump(tmp_path / "sub" / f"{name}.yaml")
+    t = load_scene(out)
+    _same_scene(s, t)
+    assert t.source == out.resolve()
+
+
+def test_dump_roundtrip_same_folder_keeps_relative_mesh_path(tmp_path):
+    shutil.copytree(SCENARIOS / "meshes", tmp_path / "meshes")
+    shutil.copy(SCENARIOS / "demo.yaml", tmp_path / "demo.yaml")
+    s = load_scene(tmp_path / "demo.yaml")
+    out = s.dump(tmp_path / "again.yaml")
+    assert "file: meshes/rock.obj" in out.read_text()
+    _same_scene(s, load_scene(out))
+
+
+box_st = st.fixed_dictionaries({
+    "type": st.just("oriented_box"),
+    "center": st.lists(st.floats(-50, 50, allow_nan=False), min_size=3, max_size=3),
+    "size": st.lists(st.floats(0.01, 10), min_size=3, max_size=3),
+    "rpy": st.lists(st.floats(-180, 180), min_size=3, max_size=3),
+})
+
+
+@given(st.lists(box_st, max_size=5), st.text("abcdef xyz\n:#'\"", max_size=20))
+@settings(max_examples=30, deadline=None)
+def test_dump_roundtrip_property(tmp_path_factory, boxes, description):
+    s = parse_scene(minimal(obstacles=boxes, description=description, planners={"x": {"a": 1.5, "b": [1, 2]}}))
+    out = s.dump(tmp_path_factory.mktemp("rt") / "s.yaml")
+    assert load_scene(out).model_dump() == s.model_dump()
+
+
+# ------------------------------------------------------------------- hygiene
+
+
+@pytest.mark.parametrize("module", ["scenario.py", "viz.py"])
+def test_no_core_import(module):
+    src = (Path(scenario.__file__).parent / module).read_text()
+    for node in ast.walk(ast.parse(src)):
+        if isinstance(node, ast.ImportFrom):
+            assert "_core" not in (node.module or "").split(".")
+            assert all(a.name != "_core" for a in node.names)
+        if isinstance(node, ast.Import):
+            assert all("_core" not in a.name.split(".") for a in node.names)

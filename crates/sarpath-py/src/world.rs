@@ -1,0 +1,205 @@
+//! The scene's obstacles, the exact checker and the planners' voxel grid.
+
+use std::sync::Arc;
+
+use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use sarpath_core::exact::ExactChecker as CoreExact;
+use sarpath_core::grid::{CollisionWorld, VoxelGrid as CoreGrid};
+use sarpath_core::obstacles::ObstacleSet;
+
+use crate::convert::{aabb, pairs, rows, value_error};
+
+/// The ground-truth obstacles of a scene.
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct Obstacles {
+    pub inner: Arc<ObstacleSet>,
+}
+
+#[pymethods]
+impl Obstacles {
+    /// Boxes as centres (N,3), half extents (N,3) and rotation matrices
+    /// (N,3,3); meshes as lists of world-frame vertices (V,3), triangles
+    /// (F,3) and whether each is closed (solid).
+    #[new]
+    fn new(
+        box_centers: PyReadonlyArray2<f64>,
+        box_half_extents: PyReadonlyArray2<f64>,
+        box_rotations: PyReadonlyArray3<f64>,
+        mesh_vertices: Vec<PyReadonlyArray2<f64>>,
+        mesh_triangles: Vec<PyReadonlyArray2<u32>>,
+        mesh_solid: Vec<bool>,
+    ) -> PyResult<Self> {
+        let centers = rows(&box_centers.as_array(), "box_centers")?;
+        let halves = rows(&box_half_extents.as_array(), "box_half_extents")?;
+        let rots = box_rotations.as_array();
+        if halves.len() != centers.len() || rots.shape() != [centers.len(), 3, 3] {
+            return Err(value_error("box arrays differ in length or rotations are not (N,3,3)"));
+        }
+        if mesh_vertices.len() != mesh_triangles.len() || mesh_solid.len() != mesh_vertices.len() {
+            return Err(value_error("mesh lists differ in length"));
+        }
+        let mut set = ObstacleSet::new();
+        for (i, (c, h)) in centers.into_iter().zip(halves).enumerate() {
+            let mut r = [[0.0; 3]; 3];
+            for (row, out) in r.iter_mut().enumerate() {
+                for (col, v) in out.iter_mut().enumerate() {
+                    *v = rots[[i, row, col]];
+                }
+            }
+            set.add_box(c, h, r).map_err(value_error)?;
+        }
+        for ((v, t), solid) in mesh_vertices.iter().zip(&mesh_triangles).zip(mesh_solid) {
+            let verts = rows(&v.as_array(), "mesh vertices")?;
+            let t = t.as_array();
+            if t.ncols() != 3 {
+                return Err(value_error("mesh triangles must have shape (F, 3)"));
+            }
+            let tris = t.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+            set.add_mesh(verts, tris, solid).map_err(value_error)?;
+        }
+        Ok(Self { inner: Arc::new(set) })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+}
+
+/// The independent exact checker (true shapes, vehicle radius).
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct ExactChecker {
+    pub inner: CoreExact,
+}
+
+#[pymethods]
+impl ExactChecker {
+    #[new]
+    fn new(obstacles: &Obstacles, bounds_min: [f64; 3], bounds_max: [f64; 3], radius: f64) -> Self {
+        Self { inner: CoreExact::new(obstacles.inner.clone(), aabb(bounds_min, bounds_max), radius) }
+    }
+
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.inner.radius
+    }
+
+    /// Per segment: distance from the vehicle centre's path to the nearest
+    /// obstacle surface (inf with no obstacles).
+    fn segments_distance<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let segs = pairs(a, b)?;
+        let out: Vec<f64> =
+            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_distance(a, b)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// Per segment: inside the flight volume and clear of every obstacle by
+    /// more than the radius.
+    fn segments_free<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let segs = pairs(a, b)?;
+        let out: Vec<bool> =
+            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_free(a, b)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+}
+
+/// The planners' collision world: an inflated voxel grid.
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct VoxelGrid {
+    pub inner: Arc<CoreGrid>,
+}
+
+#[pymethods]
+impl VoxelGrid {
+    #[staticmethod]
+    fn from_obstacles(
+        py: Python<'_>,
+        obstacles: &Obstacles,
+        bounds_min: [f64; 3],
+        bounds_max: [f64; 3],
+        resolution: f64,
+        radius: f64,
+    ) -> PyResult<Self> {
+        let set = obstacles.inner.clone();
+        let grid = py
+            .detach(|| CoreGrid::from_obstacles(&set, aabb(bounds_min, bounds_max), resolution, radius))
+            .map_err(value_error)?;
+        Ok(Self { inner: Arc::new(grid) })
+    }
+
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.resolution
+    }
+
+    #[getter]
+    fn origin(&self) -> [f64; 3] {
+        self.inner.origin.to_array()
+    }
+
+    /// Voxel counts along x, y, z.
+    #[getter]
+    fn dims(&self) -> [usize; 3] {
+        self.inner.dims
+    }
+
+    fn occupied_count(&self) -> usize {
+        self.inner.occupied_count()
+    }
+
+    /// Occupancy as a uint8 array indexed `[z, y, x]`.
+    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
+        let [nx, ny, nz] = self.inner.dims;
+        numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), self.inner.cells().to_vec())
+            .expect("grid dims")
+            .into_pyarray(py)
+    }
+
+    fn points_free<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let pts = rows(&p.as_array(), "points")?;
+        let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| self.inner.point_free(p)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    fn segments_free<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let segs = pairs(a, b)?;
+        let out: Vec<bool> =
+            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_free(a, b)).collect());
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// Segments checked only over their part inside the box `area`.
+    fn segments_free_within<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+        area_min: [f64; 3],
+        area_max: [f64; 3],
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let segs = pairs(a, b)?;
+        let area = aabb(area_min, area_max);
+        let out: Vec<bool> = py.detach(|| {
+            segs.par_iter().map(|&(a, b)| self.inner.segment_free_within(a, b, &area)).collect()
+        });
+        Ok(PyArray1::from_vec(py, out))
+    }
+}
+

@@ -11,6 +11,9 @@ use rayon::prelude::*;
 use crate::geometry::{Aabb, Vec3};
 use crate::obstacles::ObstacleSet;
 
+/// Side of a brick of voxels stored together.
+const BRICK: usize = 8;
+
 /// Slack against rounding in the marking test and the traversal.
 const EPS: f64 = 1e-9;
 
@@ -35,8 +38,12 @@ pub struct VoxelGrid {
     pub dims: [usize; 3],
     /// The flight volume; points outside it are blocked.
     pub bounds: Aabb,
-    /// One byte per voxel, x fastest: 1 = occupied.
-    pub cells: Vec<u8>,
+    /// One bit per voxel, set = occupied, in 8 x 8 x 8 bricks of one cache
+    /// line each: a segment's walk touches a few lines instead of one per
+    /// voxel, and a 30 x 30 x 5 m grid fits in the L2 cache.
+    cells: Vec<u64>,
+    /// Bricks along x, y, z.
+    bricks: [usize; 3],
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -68,12 +75,14 @@ impl VoxelGrid {
         if total > 2_000_000_000 {
             return Err(GridError::TooLarge(total));
         }
+        let bricks = dims.map(|d| d.div_ceil(BRICK));
         Ok(Self {
             origin: bounds.min,
             resolution,
             dims,
             bounds,
-            cells: vec![0; total as usize],
+            cells: vec![0; bricks.iter().product::<usize>() * BRICK],
+            bricks,
         })
     }
 
@@ -86,7 +95,7 @@ impl VoxelGrid {
     ) -> Result<Self, GridError> {
         let mut grid = Self::empty(bounds, resolution)?;
         let reach = radius + grid.half_diagonal() + EPS;
-        let marked: Vec<Vec<usize>> = obstacles
+        let marked: Vec<Vec<[usize; 3]>> = obstacles
             .obstacles
             .par_iter()
             .map(|o| {
@@ -99,7 +108,7 @@ impl VoxelGrid {
                         for x in lo[0]..=hi[0] {
                             let c = grid.center([x, y, z]);
                             if o.distance_to_point(c) <= reach {
-                                hits.push(grid.linear([x, y, z]));
+                                hits.push([x, y, z]);
                             }
                         }
                     }
@@ -107,8 +116,8 @@ impl VoxelGrid {
                 hits
             })
             .collect();
-        for i in marked.into_iter().flatten() {
-            grid.cells[i] = 1;
+        for v in marked.into_iter().flatten() {
+            grid.set_occupied(v, true);
         }
         Ok(grid)
     }
@@ -122,9 +131,27 @@ impl VoxelGrid {
             + (Vec3::new(v[0] as f64, v[1] as f64, v[2] as f64) + Vec3::splat(0.5)) * self.resolution
     }
 
+    /// Word index in `cells` and bit mask of voxel `v`.
     #[inline]
-    pub fn linear(&self, v: [usize; 3]) -> usize {
-        v[0] + self.dims[0] * (v[1] + self.dims[1] * v[2])
+    fn slot(&self, v: [usize; 3]) -> (usize, u64) {
+        let brick = (v[0] / BRICK) + self.bricks[0] * ((v[1] / BRICK) + self.bricks[1] * (v[2] / BRICK));
+        (brick * BRICK + v[2] % BRICK, 1u64 << ((v[0] % BRICK) + BRICK * (v[1] % BRICK)))
+    }
+
+    /// Whether voxel `v` (inside the grid) is occupied.
+    #[inline]
+    pub fn occupied(&self, v: [usize; 3]) -> bool {
+        let (w, bit) = self.slot(v);
+        self.cells[w] & bit != 0
+    }
+
+    pub fn set_occupied(&mut self, v: [usize; 3], occupied: bool) {
+        let (w, bit) = self.slot(v);
+        if occupied {
+            self.cells[w] |= bit;
+        } else {
+            self.cells[w] &= !bit;
+        }
     }
 
     /// The voxel holding `p`, unclamped (may lie outside the grid).
@@ -156,20 +183,30 @@ impl VoxelGrid {
         if v.iter().zip(self.dims).any(|(&c, d)| c < 0 || c >= d as i64) {
             return true;
         }
-        self.cells[self.linear([v[0] as usize, v[1] as usize, v[2] as usize])] != 0
+        self.occupied([v[0] as usize, v[1] as usize, v[2] as usize])
     }
 
     pub fn occupied_count(&self) -> usize {
-        self.cells.iter().filter(|&&c| c != 0).count()
+        self.cells.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    fn in_grid(&self, v: [i64; 3]) -> bool {
+        v.iter().zip(self.dims).all(|(&c, d)| c >= 0 && c < d as i64)
     }
 
     /// Exact voxel traversal (Amanatides & Woo) of segment `a`-`b`: true when
     /// every voxel it crosses is free. The step count per axis is fixed in
-    /// advance, so rounding can never make the walk overshoot or loop.
+    /// advance, so rounding can never make the walk overshoot or loop, and
+    /// the walk stays in the index box of its end voxels: bounds are checked
+    /// there only.
     fn traverse_free(&self, a: Vec3, b: Vec3) -> bool {
-        let mut v = self.voxel_of(a);
+        let start = self.voxel_of(a);
         let end = self.voxel_of(b);
-        if self.occupied_voxel(v) {
+        if !(self.in_grid(start) && self.in_grid(end)) {
+            return false;
+        }
+        let mut v = start.map(|c| c as usize);
+        if self.occupied(v) {
             return false;
         }
         let d = b - a;
@@ -178,34 +215,42 @@ impl VoxelGrid {
         let mut t_max = [f64::INFINITY; 3];
         let mut t_delta = [f64::INFINITY; 3];
         for axis in 0..3 {
-            remaining[axis] = (end[axis] - v[axis]).abs();
-            step[axis] = (end[axis] - v[axis]).signum();
-            if remaining[axis] > 0 && d[axis] != 0.0 {
+            let delta = end[axis] - start[axis];
+            remaining[axis] = delta.abs();
+            step[axis] = delta.signum();
+            // delta != 0 implies d[axis] != 0: equal coordinates floor alike.
+            if delta != 0 {
                 let boundary = self.origin[axis]
-                    + (v[axis] + (step[axis] > 0) as i64) as f64 * self.resolution;
+                    + (start[axis] + (delta > 0) as i64) as f64 * self.resolution;
                 t_max[axis] = (boundary - a[axis]) / d[axis];
                 t_delta[axis] = self.resolution / d[axis].abs();
             }
         }
         let total: i64 = remaining.iter().sum();
         for _ in 0..total {
-            let axis = (0..3)
-                .filter(|&i| remaining[i] > 0)
-                .min_by(|&i, &j| t_max[i].total_cmp(&t_max[j]))
-                .expect("steps remain");
-            v[axis] += step[axis];
+            let first = (t_max[1] < t_max[0]) as usize;
+            let axis = if t_max[2] < t_max[first] { 2 } else { first };
+            v[axis] = (v[axis] as i64 + step[axis]) as usize;
             remaining[axis] -= 1;
-            t_max[axis] += t_delta[axis];
-            if self.occupied_voxel(v) {
+            t_max[axis] = if remaining[axis] == 0 { f64::INFINITY } else { t_max[axis] + t_delta[axis] };
+            if self.occupied(v) {
                 return false;
             }
         }
         true
     }
 
-    /// Occupancy as a flat array (x fastest) for inspection and figures.
-    pub fn cells(&self) -> &[u8] {
-        &self.cells
+    /// Occupancy as a flat array, x fastest then y then z, for inspection
+    /// and figures.
+    pub fn occupancy_xyz(&self) -> Vec<u8> {
+        let [nx, ny, nz] = self.dims;
+        let mut out = Vec::with_capacity(nx * ny * nz);
+        for z in 0..nz {
+            for y in 0..ny {
+                out.extend((0..nx).map(|x| self.occupied([x, y, z]) as u8));
+            }
+        }
+        out
     }
 }
 

@@ -5,7 +5,6 @@ use std::num::NonZero;
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use ordered_float::OrderedFloat;
-use rayon::prelude::*;
 
 use crate::geometry::Vec3;
 
@@ -28,7 +27,7 @@ impl Roadmap {
         nodes: Vec<Vec3>,
         k: usize,
         radius: f64,
-        edge_free: impl Fn(Vec3, Vec3) -> bool + Sync,
+        edge_free: impl Fn(Vec3, Vec3) -> bool,
     ) -> Self {
         let n = nodes.len();
         let mut adjacency = vec![Vec::new(); n];
@@ -38,34 +37,31 @@ impl Roadmap {
         let points: Vec<[f64; 3]> = nodes.iter().map(|p| p.to_array()).collect();
         let tree: ImmutableKdTree<f64, 3> =
             ImmutableKdTree::new_from_slice(&points).expect("finite node coordinates");
-        let max_sq = if radius.is_finite() { radius * radius } else { f64::MAX };
+        let max_sq = radius * radius;
         let want = NonZero::new(k + 1).expect("k + 1 > 0");
-        let mut pairs: Vec<(u32, u32)> = points
-            .iter()
-            .enumerate()
-            .flat_map(|(i, p)| {
-                tree.query(p)
-                    .nearest_n::<SquaredEuclidean<f64>>(want)
-                    .within(max_sq)
-                    .execute()
+        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(n * k);
+        for (i, p) in points.iter().enumerate() {
+            let found = if radius.is_finite() {
+                tree.query(p).nearest_n::<SquaredEuclidean<f64>>(want).within(max_sq).execute()
+            } else {
+                tree.query(p).nearest_n::<SquaredEuclidean<f64>>(want).execute()
+            };
+            pairs.extend(
+                found
                     .into_iter()
                     .map(|r| r.item as usize)
-                    .filter(move |&j| j != i)
+                    .filter(|&j| j != i)
                     .take(k)
-                    .map(move |j| (i.min(j) as u32, i.max(j) as u32))
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+                    .map(|j| (i.min(j) as u32, i.max(j) as u32)),
+            );
+        }
         pairs.sort_unstable();
         pairs.dedup();
-        let kept: Vec<bool> = pairs
-            .par_iter()
-            .with_min_len(64)
-            .map(|&(i, j)| edge_free(nodes[i as usize], nodes[j as usize]))
-            .collect();
+        // Sequential on purpose: one iteration is ~1 ms, below what pays for
+        // a thread hand-off; parallelism belongs to runs (many seeds) instead.
         let mut edges_kept = 0;
-        for (&(i, j), ok) in pairs.iter().zip(kept) {
-            if ok {
+        for &(i, j) in &pairs {
+            if edge_free(nodes[i as usize], nodes[j as usize]) {
                 let len = nodes[i as usize].distance(nodes[j as usize]);
                 adjacency[i as usize].push((j, len));
                 adjacency[j as usize].push((i, len));

@@ -162,7 +162,7 @@ impl VoxelGrid {
     /// Occupancy as a uint8 array indexed `[z, y, x]`.
     fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
         let [nx, ny, nz] = self.inner.dims;
-        numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), self.inner.cells().to_vec())
+        numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), self.inner.occupancy_xyz())
             .expect("grid dims")
             .into_pyarray(py)
     }

@@ -53,7 +53,7 @@ pub(crate) fn connect_and_search(
     nodes: Vec<Vec3>,
     k: usize,
     radius: f64,
-    edge_free: impl Fn(Vec3, Vec3) -> bool + Sync,
+    edge_free: impl Fn(Vec3, Vec3) -> bool,
     mut stats: PlanStats,
     started: Instant,
 ) -> (Roadmap, PlanOutcome) {

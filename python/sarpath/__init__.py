@@ -8,13 +8,15 @@ Quick start::
 """
 
 from sarpath.loop import FlightResult, LoopLimits, fly
-from sarpath.planning import ParameterError, PrmParams, planner_params
+from sarpath.planning import GprmParams, ParameterError, PprmParams, PrmParams, planner_params
 from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
 
 __all__ = [
     "FlightResult",
+    "GprmParams",
     "LoopLimits",
     "ParameterError",
+    "PprmParams",
     "PrmParams",
     "Scene",
     "SceneError",

@@ -45,6 +45,8 @@ class Iteration:
     path_length: float | None
     stats: dict[str, Any]
     reason: str | None = None
+    #: PPRM only: particles used, paths found, weights, resampled, carried
+    pprm: dict[str, Any] | None = None
 
 
 @dataclass
@@ -100,6 +102,7 @@ def fly(
     check_seed(seed)
     if not isinstance(params, PlannerParams):
         params = planner_params(planner, scene.preset(planner), params)
+    params.check_fits(scene)
     truth = GroundTruth.of(scene)
     grid = ground_truth_grid(truth)
     check_endpoints(truth, grid)
@@ -132,7 +135,8 @@ def _run(scene, truth, grid, params, seed, limits) -> FlightResult:
         dt = time.perf_counter() - t
         times.append(dt)
         if not plan["ok"]:
-            log.append(Iteration(position.tolist(), False, None, dt, None, plan["stats"], plan["reason"]))
+            log.append(Iteration(position.tolist(), False, None, dt, None, plan["stats"], plan["reason"],
+                                 plan.get("pprm")))
             failures_in_a_row += 1
             if failures_in_a_row >= limits.max_consecutive_failures:
                 reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan['reason']})"
@@ -140,7 +144,8 @@ def _run(scene, truth, grid, params, seed, limits) -> FlightResult:
             continue
         failures_in_a_row = 0
         waypoint = plan["path"][1]
-        log.append(Iteration(position.tolist(), True, waypoint.tolist(), dt, plan["length"], plan["stats"]))
+        log.append(Iteration(position.tolist(), True, waypoint.tolist(), dt, plan["length"], plan["stats"],
+                             pprm=plan.get("pprm")))
         gap = float(truth.segments_distance(position, waypoint)[0]) - scene.vehicle.radius
         min_gap = min(min_gap, gap)
         distance += float(np.linalg.norm(waypoint - position))

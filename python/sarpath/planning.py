@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from sarpath import _core
 
@@ -32,6 +32,9 @@ class PlannerParams(BaseModel):
 
     def build(self, seed: int) -> _core.Planner:
         raise NotImplementedError
+
+    def check_fits(self, scene) -> None:
+        """Raise ParameterError when the parameters cannot work in `scene`."""
 
     def table(self) -> list[tuple[str, str]]:
         return [(label, _show(getattr(self, f))) for label, f in self.table_rows]
@@ -75,7 +78,89 @@ class PrmParams(PlannerParams):
                                  _inf(self.area_margin), seed)
 
 
-PLANNERS: dict[str, type[PlannerParams]] = {p.name: p for p in (PrmParams,)}
+class GprmParams(PlannerParams):
+    """GPRM (thesis algorithms 5-6): samples on a grid centred on the vehicle."""
+
+    name: ClassVar[str] = "gprm"
+    title: ClassVar[str] = "GPRM"
+    table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("Samples per cell", "samples_per_cell"),
+        ("Neighbours", "k_neighbours"),
+        ("Grid (X*Y cells)", "grid_cells"),
+        ("Cell size (m)", "cell_size"),
+    )
+
+    grid_cells: tuple[int, int] = Field((12, 24), description="cells along X and Y, e.g. 12x24")
+    cell_size: float = Field(1.0, gt=0, le=1000, allow_inf_nan=False, description="side of a cell in m")
+    samples_per_cell: int = Field(1, ge=1, le=10_000)
+    k_neighbours: int = Field(15, ge=1, le=10_000)
+    radius: float | None = Field(None, gt=0, allow_inf_nan=False)
+    area_margin: float | None = Field(None, ge=0, allow_inf_nan=False)
+
+    @field_validator("grid_cells", mode="before")
+    @classmethod
+    def _parse_cells(cls, v: Any) -> Any:
+        if isinstance(v, str):
+            parts = v.lower().replace("*", "x").split("x")
+            if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+                raise ValueError(f"grid_cells must look like 12x24, got {v!r}")
+            return tuple(int(p) for p in parts)
+        return v
+
+    @field_validator("grid_cells")
+    @classmethod
+    def _positive_cells(cls, v: tuple[int, int]) -> tuple[int, int]:
+        if min(v) < 1 or v[0] * v[1] > 1_000_000:
+            raise ValueError(f"grid_cells needs 1 to 1e6 cells with at least one along X and Y, got {v[0]}x{v[1]}")
+        return v
+
+    def check_fits(self, scene) -> None:
+        n, m = self.grid_cells
+        width = min(n, m) * self.cell_size
+        if width < 2 * scene.vehicle.radius:
+            raise ParameterError(
+                f"gprm.grid_cells {n}x{m} of {self.cell_size:g} m is {width:g} m across, narrower than "
+                f"the vehicle ({2 * scene.vehicle.radius:g} m): the grid does not fit the vehicle")
+        ext = scene.bounds.extent
+        if n * self.cell_size > 10 * ext[0] or m * self.cell_size > 10 * ext[1]:
+            raise ParameterError(
+                f"gprm.grid_cells {n}x{m} of {self.cell_size:g} m spans {n * self.cell_size:g} x "
+                f"{m * self.cell_size:g} m, over ten times the flight volume ({ext[0]:g} x {ext[1]:g} m)")
+
+    def build(self, seed: int) -> _core.Planner:
+        return _core.Planner.gprm(self.grid_cells, self.cell_size, self.samples_per_cell, self.k_neighbours,
+                                  _inf(self.radius), _inf(self.area_margin), seed)
+
+
+class PprmParams(PlannerParams):
+    """PPRM (thesis algorithm 7): PRM crossed with a particle filter."""
+
+    name: ClassVar[str] = "pprm"
+    title: ClassVar[str] = "PPRM"
+    table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("Samples", "initial_samples"),
+        ("Neighbours", "k_neighbours"),
+        ("Paths", "n_paths"),
+        ("Accept probability", "accept_probability"),
+        ("Min particles", "min_particles"),
+        ("Jitter (m)", "jitter"),
+    )
+
+    initial_samples: int = Field(50, ge=1, le=10_000_000, description="uniform particles when (re)sampling")
+    k_neighbours: int = Field(10, ge=1, le=10_000)
+    n_paths: int = Field(2, ge=1, le=1000, description="k shortest loopless paths (Yen)")
+    accept_probability: float = Field(0.5, ge=0, le=1, allow_inf_nan=False)
+    min_particles: int = Field(1, ge=0, le=10_000_000, description="resample below this many carried particles")
+    jitter: float = Field(0.0, ge=0, le=100, allow_inf_nan=False, description="std of carried-particle jitter (m)")
+    radius: float | None = Field(None, gt=0, allow_inf_nan=False)
+    area_margin: float | None = Field(None, ge=0, allow_inf_nan=False)
+
+    def build(self, seed: int) -> _core.Planner:
+        return _core.Planner.pprm(self.initial_samples, self.k_neighbours, self.n_paths, self.accept_probability,
+                                  self.min_particles, self.jitter, _inf(self.radius), _inf(self.area_margin), seed)
+
+
+PLANNERS: dict[str, type[PlannerParams]] = {p.name: p for p in (PrmParams, GprmParams, PprmParams)}
 
 
 def _coerce(text: Any) -> Any:

@@ -4,7 +4,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use sarpath_core::grid::{CollisionWorld, VoxelGrid as CoreGrid};
-use sarpath_core::planner::{PlanOutcome, PlanStats, Planner as CorePlanner, Prm, PrmParams};
+use sarpath_core::planner::{
+    Gprm, GprmParams, PlanOutcome, PlanStats, Planner as CorePlanner, Pprm, PprmParams, PprmStats, Prm, PrmParams,
+};
 
 use crate::convert::{points_out, value_error, vec3};
 use crate::world::VoxelGrid;
@@ -23,6 +25,16 @@ fn stats_dict<'py>(py: Python<'py>, s: &PlanStats) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
+fn pprm_dict<'py>(py: Python<'py>, s: &PprmStats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("particles_used", s.particles_used)?;
+    d.set_item("paths_found", s.paths_found)?;
+    d.set_item("weights", s.weights.clone())?;
+    d.set_item("resampled", s.resampled)?;
+    d.set_item("particles_carried", s.particles_carried)?;
+    Ok(d)
+}
+
 /// A stateful planner; one instance per flight.
 #[pyclass(module = "sarpath._core")]
 pub struct Planner {
@@ -38,8 +50,49 @@ impl Planner {
         Ok(Self { inner: Box::new(Prm::new(params, seed).map_err(value_error)?) })
     }
 
+    #[staticmethod]
+    #[pyo3(signature = (grid_cells, cell_size, samples_per_cell, k_neighbours, radius, area_margin, seed))]
+    fn gprm(
+        grid_cells: (usize, usize),
+        cell_size: f64,
+        samples_per_cell: usize,
+        k_neighbours: usize,
+        radius: f64,
+        area_margin: f64,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let params = GprmParams { grid_cells, cell_size, samples_per_cell, k_neighbours, radius, area_margin };
+        Ok(Self { inner: Box::new(Gprm::new(params, seed).map_err(value_error)?) })
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (initial_samples, k_neighbours, n_paths, accept_probability, min_particles, jitter, radius, area_margin, seed))]
+    fn pprm(
+        initial_samples: usize,
+        k_neighbours: usize,
+        n_paths: usize,
+        accept_probability: f64,
+        min_particles: usize,
+        jitter: f64,
+        radius: f64,
+        area_margin: f64,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let params = PprmParams {
+            initial_samples,
+            k_neighbours,
+            n_paths,
+            accept_probability,
+            min_particles,
+            jitter,
+            radius,
+            area_margin,
+        };
+        Ok(Self { inner: Box::new(Pprm::new(params, seed).map_err(value_error)?) })
+    }
+
     /// Plan from `start` to `goal`: a dict with `ok`, `path` (N,3), `length`,
-    /// `reason` (when not ok) and `stats`.
+    /// `reason` (when not ok), `stats` and, for PPRM, `pprm`.
     fn plan<'py>(
         &mut self,
         py: Python<'py>,
@@ -66,6 +119,9 @@ impl Planner {
                 d.set_item("reason", f.reason)?;
                 d.set_item("stats", stats_dict(py, &f.stats)?)?;
             }
+        }
+        if let Some(p) = self.inner.pprm_stats() {
+            d.set_item("pprm", pprm_dict(py, p)?)?;
         }
         Ok(d)
     }

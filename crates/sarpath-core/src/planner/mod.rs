@@ -7,8 +7,12 @@ use std::time::Instant;
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 
+pub mod gprm;
+pub mod pprm;
 pub mod prm;
 
+pub use gprm::{Gprm, GprmParams};
+pub use pprm::{Pprm, PprmParams, PprmStats};
 pub use prm::{Prm, PrmParams};
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -42,6 +46,11 @@ pub type PlanOutcome = Result<Plan, PlanFailure>;
 
 pub trait Planner: Send + Sync {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome;
+
+    /// PPRM's particle bookkeeping of the last iteration.
+    fn pprm_stats(&self) -> Option<&PprmStats> {
+        None
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -1,0 +1,167 @@
+//! GPRM, the thesis' algorithms 5-6: samples spread over a grid of `n x m`
+//! cells centred on the vehicle (each cell a column over the flight area's
+//! height), obstacles counted only inside the grid area `eG`, the goal always
+//! a node, Dijkstra.
+
+use std::time::Instant;
+
+use super::prm::connect_and_search;
+use super::{environment_area, require, secs, ParamError, PlanOutcome, PlanStats, Planner};
+use crate::geometry::{Aabb, Vec3};
+use crate::grid::CollisionWorld;
+use crate::sampling::{seeded, uniform_in, PlannerRng};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GprmParams {
+    /// Cells along X and along Y (the thesis' `numG = (n, m)`).
+    pub grid_cells: (usize, usize),
+    /// Side of a cell in metres (`sizeG`).
+    pub cell_size: f64,
+    pub samples_per_cell: usize,
+    pub k_neighbours: usize,
+    pub radius: f64,
+    pub area_margin: f64,
+}
+
+impl Default for GprmParams {
+    fn default() -> Self {
+        Self {
+            grid_cells: (12, 24),
+            cell_size: 1.0,
+            samples_per_cell: 1,
+            k_neighbours: 15,
+            radius: f64::INFINITY,
+            area_margin: f64::INFINITY,
+        }
+    }
+}
+
+impl GprmParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let (n, m) = self.grid_cells;
+        require(n > 0 && m > 0, "grid_cells", format!("{n}x{m}"), "needs at least one cell along X and Y")?;
+        require(n * m <= 1_000_000, "grid_cells", format!("{n}x{m}"), "at most 1e6 cells")?;
+        require(self.cell_size > 0.0 && self.cell_size.is_finite(), "cell_size", self.cell_size, "must be positive")?;
+        require(self.samples_per_cell > 0, "samples_per_cell", self.samples_per_cell, "must be at least 1")?;
+        require(self.k_neighbours > 0, "k_neighbours", self.k_neighbours, "must be at least 1")?;
+        require(self.radius > 0.0, "radius", self.radius, "must be positive")?;
+        require(self.area_margin >= 0.0, "area_margin", self.area_margin, "must be zero or positive")
+    }
+}
+
+pub struct Gprm {
+    pub params: GprmParams,
+    rng: PlannerRng,
+}
+
+impl Gprm {
+    pub fn new(params: GprmParams, seed: u64) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self { params, rng: seeded(seed) })
+    }
+
+    /// The grid area `eG`: `n x m` cells centred on `centre` in X-Y, over
+    /// the height of the flight area.
+    pub fn grid_area(&self, centre: Vec3, flight_area: &Aabb) -> Aabb {
+        let (n, m) = self.params.grid_cells;
+        let half = Vec3::new(n as f64, m as f64, 0.0) * (0.5 * self.params.cell_size);
+        Aabb::new(
+            Vec3::new(centre.x - half.x, centre.y - half.y, flight_area.min.z),
+            Vec3::new(centre.x + half.x, centre.y + half.y, flight_area.max.z),
+        )
+    }
+
+    /// Cell `(i, j)` of grid area `eg`, as a column.
+    fn cell(&self, eg: &Aabb, i: usize, j: usize) -> Aabb {
+        let s = self.params.cell_size;
+        let lo = Vec3::new(eg.min.x + i as f64 * s, eg.min.y + j as f64 * s, eg.min.z);
+        Aabb::new(lo, Vec3::new(lo.x + s, lo.y + s, eg.max.z))
+    }
+}
+
+impl Planner for Gprm {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let started = Instant::now();
+        let p = self.params.clone();
+        let ea = environment_area(start, goal, p.area_margin, &world.bounds());
+        let eg = self.grid_area(start, &ea);
+        let (n, m) = p.grid_cells;
+        let mut nodes = Vec::with_capacity(n * m * p.samples_per_cell + 2);
+        nodes.push(start);
+        nodes.push(goal);
+        for i in 0..n {
+            for j in 0..m {
+                let cell = self.cell(&eg, i, j);
+                let samples = uniform_in(&mut self.rng, &cell, p.samples_per_cell);
+                nodes.extend(samples.into_iter().filter(|&s| world.point_free(s)));
+            }
+        }
+        let stats = PlanStats {
+            samples_drawn: n * m * p.samples_per_cell,
+            samples_kept: nodes.len() - 2,
+            sampling_s: secs(started),
+            ..PlanStats::default()
+        };
+        let edge_free = |a, b| world.segment_free_within(a, b, &eg);
+        connect_and_search(nodes, p.k_neighbours, p.radius, edge_free, stats, started).1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::VoxelGrid;
+    use crate::obstacles::ObstacleSet;
+
+    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    fn world(boxes: &[(Vec3, Vec3)]) -> VoxelGrid {
+        let mut set = ObstacleSet::new();
+        for &(c, h) in boxes {
+            set.add_box(c, h, I).unwrap();
+        }
+        VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(40.0, 40.0, 4.0)), 0.1, 0.5).unwrap()
+    }
+
+    #[test]
+    fn grid_is_centred_on_the_vehicle_and_spans_the_area_height() {
+        let g = Gprm::new(GprmParams { grid_cells: (6, 8), ..GprmParams::default() }, 0).unwrap();
+        let ea = Aabb::new(Vec3::ZERO, Vec3::new(40.0, 40.0, 4.0));
+        let eg = g.grid_area(Vec3::new(10.0, 20.0, 2.0), &ea);
+        assert_eq!(eg, Aabb::new(Vec3::new(7.0, 16.0, 0.0), Vec3::new(13.0, 24.0, 4.0)));
+        assert_eq!(g.cell(&eg, 5, 7), Aabb::new(Vec3::new(12.0, 23.0, 0.0), Vec3::new(13.0, 24.0, 4.0)));
+    }
+
+    #[test]
+    fn samples_per_cell_and_goal_outside_the_grid() {
+        let w = world(&[]);
+        let params = GprmParams { grid_cells: (4, 5), samples_per_cell: 3, k_neighbours: 8, ..GprmParams::default() };
+        let mut g = Gprm::new(params, 1).unwrap();
+        let (s, goal) = (Vec3::new(5.0, 5.0, 2.0), Vec3::new(35.0, 35.0, 2.0));
+        let plan = g.plan(s, goal, &w).unwrap();
+        assert_eq!(plan.stats.samples_drawn, 60);
+        assert_eq!(plan.stats.samples_kept, 60);
+        assert_eq!(plan.path.last(), Some(&goal));
+        // Every waypoint but the goal lies in the grid area around the start.
+        let eg = g.grid_area(s, &w.bounds());
+        assert!(plan.path[..plan.path.len() - 1].iter().all(|&p| eg.contains(p)));
+    }
+
+    #[test]
+    fn obstacle_outside_the_grid_is_ignored_inside_it_respected() {
+        let (s, goal) = (Vec3::new(5.0, 5.0, 2.0), Vec3::new(5.0, 35.0, 2.0));
+        let params = GprmParams { grid_cells: (6, 8), samples_per_cell: 2, k_neighbours: 10, ..GprmParams::default() };
+        // A full wall across Y = 20: outside the 8 m grid around the start.
+        let far_wall = world(&[(Vec3::new(20.0, 20.0, 2.0), Vec3::new(20.0, 0.2, 2.0))]);
+        assert!(Gprm::new(params.clone(), 2).unwrap().plan(s, goal, &far_wall).is_ok());
+        // The same wall at Y = 7, inside the grid, blocks every way out.
+        let near_wall = world(&[(Vec3::new(20.0, 7.0, 2.0), Vec3::new(20.0, 0.2, 2.0))]);
+        assert!(Gprm::new(params, 2).unwrap().plan(s, goal, &near_wall).is_err());
+    }
+
+    #[test]
+    fn bad_grid_names_the_field() {
+        let e = Gprm::new(GprmParams { grid_cells: (0, 3), ..GprmParams::default() }, 0).err().unwrap();
+        assert!(e.to_string().starts_with("grid_cells: needs at least one cell"));
+    }
+}

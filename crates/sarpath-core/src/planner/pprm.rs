@@ -1,0 +1,308 @@
+//! PPRM, the thesis' algorithm 7: PRM crossed with a particle filter.
+//!
+//! Each iteration builds a roadmap over the particles, finds the `n_paths`
+//! shortest loopless paths (Yen), weights them by eqs. 6.1-6.4, and carries
+//! the waypoints of the paths whose weight exceeds `accept_probability` to
+//! the next iteration as its particles. Fresh uniform particles are drawn on
+//! the first iteration, when fewer than `min_particles` were carried, and
+//! when the carried ones yield no path (then the iteration is retried).
+
+use std::time::Instant;
+
+use rand_distr::{Distribution, Normal};
+
+use super::{environment_area, require, secs, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::geometry::Vec3;
+use crate::grid::CollisionWorld;
+use crate::roadmap::Roadmap;
+use crate::sampling::{seeded, uniform_in, PlannerRng};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct PprmParams {
+    /// `nS_init`: uniform particles on the first iteration and on resampling.
+    pub initial_samples: usize,
+    pub k_neighbours: usize,
+    pub n_paths: usize,
+    /// `prob_accept`: paths weighted above it pass their waypoints on.
+    pub accept_probability: f64,
+    /// Resample when fewer particles than this were carried (the thesis: 1).
+    pub min_particles: usize,
+    /// Standard deviation (m) of a Gaussian jitter of carried particles;
+    /// 0 keeps them as they are (the thesis).
+    pub jitter: f64,
+    pub radius: f64,
+    pub area_margin: f64,
+}
+
+impl Default for PprmParams {
+    fn default() -> Self {
+        Self {
+            initial_samples: 50,
+            k_neighbours: 10,
+            n_paths: 2,
+            accept_probability: 0.5,
+            min_particles: 1,
+            jitter: 0.0,
+            radius: f64::INFINITY,
+            area_margin: f64::INFINITY,
+        }
+    }
+}
+
+impl PprmParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        require(self.initial_samples > 0, "initial_samples", self.initial_samples, "must be at least 1")?;
+        require(self.k_neighbours > 0, "k_neighbours", self.k_neighbours, "must be at least 1")?;
+        require(self.n_paths > 0 && self.n_paths <= 1000, "n_paths", self.n_paths, "must be in 1..=1000")?;
+        require(
+            (0.0..=1.0).contains(&self.accept_probability),
+            "accept_probability",
+            self.accept_probability,
+            "must be in [0, 1]",
+        )?;
+        require(self.jitter >= 0.0 && self.jitter.is_finite(), "jitter", self.jitter, "must be zero or positive")?;
+        require(self.radius > 0.0, "radius", self.radius, "must be positive")?;
+        require(self.area_margin >= 0.0, "area_margin", self.area_margin, "must be zero or positive")
+    }
+}
+
+/// What one PPRM iteration did, beyond the common statistics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PprmStats {
+    /// Particles the roadmap was built on (after the obstacle filter).
+    pub particles_used: usize,
+    pub paths_found: usize,
+    /// Weight of each path found, shortest first (eq. 6.1).
+    pub weights: Vec<f64>,
+    /// Fresh uniform particles were drawn in this iteration.
+    pub resampled: bool,
+    /// Particles handed to the next iteration.
+    pub particles_carried: usize,
+}
+
+/// Eqs. 6.1-6.4: `err_n = dist(P_n) - dist_min`, `P_p = 1 - err_n / sum(err)`.
+/// When every path is as short as the straight line (`sum(err) = 0`) the
+/// formula is 0/0; each path then gets weight 1, as none has any error.
+pub fn path_weights(lengths: &[f64], dist_min: f64) -> Vec<f64> {
+    let err: Vec<f64> = lengths.iter().map(|l| l - dist_min).collect();
+    let total: f64 = err.iter().sum();
+    if total <= 0.0 {
+        return vec![1.0; lengths.len()];
+    }
+    err.iter().map(|e| 1.0 - e / total).collect()
+}
+
+pub struct Pprm {
+    pub params: PprmParams,
+    rng: PlannerRng,
+    /// Waypoints of the last iteration's accepted paths.
+    particles: Vec<Vec3>,
+    /// The statistics of the last iteration.
+    pub last: PprmStats,
+}
+
+impl Pprm {
+    pub fn new(params: PprmParams, seed: u64) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default() })
+    }
+
+    pub fn particles(&self) -> &[Vec3] {
+        &self.particles
+    }
+
+    /// The carried particles, jittered if asked, with the one the vehicle
+    /// now stands on removed (it would make a zero-length first edge).
+    fn reused_particles(&mut self, start: Vec3) -> Vec<Vec3> {
+        let mut out: Vec<Vec3> = self.particles.iter().copied().filter(|p| p.distance(start) > 1e-9).collect();
+        if self.params.jitter > 0.0 {
+            let normal = Normal::new(0.0, self.params.jitter).expect("finite jitter");
+            for p in &mut out {
+                *p += Vec3::new(normal.sample(&mut self.rng), normal.sample(&mut self.rng), normal.sample(&mut self.rng));
+            }
+        }
+        out
+    }
+
+    /// Roadmap over `particles` plus start and goal, then Yen's paths.
+    fn attempt(
+        &self,
+        start: Vec3,
+        goal: Vec3,
+        particles: Vec<Vec3>,
+        world: &dyn CollisionWorld,
+        stats: &mut PlanStats,
+    ) -> (Roadmap, Vec<(Vec<u32>, f64)>) {
+        let t = Instant::now();
+        let mut nodes = Vec::with_capacity(particles.len() + 2);
+        nodes.push(start);
+        nodes.push(goal);
+        nodes.extend(particles.into_iter().filter(|&s| world.point_free(s)));
+        stats.samples_kept = nodes.len() - 2;
+        stats.nodes = nodes.len();
+        stats.sampling_s += secs(t);
+        let t = Instant::now();
+        let roadmap = Roadmap::connect(nodes, self.params.k_neighbours, self.params.radius, |a, b| {
+            world.segment_free(a, b)
+        });
+        stats.edges_tried += roadmap.edges_tried;
+        stats.edges_kept += roadmap.edges_kept;
+        stats.roadmap_s += secs(t);
+        let t = Instant::now();
+        let paths = roadmap.k_shortest_paths(0, 1, self.params.n_paths);
+        stats.search_s += secs(t);
+        (roadmap, paths)
+    }
+}
+
+impl Planner for Pprm {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let started = Instant::now();
+        let p = self.params.clone();
+        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let mut stats = PlanStats::default();
+        let mut info = PprmStats::default();
+        let reused = self.reused_particles(start);
+        let mut resample = reused.len() < p.min_particles;
+        let mut found = None;
+        for _ in 0..2 {
+            let t = Instant::now();
+            let particles = if resample {
+                uniform_in(&mut self.rng, &area, p.initial_samples)
+            } else {
+                reused.iter().copied().filter(|&q| area.contains(q)).collect()
+            };
+            stats.samples_drawn = particles.len();
+            stats.sampling_s += secs(t);
+            info.resampled |= resample;
+            let (roadmap, paths) = self.attempt(start, goal, particles, world, &mut stats);
+            info.particles_used = stats.samples_kept;
+            if !paths.is_empty() {
+                found = Some((roadmap, paths));
+                break;
+            }
+            if resample {
+                break;
+            }
+            // No path with the reused particles: resample and retry.
+            resample = true;
+        }
+        let outcome = match found {
+            None => {
+                self.particles.clear();
+                Err(PlanFailure { reason: "no path in the roadmap".into(), stats })
+            }
+            Some((roadmap, paths)) => {
+                let lengths: Vec<f64> = paths.iter().map(|(_, l)| *l).collect();
+                info.paths_found = paths.len();
+                info.weights = path_weights(&lengths, start.distance(goal));
+                self.particles = paths
+                    .iter()
+                    .zip(&info.weights)
+                    .filter(|(_, &w)| w > p.accept_probability)
+                    .flat_map(|((ids, _), _)| ids[1..ids.len() - 1].iter().copied())
+                    .collect::<std::collections::BTreeSet<u32>>()
+                    .into_iter()
+                    .map(|i| roadmap.nodes[i as usize])
+                    .collect();
+                info.particles_carried = self.particles.len();
+                let (best, length) = &paths[0];
+                stats.total_s = secs(started);
+                Ok(Plan { path: roadmap.points(best), length: *length, stats })
+            }
+        };
+        self.last = info;
+        outcome
+    }
+
+    fn pprm_stats(&self) -> Option<&PprmStats> {
+        Some(&self.last)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Aabb;
+    use crate::grid::VoxelGrid;
+    use crate::obstacles::ObstacleSet;
+
+    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    fn wall_world() -> VoxelGrid {
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0), I).unwrap();
+        VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(20.0, 10.0, 4.0)), 0.1, 0.5).unwrap()
+    }
+
+    #[test]
+    fn weights_by_hand() {
+        // dist_min 10; lengths 12, 13, 15 -> err 2, 3, 5, sum 10.
+        let w = path_weights(&[12.0, 13.0, 15.0], 10.0);
+        let expect = [0.8, 0.7, 0.5];
+        assert!(w.iter().zip(expect).all(|(a, b)| (a - b).abs() < 1e-12), "{w:?}");
+        // One path: err / sum(err) = 1, weight 0 (eq. 6.1 as written).
+        assert_eq!(path_weights(&[12.0], 10.0), vec![0.0]);
+        assert_eq!(path_weights(&[10.0, 10.0], 10.0), vec![1.0, 1.0]);
+    }
+
+    #[test]
+    fn carried_particles_are_the_waypoints_of_accepted_paths() {
+        let w = wall_world();
+        let params = PprmParams { initial_samples: 200, n_paths: 3, accept_probability: 0.0, ..PprmParams::default() };
+        let mut p = Pprm::new(params, 4).unwrap();
+        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let plan = p.plan(s, g, &w).unwrap();
+        assert!(p.last.resampled && p.last.paths_found == 3);
+        // With accept 0 every path with weight > 0 passes.
+        let mut lengths_ok = p.last.weights.windows(2).all(|x| x[0] >= x[1]);
+        lengths_ok &= p.last.weights[0] > 0.0;
+        assert!(lengths_ok, "{:?}", p.last.weights);
+        let carried = p.particles().to_vec();
+        assert_eq!(carried.len(), p.last.particles_carried);
+        // The best path's interior waypoints are among the carried particles.
+        for q in &plan.path[1..plan.path.len() - 1] {
+            assert!(carried.contains(q));
+        }
+        assert!(!carried.contains(&s) && !carried.contains(&g));
+        // Next iteration reuses them (no resampling) from P(2).
+        let next = p.plan(plan.path[1], g, &w).unwrap();
+        assert!(!p.last.resampled);
+        assert_eq!(next.stats.samples_drawn, carried.len() - 1);
+    }
+
+    #[test]
+    fn resamples_when_too_few_particles_remain() {
+        let w = wall_world();
+        let params = PprmParams { initial_samples: 200, n_paths: 2, accept_probability: 0.5, min_particles: 1000, ..PprmParams::default() };
+        let mut p = Pprm::new(params, 5).unwrap();
+        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let plan = p.plan(s, g, &w).unwrap();
+        assert!(p.particles().len() < 1000);
+        let next = p.plan(plan.path[1], g, &w).unwrap();
+        assert!(p.last.resampled);
+        assert_eq!(next.stats.samples_drawn, 200);
+    }
+
+    #[test]
+    fn resamples_and_retries_when_reused_particles_find_no_path() {
+        let w = wall_world();
+        let params = PprmParams { initial_samples: 200, n_paths: 2, accept_probability: 0.0, ..PprmParams::default() };
+        let mut p = Pprm::new(params, 6).unwrap();
+        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        p.plan(s, g, &w).unwrap();
+        assert!(!p.particles().is_empty());
+        // One carried particle that sees neither side's way round the wall:
+        // the roadmap over it has no path, so the iteration resamples.
+        p.particles = vec![Vec3::new(19.0, 9.5, 3.5)];
+        let plan = p.plan(s, g, &w).unwrap();
+        assert!(p.last.resampled, "retried with fresh particles");
+        assert_eq!(plan.path.last(), Some(&g));
+    }
+
+    #[test]
+    fn bad_probability_names_the_field() {
+        let e = Pprm::new(PprmParams { accept_probability: 1.5, ..PprmParams::default() }, 0).err().unwrap();
+        assert_eq!(e.to_string(), "accept_probability: must be in [0, 1], got 1.5");
+    }
+}

@@ -32,7 +32,7 @@ test-python: $(STAMP)
 	$(PY) -m pytest
 
 bench: $(STAMP)
-	$(PY) benchmarks/bench_prm.py
+	$(PY) benchmarks/bench_planners.py
 
 clean:
 	rm -rf $(VENV) target out

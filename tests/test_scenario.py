@@ -528,3 +528,134 @@ def test_no_core_import(module):
             assert all(a.name != "_core" for a in node.names)
         if isinstance(node, ast.Import):
             assert all("_core" not in a.name.split(".") for a in node.names)
+
+
+# ------------------------------------------------- map, reference length, survey, faces
+
+
+def test_map_default_string_and_mapping():
+    assert parse_scene(minimal()).map == scenario.MapSpec(mode="ground_truth", octomap=None)
+    assert parse_scene(minimal(map=None)).map.mode == "ground_truth"
+    assert parse_scene(minimal(map="sensor")).map == scenario.MapSpec(mode="sensor")
+    assert parse_scene(minimal(map="ground_truth")).map.mode == "ground_truth"
+    m = parse_scene(minimal(map={"octomap": "data:maps/maze.bt", "mode": "sensor"})).map
+    assert m.mode == "sensor" and m.octomap == "data:maps/maze.bt"
+    assert parse_scene(minimal(map={"octomap": "m.bt"})).map.mode == "ground_truth"
+
+
+def test_map_errors(tmp_path):
+    msg = error_of(tmp_path, minimal(map="lidar"))
+    assert "map.mode" in msg and "'lidar'" in msg and "ground_truth, sensor" in msg
+    msg = error_of(tmp_path, minimal(map={"mode": "sensor", "octomp": "x.bt"}))
+    assert "unknown key 'octomp' at map" in msg and "'octomap'" in msg
+    assert "map.octomap" in error_of(tmp_path, minimal(map={"octomap": ""}))
+    assert "map: must be a mapping" in error_of(tmp_path, minimal(map=5))
+
+
+def test_octomap_path_resolution(tmp_path, monkeypatch):
+    # relative to the scene file
+    (tmp_path / "maps").mkdir()
+    (tmp_path / "maps" / "site.bt").write_bytes(b"x")
+    s = load_scene(write(tmp_path, minimal(map={"octomap": "maps/site.bt", "mode": "sensor"})))
+    assert s.octomap_path() == tmp_path / "maps" / "site.bt"
+    # data: relative to SARPATH_DATA
+    data = tmp_path / "data"
+    (data / "octomaps").mkdir(parents=True)
+    (data / "octomaps" / "maze.bt").write_bytes(b"x")
+    monkeypatch.setenv("SARPATH_DATA", str(data))
+    s = parse_scene(minimal(map={"octomap": "data:octomaps/maze.bt"}))
+    assert scenario.data_root() == data and s.octomap_path() == data / "octomaps" / "maze.bt"
+    # absolute
+    s = parse_scene(minimal(map={"octomap": str(tmp_path / "maps" / "site.bt")}))
+    assert s.octomap_path() == tmp_path / "maps" / "site.bt"
+    assert parse_scene(minimal()).octomap_path() is None
+
+
+def test_data_root_default(monkeypatch):
+    monkeypatch.delenv("SARPATH_DATA", raising=False)
+    assert scenario.data_root() == REPO.parent / "shared" / "data"
+
+
+def test_missing_octomap_is_an_error_only_when_asked(tmp_path, monkeypatch):
+    monkeypatch.setenv("SARPATH_DATA", str(tmp_path / "nowhere"))
+    p = write(tmp_path, minimal(map={"octomap": "data:maps/gone.bt", "mode": "sensor"}))
+    s = load_scene(p)  # loading is fine (`sarpath scenes` must list such a scene)
+    with pytest.raises(SceneError) as ei:
+        s.octomap_path()
+    msg = str(ei.value)
+    assert str(tmp_path / "nowhere" / "maps" / "gone.bt") in msg and "SARPATH_DATA" in msg
+    assert msg.startswith("scene.yaml: map.octomap: OctoMap file not found")
+    s = load_scene(write(tmp_path, minimal(map={"octomap": "gone.bt"})))
+    with pytest.raises(SceneError, match=str(tmp_path / "gone.bt")):
+        s.octomap_path()
+
+
+def test_dump_keeps_octomap_resolvable(tmp_path):
+    (tmp_path / "site").mkdir()
+    (tmp_path / "site" / "m.bt").write_bytes(b"x")
+    s = load_scene(write(tmp_path / "site", minimal(map={"octomap": "m.bt", "mode": "sensor"})))
+    same = load_scene(s.dump(tmp_path / "site" / "again.yaml"))
+    assert same.map.octomap == "m.bt" and same.octomap_path() == s.octomap_path()
+    other = load_scene(s.dump(tmp_path / "elsewhere" / "x.yaml"))
+    assert other.map.mode == "sensor" and other.octomap_path() == tmp_path / "site" / "m.bt"
+    d = parse_scene(minimal(map={"octomap": "data:a.bt"})).to_yaml_dict(relative_to=tmp_path)
+    assert d["map"] == {"mode": "ground_truth", "octomap": "data:a.bt"}
+    assert parse_scene(minimal(map="sensor")).to_yaml_dict()["map"] == "sensor"  # the short form
+
+
+def test_reference_length():
+    assert parse_scene(minimal()).reference_length is None
+    assert parse_scene(minimal(reference_length=41.5)).reference_length == 41.5
+    for bad, words in ((0, "positive"), (-3, "positive"), ("far", "number"), (float("nan"), "finite")):
+        with pytest.raises(SceneError, match=words):
+            parse_scene(minimal(reference_length=bad))
+
+
+def test_survey():
+    s = parse_scene(minimal(survey=[[1, 1, 1], [5, 1, 1], [5, 5, 2]]))
+    assert s.survey == [(1.0, 1.0, 1.0), (5.0, 1.0, 1.0), (5.0, 5.0, 2.0)]
+    with pytest.raises(SceneError, match="at least 2 waypoints"):
+        parse_scene(minimal(survey=[[1, 1, 1]]))
+    with pytest.raises(SceneError, match=r"survey\[1\] \[50.0, 1.0, 1.0\] is outside the flight volume"):
+        parse_scene(minimal(survey=[[1, 1, 1], [50, 1, 1]]))
+    with pytest.raises(SceneError, match=r"survey\[0\]"):
+        parse_scene(minimal(survey=[[1, 1], [2, 2, 2]]))
+
+
+SQUARE = [[4.5, 4.5, 2.0], [5.5, 4.5, 2.0], [5.5, 5.5, 2.0], [4.5, 5.5, 2.0]]
+
+
+def test_faces_valid():
+    s = parse_scene(minimal(faces=[{"obstacle": 0, "vertices": SQUARE}]))
+    f = s.faces[0]
+    assert f.obstacle == 0 and len(f.vertices) == 4 and np.allclose(f.normal(), [0, 0, 1])
+
+
+@pytest.mark.parametrize("face, words", [
+    ({"obstacle": 1, "vertices": SQUARE}, r"faces\[0\]\.obstacle: obstacle index 1 is out of range"),
+    ({"obstacle": -1, "vertices": SQUARE}, r"faces\[0\]\.obstacle: obstacle must be an index"),
+    ({"obstacle": 0, "vertices": SQUARE[:2]}, r"faces\[0\]\.vertices: a face needs at least 3 vertices"),
+    ({"obstacle": 0, "vertices": [[0, 0, 0], [1, 1, 1], [2, 2, 2]]}, "collinear"),
+    ({"obstacle": 0, "vertices": [*SQUARE[:3], [4.5, 5.5, 2.5]]}, "not planar"),
+    ({"obstacle": 0, "vertices": [*SQUARE[:3], [4.5, 5.5, float("inf")]]}, r"faces\[0\]\.vertices\[3\]"),
+    ({"obstacle": 0, "vertices": SQUARE, "colour": 1}, r"unknown key 'colour' at faces\[0\]"),
+    ({"vertices": SQUARE}, r"faces\[0\]\.obstacle: required key is missing"),
+])
+def test_faces_invalid(face, words):
+    with pytest.raises(SceneError, match=words):
+        parse_scene(minimal(faces=[face]))
+
+
+def test_new_fields_roundtrip(tmp_path):
+    s = parse_scene(minimal(map={"mode": "sensor", "octomap": "data:x.bt"}, reference_length=12.25,
+                            survey=[[1, 1, 1], [2, 2, 2]], faces=[{"obstacle": 0, "vertices": SQUARE}]))
+    t = load_scene(s.dump(tmp_path / "s.yaml"))
+    assert t.model_dump() == s.model_dump()
+    text = (tmp_path / "s.yaml").read_text()
+    assert "reference_length: 12.25" in text and "faces:" in text
+    # unset optional fields are not written
+    bare = parse_scene(minimal()).dump(tmp_path / "b.yaml").read_text()
+    assert "reference_length" not in bare and "faces" not in bare and "survey" not in bare
+    assert "map: ground_truth" in bare
+    r = s.replace(reference_length=13.0)
+    assert r.reference_length == 13.0 and r.faces == s.faces

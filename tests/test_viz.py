@@ -73,3 +73,27 @@ def test_convex_hull_2d():
     # counter-clockwise: positive signed area
     x, y = hull[:, 0], hull[:, 1]
     assert 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) == pytest.approx(2.0)
+
+
+def test_plot_scene_3d_with_survey_and_trajectory(tmp_path):
+    from sarpath.viz import plot_scene_3d
+
+    scene = load_scene("polygons")
+    out = plot_scene_3d(scene, tmp_path / "p3d.png", trajectory=fake_trajectory(scene), elev=20, azim=30)
+    img = read_png(out)
+    assert out.read_bytes().startswith(PNG_MAGIC) and img.shape[1] > 600
+    assert len(np.unique(img.reshape(-1, img.shape[2])[:, :3].round(2), axis=0)) > 10
+    with pytest.raises(ValueError, match="trajectory"):
+        plot_scene_3d(scene, tmp_path / "x.png", trajectory=np.zeros(4))
+
+
+@pytest.mark.parametrize("name", ["window", "demo"])
+def test_plot_scene_overview_layouts(tmp_path, name):
+    from sarpath.viz import plot_scene_overview
+
+    out = plot_scene_overview(load_scene(name), tmp_path / f"{name}.png")
+    img = read_png(out)
+    h, w = img.shape[:2]
+    assert out.read_bytes().startswith(PNG_MAGIC) and w > 800 and h > 400
+    if name == "window":  # along y: the three panels are stacked
+        assert h > 0.8 * w

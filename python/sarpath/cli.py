@@ -80,5 +80,69 @@ def scenes() -> None:
     console.print(table)
 
 
+scene_app = typer.Typer(add_completion=False, no_args_is_help=True,
+                        help="Make scene files (random forests, rubble fields and rooms).")
+
+
+@scene_app.command("new")
+def scene_new(
+    kind: str = typer.Option(..., "--kind", help="forest, rubble or rooms"),
+    seed: int = typer.Option(0, "--seed", help="random seed; the same seed gives the same file"),
+    size: Optional[str] = typer.Option(None, "--size", help="site size XxYxZ in metres, e.g. 40x20x6 "
+                                       "(default per kind)"),
+    output: Path = typer.Option(..., "-o", "--output", help="scene file to write (.yaml)"),
+) -> None:
+    """Generate a random, solvable scene and write it as a scene file."""
+    from sarpath.scenegen import generate, parse_size
+
+    try:
+        dims = parse_size(size) if size is not None else None
+        scene = generate(kind, seed, dims)  # type: ignore[arg-type]
+        path = scene.dump(output)
+    except (SceneError, ValueError, OSError) as e:
+        err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
+        raise typer.Exit(2) from None
+    console.print(f"wrote {path} ({scene.name}: {len(scene.obstacles)} obstacles)", highlight=False)
+
+
+app.add_typer(scene_app, name="scene")
+
+
+@app.command()
+def reference(
+    scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
+    write: bool = typer.Option(False, "--write", help="store reference_length (0.01 m) in the scene file"),
+    out: Optional[Path] = typer.Option(None, help="folder for reference.png (the path over the scene)"),
+) -> None:
+    """Shortest collision-free path from start to goal on the ground-truth grid
+    (26-connected A*, then shortened); prints its length and the A* length."""
+    from sarpath.reference import reference_path, write_reference_length
+
+    try:
+        loaded = load_scene(scene)
+        ref = reference_path(loaded)
+    except (SceneError, ValueError) as e:
+        err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
+        raise typer.Exit(2) from None
+    console.print(
+        f"{loaded.name}: reference length {ref.length:.2f} m (26-connected A* {ref.astar_length:.2f} m, "
+        f"{len(ref.path) - 1} legs, {ref.seconds:.2f} s)",
+        highlight=False,
+    )
+    if write:
+        if loaded.source is None:
+            err_console.print("[red]error:[/red] the scene has no file to write to", markup=True)
+            raise typer.Exit(2)
+        path = write_reference_length(loaded.source, ref.length)
+        console.print(f"wrote reference_length: {round(ref.length, 2):.2f} to {path}", highlight=False)
+    if out is not None:
+        from sarpath.viz import plot_trajectory
+
+        out.mkdir(parents=True, exist_ok=True)
+        fig = plot_trajectory(loaded, ref.path, out / "reference.png",
+                              title=f"{loaded.name}: reference path, {ref.length:.2f} m")
+        console.print(f"wrote {fig}")
+
+
 if __name__ == "__main__":
     app()

@@ -9,7 +9,10 @@ from sarpath.sim import GroundTruth
 
 def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
     scene = truth.scene
-    return _core.VoxelGrid.from_obstacles(
+    # Maps from OctoMap files have 10^4 boxes: the box rasteriser marks the
+    # same voxels several times faster.
+    build = _core.rasterise_obstacles if scene.map.octomap is not None else _core.VoxelGrid.from_obstacles
+    return build(
         truth.obstacles,
         list(scene.bounds.min),
         list(scene.bounds.max),

@@ -2,7 +2,9 @@
 
 A scene is a YAML file describing the flight volume, the vehicle, start and
 goal, and the obstacles (axis-aligned boxes, oriented boxes and triangle
-meshes).  See ``docs/scenes.md`` for the file format.
+meshes), optionally what the planners plan on (``map``, with an OctoMap
+file), a reference path length, a survey flight and ground-truth faces.
+See ``docs/scenes.md`` for the file format.
 
 Typical use::
 
@@ -58,6 +60,9 @@ __all__ = [
     "MeshObstacle",
     "Obstacle",
     "ObstacleGeometry",
+    "MapSpec",
+    "Face",
+    "data_root",
     "load_scene",
     "parse_scene",
     "builtin_dir",
@@ -387,6 +392,128 @@ class ObstacleGeometry:
         return np.einsum("nij,nkj->nki", self.box_rotations, local) + self.box_centers[:, None, :]
 
 
+# ---- planning map, ground-truth faces, survey path --------------------------
+
+MAP_MODES = ("ground_truth", "sensor")
+DATA_PREFIX = "data:"
+
+
+def _map_from_text(v: Any) -> Any:
+    if v is None:
+        return {}
+    if isinstance(v, str):
+        return {"mode": v}
+    return v
+
+
+class MapSpec(BaseModel):
+    """What the planners plan on.
+
+    ``mode`` is ``ground_truth`` (the scene's obstacles rasterised) or
+    ``sensor`` (the map built online from the simulated laser).  ``octomap``
+    optionally names a prebuilt OctoMap (.bt) file: ``data:...`` is relative
+    to the data root (``$SARPATH_DATA``, default ``<repository>/../shared/data``),
+    any other relative path to the scene file.  In a file, ``map: sensor`` is
+    short for ``map: {mode: sensor}``.
+    """
+
+    model_config = _CONFIG
+    mode: Literal["ground_truth", "sensor"] = "ground_truth"
+    octomap: str | None = None
+
+    @field_validator("mode", mode="before")
+    @classmethod
+    def _check_mode(cls, v: Any) -> Any:
+        if v not in MAP_MODES:
+            raise _err(f"map mode must be one of {', '.join(MAP_MODES)}, got {_fmt(v)}")
+        return v
+
+    @field_validator("octomap", mode="before")
+    @classmethod
+    def _check_octomap(cls, v: Any) -> Any:
+        if v is None:
+            return v
+        if isinstance(v, os.PathLike):
+            v = os.fspath(v)
+        if not isinstance(v, str) or not v.strip() or v.strip() == DATA_PREFIX:
+            raise _err(f"octomap must be a path to an OctoMap file (e.g. data:maps/maze.bt), got {_fmt(v)}")
+        return v
+
+
+def data_root() -> Path:
+    """Root of the large data files: ``$SARPATH_DATA`` or ``<repository>/../shared/data``."""
+    env = os.environ.get("SARPATH_DATA")
+    if env:
+        return Path(os.path.abspath(Path(env).expanduser()))
+    repo = Path(builtin_dir()).resolve().parent
+    return repo.parent / "shared" / "data"
+
+
+_PLANAR_TOL = 1e-3  # metres: largest distance of a face vertex from the face's plane
+
+
+class Face(BaseModel):
+    """A ground-truth face of an obstacle: a planar polygon in the world frame.
+
+    ``obstacle`` is the index of the obstacle in ``Scene.obstacles``;
+    ``vertices`` are at least three points, in order around the face.
+    """
+
+    model_config = _CONFIG
+    obstacle: int
+    vertices: list[Vec3]
+
+    @field_validator("obstacle", mode="before")
+    @classmethod
+    def _check_index(cls, v: Any) -> int:
+        if not isinstance(v, numbers.Integral) or isinstance(v, (bool, np.bool_)) or v < 0:
+            raise _err(f"obstacle must be an index (0, 1, ...) into obstacles, got {_fmt(v)}")
+        return int(v)
+
+    @field_validator("vertices", mode="before")
+    @classmethod
+    def _check_count(cls, v: Any) -> Any:
+        if isinstance(v, np.ndarray):
+            v = v.tolist()
+        if not isinstance(v, (list, tuple)) or len(v) < 3:
+            raise _err(f"a face needs at least 3 vertices [[x, y, z], ...], got {_fmt(v)}")
+        return list(v)
+
+    @model_validator(mode="after")
+    def _check_planar(self) -> "Face":
+        p = np.asarray(self.vertices, dtype=np.float64)
+        centred = p - p.mean(axis=0)
+        s, vt = np.linalg.svd(centred, full_matrices=False)[1:]
+        scale = float(np.abs(centred).max())
+        if scale == 0.0 or s[1] <= 1e-9 * max(scale, 1.0):
+            raise _err(f"face vertices are collinear or coincide, got {_fmt(self.vertices)}")
+        off = float(np.abs(centred @ vt[2]).max())
+        if off > _PLANAR_TOL:
+            raise _err(f"face vertices are not planar (a vertex is {off:.4f} m off the face's plane), "
+                       f"got {_fmt(self.vertices)}")
+        return self
+
+    def normal(self) -> np.ndarray:
+        """Unit normal of the face's plane (sign from the vertex order, right-hand rule)."""
+        p = np.asarray(self.vertices, dtype=np.float64)
+        n = np.zeros(3)
+        for a, b in zip(p, np.roll(p, -1, axis=0)):  # Newell's method
+            n += np.cross(a, b)
+        return n / np.linalg.norm(n)
+
+
+def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
+    return None if v is None else _positive_float(v, info)
+
+
+def _survey(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if v is not None and (not isinstance(v, (list, tuple)) or len(v) < 2):
+        raise _err(f"survey must be a list of at least 2 waypoints [[x, y, z], ...], got {_fmt(v)}")
+    return v
+
+
 class Scene(BaseModel):
     """A validated scene.  Build it with :func:`load_scene` or :func:`parse_scene`."""
 
@@ -403,8 +530,13 @@ class Scene(BaseModel):
     obstacles: Annotated[list[Obstacle], BeforeValidator(_none_to(list))] = []
     planners: Annotated[dict[str, Annotated[dict[str, Any], BeforeValidator(_none_to(dict))]],
                         BeforeValidator(_none_to(dict))] = {}
+    map: Annotated[MapSpec, BeforeValidator(_map_from_text)] = MapSpec()
+    reference_length: Annotated[float | None, BeforeValidator(_optional_positive)] = None
+    survey: Annotated[list[Vec3] | None, BeforeValidator(_survey)] = None
+    faces: list[Face] | None = None
 
     _source: Path | None = PrivateAttr(default=None)
+    _base_dir: Path | None = PrivateAttr(default=None)
     _geometry: ObstacleGeometry | None = PrivateAttr(default=None)
 
     @field_validator("name", mode="before")
@@ -417,6 +549,13 @@ class Scene(BaseModel):
         return v
 
     @model_validator(mode="after")
+    def _remember_base_dir(self, info: ValidationInfo) -> "Scene":
+        ctx = getattr(info, "context", None) or {}
+        base = ctx.get("base_dir")
+        self._base_dir = Path(base) if base else None
+        return self
+
+    @model_validator(mode="after")
     def _check_start_goal(self) -> "Scene":
         problems = []
         for label, p in (("start", self.start), ("goal", self.goal)):
@@ -425,6 +564,17 @@ class Scene(BaseModel):
                     f"{label} {_fmt(list(p))} is outside the flight volume "
                     f"min {_fmt(list(self.bounds.min))} max {_fmt(list(self.bounds.max))}"
                 )
+        for i, p in enumerate(self.survey or ()):
+            if not self.bounds.contains(p):
+                problems.append(
+                    f"survey[{i}] {_fmt(list(p))} is outside the flight volume "
+                    f"min {_fmt(list(self.bounds.min))} max {_fmt(list(self.bounds.max))}"
+                )
+        for i, f in enumerate(self.faces or ()):
+            if f.obstacle >= len(self.obstacles):
+                n = len(self.obstacles)
+                have = "no obstacles" if n == 0 else f"{n} obstacle{'s' if n != 1 else ''}, indices 0 to {n - 1}"
+                problems.append(f"faces[{i}].obstacle: obstacle index {f.obstacle} is out of range (the scene has {have})")
         if problems:
             raise _err("\n".join(problems))
         return self
@@ -439,6 +589,39 @@ class Scene(BaseModel):
     def preset(self, planner: str) -> dict[str, Any]:
         """Preset parameters of ``planner`` from the ``planners`` section ({} if none)."""
         return copy.deepcopy(self.planners.get(planner, {}))
+
+    @property
+    def base_dir(self) -> Path:
+        """Folder relative paths of the scene are resolved against (its file's folder)."""
+        if self._source is not None:
+            return self._source.parent
+        return self._base_dir if self._base_dir is not None else Path(os.getcwd())
+
+    def octomap_path(self) -> Path | None:
+        """Absolute path of the prebuilt OctoMap file named by ``map.octomap`` (None if none).
+
+        ``data:maps/x.bt`` is relative to :func:`data_root` (``$SARPATH_DATA``, or
+        ``<repository>/../shared/data``); any other relative path is relative to
+        the scene file.  Raises :class:`SceneError` when the file does not exist.
+        """
+        spec = self.map.octomap
+        if spec is None:
+            return None
+        if spec.startswith(DATA_PREFIX):
+            path = data_root() / spec[len(DATA_PREFIX):].lstrip("/")
+        else:
+            path = Path(spec).expanduser()
+            if not path.is_absolute():
+                path = self.base_dir / path
+        path = Path(os.path.abspath(path))
+        if not path.is_file():
+            label = self._source.name if self._source is not None else self.name
+            raise SceneError(
+                f"map.octomap: OctoMap file not found: {path} (from {spec!r}; 'data:' paths are relative "
+                f"to the data root {data_root()}; set the environment variable SARPATH_DATA to point elsewhere)",
+                file=label,
+            )
+        return path
 
     def obstacle_geometry(self) -> ObstacleGeometry:
         """World-frame obstacle arrays (computed once, then cached)."""
@@ -456,7 +639,7 @@ class Scene(BaseModel):
         # keep the mesh models (with their resolved paths) unless replaced
         data["obstacles"] = list(self.obstacles)
         data.update(changes)
-        base = self._source.parent if self._source is not None else None
+        base = self._source.parent if self._source is not None else self._base_dir
         label = self._source.name if self._source is not None else self.name
         scene = parse_scene(data, base_dir=base, label=label)
         scene._source = self._source
@@ -479,6 +662,19 @@ class Scene(BaseModel):
                         d["file"] = o.path.resolve().relative_to(target.resolve()).as_posix()
                     except ValueError:
                         d["file"] = o.path.as_posix()
+        octo = self.map.octomap
+        if relative_to is not None and octo is not None and not octo.startswith(DATA_PREFIX):
+            p = Path(octo).expanduser()
+            p = Path(os.path.abspath(p if p.is_absolute() else self.base_dir / p))
+            try:
+                data["map"]["octomap"] = p.resolve().relative_to(target.resolve()).as_posix()
+            except ValueError:
+                data["map"]["octomap"] = p.as_posix()
+        if octo is None:
+            data["map"] = self.map.mode  # the short form
+        for key in ("reference_length", "survey", "faces"):
+            if data.get(key) is None:
+                data.pop(key, None)
         return data
 
     def dump(self, path: str | Path) -> Path:
@@ -535,11 +731,16 @@ def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
             if cur is Scene and part == "obstacles":
                 cur = "obstacle_list"
                 continue
+            if cur is Scene and part == "faces":
+                cur = "face_list"
+                continue
             finfo = cur.model_fields.get(part)
             ann = getattr(finfo, "annotation", None)
             cur = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
         elif cur == "obstacle_list" and isinstance(part, int):
             cur = "obstacle"
+        elif cur == "face_list" and isinstance(part, int):
+            cur = Face
         elif cur == "obstacle" and isinstance(part, str):
             cur = OBSTACLE_TYPES.get(part)
         else:

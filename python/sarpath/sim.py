@@ -38,6 +38,32 @@ def core_obstacles(geometry: ObstacleGeometry) -> _core.Obstacles:
     )
 
 
+# ---- scenes over OctoMap files (map.octomap) --------------------------------
+
+
+def scene_geometry(scene: Scene) -> ObstacleGeometry:
+    """The scene's obstacles plus, when ``map.octomap`` names a file, its
+    occupied leaves as axis-aligned boxes (see :mod:`sarpath.octomap_scene`;
+    unknown space counts as free). Their ``box_obstacle_index`` is -1."""
+    geometry = scene.obstacle_geometry()
+    path = scene.octomap_path()
+    if path is None:
+        return geometry
+    from sarpath.octomap_scene import load_octomap_boxes
+
+    boxes = load_octomap_boxes(path)
+    n = len(boxes.mins)
+    return ObstacleGeometry(
+        box_centers=np.concatenate([geometry.box_centers, boxes.centers]),
+        box_half_extents=np.concatenate([geometry.box_half_extents, boxes.half_extents]),
+        box_rotations=np.concatenate([geometry.box_rotations, np.broadcast_to(np.eye(3), (n, 3, 3))]),
+        mesh_vertices=geometry.mesh_vertices,
+        mesh_triangles=geometry.mesh_triangles,
+        box_obstacle_index=np.concatenate([geometry.box_obstacle_index, np.full(n, -1, dtype=np.int64)]),
+        mesh_obstacle_index=geometry.mesh_obstacle_index,
+    )
+
+
 @dataclass(frozen=True)
 class GroundTruth:
     """What the world really is. Planners never see it; the loop uses it to
@@ -49,7 +75,7 @@ class GroundTruth:
 
     @classmethod
     def of(cls, scene: Scene) -> "GroundTruth":
-        obstacles = core_obstacles(scene.obstacle_geometry())
+        obstacles = core_obstacles(scene_geometry(scene))
         checker = _core.ExactChecker(
             obstacles, list(scene.bounds.min), list(scene.bounds.max), scene.vehicle.radius
         )

@@ -9,13 +9,17 @@ use parry3d_f64::query;
 use parry3d_f64::shape::{Ball, Segment};
 
 use crate::geometry::{Aabb, Vec3};
-use crate::obstacles::{Obstacle, ObstacleSet};
+use crate::obstacles::{AabbTree, Obstacle, ObstacleSet};
 
 pub struct ExactChecker {
     pub obstacles: Arc<ObstacleSet>,
     /// The volume the vehicle centre must stay in.
     pub bounds: Aabb,
     pub radius: f64,
+    /// Bounding volume hierarchy over the obstacles' boxes: a query touches
+    /// only the obstacles near the segment (maps from OctoMap files have
+    /// 10^4-10^5 boxes).
+    tree: AabbTree,
 }
 
 /// Distance from a segment (or a point, when `a == b`) to one obstacle.
@@ -40,12 +44,26 @@ fn aabb_segment_lower_bound(bx: &Aabb, a: Vec3, b: Vec3) -> f64 {
     // a cheap lower bound that lets far obstacles be skipped.
     let s = Aabb::spanned_by(a, b);
     let gap = (bx.min - s.max).max(s.min - bx.max).max(Vec3::ZERO);
-    gap.length()
+    let by_boxes = gap.length();
+    // For small boxes near long diagonal segments, the segment's box is a
+    // poor proxy: also bound by the box's bounding sphere.
+    let c = (bx.min + bx.max) * 0.5;
+    let r = (bx.max - bx.min).length() * 0.5;
+    by_boxes.max(point_segment_distance(c, a, b) - r)
+}
+
+fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+    let d = b - a;
+    let l2 = d.length_squared();
+    let t = if l2 > 0.0 { ((p - a).dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (a + d * t - p).length()
 }
 
 impl ExactChecker {
     pub fn new(obstacles: Arc<ObstacleSet>, bounds: Aabb, radius: f64) -> Self {
+        let boxes: Vec<Aabb> = obstacles.obstacles.iter().map(|o| o.aabb).collect();
         Self {
+            tree: AabbTree::build(&boxes),
             obstacles,
             bounds,
             radius,
@@ -56,6 +74,24 @@ impl ExactChecker {
     /// nearest obstacle surface, or `f64::INFINITY` with no obstacles. Only
     /// distances below `cap` are computed exactly; larger ones return `cap`.
     pub fn segment_distance_capped(&self, a: Vec3, b: Vec3, cap: f64) -> f64 {
+        let obstacles = &self.obstacles.obstacles;
+        self.tree.nearest(
+            cap,
+            |bx| aabb_segment_lower_bound(bx, a, b),
+            |i, best| {
+                let o = &obstacles[i];
+                if aabb_segment_lower_bound(&o.aabb, a, b) >= best {
+                    best
+                } else {
+                    best.min(obstacle_distance(o, a, b))
+                }
+            },
+        )
+    }
+
+    /// The same query by a linear scan over all obstacles (no hierarchy):
+    /// the reference the tree is tested against.
+    pub fn segment_distance_capped_linear(&self, a: Vec3, b: Vec3, cap: f64) -> f64 {
         let mut best = cap;
         for o in &self.obstacles.obstacles {
             if aabb_segment_lower_bound(&o.aabb, a, b) >= best {
@@ -83,7 +119,9 @@ impl ExactChecker {
     pub fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
         self.bounds.contains(a)
             && self.bounds.contains(b)
-            && self.segment_distance_capped(a, b, self.radius * 2.0 + 1.0) > self.radius
+            // Any cap above the radius decides the test; a tight one lets
+            // the hierarchy skip everything further than the radius.
+            && self.segment_distance_capped(a, b, self.radius * (1.0 + 1e-9) + 1e-9) > self.radius
     }
 
     pub fn point_free(&self, p: Vec3) -> bool {
@@ -135,6 +173,73 @@ mod tests {
         assert_eq!(c.point_distance(Vec3::splat(0.5)), 0.0);
         assert!(!c.point_free(Vec3::splat(0.5)));
         assert!((c.point_distance(Vec3::new(0.5, 0.5, 3.0)) - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tree_agrees_with_linear_scan() {
+        let mut set = ObstacleSet::new();
+        let mut r = 7u64;
+        let mut next = || {
+            r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (r >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..500 {
+            let c = Vec3::new(next() * 20.0, next() * 20.0, next() * 5.0);
+            set.add_aabb(c, c + Vec3::new(0.1 + next(), 0.1 + next(), 0.1 + next())).unwrap();
+        }
+        let (v, t) = unit_cube_mesh(Vec3::new(3.0, 3.0, 1.0));
+        set.add_mesh(v, t, true).unwrap();
+        let yaw: f64 = 0.4;
+        let rot = [[yaw.cos(), -yaw.sin(), 0.0], [yaw.sin(), yaw.cos(), 0.0], [0.0, 0.0, 1.0]];
+        set.add_box(Vec3::new(10.0, 10.0, 2.0), Vec3::new(2.0, 0.3, 1.0), rot).unwrap();
+        let c = ExactChecker::new(Arc::new(set), Aabb::new(Vec3::splat(-5.0), Vec3::splat(30.0)), 0.3);
+        for _ in 0..2000 {
+            let a = Vec3::new(next() * 22.0 - 1.0, next() * 22.0 - 1.0, next() * 6.0);
+            let b = if next() < 0.1 { a } else { Vec3::new(next() * 22.0 - 1.0, next() * 22.0 - 1.0, next() * 6.0) };
+            for cap in [f64::INFINITY, 0.3, 1.0] {
+                let (t, l) = (c.segment_distance_capped(a, b, cap), c.segment_distance_capped_linear(a, b, cap));
+                assert!((t - l).abs() < 1e-12, "{a:?} {b:?} cap {cap}: tree {t} linear {l}");
+            }
+            let free_linear = c.segment_distance_capped_linear(a, b, f64::INFINITY) > c.radius;
+            assert_eq!(c.segment_distance(a, b) > c.radius, free_linear);
+        }
+    }
+
+    /// Timing: 30,000 small boxes (like the merged leaves of geb079.bt),
+    /// 2,000 segments of ~1.5 m, tree vs linear scan (`--ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn tree_speedup() {
+        let mut set = ObstacleSet::new();
+        let mut r = 11u64;
+        let mut next = || {
+            r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (r >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..30_000 {
+            let c = Vec3::new(next() * 39.0, next() * 15.0, next() * 3.0);
+            set.add_aabb(c, c + Vec3::new(0.08 + next() * 0.3, 0.08, 0.08 + next() * 0.2)).unwrap();
+        }
+        let c = ExactChecker::new(Arc::new(set), Aabb::new(Vec3::ZERO, Vec3::new(39.0, 15.0, 3.0)), 0.3);
+        let segs: Vec<(Vec3, Vec3)> = (0..2000)
+            .map(|_| {
+                let a = Vec3::new(next() * 39.0, next() * 15.0, next() * 3.0);
+                (a, a + Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 3.0)
+            })
+            .collect();
+        let cap = c.radius * (1.0 + 1e-9) + 1e-9;
+        let t = std::time::Instant::now();
+        let a: usize = segs.iter().filter(|(p, q)| c.segment_distance_capped(*p, *q, cap) > c.radius).count();
+        let tree_s = t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        let old_cap = c.radius * 2.0 + 1.0;
+        let b: usize = segs.iter().filter(|(p, q)| c.segment_distance_capped_linear(*p, *q, old_cap) > c.radius).count();
+        let lin_s = t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        let _: f64 = segs.iter().map(|(p, q)| c.segment_distance(*p, *q)).sum();
+        let dist_s = t.elapsed().as_secs_f64();
+        println!("segment_free x2000: tree + tight cap {tree_s:.4} s, linear scan + old cap {lin_s:.4} s; uncapped distance (tree) {dist_s:.4} s");
+        assert_eq!(a, b);
     }
 
     #[test]

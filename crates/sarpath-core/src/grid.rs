@@ -57,8 +57,23 @@ pub enum GridError {
 }
 
 impl VoxelGrid {
-    /// An all-free grid covering `bounds`.
+    /// An all-free grid covering `bounds`, voxel (0, 0, 0) at `bounds.min`.
     pub fn empty(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
+        Self::with_origin(bounds, resolution, bounds.min)
+    }
+
+    /// An all-free grid covering `bounds` on the lattice of `resolution`
+    /// through the world origin, as OctoMap's voxels are, so that a map
+    /// voxel and a grid voxel are the same cell.
+    pub fn aligned(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(GridError::BadResolution(resolution));
+        }
+        let origin = (bounds.min / resolution).floor() * resolution;
+        Self::with_origin(bounds, resolution, origin)
+    }
+
+    fn with_origin(bounds: Aabb, resolution: f64, origin: Vec3) -> Result<Self, GridError> {
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(GridError::BadResolution(resolution));
         }
@@ -69,15 +84,16 @@ impl VoxelGrid {
                 max: bounds.max.to_array(),
             });
         }
+        let span = bounds.max - origin;
         let n = |e: f64| ((e / resolution - EPS).ceil() as usize).max(1);
-        let dims = [n(ext.x), n(ext.y), n(ext.z)];
+        let dims = [n(span.x), n(span.y), n(span.z)];
         let total = dims.iter().map(|&d| d as u128).product::<u128>();
         if total > 2_000_000_000 {
             return Err(GridError::TooLarge(total));
         }
         let bricks = dims.map(|d| d.div_ceil(BRICK));
         Ok(Self {
-            origin: bounds.min,
+            origin,
             resolution,
             dims,
             bounds,
@@ -156,7 +172,7 @@ impl VoxelGrid {
 
     /// The voxel holding `p`, unclamped (may lie outside the grid).
     #[inline]
-    fn voxel_of(&self, p: Vec3) -> [i64; 3] {
+    pub fn voxel_of(&self, p: Vec3) -> [i64; 3] {
         let q = (p - self.origin) / self.resolution;
         [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64]
     }
@@ -190,7 +206,7 @@ impl VoxelGrid {
         self.cells.iter().map(|w| w.count_ones() as usize).sum()
     }
 
-    fn in_grid(&self, v: [i64; 3]) -> bool {
+    pub fn in_grid(&self, v: [i64; 3]) -> bool {
         v.iter().zip(self.dims).all(|(&c, d)| c >= 0 && c < d as i64)
     }
 

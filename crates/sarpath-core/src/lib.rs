@@ -8,9 +8,13 @@
 pub mod exact;
 pub mod geometry;
 pub mod grid;
+pub mod gridsearch;
 pub mod obstacles;
+pub mod occupancy;
 pub mod planner;
 pub mod roadmap;
 pub mod sampling;
+pub mod sensors;
+pub mod voxelmap;
 
 pub use geometry::{Aabb, Vec3};

@@ -21,6 +21,10 @@ pub struct Obstacle {
     /// Closed meshes and boxes have an inside; an open mesh is only a surface.
     pub solid: bool,
     pub aabb: Aabb,
+    /// The obstacle is exactly its `aabb` (an axis-aligned box): distances
+    /// to points are computed in closed form, and rasterisers may take the
+    /// fast path (`voxelmap`).
+    pub is_aabb: bool,
 }
 
 /// All obstacles of a scene. Queries skip obstacles by their bounding boxes.
@@ -59,14 +63,41 @@ impl ObstacleSet {
             Vec3::new(r[0][1], r[1][1], r[2][1]),
             Vec3::new(r[0][2], r[1][2], r[2][2]),
         );
-        let pose = Pose::from_parts(center, Rotation::from_mat3(&m).normalize());
+        let identity = r == [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let pose = if identity {
+            Pose::from_translation(center)
+        } else {
+            Pose::from_parts(center, Rotation::from_mat3(&m).normalize())
+        };
         let shape = Cuboid::new(h);
-        let aabb = to_aabb(shape.compute_aabb(&pose));
+        let aabb = if identity {
+            Aabb::new(center - h, center + h)
+        } else {
+            to_aabb(shape.compute_aabb(&pose))
+        };
         self.obstacles.push(Obstacle {
             pose,
             shape: Box::new(shape),
             solid: true,
             aabb,
+            is_aabb: identity,
+        });
+        Ok(())
+    }
+
+    /// An axis-aligned box from its corners (e.g. a leaf of an occupancy
+    /// map); `min < max` on every axis.
+    pub fn add_aabb(&mut self, min: Vec3, max: Vec3) -> Result<(), ObstacleError> {
+        let (c, h) = ((min + max) * 0.5, (max - min) * 0.5);
+        if !(min.is_finite() && max.is_finite() && h.min_element() > 0.0) {
+            return Err(ObstacleError::BadBox { index: self.obstacles.len(), half: h.to_array() });
+        }
+        self.obstacles.push(Obstacle {
+            pose: Pose::from_translation(c),
+            shape: Box::new(Cuboid::new(h)),
+            solid: true,
+            aabb: Aabb::new(min, max),
+            is_aabb: true,
         });
         Ok(())
     }
@@ -104,6 +135,7 @@ impl ObstacleSet {
             shape: Box::new(mesh),
             solid,
             aabb,
+            is_aabb: false,
         });
         Ok(())
     }
@@ -120,6 +152,9 @@ impl ObstacleSet {
 impl Obstacle {
     /// Distance from `p` to the obstacle; 0 inside a solid obstacle.
     pub fn distance_to_point(&self, p: Vec3) -> f64 {
+        if self.is_aabb {
+            return aabb_point_distance(&self.aabb, p);
+        }
         // parry's mesh projection reports the distance to the surface even
         // for points inside, so containment is tested first.
         if self.solid && self.shape.contains_point(&self.pose, p) {
@@ -127,5 +162,116 @@ impl Obstacle {
         } else {
             self.shape.distance_to_point(&self.pose, p, self.solid)
         }
+    }
+}
+
+/// Distance from `p` to the box `b` (0 inside).
+#[inline]
+pub fn aabb_point_distance(b: &Aabb, p: Vec3) -> f64 {
+    (b.min - p).max(p - b.max).max(Vec3::ZERO).length()
+}
+
+/// A bounding volume hierarchy over the obstacles' bounding boxes: binary,
+/// split at the median of the longest axis of the centres, up to
+/// `LEAF_SIZE` obstacles per leaf, stored as a flat array (children of an
+/// inner node follow it: left at `i + 1`, right at `right`). Queries walk
+/// it with a caller's lower bound, so nodes whose box is further than the
+/// best distance so far are skipped.
+#[derive(Clone, Debug, Default)]
+pub struct AabbTree {
+    nodes: Vec<TreeNode>,
+    /// Obstacle indices, grouped by leaf.
+    items: Vec<u32>,
+}
+
+#[derive(Clone, Debug)]
+struct TreeNode {
+    aabb: Aabb,
+    /// Leaf: `items[first..first + count]`; inner: `count == 0`, right child
+    /// at `first`.
+    first: u32,
+    count: u32,
+}
+
+const LEAF_SIZE: usize = 4;
+
+impl AabbTree {
+    pub fn build(boxes: &[Aabb]) -> Self {
+        let mut tree = Self { nodes: Vec::with_capacity(2 * boxes.len() / LEAF_SIZE + 1), items: (0..boxes.len() as u32).collect() };
+        if !boxes.is_empty() {
+            let centres: Vec<Vec3> = boxes.iter().map(|b| (b.min + b.max) * 0.5).collect();
+            let n = boxes.len();
+            tree.build_range(boxes, &centres, 0, n);
+        }
+        tree
+    }
+
+    fn build_range(&mut self, boxes: &[Aabb], centres: &[Vec3], lo: usize, hi: usize) -> usize {
+        let items = &mut self.items[lo..hi];
+        let mut bb = boxes[items[0] as usize];
+        let mut cmin = centres[items[0] as usize];
+        let mut cmax = cmin;
+        for &i in items.iter() {
+            let b = &boxes[i as usize];
+            bb = Aabb::new(bb.min.min(b.min), bb.max.max(b.max));
+            cmin = cmin.min(centres[i as usize]);
+            cmax = cmax.max(centres[i as usize]);
+        }
+        let node = self.nodes.len();
+        self.nodes.push(TreeNode { aabb: bb, first: lo as u32, count: (hi - lo) as u32 });
+        if hi - lo <= LEAF_SIZE {
+            return node;
+        }
+        let ext = cmax - cmin;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z { 0 } else if ext.y >= ext.z { 1 } else { 2 };
+        let mid = (hi - lo) / 2;
+        items.select_nth_unstable_by(mid, |&a, &b| centres[a as usize][axis].total_cmp(&centres[b as usize][axis]));
+        self.build_range(boxes, centres, lo, lo + mid);
+        let right = self.build_range(boxes, centres, lo + mid, hi);
+        self.nodes[node].first = right as u32;
+        self.nodes[node].count = 0;
+        node
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Visit the obstacles whose box may be closer than the current best.
+    /// `bound(aabb)` is a lower bound of the distance to anything in `aabb`;
+    /// `visit(index)` returns the new best distance (a search stops at 0).
+    pub fn nearest(&self, mut best: f64, bound: impl Fn(&Aabb) -> f64, mut visit: impl FnMut(usize, f64) -> f64) -> f64 {
+        if self.nodes.is_empty() {
+            return best;
+        }
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
+        stack.push((0, bound(&self.nodes[0].aabb)));
+        while let Some((n, lb)) = stack.pop() {
+            if lb >= best {
+                continue;
+            }
+            let node = &self.nodes[n as usize];
+            if node.count > 0 {
+                let (f, c) = (node.first as usize, node.count as usize);
+                for &i in &self.items[f..f + c] {
+                    best = visit(i as usize, best);
+                    if best <= 0.0 {
+                        return best;
+                    }
+                }
+            } else {
+                let (l, r) = (n + 1, node.first);
+                let (bl, br) = (bound(&self.nodes[l as usize].aabb), bound(&self.nodes[r as usize].aabb));
+                // Push the nearer child last so it is visited first.
+                if bl <= br {
+                    stack.push((r, br));
+                    stack.push((l, bl));
+                } else {
+                    stack.push((l, bl));
+                    stack.push((r, br));
+                }
+            }
+        }
+        best
     }
 }

@@ -6,6 +6,8 @@ use pyo3::prelude::*;
 
 mod convert;
 mod planners;
+mod search;
+mod sensors;
 mod world;
 
 #[pymodule]
@@ -14,6 +16,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::ExactChecker>()?;
     m.add_class::<world::VoxelGrid>()?;
     m.add_class::<planners::Planner>()?;
+    m.add_class::<sensors::RayScene>()?;
+    m.add_class::<sensors::Sensor>()?;
+    m.add_function(wrap_pyfunction!(search::grid_from_voxels, m)?)?;
+    m.add_function(wrap_pyfunction!(search::rasterise_obstacles, m)?)?;
+    m.add_function(wrap_pyfunction!(search::grid_astar, m)?)?;
+    m.add_function(wrap_pyfunction!(search::grid_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(search::grid_connected, m)?)?;
+    m.add_function(wrap_pyfunction!(search::grid_shorten, m)?)?;
+    m.add_function(wrap_pyfunction!(search::merge_voxel_cells, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

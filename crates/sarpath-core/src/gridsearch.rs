@@ -1,0 +1,659 @@
+//! Graph search on the voxel grid: the reference paths of a scene.
+//!
+//! * [`astar`]: 26-connected A* over voxels, step costs 1 / sqrt 2 / sqrt 3
+//!   (times the resolution), no corner cutting: a move needs every voxel of
+//!   its bounding box free (the target plus the "mixed" voxels), exactly the
+//!   movement model of the Moving AI 3D benchmark (HOG2
+//!   `VoxelGrid::CanMove`). Occupied voxels and everything outside the grid
+//!   are blocked. The heuristic is the 3-D octile distance, which is the
+//!   exact cost in free space, so it is admissible and consistent.
+//! * [`shorten`]: any-angle shortening of a polyline by greedy string
+//!   pulling, each shortcut checked with the grid's `segment_free`.
+//! * [`connected`]: whether two voxels are joined by moves of the same model
+//!   (flood fill with a bitset, no costs, no heap).
+//! * [`plan`]: start and goal points to a shortened path.
+//!
+//! Why a hand-written A* rather than the `pathfinding` crate's `astar`:
+//! the crate keeps parents and costs in an `IndexMap` keyed by node, which
+//! on grids of 10^7 voxels is no faster (measured on a 10.8 M voxel grid,
+//! `tests::pathfinding_crate_agrees`, run with `--ignored --nocapture`:
+//! 0.59 s vs 0.43 s at 2.8e5 expansions, 8.2 s vs 8.8 s at 3.4e6 expansions
+//! with `SARPATH_BENCH_WALL=1`; both are bound by the binary heap), while
+//! ours needs no hashing, gives the expansion count, and shares the
+//! neighbourhood-mask move test with the flood fill. The crate's `dijkstra`
+//! serves the tests as an independent oracle. The flood fill (bitset of
+//! visited voxels, explicit stack) covers a 8.4 M voxel component in 0.5 s.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::time::Instant;
+
+use crate::geometry::Vec3;
+use crate::grid::{CollisionWorld, VoxelGrid};
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+const SQRT3: f64 = 1.732_050_807_568_877_2;
+
+/// One of the 26 moves with its cost (in voxels) and the linear offsets of
+/// the voxels that must be free besides the target.
+#[derive(Clone, Debug)]
+#[cfg_attr(not(test), allow(dead_code))] // `d` and `mixed` serve the tests' oracle
+struct Move {
+    d: [i64; 3],
+    offset: i64,
+    cost: f64,
+    /// Offsets of the mixed voxels (0, 2 or 6 of them).
+    mixed: Vec<i64>,
+    /// Bits (see `bit`) of the target and the mixed voxels: the move is
+    /// allowed when all are set in the node's neighbourhood mask.
+    need: u32,
+}
+
+/// Bit of offset `d` in a 3 x 3 x 3 neighbourhood mask.
+#[inline]
+fn bit(d: [i64; 3]) -> u32 {
+    1 << ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1))
+}
+
+/// Free voxels among the 26 neighbours of `v` (index `i`) as a mask (bits
+/// by `bit`); outside the grid counts as blocked.
+#[inline]
+fn neighbourhood(cells: &[u8], dims: [usize; 3], v: [usize; 3], i: usize) -> u32 {
+    let (sx, sy) = (dims[0] as i64, (dims[0] * dims[1]) as i64);
+    let interior = (0..3).all(|a| v[a] >= 1 && v[a] + 1 < dims[a]);
+    let mut m = 0u32;
+    let mut k = 0;
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let inside = interior || {
+                    let c = [v[0] as i64 + dx, v[1] as i64 + dy, v[2] as i64 + dz];
+                    (0..3).all(|a| c[a] >= 0 && c[a] < dims[a] as i64)
+                };
+                if inside && cells[(i as i64 + dx + sx * dy + sy * dz) as usize] == 0 {
+                    m |= 1 << k;
+                }
+                k += 1;
+            }
+        }
+    }
+    m
+}
+
+fn moves(dims: [usize; 3]) -> Vec<Move> {
+    let lin = |d: [i64; 3]| d[0] + dims[0] as i64 * (d[1] + dims[1] as i64 * d[2]);
+    let mut out = Vec::with_capacity(26);
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let d = [dx, dy, dz];
+                let axes = d.iter().filter(|&&c| c != 0).count();
+                if axes == 0 {
+                    continue;
+                }
+                // Every proper, non-empty subset of the changed axes.
+                let changed: Vec<usize> = (0..3).filter(|&a| d[a] != 0).collect();
+                let mut mixed = Vec::new();
+                let mut need = bit(d);
+                for mask in 1..(1u32 << changed.len()) - 1 {
+                    let mut m = [0i64; 3];
+                    for (b, &a) in changed.iter().enumerate() {
+                        if mask & (1 << b) != 0 {
+                            m[a] = d[a];
+                        }
+                    }
+                    mixed.push(lin(m));
+                    need |= bit(m);
+                }
+                let cost = [0.0, 1.0, SQRT2, SQRT3][axes];
+                out.push(Move { d, offset: lin(d), cost, mixed, need });
+            }
+        }
+    }
+    out
+}
+
+/// 3-D octile distance in voxels: the cost of the cheapest free-space path.
+pub fn octile(a: [usize; 3], b: [usize; 3]) -> f64 {
+    let d = [0, 1, 2].map(|i| a[i].abs_diff(b[i]) as f64);
+    let lo = d[0].min(d[1]).min(d[2]);
+    let hi = d[0].max(d[1]).max(d[2]);
+    let mid = d[0] + d[1] + d[2] - lo - hi;
+    (SQRT3 - SQRT2) * lo + (SQRT2 - 1.0) * mid + hi
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPath {
+    /// Voxels from start to goal, both included.
+    pub voxels: Vec<[usize; 3]>,
+    /// Path cost in metres (voxel cost times the resolution).
+    pub cost: f64,
+    /// Nodes taken off the open list.
+    pub expanded: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SearchError {
+    #[error("{what} voxel {voxel:?} is outside the grid of {dims:?} voxels")]
+    OutsideGrid { what: &'static str, voxel: [i64; 3], dims: [usize; 3] },
+    #[error("{what} {point:?} lies in an occupied voxel {voxel:?}")]
+    Occupied { what: &'static str, point: [f64; 3], voxel: [usize; 3] },
+    #[error("no path: the goal voxel cannot be reached from the start voxel")]
+    NoPath,
+    #[error("the grid has {0} voxels; the search indexes them with u32 (at most 4294967295)")]
+    TooLarge(usize),
+}
+
+struct Open {
+    f: f64,
+    h: f64,
+    g: f64,
+    idx: u32,
+}
+
+impl PartialEq for Open {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Open {
+    /// Max-heap order: the smallest f first; ties go to the node nearest the
+    /// goal (smallest h), which keeps A* from fanning out on plateaus.
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.total_cmp(&self.f).then_with(|| o.h.total_cmp(&self.h)).then_with(|| o.idx.cmp(&self.idx))
+    }
+}
+
+#[inline]
+fn coords(i: usize, dims: [usize; 3]) -> [usize; 3] {
+    let x = i % dims[0];
+    let r = i / dims[0];
+    [x, r % dims[1], r / dims[1]]
+}
+
+/// Whether the move `m` from voxel `v` (linear index `i`) stays in the grid
+/// and sweeps only free voxels: the plain form of the mask test, kept for
+/// the tests' independent oracle.
+#[cfg(test)]
+fn can_move(cells: &[u8], dims: [usize; 3], v: [usize; 3], i: usize, m: &Move) -> Option<usize> {
+    for a in 0..3 {
+        let c = v[a] as i64 + m.d[a];
+        if c < 0 || c >= dims[a] as i64 {
+            return None;
+        }
+    }
+    let t = (i as i64 + m.offset) as usize;
+    if cells[t] != 0 {
+        return None;
+    }
+    // The mixed voxels lie in the move's bounding box, hence in the grid.
+    if m.mixed.iter().any(|&o| cells[(i as i64 + o) as usize] != 0) {
+        return None;
+    }
+    Some(t)
+}
+
+fn check_voxel(grid: &VoxelGrid, v: [usize; 3], what: &'static str) -> Result<usize, SearchError> {
+    if (0..3).any(|a| v[a] >= grid.dims[a]) {
+        return Err(SearchError::OutsideGrid {
+            what,
+            voxel: [v[0] as i64, v[1] as i64, v[2] as i64],
+            dims: grid.dims,
+        });
+    }
+    if grid.occupied(v) {
+        return Err(SearchError::Occupied { what, point: grid.center(v).to_array(), voxel: v });
+    }
+    Ok(index(v, grid.dims))
+}
+
+/// Occupancy copied into a dense array, x fastest, indexed by the search's
+/// own linear index (independent of how the grid stores its cells).
+fn dense(grid: &VoxelGrid) -> Vec<u8> {
+    grid.occupancy_xyz()
+}
+
+#[inline]
+fn index(v: [usize; 3], dims: [usize; 3]) -> usize {
+    v[0] + dims[0] * (v[1] + dims[1] * v[2])
+}
+
+fn check_size(grid: &VoxelGrid) -> Result<(), SearchError> {
+    let n = grid.dims.iter().product::<usize>();
+    if n >= u32::MAX as usize {
+        return Err(SearchError::TooLarge(n));
+    }
+    Ok(())
+}
+
+/// Optimal 26-connected path between two free voxels (see the module docs).
+pub fn astar(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<GridPath, SearchError> {
+    check_size(grid)?;
+    let s = check_voxel(grid, start, "start")?;
+    let t = check_voxel(grid, goal, "goal")?;
+    let dims = grid.dims;
+    let dense = dense(grid);
+    let cells = &dense[..];
+    let mv = moves(dims);
+    // g cost and parent side by side: one cache line per node touched.
+    let mut node = vec![(f64::INFINITY, u32::MAX); cells.len()];
+    let mut open = BinaryHeap::new();
+    node[s].0 = 0.0;
+    let h0 = octile(start, goal);
+    open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
+    let mut expanded = 0usize;
+    while let Some(Open { g: gn, idx, .. }) = open.pop() {
+        let i = idx as usize;
+        if gn > node[i].0 {
+            continue; // stale entry
+        }
+        expanded += 1;
+        if i == t {
+            let mut voxels = vec![goal];
+            let mut c = i;
+            while c != s {
+                c = node[c].1 as usize;
+                voxels.push(coords(c, dims));
+            }
+            voxels.reverse();
+            return Ok(GridPath { voxels, cost: gn * grid.resolution, expanded });
+        }
+        let v = coords(i, dims);
+        let free = neighbourhood(cells, dims, v, i);
+        for m in &mv {
+            if free & m.need != m.need {
+                continue;
+            }
+            let j = (i as i64 + m.offset) as usize;
+            let gj = gn + m.cost;
+            // Strictly better only: with a consistent heuristic a closed node
+            // is never improved, except by rounding, which this tolerates.
+            if gj < node[j].0 {
+                node[j] = (gj, idx);
+                let h = octile(coords(j, dims), goal);
+                open.push(Open { f: gj + h, h, g: gj, idx: j as u32 });
+            }
+        }
+    }
+    Err(SearchError::NoPath)
+}
+
+/// Whether `goal` can be reached from `start` by 26-connected moves without
+/// corner cutting (the A* model). A flood fill with a bitset of visited
+/// voxels and an explicit stack: linear in the free voxels reached.
+pub fn connected(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<bool, SearchError> {
+    check_size(grid)?;
+    let s = check_voxel(grid, start, "start")?;
+    let t = check_voxel(grid, goal, "goal")?;
+    Ok(flood(grid, s, Some(t)).0)
+}
+
+/// Flood fill from `s`; stops early at `target`. Returns (target reached,
+/// voxels visited).
+fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
+    let dims = grid.dims;
+    let dense = dense(grid);
+    let cells = &dense[..];
+    let mv = moves(dims);
+    let mut seen = vec![0u64; cells.len().div_ceil(64)];
+    let mark = |seen: &mut [u64], i: usize| -> bool {
+        let (w, b) = (i >> 6, 1u64 << (i & 63));
+        let new = seen[w] & b == 0;
+        seen[w] |= b;
+        new
+    };
+    mark(&mut seen, s);
+    let mut stack = vec![s as u32];
+    let mut visited = 1usize;
+    while let Some(idx) = stack.pop() {
+        let i = idx as usize;
+        if Some(i) == target {
+            return (true, visited);
+        }
+        let v = coords(i, dims);
+        let free = neighbourhood(cells, dims, v, i);
+        for m in &mv {
+            if free & m.need == m.need {
+                let j = (i as i64 + m.offset) as usize;
+                if mark(&mut seen, j) {
+                    if Some(j) == target {
+                        return (true, visited + 1);
+                    }
+                    visited += 1;
+                    stack.push(j as u32);
+                }
+            }
+        }
+    }
+    (false, visited)
+}
+
+/// Number of free voxels reachable from `start` (its connected component).
+pub fn component_size(grid: &VoxelGrid, start: [usize; 3]) -> Result<usize, SearchError> {
+    check_size(grid)?;
+    let s = check_voxel(grid, start, "start")?;
+    Ok(flood(grid, s, None).1)
+}
+
+pub fn polyline_length(p: &[Vec3]) -> f64 {
+    p.windows(2).map(|w| (w[1] - w[0]).length()).sum()
+}
+
+/// Any-angle shortening by greedy string pulling: from each kept vertex,
+/// jump to the furthest later vertex reachable by a `segment_free` straight
+/// line (walking forward until the first blocked one), and repeat over the
+/// result until no vertex is removed. Endpoints are kept; every leg of the
+/// result is `segment_free` provided every leg of the input is, and by the
+/// triangle inequality the result is never longer than the input.
+pub fn shorten(world: &dyn CollisionWorld, path: &[Vec3]) -> Vec<Vec3> {
+    let mut cur: Vec<Vec3> = path.to_vec();
+    loop {
+        let n = cur.len();
+        if n <= 2 {
+            return cur;
+        }
+        let mut out = vec![cur[0]];
+        let mut i = 0;
+        while i < n - 1 {
+            let mut j = i + 1;
+            let mut k = i + 2;
+            while k < n && world.segment_free(cur[i], cur[k]) {
+                j = k;
+                k += 1;
+            }
+            out.push(cur[j]);
+            i = j;
+        }
+        if out.len() == n {
+            return out;
+        }
+        cur = out;
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct GridPlan {
+    /// Shortened path from the start point to the goal point.
+    pub path: Vec<Vec3>,
+    pub length: f64,
+    /// The A* path: start point, the voxel centres, goal point.
+    pub astar_path: Vec<Vec3>,
+    pub astar_length: f64,
+    /// A* cost between the start and goal voxels (metres).
+    pub astar_cost: f64,
+    pub expanded: usize,
+    pub search_s: f64,
+    pub shorten_s: f64,
+}
+
+/// The voxel holding point `p`, checked to be in the grid.
+pub fn voxel_at(grid: &VoxelGrid, p: Vec3, what: &'static str) -> Result<[usize; 3], SearchError> {
+    let q = (p - grid.origin) / grid.resolution;
+    let v = [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64];
+    if (0..3).any(|a| v[a] < 0 || v[a] >= grid.dims[a] as i64) || !grid.bounds.contains(p) {
+        return Err(SearchError::OutsideGrid { what, voxel: v, dims: grid.dims });
+    }
+    let u = [v[0] as usize, v[1] as usize, v[2] as usize];
+    if grid.occupied(u) {
+        return Err(SearchError::Occupied { what, point: p.to_array(), voxel: u });
+    }
+    Ok(u)
+}
+
+/// Shortest grid path from point `start` to point `goal`, then shortened.
+/// The start and goal points are joined to the centres of their voxels
+/// (a segment inside one free voxel is free).
+pub fn plan(grid: &VoxelGrid, start: Vec3, goal: Vec3) -> Result<GridPlan, SearchError> {
+    let t0 = Instant::now();
+    let sv = voxel_at(grid, start, "start")?;
+    let gv = voxel_at(grid, goal, "goal")?;
+    let found = astar(grid, sv, gv)?;
+    let search_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut astar_path = Vec::with_capacity(found.voxels.len() + 2);
+    astar_path.push(start);
+    astar_path.extend(found.voxels.iter().map(|&v| grid.center(v)));
+    astar_path.push(goal);
+    astar_path.dedup();
+    let path = shorten(grid, &astar_path);
+    Ok(GridPlan {
+        length: polyline_length(&path),
+        astar_length: polyline_length(&astar_path),
+        astar_cost: found.cost,
+        astar_path,
+        path,
+        expanded: found.expanded,
+        search_s,
+        shorten_s: t1.elapsed().as_secs_f64(),
+    })
+}
+
+/// A grid whose occupied voxels are exactly `occupied` (linear indices are
+/// not used so callers need not know the layout), covering
+/// `origin + dims * resolution`.
+pub fn grid_from_voxels(
+    dims: [usize; 3],
+    origin: Vec3,
+    resolution: f64,
+    occupied: &[[usize; 3]],
+) -> Result<VoxelGrid, String> {
+    let max = origin + Vec3::new(dims[0] as f64, dims[1] as f64, dims[2] as f64) * resolution;
+    let mut grid = VoxelGrid::empty(crate::Aabb::new(origin, max), resolution).map_err(|e| e.to_string())?;
+    if grid.dims != dims {
+        return Err(format!("dims {dims:?} give a grid of {:?} voxels (rounding)", grid.dims));
+    }
+    for &v in occupied {
+        if (0..3).any(|a| v[a] >= dims[a]) {
+            return Err(format!("voxel {v:?} is outside the grid of {dims:?} voxels"));
+        }
+        grid.set_occupied(v, true);
+    }
+    Ok(grid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn grid(dims: [usize; 3], occ: &[[usize; 3]]) -> VoxelGrid {
+        grid_from_voxels(dims, Vec3::ZERO, 1.0, occ).unwrap()
+    }
+
+    #[test]
+    fn straight_and_diagonal_costs() {
+        let g = grid([10, 10, 10], &[]);
+        assert!((astar(&g, [0, 0, 0], [9, 0, 0]).unwrap().cost - 9.0).abs() < 1e-12);
+        assert!((astar(&g, [0, 0, 0], [3, 3, 3]).unwrap().cost - 3.0 * SQRT3).abs() < 1e-12);
+        let c = astar(&g, [0, 0, 0], [5, 2, 1]).unwrap().cost;
+        assert!((c - octile([0, 0, 0], [5, 2, 1])).abs() < 1e-12);
+    }
+
+    #[test]
+    fn no_corner_cutting() {
+        // (0,0,0) -> (1,1,0) diagonally needs (1,0,0) and (0,1,0) free.
+        let g = grid([2, 2, 1], &[[1, 0, 0]]);
+        assert!((astar(&g, [0, 0, 0], [1, 1, 0]).unwrap().cost - 2.0).abs() < 1e-12);
+        // Two blocked corners: the diagonal squeezes between them; not allowed.
+        let g = grid([2, 2, 1], &[[1, 0, 0], [0, 1, 0]]);
+        assert_eq!(astar(&g, [0, 0, 0], [1, 1, 0]).unwrap_err(), SearchError::NoPath);
+        assert!(!connected(&g, [0, 0, 0], [1, 1, 0]).unwrap());
+        // A 3-axis move needs all 6 mixed voxels.
+        let g = grid([2, 2, 2], &[[0, 1, 1]]);
+        let p = astar(&g, [0, 0, 0], [1, 1, 1]).unwrap();
+        assert!((p.cost - (1.0 + SQRT2)).abs() < 1e-12, "{}", p.cost);
+    }
+
+    #[test]
+    fn wall_with_hole_and_shortening() {
+        let mut occ = Vec::new();
+        for z in 0..5 {
+            for y in 0..20 {
+                if !(15..18).contains(&y) {
+                    occ.push([10, y, z]);
+                }
+            }
+        }
+        let g = grid([20, 20, 5], &occ);
+        let p = plan(&g, Vec3::new(2.5, 2.5, 2.5), Vec3::new(17.5, 2.5, 2.5)).unwrap();
+        assert!(p.length <= p.astar_length + 1e-9);
+        assert!(p.length < p.astar_length - 0.5, "{} vs {}", p.length, p.astar_length);
+        for w in p.path.windows(2) {
+            assert!(g.segment_free(w[0], w[1]));
+        }
+        assert!(p.path.len() >= 3);
+        let walled: Vec<_> = (0..5).flat_map(|z| (0..20).map(move |y| [10, y, z])).collect();
+        let g = grid([20, 20, 5], &walled);
+        assert!(matches!(plan(&g, Vec3::new(2.5, 2.5, 2.5), Vec3::new(17.5, 2.5, 2.5)), Err(SearchError::NoPath)));
+        assert!(!connected(&g, [2, 2, 2], [17, 2, 2]).unwrap());
+        assert_eq!(component_size(&g, [2, 2, 2]).unwrap(), 10 * 20 * 5);
+    }
+
+    #[test]
+    fn endpoint_errors() {
+        let g = grid([4, 4, 4], &[[1, 1, 1]]);
+        assert!(matches!(astar(&g, [1, 1, 1], [0, 0, 0]), Err(SearchError::Occupied { what: "start", .. })));
+        assert!(matches!(astar(&g, [0, 0, 0], [4, 0, 0]), Err(SearchError::OutsideGrid { what: "goal", .. })));
+        assert!(matches!(plan(&g, Vec3::splat(0.5), Vec3::splat(9.0)), Err(SearchError::OutsideGrid { .. })));
+    }
+
+    /// Dijkstra of the `pathfinding` crate over the same move model, in
+    /// integer-free f64 costs scaled to u64 nano-voxels.
+    fn oracle(g: &VoxelGrid, s: [usize; 3], t: [usize; 3]) -> Option<f64> {
+        let mv = moves(g.dims);
+        let dims = g.dims;
+        let cells = dense(g);
+        pathfinding::directed::dijkstra::dijkstra(
+            &index(s, dims),
+            |&i| {
+                let v = coords(i, dims);
+                mv.iter()
+                    .filter_map(|m| can_move(&cells, dims, v, i, m).map(|j| (j, (m.cost * 1e9).round() as u64)))
+                    .collect::<Vec<_>>()
+            },
+            |&i| i == index(t, dims),
+        )
+        .map(|(_, c)| c as f64 / 1e9)
+    }
+
+    fn random_grid(dims: [usize; 3], boxes: &[([usize; 3], [usize; 3])]) -> VoxelGrid {
+        let mut occ = Vec::new();
+        for &(lo, sz) in boxes {
+            for z in lo[2]..(lo[2] + sz[2]).min(dims[2]) {
+                for y in lo[1]..(lo[1] + sz[1]).min(dims[1]) {
+                    for x in lo[0]..(lo[0] + sz[0]).min(dims[0]) {
+                        occ.push([x, y, z]);
+                    }
+                }
+            }
+        }
+        grid(dims, &occ)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(150))]
+        #[test]
+        fn astar_optimal_shortening_safe(
+            boxes in prop::collection::vec((prop::array::uniform3(0usize..16), prop::array::uniform3(1usize..6)), 0..14),
+            s in prop::array::uniform3(0usize..16),
+            t in prop::array::uniform3(0usize..16),
+            frac in prop::array::uniform3(0.01f64..0.99),
+        ) {
+            let dims = [16, 16, 8];
+            let (s, t) = ([s[0], s[1], s[2] % 8], [t[0], t[1], t[2] % 8]);
+            let g = random_grid(dims, &boxes);
+            let free = |v: [usize; 3]| !g.occupied(v);
+            prop_assume!(free(s) && free(t));
+            let found = astar(&g, s, t);
+            let reach = connected(&g, s, t).unwrap();
+            let best = oracle(&g, s, t);
+            prop_assert_eq!(found.is_ok(), reach);
+            prop_assert_eq!(best.is_some(), reach);
+            if let Ok(p) = found {
+                prop_assert!((p.cost - best.unwrap()).abs() < 1e-6, "{} vs {:?}", p.cost, best);
+                // Points anywhere inside the endpoint voxels.
+                let pa = g.center(s) + (Vec3::from_array(frac) - Vec3::splat(0.5));
+                let pb = g.center(t) - (Vec3::from_array(frac) - Vec3::splat(0.5));
+                let pl = plan(&g, pa, pb).unwrap();
+                prop_assert!(pl.length <= pl.astar_length + 1e-9);
+                prop_assert!((pl.astar_cost - p.cost).abs() < 1e-9);
+                prop_assert_eq!(pl.path[0], pa);
+                prop_assert_eq!(*pl.path.last().unwrap(), pb);
+                for w in pl.astar_path.windows(2) {
+                    prop_assert!(g.segment_free(w[0], w[1]));
+                }
+                for w in pl.path.windows(2) {
+                    prop_assert!(g.segment_free(w[0], w[1]));
+                }
+            }
+        }
+    }
+
+    /// Timings on a ~10 M voxel grid: our A*, the flood fill and the
+    /// `pathfinding` crate's `astar` (IndexMap open set) on the same model.
+    #[test]
+    #[ignore]
+    fn pathfinding_crate_agrees() {
+        let dims = [300, 300, 120];
+        let mut boxes = Vec::new();
+        let mut r = 12345u64;
+        let mut next = |m: usize| {
+            r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((r >> 33) as usize) % m
+        };
+        for _ in 0..400 {
+            boxes.push(([next(290), next(290), next(110)], [1 + next(30), 1 + next(30), 1 + next(60)]));
+        }
+        // A wall at x = 150 with one small hole in a far corner makes A*
+        // expand most of the west half (SARPATH_BENCH_WALL=1).
+        if std::env::var("SARPATH_BENCH_WALL").is_ok() {
+            boxes.push(([150, 0, 0], [2, 290, 120]));
+            boxes.push(([150, 294, 0], [2, 6, 120]));
+        }
+        let mut g = random_grid(dims, &boxes);
+        let (s, t) = ([2, 2, 2], [297, 297, 117]);
+        for v in [s, t] {
+            g.set_occupied(v, false);
+        }
+        let t0 = Instant::now();
+        let ours = astar(&g, s, t).unwrap();
+        let ours_s = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        assert!(connected(&g, s, t).unwrap());
+        let flood_s = t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        let n = component_size(&g, s).unwrap();
+        let comp_s = t0.elapsed().as_secs_f64();
+        let mv = moves(dims);
+        let t0 = Instant::now();
+        let cells = dense(&g);
+        let theirs = pathfinding::directed::astar::astar(
+            &index(s, dims),
+            |&i| {
+                let v = coords(i, dims);
+                mv.iter()
+                    .filter_map(|m| can_move(&cells, dims, v, i, m).map(|j| (j, (m.cost * 1e9).round() as u64)))
+                    .collect::<Vec<_>>()
+            },
+            |&i| (octile(coords(i, dims), t) * 1e9).floor() as u64,
+            |&i| i == index(t, dims),
+        )
+        .unwrap();
+        let theirs_s = t0.elapsed().as_secs_f64();
+        println!(
+            "{} voxels: our A* {ours_s:.3} s ({} expanded, cost {:.4}); pathfinding::astar {theirs_s:.3} s (cost {:.4}); \
+             connected {flood_s:.3} s; full component ({n} voxels) {comp_s:.3} s",
+            dims.iter().product::<usize>(),
+            ours.expanded,
+            ours.cost,
+            theirs.1 as f64 / 1e9
+        );
+        assert!((ours.cost - theirs.1 as f64 / 1e9).abs() < 1e-5);
+    }
+}

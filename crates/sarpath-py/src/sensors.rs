@@ -1,0 +1,287 @@
+//! Simulated range sensors: ray casting against the true obstacles and the
+//! Hokuyo / 3D lidar models of `sarpath_core::sensors`.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use numpy::{PyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use sarpath_core::sampling::seeded;
+use sarpath_core::sensors::{Mount, PoseNoise, RangeSensor, RangeSensorParams, RayScene as CoreRayScene};
+
+use crate::convert::{points_out, rows, value_error, vec3};
+use crate::world::Obstacles;
+
+/// Run `f` on `threads` threads: `None` or 0 the global rayon pool, 1 the
+/// calling thread only (`parallel = false`), more a cached pool of that size.
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce(bool) -> T + Send) -> PyResult<T> {
+    match threads {
+        None | Some(0) => Ok(f(true)),
+        Some(1) => Ok(f(false)),
+        Some(n) => {
+            static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+            let pool = {
+                let mut pools = POOLS.get_or_init(Default::default).lock().expect("pool cache");
+                match pools.get(&n) {
+                    Some(p) => p.clone(),
+                    None => {
+                        let p = Arc::new(
+                            rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(value_error)?,
+                        );
+                        pools.insert(n, p.clone());
+                        p
+                    }
+                }
+            };
+            Ok(pool.install(|| f(true)))
+        }
+    }
+}
+
+/// The true obstacles under a bounding volume hierarchy, for ray casting.
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct RayScene {
+    pub inner: Arc<CoreRayScene>,
+}
+
+#[pymethods]
+impl RayScene {
+    #[new]
+    fn new(py: Python<'_>, obstacles: &Obstacles) -> Self {
+        let set = obstacles.inner.clone();
+        Self { inner: Arc::new(py.detach(|| CoreRayScene::new(set))) }
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Per ray (origins (N,3), directions (N,3), normalised here): distance
+    /// to the first obstacle surface, `inf` when nothing is hit closer than
+    /// `max_range`. `threads`: None = all, 1 = this thread only.
+    #[pyo3(signature = (origins, directions, max_range, threads = None))]
+    fn cast<'py>(
+        &self,
+        py: Python<'py>,
+        origins: PyReadonlyArray2<f64>,
+        directions: PyReadonlyArray2<f64>,
+        max_range: f64,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let o = rows(&origins.as_array(), "origins")?;
+        let d = rows(&directions.as_array(), "directions")?;
+        if o.len() != d.len() {
+            return Err(value_error(format!("origins and directions differ in length: {} and {}", o.len(), d.len())));
+        }
+        if !(max_range > 0.0) {
+            return Err(value_error(format!("max_range must be positive, got {max_range}")));
+        }
+        let scene = self.inner.clone();
+        let out = py.detach(|| {
+            with_threads(threads, |par| scene.cast(&o, &d, max_range, par))
+        })?;
+        Ok(PyArray1::from_vec(py, out.into_iter().map(|t| t.unwrap_or(f64::INFINITY)).collect()))
+    }
+}
+
+/// A scanning range sensor (build with `Sensor.hokuyo(...)` or
+/// `Sensor.lidar3d(...)`).
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct Sensor {
+    pub inner: Arc<RangeSensor>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build(
+    mut p: RangeSensorParams,
+    fov_deg: f64,
+    beams: usize,
+    min_range: f64,
+    max_range: f64,
+    rate_hz: f64,
+    noise: f64,
+    mount_translation: [f64; 3],
+    mount_rpy_deg: [f64; 3],
+    position_sigma: f64,
+    attitude_sigma_deg: f64,
+) -> PyResult<Sensor> {
+    p.fov_deg = fov_deg;
+    p.beams = beams;
+    p.min_range = min_range;
+    p.max_range = max_range;
+    p.rate_hz = rate_hz;
+    p.noise = noise;
+    p.mount = Mount { translation: mount_translation, rpy_deg: mount_rpy_deg };
+    p.pose_noise = PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg };
+    Ok(Sensor { inner: Arc::new(RangeSensor::new(p).map_err(value_error)?) })
+}
+
+#[pymethods]
+impl Sensor {
+    /// Hokuyo UTM-30LX: one scan line of `beams` over `fov_deg` in the laser
+    /// x-y plane.
+    #[staticmethod]
+    #[pyo3(signature = (*, fov_deg = 270.0, beams = 1081, min_range = 0.1, max_range = 30.0, rate_hz = 40.0,
+                        noise = 0.01, mount_translation = [0.0, 0.0, 0.0], mount_rpy_deg = [0.0, 0.0, 0.0],
+                        position_sigma = 0.0, attitude_sigma_deg = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn hokuyo(
+        fov_deg: f64,
+        beams: usize,
+        min_range: f64,
+        max_range: f64,
+        rate_hz: f64,
+        noise: f64,
+        mount_translation: [f64; 3],
+        mount_rpy_deg: [f64; 3],
+        position_sigma: f64,
+        attitude_sigma_deg: f64,
+    ) -> PyResult<Self> {
+        build(
+            RangeSensorParams::hokuyo(),
+            fov_deg,
+            beams,
+            min_range,
+            max_range,
+            rate_hz,
+            noise,
+            mount_translation,
+            mount_rpy_deg,
+            position_sigma,
+            attitude_sigma_deg,
+        )
+    }
+
+    /// A VLP-16-like lidar: `channels` elevations evenly from
+    /// `elevation_min_deg` to `elevation_max_deg`, `azimuth_steps` over
+    /// `fov_deg`.
+    #[staticmethod]
+    #[pyo3(signature = (*, channels = 16, elevation_min_deg = -15.0, elevation_max_deg = 15.0,
+                        azimuth_steps = 1800, fov_deg = 360.0, min_range = 0.5, max_range = 100.0,
+                        rate_hz = 10.0, noise = 0.01, mount_translation = [0.0, 0.0, 0.0],
+                        mount_rpy_deg = [0.0, 0.0, 0.0], position_sigma = 0.0, attitude_sigma_deg = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn lidar3d(
+        channels: usize,
+        elevation_min_deg: f64,
+        elevation_max_deg: f64,
+        azimuth_steps: usize,
+        fov_deg: f64,
+        min_range: f64,
+        max_range: f64,
+        rate_hz: f64,
+        noise: f64,
+        mount_translation: [f64; 3],
+        mount_rpy_deg: [f64; 3],
+        position_sigma: f64,
+        attitude_sigma_deg: f64,
+    ) -> PyResult<Self> {
+        let p = RangeSensorParams { channels, elevation_min_deg, elevation_max_deg, ..RangeSensorParams::lidar3d() };
+        build(
+            p,
+            fov_deg,
+            azimuth_steps,
+            min_range,
+            max_range,
+            rate_hz,
+            noise,
+            mount_translation,
+            mount_rpy_deg,
+            position_sigma,
+            attitude_sigma_deg,
+        )
+    }
+
+    #[getter]
+    fn beam_count(&self) -> usize {
+        self.inner.beam_count()
+    }
+
+    /// (channels, azimuth beams): the scan's points reshape to this.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        (self.inner.params.channels, self.inner.params.beams)
+    }
+
+    #[getter]
+    fn rate_hz(&self) -> f64 {
+        self.inner.params.rate_hz
+    }
+
+    #[getter]
+    fn min_range(&self) -> f64 {
+        self.inner.params.min_range
+    }
+
+    #[getter]
+    fn max_range(&self) -> f64 {
+        self.inner.params.max_range
+    }
+
+    #[getter]
+    fn noise(&self) -> f64 {
+        self.inner.params.noise
+    }
+
+    /// Beam azimuths in degrees (one per azimuth step).
+    fn azimuths_deg(&self) -> Vec<f64> {
+        self.inner.params.azimuths_deg()
+    }
+
+    /// Channel elevations in degrees, lowest first.
+    fn elevations_deg(&self) -> Vec<f64> {
+        self.inner.params.elevations_deg()
+    }
+
+    /// Unit beam directions in the laser frame, (N, 3), channel-major.
+    fn directions<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        points_out(py, self.inner.directions())
+    }
+
+    /// One sweep from the TRUE body pose (`position`, `rpy_deg` = roll,
+    /// pitch, yaw in degrees). The noise generator is ChaCha8 seeded by
+    /// `seed` on stream `stream` (e.g. the scan number). Returns a dict:
+    /// origin (3,) and points (N,3) in the world frame computed from the
+    /// estimated pose, ranges (N,), hit (N,) bool, valid (N,) bool (false:
+    /// blocked closer than min_range), max_range, est_position (3,),
+    /// est_rpy (3,) degrees, true_origin (3,).
+    #[pyo3(signature = (scene, position, rpy_deg = [0.0, 0.0, 0.0], seed = 0, stream = 0, threads = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn scan<'py>(
+        &self,
+        py: Python<'py>,
+        scene: &RayScene,
+        position: [f64; 3],
+        rpy_deg: [f64; 3],
+        seed: u64,
+        stream: u64,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if !position.iter().chain(&rpy_deg).all(|x| x.is_finite()) {
+            return Err(value_error(format!(
+                "position and rpy_deg must be finite, got {position:?} and {rpy_deg:?}"
+            )));
+        }
+        let (sensor, rs) = (self.inner.clone(), scene.inner.clone());
+        let scan = py.detach(|| {
+            with_threads(threads, |par| {
+                let mut rng = seeded(seed);
+                rng.set_stream(stream);
+                sensor.scan(&rs, vec3(position), rpy_deg, &mut rng, par)
+            })
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("origin", PyArray1::from_vec(py, scan.origin.to_array().to_vec()))?;
+        d.set_item("true_origin", PyArray1::from_vec(py, scan.true_origin.to_array().to_vec()))?;
+        d.set_item("points", points_out(py, &scan.points))?;
+        d.set_item("ranges", PyArray1::from_vec(py, scan.ranges))?;
+        d.set_item("hit", PyArray1::from_vec(py, scan.hit))?;
+        d.set_item("valid", PyArray1::from_vec(py, scan.valid))?;
+        d.set_item("max_range", scan.max_range)?;
+        d.set_item("est_position", PyArray1::from_vec(py, scan.est_position.to_array().to_vec()))?;
+        d.set_item("est_rpy", PyArray1::from_vec(py, scan.est_rpy_deg.to_vec()))?;
+        Ok(d)
+    }
+}

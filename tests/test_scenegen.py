@@ -1,0 +1,143 @@
+"""Tests for sarpath.scenegen and `sarpath scene new`."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from sarpath import scenegen
+from sarpath.cli import app
+from sarpath.scenario import SceneError, load_scene
+from sarpath.scenegen import DEFAULT_SIZES, KINDS, check_solvable, generate, parse_size, voxel_connected
+from sarpath.sim import GroundTruth, check_endpoints
+
+runner = CliRunner()
+
+try:  # written by another part of the project; used when present
+    from sarpath.reference import check_solvable as reference_check
+except ImportError:  # pragma: no cover
+    reference_check = None
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_same_seed_same_file(tmp_path, kind):
+    a = generate(kind, 5).dump(tmp_path / "a.yaml").read_bytes()
+    b = generate(kind, 5).dump(tmp_path / "b.yaml").read_bytes()
+    c = generate(kind, 6).dump(tmp_path / "c.yaml").read_bytes()
+    assert a == b and a != c
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_solvable_and_well_formed(kind, seed):
+    s = generate(kind, seed)
+    assert s.name == f"{kind}-{seed}" and f"seed {seed}" in s.description
+    X, Y, Z = DEFAULT_SIZES[kind]
+    assert s.bounds.min == (0.0, 0.0, 0.5) and s.bounds.max == (X, Y, Z - 0.5)
+    assert len(s.obstacles) >= 10 and s.vehicle.radius == 0.5
+    # start and goal at opposite ends of the long side, in free space
+    assert s.start[1] < 0.2 * Y and s.goal[1] > 0.8 * Y
+    check_endpoints(GroundTruth.of(s))
+    assert voxel_connected(s)
+    if reference_check is not None:
+        reference_check(s)
+    assert s.preset("prm")["n_samples"] >= 300
+
+
+def test_kinds_look_like_their_names():
+    forest = generate("forest", 2)
+    upright = [o for o in forest.obstacles if o.size[2] > forest.bounds.max[2]]
+    lying = [o for o in forest.obstacles if o.size[0] > 2.5 and o.size[2] < 1.0]
+    assert len(upright) >= 20 and len(lying) >= 1
+    rubble = generate("rubble", 2)
+    assert all(o.type == "oriented_box" for o in rubble.obstacles)
+    assert max(o.center[2] for o in rubble.obstacles) < rubble.bounds.max[2]
+    rooms = generate("rooms", 2)
+    walls = [o for o in rooms.obstacles if o.type == "box"]
+    assert len(walls) >= 8 and all(o.size[2] > rooms.bounds.max[2] + 0.5 for o in walls)
+
+
+def test_size_and_direction():
+    s = generate("forest", 1, size=(40, 20, 6))
+    assert s.bounds.max == (40.0, 20.0, 5.5)
+    assert s.start[0] < 5 and s.goal[0] > 35 and math.isclose(s.start[1], 10.0)
+    s = generate("rooms", 1, size=(12, 12, 3))
+    assert s.bounds.max == (12.0, 12.0, 2.5) and s.start[2] <= 1.5
+
+
+def test_retries_from_the_same_stream_then_gives_up():
+    calls = []
+
+    def fail_twice(scene):
+        calls.append(scene)
+        if len(calls) <= 2:
+            raise SceneError("not yet")
+
+    s = generate("rubble", 4, checker=fail_twice)
+    assert len(calls) == 3 and s.model_dump() == calls[2].model_dump()
+    assert calls[0].model_dump() != calls[2].model_dump()
+    # deterministic: the same seed gives the same third draw
+    calls.clear()
+    assert generate("rubble", 4, checker=fail_twice).model_dump() == s.model_dump()
+    with pytest.raises(SceneError, match="could not generate a solvable rooms scene from seed 3 in 4 tries"):
+        generate("rooms", 3, max_tries=4, checker=lambda sc: (_ for _ in ()).throw(SceneError("no")))
+
+
+def test_fallback_check_catches_a_closed_goal():
+    s = generate("forest", 0)
+    g = np.asarray(s.goal)
+    cage = [{"type": "box", "center": (g + d * 1.5).tolist(), "size": [3.2 if d[0] == 0 else 0.2,
+                                                                        3.2 if d[1] == 0 else 0.2,
+                                                                        3.2 if d[2] == 0 else 0.2]}
+            for d in np.vstack([np.eye(3), -np.eye(3)])]
+    closed = s.replace(obstacles=[*s.obstacles, *cage])
+    assert not voxel_connected(closed)
+    with pytest.raises(SceneError, match="cannot be reached"):
+        check_solvable(closed)
+    check_solvable(s)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="unknown scene kind 'lava'"):
+        generate("lava", 0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="non-negative integer"):
+        generate("forest", -1)
+    with pytest.raises(ValueError, match="at least 8 x 8 x 2.5 m"):
+        generate("forest", 0, size=(4, 40, 6))
+    assert parse_size("40x20x6") == (40.0, 20.0, 6.0) and parse_size("12.5X30x4") == (12.5, 30.0, 4.0)
+    for bad in ("40x20", "axbxc", "0x10x5", "10x10x-1"):
+        with pytest.raises(ValueError, match="XxYxZ|X x Y x Z"):
+            parse_size(bad)
+
+
+def test_cli_scene_new(tmp_path):
+    out = tmp_path / "sub" / "forest.yaml"
+    r = runner.invoke(app, ["scene", "new", "--kind", "forest", "--seed", "3", "--size", "30x20x5", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "wrote" in r.output and "forest-3" in r.output
+    s = load_scene(out)
+    assert s.bounds.max == (30.0, 20.0, 4.5)
+    assert out.read_bytes() == generate("forest", 3, (30, 20, 5)).dump(tmp_path / "x.yaml").read_bytes()
+    r = runner.invoke(app, ["scene", "new", "--kind", "rooms", "-o", str(tmp_path / "r.yaml")])
+    assert r.exit_code == 0 and load_scene(tmp_path / "r.yaml").name == "rooms-0"
+
+
+def test_cli_scene_new_errors(tmp_path):
+    r = runner.invoke(app, ["scene", "new", "--kind", "lava", "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "unknown scene kind" in r.output
+    r = runner.invoke(app, ["scene", "new", "--kind", "forest", "--size", "3x4", "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "size" in r.output
+    assert not (tmp_path / "x.yaml").exists()
+
+
+def test_generated_scene_flies():
+    from sarpath.loop import fly
+
+    assert fly(generate("rooms", 1), "prm", seed=0).success
+
+
+def test_default_checker_prefers_reference(monkeypatch):
+    assert scenegen._default_checker() is (reference_check or check_solvable)

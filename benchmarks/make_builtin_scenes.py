@@ -4,9 +4,12 @@ clustering scene ``polygons`` (``scenarios/*.yaml`` and the meshes they use).
 
 Only the thesis' descriptions and planner parameters survive (sec. 5.3 fig.
 5.4, sec. 6.2 fig. 6.3, tables 6.3-6.5), so the geometry is rebuilt here;
-``docs/scenes.md`` explains each design.  All three thesis scenes travel along
-+Y, because GPRM's grid is n cells along X by m along Y (6x8, 8x24, 12x24)
-and its long side should look ahead.
+``docs/scenes.md`` explains each design.  The geometry is sized for GPRM's
+grid of n cells along X by m along Y (6x8, 8x24, 12x24; GPRM ignores what
+lies outside it): window and rescue travel along +Y, the long side of the
+grid looking ahead, with the way on (window, doorway) inside the grid's X
+range; the maze travels along +X, its 12 m width inside the grid's 24 m and
+its cross walls 5 m apart, so the 8 m along X show the next one.
 
 The output is deterministic (no randomness at all): running the script again
 gives the same files byte for byte, and the test suite checks that.
@@ -146,7 +149,7 @@ def _to_yaml_with_sections(header, fields, obstacles, planners, extra):
 def window_scene():
     X, Y = 10.0, 40.0
     wall_y, t = 20.0, 0.3                 # wall centre plane and thickness
-    wx, wz = (6.0, 8.0), (2.6, 4.6)       # the window: 2 m wide, 2 m high, sill 2.6 m above the floor
+    wx, wz = (2.5, 4.5), (2.6, 4.6)       # the window: 2 m wide, 2 m high, sill 2.6 m above the floor
     outside = 1.0                          # walls reach this far beyond the flight volume
     z_top = 6.0 + outside
     y0, y1 = wall_y - t / 2, wall_y + t / 2
@@ -161,7 +164,7 @@ def window_scene():
     fields = {
         "name": "window",
         "description": "Thesis scene Window: a wall across the whole 10 x 40 x 6 m volume with one 2 x 2 m "
-                       "window above start and goal",
+                       "window above start and goal, within reach of GPRM's 6 x 8 m grid",
         "bounds": ((0.0, 0.0, 0.5), (X, Y, 5.5)),
         "start": (3.0, 2.0, 1.5),
         "goal": (3.0, 38.0, 1.5),
@@ -177,7 +180,8 @@ Thesis scene "Window" (sec. 6.2, fig. 6.3; parameters of table 6.3): the UAV mus
 pass through a window in a wall. Room 10 m (x) by 40 m (y), 6 m high; travel along +y.
 The wall (0.3 m thick) spans the whole flight volume; the window is 2 x 2 m, its sill
 2.6 m above the floor, so the path climbs from 1.5 m to the window and descends again.
-Free for the vehicle CENTRE in the window: x 6.5-7.5, z 3.1-4.1."""
+Free for the vehicle CENTRE in the window: x 3.0-4.0, z 3.1-4.1. The window is 0.5 m
+beside the start-goal line (x 3), so GPRM's 6 x 8 grid (x 0-6 near the wall) contains it."""
     return fields, obstacles, planners, header, ""
 
 
@@ -186,14 +190,25 @@ Free for the vehicle CENTRE in the window: x 6.5-7.5, z 3.1-4.1."""
 # --------------------------------------------------------------------------
 
 
-MAZE_X, MAZE_Y0, MAZE_Y1 = 18.0, 3.0, 35.0   # labyrinth footprint (between outer wall faces)
-MAZE_H, MAZE_T = 3.5, 0.2                     # wall height (z 0-3.5, the volume ends at 2.5) and thickness
+MAZE_W = 12.0                  # labyrinth width in y, between the side walls' inner faces (y 0-12)
+MAZE_WALLS = 7                 # cross walls, the first (entrance) and the last (exit) included
+MAZE_X0, MAZE_DX = 3.0, 5.0    # x of the first cross wall's centre plane, spacing of the cross walls
+MAZE_GAP = 3.5                 # the one opening of each cross wall, at its north or south end
+MAZE_H, MAZE_T = 3.5, 0.2      # wall height (z 0-3.5, the volume ends at 2.5) and thickness
+MAZE_END_Y = MAZE_W / 2        # y of start and goal (None: in front of the entrance and the exit)
+MAZE_END_DX = 1.5              # start and goal this far before the entrance and after the exit
+
+
+def maze_walls() -> list[tuple[float, str]]:
+    """(x of the centre plane, 'south' or 'north': where its opening is) of each cross wall."""
+    return [(MAZE_X0 + k * MAZE_DX, "south" if k % 2 == 0 else "north") for k in range(MAZE_WALLS)]
 
 
 def maze_scene():
-    X, H, T = MAZE_X, MAZE_H, MAZE_T
-    y0, y1 = MAZE_Y0, MAZE_Y1
-    Y = y1 + 3.0
+    W, H, T, G = MAZE_W, MAZE_H, MAZE_T, MAZE_GAP
+    walls = maze_walls()
+    x_last = walls[-1][0]
+    X = x_last + MAZE_X0                       # as much room after the exit as before the entrance
     ob = []
 
     def wall_x(y, xa, xb, comment=""):    # a wall along x at y (centre plane)
@@ -202,33 +217,31 @@ def maze_scene():
     def wall_y(x, ya, yb, comment=""):    # a wall along y at x
         ob.append(box((x - T / 2, ya, 0.0), (x + T / 2, yb, H), comment))
 
-    ob.append(section("outer walls; side walls stand just outside the flight volume"))
-    wall_y(-T / 2, -1.0, Y + 1.0, "west side")
-    wall_y(X + T / 2, -1.0, Y + 1.0, "east side")
-    ob.append(section(f"south wall (y = {y0:g}) with the entrance x 1-5"))
-    wall_x(y0, -1.0, 1.0, "west of the entrance")
-    wall_x(y0, 5.0, X + 1.0, "east of the entrance")
-    ob.append(section(f"north wall (y = {y1:g}) with the exit x 13-17"))
-    wall_x(y1, -1.0, 13.0, "west of the exit")
-    wall_x(y1, 17.0, X + 1.0, "east of the exit")
-    ob.append(section("two long walls make three corridors along y, joined at alternate ends (4 m gaps)"))
-    wall_y(6.0, y0, y1 - 4.0, "corridors 1 | 2, open at the north end")
-    wall_y(12.0, y0 + 4.0, y1, "corridors 2 | 3, open at the south end")
-    ob.append(section("stubs: dead-end pockets off the corridors (3.5 m of corridor left beside each)"))
-    wall_x(15.0, 0.0, 2.5, "corridor 1, from the west wall")
-    wall_x(22.0, 0.0, 2.5, "corridor 1, from the west wall")
-    wall_x(19.0, 6.0, 8.5, "corridor 2, from the first long wall")
-    wall_x(12.0, 9.5, 12.0, "corridor 2, from the second long wall")
-    wall_x(24.0, 15.5, X, "corridor 3, from the east wall")
-    wall_y(15.5, 24.0, 27.0, "corridor 3, the pocket's side wall")
+    ob.append(section(f"side walls (faces at y = 0 and y = {W:g}, just outside the flight volume), "
+                      "the whole length"))
+    wall_x(-T / 2, -1.0, X + 1.0, "south side")
+    wall_x(W + T / 2, -1.0, X + 1.0, "north side")
+    ob.append(section(f"{len(walls)} cross walls (along y, {MAZE_DX:g} m apart), each with one {G:g} m opening "
+                      "at alternate ends: the way zigzags south, north, south, ..."))
+    for k, (x, side) in enumerate(walls):
+        name = "entrance" if k == 0 else "exit" if k == len(walls) - 1 else f"wall {k}"
+        if side == "south":
+            wall_y(x, G, W, f"{name} (x = {x:g}), open at the south end (y 0-{G:g})")
+        else:
+            wall_y(x, 0.0, W - G, f"{name} (x = {x:g}), open at the north end (y {W - G:g}-{W:g})")
 
+    y_in = G / 2                              # start and goal in front of the entrance and the exit
+    y_out = G / 2 if walls[-1][1] == "south" else W - G / 2
+    if MAZE_END_Y is not None:
+        y_in = y_out = MAZE_END_Y
     fields = {
         "name": "maze",
-        "description": "Thesis scene Maze: find the way through an 18 x 32 m labyrinth of 3.5 m walls "
-                       "(entrance south, exit north)",
-        "bounds": ((0.5, 0.0, 0.5), (X - 0.5, Y, 2.5)),
-        "start": (3.0, 1.5, 1.5),
-        "goal": (15.0, 36.5, 1.5),
+        "description": f"Thesis scene Maze: find the way through a {x_last - MAZE_X0:g} x {W:g} m labyrinth of "
+                       f"3.5 m walls, {len(walls)} cross walls with one opening each at alternate ends "
+                       "(entrance west, exit east)",
+        "bounds": ((0.0, 0.5, 0.5), (X, W - 0.5, 2.5)),
+        "start": (MAZE_X0 - MAZE_END_DX, y_in, 1.5),
+        "goal": (x_last + MAZE_END_DX, y_out, 1.5),
         "map": "sensor",
     }
     planners = {
@@ -236,19 +249,28 @@ def maze_scene():
         "gprm": {"grid_cells": [8, 24], "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": 15},
         "pprm": {"initial_samples": 50, "k_neighbours": 15, "n_paths": 2, "accept_probability": 0.5},
     }
-    header = """\
+    fields_y = y_in
+    header = f"""\
 Thesis scene "Maze" (sec. 6.2, fig. 6.3; parameters of table 6.4): find the way out of a
-labyrinth. Footprint 18 m (x) by 32 m (y, from 3 to 35), walls 3.5 m high while the volume
-for the vehicle centre ends at 2.5 m, so nothing can be flown over. Entrance in the south
-wall at x 1-5, exit in the north wall at x 13-17; two long walls make three corridors along
-y joined at alternate ends (up, down, up: over 80 m for 37 m of straight line), stubs make
-dead-end pockets. Every passage is at least 3.4 m between wall faces."""
+labyrinth. Travel along +x. {W:g} m wide (y 0-{W:g}) between two side walls; {len(walls)} cross walls
+along y at x = {walls[0][0]:g}, {walls[1][0]:g}, ..., {x_last:g} ({MAZE_DX:g} m apart, the first is the entrance, the last
+the exit), each closed but for one {G:g} m opening at its south or north end, alternately, so
+the way zigzags across the whole width in every corridor; start and goal are on the
+middle line y = {fields_y:g}, outside the entrance and the exit. Walls 3.5 m high while the
+volume for the vehicle centre ends at 2.5 m: nothing can be flown over. Sized for GPRM's
+8 x 24 grid (x by y, table 6.4): its 24 m always span the whole 12 m width, so it never
+misses the end of a wall; its 8 m along x (4 m ahead) show the next cross wall a metre
+past an opening, and with start and goal on the middle line the way through the next
+opening never has to turn sharply at the grid's edge."""
     return fields, ob, planners, header, ""
 
 
 # --------------------------------------------------------------------------
 # rescue (thesis fig. 6.3, table 6.5)
 # --------------------------------------------------------------------------
+
+
+RESCUE_DOOR = (5.0, 6.6)   # x of the doorway in wall 1: within GPRM's 12 m grid seen from the start (x 11)
 
 
 def rescue_scene():
@@ -269,11 +291,12 @@ def rescue_scene():
     ob.append(obox((4.5, 10.0, 0.3), (2.5, 1.2, 0.6), (0.0, 0.0, -20.0), "broken slab on the floor"))
 
     # wall 1 at y = 12: doorway 1.6 m wide
-    ob.append(section("wall 1 (y = 12): the only way on is a doorway 1.6 m wide (x 2.0-3.6, z 0-3.2)"))
+    d0, d1 = RESCUE_DOOR
+    ob.append(section(f"wall 1 (y = 12): the only way on is a doorway 1.6 m wide (x {d0:g}-{d1:g}, z 0-3.2)"))
     w1 = (12.0 - T / 2, 12.0 + T / 2)
-    ob.append(box((0.0, w1[0], 0.0), (2.0, w1[1], Z), "west of the doorway"))
-    ob.append(box((3.6, w1[0], 0.0), (X, w1[1], Z), "east of the doorway"))
-    ob.append(box((2.0, w1[0], 3.2), (3.6, w1[1], Z), "lintel"))
+    ob.append(box((0.0, w1[0], 0.0), (d0, w1[1], Z), "west of the doorway"))
+    ob.append(box((d1, w1[0], 0.0), (X, w1[1], Z), "east of the doorway"))
+    ob.append(box((d0, w1[0], 3.2), (d1, w1[1], Z), "lintel"))
     ob.append(obox((11.8, 13.0, 1.6), (3.0, 0.3, 3.6), (25.0, 0.0, 0.0), "a slab leaning against wall 1"))
 
     # room 2 (y 12-26): mezzanine + tilted fallen slab
@@ -322,7 +345,8 @@ def rescue_scene():
 Thesis scene "Rescue" (sec. 6.2, fig. 6.3; parameters of table 6.5): fly inside a ruined
 building. 14 m (x) by 40 m (y), walls 6 m, roof gone. Start at the entrance (south-east),
 the victim lies at the far end (north-west), 35.9 m away. Three rooms: the hall with a debris
-heap (mesh) and a fallen beam; a 1.6 m doorway (free for the centre: 0.6 m) into room 2,
+heap (mesh) and a fallen beam; a 1.6 m doorway (free for the centre: 0.6 m; x 5-6.6, where
+GPRM's 12 x 24 grid sees it from the entrance, 2.7 m west of the straight line) into room 2,
 which has a mezzanine at 3 m and a floor slab fallen at 32 degrees; wall 2 has only a
 high breach (4 m wide) and a low hole (1.6 m); room 3 has a pillar and crossed beams."""
     return fields, ob, planners, header, ""
@@ -547,13 +571,20 @@ def build(name: str) -> dict[str, str]:
 
 def keep_reference_length(text: str, old: Path) -> str:
     """Carry over the ``reference_length:`` line `sarpath reference --write`
-    put into an existing file (after ``goal_tolerance:``, where it puts it)."""
+    put into an existing file (after ``goal_tolerance:``, where it puts it),
+    but only when the rest of that file is ``text``: a changed scene needs a
+    new reference (re-run `sarpath reference SCENE --write`)."""
     if not old.is_file() or old.suffix != ".yaml":
         return text
-    line = next((s for s in old.read_text(encoding="utf-8").splitlines() if s.startswith("reference_length:")), None)
-    if line is None:
+    lines = old.read_text(encoding="utf-8").split("\n")
+    ref = [s for s in lines if s.startswith("reference_length:")]
+    if len(ref) != 1:
         return text
-    return text.replace("goal_tolerance: 0.5\n", f"goal_tolerance: 0.5\n{line}\n", 1)
+    if [s for s in lines if not s.startswith("reference_length:")] != text.split("\n"):
+        print(f"{old.name}: the scene changed, its reference_length is dropped "
+              f"(re-run `sarpath reference {old.stem} --write`)", file=sys.stderr)
+        return text
+    return text.replace("goal_tolerance: 0.5\n", f"goal_tolerance: 0.5\n{ref[0]}\n", 1)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,6 +7,7 @@ vehicle: {radius: 0.5}
 start: [2.0, 2.0, 1.5]
 goal: [28.0, 28.0, 1.5]
 goal_tolerance: 0.5
+reference_length: 39.60   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 obstacles:
   - {type: box, center: [18.75, 26.92, 1.25], size: [2.44, 1.06, 2.5]}

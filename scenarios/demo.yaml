@@ -12,6 +12,7 @@ vehicle: {radius: 0.5}
 start: [2.0, 6.0, 1.5]
 goal: [18.0, 6.0, 1.5]
 goal_tolerance: 0.5
+reference_length: 18.64   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 obstacles:
   # wall A (x = 6): doorway y 1.5-5.0, z 0-3.2

@@ -11,6 +11,7 @@ vehicle: {radius: 0.5}
 start: [1.5, 1.5, 1.5]
 goal: [18.0, 18.0, 1.5]
 goal_tolerance: 0.5
+reference_length: 23.87   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 obstacles:
   # five polyhedra standing on the floor (z = 0) in open space

@@ -2,7 +2,8 @@
 # Thesis scene "Rescue" (sec. 6.2, fig. 6.3; parameters of table 6.5): fly inside a ruined
 # building. 14 m (x) by 40 m (y), walls 6 m, roof gone. Start at the entrance (south-east),
 # the victim lies at the far end (north-west), 35.9 m away. Three rooms: the hall with a debris
-# heap (mesh) and a fallen beam; a 1.6 m doorway (free for the centre: 0.6 m) into room 2,
+# heap (mesh) and a fallen beam; a 1.6 m doorway (free for the centre: 0.6 m; x 5-6.6, where
+# GPRM's 12 x 24 grid sees it from the entrance, 2.7 m west of the straight line) into room 2,
 # which has a mezzanine at 3 m and a floor slab fallen at 32 degrees; wall 2 has only a
 # high breach (4 m wide) and a low hole (1.6 m); room 3 has a pillar and crossed beams.
 name: rescue
@@ -12,6 +13,7 @@ vehicle: {radius: 0.5}
 start: [11.0, 1.0, 1.5]
 goal: [3.0, 36.0, 1.0]
 goal_tolerance: 0.5
+reference_length: 38.83   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
 obstacles:
@@ -24,10 +26,10 @@ obstacles:
   - {type: box, center: [2.0, 8.25, 0.4], size: [2.0, 1.5, 0.8]}   # a block of masonry
   - {type: oriented_box, center: [6.5, 6.0, 1.6], size: [6.0, 0.35, 0.35], rpy: [0.0, -15.0, 25.0]}   # beam fallen from the first floor
   - {type: oriented_box, center: [4.5, 10.0, 0.3], size: [2.5, 1.2, 0.6], rpy: [0.0, 0.0, -20.0]}   # broken slab on the floor
-  # wall 1 (y = 12): the only way on is a doorway 1.6 m wide (x 2.0-3.6, z 0-3.2)
-  - {type: box, center: [1.0, 12.0, 3.0], size: [2.0, 0.3, 6.0]}   # west of the doorway
-  - {type: box, center: [8.8, 12.0, 3.0], size: [10.4, 0.3, 6.0]}   # east of the doorway
-  - {type: box, center: [2.8, 12.0, 4.6], size: [1.6, 0.3, 2.8]}   # lintel
+  # wall 1 (y = 12): the only way on is a doorway 1.6 m wide (x 5-6.6, z 0-3.2)
+  - {type: box, center: [2.5, 12.0, 3.0], size: [5.0, 0.3, 6.0]}   # west of the doorway
+  - {type: box, center: [10.3, 12.0, 3.0], size: [7.4, 0.3, 6.0]}   # east of the doorway
+  - {type: box, center: [5.8, 12.0, 4.6], size: [1.6, 0.3, 2.8]}   # lintel
   - {type: oriented_box, center: [11.8, 13.0, 1.6], size: [3.0, 0.3, 3.6], rpy: [25.0, 0.0, 0.0]}   # a slab leaning against wall 1
   # room 2 (y 12-26): a mezzanine at 3 m in the west half, a floor slab fallen at an angle
   - {type: box, center: [3.5, 19.0, 2.95], size: [7.0, 10.0, 0.3]}   # mezzanine floor

@@ -3,22 +3,24 @@
 # pass through a window in a wall. Room 10 m (x) by 40 m (y), 6 m high; travel along +y.
 # The wall (0.3 m thick) spans the whole flight volume; the window is 2 x 2 m, its sill
 # 2.6 m above the floor, so the path climbs from 1.5 m to the window and descends again.
-# Free for the vehicle CENTRE in the window: x 6.5-7.5, z 3.1-4.1.
+# Free for the vehicle CENTRE in the window: x 3.0-4.0, z 3.1-4.1. The window is 0.5 m
+# beside the start-goal line (x 3), so GPRM's 6 x 8 grid (x 0-6 near the wall) contains it.
 name: window
-description: "Thesis scene Window: a wall across the whole 10 x 40 x 6 m volume with one 2 x 2 m window above start and goal"
+description: "Thesis scene Window: a wall across the whole 10 x 40 x 6 m volume with one 2 x 2 m window above start and goal, within reach of GPRM's 6 x 8 m grid"
 bounds: {min: [0.0, 0.0, 0.5], max: [10.0, 40.0, 5.5]}   # vehicle centre, metres
 vehicle: {radius: 0.5}
 start: [3.0, 2.0, 1.5]
 goal: [3.0, 38.0, 1.5]
 goal_tolerance: 0.5
+reference_length: 36.17   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
 obstacles:
-  # the wall at y = 20 spans the whole volume; one window x 6-8, z 2.6-4.6
-  - {type: box, center: [2.5, 20.0, 3.0], size: [7.0, 0.3, 8.0]}   # left of the window
-  - {type: box, center: [9.5, 20.0, 3.0], size: [3.0, 0.3, 8.0]}   # right of the window
-  - {type: box, center: [7.0, 20.0, 0.8], size: [2.0, 0.3, 3.6]}   # below the window (the sill)
-  - {type: box, center: [7.0, 20.0, 5.8], size: [2.0, 0.3, 2.4]}   # above the window (the lintel)
+  # the wall at y = 20 spans the whole volume; one window x 2.5-4.5, z 2.6-4.6
+  - {type: box, center: [0.75, 20.0, 3.0], size: [3.5, 0.3, 8.0]}   # left of the window
+  - {type: box, center: [7.75, 20.0, 3.0], size: [6.5, 0.3, 8.0]}   # right of the window
+  - {type: box, center: [3.5, 20.0, 0.8], size: [2.0, 0.3, 3.6]}   # below the window (the sill)
+  - {type: box, center: [3.5, 20.0, 5.8], size: [2.0, 0.3, 2.4]}   # above the window (the lintel)
 planners:
   prm: {n_samples: 50, k_neighbours: 10}
   gprm: {grid_cells: [6, 8], cell_size: 1.0, samples_per_cell: 1, k_neighbours: 10}

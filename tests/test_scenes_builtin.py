@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import heapq
+import inspect
 import math
 import subprocess
 import sys
@@ -26,6 +27,12 @@ def distances(scene, points) -> np.ndarray:
     """Exact distance from each point to the nearest obstacle (0 inside)."""
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 3))
     return GroundTruth.of(scene).checker.segments_distance(p, p)
+
+
+def fly_known(scene, planner, seed):
+    """Fly on the ground-truth map (the scenes say `map: sensor`)."""
+    kw = {"map_mode": "ground_truth"} if "map_mode" in inspect.signature(fly).parameters else {}
+    return fly(scene, planner, seed=seed, **kw)
 
 
 def only_obstacle(scene, k):
@@ -99,7 +106,7 @@ def test_thesis_presets_and_map(name):
     assert s.map.mode == "sensor" and s.map.octomap is None and s.octomap_path() is None
 
 
-@pytest.mark.parametrize("name", THESIS)
+@pytest.mark.parametrize("name", ["window", "rescue"])
 def test_travel_along_y(name):
     s = load_scene(name)
     d = np.subtract(s.goal, s.start)
@@ -107,11 +114,27 @@ def test_travel_along_y(name):
     assert s.bounds.extent[1] > 2 * s.bounds.extent[0]
 
 
+def test_maze_travels_along_x():
+    s = load_scene("maze")
+    d = np.subtract(s.goal, s.start)
+    assert abs(d[0]) > 2 * abs(d[1]) and d[0] > 0
+    assert s.bounds.extent[0] > 2 * s.bounds.extent[1]
+
+
+@pytest.mark.parametrize("planner", ["prm", "gprm", "pprm"])
 @pytest.mark.parametrize("name", THESIS)
-def test_prm_preset_flies_it(name):
-    """The thesis' PRM parameters reach the goal (10/10 for seeds 0-9 when the scenes were made)."""
-    wins = sum(fly(load_scene(name), "prm", seed=seed).success for seed in range(3))
+def test_thesis_presets_fly_it(name, planner):
+    """Each thesis preset reaches the goal on the ground truth (at least 9 of seeds 0-9 for every
+    planner when the scenes were made; the suite flies seeds 0-2)."""
+    wins = sum(fly_known(load_scene(name), planner, seed).success for seed in range(3))
     assert wins >= 2
+
+
+@pytest.mark.parametrize("name", ["demo", "cluttered", *ALL])
+def test_reference_length_is_stored(name):
+    s = load_scene(name)
+    assert s.reference_length is not None
+    assert math.dist(s.start, s.goal) <= s.reference_length
 
 
 # --------------------------------------------------------------- window
@@ -132,6 +155,12 @@ def test_window_wall_spans_the_volume_and_the_window_is_high():
     w = hole.max(0) - hole.min(0)
     assert 1.8 <= w[0] <= 2.1 and 1.8 <= w[2] <= 2.1
     assert hole[:, 2].min() > max(s.start[2], s.goal[2]) + r  # the path must climb to it
+    # GPRM's grid (6 cells of 1 m along x, centred on the vehicle) contains the window when the
+    # vehicle flies the start-goal line: the window is beside that line, not off at the side
+    centre_x = (hole[:, 0].min() + hole[:, 0].max()) / 2
+    assert s.start[0] == s.goal[0] and abs(centre_x - s.start[0]) <= 2.0
+    half = s.preset("gprm")["grid_cells"][0] * s.preset("gprm")["cell_size"] / 2
+    assert s.start[0] - half <= hole[:, 0].min() and hole[:, 0].max() <= s.start[0] + half
     # start and goal on opposite sides of the wall
     assert s.start[1] < 20.0 - 1 < 20.0 + 1 < s.goal[1]
     # and the window is really the way through: the straight line is blocked
@@ -185,9 +214,11 @@ def test_maze_is_closed_at_the_top():
     corners = s.obstacle_geometry().box_corners()
     assert all(isinstance(o, BoxObstacle) for o in s.obstacles)  # built from axis-aligned boxes
     assert np.all(corners[:, :, 2].max(1) >= top) and np.all(corners[:, :, 2].min(1) <= 0.0)
-    # so the walls cannot be flown over: plugging the middle corridor (up to the wall height only)
-    # disconnects start and goal, even at the top of the volume
-    plug = {"type": "box", "center": [9.0, 19.0, 1.75], "size": [5.8, 0.2, 3.5]}
+    # so the walls cannot be flown over: plugging the opening of one cross wall (up to the wall
+    # height only) disconnects start and goal, even at the top of the volume
+    x, ya, yb = maze_cross_walls(s)[3]
+    opening = (yb, 12.0) if ya < 1e-9 else (0.0, ya)
+    plug = {"type": "box", "center": [x, sum(opening) / 2, 1.75], "size": [0.2, opening[1] - opening[0], 3.5]}
     blocked = s.replace(obstacles=[*s.obstacles, plug])
     assert voxel_connected(s) and not voxel_connected(blocked)
     z = s.bounds.max[2]
@@ -196,14 +227,56 @@ def test_maze_is_closed_at_the_top():
     assert octile_shortest(top.replace(obstacles=blocked.obstacles), z) == math.inf
 
 
+def maze_cross_walls(scene) -> list[tuple[float, float, float]]:
+    """(x, y from, y to) of the walls across the maze (thin in x), west to east."""
+    out = []
+    for o in scene.obstacles:
+        if o.size[0] < 1.0 and o.size[1] > 1.0:
+            out.append((o.center[0], o.center[1] - o.size[1] / 2, o.center[1] + o.size[1] / 2))
+    return sorted(out)
+
+
 def test_maze_corridors_fit_a_two_metre_vehicle_and_the_way_is_long():
     s = load_scene("maze")
     # corridors and openings at least 2 m wide: a vehicle of 2 m diameter still gets through
     assert voxel_connected(s.replace(vehicle={"radius": 1.0}), resolution=0.25)
     straight = math.dist(s.start, s.goal)
-    assert octile_shortest(s, s.start[2]) >= 2.0 * straight
-    # entrance and exit on the two y ends
-    assert s.start[1] < 3.0 and s.goal[1] > 35.0
+    # a lower bound of the shortest path (the reference path is a little longer)
+    shortest = octile_shortest(s, s.start[2])
+    assert shortest >= 1.75 * straight
+    assert shortest <= s.reference_length <= 1.1 * shortest
+    # entrance and exit on the two x ends
+    walls = maze_cross_walls(s)
+    assert s.start[0] < walls[0][0] - 1 and s.goal[0] > walls[-1][0] + 1
+
+
+def test_maze_cross_walls_span_the_width_with_one_opening_at_alternate_ends():
+    s = load_scene("maze")
+    walls = maze_cross_walls(s)
+    assert 7 <= len(walls) <= 9
+    # the side walls: their inner faces at y = 0 and y = W, the width W about 12 m
+    sides = sorted((o for o in s.obstacles if o.size[0] > 30.0), key=lambda o: o.center[1])
+    assert len(sides) == 2
+    y0 = sides[0].center[1] + sides[0].size[1] / 2
+    y1 = sides[1].center[1] - sides[1].size[1] / 2
+    assert y0 == pytest.approx(0.0) and 11.0 <= y1 - y0 <= 12.5
+    # GPRM's 24 cells along y, centred anywhere in the volume, cover the whole width
+    half_y = s.preset("gprm")["grid_cells"][1] * s.preset("gprm")["cell_size"] / 2
+    assert s.bounds.max[1] - half_y <= y0 and s.bounds.min[1] + half_y >= y1
+    south_open = []
+    for x, ya, yb in walls:
+        # each cross wall is closed but for one opening at one end, 2.5-3.5 m wide
+        at_south = ya > y0 + 1e-9
+        assert at_south != (yb < y1 - 1e-9)
+        gap = ya - y0 if at_south else y1 - yb
+        assert 2.5 <= gap <= 3.5
+        south_open.append(at_south)
+    assert all(a != b for a, b in zip(south_open, south_open[1:]))  # alternate ends
+    xs = np.array([w[0] for w in walls])
+    # spaced so that GPRM's 8 m along x (4 m ahead) shows the next wall a metre or two past an opening
+    half_x = s.preset("gprm")["grid_cells"][0] * s.preset("gprm")["cell_size"] / 2
+    assert np.all(np.diff(xs) >= 3.5) and np.all(np.diff(xs) <= half_x + 1.5)
+    assert 25.0 <= xs[-1] - xs[0] <= 40.0
 
 
 # --------------------------------------------------------------- rescue
@@ -225,8 +298,16 @@ def test_rescue_doorway_is_1_6_m_and_the_only_way_on():
     free = xs[distances(s, line) > 1e-9]
     assert free.max() - free.min() == pytest.approx(1.6, abs=0.03)
     # the wall at y = 12 is closed elsewhere: blocking the doorway disconnects the building
-    plug = {"type": "box", "center": [2.8, 12.0, 1.6], "size": [1.8, 0.4, 3.4]}
+    centre = (free.max() + free.min()) / 2
+    plug = {"type": "box", "center": [centre, 12.0, 1.6], "size": [1.8, 0.4, 3.4]}
     assert not voxel_connected(s.replace(obstacles=[*s.obstacles, plug]))
+    # GPRM's 12 x 24 grid centred on the start contains the doorway (and the way to it)
+    half = s.preset("gprm")["grid_cells"][0] * s.preset("gprm")["cell_size"] / 2
+    assert s.start[0] - half <= free.min() and free.max() <= s.start[0] + half
+    # and the doorway is off the straight line from start to goal
+    t = (12.0 - s.start[1]) / (s.goal[1] - s.start[1])
+    x_line = s.start[0] + t * (s.goal[0] - s.start[0])
+    assert abs(x_line - centre) > 2.0
 
 
 def test_rescue_has_two_levels_and_no_passage_under_1_5_m():

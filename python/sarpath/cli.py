@@ -29,7 +29,10 @@ def summary_table(result, params) -> Table:
         ("Iterations", str(result.iterations)),
         *params.table(),
         ("Distance flown (m)", f"{result.distance_m:.2f}"),
+        ("Distance / reference", "-" if result.distance_ratio is None else f"{result.distance_ratio:.3f}"),
+        ("Map", result.map_mode),
         ("Min clearance (m)", "-" if result.min_clearance_m == float("inf") else f"{result.min_clearance_m:.3f}"),
+        *_sensing_rows(result),
         ("Wall time (s)", f"{result.total_time_s:.3f}"),
         ("Result", "goal reached" if result.success else f"FAILED: {result.reason}"),
     ]
@@ -38,22 +41,40 @@ def summary_table(result, params) -> Table:
     return table
 
 
+def _sensing_rows(result) -> list[tuple[str, str]]:
+    if result.map_mode != "sensor" or not result.scans:
+        return []
+    return [
+        ("Scans", str(result.scans)),
+        ("Sensing per scan (ms)", f"{1e3 * result.sensing_time_s / result.scans:.2f}"),
+        ("Mapping per scan (ms)", f"{1e3 * result.mapping_time_s / result.scans:.2f}"),
+    ]
+
+
 @app.command()
 def run(
     scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
     planner: str = typer.Option("prm", help=f"planner: {', '.join(PLANNERS)}"),
     seed: int = typer.Option(0, help="random seed; the run is reproducible from it"),
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
-    out: Optional[Path] = typer.Option(None, help="folder for result.json and trajectory.png"),
+    out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
+    map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
+    sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
+    save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
-    from sarpath.viz import plot_trajectory
+    from sarpath.viz import plot_map, plot_trajectory
 
     try:
         loaded = load_scene(scene)
+        if sensor is not None:
+            loaded = loaded.replace(sensor={"type": sensor})
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
-        result = fly(loaded, planner, params, seed=seed)
+        if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
+            raise ValueError("--save-map needs a map built in flight: use --map sensor")
+        with console.status(f"flying {loaded.name} with {params.title}..."):
+            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode)
     except (SceneError, ParameterError, ValueError) as e:
         err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
         raise typer.Exit(2) from None
@@ -65,6 +86,11 @@ def run(
                         title=f"{loaded.name}: {params.title}, seed {seed}, "
                               f"{'reached' if result.success else 'failed'}")
         console.print(f"wrote {out / 'result.json'} and {out / 'trajectory.png'}")
+        if result.mapper is not None:
+            plot_map(loaded, result.mapper.occupied_centres(), result.trajectory, out / "map.png")
+            console.print(f"wrote {out / 'map.png'}")
+    if save_map is not None and result.mapper is not None:
+        console.print(f"wrote {result.mapper.save(save_map)}")
     if not result.success:
         raise typer.Exit(1)
 

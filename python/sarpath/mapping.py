@@ -1,9 +1,16 @@
-"""Maps the planners plan on. For now the ground-truth map: the scene's
-obstacles rasterised into the inflated voxel grid."""
+"""Maps the planners plan on: the scene's obstacles rasterised into the
+inflated voxel grid (ground truth), or the map built in flight with OctoMap
+from the simulated laser."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
+
 from sarpath import _core
+from sarpath.perception import Scan
+from sarpath.scenario import Scene
 from sarpath.sim import GroundTruth
 
 
@@ -19,3 +26,61 @@ def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
         scene.grid.resolution,
         scene.vehicle.radius,
     )
+
+
+class OctoMapper:
+    """The map built in flight: the real OctoMap tree, and beside it the
+    planners' inflated grid kept in step scan by scan (`_core.SensorMap`
+    applies OctoMap's own update rule, so its occupied voxels equal the
+    tree's occupied leaves; extracting the tree instead would take seconds
+    per iteration)."""
+
+    def __init__(self, scene: Scene):
+        import octomap
+
+        m = scene.mapping
+        self.max_range = m.max_range
+        self.resolution = scene.grid.resolution
+        self.tree = octomap.OcTree(self.resolution)
+        self.tree.setProbHit(m.prob_hit)
+        self.tree.setProbMiss(m.prob_miss)
+        self.tree.setClampingThresMin(m.clamp_min)
+        self.tree.setClampingThresMax(m.clamp_max)
+        self.tree.setOccupancyThres(m.occupancy_threshold)
+        log_odds = (
+            self.tree.getProbHitLog(),
+            self.tree.getProbMissLog(),
+            self.tree.getClampingThresMinLog(),
+            self.tree.getClampingThresMaxLog(),
+            self.tree.getOccupancyThresLog(),
+        )
+        self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
+                                    scene.vehicle.radius, log_odds, m.unknown == "occupied")
+        self.scans = 0
+
+    def insert(self, scan: Scan) -> dict:
+        """Insert one scan into OctoMap and the planning grid. Beams with no
+        return are pushed past the sensor's range so that OctoMap clears
+        free space along them without marking their end."""
+        points = np.where(scan.hit[:, None], scan.points,
+                          scan.origin + (scan.points - scan.origin) * _PAST_RANGE)[scan.valid]
+        origin = np.asarray(scan.origin, dtype=np.float64)
+        max_range = scan.max_range if self.max_range is None else min(scan.max_range, self.max_range)
+        self.tree.insertPointCloud(points, origin, maxrange=max_range)
+        self.scans += 1
+        return self.grid.insert(points, origin, max_range)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the map in OctoMap's binary format (octovis, octomap_server)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.tree.writeBinary(str(path).encode())
+        return path
+
+    def occupied_centres(self) -> np.ndarray:
+        """Centres of the occupied map voxels inside the flight volume."""
+        return (self.grid.occupied_lattice() + 0.5) * self.resolution
+
+
+#: how far past the maximum range a no-return beam's end is put
+_PAST_RANGE = 1.05

@@ -49,6 +49,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from sarpath.perception import SensorSpec
+
 __all__ = [
     "SceneError",
     "Scene",
@@ -232,6 +234,9 @@ class Vehicle(BaseModel):
 
     model_config = _CONFIG
     radius: PositiveFloat = 0.5
+    #: flight speed along each segment, m/s: with the sensor's rate it sets
+    #: where scans are taken in flight
+    speed: PositiveFloat = 1.0
 
 
 class Grid(BaseModel):
@@ -394,6 +399,49 @@ class ObstacleGeometry:
 
 # ---- planning map, ground-truth faces, survey path --------------------------
 
+
+def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
+    return None if v is None else _positive_float(v, info)
+
+
+def _probability(v: Any, info: ValidationInfo) -> float:
+    name = _field_name(info)
+    if not _is_number(v) or not 0.0 < float(v) < 1.0:
+        raise _err(f"{name} must be a probability strictly between 0 and 1, got {_fmt(v)}")
+    return float(v)
+
+
+Probability = Annotated[float, BeforeValidator(_probability)]
+
+
+class OctoMapSettings(BaseModel):
+    """OctoMap's sensor model for maps built in flight. Defaults are
+    OctoMap's own (its clamping is 0.1192 / 0.971); the map's resolution is
+    ``grid.resolution``, so map voxels and planning voxels coincide.
+    ``unknown`` is how the planners see unobserved space: ``free`` (the
+    thesis' optimism) or ``occupied`` (the vehicle centre stays in observed
+    free space)."""
+
+    model_config = _CONFIG
+    prob_hit: Probability = 0.7
+    prob_miss: Probability = 0.4
+    clamp_min: Probability = 0.1192
+    clamp_max: Probability = 0.971
+    occupancy_threshold: Probability = 0.5
+    unknown: Literal["free", "occupied"] = "free"
+    #: longest beam inserted, m (OctoMap's maxrange); none = the sensor's range
+    max_range: Annotated[float | None, BeforeValidator(_optional_positive)] = None
+
+    @model_validator(mode="after")
+    def _check_order(self) -> "OctoMapSettings":
+        if not self.prob_miss < 0.5 < self.prob_hit:
+            raise _err(f"mapping needs prob_miss < 0.5 < prob_hit, got prob_miss {self.prob_miss}, "
+                       f"prob_hit {self.prob_hit}")
+        if not self.clamp_min < self.occupancy_threshold < self.clamp_max:
+            raise _err(f"mapping needs clamp_min < occupancy_threshold < clamp_max, got {self.clamp_min}, "
+                       f"{self.occupancy_threshold}, {self.clamp_max}")
+        return self
+
 MAP_MODES = ("ground_truth", "sensor")
 DATA_PREFIX = "data:"
 
@@ -502,10 +550,6 @@ class Face(BaseModel):
         return n / np.linalg.norm(n)
 
 
-def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
-    return None if v is None else _positive_float(v, info)
-
-
 def _survey(v: Any) -> Any:
     if isinstance(v, np.ndarray):
         v = v.tolist()
@@ -534,6 +578,9 @@ class Scene(BaseModel):
     reference_length: Annotated[float | None, BeforeValidator(_optional_positive)] = None
     survey: Annotated[list[Vec3] | None, BeforeValidator(_survey)] = None
     faces: list[Face] | None = None
+    #: the laser the vehicle maps with when `map` is `sensor`
+    sensor: Annotated[SensorSpec, BeforeValidator(_none_to(lambda: "hokuyo"))] = SensorSpec("hokuyo")
+    mapping: Annotated[OctoMapSettings, BeforeValidator(_none_to(dict))] = OctoMapSettings()
 
     _source: Path | None = PrivateAttr(default=None)
     _base_dir: Path | None = PrivateAttr(default=None)

@@ -14,7 +14,7 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     from .scenario import Scene
 
-__all__ = ["plot_trajectory", "plot_scene", "plot_scene_3d", "plot_scene_overview", "convex_hull_2d"]
+__all__ = ["plot_trajectory", "plot_scene", "plot_scene_3d", "plot_scene_overview", "plot_map", "convex_hull_2d"]
 
 _OBSTACLE_FACE = "0.62"
 _OBSTACLE_EDGE = "0.35"
@@ -309,4 +309,55 @@ def plot_scene_overview(scene: "Scene", path: str | Path, title: str = "", elev:
     _draw_3d(ax3, scene, None, True, elev, azim)
     fig.suptitle(title or scene.name, fontsize=11)
     fig.savefig(out, dpi=100, format="png")
+    return out
+
+
+def plot_map(scene: "Scene", occupied: np.ndarray, trajectory: np.ndarray | None, path: str | Path,
+             title: str = "", elev: float = 35.0, azim: float = -60.0) -> Path:
+    """The map built in flight (like the thesis' fig. 5.5): the occupied
+    voxel centres coloured by height, the flown path, start and goal, in 3D
+    beside a top view."""
+    from matplotlib.figure import Figure
+
+    occ = np.asarray(occupied, dtype=np.float64).reshape(-1, 3)
+    flown = _as_path_array(trajectory, "trajectory")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    top = fig.add_subplot(1, 2, 2)
+    lo = np.asarray(scene.bounds.min, dtype=np.float64)
+    hi = np.asarray(scene.bounds.max, dtype=np.float64)
+    # Thin out very dense maps for drawing only.
+    shown = occ[:: max(1, len(occ) // 60_000)]
+    if len(shown):
+        ax3.scatter(shown[:, 0], shown[:, 1], shown[:, 2], c=shown[:, 2], cmap="viridis", s=1.0, marker="s",
+                    depthshade=False)
+        top.scatter(shown[:, 0], shown[:, 1], c=shown[:, 2], cmap="viridis", s=0.6, marker="s")
+    for ax in (ax3, top):
+        if flown is not None and len(flown):
+            cols = flown.T if ax is ax3 else flown[:, :2].T
+            ax.plot(*cols, "-", color="tab:red", lw=1.6, label="flown path")
+    s, g = scene.start, scene.goal
+    ax3.scatter([s[0]], [s[1]], [s[2]], color="tab:green", s=50, edgecolors="k", depthshade=False)
+    ax3.scatter([g[0]], [g[1]], [g[2]], color="tab:red", marker="*", s=140, edgecolors="k", depthshade=False)
+    top.plot([s[0]], [s[1]], "o", color="tab:green", mec="k", ms=8, label="start")
+    top.plot([g[0]], [g[1]], "*", color="tab:red", mec="k", ms=13, label="goal")
+    ax3.set_xlim(lo[0], hi[0])
+    ax3.set_ylim(lo[1], hi[1])
+    ax3.set_zlim(min(lo[2], 0.0), hi[2])
+    ax3.set_box_aspect(tuple(float(e) for e in (hi - np.minimum(lo, [np.inf, np.inf, 0.0]))))
+    ax3.view_init(elev=elev, azim=azim)
+    ax3.set_xlabel("x [m]", fontsize=8)
+    ax3.set_ylabel("y [m]", fontsize=8)
+    ax3.set_zlabel("z [m]", fontsize=8)
+    top.set_xlim(lo[0], hi[0])
+    top.set_ylim(lo[1], hi[1])
+    top.set_aspect("equal")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.set_title("top view (occupied voxels coloured by height)", fontsize=9, loc="left")
+    top.legend(loc="best", fontsize=8)
+    fig.suptitle(title or f"{scene.name}: map built in flight ({len(occ)} occupied voxels)", fontsize=11)
+    fig.savefig(out, dpi=120, format="png")
     return out

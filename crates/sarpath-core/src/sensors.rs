@@ -76,11 +76,16 @@ impl RayScene {
             return None;
         }
         let ray = Ray::new(origin, dir);
+        let inv = dir.recip();
         let obs = &self.obstacles.obstacles;
         self.bvh
             .cast_ray(&ray, max_range, |i, best| {
                 let o = &obs[i as usize];
-                o.shape.cast_ray(&o.pose, &ray, best, true)
+                if o.is_aabb {
+                    aabb_ray(&o.aabb, origin, dir, inv, best)
+                } else {
+                    o.shape.cast_ray(&o.pose, &ray, best, true)
+                }
             })
             .map(|(_, t)| t)
     }
@@ -107,7 +112,7 @@ impl RayScene {
             _ => None,
         };
         if parallel {
-            origins.par_iter().zip(dirs.par_iter()).map(one).collect()
+            origins.par_iter().zip(dirs.par_iter()).with_min_len(64).map(one).collect()
         } else {
             origins.iter().zip(dirs.iter()).map(one).collect()
         }
@@ -124,6 +129,30 @@ impl RayScene {
             dirs.iter().map(|&d| self.cast_one(origin, d, max_range)).collect()
         }
     }
+}
+
+/// First time of impact of the ray `origin + t dir` (t >= 0) with the solid
+/// box `b` if below `max_t` (0 from inside): the slab method, exact for the
+/// axis-aligned obstacles that make most of a scene's walls.
+#[inline]
+fn aabb_ray(b: &crate::geometry::Aabb, origin: Vec3, dir: Vec3, inv: Vec3, max_t: f64) -> Option<f64> {
+    let (mut t0, mut t1) = (0.0_f64, max_t);
+    for k in 0..3 {
+        if dir[k] == 0.0 {
+            if origin[k] < b.min[k] || origin[k] > b.max[k] {
+                return None;
+            }
+            continue;
+        }
+        let (ta, tb) = ((b.min[k] - origin[k]) * inv[k], (b.max[k] - origin[k]) * inv[k]);
+        let (lo, hi) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+        t0 = t0.max(lo);
+        t1 = t1.min(hi);
+        if t0 > t1 {
+            return None;
+        }
+    }
+    (t0 < max_t).then_some(t0)
 }
 
 // ---------------------------------------------------------------------------
@@ -502,8 +531,15 @@ mod tests {
             let mut hits = 0;
             for _ in 0..3000 {
                 let o = Vec3::new(rng.random::<f64>() * 24.0 - 2.0, rng.random::<f64>() * 24.0 - 2.0, rng.random::<f64>() * 7.0 - 1.0);
-                let d = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5)
-                    .normalize();
+                let mut d = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
+                // a third of the rays lie in a coordinate plane or on an axis
+                // (zero direction components, as in a level scan)
+                match rng.random_range(0..6) {
+                    0 => d.z = 0.0,
+                    1 => d = Vec3::new(0.0, 0.0, d.z.signum()),
+                    _ => {}
+                }
+                let d = d.normalize();
                 let max = 1.0 + rng.random::<f64>() * 30.0;
                 let (a, b) = (scene.cast_one(o, d, max), scene.cast_one_brute(o, d, max));
                 match (a, b) {

@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod convert;
+mod mapping;
 mod planners;
 mod search;
 mod sensors;
@@ -16,6 +17,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::ExactChecker>()?;
     m.add_class::<world::VoxelGrid>()?;
     m.add_class::<planners::Planner>()?;
+    m.add_class::<mapping::SensorMap>()?;
     m.add_class::<sensors::RayScene>()?;
     m.add_class::<sensors::Sensor>()?;
     m.add_function(wrap_pyfunction!(search::grid_from_voxels, m)?)?;

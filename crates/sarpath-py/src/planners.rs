@@ -9,6 +9,7 @@ use sarpath_core::planner::{
 };
 
 use crate::convert::{points_out, value_error, vec3};
+use crate::mapping::SensorMap;
 use crate::world::VoxelGrid;
 
 fn stats_dict<'py>(py: Python<'py>, s: &PlanStats) -> PyResult<Bound<'py, PyDict>> {
@@ -98,12 +99,19 @@ impl Planner {
         py: Python<'py>,
         start: [f64; 3],
         goal: [f64; 3],
-        grid: &VoxelGrid,
+        world: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !(start.iter().chain(&goal).all(|v| v.is_finite())) {
             return Err(value_error(format!("start and goal must be finite, got {start:?} and {goal:?}")));
         }
-        let world: &CoreGrid = &grid.inner;
+        // A grid from the scene, or the one kept in step with OctoMap.
+        let fixed = world.cast::<VoxelGrid>().ok().map(|g| g.get().inner.clone());
+        let sensed = world.cast::<SensorMap>().ok().map(|m| m.borrow());
+        let world: &CoreGrid = match (&fixed, &sensed) {
+            (Some(g), _) => g,
+            (None, Some(m)) => &m.inner.grid,
+            _ => return Err(value_error("plan() needs a VoxelGrid or a SensorMap")),
+        };
         let planner = &mut self.inner;
         let outcome: PlanOutcome = py.detach(|| planner.plan(vec3(start), vec3(goal), world as &dyn CollisionWorld));
         let d = PyDict::new(py);

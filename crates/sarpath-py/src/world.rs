@@ -161,16 +161,11 @@ impl VoxelGrid {
 
     /// Occupancy as a uint8 array indexed `[z, y, x]`.
     fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
-        let [nx, ny, nz] = self.inner.dims;
-        numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), self.inner.occupancy_xyz())
-            .expect("grid dims")
-            .into_pyarray(py)
+        occupancy(py, &self.inner)
     }
 
     fn points_free<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let pts = rows(&p.as_array(), "points")?;
-        let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| self.inner.point_free(p)).collect());
-        Ok(PyArray1::from_vec(py, out))
+        points_free(py, &self.inner, p)
     }
 
     fn segments_free<'py>(
@@ -179,10 +174,7 @@ impl VoxelGrid {
         a: PyReadonlyArray2<f64>,
         b: PyReadonlyArray2<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let segs = pairs(a, b)?;
-        let out: Vec<bool> =
-            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_free(a, b)).collect());
-        Ok(PyArray1::from_vec(py, out))
+        segments_free(py, &self.inner, a, b)
     }
 
     /// Segments checked only over their part inside the box `area`.
@@ -196,10 +188,35 @@ impl VoxelGrid {
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let segs = pairs(a, b)?;
         let area = aabb(area_min, area_max);
-        let out: Vec<bool> = py.detach(|| {
-            segs.par_iter().map(|&(a, b)| self.inner.segment_free_within(a, b, &area)).collect()
-        });
+        let grid = &*self.inner;
+        let out: Vec<bool> =
+            py.detach(|| segs.par_iter().map(|&(a, b)| grid.segment_free_within(a, b, &area)).collect());
         Ok(PyArray1::from_vec(py, out))
     }
 }
 
+// Batched queries shared by every Python class that holds a planning grid.
+
+pub fn occupancy<'py>(py: Python<'py>, grid: &CoreGrid) -> Bound<'py, PyArray3<u8>> {
+    let [nx, ny, nz] = grid.dims;
+    numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), grid.occupancy_xyz())
+        .expect("grid dims")
+        .into_pyarray(py)
+}
+
+pub fn points_free<'py>(py: Python<'py>, grid: &CoreGrid, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let pts = rows(&p.as_array(), "points")?;
+    let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| grid.point_free(p)).collect());
+    Ok(PyArray1::from_vec(py, out))
+}
+
+pub fn segments_free<'py>(
+    py: Python<'py>,
+    grid: &CoreGrid,
+    a: PyReadonlyArray2<f64>,
+    b: PyReadonlyArray2<f64>,
+) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let segs = pairs(a, b)?;
+    let out: Vec<bool> = py.detach(|| segs.par_iter().map(|&(a, b)| grid.segment_free(a, b)).collect());
+    Ok(PyArray1::from_vec(py, out))
+}

@@ -1,0 +1,103 @@
+"""Maps built in flight: the real OctoMap, the derived planning grid, the loop."""
+
+import numpy as np
+import octomap
+import pytest
+
+from sarpath import fly
+from sarpath.mapping import OctoMapper
+from sarpath.perception import Scanner
+from sarpath.sim import GroundTruth
+
+from helpers import wall_scene
+
+
+def octomap_occupied_lattice(tree, resolution, lo, hi):
+    """Occupied leaves of `tree` expanded to full-depth voxels (integer
+    lattice indices), kept inside [lo, hi). Walks OctoMap's own iterator."""
+    blocks = []
+    for leaf in tree.begin_leafs():
+        if not tree.isNodeOccupied(leaf):
+            continue
+        size = leaf.getSize()
+        n = int(round(size / resolution))
+        first = np.floor((np.asarray(leaf.getCoordinate()) - size / 2) / resolution + 0.5).astype(np.int64)
+        axes = [np.arange(f, f + n) for f in first]
+        blocks.append(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3))
+    keys = np.concatenate(blocks) if blocks else np.zeros((0, 3), np.int64)
+    return keys[np.all((keys >= lo) & (keys < hi), axis=1)]
+
+
+def grid_window(mapper):
+    lo = np.round(np.asarray(mapper.grid.origin) / mapper.resolution).astype(np.int64)
+    return lo, lo + np.asarray(mapper.grid.dims)
+
+
+def as_set(keys):
+    return set(map(tuple, np.asarray(keys).tolist()))
+
+
+@pytest.mark.parametrize("sensor", ["hokuyo", "lidar3d"])
+def test_derived_grid_equals_octomap_after_a_flight(sensor):
+    scene = wall_scene(sensor={"type": sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
+                       mapping={"max_range": 12.0})
+    r = fly(scene, "prm", seed=4, map_mode="sensor")
+    assert r.scans > 10
+    m = r.mapper
+    lo, hi = grid_window(m)
+    ours = m.grid.occupied_lattice()
+    theirs = octomap_occupied_lattice(m.tree, m.resolution, lo, hi)
+    assert len(ours) > 100
+    assert as_set(ours) == as_set(theirs)
+
+
+def test_map_file_reads_back_with_octomap(tmp_path):
+    scene = wall_scene()
+    truth = GroundTruth.of(scene)
+    mapper = OctoMapper(scene)
+    scanner = Scanner(truth, scene.sensor, seed=1)
+    for y in (3.0, 3.5, 4.0):
+        mapper.insert(scanner.scan([2.0, y, 2.0], 0.0))
+    leaves = mapper.tree.getNumLeafNodes()
+    lo, hi = grid_window(mapper)
+    ours = as_set(mapper.grid.occupied_lattice())
+    path = mapper.save(tmp_path / "map.bt")
+    back = octomap.OcTree(str(path).encode())
+    assert back.getResolution() == pytest.approx(0.1)
+    assert back.getNumLeafNodes() == leaves
+    assert as_set(octomap_occupied_lattice(back, 0.1, lo, hi)) == ours
+    # The wall at x = 9.8..10.2 is what the laser saw.
+    xs = np.array(sorted(ours))[:, 0]
+    assert len(ours) > 50 and np.all((xs >= 97) & (xs <= 102))
+
+
+def test_unknown_space_setting():
+    free = OctoMapper(wall_scene())
+    blocked = OctoMapper(wall_scene(mapping={"unknown": "occupied"}))
+    p = np.array([[5.0, 3.0, 2.0]])
+    assert free.grid.points_free(p)[0] and not blocked.grid.points_free(p)[0]
+    scan = Scanner(GroundTruth.of(wall_scene()), "hokuyo", seed=0).scan([2.0, 3.0, 2.0], 0.0)
+    blocked.insert(scan)
+    # Observed free space along the beams opens up, unobserved space stays shut.
+    assert blocked.grid.points_free(np.array([[5.0, 3.0, 2.05]]))[0]
+    assert not blocked.grid.points_free(np.array([[5.0, 3.0, 3.0]]))[0]
+
+
+def test_sensor_flight_is_checked_and_timed():
+    r = fly(wall_scene(), "gprm", {"grid_cells": "8x8", "k_neighbours": 10}, seed=2, map_mode="sensor")
+    assert r.map_mode == "sensor"
+    assert r.success, r.reason
+    truth = GroundTruth.of(wall_scene())
+    assert truth.segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+    planned = [it for it in r.log if it.planned]
+    assert all(it.scans >= 1 and it.sensing_s > 0 and it.mapping_s > 0 for it in planned)
+    # Scans are taken along the segments at the sensor's rate: about one
+    # every speed / rate = 2.5 cm flown.
+    assert r.scans >= r.distance_m / 0.025 * 0.9
+    assert r.to_dict()["scans"] == r.scans
+
+
+def test_map_mode_override_and_errors():
+    assert fly(wall_scene(), seed=0).map_mode == "ground_truth"
+    with pytest.raises(ValueError, match="map mode must be one of"):
+        fly(wall_scene(), seed=0, map_mode="lidar")

@@ -37,10 +37,15 @@ def as_set(keys):
     return set(map(tuple, np.asarray(keys).tolist()))
 
 
-@pytest.mark.parametrize("sensor", ["hokuyo", "lidar3d"])
+# Fast flights (a scan every 10 cm for the Hokuyo, 40 cm for the lidar) and
+# a thinned lidar keep OctoMap's insertions to seconds.
+FAST = {"radius": 0.5, "speed": 4.0}
+
+
+@pytest.mark.parametrize("sensor", [{"type": "hokuyo"}, {"type": "lidar3d", "azimuth_steps": 360}])
 def test_derived_grid_equals_octomap_after_a_flight(sensor):
-    scene = wall_scene(sensor={"type": sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
-                       mapping={"max_range": 12.0})
+    scene = wall_scene(sensor={**sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
+                       mapping={"max_range": 8.0}, vehicle=FAST)
     r = fly(scene, "prm", seed=4, map_mode="sensor")
     assert r.scans > 10
     m = r.mapper
@@ -84,7 +89,8 @@ def test_unknown_space_setting():
 
 
 def test_sensor_flight_is_checked_and_timed():
-    r = fly(wall_scene(), "gprm", {"grid_cells": "8x8", "k_neighbours": 10}, seed=2, map_mode="sensor")
+    r = fly(wall_scene(vehicle=FAST, mapping={"max_range": 8.0}), "gprm", {"grid_cells": "8x8", "k_neighbours": 10}, seed=2,
+            map_mode="sensor")
     assert r.map_mode == "sensor"
     assert r.success, r.reason
     truth = GroundTruth.of(wall_scene())
@@ -92,8 +98,8 @@ def test_sensor_flight_is_checked_and_timed():
     planned = [it for it in r.log if it.planned]
     assert all(it.scans >= 1 and it.sensing_s > 0 and it.mapping_s > 0 for it in planned)
     # Scans are taken along the segments at the sensor's rate: about one
-    # every speed / rate = 2.5 cm flown.
-    assert r.scans >= r.distance_m / 0.025 * 0.9
+    # every speed / rate = 10 cm flown.
+    assert r.scans >= r.distance_m / 0.1 * 0.9
     assert r.to_dict()["scans"] == r.scans
 
 

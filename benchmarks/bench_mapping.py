@@ -1,0 +1,83 @@
+"""Mapping in flight, in the Rescue scene with the Hokuyo.
+
+    .venv/bin/python benchmarks/bench_mapping.py [--scans 200] [--seeds 3]
+
+1. One mapping update (OctoMap insert plus the derived planning grid)
+   divided by OctoMap's bare insert of the same scan: target ratio <= 1.3.
+2. Whole Rescue flights with GPRM on the map built in flight: wall time and,
+   per iteration, sensing + mapping + planning: target < 25 ms (one Hokuyo
+   period at 40 Hz).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import octomap
+
+from common import machine
+from sarpath import fly
+from sarpath.mapping import OctoMapper
+from sarpath.perception import Scanner
+from sarpath.scenario import load_scene
+from sarpath.sim import GroundTruth
+
+
+def scans_along(scene, n: int):
+    truth = GroundTruth.of(scene)
+    scanner = Scanner(truth, scene.sensor, seed=0)
+    start, goal = np.asarray(scene.start), np.asarray(scene.goal)
+    heading = float(np.degrees(np.arctan2(*(goal - start)[1::-1])))
+    # Along the first metres of the entrance hall, as a flight would.
+    return [scanner.scan(start + (goal - start) * (0.002 * k), heading) for k in range(n)]
+
+
+def insert_times(scene, scans) -> tuple[np.ndarray, np.ndarray]:
+    bare = octomap.OcTree(scene.grid.resolution)
+    mapper = OctoMapper(scene)
+    t_bare, t_full = [], []
+    for scan in scans:
+        points = np.where(scan.hit[:, None], scan.points, scan.origin + (scan.points - scan.origin) * 1.05)[scan.valid]
+        origin = np.asarray(scan.origin, dtype=np.float64)
+        t = time.perf_counter()
+        bare.insertPointCloud(points, origin, maxrange=scan.max_range)
+        t_bare.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        mapper.insert(scan)
+        t_full.append(time.perf_counter() - t)
+    return np.array(t_bare), np.array(t_full)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scans", type=int, default=200)
+    ap.add_argument("--seeds", type=int, default=3)
+    args = ap.parse_args()
+    scene = load_scene("rescue")
+    print(f"machine: {machine()}")
+    print(f"scene: {scene.name}, sensor {scene.sensor.type}, {scene.sensor.params.beam_count} beams")
+    bare, full = insert_times(scene, scans_along(scene, args.scans))
+    print(f"OctoMap bare insert          median {1e3 * np.median(bare):7.3f} ms")
+    print(f"OctoMap + planning grid      median {1e3 * np.median(full):7.3f} ms")
+    print(f"ratio (target <= 1.3)        {np.median(full) / np.median(bare):.3f}")
+    per_iteration, walls, ok = [], [], 0
+    for seed in range(args.seeds):
+        t = time.perf_counter()
+        r = fly(scene, "gprm", seed=seed, map_mode="sensor")
+        walls.append(time.perf_counter() - t)
+        ok += r.success
+        for it in r.log:
+            # The iteration's own scan: the first of its scans.
+            share = 1.0 / max(it.scans, 1)
+            per_iteration.append(share * (it.sensing_s + it.mapping_s) + it.planning_time_s)
+        print(f"  seed {seed}: {'reached' if r.success else 'FAILED: ' + r.reason}, {r.iterations} iterations, "
+              f"{r.scans} scans, {r.distance_m:.1f} m, wall {walls[-1]:.1f} s")
+    print(f"Rescue, GPRM, sensor map: {ok}/{args.seeds} reached, median wall time {np.median(walls):.1f} s")
+    print(f"per iteration sensing + mapping + planning: median {1e3 * np.median(per_iteration):.2f} ms, "
+          f"p95 {1e3 * np.percentile(per_iteration, 95):.2f} ms (target < 25 ms)")
+
+
+if __name__ == "__main__":
+    main()

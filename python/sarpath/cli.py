@@ -103,6 +103,11 @@ def scenes() -> None:
     table.add_column("description")
     for name, description in builtin_scenes():
         table.add_row(name, description)
+    from sarpath.scenegen import KINDS
+
+    table.add_row(" | ".join(KINDS),
+                  "Generated: `sarpath scene new --kind KIND --seed N [--size XxYxZ] -o FILE` writes a "
+                  "solvable random scene, the same file for the same seed")
     console.print(table)
 
 

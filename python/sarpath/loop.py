@@ -56,6 +56,7 @@ class Iteration:
     stopped_short: bool = False
 
 
+
 @dataclass
 class FlightResult:
     scene: str
@@ -218,6 +219,11 @@ def _heading(a: np.ndarray, b: np.ndarray, default: float) -> float:
     return float(np.degrees(np.arctan2(d[1], d[0])))
 
 
+def _gap(truth, scene, a, b) -> float:
+    """Clearance between the vehicle's hull and the true obstacles along a-b."""
+    return float(truth.segments_distance(a, b)[0]) - scene.vehicle.radius
+
+
 def _run(scene, truth, world, params, seed, limits) -> FlightResult:
     core_planner = params.build(seed)
     goal = np.asarray(scene.goal, dtype=np.float64)
@@ -264,7 +270,7 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                              pprm=plan.get("pprm"), sensing_s=sensing_s + flown.sensing_s,
                              mapping_s=mapping_s + flown.mapping_s, scans=flown.scans + (world.mode == "sensor"),
                              stopped_short=flown.stopped_short))
-        gap = float(truth.segments_distance(position, reached)[0]) - scene.vehicle.radius
+        gap = _gap(truth, scene, position, reached)
         min_gap = min(min_gap, gap)
         distance += float(np.linalg.norm(reached - position))
         trajectory.append(reached)

@@ -20,17 +20,18 @@ Usage::
     python benchmarks/make_builtin_scenes.py --out /tmp/s    # elsewhere
     python benchmarks/make_builtin_scenes.py --only maze
 
-Only numpy is needed (it does not import sarpath).
+It needs numpy and the installed sarpath package (``rpy_to_matrix``).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from sarpath.scenario import rpy_to_matrix
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "scenarios"
@@ -73,13 +74,14 @@ def mesh(file, translation=(0, 0, 0), rpy=(0, 0, 0), scale=1.0, comment: str = "
     return {"type": "mesh", "file": file, "scale": scale, "translation": translation, "rpy": rpy}, comment
 
 
-def rpy_to_matrix(rpy_deg) -> np.ndarray:
-    """R = Rz(yaw) @ Ry(pitch) @ Rx(roll), degrees (same as sarpath.scenario)."""
-    r, p, y = np.radians(np.asarray(rpy_deg, dtype=float))
-    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
-    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
+def thesis_planners(n_samples: int, k_neighbours: int, grid_cells: list[int], accept_probability: float) -> dict:
+    """The planner presets of a thesis scene: PRM, GPRM (one sample per 1 m cell) and PPRM (two paths)."""
+    return {
+        "prm": {"n_samples": n_samples, "k_neighbours": k_neighbours},
+        "gprm": {"grid_cells": grid_cells, "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": k_neighbours},
+        "pprm": {"initial_samples": n_samples, "k_neighbours": k_neighbours, "n_paths": 2,
+                 "accept_probability": accept_probability},
+    }
 
 
 def _obstacle_line(o: dict) -> str:
@@ -170,11 +172,7 @@ def window_scene():
         "goal": (3.0, 38.0, 1.5),
         "map": "sensor",
     }
-    planners = {
-        "prm": {"n_samples": 50, "k_neighbours": 10},
-        "gprm": {"grid_cells": [6, 8], "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": 10},
-        "pprm": {"initial_samples": 50, "k_neighbours": 10, "n_paths": 2, "accept_probability": 0.5},
-    }
+    planners = thesis_planners(50, 10, [6, 8], 0.5)
     header = """\
 Thesis scene "Window" (sec. 6.2, fig. 6.3; parameters of table 6.3): the UAV must
 pass through a window in a wall. Room 10 m (x) by 40 m (y), 6 m high; travel along +y.
@@ -244,11 +242,7 @@ def maze_scene():
         "goal": (x_last + MAZE_END_DX, y_out, 1.5),
         "map": "sensor",
     }
-    planners = {
-        "prm": {"n_samples": 50, "k_neighbours": 15},
-        "gprm": {"grid_cells": [8, 24], "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": 15},
-        "pprm": {"initial_samples": 50, "k_neighbours": 15, "n_paths": 2, "accept_probability": 0.5},
-    }
+    planners = thesis_planners(50, 15, [8, 24], 0.5)
     fields_y = y_in
     header = f"""\
 Thesis scene "Maze" (sec. 6.2, fig. 6.3; parameters of table 6.4): find the way out of a
@@ -336,11 +330,7 @@ def rescue_scene():
         "goal": (3.0, 36.0, 1.0),
         "map": "sensor",
     }
-    planners = {
-        "prm": {"n_samples": 400, "k_neighbours": 15},
-        "gprm": {"grid_cells": [12, 24], "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": 15},
-        "pprm": {"initial_samples": 400, "k_neighbours": 15, "n_paths": 2, "accept_probability": 0.25},
-    }
+    planners = thesis_planners(400, 15, [12, 24], 0.25)
     header = """\
 Thesis scene "Rescue" (sec. 6.2, fig. 6.3; parameters of table 6.5): fly inside a ruined
 building. 14 m (x) by 40 m (y), walls 6 m, roof gone. Start at the entrance (south-east),

@@ -22,17 +22,20 @@ Usage::
     python benchmarks/make_cluttered_scene.py            # writes scenarios/cluttered.yaml
     python benchmarks/make_cluttered_scene.py --seed 3 --out /tmp/c3.yaml
 
-Only numpy is needed (it does not import sarpath).
+It needs numpy and the installed sarpath package (``rpy_to_matrix`` and the
+flood fill ``sarpath.scenegen.free_connected``).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from sarpath.scenario import rpy_to_matrix
+from sarpath.scenegen import free_connected
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "scenarios" / "cluttered.yaml"
@@ -49,15 +52,6 @@ ORIENTED_FRACTION = 0.25
 #: (seed, number of boxes) -> reference length (m) found by `sarpath reference --write`
 REFERENCE_LENGTHS = {(7, 100): 39.60}
 REFERENCE_PREFIX = "reference_length:"
-
-
-def rpy_to_matrix(rpy_deg) -> np.ndarray:
-    """R = Rz(yaw) @ Ry(pitch) @ Rx(roll), angles in degrees (same as sarpath.scenario)."""
-    r, p, y = np.radians(np.asarray(rpy_deg, dtype=float))
-    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
-    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 def box_distance(points: np.ndarray, box: dict) -> np.ndarray:
@@ -114,26 +108,7 @@ def solvable(boxes: list[dict], h: float = 0.25) -> bool:
     def idx(p):
         return (int(round(p[0] / h)), int(round(p[1] / h)), int(round((p[2] - Z_MIN) / h)))
 
-    s, g = idx(START), idx(GOAL)
-    if not (free[s] and free[g]):
-        return False
-    reached = np.zeros_like(free)
-    reached[s] = True
-    frontier = reached.copy()
-    while frontier.any():
-        grown = np.zeros_like(frontier)
-        for axis in range(3):
-            n = frontier.shape[axis]
-            lo = [slice(None)] * 3
-            hi = [slice(None)] * 3
-            lo[axis], hi[axis] = slice(0, n - 1), slice(1, n)
-            grown[tuple(hi)] |= frontier[tuple(lo)]
-            grown[tuple(lo)] |= frontier[tuple(hi)]
-        frontier = grown & free & ~reached
-        reached |= frontier
-        if reached[g]:
-            return True
-    return False
+    return free_connected(free, idx(START), idx(GOAL))
 
 
 def _num(v: float) -> str:

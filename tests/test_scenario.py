@@ -27,6 +27,7 @@ from sarpath.scenario import (
     parse_scene,
     rpy_to_matrix,
 )
+from sarpath.scenegen import free_connected
 
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = REPO / "scenarios"
@@ -182,22 +183,7 @@ def reachable(scene: Scene, h: float) -> bool:
     s = tuple(np.round((np.array(scene.start) - lo) / h).astype(int))
     t = tuple(np.round((np.array(scene.goal) - lo) / h).astype(int))
     assert free[s] and free[t]
-    reached = np.zeros_like(free)
-    reached[s] = True
-    front = reached.copy()
-    while front.any():
-        grown = np.zeros_like(front)
-        for ax in range(3):
-            n = front.shape[ax]
-            a, b = [slice(None)] * 3, [slice(None)] * 3
-            a[ax], b[ax] = slice(0, n - 1), slice(1, n)
-            grown[tuple(b)] |= front[tuple(a)]
-            grown[tuple(a)] |= front[tuple(b)]
-        front = grown & free & ~reached
-        reached |= front
-        if reached[t]:
-            return True
-    return False
+    return free_connected(free, s, t)
 
 
 @pytest.mark.parametrize("name", ["demo", "cluttered"])

@@ -34,9 +34,19 @@ from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, RootModel, ValidationInfo, model_validator
-from pydantic_core import PydanticCustomError
 
 from sarpath import _core
+from sarpath._validation import (  # shared with sarpath.scenario
+    err as _err,
+    field_name as _name,
+    fmt as _fmt,
+    is_number as _is_number,
+    non_negative as _non_negative,
+    none_to,
+    number as _number,
+    positive as _positive,
+    vec3,
+)
 
 __all__ = [
     "Mount",
@@ -58,62 +68,8 @@ MAX_BEAMS = 10_000_000
 
 # --------------------------------------------------------------------------
 # field validators: every message names the field and the offending value
+# (the general ones are in sarpath._validation)
 # --------------------------------------------------------------------------
-
-
-def _err(message: str) -> PydanticCustomError:
-    # the type matches sarpath.scenario's, so a scene file reports it verbatim
-    return PydanticCustomError("scene_value", "{message}", {"message": message})
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return "true" if v else "false"
-    if isinstance(v, numbers.Real):
-        f = float(v)
-        if math.isnan(f):
-            return "nan"
-        if math.isinf(f):
-            return "inf" if f > 0 else "-inf"
-        return repr(f) if isinstance(v, (float, np.floating)) else str(v)
-    if isinstance(v, np.ndarray):
-        v = v.tolist()
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    if v is None:
-        return "null"
-    return repr(v)
-
-
-def _name(info: ValidationInfo | None) -> str:
-    return getattr(info, "field_name", None) or "value"
-
-
-def _is_number(x: Any) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
-
-
-def _number(v: Any, info: ValidationInfo) -> float:
-    if not _is_number(v):
-        raise _err(f"{_name(info)} must be a number, got {_fmt(v)}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise _err(f"{_name(info)} must be a finite number, got {_fmt(v)}")
-    return f
-
-
-def _positive(v: Any, info: ValidationInfo) -> float:
-    f = _number(v, info)
-    if f <= 0:
-        raise _err(f"{_name(info)} must be positive, got {_fmt(v)}")
-    return f
-
-
-def _non_negative(v: Any, info: ValidationInfo) -> float:
-    f = _number(v, info)
-    if f < 0:
-        raise _err(f"{_name(info)} must not be negative, got {_fmt(v)}")
-    return f
 
 
 def _count(v: Any, info: ValidationInfo) -> int:
@@ -142,17 +98,7 @@ def _elevation(v: Any, info: ValidationInfo) -> float:
 
 
 def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
-    items = v.tolist() if isinstance(v, np.ndarray) else v
-    if not isinstance(items, (list, tuple)) or len(items) != 3 or not all(_is_number(x) for x in items):
-        raise _err(f"{_name(info)} must be a list of 3 numbers, got {_fmt(v)}")
-    out = tuple(float(x) for x in items)
-    if not all(math.isfinite(x) for x in out):
-        raise _err(f"{_name(info)} must contain finite numbers only (no NaN or infinity), got {_fmt(v)}")
-    return out  # type: ignore[return-value]
-
-
-def _none_to_dict(v: Any) -> Any:
-    return {} if v is None else v
+    return vec3(v, _name(info))
 
 
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
@@ -197,8 +143,8 @@ class _RangeSensor(BaseModel):
     rate_hz: PositiveFloat
     #: standard deviation of the range noise (m)
     noise: NonNegativeFloat = 0.01
-    mount: Annotated[Mount, BeforeValidator(_none_to_dict)] = Mount()
-    pose_noise: Annotated[PoseNoise, BeforeValidator(_none_to_dict)] = PoseNoise()
+    mount: Annotated[Mount, BeforeValidator(none_to(dict))] = Mount()
+    pose_noise: Annotated[PoseNoise, BeforeValidator(none_to(dict))] = PoseNoise()
 
     @model_validator(mode="after")
     def _check_ranges(self) -> "_RangeSensor":

@@ -47,8 +47,16 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
 
+from sarpath._validation import (  # shared with sarpath.perception
+    err as _err,
+    field_name as _field_name,
+    fmt as _fmt,
+    is_number as _is_number,
+    none_to as _none_to,
+    positive as _positive_float,
+    vec3,
+)
 from sarpath.perception import SensorSpec
 
 __all__ = [
@@ -99,53 +107,8 @@ class SceneError(ValueError):
 # --------------------------------------------------------------------------
 
 
-def _fmt(v: Any) -> str:
-    """Format a raw (YAML-ish) value for an error message."""
-    if v is None:
-        return "null"
-    if isinstance(v, (bool, np.bool_)):
-        return "true" if v else "false"
-    if isinstance(v, numbers.Real):
-        f = float(v)
-        if math.isnan(f):
-            return "nan"
-        if math.isinf(f):
-            return "inf" if f > 0 else "-inf"
-        return repr(f) if isinstance(v, (float, np.floating)) else str(v)
-    if isinstance(v, np.ndarray):
-        v = v.tolist()
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
-    if isinstance(v, str):
-        return repr(v)
-    return repr(v)
-
-
-def _err(message: str) -> PydanticCustomError:
-    # the message is passed through the context so braces in it are harmless
-    return PydanticCustomError("scene_value", "{message}", {"message": message})
-
-
-def _is_number(x: Any) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
-
-
-def _field_name(info: ValidationInfo | None, default: str = "value") -> str:
-    name = getattr(info, "field_name", None)
-    return name or default
-
-
 def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
-    name = _field_name(info, "vector")
-    items = v.tolist() if isinstance(v, np.ndarray) else v
-    if not isinstance(items, (list, tuple)) or len(items) != 3 or not all(_is_number(x) for x in items):
-        raise _err(f"{name} must be a list of 3 numbers [x, y, z], got {_fmt(v)}")
-    out = tuple(float(x) for x in items)
-    if not all(math.isfinite(x) for x in out):
-        raise _err(f"{name} must contain finite numbers only (no NaN or infinity), got {_fmt(v)}")
-    return out  # type: ignore[return-value]
+    return vec3(v, _field_name(info, "vector"), "a list of 3 numbers [x, y, z]")
 
 
 def _positive_vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
@@ -153,25 +116,6 @@ def _positive_vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
     if not all(x > 0 for x in out):
         raise _err(f"{_field_name(info, 'size')} must be positive, got {_fmt(list(out))}")
     return out
-
-
-def _positive_float(v: Any, info: ValidationInfo) -> float:
-    name = _field_name(info)
-    if not _is_number(v):
-        raise _err(f"{name} must be a number, got {_fmt(v)}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise _err(f"{name} must be a finite number, got {_fmt(v)}")
-    if f <= 0:
-        raise _err(f"{name} must be positive, got {_fmt(v)}")
-    return f
-
-
-def _none_to(default_factory):
-    def conv(v: Any) -> Any:
-        return default_factory() if v is None else v
-
-    return conv
 
 
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]

@@ -31,7 +31,7 @@ import numpy as np
 
 from sarpath.scenario import Scene, SceneError, parse_scene, rpy_to_matrix
 
-__all__ = ["KINDS", "DEFAULT_SIZES", "generate", "parse_size", "voxel_connected", "check_solvable"]
+__all__ = ["KINDS", "DEFAULT_SIZES", "generate", "parse_size", "voxel_connected", "free_connected", "check_solvable"]
 
 Kind = Literal["forest", "rubble", "rooms"]
 
@@ -311,11 +311,17 @@ def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:
         i = np.clip(np.floor((np.asarray(p) - origin) / res).astype(int), 0, dims - 1)
         return int(i[2]), int(i[1]), int(i[0])
 
-    s, g = key(scene.start), key(scene.goal)
-    if not (free[s] and free[g]):
+    return free_connected(free, key(scene.start), key(scene.goal))
+
+
+def free_connected(free: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...]) -> bool:
+    """Whether voxel ``goal`` of the boolean 3D mask ``free`` is reached from
+    voxel ``start`` by 6-connected steps through free voxels (False when
+    either is not free): a flood fill, one layer of neighbours at a time."""
+    if not (free[start] and free[goal]):
         return False
     reached = np.zeros_like(free)
-    reached[s] = True
+    reached[start] = True
     front = reached.copy()
     while front.any():
         grown = np.zeros_like(front)
@@ -327,7 +333,7 @@ def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:
             grown[tuple(a)] |= front[tuple(b)]
         front = grown & free & ~reached
         reached |= front
-        if reached[g]:
+        if reached[goal]:
             return True
     return False
 

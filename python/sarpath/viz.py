@@ -53,6 +53,32 @@ def _as_path_array(a: np.ndarray | None, what: str) -> np.ndarray | None:
     return arr[:, :3]
 
 
+def _bounds(scene: "Scene") -> tuple[np.ndarray, np.ndarray]:
+    """The flight volume's min and max corners as float arrays."""
+    return np.asarray(scene.bounds.min, dtype=np.float64), np.asarray(scene.bounds.max, dtype=np.float64)
+
+
+def _panel_view(scene: "Scene", paths=()) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(lo, hi, view_lo, view_hi)``: the flight volume and the 2D panels'
+    view of it, padded by the vehicle radius (at least 3 % of the longer
+    horizontal side) and grown to take in the (N, 3) ``paths`` (``None`` or
+    empty ones are skipped)."""
+    lo, hi = _bounds(scene)
+    pad = max(scene.vehicle.radius, 0.03 * float((hi - lo)[:2].max()))
+    view_lo, view_hi = lo - pad, hi + pad
+    for arr in paths:
+        if arr is not None and len(arr):
+            view_lo = np.minimum(view_lo, arr.min(axis=0) - pad)
+            view_hi = np.maximum(view_hi, arr.max(axis=0) + pad)
+    return lo, hi, view_lo, view_hi
+
+
+def _geometry(scene: "Scene"):
+    """The scene's obstacle geometry and its boxes' corners (B, 8, 3)."""
+    geo = scene.obstacle_geometry()
+    return geo, geo.box_corners() if geo.n_boxes else np.zeros((0, 8, 3))
+
+
 def plot_trajectory(
     scene: "Scene",
     trajectory: np.ndarray | None,
@@ -76,19 +102,10 @@ def plot_trajectory(
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
 
-    lo = np.asarray(scene.bounds.min, dtype=np.float64)
-    hi = np.asarray(scene.bounds.max, dtype=np.float64)
-    ext = hi - lo
-    pad = max(scene.vehicle.radius, 0.03 * float(ext[:2].max()))
-    view_lo, view_hi = lo - pad, hi + pad
-    for arr in (flown, plan):
-        if arr is not None and len(arr):
-            view_lo = np.minimum(view_lo, arr.min(axis=0) - pad)
-            view_hi = np.maximum(view_hi, arr.max(axis=0) + pad)
-    view = view_hi - view_lo
+    lo, hi, view_lo, view_hi = _panel_view(scene, (flown, plan))
+    ext, view = hi - lo, view_hi - view_lo
 
-    geo = scene.obstacle_geometry()
-    corners = geo.box_corners() if geo.n_boxes else np.zeros((0, 8, 3))
+    geo, corners = _geometry(scene)
 
     # figure size from the data aspect: top panel x by y, side panel x by z
     width_in = 9.0
@@ -180,8 +197,7 @@ def _obstacle_polys_3d(scene: "Scene") -> list[np.ndarray]:
 def _draw_3d(ax, scene: "Scene", flown: np.ndarray | None, survey: bool, elev: float, azim: float) -> None:
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-    lo = np.asarray(scene.bounds.min, dtype=np.float64)
-    hi = np.asarray(scene.bounds.max, dtype=np.float64)
+    lo, hi = _bounds(scene)
     r = scene.vehicle.radius
     view_lo, view_hi = lo - r, hi + r
     view_lo[2] = min(view_lo[2], 0.0)
@@ -255,15 +271,10 @@ def plot_scene_overview(scene: "Scene", path: str | Path, title: str = "", elev:
 
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    lo = np.asarray(scene.bounds.min, dtype=np.float64)
-    hi = np.asarray(scene.bounds.max, dtype=np.float64)
-    ext = hi - lo
-    pad = max(scene.vehicle.radius, 0.03 * float(ext[:2].max()))
-    vlo, vhi = lo - pad, hi + pad
+    lo, hi, vlo, vhi = _panel_view(scene)
     vlo[2] = min(vlo[2], 0.0)
-    view = vhi - vlo
-    geo = scene.obstacle_geometry()
-    corners = geo.box_corners() if geo.n_boxes else np.zeros((0, 8, 3))
+    ext, view = hi - lo, vhi - vlo
+    geo, corners = _geometry(scene)
     along_y = ext[1] > 1.5 * ext[0]
 
     if along_y:
@@ -326,8 +337,7 @@ def plot_map(scene: "Scene", occupied: np.ndarray, trajectory: np.ndarray | None
     fig = Figure(figsize=(12.0, 6.0), layout="constrained")
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     top = fig.add_subplot(1, 2, 2)
-    lo = np.asarray(scene.bounds.min, dtype=np.float64)
-    hi = np.asarray(scene.bounds.max, dtype=np.float64)
+    lo, hi = _bounds(scene)
     # Thin out very dense maps for drawing only.
     shown = occ[:: max(1, len(occ) // 60_000)]
     if len(shown):

@@ -109,33 +109,40 @@ impl VoxelGrid {
         resolution: f64,
         radius: f64,
     ) -> Result<Self, GridError> {
-        let mut grid = Self::empty(bounds, resolution)?;
+        let grid = Self::empty(bounds, resolution)?;
         let reach = radius + grid.half_diagonal() + EPS;
-        let marked: Vec<Vec<[usize; 3]>> = obstacles
-            .obstacles
-            .par_iter()
-            .map(|o| {
-                let mut hits = Vec::new();
-                let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else {
-                    return hits;
-                };
-                for z in lo[2]..=hi[2] {
-                    for y in lo[1]..=hi[1] {
-                        for x in lo[0]..=hi[0] {
-                            let c = grid.center([x, y, z]);
-                            if o.distance_to_point(c) <= reach {
-                                hits.push([x, y, z]);
-                            }
+        Ok(grid.mark_parallel(&obstacles.obstacles, |grid, o| {
+            let mut hits = Vec::new();
+            let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else {
+                return hits;
+            };
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        let c = grid.center([x, y, z]);
+                        if o.distance_to_point(c) <= reach {
+                            hits.push([x, y, z]);
                         }
                     }
                 }
-                hits
-            })
-            .collect();
+            }
+            hits
+        }))
+    }
+
+    /// The grid with, in addition, every voxel that `hits(grid, part)`
+    /// returns for some part marked occupied; the parts are rasterised in
+    /// parallel against the unchanged grid.
+    pub(crate) fn mark_parallel<T: Sync>(
+        mut self,
+        parts: &[T],
+        hits: impl Fn(&Self, &T) -> Vec<[usize; 3]> + Sync,
+    ) -> Self {
+        let marked: Vec<Vec<[usize; 3]>> = parts.par_iter().map(|p| hits(&self, p)).collect();
         for v in marked.into_iter().flatten() {
-            grid.set_occupied(v, true);
+            self.set_occupied(v, true);
         }
-        Ok(grid)
+        self
     }
 
     pub fn half_diagonal(&self) -> f64 {

@@ -523,6 +523,15 @@ mod tests {
         assert!(matches!(plan(&g, Vec3::splat(0.5), Vec3::splat(9.0)), Err(SearchError::OutsideGrid { .. })));
     }
 
+    /// The moves out of voxel index `i` with their costs in u64 nano-voxels,
+    /// for the `pathfinding` crate's searches.
+    fn successors(cells: &[u8], dims: [usize; 3], mv: &[Move], i: usize) -> Vec<(usize, u64)> {
+        let v = coords(i, dims);
+        mv.iter()
+            .filter_map(|m| can_move(cells, dims, v, i, m).map(|j| (j, (m.cost * 1e9).round() as u64)))
+            .collect()
+    }
+
     /// Dijkstra of the `pathfinding` crate over the same move model, in
     /// integer-free f64 costs scaled to u64 nano-voxels.
     fn oracle(g: &VoxelGrid, s: [usize; 3], t: [usize; 3]) -> Option<f64> {
@@ -531,12 +540,7 @@ mod tests {
         let cells = dense(g);
         pathfinding::directed::dijkstra::dijkstra(
             &index(s, dims),
-            |&i| {
-                let v = coords(i, dims);
-                mv.iter()
-                    .filter_map(|m| can_move(&cells, dims, v, i, m).map(|j| (j, (m.cost * 1e9).round() as u64)))
-                    .collect::<Vec<_>>()
-            },
+            |&i| successors(&cells, dims, &mv, i),
             |&i| i == index(t, dims),
         )
         .map(|(_, c)| c as f64 / 1e9)
@@ -635,12 +639,7 @@ mod tests {
         let cells = dense(&g);
         let theirs = pathfinding::directed::astar::astar(
             &index(s, dims),
-            |&i| {
-                let v = coords(i, dims);
-                mv.iter()
-                    .filter_map(|m| can_move(&cells, dims, v, i, m).map(|j| (j, (m.cost * 1e9).round() as u64)))
-                    .collect::<Vec<_>>()
-            },
+            |&i| successors(&cells, dims, &mv, i),
             |&i| (octile(coords(i, dims), t) * 1e9).floor() as u64,
             |&i| i == index(t, dims),
         )

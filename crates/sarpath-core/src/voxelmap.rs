@@ -8,8 +8,6 @@
 //! point-box distance and writes into per-slab bitmaps instead of collecting
 //! one list of hits per obstacle (which for 10^5 boxes is 10^8 indices).
 
-use rayon::prelude::*;
-
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::{GridError, VoxelGrid};
 use crate::obstacles::ObstacleSet;
@@ -73,7 +71,7 @@ fn box_distance_sq(b: &Aabb, p: Vec3) -> f64 {
 /// axis-aligned boxes (`Obstacle::is_aabb`); other obstacles take the
 /// general path (their exact distance per voxel).
 pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius: f64) -> Result<VoxelGrid, GridError> {
-    let mut grid = VoxelGrid::empty(bounds, resolution)?;
+    let grid = VoxelGrid::empty(bounds, resolution)?;
     let reach = radius + grid.half_diagonal() + EPS;
     let [nx, ny, nz] = grid.dims;
 
@@ -94,58 +92,50 @@ pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius:
     let slab = nz.div_ceil(threads * 4).max(1);
     let slabs: Vec<(usize, usize)> = (0..nz).step_by(slab).map(|z0| (z0, (z0 + slab).min(nz))).collect();
     let reach2 = reach * reach;
-    let g = &grid;
-    let marked: Vec<Vec<[usize; 3]>> = slabs
-        .par_iter()
-        .map(|&(z0, z1)| {
-            let mut map = vec![0u8; nx * ny * (z1 - z0)];
-            let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
-            for (b, lo, hi) in &boxes {
-                let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
-                if za > zb {
-                    continue;
-                }
-                for z in za..=zb {
-                    for y in lo[1]..=hi[1] {
-                        for x in lo[0]..=hi[0] {
-                            let i = at(x, y, z);
-                            if map[i] == 0 && box_distance_sq(b, g.center([x, y, z])) <= reach2 {
-                                map[i] = 1;
-                            }
+    Ok(grid.mark_parallel(&slabs, |g, &(z0, z1)| {
+        let mut map = vec![0u8; nx * ny * (z1 - z0)];
+        let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
+        for (b, lo, hi) in &boxes {
+            let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
+            if za > zb {
+                continue;
+            }
+            for z in za..=zb {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        let i = at(x, y, z);
+                        if map[i] == 0 && box_distance_sq(b, g.center([x, y, z])) <= reach2 {
+                            map[i] = 1;
                         }
                     }
                 }
             }
-            for (o, lo, hi) in &others {
-                let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
-                for z in za..=zb {
-                    for y in lo[1]..=hi[1] {
-                        for x in lo[0]..=hi[0] {
-                            let i = at(x, y, z);
-                            if map[i] == 0 && o.distance_to_point(g.center([x, y, z])) <= reach {
-                                map[i] = 1;
-                            }
+        }
+        for (o, lo, hi) in &others {
+            let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
+            for z in za..=zb {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        let i = at(x, y, z);
+                        if map[i] == 0 && o.distance_to_point(g.center([x, y, z])) <= reach {
+                            map[i] = 1;
                         }
                     }
                 }
             }
-            let mut hits = Vec::new();
-            for z in z0..z1 {
-                for y in 0..ny {
-                    for x in 0..nx {
-                        if map[at(x, y, z)] != 0 {
-                            hits.push([x, y, z]);
-                        }
+        }
+        let mut hits = Vec::new();
+        for z in z0..z1 {
+            for y in 0..ny {
+                for x in 0..nx {
+                    if map[at(x, y, z)] != 0 {
+                        hits.push([x, y, z]);
                     }
                 }
             }
-            hits
-        })
-        .collect();
-    for v in marked.into_iter().flatten() {
-        grid.set_occupied(v, true);
-    }
-    Ok(grid)
+        }
+        hits
+    }))
 }
 
 #[cfg(test)]

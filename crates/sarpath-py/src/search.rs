@@ -37,6 +37,28 @@ fn unsigned(v: [i64; 3], what: &str) -> PyResult<[usize; 3]> {
     Ok(v.map(|c| c as usize))
 }
 
+/// A search's dict: `ok` true and what `fill` puts in for a path, `ok`
+/// false and `reason` when there is none; other errors raise ValueError.
+fn search_result<'py, T>(
+    py: Python<'py>,
+    result: Result<T, SearchError>,
+    fill: impl FnOnce(&Bound<'py, PyDict>, T) -> PyResult<()>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match result {
+        Ok(p) => {
+            d.set_item("ok", true)?;
+            fill(&d, p)?;
+        }
+        Err(SearchError::NoPath) => {
+            d.set_item("ok", false)?;
+            d.set_item("reason", SearchError::NoPath.to_string())?;
+        }
+        Err(e) => return Err(value_error(e)),
+    }
+    Ok(d)
+}
+
 /// A grid (resolution `resolution`, minimum corner `origin`, `dims` voxels)
 /// whose occupied voxels are exactly `voxels` (an (N,3) int64 array of
 /// x, y, z indices); the flight volume is the whole grid.
@@ -67,11 +89,7 @@ pub fn rasterise_obstacles(
     resolution: f64,
     radius: f64,
 ) -> PyResult<VoxelGrid> {
-    let set = obstacles.inner.clone();
-    let grid = py
-        .detach(|| voxelmap::rasterise(&set, aabb(bounds_min, bounds_max), resolution, radius))
-        .map_err(value_error)?;
-    Ok(VoxelGrid { inner: Arc::new(grid) })
+    VoxelGrid::build(py, obstacles, |set| voxelmap::rasterise(set, aabb(bounds_min, bounds_max), resolution, radius))
 }
 
 /// Optimal 26-connected A* (no corner cutting) between two voxels: a dict
@@ -82,22 +100,12 @@ pub fn rasterise_obstacles(
 pub fn grid_astar<'py>(py: Python<'py>, grid: &VoxelGrid, start: [i64; 3], goal: [i64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let (s, t) = (unsigned(start, "start")?, unsigned(goal, "goal")?);
     let g: &CoreGrid = &grid.inner;
-    let d = PyDict::new(py);
-    match py.detach(|| gridsearch::astar(g, s, t)) {
-        Ok(p) => {
-            d.set_item("ok", true)?;
-            d.set_item("cost", p.cost)?;
-            let v: Vec<[i64; 3]> = p.voxels.iter().map(|v| v.map(|c| c as i64)).collect();
-            d.set_item("voxels", voxels_out(py, &v))?;
-            d.set_item("expanded", p.expanded)?;
-        }
-        Err(SearchError::NoPath) => {
-            d.set_item("ok", false)?;
-            d.set_item("reason", SearchError::NoPath.to_string())?;
-        }
-        Err(e) => return Err(value_error(e)),
-    }
-    Ok(d)
+    search_result(py, py.detach(|| gridsearch::astar(g, s, t)), |d, p| {
+        d.set_item("cost", p.cost)?;
+        let v: Vec<[i64; 3]> = p.voxels.iter().map(|v| v.map(|c| c as i64)).collect();
+        d.set_item("voxels", voxels_out(py, &v))?;
+        d.set_item("expanded", p.expanded)
+    })
 }
 
 /// A* between the voxels of points `start` and `goal`, then any-angle
@@ -109,26 +117,16 @@ pub fn grid_astar<'py>(py: Python<'py>, grid: &VoxelGrid, start: [i64; 3], goal:
 #[pyfunction]
 pub fn grid_plan<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3], goal: [f64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let g: &CoreGrid = &grid.inner;
-    let d = PyDict::new(py);
-    match py.detach(|| gridsearch::plan(g, vec3(start), vec3(goal))) {
-        Ok(p) => {
-            d.set_item("ok", true)?;
-            d.set_item("path", points_out(py, &p.path))?;
-            d.set_item("length", p.length)?;
-            d.set_item("astar_path", points_out(py, &p.astar_path))?;
-            d.set_item("astar_length", p.astar_length)?;
-            d.set_item("astar_cost", p.astar_cost)?;
-            d.set_item("expanded", p.expanded)?;
-            d.set_item("search_s", p.search_s)?;
-            d.set_item("shorten_s", p.shorten_s)?;
-        }
-        Err(SearchError::NoPath) => {
-            d.set_item("ok", false)?;
-            d.set_item("reason", SearchError::NoPath.to_string())?;
-        }
-        Err(e) => return Err(value_error(e)),
-    }
-    Ok(d)
+    search_result(py, py.detach(|| gridsearch::plan(g, vec3(start), vec3(goal))), |d, p| {
+        d.set_item("path", points_out(py, &p.path))?;
+        d.set_item("length", p.length)?;
+        d.set_item("astar_path", points_out(py, &p.astar_path))?;
+        d.set_item("astar_length", p.astar_length)?;
+        d.set_item("astar_cost", p.astar_cost)?;
+        d.set_item("expanded", p.expanded)?;
+        d.set_item("search_s", p.search_s)?;
+        d.set_item("shorten_s", p.shorten_s)
+    })
 }
 
 /// Whether the voxels of points `start` and `goal` are joined by

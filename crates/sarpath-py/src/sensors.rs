@@ -93,29 +93,15 @@ pub struct Sensor {
     pub inner: Arc<RangeSensor>,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn build(
-    mut p: RangeSensorParams,
-    fov_deg: f64,
-    beams: usize,
-    min_range: f64,
-    max_range: f64,
-    rate_hz: f64,
-    noise: f64,
-    mount_translation: [f64; 3],
-    mount_rpy_deg: [f64; 3],
-    position_sigma: f64,
-    attitude_sigma_deg: f64,
-) -> PyResult<Sensor> {
-    p.fov_deg = fov_deg;
-    p.beams = beams;
-    p.min_range = min_range;
-    p.max_range = max_range;
-    p.rate_hz = rate_hz;
-    p.noise = noise;
-    p.mount = Mount { translation: mount_translation, rpy_deg: mount_rpy_deg };
-    p.pose_noise = PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg };
-    Ok(Sensor { inner: Arc::new(RangeSensor::new(p).map_err(value_error)?) })
+/// The mount and pose-estimate noise from `hokuyo`'s and `lidar3d`'s keywords.
+fn placement(translation: [f64; 3], rpy_deg: [f64; 3], position_sigma: f64, attitude_sigma_deg: f64) -> (Mount, PoseNoise) {
+    (Mount { translation, rpy_deg }, PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg })
+}
+
+impl Sensor {
+    fn from_params(p: RangeSensorParams) -> PyResult<Self> {
+        Ok(Self { inner: Arc::new(RangeSensor::new(p).map_err(value_error)?) })
+    }
 }
 
 #[pymethods]
@@ -139,19 +125,9 @@ impl Sensor {
         position_sigma: f64,
         attitude_sigma_deg: f64,
     ) -> PyResult<Self> {
-        build(
-            RangeSensorParams::hokuyo(),
-            fov_deg,
-            beams,
-            min_range,
-            max_range,
-            rate_hz,
-            noise,
-            mount_translation,
-            mount_rpy_deg,
-            position_sigma,
-            attitude_sigma_deg,
-        )
+        let (mount, pose_noise) = placement(mount_translation, mount_rpy_deg, position_sigma, attitude_sigma_deg);
+        let line = RangeSensorParams::hokuyo(); // one level scan line: the preset's channel and elevations
+        Self::from_params(RangeSensorParams { fov_deg, beams, min_range, max_range, rate_hz, noise, mount, pose_noise, ..line })
     }
 
     /// A VLP-16-like lidar: `channels` elevations evenly from
@@ -178,20 +154,20 @@ impl Sensor {
         position_sigma: f64,
         attitude_sigma_deg: f64,
     ) -> PyResult<Self> {
-        let p = RangeSensorParams { channels, elevation_min_deg, elevation_max_deg, ..RangeSensorParams::lidar3d() };
-        build(
-            p,
+        let (mount, pose_noise) = placement(mount_translation, mount_rpy_deg, position_sigma, attitude_sigma_deg);
+        Self::from_params(RangeSensorParams {
             fov_deg,
-            azimuth_steps,
+            beams: azimuth_steps,
+            channels,
+            elevation_min_deg,
+            elevation_max_deg,
             min_range,
             max_range,
             rate_hz,
             noise,
-            mount_translation,
-            mount_rpy_deg,
-            position_sigma,
-            attitude_sigma_deg,
-        )
+            mount,
+            pose_noise,
+        })
     }
 
     #[getter]

@@ -2,13 +2,14 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use sarpath_core::exact::ExactChecker as CoreExact;
-use sarpath_core::grid::{CollisionWorld, VoxelGrid as CoreGrid};
+use sarpath_core::grid::{CollisionWorld, GridError, VoxelGrid as CoreGrid};
 use sarpath_core::obstacles::ObstacleSet;
+use sarpath_core::Vec3;
 
 use crate::convert::{aabb, pairs, rows, value_error};
 
@@ -94,10 +95,7 @@ impl ExactChecker {
         a: PyReadonlyArray2<f64>,
         b: PyReadonlyArray2<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let segs = pairs(a, b)?;
-        let out: Vec<f64> =
-            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_distance(a, b)).collect());
-        Ok(PyArray1::from_vec(py, out))
+        per_segment(py, a, b, |a, b| self.inner.segment_distance(a, b))
     }
 
     /// Per segment: inside the flight volume and clear of every obstacle by
@@ -108,10 +106,7 @@ impl ExactChecker {
         a: PyReadonlyArray2<f64>,
         b: PyReadonlyArray2<f64>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let segs = pairs(a, b)?;
-        let out: Vec<bool> =
-            py.detach(|| segs.par_iter().map(|&(a, b)| self.inner.segment_free(a, b)).collect());
-        Ok(PyArray1::from_vec(py, out))
+        per_segment(py, a, b, |a, b| self.inner.segment_free(a, b))
     }
 }
 
@@ -119,6 +114,19 @@ impl ExactChecker {
 #[pyclass(frozen, module = "sarpath._core")]
 pub struct VoxelGrid {
     pub inner: Arc<CoreGrid>,
+}
+
+impl VoxelGrid {
+    /// The grid `build` makes of the obstacles, with the GIL released.
+    pub fn build(
+        py: Python<'_>,
+        obstacles: &Obstacles,
+        build: impl FnOnce(&ObstacleSet) -> Result<CoreGrid, GridError> + Send,
+    ) -> PyResult<Self> {
+        let set = obstacles.inner.clone();
+        let grid = py.detach(|| build(&set)).map_err(value_error)?;
+        Ok(Self { inner: Arc::new(grid) })
+    }
 }
 
 #[pymethods]
@@ -132,11 +140,7 @@ impl VoxelGrid {
         resolution: f64,
         radius: f64,
     ) -> PyResult<Self> {
-        let set = obstacles.inner.clone();
-        let grid = py
-            .detach(|| CoreGrid::from_obstacles(&set, aabb(bounds_min, bounds_max), resolution, radius))
-            .map_err(value_error)?;
-        Ok(Self { inner: Arc::new(grid) })
+        Self::build(py, obstacles, |set| CoreGrid::from_obstacles(set, aabb(bounds_min, bounds_max), resolution, radius))
     }
 
     #[getter]
@@ -186,12 +190,8 @@ impl VoxelGrid {
         area_min: [f64; 3],
         area_max: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let segs = pairs(a, b)?;
         let area = aabb(area_min, area_max);
-        let grid = &*self.inner;
-        let out: Vec<bool> =
-            py.detach(|| segs.par_iter().map(|&(a, b)| grid.segment_free_within(a, b, &area)).collect());
-        Ok(PyArray1::from_vec(py, out))
+        per_segment(py, a, b, |a, b| self.inner.segment_free_within(a, b, &area))
     }
 }
 
@@ -216,7 +216,18 @@ pub fn segments_free<'py>(
     a: PyReadonlyArray2<f64>,
     b: PyReadonlyArray2<f64>,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    per_segment(py, a, b, |a, b| grid.segment_free(a, b))
+}
+
+/// `f` of every segment from a row of `a` to the same row of `b`, in
+/// parallel with the GIL released.
+pub fn per_segment<'py, T: Element + Send>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<f64>,
+    b: PyReadonlyArray2<f64>,
+    f: impl Fn(Vec3, Vec3) -> T + Sync,
+) -> PyResult<Bound<'py, PyArray1<T>>> {
     let segs = pairs(a, b)?;
-    let out: Vec<bool> = py.detach(|| segs.par_iter().map(|&(a, b)| grid.segment_free(a, b)).collect());
+    let out: Vec<T> = py.detach(|| segs.par_iter().map(|&(a, b)| f(a, b)).collect());
     Ok(PyArray1::from_vec(py, out))
 }

@@ -20,6 +20,7 @@ goal_tolerance: 0.5
 reference_length: 59.97   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
+mapping: {max_range: 10}
 obstacles:
   # side walls (faces at y = 0 and y = 12, just outside the flight volume), the whole length
   - {type: box, center: [18.0, -0.1, 1.75], size: [38.0, 0.2, 3.5]}   # south side

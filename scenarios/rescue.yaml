@@ -16,6 +16,7 @@ goal_tolerance: 0.5
 reference_length: 38.83   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
+mapping: {max_range: 10}
 obstacles:
   # building shell: side walls (6 m) just outside the volume; the roof is gone
   - {type: box, center: [-0.15, 20.0, 3.0], size: [0.3, 42.0, 6.0]}   # west wall

@@ -15,6 +15,7 @@ goal_tolerance: 0.5
 reference_length: 36.17   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
+mapping: {max_range: 10}
 obstacles:
   # the wall at y = 20 spans the whole volume; one window x 2.5-4.5, z 2.6-4.6
   - {type: box, center: [0.75, 20.0, 3.0], size: [3.5, 0.3, 8.0]}   # left of the window

@@ -59,6 +59,8 @@ from sarpath._validation import (  # shared with sarpath.perception
 )
 from sarpath.perception import SensorSpec
 
+SENSOR_TYPES = ("hokuyo", "lidar3d")
+
 __all__ = [
     "SceneError",
     "Scene",
@@ -742,16 +744,14 @@ def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
 
 
 def _strip_tags(loc: tuple[Any, ...]) -> tuple[Any, ...]:
-    """Remove the discriminator tag pydantic inserts after ``obstacles[i]``."""
+    """Remove the discriminator tags pydantic inserts after ``obstacles[i]``
+    and ``sensor``."""
     out: list[Any] = []
     for i, part in enumerate(loc):
-        if (
-            i >= 2
-            and loc[i - 2] == "obstacles"
-            and isinstance(loc[i - 1], int)
-            and part in OBSTACLE_TYPES
-            and len(out) == i  # nothing stripped before
-        ):
+        obstacle_tag = (i >= 2 and loc[i - 2] == "obstacles" and isinstance(loc[i - 1], int)
+                        and part in OBSTACLE_TYPES)
+        sensor_tag = i == 1 and loc[0] == "sensor" and part in SENSOR_TYPES
+        if (obstacle_tag or sensor_tag) and len(out) == i:  # nothing stripped before
             continue
         out.append(part)
     return tuple(out)

@@ -39,3 +39,25 @@ def test_bad_input_exits_2_with_a_message():
 def test_scenes_lists_builtins():
     r = runner.invoke(app, ["scenes"])
     assert r.exit_code == 0 and "demo" in r.output and "cluttered" in r.output
+
+
+def test_run_blind_writes_the_map_and_its_figure(tmp_path):
+    from helpers import wall_scene
+
+    scene = wall_scene(vehicle={"radius": 0.5, "speed": 4.0}, mapping={"max_range": 8.0})
+    path = scene.dump(tmp_path / "wall.yaml")
+    bt = tmp_path / "map.bt"
+    r = runner.invoke(app, ["run", str(path), "--planner", "pprm", "--seed", "1", "--map", "sensor",
+                            "--save-map", str(bt), "--out", str(tmp_path / "out")])
+    assert r.exit_code == 0, r.output
+    assert "Mapping per scan (ms)" in r.output and "sensor" in r.output
+    assert bt.read_bytes().startswith(b"# Octomap OcTree binary file")
+    png = (tmp_path / "out" / "map.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    result = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert result["map_mode"] == "sensor" and result["scans"] > 10
+
+
+def test_save_map_needs_a_sensor_map(tmp_path):
+    r = runner.invoke(app, ["run", "demo", "--save-map", str(tmp_path / "m.bt")])
+    assert r.exit_code == 2 and "--save-map needs a map built in flight" in r.output

@@ -287,7 +287,12 @@ impl CollisionWorld for VoxelGrid {
     }
 
     fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
-        self.bounds.contains(a) && self.bounds.contains(b) && self.traverse_free(a, b)
+        // The midpoint's voxel first: most blocked roadmap edges are blocked
+        // there, and a free one costs one lookup more than the walk.
+        self.bounds.contains(a)
+            && self.bounds.contains(b)
+            && !self.occupied_voxel(self.voxel_of((a + b) * 0.5))
+            && self.traverse_free(a, b)
     }
 
     fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {

@@ -107,3 +107,36 @@ def test_map_mode_override_and_errors():
     assert fly(wall_scene(), seed=0).map_mode == "ground_truth"
     with pytest.raises(ValueError, match="map mode must be one of"):
         fly(wall_scene(), seed=0, map_mode="lidar")
+
+
+@pytest.mark.parametrize("planner", ["prm", "gprm", "pprm"])
+def test_planning_on_clusters_of_the_built_map(planner):
+    scene = wall_scene(vehicle=FAST, mapping={"max_range": 8.0})
+    r = fly(scene, planner, {"obstacles": "clusters", "k_neighbours": 10}, seed=1, map_mode="sensor")
+    assert r.success, r.reason
+    assert r.params["obstacles"] == "clusters"
+    assert r.clustering_time_s > 0 and all(it.clustering_s > 0 for it in r.log)
+    # The exact checker judged the flight against the true obstacles.
+    truth = GroundTruth.of(scene)
+    assert truth.segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
+def test_cluster_grid_blocks_the_seen_wall():
+    from sarpath.mapping import cluster_grid
+
+    scene = wall_scene()
+    mapper = OctoMapper(scene)
+    scanner = Scanner(GroundTruth.of(scene), scene.sensor, seed=0)
+    for y in (2.0, 3.0, 4.0):
+        mapper.insert(scanner.scan([2.0, y, 2.0], 0.0))
+    grid = cluster_grid(scene, mapper.occupied_centres())
+    # Through the seen part of the wall: blocked; far from it: free.
+    assert not grid.segments_free(np.array([[5.0, 3.0, 2.0]]), np.array([[15.0, 3.0, 2.0]]))[0]
+    assert grid.points_free(np.array([[3.0, 3.0, 2.0]]))[0]
+
+
+def test_clusters_need_a_map_built_in_flight():
+    from sarpath.planning import ParameterError
+
+    with pytest.raises(ParameterError, match="obstacles=clusters"):
+        fly(wall_scene(), "prm", {"obstacles": "clusters"}, seed=0, map_mode="ground_truth")

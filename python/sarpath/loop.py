@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from sarpath.mapping import OctoMapper, ground_truth_grid
+from sarpath.mapping import OctoMapper, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
-from sarpath.planning import PlannerParams, check_seed, planner_params
+from sarpath.planning import ParameterError, PlannerParams, check_seed, planner_params
 from sarpath.scenario import MAP_MODES, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 
@@ -51,6 +51,8 @@ class Iteration:
     #: ray casting and map updates of this iteration's scans (0 on a known map)
     sensing_s: float = 0.0
     mapping_s: float = 0.0
+    #: turning the map into cluster boxes (obstacles=clusters)
+    clustering_s: float = 0.0
     scans: int = 0
     #: the vehicle stopped before `P(2)` because the map showed it blocked
     stopped_short: bool = False
@@ -93,6 +95,10 @@ class FlightResult:
         return float(sum(i.mapping_s for i in self.log))
 
     @property
+    def clustering_time_s(self) -> float:
+        return float(sum(i.clustering_s for i in self.log))
+
+    @property
     def scans(self) -> int:
         return sum(i.scans for i in self.log)
 
@@ -111,6 +117,7 @@ class FlightResult:
         d["distance_ratio"] = self.distance_ratio
         d["sensing_time_s"] = self.sensing_time_s
         d["mapping_time_s"] = self.mapping_time_s
+        d["clustering_time_s"] = self.clustering_time_s
         d["scans"] = self.scans
         d["mean_planning_time_s"] = self.mean_planning_time_s
         d["total_planning_time_s"] = self.total_planning_time_s
@@ -147,7 +154,9 @@ def fly(
     truth = GroundTruth.of(scene)
     known = ground_truth_grid(truth)
     check_endpoints(truth, known)
-    world = _SensedMap(scene, truth, seed) if mode == "sensor" else _KnownMap(known)
+    if params.obstacles == "clusters" and mode != "sensor":
+        raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
+    world = _SensedMap(scene, truth, seed, params.obstacles) if mode == "sensor" else _KnownMap(known)
     return _run(scene, truth, world, params, seed, limits)
 
 
@@ -159,6 +168,9 @@ class _KnownMap:
 
     def __init__(self, grid):
         self.world = grid
+
+    def planning_world(self):
+        return self.world, 0.0
 
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         return 0.0, 0.0
@@ -182,12 +194,22 @@ class _SensedMap:
 
     mode = "sensor"
 
-    def __init__(self, scene, truth, seed):
+    def __init__(self, scene, truth, seed, obstacles="voxels"):
+        self.scene = scene
         self.scanner = Scanner(truth, scene.sensor, seed=seed)
         self.mapper = OctoMapper(scene)
         self.world = self.mapper.grid
+        self.obstacles = obstacles
         # Distance flown between two scans.
         self.spacing = scene.vehicle.speed / self.scanner.rate_hz
+
+    def planning_world(self):
+        """What the planners check against, and the time it took to make."""
+        if self.obstacles == "voxels":
+            return self.world, 0.0
+        t = time.perf_counter()
+        grid = cluster_grid(self.scene, self.mapper.occupied_centres())
+        return grid, time.perf_counter() - t
 
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         t = time.perf_counter()
@@ -247,13 +269,15 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
             reason = f"no goal within the wall-time cap of {limits.max_wall_time_s:g} s"
             break
         sensing_s, mapping_s = world.sense(position, heading)
+        planning_world, clustering_s = world.planning_world()
         t = time.perf_counter()
-        plan = core_planner.plan(position.tolist(), goal.tolist(), world.world)
+        plan = core_planner.plan(position.tolist(), goal.tolist(), planning_world)
         dt = time.perf_counter() - t
         times.append(dt)
         if not plan["ok"]:
             log.append(Iteration(position.tolist(), False, None, dt, None, plan["stats"], plan["reason"],
                                  pprm=plan.get("pprm"), sensing_s=sensing_s, mapping_s=mapping_s,
+                                 clustering_s=clustering_s,
                                  scans=int(world.mode == "sensor")))
             failures_in_a_row += 1
             if failures_in_a_row >= limits.max_consecutive_failures:
@@ -268,7 +292,7 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         reached, flown = world.fly(position, waypoint, heading)
         log.append(Iteration(position.tolist(), True, reached.tolist(), dt, plan["length"], plan["stats"],
                              pprm=plan.get("pprm"), sensing_s=sensing_s + flown.sensing_s,
-                             mapping_s=mapping_s + flown.mapping_s, scans=flown.scans + (world.mode == "sensor"),
+                             mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s, scans=flown.scans + (world.mode == "sensor"),
                              stopped_short=flown.stopped_short))
         gap = _gap(truth, scene, position, reached)
         min_gap = min(min_gap, gap)

@@ -82,5 +82,19 @@ class OctoMapper:
         return (self.grid.occupied_lattice() + 0.5) * self.resolution
 
 
+def cluster_grid(scene: Scene, occupied: np.ndarray) -> _core.VoxelGrid:
+    """The thesis' pipeline: occupied voxel centres -> clusters (one per
+    obstacle face, chapter 5) -> each cluster's box inflated by the vehicle
+    radius, rasterised into a planning grid."""
+    from sarpath.clustering import cluster, cluster_boxes
+
+    centers, half_extents, rotations = cluster_boxes(cluster(occupied, method="thesis"))
+    # A face's box is flat; give it the thickness of a voxel.
+    half_extents = np.maximum(half_extents, scene.grid.resolution / 2)
+    obstacles = _core.Obstacles(centers, half_extents, rotations, [], [], [])
+    return _core.VoxelGrid.from_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
+                                          scene.grid.resolution, scene.vehicle.radius)
+
+
 #: how far past the maximum range a no-return beam's end is put
 _PAST_RANGE = 1.05

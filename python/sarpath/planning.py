@@ -9,7 +9,7 @@ in the Rust core.
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
@@ -22,6 +22,11 @@ class ParameterError(ValueError):
 
 class PlannerParams(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+    #: what the planners' collision checks use on a map built in flight: the
+    #: inflated voxels, or the thesis' pipeline OctoMap -> clustering ->
+    #: planner, where each cluster's box, inflated, is an obstacle
+    obstacles: Literal["voxels", "clusters"] = "voxels"
 
     #: name used on the command line and in scene presets
     name: ClassVar[str]

@@ -371,3 +371,57 @@ def plot_map(scene: "Scene", occupied: np.ndarray, trajectory: np.ndarray | None
     fig.suptitle(title or f"{scene.name}: map built in flight ({len(occ)} occupied voxels)", fontsize=11)
     fig.savefig(out, dpi=120, format="png")
     return out
+
+
+def plot_clusters(scene: "Scene", points: np.ndarray, clusters, path: str | Path, title: str = "",
+                  elev: float = 35.0, azim: float = -60.0) -> Path:
+    """The map's voxel centres coloured by cluster, like the thesis' fig. 5.5
+    (the thesis colours five clusters cyan, red, magenta, yellow, green and
+    the rest dark blue; here every cluster gets its own colour, dropped points
+    grey), in 3D beside a top view with each cluster's oriented box."""
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
+
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    labels = np.asarray(clusters.labels)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    top = fig.add_subplot(1, 2, 2)
+    cmap = colormaps["tab20"]
+    colours = np.array([cmap(k % 20) for k in range(max(clusters.n_clusters, 1))])
+    dropped = labels < 0
+    if dropped.any():
+        d = pts[dropped]
+        ax3.scatter(d[:, 0], d[:, 1], d[:, 2], color="0.7", s=1.0, marker="s", depthshade=False)
+        top.scatter(d[:, 0], d[:, 1], color="0.7", s=1.0, marker="s", label="dropped")
+    kept = ~dropped
+    if kept.any():
+        k = pts[kept]
+        c = colours[labels[kept]]
+        ax3.scatter(k[:, 0], k[:, 1], k[:, 2], c=c, s=2.0, marker="s", depthshade=False)
+        top.scatter(k[:, 0], k[:, 1], c=c, s=2.0, marker="s")
+    for m in range(clusters.n_clusters):
+        corners = clusters.obb_corners[m][[0, 1, 3, 2, 0], :2]  # bottom rectangle of the box, seen from above
+        top.plot(corners[:, 0], corners[:, 1], "-", color=colours[m], lw=0.8)
+        cx, cy = clusters.centroids[m][:2]
+        top.annotate(str(m), (cx, cy), fontsize=6, color="k")
+    lo, hi = _bounds(scene)
+    ax3.set_xlim(lo[0], hi[0])
+    ax3.set_ylim(lo[1], hi[1])
+    ax3.set_zlim(0.0, hi[2])
+    ax3.set_box_aspect(tuple(float(e) for e in (hi - np.minimum(lo, [np.inf, np.inf, 0.0]))))
+    ax3.view_init(elev=elev, azim=azim)
+    ax3.set_xlabel("x (m)")
+    ax3.set_ylabel("y (m)")
+    ax3.set_zlabel("z (m)")
+    top.set_xlim(lo[0], hi[0])
+    top.set_ylim(lo[1], hi[1])
+    top.set_aspect("equal")
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_title("top view: clusters and their oriented boxes", fontsize=9, loc="left")
+    fig.suptitle(title or f"{scene.name}: {clusters.n_clusters} clusters ({clusters.method})", fontsize=11)
+    fig.savefig(out, dpi=120, format="png")
+    return out

@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod clustering;
 mod convert;
 mod mapping;
 mod planners;
@@ -27,6 +28,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(search::grid_connected, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_shorten, m)?)?;
     m.add_function(wrap_pyfunction!(search::merge_voxel_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(clustering::cluster_thesis, m)?)?;
+    m.add_function(wrap_pyfunction!(clustering::cluster_components, m)?)?;
+    m.add_function(wrap_pyfunction!(clustering::scanline_order, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

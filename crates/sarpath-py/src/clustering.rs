@@ -1,0 +1,106 @@
+//! Clustering of voxel centres into faces (`sarpath_core::clustering`).
+
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use sarpath_core::clustering::{self as core, Clustering};
+
+use crate::convert::value_error;
+
+fn points_in(a: &PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 3]>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(value_error(format!("points must have shape (N, 3), got {:?}", a.shape())));
+    }
+    let v: Vec<[f64; 3]> = match a.as_slice() {
+        Some(flat) => flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        None => a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect(),
+    };
+    if v.iter().flatten().any(|c| !c.is_finite()) {
+        return Err(value_error("points must be finite"));
+    }
+    Ok(v)
+}
+
+fn out<'py>(py: Python<'py>, c: Clustering) -> PyResult<Bound<'py, PyDict>> {
+    let m = c.clusters.len();
+    let d = PyDict::new(py);
+    d.set_item("labels", Array1::from_vec(c.labels).into_pyarray(py))?;
+    let v3 = |f: &dyn Fn(&core::ClusterBox) -> [f64; 3]| {
+        Array2::from_shape_vec((m, 3), c.clusters.iter().flat_map(|b| f(b)).collect()).expect("m x 3")
+    };
+    d.set_item("sizes", Array1::from_vec(c.clusters.iter().map(|b| b.size as i64).collect()).into_pyarray(py))?;
+    d.set_item("centroids", v3(&|b| b.centroid).into_pyarray(py))?;
+    d.set_item("obb_centers", v3(&|b| b.obb_center).into_pyarray(py))?;
+    d.set_item("obb_half_extents", v3(&|b| b.obb_half_extents).into_pyarray(py))?;
+    let corners = |f: &dyn Fn(&core::ClusterBox) -> [[f64; 3]; 8]| {
+        Array3::from_shape_vec((m, 8, 3), c.clusters.iter().flat_map(|b| f(b).into_iter().flatten()).collect())
+            .expect("m x 8 x 3")
+    };
+    d.set_item("aabb_corners", corners(&|b| b.aabb_corners()).into_pyarray(py))?;
+    d.set_item("obb_corners", corners(&|b| b.obb_corners()).into_pyarray(py))?;
+    let axes = Array3::from_shape_vec((m, 3, 3), c.clusters.iter().flat_map(|b| b.obb_axes.into_iter().flatten()).collect())
+        .expect("m x 3 x 3");
+    d.set_item("obb_axes", axes.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// The thesis' algorithms 2-3 on `points` in the given order.
+#[pyfunction]
+pub fn cluster_thesis<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<f64>,
+    dist_thresh: f64,
+    angle_thresh: f64,
+    min_points: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points_in(&points)?;
+    if !(dist_thresh > 0.0 && dist_thresh.is_finite()) {
+        return Err(value_error(format!("dist_thresh must be positive, got {dist_thresh}")));
+    }
+    if !(angle_thresh > 0.0 && angle_thresh < 90.0) {
+        return Err(value_error(format!("angle_thresh must be in (0, 90) degrees, got {angle_thresh}")));
+    }
+    let p = core::ThesisParams { dist_thresh, angle_thresh, min_points };
+    let c = py.detach(|| core::thesis(&pts, p));
+    out(py, c)
+}
+
+/// Connected components split into planar faces.
+#[pyfunction]
+pub fn cluster_components<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<f64>,
+    voxel_size: f64,
+    angle_thresh: f64,
+    min_points: usize,
+    normal_radius: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points_in(&points)?;
+    if !(voxel_size > 0.0 && voxel_size.is_finite()) {
+        return Err(value_error(format!("voxel_size must be positive, got {voxel_size}")));
+    }
+    if !(angle_thresh > 0.0 && angle_thresh < 90.0) {
+        return Err(value_error(format!("angle_thresh must be in (0, 90) degrees, got {angle_thresh}")));
+    }
+    let p = core::ComponentsParams { voxel_size, angle_thresh, min_points, normal_radius };
+    let c = py.detach(|| core::components(&pts, p));
+    out(py, c)
+}
+
+/// Indices of `points` in scan-line order of their voxel keys (z, then y, then x).
+#[pyfunction]
+pub fn scanline_order<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<f64>,
+    voxel_size: f64,
+) -> PyResult<Bound<'py, numpy::PyArray1<i64>>> {
+    let pts = points_in(&points)?;
+    if !(voxel_size > 0.0) {
+        return Err(value_error(format!("voxel_size must be positive, got {voxel_size}")));
+    }
+    let idx = core::scanline_order(&pts, voxel_size);
+    Ok(Array1::from_vec(idx.into_iter().map(|i| i as i64).collect()).into_pyarray(py))
+}

@@ -22,8 +22,8 @@ Usage::
     python benchmarks/make_cluttered_scene.py            # writes scenarios/cluttered.yaml
     python benchmarks/make_cluttered_scene.py --seed 3 --out /tmp/c3.yaml
 
-It needs numpy and the installed sarpath package (``rpy_to_matrix`` and the
-flood fill ``sarpath.scenegen.free_connected``).
+It needs the installed sarpath package (``rpy_to_matrix``, and
+``sarpath.reference.check_solvable`` for the solvability check).
 """
 
 from __future__ import annotations
@@ -33,9 +33,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from sarpath.scenario import rpy_to_matrix
-from sarpath.scenegen import free_connected
+from sarpath.reference import check_solvable
+from sarpath.scenario import SceneError, parse_scene, rpy_to_matrix
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO / "scenarios" / "cluttered.yaml"
@@ -93,22 +94,6 @@ def generate(seed: int = 7, n_boxes: int = 100) -> list[dict]:
             continue
         boxes.append(box)
     return boxes
-
-
-def solvable(boxes: list[dict], h: float = 0.25) -> bool:
-    """Conservative check: is the goal reachable from the start through free voxels?"""
-    xs = np.arange(0.0, SITE + 1e-9, h)
-    zs = np.arange(Z_MIN, Z_MAX + 1e-9, h)
-    grid = np.stack(np.meshgrid(xs, xs, zs, indexing="ij"), axis=-1)
-    clearance = np.full(grid.shape[:3], np.inf)
-    for b in boxes:
-        np.minimum(clearance, box_distance(grid, b), out=clearance)
-    free = clearance > RADIUS + h / 2.0
-
-    def idx(p):
-        return (int(round(p[0] / h)), int(round(p[1] / h)), int(round((p[2] - Z_MIN) / h)))
-
-    return free_connected(free, idx(START), idx(GOAL))
 
 
 def _num(v: float) -> str:
@@ -169,11 +154,13 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     boxes = generate(args.seed, args.n_boxes)
-    if not args.no_check and not solvable(boxes):
-        print(f"seed {args.seed}: the scene is not solvable (conservative check); try another seed",
-              file=sys.stderr)
-        return 1
     text = to_yaml(boxes, args.seed, REFERENCE_LENGTHS.get((args.seed, args.n_boxes)))
+    if not args.no_check:
+        try:
+            check_solvable(parse_scene(yaml.safe_load(text), label=args.out.name))
+        except SceneError as e:
+            print(f"seed {args.seed}: {e}; try another seed", file=sys.stderr)
+            return 1
     text = keep_reference_length(text, args.out)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text, encoding="utf-8")

@@ -27,7 +27,7 @@ from sarpath.scenario import (
     parse_scene,
     rpy_to_matrix,
 )
-from sarpath.scenegen import free_connected
+from sarpath.scenegen import voxel_connected
 
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = REPO / "scenarios"
@@ -159,36 +159,9 @@ def box_distances(points: np.ndarray, g: ObstacleGeometry) -> np.ndarray:
     return np.sqrt((q * q).sum(-1))
 
 
-def aabb_lower_bound(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
-    """Lower bound of the distance from points to a mesh: distance to its bounding box."""
-    lo, hi = verts.min(axis=0), verts.max(axis=0)
-    q = np.maximum(np.maximum(lo - points, points - hi), 0.0)
-    return np.sqrt((q * q).sum(-1))
-
-
-def reachable(scene: Scene, h: float) -> bool:
-    lo, hi = np.array(scene.bounds.min), np.array(scene.bounds.max)
-    axes = [np.arange(lo[k], hi[k] + 1e-9, h) for k in range(3)]
-    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1)
-    pts = grid.reshape(-1, 3)
-    g = scene.obstacle_geometry()
-    clear = np.full(len(pts), np.inf)
-    for chunk in range(0, len(pts), 20000):
-        sl = slice(chunk, chunk + 20000)
-        if g.n_boxes:
-            clear[sl] = box_distances(pts[sl], g).min(axis=1)
-    for v in g.mesh_vertices:
-        clear = np.minimum(clear, aabb_lower_bound(pts, v))
-    free = (clear > scene.vehicle.radius + h / 2).reshape(grid.shape[:3])
-    s = tuple(np.round((np.array(scene.start) - lo) / h).astype(int))
-    t = tuple(np.round((np.array(scene.goal) - lo) / h).astype(int))
-    assert free[s] and free[t]
-    return free_connected(free, s, t)
-
-
 @pytest.mark.parametrize("name", ["demo", "cluttered"])
 def test_builtin_scene_is_solvable(name):
-    assert reachable(load_scene(name), h=0.25)
+    assert voxel_connected(load_scene(name), resolution=0.25)
 
 
 def test_demo_is_not_trivial():

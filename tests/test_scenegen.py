@@ -8,18 +8,14 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from sarpath import scenegen
 from sarpath.cli import app
 from sarpath.scenario import SceneError, load_scene
-from sarpath.scenegen import DEFAULT_SIZES, KINDS, check_solvable, generate, parse_size, voxel_connected
+from sarpath.reference import check_solvable
+from sarpath.scenegen import DEFAULT_SIZES, KINDS, generate, parse_size, voxel_connected
 from sarpath.sim import GroundTruth, check_endpoints
 
 runner = CliRunner()
 
-try:  # written by another part of the project; used when present
-    from sarpath.reference import check_solvable as reference_check
-except ImportError:  # pragma: no cover
-    reference_check = None
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -42,8 +38,7 @@ def test_solvable_and_well_formed(kind, seed):
     assert s.start[1] < 0.2 * Y and s.goal[1] > 0.8 * Y
     check_endpoints(GroundTruth.of(s))
     assert voxel_connected(s)
-    if reference_check is not None:
-        reference_check(s)
+    check_solvable(s)
     assert s.preset("prm")["n_samples"] >= 300
 
 
@@ -95,7 +90,7 @@ def test_fallback_check_catches_a_closed_goal():
             for d in np.vstack([np.eye(3), -np.eye(3)])]
     closed = s.replace(obstacles=[*s.obstacles, *cage])
     assert not voxel_connected(closed)
-    with pytest.raises(SceneError, match="cannot be reached"):
+    with pytest.raises(SceneError, match="unsolvable"):
         check_solvable(closed)
     check_solvable(s)
 
@@ -138,6 +133,3 @@ def test_generated_scene_flies():
 
     assert fly(generate("rooms", 1), "prm", seed=0).success
 
-
-def test_default_checker_prefers_reference(monkeypatch):
-    assert scenegen._default_checker() is (reference_check or check_solvable)

@@ -16,8 +16,7 @@ side (``+y`` when the two are equal), like the thesis' scenes: the start lies
 near one end, the goal near the other, both in free space.
 
 A drawn scene is kept only if the goal can be reached from the start by the
-vehicle: with :func:`sarpath.reference.check_solvable` when that module is
-available, else with the conservative voxel flood fill :func:`voxel_connected`.
+vehicle (:func:`sarpath.reference.check_solvable`).
 When a draw is not solvable the generator keeps drawing from the same random
 stream, at most ``max_tries`` times, then raises :class:`SceneError`.
 """
@@ -29,9 +28,10 @@ from typing import Any, Callable, Literal
 
 import numpy as np
 
+from sarpath.reference import check_solvable
 from sarpath.scenario import Scene, SceneError, parse_scene, rpy_to_matrix
 
-__all__ = ["KINDS", "DEFAULT_SIZES", "generate", "parse_size", "voxel_connected", "free_connected", "check_solvable"]
+__all__ = ["KINDS", "DEFAULT_SIZES", "generate", "parse_size", "voxel_connected"]
 
 Kind = Literal["forest", "rubble", "rooms"]
 
@@ -286,74 +286,20 @@ def _rooms(rng: np.random.Generator, size, along_y: bool):
 
 
 def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:
-    """Conservative check that the goal can be reached from the start.
-
-    Rasterises the obstacles, inflated by the vehicle radius, into the
-    compiled core's voxel grid at ``resolution`` (a voxel is blocked when any
-    of its points is within the radius of an obstacle) and flood-fills the
-    free voxels (6-connected) from the start's voxel.  True means a path
-    exists; False may be a false alarm in passages narrower than
-    ``2 * radius + resolution * (1 + sqrt(3))`` (1.55 m for the 0.5 m
-    vehicle at the default 0.2 m).
-    """
+    """Whether the goal can be reached from the start on the obstacles
+    inflated by the vehicle radius, rasterised at ``resolution`` (coarser
+    than the scene's grid for speed; conservative, so a passage narrower than
+    about a voxel beyond the vehicle's diameter counts as closed). The flood
+    fill is the core's, as in :func:`sarpath.reference.check_solvable`."""
+    from sarpath import _core
     from sarpath.sim import GroundTruth
 
-    truth = GroundTruth.of(scene)
-    from sarpath import _core
-
-    grid = _core.VoxelGrid.from_obstacles(truth.obstacles, list(scene.bounds.min), list(scene.bounds.max),
-                                          resolution, scene.vehicle.radius)
-    free = np.asarray(grid.occupancy()) == 0  # [z, y, x]
-    origin, res = np.asarray(grid.origin), grid.resolution
-    dims = np.asarray(grid.dims)
-
-    def key(p):
-        i = np.clip(np.floor((np.asarray(p) - origin) / res).astype(int), 0, dims - 1)
-        return int(i[2]), int(i[1]), int(i[0])
-
-    return free_connected(free, key(scene.start), key(scene.goal))
-
-
-def free_connected(free: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...]) -> bool:
-    """Whether voxel ``goal`` of the boolean 3D mask ``free`` is reached from
-    voxel ``start`` by 6-connected steps through free voxels (False when
-    either is not free): a flood fill, one layer of neighbours at a time."""
-    if not (free[start] and free[goal]):
+    grid = _core.VoxelGrid.from_obstacles(GroundTruth.of(scene).obstacles, list(scene.bounds.min),
+                                          list(scene.bounds.max), resolution, scene.vehicle.radius)
+    ends = np.array([scene.start, scene.goal], dtype=np.float64)
+    if not grid.points_free(ends).all():
         return False
-    reached = np.zeros_like(free)
-    reached[start] = True
-    front = reached.copy()
-    while front.any():
-        grown = np.zeros_like(front)
-        for ax in range(3):
-            n = front.shape[ax]
-            a, b = [slice(None)] * 3, [slice(None)] * 3
-            a[ax], b[ax] = slice(0, n - 1), slice(1, n)
-            grown[tuple(b)] |= front[tuple(a)]
-            grown[tuple(a)] |= front[tuple(b)]
-        front = grown & free & ~reached
-        reached |= front
-        if reached[goal]:
-            return True
-    return False
-
-
-def _default_checker() -> Callable[[Scene], None]:
-    try:
-        from sarpath.reference import check_solvable as ref_check  # written alongside; may not exist yet
-    except ImportError:
-        ref_check = None
-    return ref_check if ref_check is not None else check_solvable
-
-
-def check_solvable(scene: Scene) -> None:
-    """Raise :class:`SceneError` unless start and goal are connected (fallback check)."""
-    from sarpath.sim import GroundTruth, check_endpoints
-
-    check_endpoints(GroundTruth.of(scene))
-    if not voxel_connected(scene):
-        raise SceneError(f"{scene.name}: the goal cannot be reached from the start by a vehicle of radius "
-                         f"{scene.vehicle.radius} m (voxel flood fill)")
+    return _core.grid_connected(grid, list(scene.start), list(scene.goal))
 
 
 # --------------------------------------------------------------------------
@@ -402,8 +348,7 @@ def generate(
     :data:`DEFAULT_SIZES`); the flight volume for the vehicle centre is
     x 0..X, y 0..Y, z 0.5..Z-0.5.  ``checker(scene)`` must raise
     :class:`SceneError` for an unsolvable scene (default:
-    ``sarpath.reference.check_solvable`` if available, else
-    :func:`check_solvable`).  Raises :class:`SceneError` after ``max_tries``
+    :func:`sarpath.reference.check_solvable`).  Raises :class:`SceneError` after ``max_tries``
     unsolvable draws, :class:`ValueError` for a bad kind, seed or size.
     """
     if kind not in DEFAULT_SIZES:
@@ -411,7 +356,7 @@ def generate(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     size = _check_size(DEFAULT_SIZES[kind] if size is None else size, kind)
-    check = checker or _default_checker()
+    check = checker or check_solvable
     rng = np.random.default_rng(int(seed))
     last = ""
     for _ in range(max_tries):

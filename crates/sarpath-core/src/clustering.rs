@@ -232,11 +232,6 @@ pub fn angle_ok_atan2(prev: P, next: P, thresh: f64) -> bool {
 
 // ---- the thesis method ---------------------------------------------------------
 
-/// Whether a line cluster also accepts a point whose run ahead follows the
-/// line (joins the rows of a horizontal face, but also swallows the next face
-/// at a corner when faces are two voxels thick): off.
-const AHEAD: bool = false;
-
 #[derive(Clone, Copy, PartialEq, Debug)]
 enum Break {
     Start,
@@ -417,7 +412,6 @@ impl Thesis<'_> {
                 // a line: the step follows it, or climbs to the next layer
                 // of the order, spanning the face
                 self.angle.ok(dir, step)
-                    || (AHEAD && ahead.is_some_and(|a| self.angle.ok(dir, a)))
                     || (step[2] > 0.5 * d && dot(step, dir).abs() <= sin_th * d)
             } else {
                 true

@@ -91,6 +91,7 @@ impl ExactChecker {
 
     /// The same query by a linear scan over all obstacles (no hierarchy):
     /// the reference the tree is tested against.
+    #[cfg(test)]
     pub fn segment_distance_capped_linear(&self, a: Vec3, b: Vec3, cap: f64) -> f64 {
         let mut best = cap;
         for o in &self.obstacles.obstacles {

@@ -92,6 +92,7 @@ impl RayScene {
 
     /// The same as [`cast_one`](Self::cast_one) by a loop over every
     /// obstacle (the reference for the tests).
+    #[cfg(test)]
     pub fn cast_one_brute(&self, origin: Vec3, dir: Vec3, max_range: f64) -> Option<f64> {
         let ray = Ray::new(origin, dir);
         self.obstacles

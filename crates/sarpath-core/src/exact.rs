@@ -206,43 +206,6 @@ mod tests {
         }
     }
 
-    /// Timing: 30,000 small boxes (like the merged leaves of geb079.bt),
-    /// 2,000 segments of ~1.5 m, tree vs linear scan (`--ignored --nocapture`).
-    #[test]
-    #[ignore]
-    fn tree_speedup() {
-        let mut set = ObstacleSet::new();
-        let mut r = 11u64;
-        let mut next = || {
-            r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (r >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for _ in 0..30_000 {
-            let c = Vec3::new(next() * 39.0, next() * 15.0, next() * 3.0);
-            set.add_aabb(c, c + Vec3::new(0.08 + next() * 0.3, 0.08, 0.08 + next() * 0.2)).unwrap();
-        }
-        let c = ExactChecker::new(Arc::new(set), Aabb::new(Vec3::ZERO, Vec3::new(39.0, 15.0, 3.0)), 0.3);
-        let segs: Vec<(Vec3, Vec3)> = (0..2000)
-            .map(|_| {
-                let a = Vec3::new(next() * 39.0, next() * 15.0, next() * 3.0);
-                (a, a + Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 3.0)
-            })
-            .collect();
-        let cap = c.radius * (1.0 + 1e-9) + 1e-9;
-        let t = std::time::Instant::now();
-        let a: usize = segs.iter().filter(|(p, q)| c.segment_distance_capped(*p, *q, cap) > c.radius).count();
-        let tree_s = t.elapsed().as_secs_f64();
-        let t = std::time::Instant::now();
-        let old_cap = c.radius * 2.0 + 1.0;
-        let b: usize = segs.iter().filter(|(p, q)| c.segment_distance_capped_linear(*p, *q, old_cap) > c.radius).count();
-        let lin_s = t.elapsed().as_secs_f64();
-        let t = std::time::Instant::now();
-        let _: f64 = segs.iter().map(|(p, q)| c.segment_distance(*p, *q)).sum();
-        let dist_s = t.elapsed().as_secs_f64();
-        println!("segment_free x2000: tree + tight cap {tree_s:.4} s, linear scan + old cap {lin_s:.4} s; uncapped distance (tree) {dist_s:.4} s");
-        assert_eq!(a, b);
-    }
-
     #[test]
     fn leaving_the_volume_is_not_free() {
         let set = Arc::new(ObstacleSet::new());

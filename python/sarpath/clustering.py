@@ -12,7 +12,8 @@ axis-aligned and of its oriented bounding box):
   each split into planar faces by region growing on per-voxel normals.
 
 ``cluster_boxes(clusters)`` turns the oriented boxes into the arrays of
-``_core.Obstacles``. ``score_faces`` compares clusters with a scene's
+``_core.Obstacles``; ``cluster_rectangles`` cuts each cluster into boxes
+that cover only its voxels. ``score_faces`` compares clusters with a scene's
 ground-truth ``faces``; ``survey_map`` builds the map those are computed on by
 flying the scene's ``survey`` path with the simulated laser into OctoMap.
 See ``docs/clustering.md``.
@@ -159,6 +160,23 @@ def cluster_boxes(clusters: Clusters, pad: float = 0.0) -> tuple[np.ndarray, np.
     half = np.ascontiguousarray(clusters.obb_half_extents + pad, dtype=np.float64).reshape(-1, 3)
     rot = np.ascontiguousarray(np.transpose(clusters.obb_axes, (0, 2, 1)), dtype=np.float64).reshape(-1, 3, 3)
     return centers, half, rot
+
+
+def cluster_rectangles(points: Any, clusters: Clusters, cell: float, bridge: int = 0,
+                       slack: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each cluster cut into rectangles of its face frame (its oriented
+    box's axes), as :func:`cluster_boxes` returns boxes: the points are
+    binned on the face plane into cells of side ``cell`` (a voxel); runs of
+    occupied cells along the face's first axis (bridging gaps of at most
+    ``bridge`` cells) extend the previous row's rectangle when their ends are
+    within ``slack`` cells of it. The boxes cover their cells and, across
+    the face, its points plus half a cell: an opening in a face (a window)
+    stays open. ``points`` are those ``clusters`` was computed on."""
+    p = _points(points)
+    if len(p) != len(clusters.labels):
+        raise ValueError(f"points and clusters differ: {len(p)} points, {len(clusters.labels)} labels")
+    return _core.face_rectangles(p, np.ascontiguousarray(clusters.labels, dtype=np.int64),
+                                 np.ascontiguousarray(clusters.obb_axes, dtype=np.float64), cell, bridge, slack)
 
 
 # ---- the map to cluster: the scene's survey flight ------------------------------

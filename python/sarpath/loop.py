@@ -156,7 +156,7 @@ def fly(
     check_endpoints(truth, known)
     if params.obstacles == "clusters" and mode != "sensor":
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
-    world = _SensedMap(scene, truth, seed, params.obstacles) if mode == "sensor" else _KnownMap(known)
+    world = _SensedMap(scene, truth, seed, params) if mode == "sensor" else _KnownMap(known)
     return _run(scene, truth, world, params, seed, limits)
 
 
@@ -194,21 +194,22 @@ class _SensedMap:
 
     mode = "sensor"
 
-    def __init__(self, scene, truth, seed, obstacles="voxels"):
+    def __init__(self, scene, truth, seed, params: PlannerParams):
         self.scene = scene
         self.scanner = Scanner(truth, scene.sensor, seed=seed)
         self.mapper = OctoMapper(scene)
         self.world = self.mapper.grid
-        self.obstacles = obstacles
+        self.params = params
         # Distance flown between two scans.
         self.spacing = scene.vehicle.speed / self.scanner.rate_hz
 
     def planning_world(self):
         """What the planners check against, and the time it took to make."""
-        if self.obstacles == "voxels":
+        p = self.params
+        if p.obstacles == "voxels":
             return self.world, 0.0
         t = time.perf_counter()
-        grid = cluster_grid(self.scene, self.mapper.occupied_centres())
+        grid = cluster_grid(self.scene, self.mapper.occupied_centres(), p.cluster_fit, p.cluster_small, p.cluster_pad)
         return grid, time.perf_counter() - t
 
     def sense(self, position, yaw_deg) -> tuple[float, float]:

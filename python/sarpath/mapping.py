@@ -82,19 +82,45 @@ class OctoMapper:
         return (self.grid.occupied_lattice() + 0.5) * self.resolution
 
 
-def cluster_grid(scene: Scene, occupied: np.ndarray) -> _core.VoxelGrid:
+def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: str = "drop",
+                 pad: float = 0.0) -> _core.VoxelGrid:
     """The thesis' pipeline: occupied voxel centres -> clusters (one per
-    obstacle face, chapter 5) -> each cluster's box inflated by the vehicle
-    radius, rasterised into a planning grid."""
-    from sarpath.clustering import cluster, cluster_boxes
+    obstacle face, chapter 5) -> obstacles inflated by the vehicle radius,
+    rasterised into a planning grid. ``fit="box"``: each cluster's oriented
+    box (the thesis' reading); ``"rectangles"``: each cluster cut into the
+    rectangles of its face frame that cover its voxels. ``small="voxels"``
+    keeps the voxels of the clusters dropped by ``min_points`` as obstacles.
+    ``pad`` (m) grows every box."""
+    from sarpath.clustering import cluster, cluster_boxes, cluster_rectangles
 
-    centers, half_extents, rotations = cluster_boxes(cluster(occupied, method="thesis"))
-    # A face's box is flat; give it the thickness of a voxel.
-    half_extents = np.maximum(half_extents, scene.grid.resolution / 2)
-    obstacles = _core.Obstacles(centers, half_extents, rotations, [], [], [])
+    res = scene.grid.resolution
+    cl = cluster(occupied, method="thesis")
+    if fit == "box":
+        centers, half_extents, rotations = cluster_boxes(cl)
+        # A face's box is flat; give it the thickness of a voxel.
+        half_extents = np.maximum(half_extents, res / 2)
+    elif fit == "rectangles":
+        centers, half_extents, rotations = cluster_rectangles(occupied, cl, res, _BRIDGE, _SLACK)
+    else:
+        raise ValueError(f"fit must be box or rectangles, got {fit!r}")
+    if small == "voxels":
+        dropped = occupied[cl.labels < 0]
+        centers = np.concatenate([centers, dropped])
+        half_extents = np.concatenate([half_extents, np.full_like(dropped, res / 2)])
+        rotations = np.concatenate([rotations, np.broadcast_to(np.eye(3), (len(dropped), 3, 3))])
+    elif small != "drop":
+        raise ValueError(f"small must be drop or voxels, got {small!r}")
+    obstacles = _core.Obstacles(np.ascontiguousarray(centers), np.ascontiguousarray(half_extents + pad),
+                                np.ascontiguousarray(rotations), [], [], [])
     return _core.VoxelGrid.from_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
-                                          scene.grid.resolution, scene.vehicle.radius)
+                                          res, scene.vehicle.radius)
 
+
+#: rectangles of a face: a run bridges a one-voxel hole, and consecutive rows
+#: whose ends differ by one voxel (a face rotated on the lattice) share a
+#: rectangle; both are within the map's own quantisation of one voxel
+_BRIDGE = 1
+_SLACK = 1
 
 #: how far past the maximum range a no-return beam's end is put
 _PAST_RANGE = 1.05

@@ -27,6 +27,16 @@ class PlannerParams(BaseModel):
     #: inflated voxels, or the thesis' pipeline OctoMap -> clustering ->
     #: planner, where each cluster's box, inflated, is an obstacle
     obstacles: Literal["voxels", "clusters"] = "voxels"
+    #: obstacles=clusters: what a cluster becomes. ``box``: its oriented
+    #: box (the thesis' reading; one box per face, which closes an opening
+    #: inside a face, e.g. a window in a wall); ``rectangles``: the cluster
+    #: cut in its face frame into rectangles covering only its voxels
+    cluster_fit: Literal["box", "rectangles"] = "box"
+    #: obstacles=clusters: the voxels of clusters below min_points are
+    #: dropped (thesis) or kept as obstacles, one box per voxel
+    cluster_small: Literal["drop", "voxels"] = "drop"
+    #: obstacles=clusters: margin (m) added to every half extent of the boxes
+    cluster_pad: float = Field(0.0, ge=0, le=10, allow_inf_nan=False)
 
     #: name used on the command line and in scene presets
     name: ClassVar[str]

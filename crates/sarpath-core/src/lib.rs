@@ -5,6 +5,7 @@
 //! as the independent judge of executed paths), roadmaps and graph search,
 //! and planners that combine them.
 
+pub mod clusterboxes;
 pub mod clustering;
 pub mod exact;
 pub mod geometry;

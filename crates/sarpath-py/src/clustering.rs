@@ -1,10 +1,11 @@
 //! Clustering of voxel centres into faces (`sarpath_core::clustering`).
 
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use sarpath_core::clusterboxes as core_boxes;
 use sarpath_core::clustering::{self as core, Clustering};
 
 use crate::convert::value_error;
@@ -103,4 +104,49 @@ pub fn scanline_order<'py>(
     }
     let idx = core::scanline_order(&pts, voxel_size);
     Ok(Array1::from_vec(idx.into_iter().map(|i| i as i64).collect()).into_pyarray(py))
+}
+
+/// Each cluster cut into rectangles of its face frame
+/// (`sarpath_core::clusterboxes::face_rectangles`): returns the boxes as
+/// `(centers (M,3), half_extents (M,3), rotations (M,3,3))`, rotation
+/// columns = the box axes.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn face_rectangles<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<f64>,
+    labels: PyReadonlyArray1<i64>,
+    axes: PyReadonlyArray3<f64>,
+    cell: f64,
+    bridge: i64,
+    slack: i64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
+    let pts = points_in(&points)?;
+    let labels = labels.as_array().to_vec();
+    let axes = axes.as_array();
+    if labels.len() != pts.len() {
+        return Err(value_error(format!("labels must have one entry per point: {} labels, {} points", labels.len(), pts.len())));
+    }
+    if axes.ndim() != 3 || axes.shape()[1..] != [3, 3] {
+        return Err(value_error(format!("axes must have shape (M, 3, 3), got {:?}", axes.shape())));
+    }
+    let frames: Vec<[[f64; 3]; 3]> =
+        axes.outer_iter().map(|f| [0, 1, 2].map(|r| [f[[r, 0]], f[[r, 1]], f[[r, 2]]])).collect();
+    if let Some(&l) = labels.iter().find(|&&l| l >= frames.len() as i64) {
+        return Err(value_error(format!("label {l} has no frame: {} frames given", frames.len())));
+    }
+    if !(cell > 0.0 && cell.is_finite()) {
+        return Err(value_error(format!("cell must be positive, got {cell}")));
+    }
+    if bridge < 0 || slack < 0 {
+        return Err(value_error(format!("bridge and slack must be >= 0, got {bridge} and {slack}")));
+    }
+    let boxes = py.detach(|| core_boxes::face_rectangles(&pts, &labels, &frames, cell, bridge, slack));
+    let m = boxes.len();
+    let centers = Array2::from_shape_vec((m, 3), boxes.iter().flat_map(|b| b.center).collect()).expect("m x 3");
+    let half = Array2::from_shape_vec((m, 3), boxes.iter().flat_map(|b| b.half_extents).collect()).expect("m x 3");
+    // rotation columns = axes: element (i, j) = axes[j][i]
+    let rot = Array3::from_shape_vec((m, 3, 3), boxes.iter().flat_map(|b| (0..9).map(move |k| b.axes[k % 3][k / 3])).collect())
+        .expect("m x 3 x 3");
+    Ok((centers.into_pyarray(py), half.into_pyarray(py), rot.into_pyarray(py)))
 }

@@ -31,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(clustering::cluster_thesis, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::cluster_components, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::scanline_order, m)?)?;
+    m.add_function(wrap_pyfunction!(clustering::face_rectangles, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

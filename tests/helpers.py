@@ -20,6 +20,36 @@ def wall_scene(**changes):
     return parse_scene(data, label="wall")
 
 
+def window_scene(**changes):
+    """A reduced thesis Window: 6 x 12 x 5 m, a wall at y = 6 across the
+    whole volume with one 2 x 2 m window (x 2.5-4.5, z 2.6-4.6) above the
+    start-goal line, as in `window` (free for the vehicle centre: x 3-4,
+    z 3.1-4.1)."""
+    wall = [
+        {"type": "box", "center": c, "size": s}
+        for c, s in [
+            ([1.25, 6, 3], [2.5, 0.3, 6]), ([5.25, 6, 3], [1.5, 0.3, 6]),
+            ([3.5, 6, 1.3], [2, 0.3, 2.6]), ([3.5, 6, 5.3], [2, 0.3, 1.4]),
+        ]
+    ]
+    data = {
+        "name": "small-window",
+        "bounds": {"min": [0, 0, 0.5], "max": [6, 12, 5.5]},
+        "vehicle": {"radius": 0.5, "speed": 4.0},
+        "start": [3, 2, 1.5],
+        "goal": [3, 10, 1.5],
+        "mapping": {"max_range": 10.0},
+        "obstacles": wall,
+        "planners": {
+            "prm": {"n_samples": 50, "k_neighbours": 10},
+            "gprm": {"grid_cells": [6, 8], "cell_size": 1.0, "samples_per_cell": 1, "k_neighbours": 10},
+            "pprm": {"initial_samples": 50, "k_neighbours": 10, "n_paths": 2, "accept_probability": 0.5},
+        },
+    }
+    data.update(changes)
+    return parse_scene(data, label="small-window")
+
+
 def caged_goal_scene():
     """The goal sits inside a closed cage: no path exists."""
     cage = [

@@ -9,7 +9,7 @@ from sarpath.mapping import OctoMapper
 from sarpath.perception import Scanner
 from sarpath.sim import GroundTruth
 
-from helpers import wall_scene
+from helpers import wall_scene, window_scene
 
 
 def octomap_occupied_lattice(tree, resolution, lo, hi):
@@ -140,3 +140,73 @@ def test_clusters_need_a_map_built_in_flight():
 
     with pytest.raises(ParameterError, match="obstacles=clusters"):
         fly(wall_scene(), "prm", {"obstacles": "clusters"}, seed=0, map_mode="ground_truth")
+
+
+def window_map(scene):
+    """The reduced window's wall as the Hokuyo sees it climbing in front of it."""
+    mapper = OctoMapper(scene)
+    scanner = Scanner(GroundTruth.of(scene), scene.sensor, seed=0)
+    for z in np.arange(1.55, 4.2, 0.1):  # one scan per voxel layer
+        mapper.insert(scanner.scan([3.5, 3.0, z], 90.0))
+    return mapper.occupied_centres()
+
+
+WINDOW_CENTRE = np.array([[3.5, 6.0, 3.6]])
+
+
+def test_thesis_box_closes_the_window_and_rectangles_keep_it_open():
+    from sarpath.mapping import cluster_grid
+
+    scene = window_scene()
+    occupied = window_map(scene)
+    box = cluster_grid(scene, occupied)
+    rect = cluster_grid(scene, occupied, fit="rectangles", small="voxels")
+    # one box per face: the wall's box spans the window
+    assert not box.points_free(WINDOW_CENTRE)[0]
+    assert rect.points_free(WINDOW_CENTRE)[0]
+    # the rectangles still cover every seen voxel, and the wall beside the window
+    assert not rect.points_free(occupied).any()
+    assert not rect.points_free(np.array([[1.5, 6.0, 3.6], [3.5, 6.0, 2.0]])).any()
+
+
+def test_small_clusters_kept_as_voxels():
+    from sarpath.clustering import cluster
+    from sarpath.mapping import cluster_grid
+
+    scene = window_scene()
+    occupied = window_map(scene)
+    # a few stray voxels far from the wall: too few for a cluster
+    stray = np.array([[1.05, 9.05, 2.05], [1.15, 9.05, 2.05], [1.25, 9.05, 2.05]])
+    occupied = np.concatenate([occupied, stray])
+    assert (cluster(occupied).labels[-3:] == -1).all()
+    assert cluster_grid(scene, occupied, fit="rectangles").points_free(stray).all()
+    assert not cluster_grid(scene, occupied, fit="rectangles", small="voxels").points_free(stray).any()
+    # the padding grows the boxes
+    near = np.array([[1.15, 9.05 + 0.5 + 0.05 + 0.15, 2.05]])
+    assert cluster_grid(scene, occupied, small="voxels").points_free(near)[0]
+    assert not cluster_grid(scene, occupied, small="voxels", pad=0.2).points_free(near)[0]
+
+
+# Seeds of flights that succeed; others can fail on what a horizontal laser
+# cannot see (the underside of the lintel above the window), on voxels as
+# on clusters. With the thesis' boxes (cluster_fit=box) all of them find no
+# path: the wall's box closes the window.
+@pytest.mark.parametrize("planner, seed", [("prm", 2), ("gprm", 3), ("pprm", 1)])
+def test_planning_on_cluster_rectangles_flies_through_the_window(planner, seed):
+    scene = window_scene()
+    params = {"obstacles": "clusters", "cluster_fit": "rectangles", "cluster_small": "voxels"}
+    r = fly(scene, planner, params, seed=seed, map_mode="sensor")
+    assert r.success, r.reason
+    truth = GroundTruth.of(scene)
+    assert truth.segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+    # it went through the window
+    assert r.trajectory[:, 2].max() > 3.0
+
+
+def test_cluster_options_are_validated():
+    from sarpath.planning import ParameterError, planner_params
+
+    with pytest.raises(ParameterError, match="cluster_fit"):
+        planner_params("prm", overrides={"cluster_fit": "hull"})
+    with pytest.raises(ParameterError, match="cluster_pad"):
+        planner_params("prm", overrides={"cluster_pad": "-1"})

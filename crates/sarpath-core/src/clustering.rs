@@ -243,16 +243,18 @@ struct Face {
     anchor: P,
     /// the cluster's line (unit) while its points are collinear
     dir: Option<P>,
-    far: f64,
+    /// squared distance from the anchor to the line's farthest point
+    far2: f64,
     /// the cluster's plane normal once its points span a plane
     normal: Option<P>,
 }
 
 /// The clustered points by cell of edge `2 dist_thresh`: a ball of radius
 /// `dist_thresh` meets at most the 2 x 2 x 2 cells next to its centre. Each
-/// cell holds the head of a linked list through `next`; the cells are a
-/// dense array over the points' bounding box when that is small enough, else
-/// a hash map.
+/// cell holds the head of a linked list through `next` (most recently
+/// clustered first); every point's cell slot is computed once up front. The
+/// cells are a dense array over the points' bounding box when that is small
+/// enough, else a hash map.
 struct Hash {
     cell: f64,
     lo: [i64; 3],
@@ -260,6 +262,8 @@ struct Hash {
     dense: Vec<u32>,
     map: KeyMap<u32>,
     next: Vec<u32>,
+    /// dense layout: the slot of each point's cell
+    slot_of: Vec<u32>,
 }
 
 const NIL: u32 = u32::MAX;
@@ -267,63 +271,84 @@ const DENSE_CELLS: i64 = 1 << 24;
 
 impl Hash {
     fn new(pts: &[P], cell: f64) -> Self {
-        let mut h = Hash { cell, lo: [0; 3], dims: [0; 3], dense: Vec::new(), map: KeyMap::default(), next: vec![NIL; pts.len()] };
+        let mut h = Hash {
+            cell,
+            lo: [0; 3],
+            dims: [0; 3],
+            dense: Vec::new(),
+            map: KeyMap::default(),
+            next: vec![NIL; pts.len()],
+            slot_of: Vec::new(),
+        };
         if pts.is_empty() {
             return h;
         }
-        let mut lo = [i64::MAX; 3];
-        let mut hi = [i64::MIN; 3];
-        for &p in pts {
-            let k = h.key(p);
+        // the key is monotonic in each coordinate: the keys' bounds are the
+        // bounds' keys
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in pts {
             for a in 0..3 {
-                lo[a] = lo[a].min(k[a]);
-                hi[a] = hi[a].max(k[a]);
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
             }
         }
+        let (lo, hi) = (h.key(lo), h.key(hi));
         // one cell of margin all round, so that the 2 x 2 x 2 block is always inside
         let dims = [0, 1, 2].map(|a| hi[a] - lo[a] + 3);
         if dims.iter().try_fold(1i64, |acc, &d| acc.checked_mul(d)).is_some_and(|c| c <= DENSE_CELLS) {
             h.lo = lo.map(|v| v - 1);
             h.dims = dims;
             h.dense = vec![NIL; (dims[0] * dims[1] * dims[2]) as usize];
+            h.slot_of = pts.iter().map(|&p| h.dense_slot(h.key(p))).collect();
         }
         h
     }
     fn key(&self, p: P) -> [i64; 3] {
         p.map(|c| ifloor(c / self.cell))
     }
-    fn slot(&mut self, k: [i64; 3]) -> &mut u32 {
-        if self.dense.is_empty() {
-            self.map.entry(k).or_insert(NIL)
-        } else {
-            let i = ((k[2] - self.lo[2]) * self.dims[1] + (k[1] - self.lo[1])) * self.dims[0] + (k[0] - self.lo[0]);
-            &mut self.dense[i as usize]
-        }
+    fn dense_slot(&self, k: [i64; 3]) -> u32 {
+        (((k[2] - self.lo[2]) * self.dims[1] + (k[1] - self.lo[1])) * self.dims[0] + (k[0] - self.lo[0])) as u32
     }
     fn head(&self, k: [i64; 3]) -> u32 {
         if self.dense.is_empty() {
             self.map.get(&k).copied().unwrap_or(NIL)
         } else {
-            let i = ((k[2] - self.lo[2]) * self.dims[1] + (k[1] - self.lo[1])) * self.dims[0] + (k[0] - self.lo[0]);
-            self.dense[i as usize]
+            self.dense[self.dense_slot(k) as usize]
         }
     }
     fn insert(&mut self, i: usize, p: P) {
-        let k = self.key(p);
-        let head = self.slot(k);
-        let old = *head;
-        *head = i as u32;
-        self.next[i] = old;
+        let head = if self.dense.is_empty() {
+            let k = self.key(p);
+            self.map.entry(k).or_insert(NIL)
+        } else {
+            &mut self.dense[self.slot_of[i] as usize]
+        };
+        self.next[i] = std::mem::replace(head, i as u32);
     }
-    /// Calls `f` on every stored point of the cells a ball of radius cell/2 around `p` meets.
+    /// Calls `f` on every stored point of the cells a ball of radius
+    /// `cell / 2` around `p` meets; cells farther than that are skipped.
     fn near(&self, p: P, mut f: impl FnMut(usize)) {
         let s = p.map(|c| c / self.cell);
         let base = s.map(ifloor);
         let lo = [0, 1, 2].map(|a| if s[a] - base[a] as f64 >= 0.5 { base[a] } else { base[a] - 1 });
+        // squared distance from p to the other cell of the block along each
+        // axis (`base` contains p), less a margin for rounding in `key`
+        let gap2 = [0, 1, 2].map(|a| {
+            let boundary = if lo[a] == base[a] { base[a] + 1 } else { base[a] } as f64 * self.cell;
+            let g = ((boundary - p[a]).abs() - 1e-9 * (1.0 + p[a].abs())).max(0.0);
+            g * g
+        });
+        let r2 = 0.25 * self.cell * self.cell;
         for dz in 0..2 {
             for dy in 0..2 {
                 for dx in 0..2 {
-                    let mut i = self.head([lo[0] + dx, lo[1] + dy, lo[2] + dz]);
+                    let k = [lo[0] + dx, lo[1] + dy, lo[2] + dz];
+                    let g2 = (0..3).fold(0.0, |acc, a| if k[a] == base[a] { acc } else { acc + gap2[a] });
+                    if g2 >= r2 {
+                        continue;
+                    }
+                    let mut i = self.head(k);
                     while i != NIL {
                         f(i as usize);
                         i = self.next[i as usize];
@@ -355,32 +380,32 @@ impl Thesis<'_> {
             return;
         }
         let v = sub(p, f.anchor);
-        let lv = norm(v);
-        if lv < 1e-12 {
+        let lv2 = dot(v, v);
+        if lv2 < 1e-24 {
             return;
         }
         match f.dir {
             None => {
                 f.dir = Some(unit(v));
-                f.far = lv;
+                f.far2 = lv2;
             }
             Some(d) => {
-                let off = norm(cross(d, v));
+                let off = cross(d, v);
                 // a cluster spans a plane only across layers of the order: within
                 // one layer a face is a (possibly thick) line
-                if off > plane_dist && v[2].abs() >= 0.5 * self.p.dist_thresh {
-                    f.normal = Some(unit(cross(d, v)));
-                } else if lv > f.far && v[2].abs() < 0.5 * self.p.dist_thresh {
+                if dot(off, off) > plane_dist * plane_dist && v[2].abs() >= 0.5 * self.p.dist_thresh {
+                    f.normal = Some(unit(off));
+                } else if lv2 > f.far2 && v[2].abs() < 0.5 * self.p.dist_thresh {
                     // the line's direction from its two farthest points of one layer
                     f.dir = Some(unit(v));
-                    f.far = lv;
+                    f.far2 = lv2;
                 }
             }
         }
     }
 
     fn new_cluster(&mut self, i: usize) -> usize {
-        self.faces.push(Face { anchor: self.pts[i], dir: None, far: 0.0, normal: None });
+        self.faces.push(Face { anchor: self.pts[i], dir: None, far2: 0.0, normal: None });
         let c = self.faces.len() - 1;
         self.assign(i, c);
         c
@@ -436,6 +461,7 @@ pub fn thesis(pts: &[P], p: ThesisParams) -> Clustering {
         faces: Vec::new(),
         hash: Hash::new(pts, 2.0 * p.dist_thresh.max(1e-9)),
     };
+    let dt2 = p.dist_thresh * p.dist_thresh;
     let mut brk = Break::Start;
     let mut i = 0;
     while i < n {
@@ -459,7 +485,7 @@ pub fn thesis(pts: &[P], p: ThesisParams) -> Clustering {
                 break;
             }
             let step = sub(pts[k], pts[j]);
-            if norm(step) >= p.dist_thresh {
+            if dot(step, step) >= dt2 {
                 brk = Break::Distance;
                 break;
             }
@@ -680,10 +706,16 @@ fn mean_cov(pts: &[P], idx: &[usize]) -> (P, [[f64; 3]; 3]) {
     let mut c = [[0.0; 3]; 3];
     for &i in idx {
         let d = sub(pts[i], m);
+        // the upper triangle; the matrix is symmetric
         for a in 0..3 {
-            for b in 0..3 {
+            for b in a..3 {
                 c[a][b] += d[a] * d[b] / n;
             }
+        }
+    }
+    for a in 0..3 {
+        for b in 0..a {
+            c[a][b] = c[b][a];
         }
     }
     (m, c)
@@ -743,12 +775,18 @@ pub fn eigen_sym3(a: [[f64; 3]; 3]) -> (P, [P; 3]) {
 
 fn cluster_box(pts: &[P], idx: &[usize]) -> ClusterBox {
     let (mean, cov) = mean_cov(pts, idx);
+    // plain comparisons: the points are finite (f64::min also handles NaN)
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for &i in idx {
         for k in 0..3 {
-            lo[k] = lo[k].min(pts[i][k]);
-            hi[k] = hi[k].max(pts[i][k]);
+            let x = pts[i][k];
+            if x < lo[k] {
+                lo[k] = x;
+            }
+            if x > hi[k] {
+                hi[k] = x;
+            }
         }
     }
     let (_, axes) = eigen_sym3(cov);
@@ -758,8 +796,12 @@ fn cluster_box(pts: &[P], idx: &[usize]) -> ClusterBox {
         let d = sub(pts[i], mean);
         for a in 0..3 {
             let s = dot(d, axes[a]);
-            plo[a] = plo[a].min(s);
-            phi[a] = phi[a].max(s);
+            if s < plo[a] {
+                plo[a] = s;
+            }
+            if s > phi[a] {
+                phi[a] = s;
+            }
         }
     }
     let mut center = mean;
@@ -799,11 +841,19 @@ pub fn scanline_order(pts: &[P], voxel_size: f64) -> Vec<usize> {
         idx.sort_by_key(|&i| (keys[i][2], keys[i][1], keys[i][0], i));
         return idx;
     }
-    // 21 bits per axis packed into one key; ties keep the input order
-    let packed: Vec<u64> = keys
-        .iter()
-        .map(|k| ((k[2] - lo[2]) as u64) << 42 | ((k[1] - lo[1]) as u64) << 21 | (k[0] - lo[0]) as u64)
-        .collect();
+    // each axis in as many bits as its range needs, z highest; ties keep the
+    // input order
+    let bits = [0, 1, 2].map(|a| 64 - ((hi[a] - lo[a]) as u64).leading_zeros());
+    let pack = |k: &[i64; 3]| {
+        ((k[2] - lo[2]) as u64) << (bits[0] + bits[1]) | ((k[1] - lo[1]) as u64) << bits[0] | (k[0] - lo[0]) as u64
+    };
+    if bits.iter().sum::<u32>() <= 32 && pts.len() <= u32::MAX as usize {
+        // key and index in one u64: one plain integer sort
+        let mut ki: Vec<u64> = keys.iter().enumerate().map(|(i, k)| pack(k) << 32 | i as u64).collect();
+        ki.sort_unstable();
+        return ki.into_iter().map(|v| (v & 0xffff_ffff) as usize).collect();
+    }
+    let packed: Vec<u64> = keys.iter().map(pack).collect();
     idx.sort_unstable_by_key(|&i| (packed[i], i));
     idx
 }
@@ -863,6 +913,25 @@ mod tests {
                 continue;
             }
             assert_eq!(angle_ok(a, b, t), angle_ok_atan2(a, b, t), "{a:?} {b:?} {t}");
+        }
+    }
+
+    #[test]
+    fn scanline_order_sorts_by_z_y_x_then_input_order() {
+        let mut x = 99u64;
+        let mut r = |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % m) as f64
+        };
+        // a small range (one packed u64 per point) and a wide one
+        for span in [20u64, 3_000_000] {
+            let pts: Vec<P> = (0..3000).map(|_| [r(span) * 0.1, r(span) * 0.1, r(20) * 0.1]).collect();
+            let key = |i: usize| pts[i].map(|c| (c / 0.1).round() as i64);
+            let mut want: Vec<usize> = (0..pts.len()).collect();
+            want.sort_by_key(|&i| (key(i)[2], key(i)[1], key(i)[0], i));
+            assert_eq!(scanline_order(&pts, 0.1), want, "span {span}");
         }
     }
 

@@ -1,5 +1,7 @@
 //! Clustering of voxel centres into faces (`sarpath_core::clustering`).
 
+use std::borrow::Cow;
+
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
@@ -10,19 +12,21 @@ use sarpath_core::clustering::{self as core, Clustering};
 
 use crate::convert::value_error;
 
-fn points_in(a: &PyReadonlyArray2<f64>) -> PyResult<Vec<[f64; 3]>> {
-    let a = a.as_array();
-    if a.ncols() != 3 {
-        return Err(value_error(format!("points must have shape (N, 3), got {:?}", a.shape())));
+/// The points as `[x, y, z]` rows: borrowed from a C-contiguous array (no
+/// copy of 10^5 points per call), copied otherwise.
+fn points_in<'a>(a: &'a PyReadonlyArray2<f64>) -> PyResult<Cow<'a, [[f64; 3]]>> {
+    let v = a.as_array();
+    if v.ncols() != 3 {
+        return Err(value_error(format!("points must have shape (N, 3), got {:?}", v.shape())));
     }
-    let v: Vec<[f64; 3]> = match a.as_slice() {
-        Some(flat) => flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        None => a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect(),
+    let pts: Cow<'a, [[f64; 3]]> = match a.as_slice() {
+        Ok(flat) => Cow::Borrowed(flat.as_chunks::<3>().0),
+        Err(_) => Cow::Owned(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()),
     };
-    if v.iter().flatten().any(|c| !c.is_finite()) {
+    if pts.iter().flatten().any(|c| !c.is_finite()) {
         return Err(value_error("points must be finite"));
     }
-    Ok(v)
+    Ok(pts)
 }
 
 fn out<'py>(py: Python<'py>, c: Clustering) -> PyResult<Bound<'py, PyDict>> {

@@ -110,10 +110,23 @@ def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: st
         rotations = np.concatenate([rotations, np.broadcast_to(np.eye(3), (len(dropped), 3, 3))])
     elif small != "drop":
         raise ValueError(f"small must be drop or voxels, got {small!r}")
-    obstacles = _core.Obstacles(np.ascontiguousarray(centers), np.ascontiguousarray(half_extents + pad),
+    half_extents, rotations = _axis_aligned(half_extents + pad, rotations)
+    obstacles = _core.Obstacles(np.ascontiguousarray(centers), np.ascontiguousarray(half_extents),
                                 np.ascontiguousarray(rotations), [], [], [])
-    return _core.VoxelGrid.from_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
-                                          res, scene.vehicle.radius)
+    # marks the same voxels as VoxelGrid.from_obstacles, faster for axis-aligned boxes
+    return _core.rasterise_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
+                                     res, scene.vehicle.radius)
+
+
+def _axis_aligned(half_extents: np.ndarray, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes whose axes are world axes (a face frame of a wall along x or y)
+    rewritten with the identity rotation, so that they are axis-aligned
+    boxes to the rasteriser."""
+    a = np.abs(rotations)
+    aligned = np.all(np.abs(a - np.round(a)) <= 1e-9, axis=(1, 2))
+    half = np.where(aligned[:, None], np.einsum("kij,kj->ki", a, half_extents), half_extents)
+    rot = np.where(aligned[:, None, None], np.eye(3), rotations)
+    return half, rot
 
 
 #: rectangles of a face: a run bridges a one-voxel hole, and consecutive rows

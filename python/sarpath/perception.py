@@ -49,6 +49,7 @@ from sarpath._validation import (  # shared with sarpath.scenario
 )
 
 __all__ = [
+    "Spin",
     "Mount",
     "PoseNoise",
     "HokuyoParams",
@@ -115,14 +116,34 @@ _CONFIG = ConfigDict(extra="forbid", frozen=True)
 # --------------------------------------------------------------------------
 
 
+class Spin(BaseModel):
+    """A rotating mount: the laser turns ``rate_hz`` times a second about
+    ``axis`` (body frame, right hand; default the forward axis x) through
+    its origin, starting from the static mount at the first scan. A 2D laser
+    spun about an axis in its scan plane sweeps 3D space over time (a Hokuyo
+    on a rotating mount, as on search-and-rescue multirotors)."""
+
+    model_config = _CONFIG
+    axis: Vec3 = (1.0, 0.0, 0.0)
+    rate_hz: PositiveFloat
+
+    @model_validator(mode="after")
+    def _check_axis(self) -> "Spin":
+        if math.hypot(*self.axis) < 1e-12:
+            raise _err(f"axis must be a non-zero vector, got {_fmt(list(self.axis))}")
+        return self
+
+
 class Mount(BaseModel):
-    """Rigid mount of the laser on the body: ``translation`` (m) and
-    ``rpy`` (roll, pitch, yaw in degrees) of the laser frame in the body
-    frame. The default is level and forward, at the body origin."""
+    """Mount of the laser on the body: ``translation`` (m) and ``rpy``
+    (roll, pitch, yaw in degrees) of the laser frame in the body frame,
+    rigid unless ``spin`` turns it. The default is level and forward, at
+    the body origin."""
 
     model_config = _CONFIG
     translation: Vec3 = (0.0, 0.0, 0.0)
     rpy: Vec3 = (0.0, 0.0, 0.0)
+    spin: Spin | None = None
 
 
 class PoseNoise(BaseModel):
@@ -276,6 +297,8 @@ def make_sensor(spec: SensorSpec | SensorParams | dict | str) -> _core.Sensor:
         noise=p.noise,
         mount_translation=list(p.mount.translation),
         mount_rpy_deg=list(p.mount.rpy),
+        spin_axis=list(p.mount.spin.axis) if p.mount.spin else [1.0, 0.0, 0.0],
+        spin_rate_hz=p.mount.spin.rate_hz if p.mount.spin else 0.0,
         position_sigma=p.pose_noise.position,
         attitude_sigma_deg=p.pose_noise.attitude_deg,
     )
@@ -386,7 +409,8 @@ class Scanner:
     raw mapping (``{"type": "hokuyo", ...}``), ``seed`` the seed of the
     noise. Scan ``k`` of a scanner draws its noise from ChaCha8 stream ``k``
     of the seed, so a run is reproducible and two scanners with the same
-    seed produce the same sequence of scans. ``threads``: None = all cores,
+    seed produce the same sequence of scans. Scan ``k`` is taken at time
+    ``k / rate_hz`` (the angle of a spinning mount). ``threads``: None = all cores,
     1 = the calling thread only.
     """
 
@@ -440,7 +464,8 @@ class Scanner:
             rpy = [0.0, 0.0, float(yaw_deg)]
         else:
             rpy = _vec(rpy_deg, "rpy_deg")
-        d = self.sensor.scan(self.scene, pos, rpy, seed=self.seed, stream=self.scans_taken, threads=self.threads)
+        d = self.sensor.scan(self.scene, pos, rpy, seed=self.seed, stream=self.scans_taken, threads=self.threads,
+                             time_s=self.scans_taken * self.period_s)
         self.scans_taken += 1
         return Scan(
             origin=d["origin"],

@@ -171,11 +171,25 @@ fn bad(field: &'static str, requirement: &'static str, value: impl std::fmt::Deb
 }
 
 /// Where the sensor sits on the body: translation (m) and roll/pitch/yaw
-/// (degrees) of the laser frame in the body frame.
+/// (degrees) of the laser frame in the body frame, and optionally a
+/// continuous rotation of the whole mount about a body axis through the
+/// laser origin.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Mount {
     pub translation: [f64; 3],
     pub rpy_deg: [f64; 3],
+    pub spin: Spin,
+}
+
+/// A rotating mount: the laser frame turns at `rate_hz` turns per second
+/// about `axis` (body frame, right hand), starting from the static mount at
+/// time 0. A 2D laser spun about an axis lying in its scan plane sweeps 3D
+/// space over time (e.g. a Hokuyo turned about the forward axis, as on
+/// search-and-rescue multirotors). `rate_hz` 0 is a rigid mount.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Spin {
+    pub axis: [f64; 3],
+    pub rate_hz: f64,
 }
 
 /// Standard deviations of the pose estimate's errors (GPS/IMU): position
@@ -295,6 +309,14 @@ impl RangeSensorParams {
                 return Err(bad(f, "must be finite", v));
             }
         }
+        let spin = self.mount.spin;
+        finite("mount.spin.rate_hz", spin.rate_hz)?;
+        if spin.rate_hz != 0.0 {
+            let axis = Vec3::from_array(spin.axis);
+            if !(axis.is_finite() && axis.length() > 1e-12) {
+                return Err(bad("mount.spin.axis", "must be a finite non-zero vector", spin.axis));
+            }
+        }
         Ok(())
     }
 
@@ -363,6 +385,8 @@ pub struct RangeSensor {
     dirs: Vec<Vec3>,
     mount_rot: Mat3,
     mount_t: Vec3,
+    /// Unit spin axis in the body frame (unused when the mount is rigid).
+    spin_axis: Vec3,
 }
 
 impl RangeSensor {
@@ -380,7 +404,8 @@ impl RangeSensor {
         }
         let mount_rot = rpy_matrix(params.mount.rpy_deg);
         let mount_t = Vec3::from_array(params.mount.translation);
-        Ok(Self { params, dirs, mount_rot, mount_t })
+        let spin_axis = Vec3::from_array(params.mount.spin.axis).try_normalize().unwrap_or(Vec3::X);
+        Ok(Self { params, dirs, mount_rot, mount_t, spin_axis })
     }
 
     pub fn hokuyo() -> Self {
@@ -400,20 +425,28 @@ impl RangeSensor {
         &self.dirs
     }
 
-    /// The laser's origin and rotation in the world for a body pose.
-    pub fn sensor_pose(&self, position: Vec3, rpy_deg: [f64; 3]) -> (Vec3, Mat3) {
+    /// Rotation of the laser frame in the body frame at time `time_s` (s):
+    /// the static mount, turned by the spin.
+    pub fn mount_rotation(&self, time_s: f64) -> Mat3 {
+        let turns = self.params.mount.spin.rate_hz * time_s;
+        if turns == 0.0 {
+            return self.mount_rot;
+        }
+        // The fraction of a turn keeps the angle accurate over long flights.
+        let angle = turns.rem_euclid(1.0) * std::f64::consts::TAU;
+        Mat3::from_axis_angle(self.spin_axis, angle) * self.mount_rot
+    }
+
+    /// The laser's origin and rotation in the world for a body pose at time
+    /// `time_s` (the spinning mount's angle).
+    pub fn sensor_pose(&self, position: Vec3, rpy_deg: [f64; 3], time_s: f64) -> (Vec3, Mat3) {
         let body = rpy_matrix(rpy_deg);
-        (position + body * self.mount_t, body * self.mount_rot)
+        (position + body * self.mount_t, body * self.mount_rotation(time_s))
     }
 
-    /// Beam directions in the world for a body pose.
-    pub fn world_directions(&self, rpy_deg: [f64; 3]) -> Vec<Vec3> {
-        let rot = rpy_matrix(rpy_deg) * self.mount_rot;
-        self.dirs.iter().map(|&d| rot * d).collect()
-    }
-
-    /// One sweep from the body pose `position`, `rpy_deg` (the TRUE pose).
-    /// Random draws, in order: the pose errors (3 position, 3 attitude,
+    /// One sweep from the body pose `position`, `rpy_deg` (the TRUE pose)
+    /// at time `time_s` (which sets a spinning mount's angle; a sweep is
+    /// taken as instantaneous). Random draws, in order: the pose errors (3 position, 3 attitude,
     /// when their sigma is positive), then one range error per beam (when
     /// `noise` is positive), so a scan depends only on the generator state.
     pub fn scan(
@@ -421,11 +454,12 @@ impl RangeSensor {
         scene: &RayScene,
         position: Vec3,
         rpy_deg: [f64; 3],
+        time_s: f64,
         rng: &mut PlannerRng,
         parallel: bool,
     ) -> Scan {
         let p = &self.params;
-        let (true_origin, true_rot) = self.sensor_pose(position, rpy_deg);
+        let (true_origin, true_rot) = self.sensor_pose(position, rpy_deg, time_s);
         let world_dirs: Vec<Vec3> = self.dirs.iter().map(|&d| true_rot * d).collect();
         let toi = scene.cast_from(true_origin, &world_dirs, p.max_range, parallel);
 
@@ -443,7 +477,7 @@ impl RangeSensor {
                 *a += n.sample(rng);
             }
         }
-        let (origin, est_rot) = self.sensor_pose(est_position, est_rpy_deg);
+        let (origin, est_rot) = self.sensor_pose(est_position, est_rpy_deg, time_s);
         let range_noise = (p.noise > 0.0).then(|| Normal::new(0.0, p.noise).expect("validated sigma"));
 
         let n = self.dirs.len();
@@ -585,7 +619,7 @@ mod tests {
         assert!((az[0] + 135.0).abs() < 1e-12 && (az[1080] - 135.0).abs() < 1e-12);
         let scene = scene();
         // At (5, 4, 3), heading +x: the wall x = 10 is 5 m ahead.
-        let scan = s.scan(&scene, Vec3::new(5.0, 4.0, 3.0), [0.0, 0.0, 0.0], &mut seeded(0), false);
+        let scan = s.scan(&scene, Vec3::new(5.0, 4.0, 3.0), [0.0, 0.0, 0.0], 0.0, &mut seeded(0), false);
         let mid = 540;
         assert!(scan.hit[mid] && (scan.ranges[mid] - 5.0).abs() < 1e-9);
         assert!((scan.points[mid] - Vec3::new(10.0, 4.0, 3.0)).length() < 1e-9);
@@ -607,15 +641,63 @@ mod tests {
     fn vertical_mount_sees_floor_and_ceiling() {
         let p = RangeSensorParams {
             noise: 0.0,
-            mount: Mount { translation: [0.0, 0.0, 0.0], rpy_deg: [90.0, 0.0, 0.0] },
+            mount: Mount { rpy_deg: [90.0, 0.0, 0.0], ..Mount::default() },
             ..RangeSensorParams::hokuyo()
         };
         let s = RangeSensor::new(p).unwrap();
-        let scan = s.scan(&scene(), Vec3::new(5.0, 4.0, 1.5), [0.0, 0.0, 0.0], &mut seeded(0), true);
+        let scan = s.scan(&scene(), Vec3::new(5.0, 4.0, 1.5), [0.0, 0.0, 0.0], 0.0, &mut seeded(0), true);
         // +90 deg azimuth is body +z after the roll: the ceiling at 2.5 m,
         // -90 deg the floor at 1.5 m
         assert!((scan.ranges[900] - 2.5).abs() < 1e-9, "{}", scan.ranges[900]);
         assert!((scan.ranges[180] - 1.5).abs() < 1e-9, "{}", scan.ranges[180]);
+    }
+
+    #[test]
+    fn spinning_mount_turns_the_scan_plane_over_time() {
+        let spin = Spin { axis: [2.0, 0.0, 0.0], rate_hz: 1.0 }; // axis need not be unit
+        let spinning = RangeSensor::new(RangeSensorParams {
+            noise: 0.0,
+            mount: Mount { spin, ..Mount::default() },
+            ..RangeSensorParams::hokuyo()
+        })
+        .unwrap();
+        let vertical = RangeSensor::new(RangeSensorParams {
+            noise: 0.0,
+            mount: Mount { rpy_deg: [90.0, 0.0, 0.0], ..Mount::default() },
+            ..RangeSensorParams::hokuyo()
+        })
+        .unwrap();
+        let level = RangeSensor::new(RangeSensorParams { noise: 0.0, ..RangeSensorParams::hokuyo() }).unwrap();
+        let (scene, pos) = (scene(), Vec3::new(5.0, 4.0, 1.5));
+        let at = |s: &RangeSensor, t: f64| s.scan(&scene, pos, [0.0, 0.0, 0.0], t, &mut seeded(0), false).ranges;
+        // A quarter turn about x is the vertical mount, a full turn is back level.
+        let (quarter, vert) = (at(&spinning, 0.25), at(&vertical, 0.0));
+        assert!(quarter.iter().zip(&vert).all(|(a, b)| (a - b).abs() < 1e-9));
+        let (full, flat) = (at(&spinning, 1.0), at(&level, 0.0));
+        assert!(full.iter().zip(&flat).all(|(a, b)| (a - b).abs() < 1e-9));
+        // Over half a turn at 40 Hz the beams cover every direction but the
+        // cone behind the laser (azimuths beyond 135 deg): every forward
+        // direction is within 5 deg of a beam. The level laser's beams stay
+        // in one plane.
+        let beams = |s: &RangeSensor| -> Vec<Vec3> {
+            (0..20).flat_map(|k| {
+                let rot = s.mount_rotation(k as f64 / 40.0);
+                s.directions().iter().map(move |&d| rot * d).collect::<Vec<_>>()
+            }).collect()
+        };
+        let (swept, fixed) = (beams(&spinning), beams(&level));
+        let mut rng = seeded(3);
+        for _ in 0..200 {
+            let d = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5).normalize();
+            if d.x < -0.6 {
+                continue; // in or near the blind cone behind (x < cos 135 deg)
+            }
+            let nearest = |b: &[Vec3]| b.iter().map(|&u| u.dot(d)).fold(-1.0, f64::max).min(1.0).acos().to_degrees();
+            assert!(nearest(&swept) < 5.0, "{d:?} is {} deg from the spinning laser's beams", nearest(&swept));
+            if d.z.abs() > 0.2 {
+                assert!(nearest(&fixed) > 10.0);
+            }
+        }
     }
 
     #[test]
@@ -638,7 +720,7 @@ mod tests {
         set.add_aabb(Vec3::new(0.05, -1.0, -1.0), Vec3::new(0.2, 1.0, 1.0)).unwrap();
         let scene = RayScene::new(Arc::new(set));
         let s = RangeSensor::new(RangeSensorParams { noise: 0.0, ..RangeSensorParams::hokuyo() }).unwrap();
-        let scan = s.scan(&scene, Vec3::ZERO, [0.0; 3], &mut seeded(0), false);
+        let scan = s.scan(&scene, Vec3::ZERO, [0.0; 3], 0.0, &mut seeded(0), false);
         assert!(!scan.valid[540] && !scan.hit[540]);
         // backwards (beam 0 at -135 deg) is open: no return at max range
         assert!(scan.valid[0] && !scan.hit[0] && scan.ranges[0] == 30.0);
@@ -655,10 +737,10 @@ mod tests {
         let s = RangeSensor::new(p).unwrap();
         let scene = scene();
         let pos = Vec3::new(5.0, 4.0, 2.0);
-        let a = s.scan(&scene, pos, [0.0, 0.0, 30.0], &mut seeded(5), true);
-        let b = s.scan(&scene, pos, [0.0, 0.0, 30.0], &mut seeded(5), false);
+        let a = s.scan(&scene, pos, [0.0, 0.0, 30.0], 0.0, &mut seeded(5), true);
+        let b = s.scan(&scene, pos, [0.0, 0.0, 30.0], 0.0, &mut seeded(5), false);
         assert_eq!(a, b);
-        let c = s.scan(&scene, pos, [0.0, 0.0, 30.0], &mut seeded(6), true);
+        let c = s.scan(&scene, pos, [0.0, 0.0, 30.0], 0.0, &mut seeded(6), true);
         assert_ne!(a.ranges, c.ranges);
         assert!((a.est_position - pos).length() > 0.0);
         // points are origin + R_est * range * dir
@@ -679,5 +761,9 @@ mod tests {
         assert!(e.to_string().contains("noise"), "{e}");
         let e = RangeSensor::new(RangeSensorParams { max_range: 0.05, ..RangeSensorParams::hokuyo() }).unwrap_err();
         assert!(e.to_string().contains("max_range"), "{e}");
+        let spin = Spin { axis: [0.0; 3], rate_hz: 1.0 };
+        let e = RangeSensor::new(RangeSensorParams { mount: Mount { spin, ..Mount::default() }, ..RangeSensorParams::hokuyo() })
+            .unwrap_err();
+        assert!(e.to_string().contains("mount.spin.axis"), "{e}");
     }
 }

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use sarpath_core::sampling::seeded;
-use sarpath_core::sensors::{Mount, PoseNoise, RangeSensor, RangeSensorParams, RayScene as CoreRayScene};
+use sarpath_core::sensors::{Mount, PoseNoise, RangeSensor, RangeSensorParams, RayScene as CoreRayScene, Spin};
 
 use crate::convert::{points_out, rows, value_error, vec3};
 use crate::world::Obstacles;
@@ -93,9 +93,17 @@ pub struct Sensor {
     pub inner: Arc<RangeSensor>,
 }
 
-/// The mount and pose-estimate noise from `hokuyo`'s and `lidar3d`'s keywords.
-fn placement(translation: [f64; 3], rpy_deg: [f64; 3], position_sigma: f64, attitude_sigma_deg: f64) -> (Mount, PoseNoise) {
-    (Mount { translation, rpy_deg }, PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg })
+/// The mount (`spin`: axis and turns per second, 0 = rigid) and the
+/// pose-estimate noise from `hokuyo`'s and `lidar3d`'s keywords.
+fn placement(
+    translation: [f64; 3],
+    rpy_deg: [f64; 3],
+    spin: ([f64; 3], f64),
+    position_sigma: f64,
+    attitude_sigma_deg: f64,
+) -> (Mount, PoseNoise) {
+    let spin = Spin { axis: spin.0, rate_hz: spin.1 };
+    (Mount { translation, rpy_deg, spin }, PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg })
 }
 
 impl Sensor {
@@ -111,7 +119,7 @@ impl Sensor {
     #[staticmethod]
     #[pyo3(signature = (*, fov_deg = 270.0, beams = 1081, min_range = 0.1, max_range = 30.0, rate_hz = 40.0,
                         noise = 0.01, mount_translation = [0.0, 0.0, 0.0], mount_rpy_deg = [0.0, 0.0, 0.0],
-                        position_sigma = 0.0, attitude_sigma_deg = 0.0))]
+                        spin_axis = [1.0, 0.0, 0.0], spin_rate_hz = 0.0, position_sigma = 0.0, attitude_sigma_deg = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn hokuyo(
         fov_deg: f64,
@@ -122,10 +130,13 @@ impl Sensor {
         noise: f64,
         mount_translation: [f64; 3],
         mount_rpy_deg: [f64; 3],
+        spin_axis: [f64; 3],
+        spin_rate_hz: f64,
         position_sigma: f64,
         attitude_sigma_deg: f64,
     ) -> PyResult<Self> {
-        let (mount, pose_noise) = placement(mount_translation, mount_rpy_deg, position_sigma, attitude_sigma_deg);
+        let (mount, pose_noise) =
+            placement(mount_translation, mount_rpy_deg, (spin_axis, spin_rate_hz), position_sigma, attitude_sigma_deg);
         let line = RangeSensorParams::hokuyo(); // one level scan line: the preset's channel and elevations
         Self::from_params(RangeSensorParams { fov_deg, beams, min_range, max_range, rate_hz, noise, mount, pose_noise, ..line })
     }
@@ -137,7 +148,8 @@ impl Sensor {
     #[pyo3(signature = (*, channels = 16, elevation_min_deg = -15.0, elevation_max_deg = 15.0,
                         azimuth_steps = 1800, fov_deg = 360.0, min_range = 0.5, max_range = 100.0,
                         rate_hz = 10.0, noise = 0.01, mount_translation = [0.0, 0.0, 0.0],
-                        mount_rpy_deg = [0.0, 0.0, 0.0], position_sigma = 0.0, attitude_sigma_deg = 0.0))]
+                        mount_rpy_deg = [0.0, 0.0, 0.0], spin_axis = [1.0, 0.0, 0.0], spin_rate_hz = 0.0,
+                        position_sigma = 0.0, attitude_sigma_deg = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn lidar3d(
         channels: usize,
@@ -151,10 +163,13 @@ impl Sensor {
         noise: f64,
         mount_translation: [f64; 3],
         mount_rpy_deg: [f64; 3],
+        spin_axis: [f64; 3],
+        spin_rate_hz: f64,
         position_sigma: f64,
         attitude_sigma_deg: f64,
     ) -> PyResult<Self> {
-        let (mount, pose_noise) = placement(mount_translation, mount_rpy_deg, position_sigma, attitude_sigma_deg);
+        let (mount, pose_noise) =
+            placement(mount_translation, mount_rpy_deg, (spin_axis, spin_rate_hz), position_sigma, attitude_sigma_deg);
         Self::from_params(RangeSensorParams {
             fov_deg,
             beams: azimuth_steps,
@@ -217,13 +232,13 @@ impl Sensor {
     }
 
     /// One sweep from the TRUE body pose (`position`, `rpy_deg` = roll,
-    /// pitch, yaw in degrees). The noise generator is ChaCha8 seeded by
+    /// pitch, yaw in degrees) at time `time_s` (a spinning mount's angle). The noise generator is ChaCha8 seeded by
     /// `seed` on stream `stream` (e.g. the scan number). Returns a dict:
     /// origin (3,) and points (N,3) in the world frame computed from the
     /// estimated pose, ranges (N,), hit (N,) bool, valid (N,) bool (false:
     /// blocked closer than min_range), max_range, est_position (3,),
     /// est_rpy (3,) degrees, true_origin (3,).
-    #[pyo3(signature = (scene, position, rpy_deg = [0.0, 0.0, 0.0], seed = 0, stream = 0, threads = None))]
+    #[pyo3(signature = (scene, position, rpy_deg = [0.0, 0.0, 0.0], seed = 0, stream = 0, threads = None, time_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn scan<'py>(
         &self,
@@ -234,18 +249,22 @@ impl Sensor {
         seed: u64,
         stream: u64,
         threads: Option<usize>,
+        time_s: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         if !position.iter().chain(&rpy_deg).all(|x| x.is_finite()) {
             return Err(value_error(format!(
                 "position and rpy_deg must be finite, got {position:?} and {rpy_deg:?}"
             )));
         }
+        if !time_s.is_finite() {
+            return Err(value_error(format!("time_s must be finite, got {time_s}")));
+        }
         let (sensor, rs) = (self.inner.clone(), scene.inner.clone());
         let scan = py.detach(|| {
             with_threads(threads, |par| {
                 let mut rng = seeded(seed);
                 rng.set_stream(stream);
-                sensor.scan(&rs, vec3(position), rpy_deg, &mut rng, par)
+                sensor.scan(&rs, vec3(position), rpy_deg, time_s, &mut rng, par)
             })
         })?;
         let d = PyDict::new(py);

@@ -94,7 +94,13 @@ def _obstacle_line(o: dict) -> str:
             f"translation: {_vec(o['translation'])}, rpy: {_vec(o['rpy'])}}}")
 
 
-MAPPING_MAX_RANGE = 10.0
+MAPPING_MAX_RANGE = 6.0
+#: The laser of the thesis scenes' blind flights: the thesis' Hokuyo on a
+#: mount spinning once a second about the forward axis (a rotating 2D laser,
+#: 3D coverage but for a cone behind). THESIS_SENSOR is the thesis' rigid,
+#: level Hokuyo, kept one line away in each file.
+SENSOR = "{type: hokuyo, mount: {spin: {axis: [1, 0, 0], rate_hz: 1}}}"
+THESIS_SENSOR = "hokuyo"
 
 
 def to_yaml(header: str, fields: dict, obstacles: list, planners: dict, extra: str = "") -> str:
@@ -111,8 +117,11 @@ def to_yaml(header: str, fields: dict, obstacles: list, planners: dict, extra: s
     lines.append("grid: {resolution: 0.1}")
     if "map" in fields:
         lines.append(f"map: {fields['map']}")
-        # Beams inserted up to 10 m, as octomap_server setups usually cap
-        # them: a 30 m Hokuyo beam into open space costs OctoMap 300 voxels.
+        lines.append(f"sensor: {SENSOR}   # Hokuyo on a spinning mount (docs/scenes.md)")
+        lines.append(f"# sensor: {THESIS_SENSOR}   # the thesis' rigid level Hokuyo: sees only its own plane")
+        # Beams inserted up to 6 m, as octomap_server setups cap them: a
+        # 30 m Hokuyo beam into open space costs OctoMap 300 voxels, and a
+        # spinning laser sends half its beams to the sky.
         lines.append(f"mapping: {{max_range: {MAPPING_MAX_RANGE:g}}}")
     lines.append("obstacles:")
     for o, comment in obstacles:

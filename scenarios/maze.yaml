@@ -17,10 +17,12 @@ vehicle: {radius: 0.5}
 start: [1.5, 6.0, 1.5]
 goal: [34.5, 6.0, 1.5]
 goal_tolerance: 0.5
-reference_length: 59.97   # m, by `sarpath reference --write`
+reference_length: 59.99   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
-mapping: {max_range: 10}
+sensor: {type: hokuyo, mount: {spin: {axis: [1, 0, 0], rate_hz: 1}}}   # Hokuyo on a spinning mount (docs/scenes.md)
+# sensor: hokuyo   # the thesis' rigid level Hokuyo: sees only its own plane
+mapping: {max_range: 6}
 obstacles:
   # side walls (faces at y = 0 and y = 12, just outside the flight volume), the whole length
   - {type: box, center: [18.0, -0.1, 1.75], size: [38.0, 0.2, 3.5]}   # south side

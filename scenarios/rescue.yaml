@@ -16,7 +16,9 @@ goal_tolerance: 0.5
 reference_length: 38.83   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
-mapping: {max_range: 10}
+sensor: {type: hokuyo, mount: {spin: {axis: [1, 0, 0], rate_hz: 1}}}   # Hokuyo on a spinning mount (docs/scenes.md)
+# sensor: hokuyo   # the thesis' rigid level Hokuyo: sees only its own plane
+mapping: {max_range: 6}
 obstacles:
   # building shell: side walls (6 m) just outside the volume; the roof is gone
   - {type: box, center: [-0.15, 20.0, 3.0], size: [0.3, 42.0, 6.0]}   # west wall

@@ -15,7 +15,9 @@ goal_tolerance: 0.5
 reference_length: 36.17   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
 map: sensor
-mapping: {max_range: 10}
+sensor: {type: hokuyo, mount: {spin: {axis: [1, 0, 0], rate_hz: 1}}}   # Hokuyo on a spinning mount (docs/scenes.md)
+# sensor: hokuyo   # the thesis' rigid level Hokuyo: sees only its own plane
+mapping: {max_range: 6}
 obstacles:
   # the wall at y = 20 spans the whole volume; one window x 2.5-4.5, z 2.6-4.6
   - {type: box, center: [0.75, 20.0, 3.0], size: [3.5, 0.3, 8.0]}   # left of the window

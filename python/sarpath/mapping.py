@@ -4,6 +4,7 @@ from the simulated laser."""
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -57,18 +58,23 @@ class OctoMapper:
         self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
                                     scene.vehicle.radius, log_odds, m.unknown == "occupied")
         self.scans = 0
+        # OctoMap's insert holds the GIL, the grid's releases it: run on a
+        # second thread, OctoMap overlaps the grid update.
+        self._octomap_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="octomap-insert")
 
     def insert(self, scan: Scan) -> dict:
-        """Insert one scan into OctoMap and the planning grid. Beams with no
-        return are pushed past the sensor's range so that OctoMap clears
-        free space along them without marking their end."""
+        """Insert one scan into OctoMap and the planning grid (the two at
+        once). Beams with no return are pushed past the sensor's range so
+        that OctoMap clears free space along them without marking their end."""
         points = np.where(scan.hit[:, None], scan.points,
                           scan.origin + (scan.points - scan.origin) * _PAST_RANGE)[scan.valid]
         origin = np.asarray(scan.origin, dtype=np.float64)
         max_range = scan.max_range if self.max_range is None else min(scan.max_range, self.max_range)
-        self.tree.insertPointCloud(points, origin, maxrange=max_range)
+        octomap_done = self._octomap_thread.submit(self.tree.insertPointCloud, points, origin, maxrange=max_range)
+        update = self.grid.insert(points, origin, max_range)
+        octomap_done.result()
         self.scans += 1
-        return self.grid.insert(points, origin, max_range)
+        return update
 
     def save(self, path: str | Path) -> Path:
         """Write the map in OctoMap's binary format (octovis, octomap_server)."""

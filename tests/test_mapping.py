@@ -42,7 +42,8 @@ def as_set(keys):
 FAST = {"radius": 0.5, "speed": 4.0}
 
 
-@pytest.mark.parametrize("sensor", [{"type": "hokuyo"}, {"type": "lidar3d", "azimuth_steps": 360}])
+@pytest.mark.parametrize("sensor", [{"type": "hokuyo"}, {"type": "lidar3d", "azimuth_steps": 360},
+                                    {"type": "hokuyo", "beams": 271, "mount": {"spin": {"rate_hz": 1.0}}}])
 def test_derived_grid_equals_octomap_after_a_flight(sensor):
     scene = wall_scene(sensor={**sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
                        mapping={"max_range": 8.0}, vehicle=FAST)
@@ -63,10 +64,10 @@ def test_map_file_reads_back_with_octomap(tmp_path):
     scanner = Scanner(truth, scene.sensor, seed=1)
     for y in (3.0, 3.5, 4.0):
         mapper.insert(scanner.scan([2.0, y, 2.0], 0.0))
-    leaves = mapper.tree.getNumLeafNodes()
     lo, hi = grid_window(mapper)
     ours = as_set(mapper.grid.occupied_lattice())
     path = mapper.save(tmp_path / "map.bt")
+    leaves = mapper.tree.getNumLeafNodes()  # as written: OctoMap prunes the tree it saves
     back = octomap.OcTree(str(path).encode())
     assert back.getResolution() == pytest.approx(0.1)
     assert back.getNumLeafNodes() == leaves
@@ -140,3 +141,46 @@ def test_clusters_need_a_map_built_in_flight():
 
     with pytest.raises(ParameterError, match="obstacles=clusters"):
         fly(wall_scene(), "prm", {"obstacles": "clusters"}, seed=0, map_mode="ground_truth")
+
+
+def overhang_scene(sensor):
+    """The wall scene's gap blocked above 2.3 m by a slab the vehicle's hull
+    (z 1.5-2.5 at the start height) would strike: a level laser at 2 m never
+    sees the slab."""
+    slab = {"type": "box", "center": [10, 7.5, 2.95], "size": [3.0, 3.0, 1.3]}
+    return wall_scene(obstacles=[*WALL, slab], sensor=sensor,
+                      mapping={"max_range": 6.0}, vehicle=FAST, goal=[18, 7.5, 2], start=[2, 7.5, 2])
+
+
+WALL = [
+    {"type": "box", "center": [10, 3, 2], "size": [0.4, 6, 4]},
+    {"type": "box", "center": [10, 9.5, 2], "size": [0.4, 1, 4]},
+]
+
+
+def test_spinning_laser_flies_under_an_overhang_the_level_laser_hits():
+    spinning = fly(overhang_scene({"type": "hokuyo", "mount": {"spin": {"rate_hz": 1.0}}}), "prm", seed=0,
+                   map_mode="sensor")
+    assert spinning.success, spinning.reason
+    under = spinning.trajectory[(spinning.trajectory[:, 0] > 8.0) & (spinning.trajectory[:, 0] < 12.0)]
+    assert len(under) and np.all(under[:, 2] < 1.85)  # it went under the slab
+    level = fly(overhang_scene("hokuyo"), "prm", seed=0, map_mode="sensor")
+    assert not level.success and "collision" in level.reason
+
+
+def test_vehicle_inside_the_inflated_map_backs_off_along_its_path():
+    from sarpath.loop import _retreat
+
+    scene = wall_scene()
+    mapper = OctoMapper(scene)
+    scanner = Scanner(GroundTruth.of(scene), "hokuyo", seed=0)
+    mapper.insert(scanner.scan([9.3, 3.0, 2.0], 0.0))  # the wall at x = 9.8, seen from 0.5 m
+    path = [np.array([2.0, 3.0, 2.0]), np.array([6.0, 3.0, 2.0]), np.array([9.3, 3.0, 2.0])]
+    assert not mapper.grid.points_free(path[-1].reshape(1, 3))[0]
+    way = _retreat(path, mapper.grid, 0.1)
+    assert len(way) == 1 and mapper.grid.points_free(way[0].reshape(1, 3))[0]
+    # The nearest free point of the last leg: the inflated wall ends 0.5 m
+    # (plus the grid's conservative margin) before x = 9.8.
+    assert 9.0 <= way[0][0] < 9.3 and way[0][1:] == pytest.approx([3.0, 2.0])
+    # Every point of the path blocked: nowhere to back off to.
+    assert _retreat([path[-1], path[-1] + [0.1, 0, 0]], mapper.grid, 0.1) is None

@@ -156,6 +156,27 @@ def test_vertical_mount_sees_floor_and_ceiling():
     assert np.isclose(z, 0.0).sum() > 50 and np.isclose(z, 4.0).sum() > 50
 
 
+def test_spinning_mount_sweeps_what_a_level_laser_never_sees():
+    spin = {"type": "hokuyo", "noise": 0.0, "mount": {"spin": {"rate_hz": 1.0}}}
+    spinning, level = Scanner(room(), spin), Scanner(room(), {"type": "hokuyo", "noise": 0.0})
+    pos = [5.0, 4.0, 1.5]
+    # Half a turn at 40 Hz: 20 scans, the scan plane rolled 9 degrees each.
+    spun = np.concatenate([spinning.scan(pos).hit_points for _ in range(20)])
+    flat = np.concatenate([level.scan(pos).hit_points for _ in range(20)])
+    np.testing.assert_allclose(flat[:, 2], 1.5, atol=1e-9)  # one plane, for ever
+    # The spinning laser reaches floor and ceiling, and the walls at every height.
+    assert np.isclose(spun[:, 2], 0.0).sum() > 1000 and np.isclose(spun[:, 2], 4.0).sum() > 1000
+    on_wall = np.isclose(spun[:, 0], 10.0)
+    heights = np.histogram(spun[on_wall, 2], bins=8, range=(0, 4))[0]
+    assert np.all(heights > 20), heights
+    # A quarter turn (scan 10 at 40 Hz) is the vertical mount.
+    vertical = Scanner(room(), {"type": "hokuyo", "noise": 0.0, "mount": {"rpy": [90, 0, 0]}}).scan(pos)
+    quarter = Scanner(room(), spin)
+    for _ in range(10):
+        quarter.scan(pos)
+    np.testing.assert_allclose(quarter.scan(pos).ranges, vertical.ranges, atol=1e-9)
+
+
 def test_mount_translation_follows_the_body():
     spec = {"type": "hokuyo", "noise": 0.0, "mount": {"translation": [0.2, 0.0, 0.1]}}
     scan = Scanner(room(), spec).scan([5.0, 4.0, 2.0], yaw_deg=90.0)
@@ -338,6 +359,9 @@ def test_attitude_noise_rotates_points_about_the_estimated_pose():
         ({"type": "hokuyo", "mount": {"translation": [0, 0, float("inf")]}}, "translation", "inf"),
         ({"type": "hokuyo", "pose_noise": {"attitude_deg": -1}}, "attitude_deg", "-1"),
         ({"type": "hokuyo", "pose_noise": {"position": "big"}}, "position", "'big'"),
+        ({"type": "hokuyo", "mount": {"spin": {"rate_hz": -1}}}, "rate_hz", "-1"),
+        ({"type": "hokuyo", "mount": {"spin": {"rate_hz": 1, "axis": [0, 0, 0]}}}, "axis", "[0.0, 0.0, 0.0]"),
+        ({"type": "hokuyo", "mount": {"spin": {"axis": [1, 0, 0]}}}, "rate_hz", "required"),
     ],
 )
 def test_bad_parameters_name_field_and_value(data, field, value):

@@ -42,25 +42,38 @@ class OctoMapper:
         m = scene.mapping
         self.max_range = m.max_range
         self.resolution = scene.grid.resolution
-        self.tree = octomap.OcTree(self.resolution)
-        self.tree.setProbHit(m.prob_hit)
-        self.tree.setProbMiss(m.prob_miss)
-        self.tree.setClampingThresMin(m.clamp_min)
-        self.tree.setClampingThresMax(m.clamp_max)
-        self.tree.setOccupancyThres(m.occupancy_threshold)
+        tree = octomap.OcTree(self.resolution)
+        tree.setProbHit(m.prob_hit)
+        tree.setProbMiss(m.prob_miss)
+        tree.setClampingThresMin(m.clamp_min)
+        tree.setClampingThresMax(m.clamp_max)
+        tree.setOccupancyThres(m.occupancy_threshold)
         log_odds = (
-            self.tree.getProbHitLog(),
-            self.tree.getProbMissLog(),
-            self.tree.getClampingThresMinLog(),
-            self.tree.getClampingThresMaxLog(),
-            self.tree.getOccupancyThresLog(),
+            tree.getProbHitLog(),
+            tree.getProbMissLog(),
+            tree.getClampingThresMinLog(),
+            tree.getClampingThresMaxLog(),
+            tree.getOccupancyThresLog(),
         )
+        self._tree = tree
+        # Scans are inserted with lazy_eval (leaves only, as OctoMap allows
+        # for batches); the inner nodes are brought up to date when the tree
+        # is read.
+        self._inner_stale = False
         self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
                                     scene.vehicle.radius, log_odds, m.unknown == "occupied")
         self.scans = 0
         # OctoMap's insert holds the GIL, the grid's releases it: run on a
         # second thread, OctoMap overlaps the grid update.
         self._octomap_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="octomap-insert")
+
+    @property
+    def tree(self):
+        """The OctoMap tree, inner nodes up to date."""
+        if self._inner_stale:
+            self._tree.updateInnerOccupancy()
+            self._inner_stale = False
+        return self._tree
 
     def insert(self, scan: Scan) -> dict:
         """Insert one scan into OctoMap and the planning grid (the two at
@@ -70,9 +83,11 @@ class OctoMapper:
                           scan.origin + (scan.points - scan.origin) * _PAST_RANGE)[scan.valid]
         origin = np.asarray(scan.origin, dtype=np.float64)
         max_range = scan.max_range if self.max_range is None else min(scan.max_range, self.max_range)
-        octomap_done = self._octomap_thread.submit(self.tree.insertPointCloud, points, origin, maxrange=max_range)
+        octomap_done = self._octomap_thread.submit(self._tree.insertPointCloud, points, origin,
+                                                   maxrange=max_range, lazy_eval=True)
         update = self.grid.insert(points, origin, max_range)
         octomap_done.result()
+        self._inner_stale = True
         self.scans += 1
         return update
 

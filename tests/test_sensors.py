@@ -404,6 +404,7 @@ def test_core_sensor_validates_too():
 
 def test_spec_round_trips_through_a_dump():
     for data in ({"type": "hokuyo", "noise": 0.02, "mount": {"rpy": [90, 0, 0]}},
+                 {"type": "hokuyo", "mount": {"spin": {"axis": [0, 1, 0], "rate_hz": 0.5}}},
                  {"type": "lidar3d", "channels": 8, "pose_noise": {"position": 0.1}}):
         spec = SensorSpec.model_validate(data)
         again = SensorSpec.model_validate(spec.model_dump())

@@ -167,20 +167,3 @@ def test_spinning_laser_flies_under_an_overhang_the_level_laser_hits():
     level = fly(overhang_scene("hokuyo"), "prm", seed=0, map_mode="sensor")
     assert not level.success and "collision" in level.reason
 
-
-def test_vehicle_inside_the_inflated_map_backs_off_along_its_path():
-    from sarpath.loop import _retreat
-
-    scene = wall_scene()
-    mapper = OctoMapper(scene)
-    scanner = Scanner(GroundTruth.of(scene), "hokuyo", seed=0)
-    mapper.insert(scanner.scan([9.3, 3.0, 2.0], 0.0))  # the wall at x = 9.8, seen from 0.5 m
-    path = [np.array([2.0, 3.0, 2.0]), np.array([6.0, 3.0, 2.0]), np.array([9.3, 3.0, 2.0])]
-    assert not mapper.grid.points_free(path[-1].reshape(1, 3))[0]
-    way = _retreat(path, mapper.grid, 0.1)
-    assert len(way) == 1 and mapper.grid.points_free(way[0].reshape(1, 3))[0]
-    # The nearest free point of the last leg: the inflated wall ends 0.5 m
-    # (plus the grid's conservative margin) before x = 9.8.
-    assert 9.0 <= way[0][0] < 9.3 and way[0][1:] == pytest.approx([3.0, 2.0])
-    # Every point of the path blocked: nowhere to back off to.
-    assert _retreat([path[-1], path[-1] + [0.1, 0, 0]], mapper.grid, 0.1) is None

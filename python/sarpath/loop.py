@@ -56,9 +56,7 @@ class Iteration:
     scans: int = 0
     #: the vehicle stopped before `P(2)` because the map showed it blocked
     stopped_short: bool = False
-    #: planning failed with the vehicle inside the inflated map: it retraced
-    #: its flown path to the last point the map shows free (`waypoint`)
-    backed_off: bool = False
+
 
 
 @dataclass
@@ -177,7 +175,7 @@ class _KnownMap:
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         return 0.0, 0.0
 
-    def fly(self, position, waypoint, yaw_deg, stop_short=True):
+    def fly(self, position, waypoint, yaw_deg):
         return waypoint, _Sensing()
 
 
@@ -220,7 +218,7 @@ class _SensedMap:
         self.mapper.insert(scan)
         return t1 - t, time.perf_counter() - t1
 
-    def fly(self, position, waypoint, yaw_deg, stop_short=True):
+    def fly(self, position, waypoint, yaw_deg):
         done = _Sensing()
         length = float(np.linalg.norm(waypoint - position))
         n = int(length // self.spacing)
@@ -230,26 +228,10 @@ class _SensedMap:
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
-            if stop_short and not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
+            if not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
                 done.stopped_short = True
                 return here, done
         return waypoint, done
-
-
-def _retreat(trajectory: list[np.ndarray], grid, step: float) -> list[np.ndarray] | None:
-    """The way back along the flown path (newest first) to the nearest point
-    of it that the planning map shows free, as waypoints; None when no point
-    of the path is free. Retracing is safe in a static scene: the exact
-    checker passed every flown segment."""
-    way: list[np.ndarray] = []
-    for a, b in zip(trajectory[:0:-1], trajectory[-2::-1]):  # legs flown backwards: a -> b
-        n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
-        points = a + (b - a) * (np.arange(1, n + 1)[:, None] / n)
-        free = np.flatnonzero(grid.points_free(points))
-        if free.size:
-            return way + [points[free[0]]]
-        way.append(b)
-    return None
 
 
 def _heading(a: np.ndarray, b: np.ndarray, default: float) -> float:
@@ -298,30 +280,6 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                                  clustering_s=clustering_s,
                                  scans=int(world.mode == "sensor")))
             failures_in_a_row += 1
-            # No plan starts inside the inflated map (a wall seen only at
-            # arm's length): back off along the flown path, then replan.
-            way = None
-            if params.back_off and not planning_world.points_free(position.reshape(1, 3))[0]:
-                way = _retreat(trajectory, planning_world, scene.grid.resolution)
-            if way is not None:
-                it = log[-1]
-                it.backed_off = True
-                for point in way:
-                    reached, flown = world.fly(position, point, heading, stop_short=False)
-                    it.sensing_s += flown.sensing_s
-                    it.mapping_s += flown.mapping_s
-                    it.scans += flown.scans
-                    min_gap = min(min_gap, _gap(truth, scene, position, reached))
-                    distance += float(np.linalg.norm(reached - position))
-                    trajectory.append(reached)
-                    if not truth.segments_free(position, reached)[0]:
-                        reason = f"collision while backing off {np.round(position, 3).tolist()} -> {np.round(reached, 3).tolist()}"
-                        break
-                    position = reached
-                it.waypoint = position.tolist()
-                if reason:
-                    break
-                continue
             if failures_in_a_row >= limits.max_consecutive_failures:
                 reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan['reason']})"
                 break

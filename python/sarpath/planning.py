@@ -27,11 +27,6 @@ class PlannerParams(BaseModel):
     #: inflated voxels, or the thesis' pipeline OctoMap -> clustering ->
     #: planner, where each cluster's box, inflated, is an obstacle
     obstacles: Literal["voxels", "clusters"] = "voxels"
-    #: when no plan can start because the vehicle is inside the inflated map
-    #: (an obstacle first seen at arm's length), retrace the flown path to
-    #: the nearest point the map shows free, then replan (a loop behaviour
-    #: beyond the thesis; false: only turn to look around, and retry)
-    back_off: bool = True
 
     #: name used on the command line and in scene presets
     name: ClassVar[str]

@@ -71,6 +71,7 @@ def main() -> None:
     print(f"OctoMap + planning grid      median {1e3 * np.median(full):7.3f} ms")
     print(f"ratio (target <= 1.3)        {np.median(full) / np.median(bare):.3f}")
     per_iteration, walls, cpu_per_scan, ok = [], [], [], 0
+    sensing, mapping, planning = [], [], []
     for seed in range(args.seeds):
         t, cpu = time.perf_counter(), time.process_time()
         r = fly(scene, "gprm", seed=seed, map_mode="sensor")
@@ -81,12 +82,17 @@ def main() -> None:
             # The iteration's own scan: the first of its scans.
             share = 1.0 / max(it.scans, 1)
             per_iteration.append(share * (it.sensing_s + it.mapping_s) + it.planning_time_s)
+            sensing.append(share * it.sensing_s)
+            mapping.append(share * it.mapping_s)
+            planning.append(it.planning_time_s)
         print(f"  seed {seed}: {'reached' if r.success else 'FAILED: ' + r.reason}, {r.iterations} iterations, "
               f"{r.scans} scans, {r.distance_m:.1f} m, wall {walls[-1]:.1f} s, "
               f"process CPU {1e3 * cpu_per_scan[-1]:.2f} ms per scan")
     print(f"Rescue, GPRM, sensor map: {ok}/{args.seeds} reached, median wall time {np.median(walls):.1f} s")
     print(f"per iteration sensing + mapping + planning: median {1e3 * np.median(per_iteration):.2f} ms, "
           f"p95 {1e3 * np.percentile(per_iteration, 95):.2f} ms (target < 25 ms)")
+    print(f"  medians: sensing {1e3 * np.median(sensing):.2f} ms, mapping {1e3 * np.median(mapping):.2f} ms per scan, "
+          f"planning {1e3 * np.median(planning):.2f} ms; process CPU per scan {1e3 * np.median(cpu_per_scan):.2f} ms")
 
 
 if __name__ == "__main__":

@@ -353,13 +353,18 @@ impl SensorGrid {
                 for k in 0..self.stencil.len() {
                     let o = self.stencil[k];
                     if let Some((v, flat)) = self.planning_voxel(key, o) {
-                        if after {
+                        // Only a count leaving or reaching 0 changes the voxel.
+                        let changed = if after {
                             self.counts[flat] += 1;
+                            self.counts[flat] == 1
                         } else {
                             self.counts[flat] -= 1;
+                            self.counts[flat] == 0
+                        };
+                        if changed {
+                            let own = (o == [0, 0, 0]).then_some(i);
+                            self.refresh(v, flat, own.or_else(|| self.mirror_index_of(v)));
                         }
-                        let own = (o == [0, 0, 0]).then_some(i);
-                        self.refresh(v, flat, own.or_else(|| self.mirror_index_of(v)));
                     }
                 }
             } else if !was_known && self.unknown == Unknown::Occupied {

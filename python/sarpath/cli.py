@@ -138,6 +138,11 @@ def scene_new(
 
 app.add_typer(scene_app, name="scene")
 
+from sarpath.bench import cli as _bench_cli  # noqa: E402 - the benchmark's commands live with the benchmark
+
+app.command("bench")(_bench_cli.bench)
+app.command("report")(_bench_cli.report)
+
 
 @app.command()
 def reference(

@@ -6,6 +6,7 @@ needed), so it is safe in tests, CI and worker threads.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,7 +15,7 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     from .scenario import Scene
 
-__all__ = ["plot_trajectory", "plot_scene", "plot_scene_3d", "plot_scene_overview", "plot_map", "convex_hull_2d"]
+__all__ = ["PathLayer", "plot_paths", "plot_trajectory", "plot_scene", "plot_scene_3d", "plot_scene_overview", "plot_map", "convex_hull_2d"]
 
 _OBSTACLE_FACE = "0.62"
 _OBSTACLE_EDGE = "0.35"
@@ -79,6 +80,19 @@ def _geometry(scene: "Scene"):
     return geo, geo.box_corners() if geo.n_boxes else np.zeros((0, 8, 3))
 
 
+@dataclass(frozen=True)
+class PathLayer:
+    """One set of paths drawn in the same style (e.g. a planner's flights)."""
+
+    paths: tuple[np.ndarray, ...]
+    label: str
+    color: str
+    style: str = "-"
+    width: float = 1.5
+    marker: str | None = None
+    alpha: float = 1.0
+
+
 def plot_trajectory(
     scene: "Scene",
     trajectory: np.ndarray | None,
@@ -92,17 +106,28 @@ def plot_trajectory(
     (dashed); both are (N, 3) arrays of waypoints in metres (extra columns,
     e.g. time, are ignored) or ``None``.
     """
+    layers = []
+    plan = _as_path_array(planned, "planned")
+    if plan is not None:
+        layers.append(PathLayer((plan,), "planned path", "tab:orange", "--", 1.3))
+    flown = _as_path_array(trajectory, "trajectory")
+    if flown is not None:
+        layers.append(PathLayer((flown,), "flown path", "tab:blue", "-", 1.5, "o"))
+    return plot_paths(scene, layers, path, title)
+
+
+def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title: str = "") -> Path:
+    """Top view (x-y) above side view (x-z) of the scene with each layer's
+    paths, drawn in order, one legend entry per layer."""
     from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch, Rectangle
 
-    flown = _as_path_array(trajectory, "trajectory")
-    plan = _as_path_array(planned, "planned")
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-
-    lo, hi, view_lo, view_hi = _panel_view(scene, (flown, plan))
+    drawn = [_as_path_array(a, f"{layer.label} path") for layer in layers for a in layer.paths]
+    lo, hi, view_lo, view_hi = _panel_view(scene, drawn)
     ext, view = hi - lo, view_hi - view_lo
 
     geo, corners = _geometry(scene)
@@ -139,10 +164,12 @@ def plot_trajectory(
         ax.add_patch(
             Rectangle((lo[i], lo[j]), ext[i], ext[j], fill=False, ec="k", ls="--", lw=0.9, zorder=3)
         )
-        if plan is not None and len(plan):
-            ax.plot(plan[:, i], plan[:, j], ls="--", color="tab:orange", lw=1.3, zorder=4)
-        if flown is not None and len(flown):
-            ax.plot(flown[:, i], flown[:, j], "-o", color="tab:blue", lw=1.5, ms=3, zorder=5)
+        for z, layer in enumerate(layers):
+            for a in layer.paths:
+                arr = _as_path_array(a, layer.label)
+                if len(arr):
+                    ax.plot(arr[:, i], arr[:, j], ls=layer.style, marker=layer.marker, color=layer.color,
+                            lw=layer.width, ms=3, alpha=layer.alpha, zorder=4 + z / max(len(layers), 1))
         s, g = scene.start, scene.goal
         ax.plot(s[i], s[j], "o", color="tab:green", ms=9, mec="k", mew=0.8, zorder=6)
         ax.plot(g[i], g[j], "*", color="tab:red", ms=14, mec="k", mew=0.8, zorder=6)
@@ -153,10 +180,9 @@ def plot_trajectory(
         Rectangle((0, 0), 1, 1, fill=False, ec="k", ls="--", label="flight volume (vehicle centre)"),
         Patch(fc=_OBSTACLE_FACE, ec=_OBSTACLE_EDGE, label="obstacles"),
     ]
-    if flown is not None:
-        handles.append(Line2D([], [], color="tab:blue", marker="o", ms=3, label="flown path"))
-    if plan is not None:
-        handles.append(Line2D([], [], color="tab:orange", ls="--", label="planned path"))
+    # a layer without a label (e.g. the other seeds of a planner) has no legend entry
+    handles += [Line2D([], [], color=layer.color, ls=layer.style, marker=layer.marker, ms=3, label=layer.label)
+                for layer in reversed(layers) if layer.label]
     handles += [
         Line2D([], [], ls="", marker="o", color="tab:green", mec="k", ms=8, label="start"),
         Line2D([], [], ls="", marker="*", color="tab:red", mec="k", ms=12, label="goal"),

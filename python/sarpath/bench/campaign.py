@@ -1,0 +1,156 @@
+"""What a benchmark runs: scenes x planner configurations x seeds, expanded
+into run specifications, each identified by a key that changes whenever
+anything that could change its result changes (scene content, parameters,
+seed, map mode), so stored runs are skipped safely on resume."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sarpath.planning import ParameterError, planner_params
+from sarpath.scenario import MAP_MODES, Scene, load_scene
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    #: how a worker finds the scene: a built-in name or an absolute file path
+    scene_ref: str
+    scene: str
+    scene_hash: str
+    planner: str
+    #: the planner and its overrides, e.g. `gprm[grid_cells=6x8]`
+    config: str
+    #: the `--set` values of this configuration, as given
+    overrides: dict[str, str] = field(hash=False)
+    #: the resolved parameters (defaults + scene preset + overrides)
+    params: dict[str, Any] = field(hash=False)
+    seed: int = 0
+    map_mode: str = "sensor"
+
+    @property
+    def key(self) -> str:
+        ident = {"scene": self.scene_hash, "planner": self.planner, "params": self.params,
+                 "seed": self.seed, "map": self.map_mode}
+        return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
+
+
+def scene_hash(scene: Scene) -> str:
+    """Content hash of a scene: everything its file says, mesh files included."""
+    h = hashlib.sha256(scene.model_dump_json().encode())
+    for ob in scene.obstacles:
+        path = getattr(ob, "path", None)
+        if path is not None:
+            h.update(Path(path).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def scene_reference(text: str) -> str:
+    """A built-in name stays a name (every worker has it); a file becomes an absolute path."""
+    p = Path(text).expanduser()
+    if p.suffix.lower() in (".yaml", ".yml") or os.sep in text:
+        return os.path.abspath(p)
+    return text
+
+
+def parse_seeds(text: str | int) -> list[int]:
+    """`30` -> seeds 0..29; `5-9` -> 5..9; `1,4,7` -> those."""
+    s = str(text).strip()
+    try:
+        if "," in s:
+            seeds = [int(x) for x in s.split(",") if x.strip()]
+        elif "-" in s.lstrip("-"):
+            lo, hi = (int(x) for x in s.split("-", 1))
+            if hi < lo:
+                raise ParameterError(f"--seeds range {s!r} is empty (end before start)")
+            seeds = list(range(lo, hi + 1))
+        else:
+            n = int(s)
+            if n < 1:
+                raise ParameterError(f"--seeds must be at least 1, got {n}")
+            seeds = list(range(n))
+    except ValueError:
+        raise ParameterError(f"--seeds expects a count (30), a range (5-9) or a list (1,4,7), got {s!r}") from None
+    if any(x < 0 for x in seeds):
+        raise ParameterError(f"--seeds must be non-negative, got {s!r}")
+    return sorted(set(seeds))
+
+
+@dataclass(frozen=True)
+class Assignment:
+    #: the planner it is scoped to (`gprm.k_neighbours=...`), or None for every planner that has the key
+    planner: str | None
+    key: str
+    #: one value, or several for a parameter grid
+    values: tuple[str, ...]
+
+
+def parse_grid(items: list[str]) -> list[Assignment]:
+    """`--set` items: `key=value`, `planner.key=value`, `key=v1,v2` (a grid)."""
+    out = []
+    for item in items:
+        lhs, sep, rhs = item.partition("=")
+        if not sep or not lhs.strip():
+            raise ParameterError(f"--set expects key=value or planner.key=v1,v2, got {item!r}")
+        scope, dot, key = lhs.strip().rpartition(".")
+        values = tuple(v.strip() for v in rhs.split(","))
+        if not all(values):
+            raise ParameterError(f"--set {item!r}: empty value in the list")
+        out.append(Assignment(scope if dot else None, key, values))
+    return out
+
+
+def _configs(planner: str, grid: list[Assignment]) -> list[dict[str, str]]:
+    fields = type(planner_params(planner)).model_fields
+    mine = [a for a in grid if a.planner == planner or (a.planner is None and a.key in fields)]
+    for a in mine:
+        if a.key not in fields:
+            raise ParameterError(f"--set {a.planner}.{a.key}: {planner} has no parameter {a.key!r} "
+                                 f"(known: {', '.join(fields)})")
+    keys = [a.key for a in mine]
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(a.values for a in mine))]
+
+
+def config_label(planner: str, overrides: dict[str, str]) -> str:
+    if not overrides:
+        return planner
+    return f"{planner}[{','.join(f'{k}={v}' for k, v in overrides.items())}]"
+
+
+def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
+           map_mode: str | None = None) -> list[RunSpec]:
+    """Every run of the campaign, in a stable order (scene, configuration, seed).
+    All scenes and parameters are validated here, before anything flies."""
+    if map_mode is not None and map_mode not in MAP_MODES:
+        raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {map_mode!r}")
+    if not scenes or not planners:
+        raise ParameterError("a benchmark needs at least one scene and one planner")
+    unknown_scope = {a.planner for a in grid if a.planner is not None} - set(planners)
+    if unknown_scope:
+        raise ParameterError(f"--set names planner(s) not in --planners: {', '.join(sorted(unknown_scope))}")
+    configs = {p: _configs(p, grid) for p in planners}
+    unused = [a for a in grid if a.planner is None and not any(a.key in type(planner_params(p)).model_fields
+                                                                   for p in planners)]
+    if unused:
+        raise ParameterError(f"--set {unused[0].key}: none of the planners {', '.join(planners)} has this parameter")
+    specs = []
+    for ref in scenes:
+        scene = load_scene(ref)
+        mode = map_mode or scene.map.mode
+        digest = scene_hash(scene)
+        for planner in planners:
+            for overrides in configs[planner]:
+                params = planner_params(planner, scene.preset(planner), overrides)
+                params.check_fits(scene)
+                if params.obstacles == "clusters" and mode != "sensor":
+                    raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map sensor")
+                dumped = json.loads(params.model_dump_json())
+                for seed in seeds:
+                    specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
+                                         config_label(planner, overrides), overrides, dumped, seed, mode))
+    return specs

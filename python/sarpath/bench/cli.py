@@ -1,0 +1,100 @@
+"""`sarpath bench` and `sarpath report`: the command-line front of the
+benchmark (registered on the main app in `sarpath.cli`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from sarpath.planning import ParameterError
+from sarpath.scenario import SceneError
+
+console = Console()
+err_console = Console(stderr=True)
+
+
+def _split(text: str) -> list[str]:
+    return [x.strip() for x in text.split(",") if x.strip()]
+
+
+def bench(
+    scenes: str = typer.Option("window,maze,rescue", help="comma-separated scene names or files"),
+    planners: str = typer.Option("prm,gprm,pprm", help="comma-separated planners, e.g. gprm,ompl:RRTConnect"),
+    seeds: str = typer.Option("30", help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7)"),
+    map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: each scene's)"),
+    set_: list[str] = typer.Option([], "--set", help="parameter override: key=v, planner.key=v, or a grid "
+                                   "key=v1,v2 (repeatable; grids multiply)"),
+    jobs: int = typer.Option(1, "--jobs", "-j", help="runs in parallel on this machine"),
+    executor: str = typer.Option("local", help="local (process pool) or dask://HOST:PORT"),
+    out: Path = typer.Option(Path("out/bench"), help="folder for bench.db, runs.csv, iterations.csv, report.md"),
+    report: Optional[Path] = typer.Option(None, help="write the report here instead of OUT/report.md"),
+    figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
+    ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
+) -> None:
+    """Fly every scene x planner x seed, store the runs in OUT/bench.db
+    (resumable: stored runs are skipped) and write the report."""
+    from sarpath.bench import Store, expand, parse_grid, parse_seeds, run_campaign
+
+    try:
+        specs = expand(_split(scenes), _split(planners), parse_grid(set_), parse_seeds(seeds), map_mode)
+        if jobs < 1:
+            raise ValueError(f"--jobs must be at least 1, got {jobs}")
+    except (SceneError, ParameterError, ValueError) as e:
+        err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
+        raise typer.Exit(2) from None
+    with Store(out / "bench.db") as store:
+        todo = len([s for s in specs if s.key not in store.done_keys()])
+        console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
+        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TextColumn("eta"), TimeRemainingColumn())
+        with Progress(*columns, console=console) as progress:
+            task = progress.add_task("flying", total=todo)
+
+            def advance(record) -> None:
+                r = record["run"]
+                progress.update(task, advance=1, description=f"{r['scene']} {r['config']} seed {r['seed']}: "
+                                                             f"{'reached' if r['success'] else 'failed'}")
+            try:
+                session = run_campaign(specs, store, executor, jobs, on_record=advance)
+            except (ValueError, RuntimeError) as e:
+                err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
+                raise typer.Exit(2) from None
+        console.print(f"flew {session.done} runs ({session.failed} failed) in {session.wall_s:.0f} s", highlight=False)
+        _write_outputs(store, out, report, figures, ompl_log)
+
+
+def report(
+    folder: Path = typer.Argument(..., help="a bench folder (with bench.db) or a bench.db file"),
+    out: Optional[Path] = typer.Option(None, help="report file (default: FOLDER/report.md)"),
+    figures: Optional[Path] = typer.Option(None, help="folder for the figures (default: beside the report)"),
+    ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
+) -> None:
+    """Regenerate the report, the CSV files and optionally OMPL logs from a benchmark database alone."""
+    from sarpath.bench import Store
+
+    db = folder if folder.suffix == ".db" else folder / "bench.db"
+    if not db.is_file():
+        err_console.print(f"[red]error:[/red] no benchmark database at {db}", markup=True, highlight=False)
+        raise typer.Exit(2)
+    with Store(db) as store:
+        _write_outputs(store, db.parent, out, figures, ompl_log)
+
+
+def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optional[Path],
+                   ompl_log: Optional[Path]) -> None:
+    from sarpath.bench.ompl_log import write_ompl_logs
+    from sarpath.bench.report import write_report
+
+    for path in store.export_csv(folder):
+        console.print(f"wrote {path}", highlight=False)
+    if not store.runs():
+        console.print("no runs stored yet: no report", highlight=False)
+        return
+    console.print(f"wrote {write_report(store, report or folder / 'report.md', figures)}", highlight=False)
+    if ompl_log is not None:
+        for path in write_ompl_logs(store, ompl_log):
+            console.print(f"wrote {path}", highlight=False)

@@ -1,0 +1,188 @@
+"""Running the runs: one flight per specification, on a local process pool
+or on a Dask distributed cluster, gathered as plain records.
+
+A record is what the store keeps: the run's summary row and one row per
+iteration. Workers compute it entirely, so the results do not depend on
+where a run was executed.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import socket
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from importlib.metadata import PackageNotFoundError, version
+from multiprocessing import get_context
+from typing import Any, Callable, Iterable, Iterator
+
+import numpy as np
+
+from sarpath.bench.campaign import RunSpec, scene_hash
+from sarpath.bench.stats import summarize
+
+Record = dict[str, Any]
+
+
+def sarpath_version() -> str:
+    try:
+        return version("sarpath")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "unknown"
+
+
+def run_one(spec: RunSpec) -> Record:
+    """Fly one run and return its record. A run that raises is recorded as
+    failed with the error, so one broken run does not end a campaign."""
+    from sarpath.loop import fly
+    from sarpath.planning import planner_params
+    from sarpath.scenario import load_scene
+    from sarpath.sim import GroundTruth
+
+    started = time.perf_counter()
+    try:
+        scene = load_scene(spec.scene_ref)
+        if scene_hash(scene) != spec.scene_hash:
+            raise RuntimeError(f"scene {spec.scene_ref!r} on this worker differs from the one the benchmark was "
+                               f"planned with (hash {scene_hash(scene)} != {spec.scene_hash})")
+        params = planner_params(spec.planner, scene.preset(spec.planner), spec.overrides)
+        result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode)
+    except Exception as e:  # noqa: BLE001 - recorded, not swallowed: the run fails with the error
+        return _failed_record(spec, f"error: {type(e).__name__}: {e}", time.perf_counter() - started,
+                              traceback.format_exc())
+    truth = GroundTruth.of(scene)
+    return flight_record(spec, result, truth, time.perf_counter() - started)
+
+
+def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
+    traj = np.asarray(result.trajectory, dtype=np.float64).reshape(-1, 3)
+    # The bench re-judges the whole flown path with the exact checker: the loop
+    # stops at the first collision, this counts every colliding segment.
+    collisions = int((~truth.segments_free(traj[:-1], traj[1:])).sum()) if len(traj) > 1 else 0
+    times = np.asarray(result.planning_times_s, dtype=np.float64)
+    plan = summarize(times)
+    stats = [it.stats for it in result.log]
+    run = _base_row(spec) | {
+        "success": int(result.success and collisions == 0),
+        "reason": result.reason,
+        "iterations": result.iterations,
+        "plan_mean_s": plan.mean if plan.n else None,
+        "plan_median_s": plan.median if plan.n else None,
+        "plan_p95_s": plan.p95 if plan.n else None,
+        "plan_total_s": float(times.sum()),
+        "sensing_s": result.sensing_time_s,
+        "mapping_s": result.mapping_time_s,
+        "clustering_s": result.clustering_time_s,
+        "scans": result.scans,
+        "distance_m": result.distance_m,
+        "reference_m": result.reference_length_m,
+        "distance_ratio": result.distance_ratio,
+        "min_clearance_m": result.min_clearance_m if np.isfinite(result.min_clearance_m) else None,
+        "collisions": collisions,
+        "samples_mean": _mean(s.get("samples_kept") for s in stats),
+        "nodes_mean": _mean(s.get("nodes") for s in stats),
+        "edges_mean": _mean(s.get("edges_kept") for s in stats),
+        "wall_s": wall_s,
+    }
+    iterations = []
+    for i, it in enumerate(result.log):
+        w = it.waypoint if it.waypoint is not None else [None] * 3
+        iterations.append({
+            "run_key": spec.key, "idx": i,
+            "px": it.position[0], "py": it.position[1], "pz": it.position[2],
+            "planned": int(it.planned), "wx": w[0], "wy": w[1], "wz": w[2],
+            "planning_s": it.planning_time_s, "sensing_s": it.sensing_s, "mapping_s": it.mapping_s,
+            "clustering_s": it.clustering_s, "path_length": it.path_length,
+            "samples": it.stats.get("samples_kept"), "nodes": it.stats.get("nodes"),
+            "edges": it.stats.get("edges_kept"), "scans": it.scans,
+            "stopped_short": int(it.stopped_short), "reason": it.reason,
+        })
+    return {"run": run, "iterations": iterations}
+
+
+def _mean(values: Iterable[Any]) -> float | None:
+    v = [x for x in values if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def _base_row(spec: RunSpec) -> Record:
+    import json
+
+    return {
+        "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
+        "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
+        "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
+        "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
+    }
+
+
+def _failed_record(spec: RunSpec, reason: str, wall_s: float, detail: str) -> Record:
+    return {"run": _base_row(spec) | {"success": 0, "reason": reason, "iterations": 0, "collisions": 0,
+                                      "wall_s": wall_s, "error_detail": detail},
+            "iterations": []}
+
+
+# ---- executors ----------------------------------------------------------------
+
+
+def _single_threaded_worker() -> None:
+    # Runs share the machine: one ray-casting thread each keeps timings comparable
+    # whatever the number of jobs (set before the Rust pool starts).
+    os.environ.setdefault("RAYON_NUM_THREADS", "1")
+
+
+def local_runs(specs: list[RunSpec], jobs: int) -> Iterator[Record]:
+    """Run `specs` on `jobs` local processes (in this process when jobs == 1),
+    yielding records as they finish."""
+    if jobs == 1:
+        for spec in specs:
+            yield run_one(spec)
+        return
+    # spawn, not fork: the parent may already hold Rust thread pools
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"),
+                             initializer=_single_threaded_worker) as pool:
+        futures = [pool.submit(run_one, s) for s in specs]
+        for f in as_completed(futures):
+            yield f.result()
+
+
+def dask_runs(specs: list[RunSpec], address: str) -> Iterator[Record]:
+    """Run `specs` on the Dask distributed scheduler at `address`
+    (`tcp://host:port`); the workers need sarpath installed."""
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise RuntimeError("the dask executor needs the dask extra: pip install 'sarpath[dask]'") from None
+    with Client(address, timeout="30s") as client:
+        client.run(_single_threaded_worker)
+        futures = client.map(run_one, specs, pure=False)
+        for f in dask_completed(futures):
+            yield f.result()
+
+
+def executor(name: str, jobs: int) -> Callable[[list[RunSpec]], Iterator[Record]]:
+    """`local` (a process pool of `jobs`) or `dask://HOST:PORT`."""
+    if jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {jobs}")
+    if name == "local":
+        return lambda specs: local_runs(specs, jobs)
+    if name.startswith("dask://"):
+        address = "tcp://" + name[len("dask://"):]
+        return lambda specs: dask_runs(specs, address)
+    raise ValueError(f"--executor must be 'local' or 'dask://HOST:PORT', got {name!r}")
+
+
+def machine() -> str:
+    """One line naming this machine, for the report."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{socket.gethostname()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"

@@ -1,0 +1,290 @@
+"""The benchmark report, regenerated from the database alone: per scene a
+table laid out like the thesis' tables 6.3-6.5 (mean and 95 % confidence
+interval across seeds, success rate, the thesis' values beside ours) and
+the figures of 6.13-6.21: flown paths overlaid on the scene, planning time
+per iteration, and box plots across seeds."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sarpath.bench.stats import summarize
+from sarpath.bench.store import Store
+from sarpath.bench.thesis import ThesisRun, thesis_result
+
+_THESIS_ORDER = ("prm", "gprm", "pprm")
+_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
+            "tab:cyan", "tab:red", "tab:gray")
+
+
+@dataclass
+class Group:
+    """The runs of one configuration in one scene."""
+
+    scene: str
+    scene_hash: str
+    map_mode: str
+    config: str
+    planner: str
+    params: dict[str, Any]
+    runs: list[dict[str, Any]]
+
+    @property
+    def successes(self) -> list[dict[str, Any]]:
+        return [r for r in self.runs if r["success"]]
+
+    @property
+    def is_default(self) -> bool:
+        """The planner with its scene preset only, as the thesis ran it."""
+        return self.config == self.planner
+
+
+def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
+    by: dict[tuple[str, str, str], dict[str, Group]] = {}
+    for r in store.runs():
+        scene_key = (r["scene"], r["scene_hash"], r["map_mode"])
+        configs = by.setdefault(scene_key, {})
+        if r["config"] not in configs:
+            configs[r["config"]] = Group(r["scene"], r["scene_hash"], r["map_mode"], r["config"], r["planner"],
+                                         json.loads(r["params"]), [])
+        configs[r["config"]].runs.append(r)
+
+    def order(g: Group) -> tuple:
+        rank = _THESIS_ORDER.index(g.planner) if g.planner in _THESIS_ORDER else len(_THESIS_ORDER)
+        return (rank, g.planner, not g.is_default, g.config)
+
+    return {k: sorted(v.values(), key=order) for k, v in by.items()}
+
+
+def _trajectory(store: Store, run_key: str) -> np.ndarray:
+    its = store.iterations(run_key)
+    if not its:
+        return np.zeros((0, 3))
+    points = [(its[0]["px"], its[0]["py"], its[0]["pz"])]
+    points += [(i["wx"], i["wy"], i["wz"]) for i in its if i["planned"]]
+    return np.asarray(points, dtype=np.float64)
+
+
+def _config_rows(g: Group) -> list[tuple[str, str]]:
+    from sarpath.planning import ParameterError, planner_params
+
+    try:
+        return planner_params(g.planner, g.params).table()
+    except ParameterError:
+        return []
+
+
+def _thesis_config(t: ThesisRun, label: str) -> str | None:
+    return {"Samples": t.samples_neighbours.split(", ")[0], "Neighbours": t.samples_neighbours.split(", ")[-1],
+            "Samples per cell": "1", "Grid cells": t.grid.split(",")[0], "Cell size (m)": "1" if t.grid != "-" else None,
+            "Paths": t.paths_accept.split(", ")[0]}.get(label)
+
+
+def _cell(values, scale: float = 1.0) -> str:
+    return summarize(values).show(scale)
+
+
+def _short_reason(reason: str) -> str:
+    return re.split(r"[\[(\d]", reason or "", maxsplit=1)[0].strip(" :") or "?"
+
+
+def _table(groups: list[Group], scene: str) -> list[str]:
+    columns: list[tuple[str, Group | None, ThesisRun | None]] = []
+    for g in groups:
+        columns.append((g.config, g, None))
+        t = thesis_result(scene, g.planner) if g.is_default else None
+        if t is not None:
+            columns.append((f"{g.planner} (thesis)", None, t))
+    config_labels: list[str] = []
+    for g in groups:
+        for label, _ in _config_rows(g):
+            if label not in config_labels:
+                config_labels.append(label)
+
+    def row(label: str, ours, thesis) -> str:
+        cells = [ours(g) if g is not None else (thesis(t) if thesis else "") for _, g, t in columns]
+        return "| " + label + " | " + " | ".join(c if c is not None else "-" for c in cells) + " |"
+
+    lines = ["| | " + " | ".join(f"**{c}**" for c, _, _ in columns) + " |",
+             "|---|" + "---:|" * len(columns)]
+    lines.append(row("Success", lambda g: f"{len(g.successes)}/{len(g.runs)} ({100 * len(g.successes) / len(g.runs):.0f} %)",
+                     lambda t: "1 run"))
+    lines.append(row("Mean planning time per iteration (ms)", lambda g: _cell([r["plan_mean_s"] for r in g.runs], 1e3),
+                     lambda t: f"{1e3 * t.mean_planning_s:.1f}"))
+    lines.append(row("Total planning time (s)", lambda g: _cell([r["plan_total_s"] for r in g.runs]),
+                     lambda t: f"{t.total_planning_s:g}"))
+    lines.append(row("Iterations (reached)", lambda g: _cell([r["iterations"] for r in g.successes]),
+                     lambda t: str(t.iterations)))
+    for label in config_labels:
+        lines.append(row(label, lambda g, lab=label: dict(_config_rows(g)).get(lab),
+                         lambda t, lab=label: _thesis_config(t, lab)))
+    lines.append(row("Distance flown (m, reached)", lambda g: _cell([r["distance_m"] for r in g.successes]),
+                     lambda t: f"{t.distance_m:g}"))
+    lines.append(row("Distance / reference (reached)", lambda g: _cell([r["distance_ratio"] for r in g.successes]),
+                     lambda t: None))
+    lines.append(row("Samples kept per iteration", lambda g: _cell([r["samples_mean"] for r in g.runs]), lambda t: None))
+    lines.append(row("Roadmap nodes / edges", lambda g: f"{_cell([r['nodes_mean'] for r in g.runs])} / "
+                                                     f"{_cell([r['edges_mean'] for r in g.runs])}", lambda t: None))
+    lines.append(row("Sensing + mapping per iteration (ms)", lambda g: _cell(
+        [(r["sensing_s"] + r["mapping_s"]) / r["iterations"] for r in g.runs
+         if r["iterations"] and r["sensing_s"] is not None], 1e3), lambda t: None))
+    lines.append(row("Min clearance (m, lowest over runs)", lambda g: _min([r["min_clearance_m"] for r in g.runs]),
+                     lambda t: None))
+    lines.append(row("Collisions (exact check)", lambda g: str(sum(r["collisions"] or 0 for r in g.runs)),
+                     lambda t: None))
+    lines.append(row("Wall time per run (s)", lambda g: _cell([r["wall_s"] for r in g.runs]), lambda t: None))
+    return lines
+
+
+def _min(values) -> str:
+    v = [x for x in values if x is not None]
+    return f"{min(v):.3f}" if v else "-"
+
+
+def _failures(groups: list[Group]) -> list[str]:
+    lines = []
+    for g in groups:
+        failed = [r for r in g.runs if not r["success"]]
+        if failed:
+            counts = Counter(_short_reason(r["reason"]) for r in failed)
+            seeds = ", ".join(str(r["seed"]) for r in failed)
+            lines.append(f"- **{g.config}** failed {len(failed)} of {len(g.runs)} (seeds {seeds}): "
+                         + "; ".join(f"{reason} ({n})" for reason, n in counts.most_common()))
+    return lines
+
+
+def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str], folder: Path) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    from sarpath.viz import PathLayer, plot_paths
+
+    scene_name, digest, mode = scene_key
+    stem = f"{scene_name}_{mode}"
+    folder.mkdir(parents=True, exist_ok=True)
+    scene = store.scene(digest)
+    colours = {g.config: _COLOURS[i % len(_COLOURS)] for i, g in enumerate(groups)}
+
+    # 1. the flown paths: every reached flight faint, the lowest seed's bold
+    layers = []
+    for g in groups:
+        reached = sorted(g.successes, key=lambda r: r["seed"])
+        faint = tuple(_trajectory(store, r["run_key"]) for r in reached[1:])
+        if faint:
+            layers.append(PathLayer(faint, "", colours[g.config], "-", 0.6, None, 0.25))
+    for g in groups:
+        reached = sorted(g.successes, key=lambda r: r["seed"])
+        if reached:
+            layers.append(PathLayer((_trajectory(store, reached[0]["run_key"]),), f"{g.config} (seed {reached[0]['seed']})",
+                                    colours[g.config], "-", 1.6, "o"))
+    paths = plot_paths(scene, layers, folder / f"{stem}_paths.png",
+                       title=f"{scene_name}: flown paths (bold: lowest seed; faint: the other reached seeds)")
+
+    # 2. planning time per iteration of one seed, with its mean (thesis figs. 6.14, 6.17, 6.20)
+    seeds = set.intersection(*({r["seed"] for r in g.runs} for g in groups))
+    seed = min(seeds) if seeds else None
+    fig = Figure(figsize=(9.0, 4.2), layout="constrained")
+    ax = fig.add_subplot()
+    for g in groups:
+        run = next((r for r in g.runs if r["seed"] == seed), None)
+        if run is None:
+            continue
+        t = np.array([i["planning_s"] for i in store.iterations(run["run_key"])], dtype=np.float64) * 1e3
+        if len(t):
+            ax.plot(np.arange(1, len(t) + 1), t, "-o", ms=2.5, lw=1.0, color=colours[g.config],
+                    label=f"{g.config} (mean {t.mean():.3g} ms)")
+            ax.axhline(t.mean(), color=colours[g.config], ls="--", lw=0.9)
+    ax.set_yscale("log")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("planning time (ms)")
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{scene_name}: planning time per iteration, seed {seed} (dashed: mean)", fontsize=10)
+    per_iteration = folder / f"{stem}_planning_time.png"
+    fig.savefig(per_iteration, dpi=110)
+
+    # 3. box plots across seeds, the thesis' single run marked
+    fig = Figure(figsize=(10.0, 4.2), layout="constrained")
+    axes = fig.subplots(1, 2)
+    labels = [g.config for g in groups]
+    data = [[r["plan_mean_s"] * 1e3 for r in g.runs if r["plan_mean_s"] is not None] for g in groups]
+    dist = [[r["distance_m"] for r in g.successes] for g in groups]
+    for ax, values, ylabel, field in ((axes[0], data, "mean planning time per iteration (ms)", "mean"),
+                                      (axes[1], dist, "distance flown, reached runs (m)", "distance")):
+        ax.boxplot([v if v else [np.nan] for v in values], tick_labels=labels)
+        for k, g in enumerate(groups, start=1):
+            t = thesis_result(scene_name, g.planner) if g.is_default else None
+            if t is not None:
+                y = 1e3 * t.mean_planning_s if field == "mean" else t.distance_m
+                ax.plot([k], [y], "x", color="tab:red", ms=9, mew=2, label="thesis (1 run)" if k == 1 else None)
+        ax.set_ylabel(ylabel)
+        ax.tick_params(axis="x", labelrotation=20, labelsize=8)
+        ax.grid(True, axis="y", lw=0.3, alpha=0.5)
+        flat = [x for v in values for x in v if x > 0]
+        if field == "mean" and flat and max(flat) > 20 * min(flat):
+            ax.set_yscale("log")
+    if any(thesis_result(scene_name, g.planner) for g in groups):
+        axes[0].legend(fontsize=8, loc="best")
+    fig.suptitle(f"{scene_name}: across seeds ({mode} map)", fontsize=10)
+    boxes = folder / f"{stem}_boxplots.png"
+    fig.savefig(boxes, dpi=110)
+    return [paths, per_iteration, boxes]
+
+
+def write_report(store: Store, out: str | Path, figures: str | Path | None = None) -> Path:
+    """Write the markdown report `out` (figures in `figures`, default
+    `<out folder>/figures`) from the database; return its path."""
+    out = Path(out)
+    figures = Path(figures) if figures is not None else out.parent / "figures"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    runs = store.runs()
+    sessions = store.sessions()
+    wall = sum(s["wall_s"] or 0.0 for s in sessions)
+    lines = ["# Benchmark report", "",
+             f"Generated by `sarpath report` from `{store.path.name}` alone: {len(runs)} runs "
+             f"({sum(r['success'] for r in runs)} reached the goal), sarpath "
+             f"{runs[0]['sarpath_version'] if runs else '?'}.", ""]
+    if sessions:
+        last = sessions[-1]
+        lines += [f"- Wall time: **{wall / 60:.1f} min** over {len(sessions)} session(s) "
+                  f"({sum(s['runs_done'] for s in sessions)} runs flown, the rest resumed from the database); "
+                  f"the last with `--jobs {last['jobs']}` on the `{last['executor']}` executor.",
+                  f"- Machine: {last['machine']}.",
+                  f"- Command: `{_command(last['command'])}`."]
+    lines += [
+        "- Each cell is the mean across seeds ± the half-width of its 95 % confidence interval (Student t);"
+        " iterations and distances are over the runs that reached the goal. Planning time is the planner's own"
+        " time per iteration; sensing (ray casting) and mapping (OctoMap insert plus the planning grid's update)"
+        " are separate rows.",
+        "- Every flown segment is judged by the exact checker against the true obstacles; a run that touches one"
+        " is a failure (row *Collisions*).",
+        "- The thesis' columns are its single run per configuration (tables 6.3-6.5: Matlab on an Intel"
+        " i7-4700HQ, MORSE simulator), not comparable in absolute time.", ""]
+    for key, groups in scene_groups(store).items():
+        scene, digest, mode = key
+        n_seeds = len({r["seed"] for g in groups for r in g.runs})
+        lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", ""]
+        lines += _table(groups, scene)
+        lines.append("")
+        failures = _failures(groups)
+        if failures:
+            lines += ["Failures:", "", *failures, ""]
+        for fig in _figures(store, groups, key, figures):
+            rel = os.path.relpath(fig, out.parent)
+            lines += [f"![{fig.stem}]({rel})", ""]
+    out.write_text("\n".join(lines))
+    return out
+
+
+def _command(text: str) -> str:
+    parts = text.split()
+    if parts and parts[0].endswith("sarpath"):
+        parts[0] = "sarpath"
+    return " ".join(parts)

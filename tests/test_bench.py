@@ -98,13 +98,23 @@ def test_unknown_scene_and_map_mode():
         expand(["demo"], ["prm"], [], [0], "lidar")
 
 
-def test_keys_follow_the_scene_content(tmp_path):
+def test_a_changed_scene_file_is_flown_again_and_reported_alone(tmp_path):
     scene = load_scene("demo")
     a = tmp_path / "a.yaml"
     scene.dump(a)
-    key = expand([str(a)], ["prm"], [], [0], "ground_truth")[0].key
+    first = expand([str(a)], ["gprm"], [], [0], "ground_truth")
     scene.replace(goal=[17.0, 6.0, 1.5]).dump(a)
-    assert expand([str(a)], ["prm"], [], [0], "ground_truth")[0].key != key
+    second = expand([str(a)], ["gprm"], [], [0], "ground_truth")
+    assert first[0].key != second[0].key
+    with Store(tmp_path / "b.db") as store:
+        scene.dump(a)
+        run_campaign(first, store)
+        scene.replace(goal=[17.0, 6.0, 1.5]).dump(a)
+        assert run_campaign(second, store).done == 1
+        text = write_report(store, tmp_path / "r.md").read_text()
+    assert "1 runs of older versions of these scene files are left out" in text
+    assert f"scene version {second[0].scene_hash[:8]}" in text
+    assert first[0].scene_hash[:8] not in text
 
 
 # ---- store, resume -------------------------------------------------------------

@@ -13,6 +13,7 @@ import platform
 import socket
 import time
 import traceback
+from datetime import datetime
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from importlib.metadata import PackageNotFoundError, version
 from multiprocessing import get_context
@@ -114,7 +115,8 @@ def _base_row(spec: RunSpec) -> Record:
         "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
         "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
         "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
-        "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
+        # microseconds: the report orders runs by it (newest scene version wins)
+        "finished_at": datetime.now().isoformat(timespec="microseconds"),
     }
 
 

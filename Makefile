@@ -7,8 +7,11 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.sarpath-installed
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml
 OUT    ?= out/demo
+# the thesis comparison: every thesis scene x planner, SEEDS seeds, on the map built in flight
+SEEDS  ?= 30
+JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench install clean
+.PHONY: demo test test-rust test-python bench bench-micro install clean
 
 install: $(STAMP)
 
@@ -32,6 +35,11 @@ test-python: $(STAMP)
 	$(PY) -m pytest
 
 bench: $(STAMP)
+	$(VENV)/bin/sarpath bench --scenes window,maze,rescue --planners prm,gprm,pprm --seeds $(SEEDS) \
+		--map sensor --jobs $(JOBS) --out out/bench --report docs/benchmark.md \
+		--figures docs/figures/benchmark --ompl-log out/bench/thesis.log
+
+bench-micro: $(STAMP)
 	$(PY) benchmarks/bench_planners.py
 
 clean:

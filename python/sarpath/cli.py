@@ -9,6 +9,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from sarpath.ompl_peer import OMPL_PLANNERS
 from sarpath.planning import ParameterError, parse_assignments, planner_params, PLANNERS
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
@@ -54,7 +55,8 @@ def _sensing_rows(result) -> list[tuple[str, str]]:
 @app.command()
 def run(
     scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
-    planner: str = typer.Option("prm", help=f"planner: {', '.join(PLANNERS)}"),
+    planner: str = typer.Option("prm", help=f"planner: {', '.join(PLANNERS)}, or OMPL's as ompl:<planner> "
+                                            f"({', '.join(OMPL_PLANNERS)})"),
     seed: int = typer.Option(0, help="random seed; the run is reproducible from it"),
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),

@@ -166,6 +166,8 @@ class PprmParams(PlannerParams):
 
 
 PLANNERS: dict[str, type[PlannerParams]] = {p.name: p for p in (PrmParams, GprmParams, PprmParams)}
+#: planner names `ompl:<planner>` run OMPL's planners (sarpath.ompl_peer)
+OMPL_PREFIX = "ompl:"
 
 
 def _coerce(text: Any) -> Any:
@@ -178,10 +180,21 @@ def planner_params(name: str, preset: dict[str, Any] | None = None,
                    overrides: dict[str, Any] | None = None) -> PlannerParams:
     """Parameters of planner `name`: defaults, then the scene's preset, then
     the overrides (strings from `--set` are converted by the field types)."""
-    cls = PLANNERS.get(name)
-    if cls is None:
-        raise ParameterError(f"unknown planner {name!r}; known planners: {', '.join(sorted(PLANNERS))}")
     values = {**(preset or {}), **{k: _coerce(v) for k, v in (overrides or {}).items()}}
+    cls = PLANNERS.get(name)
+    if name.startswith(OMPL_PREFIX):
+        from sarpath.ompl_peer import OmplParams, ompl_planner
+
+        # The OMPL planner is part of the name, e.g. `ompl:RRTConnect`.
+        if "planner" in values:
+            raise ParameterError(f"{name}: the OMPL planner is chosen by the name {OMPL_PREFIX}<planner>, "
+                                 f"not by a parameter, got planner={values['planner']!r}")
+        cls, values = OmplParams, {**values, "planner": ompl_planner(name[len(OMPL_PREFIX):])}
+    if cls is None:
+        from sarpath.ompl_peer import OMPL_PLANNERS
+
+        raise ParameterError(f"unknown planner {name!r}; known planners: {', '.join(sorted(PLANNERS))}, "
+                             f"and OMPL's as {OMPL_PREFIX}<planner>: {', '.join(OMPL_PLANNERS)}")
     try:
         return cls(**values)
     except ValidationError as e:

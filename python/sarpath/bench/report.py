@@ -92,12 +92,6 @@ def _config_rows(g: Group) -> list[tuple[str, str]]:
         return []
 
 
-def _thesis_config(t: ThesisRun, label: str) -> str | None:
-    return {"Samples": t.samples_neighbours.split(", ")[0], "Neighbours": t.samples_neighbours.split(", ")[-1],
-            "Samples per cell": "1", "Grid cells": t.grid.split(",")[0], "Cell size (m)": "1" if t.grid != "-" else None,
-            "Paths": t.paths_accept.split(", ")[0]}.get(label)
-
-
 def _cell(values, scale: float = 1.0) -> str:
     return summarize(values).show(scale)
 
@@ -106,51 +100,56 @@ def _short_reason(reason: str) -> str:
     return re.split(r"[\[(\d]", reason or "", maxsplit=1)[0].strip(" :") or "?"
 
 
+@dataclass
+class _Column:
+    title: str
+    group: Group
+    #: set for the thesis' column beside the group's
+    thesis: ThesisRun | None = None
+
+
 def _table(groups: list[Group], scene: str) -> list[str]:
-    columns: list[tuple[str, Group | None, ThesisRun | None]] = []
+    columns: list[_Column] = []
     for g in groups:
-        columns.append((g.config, g, None))
+        columns.append(_Column(g.config, g))
         t = thesis_result(scene, g.planner) if g.is_default else None
         if t is not None:
-            columns.append((f"{g.planner} (thesis)", None, t))
-    config_labels: list[str] = []
-    for g in groups:
-        for label, _ in _config_rows(g):
-            if label not in config_labels:
-                config_labels.append(label)
+            columns.append(_Column(f"{g.planner} (thesis)", g, t))
+    configs = {g.config: dict(_config_rows(g)) for g in groups}
+    config_labels = list(dict.fromkeys(label for g in groups for label in configs[g.config]))
 
-    def row(label: str, ours, thesis) -> str:
-        cells = [ours(g) if g is not None else (thesis(t) if thesis else "") for _, g, t in columns]
-        return "| " + label + " | " + " | ".join(c if c is not None else "-" for c in cells) + " |"
+    def row(label: str, ours, thesis=None) -> str:
+        cells = [ours(c.group) if c.thesis is None else (thesis(c.thesis, c.group) if thesis else "")
+                 for c in columns]
+        return "| " + label + " | " + " | ".join(v if v is not None else "-" for v in cells) + " |"
 
-    lines = ["| | " + " | ".join(f"**{c}**" for c, _, _ in columns) + " |",
+    def runs(key: str, reached: bool = False, scale: float = 1.0):
+        return lambda g: _cell([r[key] for r in (g.successes if reached else g.runs)], scale)
+
+    lines = ["| | " + " | ".join(f"**{c.title}**" for c in columns) + " |",
              "|---|" + "---:|" * len(columns)]
-    lines.append(row("Success", lambda g: f"{len(g.successes)}/{len(g.runs)} ({100 * len(g.successes) / len(g.runs):.0f} %)",
-                     lambda t: "1 run"))
-    lines.append(row("Mean planning time per iteration (ms)", lambda g: _cell([r["plan_mean_s"] for r in g.runs], 1e3),
-                     lambda t: f"{1e3 * t.mean_planning_s:.1f}"))
-    lines.append(row("Total planning time (s)", lambda g: _cell([r["plan_total_s"] for r in g.runs]),
-                     lambda t: f"{t.total_planning_s:g}"))
-    lines.append(row("Iterations (reached)", lambda g: _cell([r["iterations"] for r in g.successes]),
-                     lambda t: str(t.iterations)))
+    lines.append(row("Success", lambda g: f"{len(g.successes)}/{len(g.runs)} "
+                                          f"({100 * len(g.successes) / len(g.runs):.0f} %)", lambda t, g: "1 run"))
+    lines.append(row("Mean planning time per iteration (ms)", runs("plan_mean_s", scale=1e3),
+                     lambda t, g: f"{1e3 * t.mean_planning_s:.1f}"))
+    lines.append(row("Total planning time (s)", runs("plan_total_s"), lambda t, g: f"{t.total_planning_s:g}"))
+    lines.append(row("Iterations (reached)", runs("iterations", reached=True), lambda t, g: str(t.iterations)))
     for label in config_labels:
-        lines.append(row(label, lambda g, lab=label: dict(_config_rows(g)).get(lab),
-                         lambda t, lab=label: _thesis_config(t, lab)))
-    lines.append(row("Distance flown (m, reached)", lambda g: _cell([r["distance_m"] for r in g.successes]),
-                     lambda t: f"{t.distance_m:g}"))
-    lines.append(row("Distance / reference (reached)", lambda g: _cell([r["distance_ratio"] for r in g.successes]),
-                     lambda t: None))
-    lines.append(row("Samples kept per iteration", lambda g: _cell([r["samples_mean"] for r in g.runs]), lambda t: None))
-    lines.append(row("Roadmap nodes / edges", lambda g: f"{_cell([r['nodes_mean'] for r in g.runs])} / "
-                                                     f"{_cell([r['edges_mean'] for r in g.runs])}", lambda t: None))
-    lines.append(row("Sensing + mapping per iteration (ms)", lambda g: _cell(
-        [(r["sensing_s"] + r["mapping_s"]) / r["iterations"] for r in g.runs
-         if r["iterations"] and r["sensing_s"] is not None], 1e3), lambda t: None))
-    lines.append(row("Min clearance (m, lowest over runs)", lambda g: _min([r["min_clearance_m"] for r in g.runs]),
-                     lambda t: None))
-    lines.append(row("Collisions (exact check)", lambda g: str(sum(r["collisions"] or 0 for r in g.runs)),
-                     lambda t: None))
-    lines.append(row("Wall time per run (s)", lambda g: _cell([r["wall_s"] for r in g.runs]), lambda t: None))
+        if all(configs[g.config].get(label) in (None, "-") for g in groups):
+            continue  # a setting no configuration uses (e.g. no edge radius anywhere)
+        lines.append(row(label, lambda g, lab=label: configs[g.config].get(lab, ""),
+                         lambda t, g, lab=label: t.config.get(lab, "") if lab in configs[g.config] else ""))
+    lines.append(row("Distance flown (m, reached)", runs("distance_m", reached=True), lambda t, g: f"{t.distance_m:g}"))
+    lines.append(row("Distance / reference (reached)", runs("distance_ratio", reached=True)))
+    lines.append(row("Samples kept per iteration", runs("samples_mean")))
+    lines.append(row("Roadmap nodes / edges", lambda g: f"{runs('nodes_mean')(g)} / {runs('edges_mean')(g)}"))
+    if any(r["scans"] for g in groups for r in g.runs):
+        lines.append(row("Scans per run", runs("scans")))
+        lines.append(row("Sensing + mapping per scan (ms)", lambda g: _cell(
+            [(r["sensing_s"] + r["mapping_s"]) / r["scans"] for r in g.runs if r["scans"]], 1e3)))
+    lines.append(row("Min clearance (m, lowest over runs)", lambda g: _min([r["min_clearance_m"] for r in g.runs])))
+    lines.append(row("Collisions (exact check)", lambda g: str(sum(r["collisions"] or 0 for r in g.runs))))
+    lines.append(row("Wall time per run (s)", runs("wall_s")))
     return lines
 
 

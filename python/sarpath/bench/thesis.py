@@ -3,7 +3,7 @@ Matlab on an Intel i7-4700HQ), shown beside ours in the report."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
@@ -12,22 +12,31 @@ class ThesisRun:
     total_planning_s: float
     iterations: int
     distance_m: float
-    #: the configuration rows as the thesis prints them
-    samples_neighbours: str
-    grid: str
-    paths_accept: str
+    #: the thesis' configuration, by the row labels of our parameter tables
+    config: dict[str, str] = field(default_factory=dict)
+
+
+def _prm(samples: int, k: int) -> dict[str, str]:
+    return {"Samples": str(samples), "Neighbours": str(k)}
+
+
+def _gprm(k: int, cells: str) -> dict[str, str]:
+    return {"Samples per cell": "1", "Neighbours": str(k), "Grid (X*Y cells)": cells, "Cell size (m)": "1"}
 
 
 THESIS_RESULTS: dict[tuple[str, str], ThesisRun] = {
-    ("window", "prm"): ThesisRun(0.1646, 2.140, 13, 64.97, "50, 10", "-", "1"),
-    ("window", "gprm"): ThesisRun(0.0846, 2.284, 27, 51.74, "1 per cell, 10", "6x8, 1 m", "1"),
-    ("window", "pprm"): ThesisRun(0.1193, 0.597, 5, 40.76, "50, 10", "-", "2, 50 %"),
-    ("maze", "prm"): ThesisRun(0.1694, 7.454, 44, 143.12, "50, 15", "-", "1"),
-    ("maze", "gprm"): ThesisRun(0.4899, 33.31, 68, 77.72, "1 per cell, 15", "8x24, 1 m", "1"),
-    ("maze", "pprm"): ThesisRun(0.1457, 2.331, 16, 97.30, "50, 15", "-", "-"),
-    ("rescue", "prm"): ThesisRun(9.218, 294.98, 32, 47.63, "400, 15", "-", "1"),
-    ("rescue", "gprm"): ThesisRun(2.877, 89.17, 31, 44.24, "1 per cell, 15", "12x24, 1 m", "1"),
-    ("rescue", "pprm"): ThesisRun(9.425, 405.28, 43, 40.91, "400, 15", "-", "2, 25 %"),
+    ("window", "prm"): ThesisRun(0.1646, 2.140, 13, 64.97, _prm(50, 10)),
+    ("window", "gprm"): ThesisRun(0.0846, 2.284, 27, 51.74, _gprm(10, "6x8")),
+    ("window", "pprm"): ThesisRun(0.1193, 0.597, 5, 40.76,
+                                  _prm(50, 10) | {"Paths": "2", "Accept probability": "0.5"}),
+    ("maze", "prm"): ThesisRun(0.1694, 7.454, 44, 143.12, _prm(50, 15)),
+    ("maze", "gprm"): ThesisRun(0.4899, 33.31, 68, 77.72, _gprm(15, "8x24")),
+    # the thesis' Maze table gives no paths / acceptance for PPRM
+    ("maze", "pprm"): ThesisRun(0.1457, 2.331, 16, 97.30, _prm(50, 15)),
+    ("rescue", "prm"): ThesisRun(9.218, 294.98, 32, 47.63, _prm(400, 15)),
+    ("rescue", "gprm"): ThesisRun(2.877, 89.17, 31, 44.24, _gprm(15, "12x24")),
+    ("rescue", "pprm"): ThesisRun(9.425, 405.28, 43, 40.91,
+                                  _prm(400, 15) | {"Paths": "2", "Accept probability": "0.25"}),
 }
 
 

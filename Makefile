@@ -8,6 +8,7 @@ STAMP  := $(VENV)/.sarpath-installed
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml
 OUT    ?= out/demo
 # the thesis comparison: every thesis scene x planner, SEEDS seeds, on the map built in flight
+SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
@@ -35,7 +36,7 @@ test-python: $(STAMP)
 	$(PY) -m pytest
 
 bench: $(STAMP)
-	$(VENV)/bin/sarpath bench --scenes window,maze,rescue --planners prm,gprm,pprm --seeds $(SEEDS) \
+	$(VENV)/bin/sarpath bench --scenes $(SCENES) --planners prm,gprm,pprm --seeds $(SEEDS) \
 		--map sensor --jobs $(JOBS) --out out/bench --report docs/benchmark.md \
 		--figures docs/figures/benchmark --ompl-log out/bench/thesis.log
 

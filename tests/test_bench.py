@@ -91,6 +91,13 @@ def test_grid_errors_name_the_parameter(sets, message):
         _specs(sets=sets)
 
 
+def test_a_parameter_at_its_default_leaves_the_run_key_alone():
+    (plain,) = _specs(seeds=1, planners=("prm",))
+    (explicit,) = _specs(seeds=1, planners=("prm",), sets=["prm.radius=none"])
+    (changed,) = _specs(seeds=1, planners=("prm",), sets=["prm.k_neighbours=7"])
+    assert plain.key == explicit.key != changed.key
+
+
 def test_unknown_scene_and_map_mode():
     with pytest.raises(Exception, match="unknown scene"):
         expand(["no-such-scene"], ["prm"], [], [0])

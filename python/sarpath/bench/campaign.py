@@ -30,12 +30,15 @@ class RunSpec:
     overrides: dict[str, str] = field(hash=False)
     #: the resolved parameters (defaults + scene preset + overrides)
     params: dict[str, Any] = field(hash=False)
+    #: those of them that differ from the planner's defaults: the run's identity, so
+    #: a parameter added later (at a default that keeps the old behaviour) keeps stored runs valid
+    identity: dict[str, Any] = field(hash=False, default_factory=dict)
     seed: int = 0
     map_mode: str = "sensor"
 
     @property
     def key(self) -> str:
-        ident = {"scene": self.scene_hash, "planner": self.planner, "params": self.params,
+        ident = {"scene": self.scene_hash, "planner": self.planner, "params": self.identity,
                  "seed": self.seed, "map": self.map_mode}
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
@@ -150,7 +153,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
                 if params.obstacles == "clusters" and mode != "sensor":
                     raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map sensor")
                 dumped = json.loads(params.model_dump_json())
+                identity = json.loads(params.model_dump_json(exclude_defaults=True))
                 for seed in seeds:
                     specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
-                                         config_label(planner, overrides), overrides, dumped, seed, mode))
+                                         config_label(planner, overrides), overrides, dumped, identity, seed, mode))
     return specs

@@ -29,7 +29,8 @@ def run_campaign(specs: list[RunSpec], store: Store, executor_name: str = "local
     for spec in {s.scene_hash: s for s in specs}.values():
         store.add_scene(spec.scene_hash, load_scene(spec.scene_ref), spec.scene_ref)
     have = store.done_keys()
-    todo = [s for s in specs if s.key not in have]
+    # seed by seed, so an interrupted campaign has every pair at about the same number of seeds
+    todo = sorted((s for s in specs if s.key not in have), key=lambda s: s.seed)
     run: Callable[[list[RunSpec]], Iterator[Record]] = executor(executor_name, jobs)
     done = failed = 0
     for record in run(todo) if todo else ():

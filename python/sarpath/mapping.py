@@ -150,11 +150,12 @@ def _axis_aligned(half_extents: np.ndarray, rotations: np.ndarray) -> tuple[np.n
     return half, rot
 
 
-#: rectangles of a face: a run bridges a one-voxel hole, and consecutive rows
-#: whose ends differ by one voxel (a face rotated on the lattice) share a
-#: rectangle; both are within the map's own quantisation of one voxel
+#: rectangles of a face: a run bridges a one-voxel hole (no vehicle passes
+#: it); consecutive rows share a rectangle only when their ends match, as
+#: letting them differ by a voxel grows the rectangles into openings (on
+#: window, mapped with the spinning laser, it narrows the window by a voxel)
 _BRIDGE = 1
-_SLACK = 1
+_SLACK = 0
 
 #: how far past the maximum range a no-return beam's end is put
 _PAST_RANGE = 1.05

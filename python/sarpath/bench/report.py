@@ -21,6 +21,7 @@ from sarpath.bench.store import Store
 from sarpath.bench.thesis import ThesisRun, thesis_result
 
 _THESIS_ORDER = ("prm", "gprm", "pprm")
+_SCENE_ORDER = ("window", "maze", "rescue")
 _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
             "tab:cyan", "tab:red", "tab:gray")
 
@@ -71,7 +72,10 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
         rank = _THESIS_ORDER.index(g.planner) if g.planner in _THESIS_ORDER else len(_THESIS_ORDER)
         return (rank, g.planner, not g.is_default, g.config)
 
-    return {k: sorted(v.values(), key=order) for k, v in by.items()}
+    def scene_order(key: tuple[str, str, str]) -> tuple:
+        return (_SCENE_ORDER.index(key[0]) if key[0] in _SCENE_ORDER else len(_SCENE_ORDER), key)
+
+    return {k: sorted(by[k].values(), key=order) for k in sorted(by, key=scene_order)}
 
 
 def _trajectory(store: Store, run_key: str) -> np.ndarray:
@@ -97,7 +101,21 @@ def _cell(values, scale: float = 1.0) -> str:
 
 
 def _short_reason(reason: str) -> str:
-    return re.split(r"[\[(\d]", reason or "", maxsplit=1)[0].strip(" :") or "?"
+    """The reason without its coordinates and numbers, so equal causes count together."""
+    text = re.sub(r"\[[^\]]*\]", "…", reason or "?")
+    return re.sub(r"-?\d+(\.\d+)?", "N", text)
+
+
+def _setup(scene, mode: str) -> str:
+    """One line on how the scene was flown: the laser and the map."""
+    if mode != "sensor":
+        return f"Map: the true obstacles ({mode}); vehicle radius {scene.vehicle.radius:g} m."
+    sensor = scene.sensor.root
+    spin = getattr(sensor.mount, "spin", None)
+    laser = sensor.type + (f" on a mount spinning {spin.rate_hz:g} turn/s about {list(spin.axis)}" if spin else
+                           " (rigid mount)")
+    return (f"Laser: {laser}, {sensor.rate_hz:g} Hz; OctoMap beams up to {scene.mapping.max_range:g} m; "
+            f"vehicle radius {scene.vehicle.radius:g} m, speed {scene.vehicle.speed:g} m/s.")
 
 
 @dataclass
@@ -228,15 +246,17 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
     for ax, values, ylabel, field in ((axes[0], data, "mean planning time per iteration (ms)", "mean"),
                                       (axes[1], dist, "distance flown, reached runs (m)", "distance")):
         ax.boxplot([v if v else [np.nan] for v in values], tick_labels=labels)
+        marked = []
         for k, g in enumerate(groups, start=1):
             t = thesis_result(scene_name, g.planner) if g.is_default else None
             if t is not None:
                 y = 1e3 * t.mean_planning_s if field == "mean" else t.distance_m
                 ax.plot([k], [y], "x", color="tab:red", ms=9, mew=2, label="thesis (1 run)" if k == 1 else None)
+                marked.append(y)
         ax.set_ylabel(ylabel)
         ax.tick_params(axis="x", labelrotation=20, labelsize=8)
         ax.grid(True, axis="y", lw=0.3, alpha=0.5)
-        flat = [x for v in values for x in v if x > 0]
+        flat = [x for v in values for x in v if x > 0] + marked
         if field == "mean" and flat and max(flat) > 20 * min(flat):
             ax.set_yscale("log")
     if any(thesis_result(scene_name, g.planner) for g in groups):
@@ -283,7 +303,8 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
     for key, groups in groups.items():
         scene, digest, mode = key
         n_seeds = len({r["seed"] for g in groups for r in g.runs})
-        lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", ""]
+        lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", "",
+                  _setup(store.scene(digest), mode), ""]
         lines += _table(groups, scene)
         lines.append("")
         failures = _failures(groups)

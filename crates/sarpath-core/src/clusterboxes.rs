@@ -47,25 +47,7 @@ struct Rect {
 pub fn face_rectangles(pts: &[P], labels: &[i64], axes: &[[P; 3]], cell: f64, bridge: i64, slack: i64) -> Vec<FaceBox> {
     assert_eq!(pts.len(), labels.len(), "one label per point");
     let m = axes.len();
-    // members of each cluster, by a counting sort on the label
-    let mut start = vec![0usize; m + 1];
-    for &l in labels {
-        if l >= 0 {
-            assert!((l as usize) < m, "label {l} has no frame ({m} clusters)");
-            start[l as usize + 1] += 1;
-        }
-    }
-    for c in 0..m {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut members = vec![0usize; start[m]];
-    for (i, &l) in labels.iter().enumerate() {
-        if l >= 0 {
-            members[fill[l as usize]] = i;
-            fill[l as usize] += 1;
-        }
-    }
+    let (start, members) = crate::clustering::members_by_label(labels, m);
     let mut out = Vec::new();
     let mut cells: Vec<(i64, i64, f64)> = Vec::new();
     for c in 0..m {

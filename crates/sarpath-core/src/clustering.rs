@@ -655,32 +655,38 @@ pub fn components(pts: &[P], p: ComponentsParams) -> Clustering {
 
 // ---- shared: dropping small clusters, boxes ------------------------------------------
 
-fn finish(pts: &[P], mut labels: Vec<i64>, min_points: usize) -> Clustering {
-    let m = labels.iter().copied().max().map_or(0, |x| (x + 1).max(0) as usize);
-    // members of every cluster in one flat array (counting sort by label)
+/// The points of each of `m` clusters, grouped by label with a counting sort:
+/// cluster `c`'s point indices, ascending, are `members[start[c]..start[c + 1]]`;
+/// points with a negative label belong to none. Returns `(start, members)`.
+pub(crate) fn members_by_label(labels: &[i64], m: usize) -> (Vec<usize>, Vec<usize>) {
     let mut start = vec![0usize; m + 1];
-    let mut first = vec![usize::MAX; m];
-    for (i, &l) in labels.iter().enumerate() {
+    for &l in labels {
         if l >= 0 {
+            assert!((l as usize) < m, "label {l} out of range ({m} clusters)");
             start[l as usize + 1] += 1;
-            first[l as usize] = first[l as usize].min(i);
         }
     }
     for c in 0..m {
         start[c + 1] += start[c];
     }
     let mut fill = start.clone();
-    let mut flat = vec![0usize; start[m]];
+    let mut members = vec![0usize; start[m]];
     for (i, &l) in labels.iter().enumerate() {
         if l >= 0 {
-            flat[fill[l as usize]] = i;
+            members[fill[l as usize]] = i;
             fill[l as usize] += 1;
         }
     }
+    (start, members)
+}
+
+fn finish(pts: &[P], mut labels: Vec<i64>, min_points: usize) -> Clustering {
+    let m = labels.iter().copied().max().map_or(0, |x| (x + 1).max(0) as usize);
+    let (start, flat) = members_by_label(&labels, m);
     let size = |c: usize| start[c + 1] - start[c];
-    // renumber kept clusters in order of their first point
+    // renumber kept clusters in order of their first point (members are ascending)
     let mut order: Vec<usize> = (0..m).filter(|&c| size(c) > 0 && size(c) >= min_points).collect();
-    order.sort_by_key(|&c| first[c]);
+    order.sort_by_key(|&c| flat[start[c]]);
     let mut new_id = vec![-1i64; m];
     for (k, &c) in order.iter().enumerate() {
         new_id[c] = k as i64;

@@ -318,5 +318,7 @@ def test_cli_bench_report_and_errors(tmp_path):
     bad = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "prm", "--set", "prm.k_neighbours=0",
                               "--out", str(tmp_path)])
     assert bad.exit_code == 2 and "k_neighbours" in bad.output
+    bad = runner.invoke(app, ["bench", "--scenes", "demo", "--jobs", "0", "--out", str(tmp_path)])
+    assert bad.exit_code == 2 and "--jobs must be at least 1" in bad.output
     missing = runner.invoke(app, ["report", str(tmp_path / "nowhere")])
     assert missing.exit_code == 2 and "no benchmark database" in missing.output

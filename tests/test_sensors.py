@@ -52,6 +52,12 @@ def wall(x=5.0):
     return obstacles(boxes=[((x, -100, -100), (x + 0.5, 100, 100))])
 
 
+def one_box_scene(name, volume, start, goal, center, size):
+    """A scene whose flight volume runs from the origin to `volume`, with one box."""
+    return parse_scene({"name": name, "bounds": {"min": [0, 0, 0], "max": volume}, "start": start, "goal": goal,
+                        "obstacles": [{"type": "box", "center": center, "size": size}]})
+
+
 def room():
     """Floor z <= 0, ceiling z >= 4, walls x in {0, 10}, y in {0, 8}."""
     return obstacles(
@@ -131,15 +137,7 @@ def test_obstacle_closer_than_min_range_is_invalid():
 
 def test_rays_leave_the_flight_volume():
     # the flight volume is no obstacle: a wall outside it is still seen
-    scene = parse_scene(
-        {
-            "name": "outside",
-            "bounds": {"min": [0, 0, 0], "max": [4, 4, 4]},
-            "start": [1, 2, 2],
-            "goal": [3, 2, 2],
-            "obstacles": [{"type": "box", "center": [10, 2, 2], "size": [1, 10, 10]}],
-        }
-    )
+    scene = one_box_scene("outside", [4, 4, 4], [1, 2, 2], [3, 2, 2], [10, 2, 2], [1, 10, 10])
     scan = Scanner(scene, {"type": "hokuyo", "noise": 0.0}).scan(scene.start)
     assert scan.hit[540] and scan.ranges[540] == pytest.approx(8.5)
 
@@ -252,15 +250,7 @@ def test_scanner_sees_oriented_box_through_the_scan():
 
 
 def test_ray_scene_accepts_truth_and_scene():
-    scene = parse_scene(
-        {
-            "name": "one-box",
-            "bounds": {"min": [0, 0, 0], "max": [10, 10, 4]},
-            "start": [1, 5, 2],
-            "goal": [9, 5, 2],
-            "obstacles": [{"type": "box", "center": [5, 5, 2], "size": [1, 1, 4]}],
-        }
-    )
+    scene = one_box_scene("one-box", [10, 10, 4], [1, 5, 2], [9, 5, 2], [5, 5, 2], [1, 1, 4])
     truth = GroundTruth.of(scene)
     for world in (scene, truth, truth.obstacles, ray_scene(truth)):
         scan = Scanner(world, {"type": "hokuyo", "noise": 0.0}).scan(scene.start)

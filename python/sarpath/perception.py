@@ -380,10 +380,6 @@ class Scan:
     shape: tuple[int, int]
 
     @property
-    def n_beams(self) -> int:
-        return int(self.points.shape[0])
-
-    @property
     def hit_points(self) -> np.ndarray:
         """(H, 3) world points of the beams that hit."""
         return self.points[self.hit]

@@ -52,6 +52,22 @@ fn out<'py>(py: Python<'py>, c: Clustering) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
+fn positive(name: &str, v: f64) -> PyResult<()> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(value_error(format!("{name} must be positive, got {v}")))
+    }
+}
+
+fn face_angle(angle_thresh: f64) -> PyResult<()> {
+    if angle_thresh > 0.0 && angle_thresh < 90.0 {
+        Ok(())
+    } else {
+        Err(value_error(format!("angle_thresh must be in (0, 90) degrees, got {angle_thresh}")))
+    }
+}
+
 /// The thesis' algorithms 2-3 on `points` in the given order.
 #[pyfunction]
 pub fn cluster_thesis<'py>(
@@ -62,12 +78,8 @@ pub fn cluster_thesis<'py>(
     min_points: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points_in(&points)?;
-    if !(dist_thresh > 0.0 && dist_thresh.is_finite()) {
-        return Err(value_error(format!("dist_thresh must be positive, got {dist_thresh}")));
-    }
-    if !(angle_thresh > 0.0 && angle_thresh < 90.0) {
-        return Err(value_error(format!("angle_thresh must be in (0, 90) degrees, got {angle_thresh}")));
-    }
+    positive("dist_thresh", dist_thresh)?;
+    face_angle(angle_thresh)?;
     let p = core::ThesisParams { dist_thresh, angle_thresh, min_points };
     let c = py.detach(|| core::thesis(&pts, p));
     out(py, c)
@@ -84,12 +96,8 @@ pub fn cluster_components<'py>(
     normal_radius: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points_in(&points)?;
-    if !(voxel_size > 0.0 && voxel_size.is_finite()) {
-        return Err(value_error(format!("voxel_size must be positive, got {voxel_size}")));
-    }
-    if !(angle_thresh > 0.0 && angle_thresh < 90.0) {
-        return Err(value_error(format!("angle_thresh must be in (0, 90) degrees, got {angle_thresh}")));
-    }
+    positive("voxel_size", voxel_size)?;
+    face_angle(angle_thresh)?;
     let p = core::ComponentsParams { voxel_size, angle_thresh, min_points, normal_radius };
     let c = py.detach(|| core::components(&pts, p));
     out(py, c)
@@ -103,9 +111,7 @@ pub fn scanline_order<'py>(
     voxel_size: f64,
 ) -> PyResult<Bound<'py, numpy::PyArray1<i64>>> {
     let pts = points_in(&points)?;
-    if !(voxel_size > 0.0) {
-        return Err(value_error(format!("voxel_size must be positive, got {voxel_size}")));
-    }
+    positive("voxel_size", voxel_size)?;
     let idx = core::scanline_order(&pts, voxel_size);
     Ok(Array1::from_vec(idx.into_iter().map(|i| i as i64).collect()).into_pyarray(py))
 }
@@ -139,9 +145,7 @@ pub fn face_rectangles<'py>(
     if let Some(&l) = labels.iter().find(|&&l| l >= frames.len() as i64) {
         return Err(value_error(format!("label {l} has no frame: {} frames given", frames.len())));
     }
-    if !(cell > 0.0 && cell.is_finite()) {
-        return Err(value_error(format!("cell must be positive, got {cell}")));
-    }
+    positive("cell", cell)?;
     if bridge < 0 || slack < 0 {
         return Err(value_error(format!("bridge and slack must be >= 0, got {bridge} and {slack}")));
     }

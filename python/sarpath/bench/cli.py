@@ -38,11 +38,11 @@ def bench(
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
     (resumable: stored runs are skipped) and write the report."""
     from sarpath.bench import Store, expand, parse_grid, parse_seeds, run_campaign
+    from sarpath.bench.execute import executor as executor_for
 
     try:
         specs = expand(_split(scenes), _split(planners), parse_grid(set_), parse_seeds(seeds), map_mode)
-        if jobs < 1:
-            raise ValueError(f"--jobs must be at least 1, got {jobs}")
+        executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
     except (SceneError, ParameterError, ValueError) as e:
         err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
         raise typer.Exit(2) from None

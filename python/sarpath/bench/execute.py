@@ -8,6 +8,7 @@ where a run was executed.
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import socket
@@ -109,8 +110,6 @@ def _mean(values: Iterable[Any]) -> float | None:
 
 
 def _base_row(spec: RunSpec) -> Record:
-    import json
-
     return {
         "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
         "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,

@@ -19,7 +19,8 @@ import numpy as np
 
 from common import describe, machine, timings
 from sarpath import _core
-from sarpath.clustering import cluster, score_faces, survey_map
+from sarpath.clustering import cluster, score_faces
+from sarpath.mapping import survey_map
 from sarpath.scenario import load_scene
 
 RES = 0.1

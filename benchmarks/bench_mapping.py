@@ -23,7 +23,8 @@ import octomap
 from common import machine
 from sarpath import fly
 from sarpath.mapping import OctoMapper
-from sarpath.perception import Scanner, SensorSpec
+from sarpath.perception import Scanner
+from sarpath.scenario import SensorSpec
 from sarpath.scenario import load_scene
 from sarpath.sim import GroundTruth
 

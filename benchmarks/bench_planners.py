@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from common import describe, machine, timings, yardstick  # noqa: E402
 from sarpath import fly  # noqa: E402
 from sarpath.mapping import ground_truth_grid  # noqa: E402
-from sarpath.planning import GprmParams, PprmParams, PrmParams  # noqa: E402
+from sarpath.planners.thesis import GprmParams, PprmParams, PrmParams  # noqa: E402
 from sarpath.scenario import load_scene  # noqa: E402
 from sarpath.sim import GroundTruth  # noqa: E402
 
@@ -35,9 +35,9 @@ CASES = {
 
 
 def phases(results) -> str:
-    med = {k: np.median([r["stats"][k] for r in results]) * 1e3 for k in ("sampling_s", "roadmap_s", "search_s")}
-    ok = np.mean([r["ok"] for r in results])
-    edges = np.median([r["stats"]["edges_tried"] for r in results])
+    med = {k: np.median([getattr(r.stats, k) for r in results]) * 1e3 for k in ("sampling_s", "roadmap_s", "search_s")}
+    ok = np.mean([r.ok for r in results])
+    edges = np.median([r.stats.edges_tried for r in results])
     return (f"    phases (median ms): sampling {med['sampling_s']:.3f}, roadmap {med['roadmap_s']:.3f}, "
             f"search {med['search_s']:.3f}; edges tried {edges:.0f}; plans found {ok:.0%}")
 
@@ -68,7 +68,7 @@ def main() -> None:
     steady = []
     for seed in range(10):
         r = fly(scene, "pprm", pprm, seed=seed)
-        steady += [it.planning_time_s for it in r.log[1:] if it.pprm and not it.pprm["resampled"]]
+        steady += [it.planning_time_s for it in r.log[1:] if it.details and not it.details["resampled"]]
     if steady:
         print(describe("PPRM steady state (carried particles)", np.array(steady)))
     print("thesis (Matlab, i7-4700HQ), Rescue mean per iteration: PRM 9.218 s, GPRM 2.877 s, PPRM 9.425 s")

@@ -18,7 +18,7 @@ from sarpath.bench.ompl_log import RUN_PROPERTIES, write_ompl_logs
 from sarpath.bench.report import write_report
 from sarpath.bench.stats import summarize, t_quantile_975
 from sarpath.cli import app
-from sarpath.planning import ParameterError
+from sarpath.planners import ParameterError
 from sarpath.scenario import load_scene
 from sarpath.sim import GroundTruth
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sarpath import LoopLimits, fly
-from sarpath.planning import ParameterError
+from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 from sarpath.sim import GroundTruth
 

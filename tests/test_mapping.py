@@ -137,7 +137,7 @@ def test_cluster_grid_blocks_the_seen_wall():
 
 
 def test_clusters_need_a_map_built_in_flight():
-    from sarpath.planning import ParameterError
+    from sarpath.planners import ParameterError
 
     with pytest.raises(ParameterError, match="obstacles=clusters"):
         fly(wall_scene(), "prm", {"obstacles": "clusters"}, seed=0, map_mode="ground_truth")
@@ -205,7 +205,7 @@ def test_planning_on_cluster_rectangles_flies_through_the_window(planner, seed):
 
 
 def test_cluster_options_are_validated():
-    from sarpath.planning import ParameterError, planner_params
+    from sarpath.planners import ParameterError, planner_params
 
     with pytest.raises(ParameterError, match="cluster_fit"):
         planner_params("prm", overrides={"cluster_fit": "hull"})

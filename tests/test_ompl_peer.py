@@ -12,17 +12,12 @@ pytest.importorskip("ompl")
 from sarpath import fly  # noqa: E402
 from sarpath.cli import app  # noqa: E402
 from sarpath.mapping import ground_truth_grid  # noqa: E402
-from sarpath.ompl_peer import OMPL_PLANNERS, OmplParams  # noqa: E402
-from sarpath.planning import ParameterError, planner_params  # noqa: E402
+from sarpath.planners import ParameterError, PlanStats, planner_params  # noqa: E402
+from sarpath.planners.ompl import OMPL_PLANNERS, OmplParams  # noqa: E402
 from sarpath.scenario import load_scene  # noqa: E402
 from sarpath.sim import GroundTruth  # noqa: E402
 
 from helpers import caged_goal_scene, wall_scene  # noqa: E402
-
-#: the keys of the core planners' stats, which OMPL's plans must have too
-CORE_STATS = {"samples_drawn", "samples_kept", "nodes", "edges_tried", "edges_kept",
-              "sampling_s", "roadmap_s", "search_s", "total_s"}
-
 
 @pytest.fixture(scope="module")
 def wall():
@@ -37,19 +32,19 @@ def test_each_planner_finds_an_exact_free_path(planner, simplify, wall):
     scene, truth, grid = wall
     params = planner_params(f"ompl:{planner}", overrides={"simplify": simplify})
     plan = params.build(seed=3).plan(list(scene.start), list(scene.goal), grid)
-    assert plan["ok"], plan.get("reason")
-    path = plan["path"]
+    assert plan.ok, plan.reason
+    path = plan.path
     assert path.shape[1] == 3 and len(path) >= 3  # the wall forces a detour
     assert np.array_equal(path[0], scene.start) and np.array_equal(path[-1], scene.goal)
     # Judged on the true obstacles by the exact checker, not by OMPL.
     assert truth.segments_free(path[:-1], path[1:]).all()
-    assert plan["length"] == pytest.approx(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-    assert plan["length"] > 16.0
-    stats = plan["stats"]
-    assert CORE_STATS <= set(stats)
-    assert stats["nodes"] >= 2 and 0 < stats["edges_kept"] <= stats["edges_tried"]
-    assert stats["samples_kept"] <= stats["samples_drawn"]
-    assert stats["total_s"] >= stats["roadmap_s"] > 0
+    assert plan.length == pytest.approx(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    assert plan.length > 16.0
+    stats = plan.stats
+    assert isinstance(stats, PlanStats)
+    assert stats.nodes >= 2 and 0 < stats.edges_kept <= stats.edges_tried
+    assert stats.samples_kept <= stats.samples_drawn
+    assert stats.total_s >= stats.roadmap_s > 0
 
 
 def test_no_path_is_a_failure_with_a_reason():
@@ -57,9 +52,9 @@ def test_no_path_is_a_failure_with_a_reason():
     grid = ground_truth_grid(GroundTruth.of(scene))
     plan = planner_params("ompl:RRTConnect", overrides={"time_limit": 0.05}).build(0).plan(
         list(scene.start), list(scene.goal), grid)
-    assert not plan["ok"] and "path" not in plan
-    assert "OMPL RRTConnect: no exact solution in 0.05 s" in plan["reason"]
-    assert plan["stats"]["edges_tried"] > plan["stats"]["edges_kept"]
+    assert not plan.ok and plan.path is None
+    assert "OMPL RRTConnect: no exact solution in 0.05 s" in plan.reason
+    assert plan.stats.edges_tried > plan.stats.edges_kept
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -67,7 +62,7 @@ def test_flies_the_demo_to_the_goal_without_collision(seed):
     scene = load_scene("demo")
     r = fly(scene, "ompl:RRTConnect", seed=seed, map_mode="ground_truth")
     assert r.success and r.reason == "goal reached", r.reason
-    assert r.planner == "ompl:RRTConnect" and r.params["planner"] == "RRTConnect"
+    assert r.planner == "ompl:RRTConnect" and r.params["time_limit"] == 0.1
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
     assert r.min_clearance_m > 0
 
@@ -96,26 +91,26 @@ def test_same_seed_same_flight(planner, params):
 
 def test_names_and_spellings():
     p = planner_params("ompl:RRT*", overrides={"time_limit": "0.05", "simplify": "false", "range": "none"})
-    assert isinstance(p, OmplParams) and p.planner == "RRTstar" and p.name == "ompl:RRTstar"
+    assert isinstance(p, OmplParams) and p.ompl_planner == "RRTstar" and p.name == "ompl:RRTstar"
     assert p.time_limit == 0.05 and p.simplify is False and p.range is None
     assert p.title == "OMPL RRTstar"
     assert ("OMPL planner", "RRTstar") in p.table() and ("Range (m)", "-") in p.table()
-    assert planner_params("ompl:PRM*").planner == "PRMstar"
-    assert planner_params("ompl:BIT*").planner == "BITstar"
+    assert planner_params("ompl:PRM*").ompl_planner == "PRMstar"
+    assert planner_params("ompl:BIT*").ompl_planner == "BITstar"
     assert planner_params("ompl:RRTConnect", {"range": 2.0}).range == 2.0  # a scene's preset
 
 
 @pytest.mark.parametrize("name, overrides, message", [
-    ("ompl:FMT", {}, r"unknown OMPL planner 'FMT'; OMPL planners: PRM, PRMstar, RRTConnect, RRTstar, BITstar"),
-    ("ompl:", {}, "unknown OMPL planner ''"),
-    ("astar", {}, r"unknown planner 'astar'; known planners: gprm, pprm, prm, and OMPL's as ompl:<planner>"),
+    ("ompl:FMT", {}, r"unknown planner 'ompl:FMT'; known planners: prm, gprm, pprm, .*ompl:RRTConnect"),
+    ("ompl:", {}, "unknown planner 'ompl:'"),
+    ("astar*", {}, r"unknown planner 'astar\*'; known planners: prm, gprm, pprm"),
     ("ompl:RRTConnect", {"time_limit": "0"}, r"ompl:RRTConnect.time_limit: .*greater than 0, got '0'"),
     ("ompl:RRTConnect", {"time_limit": "nan"}, r"ompl:RRTConnect.time_limit"),
     ("ompl:RRTConnect", {"time_limit": "3600"}, r"ompl:RRTConnect.time_limit: .*less than or equal to 60"),
     ("ompl:RRTConnect", {"range": "-1"}, r"ompl:RRTConnect.range"),
     ("ompl:BITstar", {"range": "2"}, "(?i)range applies to RRTConnect and RRTstar only, not BITstar"),
     ("ompl:RRTConnect", {"n_samples": "100"}, r"ompl:RRTConnect: unknown parameter 'n_samples' \(known: .*time_limit"),
-    ("ompl:RRTConnect", {"planner": "PRM"}, "chosen by the name ompl:<planner>, not by a parameter"),
+    ("ompl:RRTConnect", {"planner": "PRM"}, r"ompl:RRTConnect: unknown parameter 'planner'"),
 ])
 def test_bad_names_and_parameters(name, overrides, message):
     with pytest.raises(ParameterError, match=message):
@@ -136,4 +131,4 @@ def test_cli_runs_an_ompl_planner():
     assert r.exit_code == 0, r.output
     assert "OMPL RRTConnect" in r.output and "goal reached" in r.output and "Time per plan (s)" in r.output
     r = runner.invoke(app, ["run", "demo", "--planner", "ompl:FMT"])
-    assert r.exit_code == 2 and "unknown OMPL planner 'FMT'" in r.output
+    assert r.exit_code == 2 and "unknown planner 'ompl:FMT'" in r.output

@@ -5,7 +5,8 @@ import pytest
 
 from sarpath import fly
 from sarpath.mapping import ground_truth_grid
-from sarpath.planning import GprmParams, ParameterError, PprmParams, planner_params
+from sarpath.planners import ParameterError, planner_params
+from sarpath.planners.thesis import GprmParams, PprmParams
 from sarpath.sim import GroundTruth
 
 from helpers import wall_scene
@@ -32,27 +33,27 @@ def test_gprm_plans_inside_its_grid(wall):
     scene, _, grid = wall
     params = GprmParams(grid_cells=(6, 8), samples_per_cell=2, k_neighbours=10)
     plan = params.build(0).plan(list(scene.start), list(scene.goal), grid)
-    assert plan["ok"]
-    assert plan["stats"]["samples_drawn"] == 6 * 8 * 2
+    assert plan.ok
+    assert plan.stats.samples_drawn == 6 * 8 * 2
     # All waypoints but the goal lie in the 6 x 8 m grid around the start.
-    inner = plan["path"][:-1]
+    inner = plan.path[:-1]
     assert np.all(np.abs(inner[:, 0] - scene.start[0]) <= 3.0 + 1e-9)
     assert np.all(np.abs(inner[:, 1] - scene.start[1]) <= 4.0 + 1e-9)
-    assert np.allclose(plan["path"][-1], scene.goal)
+    assert np.allclose(plan.path[-1], scene.goal)
 
 
 def test_pprm_reports_its_particles(wall):
     scene, _, _ = wall
     r = fly(scene, "pprm", {"initial_samples": 150, "k_neighbours": 10, "accept_probability": 0.25}, seed=1)
     assert r.success
-    first = r.log[0].pprm
+    first = r.log[0].details
     assert first["resampled"] and first["paths_found"] == 2
     assert first["weights"][0] >= first["weights"][1]
     assert sum(first["weights"]) == pytest.approx(1.0)
     # Later iterations reuse what the previous one carried, unless resampled.
     for prev, cur in zip(r.log, r.log[1:]):
-        if prev.pprm["particles_carried"] >= 1 and not cur.pprm["resampled"]:
-            assert cur.stats["samples_drawn"] <= prev.pprm["particles_carried"]
+        if prev.details["particles_carried"] >= 1 and not cur.details["resampled"]:
+            assert cur.stats.samples_drawn <= prev.details["particles_carried"]
 
 
 @pytest.mark.parametrize(

@@ -74,7 +74,7 @@ def error_of(tmp_path: Path, data, name="scene.yaml") -> str:
 
 
 def test_builtin_dir_points_at_repo_scenarios():
-    assert builtin_dir() == Path(scenario.__file__).parent / "scenarios"
+    assert builtin_dir() == Path(scenario.__file__).parent.parent / "scenarios"
     assert (builtin_dir() / "demo.yaml").resolve() == (SCENARIOS / "demo.yaml").resolve()
 
 
@@ -413,7 +413,7 @@ def test_geometry_cached_and_meshes_loaded_once(tmp_path, monkeypatch):
     calls = []
     real = trimesh.load
     monkeypatch.setattr(trimesh, "load", lambda *a, **k: calls.append(a) or real(*a, **k))
-    scenario._load_mesh_cached.cache_clear()
+    scenario.schema._load_mesh_cached.cache_clear()
     p = write(tmp_path, minimal(obstacles=[{"type": "mesh", "file": "tetra.obj"}] * 2))
     s = load_scene(p)
     g = s.obstacle_geometry()
@@ -478,15 +478,12 @@ def test_dump_roundtrip_property(tmp_path_factory, boxes, description):
 # ------------------------------------------------------------------- hygiene
 
 
-@pytest.mark.parametrize("module", ["scenario.py", "viz.py"])
+@pytest.mark.parametrize("module", ["sarpath.scenario", "sarpath.viz"])
 def test_no_core_import(module):
-    src = (Path(scenario.__file__).parent / module).read_text()
-    for node in ast.walk(ast.parse(src)):
-        if isinstance(node, ast.ImportFrom):
-            assert "_core" not in (node.module or "").split(".")
-            assert all(a.name != "_core" for a in node.names)
-        if isinstance(node, ast.Import):
-            assert all("_core" not in a.name.split(".") for a in node.names)
+    """Reading and drawing scenes does not load the compiled core."""
+    code = f"import sys, {module}; print(sorted(m for m in sys.modules if m.startswith('sarpath._core')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 # ------------------------------------------------- map, reference length, survey, faces

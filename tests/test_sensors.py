@@ -8,16 +8,8 @@ import pytest
 from pydantic import ValidationError
 
 from sarpath import _core
-from sarpath.perception import (
-    HokuyoParams,
-    Lidar3dParams,
-    Mount,
-    PoseNoise,
-    Scanner,
-    SensorSpec,
-    make_sensor,
-    ray_scene,
-)
+from sarpath.perception import Scanner, make_sensor, ray_scene
+from sarpath.scenario.sensors import HokuyoParams, Lidar3dParams, Mount, PoseNoise, SensorSpec
 from sarpath.scenario import parse_scene, rpy_to_matrix
 from sarpath.sim import GroundTruth
 

@@ -5,23 +5,43 @@ Quick start::
     import sarpath
     result = sarpath.fly("demo", planner="prm", seed=1)
     print(result.success, result.distance_m, result.mean_planning_time_s)
+
+The names below are loaded on first use, so that importing one layer (say
+``sarpath.scenario``) does not load the others or the compiled core.
 """
 
-from sarpath.loop import FlightResult, LoopLimits, fly
-from sarpath.planning import GprmParams, ParameterError, PprmParams, PrmParams, planner_params
-from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
+from importlib import import_module
+from typing import Any
 
-__all__ = [
-    "FlightResult",
-    "GprmParams",
-    "LoopLimits",
-    "ParameterError",
-    "PprmParams",
-    "PrmParams",
-    "Scene",
-    "SceneError",
-    "builtin_scenes",
-    "fly",
-    "load_scene",
-    "planner_params",
-]
+_EXPORTS = {
+    "FlightResult": "sarpath.loop",
+    "LoopLimits": "sarpath.loop",
+    "fly": "sarpath.loop",
+    "GprmParams": "sarpath.planners.thesis",
+    "PprmParams": "sarpath.planners.thesis",
+    "PrmParams": "sarpath.planners.thesis",
+    "ParameterError": "sarpath.planners.base",
+    "PlanResult": "sarpath.planners.base",
+    "planner_params": "sarpath.planners.registry",
+    "planners": "sarpath.planners.registry",
+    "register": "sarpath.planners.registry",
+    "Scene": "sarpath.scenario",
+    "SceneError": "sarpath.scenario",
+    "builtin_scenes": "sarpath.scenario",
+    "load_scene": "sarpath.scenario",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sarpath' has no attribute {name!r}")
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -9,8 +9,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from sarpath.ompl_peer import OMPL_PLANNERS
-from sarpath.planning import ParameterError, parse_assignments, planner_params, PLANNERS
+from sarpath.planners import ParameterError, parse_assignments, planner_params
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -55,8 +54,7 @@ def _sensing_rows(result) -> list[tuple[str, str]]:
 @app.command()
 def run(
     scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
-    planner: str = typer.Option("prm", help=f"planner: {', '.join(PLANNERS)}, or OMPL's as ompl:<planner> "
-                                            f"({', '.join(OMPL_PLANNERS)})"),
+    planner: str = typer.Option("prm", help="planner name (`sarpath planners` lists them)"),
     seed: int = typer.Option(0, help="random seed; the run is reproducible from it"),
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
@@ -194,7 +192,8 @@ def clusters(
     """Fly the scene's survey path with the laser into OctoMap, cluster the
     occupied voxels into faces (thesis ch. 5), and score the clusters against
     the scene's ground-truth faces."""
-    from sarpath.clustering import METHODS, ClusterParamError, cluster, score_faces, survey_map
+    from sarpath.clustering import METHODS, ClusterParamError, cluster, score_faces
+    from sarpath.mapping import survey_map
 
     methods = METHODS if method == "both" else (method,)
     try:

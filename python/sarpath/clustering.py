@@ -14,9 +14,9 @@ axis-aligned and of its oriented bounding box):
 ``cluster_boxes(clusters)`` turns the oriented boxes into the arrays of
 ``_core.Obstacles``; ``cluster_rectangles`` cuts each cluster into boxes
 that cover only its voxels. ``score_faces`` compares clusters with a scene's
-ground-truth ``faces``; ``survey_map`` builds the map those are computed on by
-flying the scene's ``survey`` path with the simulated laser into OctoMap.
-See ``docs/clustering.md``.
+ground-truth ``faces``; :func:`sarpath.mapping.survey_map` builds the map
+those are computed on by flying the scene's ``survey`` path with the
+simulated laser. See ``docs/clustering.md``.
 """
 
 from __future__ import annotations
@@ -177,33 +177,6 @@ def cluster_rectangles(points: Any, clusters: Clusters, cell: float, bridge: int
         raise ValueError(f"points and clusters differ: {len(p)} points, {len(clusters.labels)} labels")
     return _core.face_rectangles(p, np.ascontiguousarray(clusters.labels, dtype=np.int64),
                                  np.ascontiguousarray(clusters.obb_axes, dtype=np.float64), cell, bridge, slack)
-
-
-# ---- the map to cluster: the scene's survey flight ------------------------------
-
-
-def survey_map(scene, step: float = 0.25, seed: int = 0) -> np.ndarray:
-    """Occupied voxel centres after flying ``scene.survey`` with the scene's
-    laser (Hokuyo by default), heading along the path, one scan every
-    ``step`` metres, every scan into OctoMap (:class:`OctoMapper`)."""
-    from sarpath.mapping import OctoMapper
-    from sarpath.perception import Scanner
-    from sarpath.sim import GroundTruth
-
-    if not scene.survey:
-        raise ValueError(f"scene {scene.name!r} has no survey path")
-    truth = GroundTruth.of(scene)
-    sensor = getattr(scene, "sensor", None)
-    scanner = Scanner(truth, sensor, seed=seed)
-    mapper = OctoMapper(scene)
-    way = np.asarray(scene.survey, dtype=np.float64)
-    for a, b in zip(way[:-1], way[1:]):
-        seg = b - a
-        length = float(np.linalg.norm(seg))
-        yaw = float(np.degrees(np.arctan2(seg[1], seg[0])))
-        for s in np.arange(0.0, length, step):
-            mapper.insert(scanner.scan(a + seg * (s / length), yaw))
-    return mapper.occupied_centres()
 
 
 # ---- scoring against ground-truth faces -------------------------------------------

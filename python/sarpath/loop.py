@@ -17,7 +17,7 @@ import numpy as np
 
 from sarpath.mapping import OctoMapper, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
-from sarpath.planning import ParameterError, PlannerParams, check_seed, planner_params
+from sarpath.planners import ParameterError, PlannerParams, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 
@@ -44,10 +44,10 @@ class Iteration:
     waypoint: list[float] | None
     planning_time_s: float
     path_length: float | None
-    stats: dict[str, Any]
+    stats: PlanStats
     reason: str | None = None
-    #: PPRM only: particles used, paths found, weights, resampled, carried
-    pprm: dict[str, Any] | None = None
+    #: what the planner adds (PPRM: particles used, paths found, weights, resampled, carried)
+    details: dict[str, Any] | None = None
     #: ray casting and map updates of this iteration's scans (0 on a known map)
     sensing_s: float = 0.0
     mapping_s: float = 0.0
@@ -129,6 +129,12 @@ class FlightResult:
         path = Path(path)
         path.write_text(json.dumps(self.to_dict(), indent=1))
         return path
+
+
+def check_seed(seed: int) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ParameterError(f"seed must be an integer in [0, 2^64), got {seed!r}")
+    return int(seed)
 
 
 def fly(
@@ -275,24 +281,24 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         plan = core_planner.plan(position.tolist(), goal.tolist(), planning_world)
         dt = time.perf_counter() - t
         times.append(dt)
-        if not plan["ok"]:
-            log.append(Iteration(position.tolist(), False, None, dt, None, plan["stats"], plan["reason"],
-                                 pprm=plan.get("pprm"), sensing_s=sensing_s, mapping_s=mapping_s,
+        if not plan.ok:
+            log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
+                                 details=plan.details, sensing_s=sensing_s, mapping_s=mapping_s,
                                  clustering_s=clustering_s,
                                  scans=int(world.mode == "sensor")))
             failures_in_a_row += 1
             if failures_in_a_row >= limits.max_consecutive_failures:
-                reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan['reason']})"
+                reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan.reason})"
                 break
             # A fixed laser does not see behind it: turn to look around.
             heading += 90.0
             continue
         failures_in_a_row = 0
-        waypoint = plan["path"][1]
+        waypoint = plan.path[1]
         heading = _heading(position, waypoint, heading)
         reached, flown = world.fly(position, waypoint, heading)
-        log.append(Iteration(position.tolist(), True, reached.tolist(), dt, plan["length"], plan["stats"],
-                             pprm=plan.get("pprm"), sensing_s=sensing_s + flown.sensing_s,
+        log.append(Iteration(position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
+                             details=plan.details, sensing_s=sensing_s + flown.sensing_s,
                              mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s, scans=flown.scans + (world.mode == "sensor"),
                              stopped_short=flown.stopped_short))
         gap = _gap(truth, scene, position, reached)

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from sarpath import _core
-from sarpath.perception import Scan
+from sarpath.clustering import cluster, cluster_boxes, cluster_rectangles
+from sarpath.perception import Scan, Scanner
 from sarpath.scenario import Scene
 from sarpath.sim import GroundTruth
 
@@ -103,6 +104,29 @@ class OctoMapper:
         return (self.grid.occupied_lattice() + 0.5) * self.resolution
 
 
+# ---- the scene's survey flight, the map its clustering is scored on -------------
+
+
+def survey_map(scene, step: float = 0.25, seed: int = 0) -> np.ndarray:
+    """Occupied voxel centres after flying ``scene.survey`` with the scene's
+    laser (Hokuyo by default), heading along the path, one scan every
+    ``step`` metres, every scan into OctoMap (:class:`OctoMapper`)."""
+    if not scene.survey:
+        raise ValueError(f"scene {scene.name!r} has no survey path")
+    truth = GroundTruth.of(scene)
+    sensor = getattr(scene, "sensor", None)
+    scanner = Scanner(truth, sensor, seed=seed)
+    mapper = OctoMapper(scene)
+    way = np.asarray(scene.survey, dtype=np.float64)
+    for a, b in zip(way[:-1], way[1:]):
+        seg = b - a
+        length = float(np.linalg.norm(seg))
+        yaw = float(np.degrees(np.arctan2(seg[1], seg[0])))
+        for s in np.arange(0.0, length, step):
+            mapper.insert(scanner.scan(a + seg * (s / length), yaw))
+    return mapper.occupied_centres()
+
+
 def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: str = "drop",
                  pad: float = 0.0) -> _core.VoxelGrid:
     """The thesis' pipeline: occupied voxel centres -> clusters (one per
@@ -112,8 +136,6 @@ def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: st
     rectangles of its face frame that cover its voxels. ``small="voxels"``
     keeps the voxels of the clusters dropped by ``min_points`` as obstacles.
     ``pad`` (m) grows every box."""
-    from sarpath.clustering import cluster, cluster_boxes, cluster_rectangles
-
     res = scene.grid.resolution
     cl = cluster(occupied, method="thesis")
     if fit == "box":

@@ -28,6 +28,8 @@ pub trait CollisionWorld: Sync {
     /// Like `segment_free`, but obstacles count only inside `area` (GPRM's
     /// grid area); the parts of the segment outside it are treated as free.
     fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool;
+    /// The voxel lattice behind the answers, for planners that search it.
+    fn voxels(&self) -> &VoxelGrid;
 }
 
 #[derive(Clone, Debug)]
@@ -280,6 +282,10 @@ impl VoxelGrid {
 impl CollisionWorld for VoxelGrid {
     fn bounds(&self) -> Aabb {
         self.bounds
+    }
+
+    fn voxels(&self) -> &VoxelGrid {
+        self
     }
 
     fn point_free(&self, p: Vec3) -> bool {

@@ -418,6 +418,9 @@ impl CollisionWorld for SensorGrid {
     fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
         self.grid.segment_free_within(a, b, area)
     }
+    fn voxels(&self) -> &VoxelGrid {
+        &self.grid
+    }
 }
 
 #[cfg(test)]

@@ -38,3 +38,33 @@ pub fn points_out<'py>(py: Python<'py>, pts: &[Vec3]) -> Bound<'py, PyArray2<f64
     let flat: Vec<f64> = pts.iter().flat_map(|p| p.to_array()).collect();
     Array2::from_shape_vec((pts.len(), 3), flat).expect("n x 3").into_pyarray(py)
 }
+
+/// A JSON value as the Python object `json.loads` would give.
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::types::{PyList, PyNone};
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => PyNone::get(py).to_owned().into_any(),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(items) => {
+            let out = PyList::empty(py);
+            for x in items {
+                out.append(json_to_py(py, x)?)?;
+            }
+            out.into_any()
+        }
+        Value::Object(map) => {
+            let out = pyo3::types::PyDict::new(py);
+            for (k, x) in map {
+                out.set_item(k, json_to_py(py, x)?)?;
+            }
+            out.into_any()
+        }
+    })
+}

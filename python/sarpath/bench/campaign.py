@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sarpath.planning import ParameterError, planner_params
+from sarpath.planners import ParameterError, planner_params
 from sarpath.scenario import MAP_MODES, Scene, load_scene
 
 

@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from sarpath.planning import ParameterError
+from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
 console = Console()

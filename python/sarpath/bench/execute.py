@@ -39,7 +39,7 @@ def run_one(spec: RunSpec) -> Record:
     """Fly one run and return its record. A run that raises is recorded as
     failed with the error, so one broken run does not end a campaign."""
     from sarpath.loop import fly
-    from sarpath.planning import planner_params
+    from sarpath.planners import planner_params
     from sarpath.scenario import load_scene
     from sarpath.sim import GroundTruth
 
@@ -83,9 +83,9 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
         "distance_ratio": result.distance_ratio,
         "min_clearance_m": result.min_clearance_m if np.isfinite(result.min_clearance_m) else None,
         "collisions": collisions,
-        "samples_mean": _mean(s.get("samples_kept") for s in stats),
-        "nodes_mean": _mean(s.get("nodes") for s in stats),
-        "edges_mean": _mean(s.get("edges_kept") for s in stats),
+        "samples_mean": _mean(s.samples_kept for s in stats),
+        "nodes_mean": _mean(s.nodes for s in stats),
+        "edges_mean": _mean(s.edges_kept for s in stats),
         "wall_s": wall_s,
     }
     iterations = []
@@ -97,8 +97,8 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
             "planned": int(it.planned), "wx": w[0], "wy": w[1], "wz": w[2],
             "planning_s": it.planning_time_s, "sensing_s": it.sensing_s, "mapping_s": it.mapping_s,
             "clustering_s": it.clustering_s, "path_length": it.path_length,
-            "samples": it.stats.get("samples_kept"), "nodes": it.stats.get("nodes"),
-            "edges": it.stats.get("edges_kept"), "scans": it.scans,
+            "samples": it.stats.samples_kept, "nodes": it.stats.nodes,
+            "edges": it.stats.edges_kept, "scans": it.scans,
             "stopped_short": int(it.stopped_short), "reason": it.reason,
         })
     return {"run": run, "iterations": iterations}

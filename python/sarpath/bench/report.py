@@ -88,7 +88,7 @@ def _trajectory(store: Store, run_key: str) -> np.ndarray:
 
 
 def _config_rows(g: Group) -> list[tuple[str, str]]:
-    from sarpath.planning import ParameterError, planner_params
+    from sarpath.planners import ParameterError, planner_params
 
     try:
         return planner_params(g.planner, g.params).table()

@@ -5,13 +5,16 @@
 
 use std::time::Instant;
 
+use serde::Deserialize;
+
 use super::prm::connect_and_search;
-use super::{environment_area, require, secs, ParamError, PlanOutcome, PlanStats, Planner};
+use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct GprmParams {
     /// Cells along X and along Y (the thesis' `numG = (n, m)`).
     pub grid_cells: (usize, usize),
@@ -19,7 +22,9 @@ pub struct GprmParams {
     pub cell_size: f64,
     pub samples_per_cell: usize,
     pub k_neighbours: usize,
+    #[serde(deserialize_with = "null_is_infinite")]
     pub radius: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
 }
 
@@ -54,12 +59,16 @@ pub struct Gprm {
     rng: PlannerRng,
 }
 
-impl Gprm {
-    pub fn new(params: GprmParams, seed: u64) -> Result<Self, ParamError> {
+impl FromParams for Gprm {
+    type Params = GprmParams;
+
+    fn new(params: GprmParams, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         Ok(Self { params, rng: seeded(seed) })
     }
+}
 
+impl Gprm {
     /// The grid area `eG`: `n x m` cells centred on `centre` in X-Y, over
     /// the height of the flight area.
     pub fn grid_area(&self, centre: Vec3, flight_area: &Aabb) -> Aabb {

@@ -1,8 +1,15 @@
 //! Planners share one interface: plan from the current position to the goal
 //! on a collision world, return the path and per-phase statistics. A planner
 //! owns its random stream, so one flight is reproducible from its seed.
+//!
+//! Every native planner is built by name from its parameters in JSON
+//! ([`build`]): its parameter struct is declared once, with serde, and the
+//! planner is one line of [`REGISTRY`].
 
 use std::time::Instant;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
@@ -15,13 +22,15 @@ pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
 pub use prm::{Prm, PrmParams};
 
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PlanStats {
     pub samples_drawn: usize,
     pub samples_kept: usize,
     pub nodes: usize,
     pub edges_tried: usize,
     pub edges_kept: usize,
+    /// Voxels a grid search took off its open list.
+    pub expanded: usize,
     pub sampling_s: f64,
     pub roadmap_s: f64,
     pub search_s: f64,
@@ -47,26 +56,68 @@ pub type PlanOutcome = Result<Plan, PlanFailure>;
 pub trait Planner: Send + Sync {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome;
 
-    /// PPRM's particle bookkeeping of the last iteration.
-    fn pprm_stats(&self) -> Option<&PprmStats> {
+    /// What this planner did in its last iteration beyond the common
+    /// statistics (PPRM's particles), for the iteration log.
+    fn details(&self) -> Option<serde_json::Value> {
         None
     }
+}
+
+/// A planner the registry builds from its parameters.
+pub trait FromParams: Planner + Sized + 'static {
+    /// Deserialised with unknown fields refused and missing ones at their
+    /// defaults, then validated by `new`.
+    type Params: DeserializeOwned;
+
+    fn new(params: Self::Params, seed: u64) -> Result<Self, ParamError>;
 }
 
 #[derive(Debug, thiserror::Error)]
 #[error("{field}: {reason}, got {value}")]
 pub struct ParamError {
-    pub field: &'static str,
+    pub field: String,
     pub value: String,
-    pub reason: &'static str,
+    pub reason: String,
 }
 
-pub(crate) fn require(ok: bool, field: &'static str, value: impl ToString, reason: &'static str) -> Result<(), ParamError> {
+pub(crate) fn require(ok: bool, field: &str, value: impl ToString, reason: &str) -> Result<(), ParamError> {
     if ok {
         Ok(())
     } else {
-        Err(ParamError { field, value: value.to_string(), reason })
+        Err(ParamError { field: field.into(), value: value.to_string(), reason: reason.into() })
     }
+}
+
+type Builder = fn(&str, u64) -> Result<Box<dyn Planner>, ParamError>;
+
+fn build_as<P: FromParams>(params: &str, seed: u64) -> Result<Box<dyn Planner>, ParamError> {
+    let parsed: P::Params = serde_json::from_str(params).map_err(|e| ParamError {
+        field: "parameters".into(),
+        value: params.into(),
+        reason: e.to_string(),
+    })?;
+    Ok(Box::new(P::new(parsed, seed)?))
+}
+
+/// Every native planner, by the name scene files and the command line use.
+pub const REGISTRY: &[(&str, Builder)] = &[
+    ("prm", build_as::<Prm>),
+    ("gprm", build_as::<Gprm>),
+    ("pprm", build_as::<Pprm>),
+];
+
+/// The planner `name` with parameters `params` (a JSON object) and `seed`.
+pub fn build(name: &str, params: &str, seed: u64) -> Result<Box<dyn Planner>, ParamError> {
+    let Some((_, make)) = REGISTRY.iter().find(|(n, _)| *n == name) else {
+        let known: Vec<&str> = REGISTRY.iter().map(|(n, _)| *n).collect();
+        return Err(ParamError { field: "planner".into(), value: name.into(), reason: format!("unknown; known: {}", known.join(", ")) });
+    };
+    make(params, seed)
+}
+
+/// `null` in the parameters means no limit: infinity.
+pub(crate) fn null_is_infinite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// The thesis' `Environment_area(x_init, x_goal)`: the box spanned by start
@@ -78,4 +129,21 @@ pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> 
 /// Seconds since `t`, for phase timings.
 pub(crate) fn secs(t: Instant) -> f64 {
     t.elapsed().as_secs_f64()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_by_name_with_defaults_and_nulls() {
+        assert!(build("prm", "{}", 0).is_ok());
+        assert!(build("gprm", r#"{"grid_cells": [6, 8], "radius": null}"#, 0).is_ok());
+        let e = build("prm", r#"{"n_sample": 5}"#, 0).err().unwrap().to_string();
+        assert!(e.contains("unknown field `n_sample`"), "{e}");
+        let e = build("prm", r#"{"k_neighbours": 0}"#, 0).err().unwrap().to_string();
+        assert_eq!(e, "k_neighbours: must be at least 1, got 0");
+        let e = build("nope", "{}", 0).err().unwrap().to_string();
+        assert!(e.starts_with("planner: unknown; known: prm, gprm, pprm"), "{e}");
+    }
 }

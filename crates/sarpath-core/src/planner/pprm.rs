@@ -9,15 +9,18 @@
 
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
+
 use rand_distr::{Distribution, Normal};
 
-use super::{environment_area, require, secs, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PprmParams {
     /// `nS_init`: uniform particles on the first iteration and on resampling.
     pub initial_samples: usize,
@@ -30,7 +33,9 @@ pub struct PprmParams {
     /// Standard deviation (m) of a Gaussian jitter of carried particles;
     /// 0 keeps them as they are (the thesis).
     pub jitter: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
     pub radius: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
 }
 
@@ -67,7 +72,7 @@ impl PprmParams {
 }
 
 /// What one PPRM iteration did, beyond the common statistics.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PprmStats {
     /// Particles the roadmap was built on (after the obstacle filter).
     pub particles_used: usize,
@@ -101,12 +106,16 @@ pub struct Pprm {
     pub last: PprmStats,
 }
 
-impl Pprm {
-    pub fn new(params: PprmParams, seed: u64) -> Result<Self, ParamError> {
+impl FromParams for Pprm {
+    type Params = PprmParams;
+
+    fn new(params: PprmParams, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         Ok(Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default() })
     }
+}
 
+impl Pprm {
     pub fn particles(&self) -> &[Vec3] {
         &self.particles
     }
@@ -215,8 +224,8 @@ impl Planner for Pprm {
         outcome
     }
 
-    fn pprm_stats(&self) -> Option<&PprmStats> {
-        Some(&self.last)
+    fn details(&self) -> Option<serde_json::Value> {
+        serde_json::to_value(&self.last).ok()
     }
 }
 

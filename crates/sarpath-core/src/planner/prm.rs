@@ -4,19 +4,24 @@
 
 use std::time::Instant;
 
-use super::{environment_area, require, secs, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use serde::Deserialize;
+
+use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PrmParams {
     pub n_samples: usize,
     pub k_neighbours: usize,
     /// Longest edge considered; `f64::INFINITY` for none.
+    #[serde(deserialize_with = "null_is_infinite")]
     pub radius: f64,
     /// Growth of the start-goal box; `f64::INFINITY` covers the volume.
+    #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
 }
 
@@ -40,8 +45,10 @@ pub struct Prm {
     rng: PlannerRng,
 }
 
-impl Prm {
-    pub fn new(params: PrmParams, seed: u64) -> Result<Self, ParamError> {
+impl FromParams for Prm {
+    type Params = PrmParams;
+
+    fn new(params: PrmParams, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         Ok(Self { params, rng: seeded(seed) })
     }

@@ -1,24 +1,12 @@
-"""Scene files: model, loading, validation and world-frame obstacle geometry.
+"""The scene model: flight volume, vehicle, start and goal, obstacles (axis-
+aligned boxes, oriented boxes and triangle meshes), what the planners plan
+on (``map``, with an OctoMap file), the sensor and mapping settings, a
+reference path length, a survey flight and ground-truth faces; validated
+with messages that name the field and the offending value.
 
-A scene is a YAML file describing the flight volume, the vehicle, start and
-goal, and the obstacles (axis-aligned boxes, oriented boxes and triangle
-meshes), optionally what the planners plan on (``map``, with an OctoMap
-file), a reference path length, a survey flight and ground-truth faces.
-See ``docs/scenes.md`` for the file format.
-
-Typical use::
-
-    from sarpath.scenario import load_scene
-    scene = load_scene("demo")                  # built-in scene by name
-    scene = load_scene("my_site/rubble.yaml")   # or a file
-    geo = scene.obstacle_geometry()              # numpy arrays for the core
-
-Every problem with a scene file is reported as a :class:`SceneError` whose
-message names the file, the field and the offending value.
-
-This module deliberately does not import the compiled core
-(``sarpath._core``); checks that need exact collision tests (start or goal
-inside an inflated obstacle) are done elsewhere.
+This module does not import the compiled core (``sarpath._core``); checks
+that need exact collision tests (start or goal inside an inflated obstacle)
+are done in :mod:`sarpath.sim`.
 """
 
 from __future__ import annotations
@@ -35,7 +23,6 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
-import yaml
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -48,7 +35,8 @@ from pydantic import (
     model_validator,
 )
 
-from sarpath._validation import (  # shared with sarpath.perception
+from sarpath.scenario.errors import SceneError
+from sarpath.scenario.fields import (
     err as _err,
     field_name as _field_name,
     fmt as _fmt,
@@ -57,52 +45,12 @@ from sarpath._validation import (  # shared with sarpath.perception
     positive as _positive_float,
     vec3,
 )
-from sarpath.perception import SensorSpec
+from sarpath.scenario.paths import data_root
+from sarpath.scenario.sensors import SENSOR_TYPES, SensorSpec
+from sarpath.scenario.yaml_io import dump_yaml
 
-SENSOR_TYPES = ("hokuyo", "lidar3d")
-
-__all__ = [
-    "SceneError",
-    "Scene",
-    "Bounds",
-    "Vehicle",
-    "Grid",
-    "BoxObstacle",
-    "OrientedBoxObstacle",
-    "MeshObstacle",
-    "Obstacle",
-    "ObstacleGeometry",
-    "MapSpec",
-    "Face",
-    "data_root",
-    "load_scene",
-    "parse_scene",
-    "builtin_dir",
-    "builtin_scenes",
-    "rpy_to_matrix",
-]
-
-SCENE_SUFFIXES = (".yaml", ".yml")
 MESH_SUFFIXES = (".obj", ".stl", ".ply")
 _NAME_RE = re.compile(r"^[a-z0-9_-]+$")
-
-
-class SceneError(ValueError):
-    """A scene file (or scene name) could not be loaded.
-
-    The message is plain words, one line per problem, each naming the file,
-    the field path (e.g. ``obstacles[2].size``) and the offending value.
-    ``file`` is the label of the file (or ``None``), ``problems`` the list of
-    individual problem lines without the file prefix.
-    """
-
-    def __init__(self, message: str, *, file: str | None = None, problems: list[str] | None = None):
-        self.file = file
-        self.problems = list(problems) if problems is not None else [message]
-        if file is not None:
-            message = "\n".join(f"{file}: {p}" for p in self.problems)
-        super().__init__(message)
-
 
 # --------------------------------------------------------------------------
 # value formatting and field validators
@@ -432,15 +380,6 @@ class MapSpec(BaseModel):
         if not isinstance(v, str) or not v.strip() or v.strip() == DATA_PREFIX:
             raise _err(f"octomap must be a path to an OctoMap file (e.g. data:maps/maze.bt), got {_fmt(v)}")
         return v
-
-
-def data_root() -> Path:
-    """Root of the large data files: ``$SARPATH_DATA`` or ``<repository>/../shared/data``."""
-    env = os.environ.get("SARPATH_DATA")
-    if env:
-        return Path(os.path.abspath(Path(env).expanduser()))
-    repo = Path(builtin_dir()).resolve().parent
-    return repo.parent / "shared" / "data"
 
 
 _PLANAR_TOL = 1e-3  # metres: largest distance of a face vertex from the face's plane
@@ -817,121 +756,6 @@ def _translate(e: ValidationError, label: str) -> SceneError:
     return SceneError("; ".join(problems), file=label, problems=problems)
 
 
-# --------------------------------------------------------------------------
-# YAML in and out
-# --------------------------------------------------------------------------
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that rejects duplicate keys instead of silently keeping the last."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: set[Any] = set()
-    for key_node, _ in node.value:
-        if key_node.tag == "tag:yaml.org,2002:merge":
-            continue
-        key = loader.construct_object(key_node, deep=True)
-        try:
-            dup = key in seen
-        except TypeError:
-            continue  # unhashable key: let the normal constructor complain
-        if dup:
-            raise yaml.constructor.ConstructorError(
-                "while constructing a mapping", node.start_mark, f"found duplicate key {key!r}", key_node.start_mark
-            )
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def _yaml_error(e: yaml.YAMLError, label: str) -> SceneError:
-    mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
-    problem = getattr(e, "problem", None) or str(e)
-    context = getattr(e, "context", None)
-    text = f"invalid YAML: {problem}"
-    if context:
-        text += f" ({context})"
-    if mark is not None:
-        text = f"line {mark.line + 1}, column {mark.column + 1}: {text}"
-    return SceneError(text, file=label)
-
-
-class _FlowList(list):
-    pass
-
-
-class _FlowDict(dict):
-    pass
-
-
-class _Dumper(yaml.SafeDumper):
-    pass
-
-
-_Dumper.add_representer(_FlowList, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True))
-_Dumper.add_representer(_FlowDict, lambda d, v: d.represent_mapping("tag:yaml.org,2002:map", v, flow_style=True))
-
-
-def _is_scalar(v: Any) -> bool:
-    return v is None or isinstance(v, (str, bool, int, float))
-
-
-def _flowify(v: Any) -> Any:
-    """Short lists and 'leaf' mappings in flow style, the rest in block style."""
-    if isinstance(v, (list, tuple)):
-        if all(_is_scalar(x) for x in v):
-            return _FlowList(v)
-        return [_flowify(x) for x in v]
-    if isinstance(v, dict):
-        items = {k: _flowify(x) for k, x in v.items()}
-        if items and all(_is_scalar(x) or isinstance(x, _FlowList) for x in items.values()):
-            return _FlowDict(items)
-        return items
-    return v
-
-
-def dump_yaml(data: dict[str, Any]) -> str:
-    """YAML text for a plain-data scene, in the style of the built-in files."""
-    return yaml.dump(_flowify(data), Dumper=_Dumper, sort_keys=False, width=200, allow_unicode=True)
-
-
-# --------------------------------------------------------------------------
-# loading
-# --------------------------------------------------------------------------
-
-
-def builtin_dir() -> Path:
-    """Folder of the built-in scenes."""
-    return Path(__file__).parent / "scenarios"
-
-
-def _builtin_files() -> dict[str, Path]:
-    d = builtin_dir()
-    if not d.is_dir():
-        return {}
-    files: dict[str, Path] = {}
-    for p in sorted(d.iterdir()):
-        if p.suffix.lower() in SCENE_SUFFIXES and p.is_file():
-            files.setdefault(p.stem, p)
-    return files
-
-
-def builtin_scenes() -> list[tuple[str, str]]:
-    """(name, description) of every built-in scene, sorted by name."""
-    out = []
-    for name, p in _builtin_files().items():
-        try:
-            data = yaml.safe_load(p.read_text(encoding="utf-8"))
-            desc = data.get("description", "") if isinstance(data, dict) else ""
-        except (OSError, yaml.YAMLError):
-            desc = ""
-        out.append((name, str(desc or "").strip()))
-    return sorted(out)
-
-
 def parse_scene(data: Any, *, base_dir: str | Path | None = None, label: str = "<scene>") -> Scene:
     """Validate already-parsed data (a mapping) into a :class:`Scene`.
 
@@ -949,44 +773,3 @@ def parse_scene(data: Any, *, base_dir: str | Path | None = None, label: str = "
         return Scene.model_validate(data, context=ctx)
     except ValidationError as e:
         raise _translate(e, label) from None
-
-
-def load_scene(source: str | Path) -> Scene:
-    """Load a scene from a .yaml/.yml file, or a built-in scene by name.
-
-    Raises :class:`SceneError` with a plain-words message on any problem.
-    """
-    text = os.fspath(source)
-    p = Path(text).expanduser()
-    builtins = _builtin_files()
-    looks_like_path = (
-        isinstance(source, Path) or p.suffix.lower() in SCENE_SUFFIXES or "/" in text or os.sep in text
-    )
-    if not looks_like_path:
-        if text in builtins:
-            p, label = builtins[text], builtins[text].name
-        elif p.is_file():
-            label = text
-        else:
-            names = ", ".join(builtins) or "(none found in " + str(builtin_dir()) + ")"
-            raise SceneError(
-                f"unknown scene {text!r}: it is not a .yaml file and not a built-in scene "
-                f"(built-in scenes: {names})"
-            )
-    else:
-        label = text
-    if not p.exists():
-        raise SceneError(f"scene file not found: {Path(os.path.abspath(p))}", file=label)
-    if p.is_dir():
-        raise SceneError(f"{Path(os.path.abspath(p))} is a folder, not a scene file", file=label)
-    try:
-        raw = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise SceneError(f"could not read the file: {e}", file=label) from None
-    try:
-        data = yaml.load(raw, Loader=_UniqueKeyLoader)
-    except yaml.YAMLError as e:
-        raise _yaml_error(e, label) from None
-    scene = parse_scene(data, base_dir=Path(os.path.abspath(p)).parent, label=label)
-    scene._source = Path(os.path.abspath(p))
-    return scene

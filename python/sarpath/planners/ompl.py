@@ -1,6 +1,6 @@
 """OMPL's planners as peers of PRM, GPRM and PPRM in the receding-horizon
 loop: `ompl:RRTConnect` plans on the same collision world, from the same
-positions, and answers with the same plan dict as the core's planners.
+positions, and answers with the same :class:`PlanResult` as the core's.
 
 OMPL checks states and motions through our world, one Python callback per
 check (OMPL's Python bindings cost): a state is valid when
@@ -20,9 +20,9 @@ from contextlib import contextmanager
 from typing import Any, ClassVar
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
-from sarpath.planning import ParameterError, PlannerParams
+from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
 
 #: the OMPL planners offered, by their OMPL class names
 OMPL_PLANNERS = ("PRM", "PRMstar", "RRTConnect", "RRTstar", "BITstar")
@@ -45,29 +45,22 @@ def _ompl():
     return base, geometric, util
 
 
-def ompl_planner(name: Any) -> str:
-    """The OMPL class name of planner `name` (`RRT*` -> `RRTstar`), or a
-    clear error for a planner not offered."""
-    name = _SPELLINGS.get(name, name)
-    if name not in OMPL_PLANNERS:
-        raise ParameterError(f"unknown OMPL planner {name!r}; OMPL planners: {', '.join(OMPL_PLANNERS)} "
-                             f"(also spelled {', '.join(_SPELLINGS)})")
-    return name
-
-
 class OmplParams(PlannerParams):
     """One of OMPL's geometric planners, named on the command line as
-    `ompl:<planner>` (e.g. `ompl:RRTConnect`, `ompl:RRT*`)."""
+    `ompl:<planner>` (e.g. `ompl:RRTConnect`, `ompl:RRT*`); one subclass
+    per planner, made by `_params_class`."""
 
+    kind: ClassVar[str] = "peer"
+    #: the OMPL class name
+    ompl_planner: ClassVar[str]
     table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
-        ("OMPL planner", "planner"),
+        ("OMPL planner", "ompl_planner"),
         ("Time per plan (s)", "time_limit"),
         ("Range (m)", "range"),
         ("First solution", "first_solution"),
         ("Simplify", "simplify"),
     )
 
-    planner: str = Field(description=f"OMPL planner: {', '.join(OMPL_PLANNERS)}")
     time_limit: float = Field(0.1, gt=0, le=60, allow_inf_nan=False,
                               description="seconds OMPL may plan per iteration")
     range: float | None = Field(None, gt=0, le=1000, allow_inf_nan=False,
@@ -78,23 +71,10 @@ class OmplParams(PlannerParams):
     simplify: bool = Field(True, description="shorten the path with OMPL's PathSimplifier; false = the "
                                              "planner's raw path, whose first waypoint is wherever the tree grew")
 
-    @property
-    def name(self) -> str:  # type: ignore[override]
-        return f"ompl:{self.planner}"
-
-    @property
-    def title(self) -> str:  # type: ignore[override]
-        return f"OMPL {self.planner}"
-
-    @field_validator("planner", mode="before")
-    @classmethod
-    def _known_planner(cls, v: Any) -> Any:
-        return ompl_planner(v)
-
     @model_validator(mode="after")
     def _range_applies(self) -> "OmplParams":
-        if self.range is not None and self.planner not in _WITH_RANGE:
-            raise ValueError(f"range applies to {' and '.join(_WITH_RANGE)} only, not {self.planner}")
+        if self.range is not None and self.ompl_planner not in _WITH_RANGE:
+            raise ValueError(f"range applies to {' and '.join(_WITH_RANGE)} only, not {self.ompl_planner}")
         return self
 
     def check_fits(self, scene) -> None:
@@ -115,7 +95,7 @@ class OmplPlanner:
         self.seed = seed
         self.plans = 0
 
-    def plan(self, start, goal, world) -> dict[str, Any]:
+    def plan(self, start, goal, world) -> PlanResult:
         started = time.perf_counter()
         checks = _Checks(world)
         try:
@@ -126,27 +106,18 @@ class OmplPlanner:
             # is kept with it.
             checks.world = None
         self.plans += 1
-        stats = {
-            # OMPL does not report its phases: the states and motions it
-            # checked through our world stand for samples and edges, and
-            # its solve, which builds and searches at once, for the roadmap.
-            "samples_drawn": checks.states,
-            "samples_kept": checks.valid_states,
-            "nodes": graph[0],
-            "edges_tried": checks.motions,
-            "edges_kept": checks.valid_motions,
-            "sampling_s": 0.0,
-            "roadmap_s": solve_s,
-            "search_s": 0.0,
-            "total_s": time.perf_counter() - started,
-            # beyond the core's keys: the edges of OMPL's graph (directed)
-            "edges": graph[1],
-        }
+        # OMPL does not report its phases: the states and motions it checked
+        # through our world stand for samples and edges, and its solve,
+        # which builds and searches at once, for the roadmap.
+        stats = PlanStats(samples_drawn=checks.states, samples_kept=checks.valid_states, nodes=graph[0],
+                          edges_tried=checks.motions, edges_kept=checks.valid_motions, roadmap_s=solve_s,
+                          total_s=time.perf_counter() - started)
+        # the edges of OMPL's graph (directed)
+        details = {"graph_edges": graph[1]}
         if points is None:
-            return {"ok": False, "reason": f"OMPL {self.params.planner}: no exact solution in "
-                                           f"{self.params.time_limit:g} s ({failure})", "stats": stats}
-        length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
-        return {"ok": True, "path": points, "length": length, "stats": stats}
+            return PlanResult.failed(f"OMPL {self.params.ompl_planner}: no exact solution in "
+                                     f"{self.params.time_limit:g} s ({failure})", stats, details)
+        return PlanResult.found(points, stats, details)
 
     def _solve(self, start, goal, checks: _Checks):
         """OMPL's path as an (N, 3) array or None, the solve time, the
@@ -164,7 +135,7 @@ class OmplPlanner:
             si.setup()
             pdef = ob.ProblemDefinition(si)
             pdef.setStartAndGoalStates(_state(space, start), _state(space, goal))
-            if self.params.planner in _OPTIMISING:
+            if self.params.ompl_planner in _OPTIMISING:
                 objective = ob.PathLengthOptimizationObjective(si)
                 if self.params.first_solution:
                     # Any path meets an infinite threshold: OMPL's own way
@@ -191,14 +162,14 @@ class OmplPlanner:
         """(vertices, edges) of the planner's graph. BIT*'s planner data
         leaks its whole graph in ompl 2.0.1 (about 1 MB a plan): for BIT*,
         its kept samples and free motions stand for them."""
-        if self.params.planner == "BITstar":
+        if self.params.ompl_planner == "BITstar":
             return checks.valid_states, checks.valid_motions
         data = ob.PlannerData(si)
         planner.getPlannerData(data)
         return data.numVertices(), data.numEdges()
 
     def _planner(self, og, si):
-        planner = getattr(og, self.params.planner)(si)
+        planner = getattr(og, self.params.ompl_planner)(si)
         if self.params.range is not None:
             planner.setRange(self.params.range)
         return planner
@@ -293,3 +264,20 @@ def _quiet(ou):
         yield
     finally:
         ou.setLogLevel(previous)
+
+
+def _params_class(planner: str) -> type[OmplParams]:
+    doc = {"PRM": "Kavraki et al.'s PRM, OMPL's implementation",
+           "PRMstar": "asymptotically optimal PRM* (Karaman & Frazzoli), OMPL's implementation",
+           "RRTConnect": "bidirectional RRT (Kuffner & LaValle), OMPL's implementation",
+           "RRTstar": "asymptotically optimal RRT* (Karaman & Frazzoli), OMPL's implementation",
+           "BITstar": "Batch Informed Trees (Gammell et al.), OMPL's implementation"}[planner]
+    return type(f"Ompl{planner}Params", (OmplParams,), {
+        "__module__": __name__, "__doc__": f"OMPL's {planner}.", "name": f"ompl:{planner}",
+        "title": f"OMPL {planner}", "summary": doc, "ompl_planner": planner,
+        "__annotations__": {"name": ClassVar[str], "title": ClassVar[str], "summary": ClassVar[str],
+                            "ompl_planner": ClassVar[str]}})
+
+
+#: registered through the `sarpath.planners` entry point; `ompl:RRT*` is `ompl:RRTstar`
+PLANNERS = [(_params_class(p), tuple(f"ompl:{k}" for k, v in _SPELLINGS.items() if v == p)) for p in OMPL_PLANNERS]

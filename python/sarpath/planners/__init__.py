@@ -1,0 +1,26 @@
+"""Planners: the thesis' PRM, GPRM and PPRM, native baselines and variants,
+OMPL's planners as peers, and any planner a package registers.
+
+* :mod:`~sarpath.planners.base`: the parameter object, :class:`PlanResult`,
+  the :class:`Planner` protocol;
+* :mod:`~sarpath.planners.registry`: planners by name (entry points);
+* :mod:`~sarpath.planners.native`: planners of the Rust core;
+* :mod:`~sarpath.planners.thesis`, :mod:`~sarpath.planners.ompl`: the planners.
+"""
+
+from sarpath.planners.base import KINDS, ParameterError, Planner, PlannerParams, PlanResult, PlanStats
+from sarpath.planners.registry import parse_assignments, planner_class, planner_params, planners, register
+
+__all__ = [
+    "KINDS",
+    "ParameterError",
+    "PlanResult",
+    "PlanStats",
+    "Planner",
+    "PlannerParams",
+    "parse_assignments",
+    "planner_class",
+    "planner_params",
+    "planners",
+    "register",
+]

@@ -1,0 +1,76 @@
+"""Scene files: the model, loading and validation, and the world-frame
+obstacle geometry the core needs.
+
+A scene is a YAML file describing the flight volume, the vehicle, start and
+goal, and the obstacles (axis-aligned boxes, oriented boxes and triangle
+meshes), optionally what the planners plan on (``map``, with an OctoMap
+file), the laser and the mapping settings, a reference path length, a
+survey flight and ground-truth faces. See ``docs/scenes.md`` for the format.
+
+Typical use::
+
+    from sarpath.scenario import load_scene
+    scene = load_scene("demo")                  # built-in scene by name
+    scene = load_scene("my_site/rubble.yaml")   # or a file
+    geo = scene.obstacle_geometry()              # numpy arrays for the core
+
+Every problem with a scene file is reported as a :class:`SceneError` whose
+message names the file, the field and the offending value. The package does
+not import the compiled core (``sarpath._core``).
+"""
+
+from sarpath.scenario.errors import SceneError
+from sarpath.scenario.load import SCENE_SUFFIXES, builtin_scenes, load_scene
+from sarpath.scenario.paths import builtin_dir, data_root
+from sarpath.scenario.schema import (
+    DATA_PREFIX,
+    MAP_MODES,
+    OBSTACLE_TYPES,
+    BoxObstacle,
+    Bounds,
+    Face,
+    Grid,
+    MapSpec,
+    MeshObstacle,
+    Obstacle,
+    ObstacleGeometry,
+    OctoMapSettings,
+    OrientedBoxObstacle,
+    Scene,
+    Vehicle,
+    parse_scene,
+    rpy_to_matrix,
+)
+from sarpath.scenario.sensors import SENSOR_TYPES, HokuyoParams, Lidar3dParams, SensorSpec
+from sarpath.scenario.yaml_io import dump_yaml
+
+__all__ = [
+    "DATA_PREFIX",
+    "MAP_MODES",
+    "OBSTACLE_TYPES",
+    "SCENE_SUFFIXES",
+    "SENSOR_TYPES",
+    "BoxObstacle",
+    "Bounds",
+    "Face",
+    "Grid",
+    "HokuyoParams",
+    "Lidar3dParams",
+    "MapSpec",
+    "MeshObstacle",
+    "Obstacle",
+    "ObstacleGeometry",
+    "OctoMapSettings",
+    "OrientedBoxObstacle",
+    "Scene",
+    "SceneError",
+    "SensorSpec",
+    "Vehicle",
+    "builtin_dir",
+    "builtin_scenes",
+    "data_root",
+    "dump_yaml",
+    "load_scene",
+    "parse_scene",
+    "rpy_to_matrix",
+]

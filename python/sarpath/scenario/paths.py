@@ -1,0 +1,20 @@
+"""Where scene files and large data live."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def builtin_dir() -> Path:
+    """Folder of the built-in scenes."""
+    return Path(__file__).parent.parent / "scenarios"
+
+
+def data_root() -> Path:
+    """Root of the large data files: ``$SARPATH_DATA`` or ``<repository>/../shared/data``."""
+    env = os.environ.get("SARPATH_DATA")
+    if env:
+        return Path(os.path.abspath(Path(env).expanduser()))
+    repo = Path(builtin_dir()).resolve().parent
+    return repo.parent / "shared" / "data"

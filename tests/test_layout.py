@@ -1,0 +1,101 @@
+"""The package's layers import one way: no module imports, at any depth
+(function-level imports included), a module that imports it back."""
+
+import ast
+from pathlib import Path
+
+import sarpath
+
+ROOT = Path(sarpath.__file__).parent
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _modules() -> dict[str, Path]:
+    return {_module_name(p): p for p in ROOT.rglob("*.py")}
+
+
+def _imports(path: Path, name: str, known: set[str]) -> set[str]:
+    """The sarpath modules `path` imports. `from a import b` is an import of
+    module `a.b` when that is a module, else of `a`; a package's own
+    `__init__` importing its submodules is how it re-exports them, not a
+    dependency of theirs, so edges into a package from inside it are left
+    out."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        targets = []
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
+            targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names]
+        for t in targets:
+            if t in known and t != name and not name.startswith(t + "."):
+                out.add(t)
+    return out
+
+
+def test_no_import_circles():
+    mods = _modules()
+    known = set(mods)
+    graph = {m: _imports(p, m, known) for m, p in mods.items()}
+    # A package's __init__ re-exports its submodules: importing the package
+    # stands for importing them, so follow it through its __init__.
+    cycles = []
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> None:
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph[m]):
+            if state.get(n) == 1:
+                cycles.append(stack[stack.index(n):] + [n])
+            elif n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+    assert not cycles, "import circles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def test_the_graph_sees_lazy_imports():
+    """The checker itself: a function-level import counts."""
+    mods = _modules()
+    assert "sarpath.mapping" in _imports(mods["sarpath.loop"], "sarpath.loop", set(mods))
+
+
+def test_core_stub_names_what_the_module_has():
+    """`_core.pyi` lists every class, method and function of the compiled
+    core and nothing else, so it cannot drift."""
+    from sarpath import _core
+
+    tree = ast.parse((ROOT / "_core.pyi").read_text())
+    stub = {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            stub[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and n.name != "__init__"}
+        elif isinstance(node, ast.FunctionDef):
+            stub[node.name] = None
+    real = {}
+    for name in dir(_core):
+        if name.startswith("_"):
+            continue
+        obj = getattr(_core, name)
+        if isinstance(obj, type):
+            real[name] = {m for m in vars(obj) if not m.startswith("_") or m == "__len__"}
+        elif callable(obj):
+            real[name] = None
+    assert stub == real

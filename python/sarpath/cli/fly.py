@@ -1,0 +1,139 @@
+"""`sarpath run`, `sarpath scenes`, `sarpath planners`: fly a scene, list
+what can be flown."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from sarpath.cli.common import console, fail
+from sarpath.planners import ParameterError, parse_assignments, planner_params
+from sarpath.scenario import SceneError, builtin_scenes, load_scene
+
+
+def summary_table(result, params) -> Table:
+    """One column laid out like the thesis' tables 6.3-6.5."""
+    table = Table(title=f"{result.scene}: {params.title}, seed {result.seed}", show_header=True)
+    table.add_column("")
+    table.add_column(params.title, justify="right")
+    rows = [
+        ("Mean planning time (s)", f"{result.mean_planning_time_s:.4f}"),
+        ("Total planning time (s)", f"{result.total_planning_time_s:.4f}"),
+        ("Iterations", str(result.iterations)),
+        *params.table(),
+        ("Distance flown (m)", f"{result.distance_m:.2f}"),
+        ("Distance / reference", "-" if result.distance_ratio is None else f"{result.distance_ratio:.3f}"),
+        ("Map", result.map_mode),
+        ("Min clearance (m)", "-" if result.min_clearance_m == float("inf") else f"{result.min_clearance_m:.3f}"),
+        *_sensing_rows(result),
+        ("Wall time (s)", f"{result.total_time_s:.3f}"),
+        ("Result", "goal reached" if result.success else f"FAILED: {result.reason}"),
+    ]
+    for label, value in rows:
+        table.add_row(label, value)
+    return table
+
+
+def _sensing_rows(result) -> list[tuple[str, str]]:
+    if result.map_mode != "sensor" or not result.scans:
+        return []
+    return [
+        ("Scans", str(result.scans)),
+        ("Sensing per scan (ms)", f"{1e3 * result.sensing_time_s / result.scans:.2f}"),
+        ("Mapping per scan (ms)", f"{1e3 * result.mapping_time_s / result.scans:.2f}"),
+    ]
+
+
+def run(
+    scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
+    planner: str = typer.Option("prm", help="planner name (`sarpath planners` lists them)"),
+    seed: int = typer.Option(0, help="random seed; the run is reproducible from it"),
+    set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
+    out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
+    map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
+    sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
+    save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
+) -> None:
+    """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
+    from sarpath.loop import fly
+    from sarpath.viz import plot_map, plot_trajectory
+
+    try:
+        loaded = load_scene(scene)
+        if sensor is not None:
+            loaded = loaded.replace(sensor={"type": sensor})
+        params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
+        if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
+            raise ValueError("--save-map needs a map built in flight: use --map sensor")
+        with console.status(f"flying {loaded.name} with {params.title}..."):
+            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode)
+    except (SceneError, ParameterError, ValueError) as e:
+        fail(e)
+    console.print(summary_table(result, params))
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        result.save_json(out / "result.json")
+        plot_trajectory(loaded, result.trajectory, out / "trajectory.png",
+                        title=f"{loaded.name}: {params.title}, seed {seed}, "
+                              f"{'reached' if result.success else 'failed'}")
+        console.print(f"wrote {out / 'result.json'} and {out / 'trajectory.png'}")
+        if result.mapper is not None:
+            plot_map(loaded, result.mapper.occupied_centres(), result.trajectory, out / "map.png")
+            console.print(f"wrote {out / 'map.png'}")
+    if save_map is not None and result.mapper is not None:
+        console.print(f"wrote {result.mapper.save(save_map)}")
+    if not result.success:
+        raise typer.Exit(1)
+
+
+def scenes() -> None:
+    """List the built-in scenes."""
+    table = Table(show_header=True)
+    table.add_column("scene")
+    table.add_column("description")
+    for name, description in builtin_scenes():
+        table.add_row(name, description)
+    from sarpath.scenegen import KINDS
+
+    table.add_row(" | ".join(KINDS),
+                  "Generated: `sarpath scene new --kind KIND --seed N [--size XxYxZ] -o FILE` writes a "
+                  "solvable random scene, the same file for the same seed")
+    console.print(table)
+
+
+def planners(
+    name: Optional[str] = typer.Argument(None, help="one planner: its parameters in full"),
+) -> None:
+    """List every planner (the thesis', baselines, variants, peers and
+    plug-ins) with its parameters and defaults."""
+    from sarpath.planners import PlannerParams, planner_class
+    from sarpath.planners import planners as registered
+
+    try:
+        chosen = {name: planner_class(name)} if name else registered()
+    except ParameterError as e:
+        fail(e)
+    common = set(PlannerParams.model_fields)
+    table = Table(show_header=True, show_lines=name is None)
+    table.add_column("planner")
+    table.add_column("kind")
+    table.add_column("idea")
+    table.add_column("parameters (default)")
+    for key, cls in chosen.items():
+        fields = [(f, info) for f, info in cls.model_fields.items() if name or f not in common]
+        shown = "\n".join(f"{f} = {_default(info)}" + (f": {info.description}" if name and info.description else "")
+                           for f, info in fields)
+        table.add_row(key, cls.kind, cls.summary or (cls.__doc__ or "").strip().split("\n")[0], shown)
+    console.print(table)
+
+
+def _default(info) -> str:
+    if info.is_required():
+        return "(required)"
+    v = info.default
+    if isinstance(v, (tuple, list)):
+        return "x".join(str(x) for x in v)
+    return "none" if v is None else str(v)

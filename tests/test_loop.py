@@ -1,14 +1,30 @@
 import math
+from typing import ClassVar
 
 import numpy as np
 import pytest
 
 from sarpath import LoopLimits, fly
-from sarpath.planners import ParameterError
-from sarpath.scenario import SceneError
+from sarpath.planners import ParameterError, PlannerParams, PlanResult
+from sarpath.scenario import SceneError, load_scene
 from sarpath.sim import GroundTruth
 
 from helpers import caged_goal_scene, wall_scene
+
+
+class _StraightThrough:
+    """A planner that ignores the map: its path is the straight line."""
+
+    def plan(self, start, goal, world):
+        return PlanResult.found([start, goal])
+
+
+class StraightLineParams(PlannerParams):
+    name: ClassVar[str] = "test-straight-line"
+    title: ClassVar[str] = "straight line"
+
+    def build(self, seed):
+        return _StraightThrough()
 
 
 def test_loop_reaches_the_goal_and_every_segment_is_checked():
@@ -41,11 +57,36 @@ def test_unreachable_goal_fails_with_a_reason_and_no_hang():
     assert r.distance_m == 0.0
 
 
-def test_iteration_and_time_caps():
+def test_iteration_scan_and_flight_time_caps_are_deterministic():
     r = fly(wall_scene(), seed=0, limits=LoopLimits(max_iterations=1))
     assert not r.success and "cap of 1 iterations" in r.reason
-    with pytest.raises(ValueError, match="max_wall_time_s"):
-        LoopLimits(max_wall_time_s=math.nan)
+    r = fly(wall_scene(), seed=0, map_mode="sensor", limits=LoopLimits(max_scans=10))
+    assert not r.success and "cap of 10 scans" in r.reason and r.scans == 10
+    r = fly(wall_scene(), seed=0, limits=LoopLimits(max_flight_time_s=17.0))
+    assert not r.success and "17 s of simulated flight" in r.reason
+    assert 17.0 <= r.sim_time_s < 17.0 + 20.0 and r.sim_time_s == r.log[-1].sim_time_s
+    # the simulated time is the distance over the speed plus a sensor period per iteration
+    full = fly(wall_scene(), seed=0)
+    assert full.sim_time_s == pytest.approx(full.distance_m / 1.0 + len(full.log) / 40.0)
+    for bad in ({"max_wall_time_s": 1.0}, {"wall_guard_s": math.nan}, {"max_scans": 0}):
+        with pytest.raises((ValueError, TypeError)):
+            LoopLimits(**bad)
+
+
+def test_a_flight_too_slow_for_the_time_cap_is_refused_before_it_starts():
+    with pytest.raises(ParameterError, match=r"vehicle.speed 0.1 m/s needs at least 155 s"):
+        fly(wall_scene(vehicle={"speed": 0.1}), limits=LoopLimits(max_flight_time_s=100))
+    with pytest.raises(SceneError, match=r"sensor.rate_hz 40.0 at vehicle.speed 0.01 m/s is 4,000 scans per metre"):
+        wall_scene(vehicle={"speed": 0.01})
+
+
+def test_the_wall_guard_marks_the_run_as_no_result(monkeypatch):
+    import sarpath.loop as loop
+
+    clock = iter(range(0, 10**6, 1000))
+    monkeypatch.setattr(loop.time, "perf_counter", lambda: float(next(clock)))
+    r = fly(wall_scene(), seed=0, limits=LoopLimits(wall_guard_s=1500.0))
+    assert not r.success and r.guard_tripped and r.reason.startswith(loop.WALL_GUARD)
 
 
 def test_start_or_goal_in_an_inflated_obstacle_is_refused():
@@ -68,3 +109,62 @@ def test_result_serialises():
     assert d["success"] and d["params"]["n_samples"] == 150
     assert len(d["trajectory"]) == d["iterations"] + 1
     assert d["log"][0]["waypoint"] == d["trajectory"][1]
+
+
+def test_the_loop_never_flies_what_its_own_map_blocks():
+    """Whatever the planner returns: a straight line through the wall is cut
+    where the map blocks it, and the vehicle stops there instead of crashing."""
+    scene = wall_scene()
+    r = fly(scene, params=StraightLineParams(), seed=0, limits=LoopLimits(max_consecutive_failures=3))
+    assert not r.success and "blocked on the planner's own map" in r.reason
+    assert r.collision_point is None
+    assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+    assert r.guarded_segments >= 1 and 9.0 < r.trajectory[-1][0] < 9.5  # the inflated wall starts at 9.3
+
+
+def test_readme_example_reaches_the_goal():
+    """GPRM checks its edge to a goal outside its grid only inside the grid;
+    the loop checks the whole segment and flies its free part."""
+    r = fly(load_scene("demo"), planner="gprm", params={"grid_cells": "6x8"}, seed=3)
+    assert r.success, r.reason
+    assert GroundTruth.of(load_scene("demo")).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+    assert r.guarded_segments >= 1
+
+
+def test_a_collision_is_located_and_drawn_as_a_failure(tmp_path):
+    from sarpath.viz import plot_trajectory
+
+    scene = wall_scene()
+    r = fly(scene, params=StraightLineParams(), seed=0, loop={"guard_segment": False})
+    assert not r.success and r.reason.startswith("collision")
+    x = r.collision_point[0]
+    assert 9.3 <= x <= 9.5 and r.collision_point[1:] == [3.0, 2.0]
+    out = plot_trajectory(scene, r, tmp_path / "t.png")
+    assert out.stat().st_size > 10_000
+
+
+def _stranding_scene():
+    """The start's voxel centre 0.65 m from a wall: free on the true grid
+    (marked within 0.59 m), but the map built in flight marks the voxel in
+    front of the wall's surface, whose face is 0.55 m away, so the
+    vehicle's own voxel turns occupied with the first scan."""
+    return wall_scene(start=[9.15, 3.0, 2.0], map="sensor", mapping={"max_range": 6.0},
+                      sensor={"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}})
+
+
+def test_recovery_unstrands_a_vehicle_the_map_closed_in():
+    scene = _stranding_scene()
+    stuck = fly(scene, seed=0, loop={"recover": False}, limits=LoopLimits(max_consecutive_failures=5))
+    assert not stuck.success and "5 consecutive" in stuck.reason and stuck.distance_m == 0.0
+    r = fly(scene, seed=0, limits=LoopLimits(max_consecutive_failures=5))
+    assert r.recoveries >= 1 and r.log[0].recovered
+    assert r.success, r.reason
+    assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
+def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations():
+    a = fly(caged_goal_scene(), seed=0, loop="thesis", limits=LoopLimits(max_consecutive_failures=4))
+    assert a.loop["profile"] == "thesis" and not a.loop["stop_short"] and not a.loop["turn_on_failure"]
+    assert a.iterations == 0 and len(a.log) == 4  # four failed plans, none flew
+    b = fly(wall_scene(), seed=3, loop="thesis")
+    assert b.success and b.iterations == sum(i.planned for i in b.log)

@@ -621,11 +621,11 @@ def test_sensor_and_mapping_fields_name_field_and_value():
     demo = load_scene("demo")
     assert demo.sensor.type == "hokuyo" and demo.mapping.unknown == "free"
     assert demo.replace(sensor="lidar3d", mapping={"max_range": 8}).mapping.max_range == 8.0
-    with pytest.raises(SceneError, match=r"sensor\.noise: noise must not be negative, got -1"):
+    with pytest.raises(SceneError, match=r"sensor\.noise: noise must be between 0 and 10, got -1"):
         demo.replace(sensor={"type": "hokuyo", "noise": -1})
     with pytest.raises(SceneError, match=r"mapping\.prob_hit: .* got 1\.5"):
         demo.replace(mapping={"prob_hit": 1.5})
-    with pytest.raises(SceneError, match=r"vehicle\.speed: speed must be positive, got 0"):
+    with pytest.raises(SceneError, match=r"vehicle\.speed: speed must be between 0.01 and 50 m/s, got 0"):
         demo.replace(vehicle={"radius": 0.5, "speed": 0})
     with pytest.raises(SceneError, match="unknown"):
         demo.replace(mapping={"unknown": "maybe"})

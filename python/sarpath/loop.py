@@ -1,8 +1,15 @@
-"""The receding-horizon loop of the thesis: plan from the current position,
-fly the straight segment to `P(2)`, replan, until the goal is reached.
+"""The receding-horizon loop of the thesis: sense, map, plan from the
+current position, check the first segment on the planner's own map, fly it
+to `P(2)`, replan, until the goal is reached.
 
 Every executed segment is judged by the exact checker against the ground
 truth, not by the planner's own grid: a collision ends the run as failed.
+The loop's caps are deterministic (iterations, scans, simulated flight
+time), so a run's result depends on (scene, planner, parameters, seed) only,
+not on how loaded the machine is; a wall-clock guard remains as a safety net
+and marks the run as no result when it trips. What the loop does around the
+thesis' steps is `scene.loop` (:class:`sarpath.scenario.LoopOptions`,
+``docs/loop.md``).
 """
 
 from __future__ import annotations
@@ -18,23 +25,37 @@ import numpy as np
 from sarpath.mapping import OctoMapper, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
 from sarpath.planners import ParameterError, PlannerParams, PlanStats, planner_params
-from sarpath.scenario import MAP_MODES, Scene, load_scene
+from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
+
+#: the reason of a run the wall-clock guard stopped: not a result
+WALL_GUARD = "wall-clock guard"
+#: a segment shorter than this (m) is no progress: the guarded plan failed
+MIN_STEP = 1e-3
 
 
 @dataclass(frozen=True)
 class LoopLimits:
     max_iterations: int = 1000
-    max_wall_time_s: float = 600.0
     #: planning failures in a row before the run is given up
     max_consecutive_failures: int = 50
+    #: scans taken in flight (map built in flight)
+    max_scans: int = 100_000
+    #: simulated flight time: distance over speed plus one sensor period
+    #: per iteration
+    max_flight_time_s: float = 3600.0
+    #: wall-clock safety net; a run it stops is recorded as no result
+    wall_guard_s: float = 3600.0
 
     def __post_init__(self) -> None:
-        for name in ("max_iterations", "max_consecutive_failures"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
-        if not self.max_wall_time_s > 0:
-            raise ValueError(f"max_wall_time_s must be positive, got {self.max_wall_time_s}")
+        for name in ("max_iterations", "max_consecutive_failures", "max_scans"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be a whole number of at least 1, got {v!r}")
+        for name in ("max_flight_time_s", "wall_guard_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
 
 
 @dataclass
@@ -56,7 +77,12 @@ class Iteration:
     scans: int = 0
     #: the vehicle stopped before `P(2)` because the map showed it blocked
     stopped_short: bool = False
-
+    #: the segment to `P(2)` was cut where the planner's own map blocks it
+    guarded: bool = False
+    #: not a plan: the map had closed in on the vehicle and it moved out
+    recovered: bool = False
+    #: simulated time at the end of the iteration (s)
+    sim_time_s: float = 0.0
 
 
 @dataclass
@@ -78,8 +104,28 @@ class FlightResult:
     min_clearance_m: float
     trajectory: np.ndarray
     log: list[Iteration] = field(default_factory=list)
+    #: the loop options flown (scene.loop, profile included)
+    loop: dict[str, Any] = field(default_factory=dict)
+    #: simulated flight time (s): distance over speed plus a sensor period per iteration
+    sim_time_s: float = 0.0
+    #: where the vehicle's hull first touched a true obstacle, if it did
+    collision_point: list[float] | None = None
+    #: the wall-clock guard stopped the run: it is no result
+    guard_tripped: bool = False
     #: the map built in flight (sensor mode), for saving and figures
     mapper: OctoMapper | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def planning_failures(self) -> int:
+        return sum(1 for i in self.log if not i.planned and not i.recovered)
+
+    @property
+    def recoveries(self) -> int:
+        return sum(1 for i in self.log if i.recovered)
+
+    @property
+    def guarded_segments(self) -> int:
+        return sum(1 for i in self.log if i.guarded)
 
     @property
     def distance_ratio(self) -> float | None:
@@ -121,6 +167,9 @@ class FlightResult:
         d["scans"] = self.scans
         d["mean_planning_time_s"] = self.mean_planning_time_s
         d["total_planning_time_s"] = self.total_planning_time_s
+        d["planning_failures"] = self.planning_failures
+        d["recoveries"] = self.recoveries
+        d["guarded_segments"] = self.guarded_segments
         if not np.isfinite(self.min_clearance_m):
             d["min_clearance_m"] = None
         return d
@@ -144,13 +193,18 @@ def fly(
     seed: int = 0,
     limits: LoopLimits = LoopLimits(),
     map_mode: str | None = None,
+    loop: LoopOptions | dict[str, Any] | str | None = None,
 ) -> FlightResult:
     """Fly `scene` with `planner`. `params` may be a parameter object, or a
     dict of overrides on top of the scene's preset. `map_mode` overrides the
     scene's `map.mode`: `ground_truth` plans on the true obstacles, `sensor`
-    on the OctoMap the laser builds in flight."""
+    on the OctoMap the laser builds in flight. `loop` overrides the scene's
+    loop options: a profile name (`thesis`), a dict of options or
+    :class:`LoopOptions`."""
     scene = load_scene(scene) if isinstance(scene, (str, Path)) else scene
     check_seed(seed)
+    if loop is not None:
+        scene = scene.replace(loop=loop.model_dump() if isinstance(loop, LoopOptions) else loop)
     if not isinstance(params, PlannerParams):
         params = planner_params(planner, scene.preset(planner), params)
     params.check_fits(scene)
@@ -162,8 +216,20 @@ def fly(
     check_endpoints(truth, known)
     if params.obstacles == "clusters" and mode != "sensor":
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
+    _check_flight_time(scene, limits)
     world = _SensedMap(scene, truth, seed, params) if mode == "sensor" else _KnownMap(known)
     return _run(scene, truth, world, params, seed, limits)
+
+
+def _check_flight_time(scene: Scene, limits: LoopLimits) -> None:
+    """A flight that cannot reach the goal within the simulated-time cap,
+    even in a straight line, is refused before it starts."""
+    straight = float(np.linalg.norm(np.subtract(scene.goal, scene.start)))
+    least = max(straight - scene.goal_tolerance, 0.0) / scene.vehicle.speed
+    if least > limits.max_flight_time_s:
+        raise ParameterError(
+            f"vehicle.speed {scene.vehicle.speed:g} m/s needs at least {least:,.0f} s of simulated flight for the "
+            f"{straight:.1f} m from start to goal, over the cap of {limits.max_flight_time_s:g} s")
 
 
 class _KnownMap:
@@ -181,7 +247,7 @@ class _KnownMap:
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         return 0.0, 0.0
 
-    def fly(self, position, waypoint, yaw_deg):
+    def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
         return waypoint, _Sensing()
 
 
@@ -225,17 +291,23 @@ class _SensedMap:
         self.mapper.insert(scan)
         return t1 - t, time.perf_counter() - t1
 
-    def fly(self, position, waypoint, yaw_deg):
+    def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
+        """Fly to `waypoint`, scanning every `spacing` metres; stop short
+        where the map shows the rest blocked (`stop_short`), or where the
+        scan budget `max_scans` runs out."""
         done = _Sensing()
         length = float(np.linalg.norm(waypoint - position))
         n = int(length // self.spacing)
+        here = position
         for k in range(1, n + 1):
+            if done.scans >= max_scans:
+                return here, done
             here = position + (waypoint - position) * (k * self.spacing / length)
             sensing, mapping = self.sense(here, yaw_deg)
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
-            if not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
+            if stop_short and not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
                 done.stopped_short = True
                 return here, done
         return waypoint, done
@@ -253,18 +325,64 @@ def _gap(truth, scene, a, b) -> float:
     return float(truth.segments_distance(a, b)[0]) - scene.vehicle.radius
 
 
+def _collision_point(truth: GroundTruth, scene: Scene, a: np.ndarray, b: np.ndarray) -> list[float]:
+    """Where along a-b the hull first touches a true obstacle (to a
+    hundredth of the segment)."""
+    t = np.linspace(0.0, 1.0, 101)[:, None]
+    points = a + (b - a) * t
+    gaps = truth.checker.segments_distance(points, points) - scene.vehicle.radius
+    hit = int(np.argmax(gaps <= 0)) if np.any(gaps <= 0) else len(points) - 1
+    return points[hit].round(3).tolist()
+
+
+def _way_out(world, trajectory: list[np.ndarray], scene: Scene) -> list[np.ndarray] | None:
+    """The moves out of a voxel the map has closed: back along the flown
+    path (flown once, so free in truth) to its latest point the map shows
+    free, or, with no such point, straight to the nearest free voxel."""
+    flown = np.asarray(trajectory, dtype=np.float64)
+    free = world.points_free(np.ascontiguousarray(flown[::-1]))
+    if free[1:].any():
+        back = 1 + int(np.argmax(free[1:]))
+        return list(flown[::-1][1:back + 1])
+    q = world.nearest_free(flown[-1].tolist(), 2.0 * scene.vehicle.radius + 1.0)
+    return None if q is None else [np.asarray(q, dtype=np.float64)]
+
+
 def _run(scene, truth, world, params, seed, limits) -> FlightResult:
+    options: LoopOptions = scene.loop
     core_planner = params.build(seed)
     goal = np.asarray(scene.goal, dtype=np.float64)
     position = np.asarray(scene.start, dtype=np.float64)
     heading = _heading(position, goal, 0.0)
+    period = 1.0 / scene.sensor.params.rate_hz
+    speed = scene.vehicle.speed
     trajectory = [position]
     log: list[Iteration] = []
     times: list[float] = []
-    distance, min_gap = 0.0, np.inf
+    distance, min_gap, sim_time = 0.0, np.inf, 0.0
     failures_in_a_row = 0
     started = time.perf_counter()
-    success, reason = False, ""
+    success, reason, collision, guard = False, "", None, False
+    scans = lambda: sum(i.scans for i in log)  # noqa: E731
+
+    def advance(to: np.ndarray, it: Iteration) -> bool:
+        """Fly to `to` (judged against the truth); False on a collision."""
+        nonlocal position, distance, min_gap, sim_time, reason, collision
+        gap = _gap(truth, scene, position, to)
+        min_gap = min(min_gap, gap)
+        step = float(np.linalg.norm(to - position))
+        distance += step
+        sim_time += step / speed
+        it.sim_time_s = sim_time
+        trajectory.append(to)
+        if not truth.segments_free(position, to)[0]:
+            reason = (f"collision on the segment {np.round(position, 3).tolist()} -> "
+                      f"{np.round(to, 3).tolist()} (clearance {gap:.3f} m)")
+            collision = _collision_point(truth, scene, position, to)
+            return False
+        position = to
+        return True
+
     while True:
         if np.linalg.norm(goal - position) <= scene.goal_tolerance:
             success, reason = True, "goal reached"
@@ -272,44 +390,64 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         if len(log) >= limits.max_iterations:
             reason = f"no goal after the cap of {limits.max_iterations} iterations"
             break
-        if time.perf_counter() - started > limits.max_wall_time_s:
-            reason = f"no goal within the wall-time cap of {limits.max_wall_time_s:g} s"
+        if scans() >= limits.max_scans:
+            reason = f"no goal after the cap of {limits.max_scans} scans"
+            break
+        if sim_time >= limits.max_flight_time_s:
+            reason = f"no goal within the cap of {limits.max_flight_time_s:g} s of simulated flight"
+            break
+        if time.perf_counter() - started > limits.wall_guard_s:
+            reason, guard = f"{WALL_GUARD}: stopped after {limits.wall_guard_s:g} s of wall time (not a result)", True
             break
         sensing_s, mapping_s = world.sense(position, heading)
+        sim_time += period
         planning_world, clustering_s = world.planning_world()
+        sensed = int(world.mode == "sensor")
+        if options.recover and not planning_world.points_free(position.reshape(1, 3))[0]:
+            moves = _way_out(planning_world, trajectory, scene)
+            if moves is not None:
+                it = Iteration(position.tolist(), False, moves[-1].tolist(), 0.0, None, PlanStats(),
+                               "recovery: the map blocks the vehicle's own voxel", sensing_s=sensing_s,
+                               mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed, recovered=True)
+                log.append(it)
+                if not all(advance(m, it) for m in moves):
+                    break
+                continue
         t = time.perf_counter()
         plan = core_planner.plan(position.tolist(), goal.tolist(), planning_world)
         dt = time.perf_counter() - t
         times.append(dt)
+        waypoint, guarded = (plan.path[1], False) if plan.ok else (None, False)
+        if plan.ok and options.guard_segment and not planning_world.segments_free(
+                position.reshape(1, 3), waypoint.reshape(1, 3))[0]:
+            reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
+            waypoint, guarded = position + (waypoint - position) * reach, True
+            if np.linalg.norm(waypoint - position) < MIN_STEP:
+                plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
         if not plan.ok:
             log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
                                  details=plan.details, sensing_s=sensing_s, mapping_s=mapping_s,
-                                 clustering_s=clustering_s,
-                                 scans=int(world.mode == "sensor")))
+                                 clustering_s=clustering_s, scans=sensed, guarded=guarded, sim_time_s=sim_time))
             failures_in_a_row += 1
             if failures_in_a_row >= limits.max_consecutive_failures:
                 reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan.reason})"
                 break
-            # A fixed laser does not see behind it: turn to look around.
-            heading += 90.0
+            if options.turn_on_failure:
+                # A fixed laser does not see behind it: turn to look around.
+                heading += 90.0
             continue
         failures_in_a_row = 0
-        waypoint = plan.path[1]
         heading = _heading(position, waypoint, heading)
-        reached, flown = world.fly(position, waypoint, heading)
-        log.append(Iteration(position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
-                             details=plan.details, sensing_s=sensing_s + flown.sensing_s,
-                             mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s, scans=flown.scans + (world.mode == "sensor"),
-                             stopped_short=flown.stopped_short))
-        gap = _gap(truth, scene, position, reached)
-        min_gap = min(min_gap, gap)
-        distance += float(np.linalg.norm(reached - position))
-        trajectory.append(reached)
-        if not truth.segments_free(position, reached)[0]:
-            reason = (f"collision on the segment {np.round(position, 3).tolist()} -> "
-                      f"{np.round(reached, 3).tolist()} (clearance {gap:.3f} m)")
+        reached, flown = world.fly(position, waypoint, heading, options.stop_short,
+                                   limits.max_scans - scans() - sensed)
+        it = Iteration(position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
+                       details=plan.details, sensing_s=sensing_s + flown.sensing_s,
+                       mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
+                       scans=flown.scans + sensed, stopped_short=flown.stopped_short, guarded=guarded)
+        log.append(it)
+        if not advance(reached, it):
             break
-        position = reached
+    counted = len(log) if options.count_failed_iterations else sum(1 for i in log if i.planned)
     return FlightResult(
         scene=scene.name,
         planner=params.name,
@@ -318,7 +456,7 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         map_mode=world.mode,
         success=success,
         reason=reason,
-        iterations=len(log),
+        iterations=counted,
         planning_times_s=times,
         total_time_s=time.perf_counter() - started,
         distance_m=distance,
@@ -326,5 +464,9 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         min_clearance_m=min_gap,
         trajectory=np.asarray(trajectory),
         log=log,
+        loop=options.model_dump(),
+        sim_time_s=sim_time,
+        collision_point=collision,
+        guard_tripped=guard,
         mapper=world.mapper,
     )

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
+    from sarpath.loop import FlightResult
     from .scenario import Scene
 
 __all__ = ["PathLayer", "plot_paths", "plot_trajectory", "plot_scene", "plot_scene_3d", "plot_scene_overview", "plot_map", "convex_hull_2d"]
@@ -95,30 +96,44 @@ class PathLayer:
 
 def plot_trajectory(
     scene: "Scene",
-    trajectory: np.ndarray | None,
+    trajectory: "np.ndarray | FlightResult | None",
     path: str | Path,
     title: str = "",
     planned: np.ndarray | None = None,
 ) -> Path:
     """Save a two-panel PNG (top view x-y, side view x-z) and return its path.
 
-    ``trajectory`` is the flown path, ``planned`` an optional planned path
-    (dashed); both are (N, 3) arrays of waypoints in metres (extra columns,
-    e.g. time, are ignored) or ``None``.
+    ``trajectory`` is a flight (:class:`sarpath.FlightResult`: the title
+    then says whether it reached the goal or why it failed, and a collision
+    is marked where the hull first touched an obstacle) or the flown path as
+    an (N, 3) array of waypoints in metres (extra columns, e.g. time, are
+    ignored); ``planned`` an optional planned path (dashed); either may be
+    ``None``.
     """
+    flight = trajectory if hasattr(trajectory, "success") else None
+    if flight is not None:
+        trajectory = flight.trajectory
+        outcome = "reached the goal" if flight.success else f"FAILED: {flight.reason}"
+        title = f"{title or f'{flight.scene}: {flight.planner}, seed {flight.seed}'}\n{outcome}"
     layers = []
     plan = _as_path_array(planned, "planned")
     if plan is not None:
         layers.append(PathLayer((plan,), "planned path", "tab:orange", "--", 1.3))
     flown = _as_path_array(trajectory, "trajectory")
     if flown is not None:
-        layers.append(PathLayer((flown,), "flown path", "tab:blue", "-", 1.5, "o"))
-    return plot_paths(scene, layers, path, title)
+        layers.append(PathLayer((flown,), "flown path", "tab:blue" if flight is None or flight.success else
+                                "tab:purple", "-", 1.5, "o"))
+    marks = []
+    if flight is not None and flight.collision_point is not None:
+        marks.append((np.asarray(flight.collision_point), "collision"))
+    return plot_paths(scene, layers, path, title, marks)
 
 
-def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title: str = "") -> Path:
+def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title: str = "",
+               marks: list[tuple[np.ndarray, str]] = ()) -> Path:
     """Top view (x-y) above side view (x-z) of the scene with each layer's
-    paths, drawn in order, one legend entry per layer."""
+    paths, drawn in order, one legend entry per layer, and `marks` (a point
+    and its label, e.g. a collision) as red crosses."""
     from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -170,6 +185,8 @@ def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title:
                 if len(arr):
                     ax.plot(arr[:, i], arr[:, j], ls=layer.style, marker=layer.marker, color=layer.color,
                             lw=layer.width, ms=3, alpha=layer.alpha, zorder=4 + z / max(len(layers), 1))
+        for point, _ in marks:
+            ax.plot(point[i], point[j], "X", color="red", ms=13, mec="k", mew=0.8, zorder=7)
         s, g = scene.start, scene.goal
         ax.plot(s[i], s[j], "o", color="tab:green", ms=9, mec="k", mew=0.8, zorder=6)
         ax.plot(g[i], g[j], "*", color="tab:red", ms=14, mec="k", mew=0.8, zorder=6)
@@ -189,6 +206,7 @@ def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title:
         Line2D([], [], ls="", marker="o", mfc="none", mec="tab:red", ms=10,
                label=f"goal tolerance ({scene.goal_tolerance:g} m)"),
     ]
+    handles += [Line2D([], [], ls="", marker="X", color="red", mec="k", ms=11, label=label) for _, label in marks]
     fig.legend(handles=handles, loc="outside lower center", ncol=min(4, len(handles)), fontsize=8, frameon=False)
     fig.suptitle(title or scene.name, fontsize=11)
     fig.savefig(out, dpi=120, format="png")

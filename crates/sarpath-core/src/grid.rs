@@ -265,6 +265,98 @@ impl VoxelGrid {
         true
     }
 
+    /// How far the vehicle centre can go from `a` towards `b` on this grid:
+    /// the largest fraction `t` in [0, 1] found such that `a -> a + t (b - a)`
+    /// is `segment_free` (0 when `a` itself is blocked). The walk stops at the
+    /// first blocked voxel or where the segment leaves the flight volume, a
+    /// hair before that boundary, and the result is checked by the same
+    /// `segment_free`, so a caller can fly it.
+    pub fn free_reach(&self, a: Vec3, b: Vec3) -> f64 {
+        if !self.point_free(a) {
+            return 0.0;
+        }
+        if self.segment_free(a, b) {
+            return 1.0;
+        }
+        let d = b - a;
+        let length = d.length();
+        let t_out = self.bounds.clip_segment(a, b).map_or(0.0, |(_, t1)| t1);
+        let end = a + d * t_out;
+        let start = self.voxel_of(a);
+        let last = self.voxel_of(end);
+        let mut v = start;
+        let mut t_max = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        let mut step = [0i64; 3];
+        let mut remaining = [0i64; 3];
+        for axis in 0..3 {
+            let delta = last[axis] - start[axis];
+            remaining[axis] = delta.abs();
+            step[axis] = delta.signum();
+            if delta != 0 {
+                let boundary = self.origin[axis] + (start[axis] + (delta > 0) as i64) as f64 * self.resolution;
+                t_max[axis] = (boundary - a[axis]) / d[axis];
+                t_delta[axis] = self.resolution / d[axis].abs();
+            }
+        }
+        // The t at which the walk enters the first blocked voxel, or leaves;
+        // a fixed number of steps per axis, as in `traverse_free`.
+        let mut blocked_at = t_out;
+        for _ in 0..remaining.iter().sum::<i64>() {
+            let first = (t_max[1] < t_max[0]) as usize;
+            let axis = if t_max[2] < t_max[first] { 2 } else { first };
+            let entry = t_max[axis];
+            v[axis] += step[axis];
+            remaining[axis] -= 1;
+            t_max[axis] = if remaining[axis] == 0 { f64::INFINITY } else { t_max[axis] + t_delta[axis] };
+            if self.occupied_voxel(v) {
+                blocked_at = entry.min(t_out);
+                break;
+            }
+        }
+        // Back off a thousandth of a voxel from the boundary, then make sure.
+        let mut t = (blocked_at - 1e-3 * self.resolution / length).max(0.0);
+        while t > 0.0 && !self.segment_free(a, a + d * t) {
+            t = if t * length < 1e-6 { 0.0 } else { t * 0.5 };
+        }
+        t
+    }
+
+    /// The centre of the free voxel nearest to `p` within `max_distance`
+    /// (m), searched in growing cubes around `p`'s voxel; `None` if there is
+    /// none. A vehicle the map has closed in (its own voxel blocked) moves
+    /// there to plan again.
+    pub fn nearest_free(&self, p: Vec3, max_distance: f64) -> Option<Vec3> {
+        let c = self.voxel_of(p);
+        let reach = (max_distance / self.resolution).ceil().max(0.0) as i64;
+        let mut best: Option<(f64, Vec3)> = None;
+        for r in 0..=reach {
+            // Every voxel at Chebyshev distance r is at least r - 1 voxels away.
+            if best.is_some_and(|(d, _)| d < (r - 1) as f64 * self.resolution) {
+                break;
+            }
+            for dz in -r..=r {
+                for dy in -r..=r {
+                    for dx in -r..=r {
+                        if dx.abs().max(dy.abs()).max(dz.abs()) != r {
+                            continue;
+                        }
+                        let v = [c[0] + dx, c[1] + dy, c[2] + dz];
+                        if !self.in_grid(v) || self.occupied_voxel(v) {
+                            continue;
+                        }
+                        let q = self.center([v[0] as usize, v[1] as usize, v[2] as usize]);
+                        let d = q.distance(p);
+                        if d <= max_distance && self.bounds.contains(q) && best.is_none_or(|(b, _)| d < b) {
+                            best = Some((d, q));
+                        }
+                    }
+                }
+            }
+        }
+        best.map(|(_, q)| q)
+    }
+
     /// Occupancy as a flat array, x fastest then y then z, for inspection
     /// and figures.
     pub fn occupancy_xyz(&self) -> Vec<u8> {
@@ -354,8 +446,63 @@ mod tests {
         assert!(!g.segment_free_within(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0), &area));
     }
 
+    #[test]
+    fn free_reach_stops_before_the_wall_and_inside_the_volume() {
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(5.0, 5.0, 2.0), Vec3::new(0.1, 5.0, 2.0), I).unwrap();
+        let g = VoxelGrid::from_obstacles(&set, bounds(), 0.1, 0.3).unwrap();
+        let (a, b) = (Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0));
+        let t = g.free_reach(a, b);
+        // The inflated wall starts at x = 4.6, within a voxel's half diagonal.
+        let x = a.x + t * 8.0;
+        assert!(x > 4.4 && x < 4.61, "{x}");
+        assert!(g.segment_free(a, a + (b - a) * t));
+        assert_eq!(g.free_reach(a, Vec3::new(3.0, 1.0, 1.0)), 1.0);
+        assert_eq!(g.free_reach(Vec3::new(5.0, 5.0, 2.0), a), 0.0);
+        // Towards a point outside the volume: stops at its edge.
+        let t = g.free_reach(a, Vec3::new(1.0, 5.0, 10.0));
+        assert!((2.0 + t * 8.0 - 4.0).abs() < 0.01 && t < 0.25, "{t}");
+    }
+
+    #[test]
+    fn nearest_free_leaves_the_inflated_wall_by_the_short_way() {
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(5.0, 5.0, 2.0), Vec3::new(0.1, 5.0, 2.0), I).unwrap();
+        let g = VoxelGrid::from_obstacles(&set, bounds(), 0.1, 0.3).unwrap();
+        let q = g.nearest_free(Vec3::new(4.75, 5.0, 2.0), 2.0).unwrap();
+        assert!(g.point_free(q) && q.x < 4.6 && q.x > 4.4, "{q:?}");
+        assert_eq!(g.nearest_free(Vec3::new(5.0, 5.0, 2.0), 0.2), None);
+        let here = Vec3::new(1.05, 1.05, 1.05);
+        assert_eq!(g.nearest_free(here, 1.0), Some(here));
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn free_reach_is_free_and_maximal_to_a_voxel(
+            c in prop::array::uniform3(1.0f64..9.0),
+            h in prop::array::uniform3(0.1f64..2.0),
+            a in prop::array::uniform3(0.0f64..1.0),
+            b in prop::array::uniform3(-0.2f64..1.2),
+        ) {
+            let mut set = ObstacleSet::new();
+            set.add_box(Vec3::new(c[0], c[1], c[2].min(3.0)), Vec3::from_array(h), I).unwrap();
+            let g = VoxelGrid::from_obstacles(&set, bounds(), 0.2, 0.3).unwrap();
+            let pa = Vec3::new(a[0] * 10.0, a[1] * 10.0, a[2] * 4.0);
+            let pb = Vec3::new(b[0] * 10.0, b[1] * 10.0, b[2] * 4.0);
+            let t = g.free_reach(pa, pb);
+            prop_assert!((0.0..=1.0).contains(&t));
+            if t > 0.0 {
+                prop_assert!(g.segment_free(pa, pa + (pb - pa) * t));
+            }
+            // A voxel further on is blocked (or outside), unless the whole segment is free.
+            let len = (pb - pa).length();
+            if t < 1.0 && len > 0.0 {
+                let further = (t + 0.2 * 3f64.sqrt() / len).min(1.0);
+                prop_assert!(!g.segment_free(pa, pa + (pb - pa) * further));
+            }
+        }
+
         #[test]
         fn grid_is_never_optimistic(
             c in prop::array::uniform3(1.0f64..9.0),

@@ -106,4 +106,20 @@ impl SensorMap {
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         world::segments_free(py, &self.inner.grid, a, b)
     }
+
+    /// See `VoxelGrid.segments_reach`.
+    fn segments_reach<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let grid = &self.inner.grid;
+        world::per_segment(py, a, b, |a, b| grid.free_reach(a, b))
+    }
+
+    /// See `VoxelGrid.nearest_free`.
+    fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
+        world::nearest_free(&self.inner.grid, p, max_distance)
+    }
 }

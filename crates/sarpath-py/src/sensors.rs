@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use sarpath_core::sampling::seeded;
+use sarpath_core::sampling::{stream_rng, Consumer};
 use sarpath_core::sensors::{Mount, PoseNoise, RangeSensor, RangeSensorParams, RayScene as CoreRayScene, Spin};
 
 use crate::convert::{points_out, rows, value_error, vec3};
@@ -232,8 +232,8 @@ impl Sensor {
     }
 
     /// One sweep from the TRUE body pose (`position`, `rpy_deg` = roll,
-    /// pitch, yaw in degrees) at time `time_s` (a spinning mount's angle). The noise generator is ChaCha8 seeded by
-    /// `seed` on stream `stream` (e.g. the scan number). Returns a dict:
+    /// pitch, yaw in degrees) at time `time_s` (a spinning mount's angle). The noise generator is the sensor's ChaCha8
+    /// stream `stream` (the scan number) of `seed`, apart from the planner's. Returns a dict:
     /// origin (3,) and points (N,3) in the world frame computed from the
     /// estimated pose, ranges (N,), hit (N,) bool, valid (N,) bool (false:
     /// blocked closer than min_range), max_range, est_position (3,),
@@ -259,11 +259,13 @@ impl Sensor {
         if !time_s.is_finite() {
             return Err(value_error(format!("time_s must be finite, got {time_s}")));
         }
+        if stream >= 1 << 48 {
+            return Err(value_error(format!("stream must be below 2^48, got {stream}")));
+        }
         let (sensor, rs) = (self.inner.clone(), scene.inner.clone());
         let scan = py.detach(|| {
             with_threads(threads, |par| {
-                let mut rng = seeded(seed);
-                rng.set_stream(stream);
+                let mut rng = stream_rng(seed, Consumer::Sensor, stream);
                 sensor.scan(&rs, vec3(position), rpy_deg, time_s, &mut rng, par)
             })
         })?;

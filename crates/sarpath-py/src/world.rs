@@ -181,6 +181,22 @@ impl VoxelGrid {
         segments_free(py, &self.inner, a, b)
     }
 
+    /// Per segment, the fraction of it the vehicle can fly from its start
+    /// before the grid blocks it (see `VoxelGrid::free_reach`).
+    fn segments_reach<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        per_segment(py, a, b, |a, b| self.inner.free_reach(a, b))
+    }
+
+    /// The centre of the free voxel nearest to `p` within `max_distance`, or None.
+    fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
+        nearest_free(&self.inner, p, max_distance)
+    }
+
     /// Segments checked only over their part inside the box `area`.
     fn segments_free_within<'py>(
         &self,
@@ -217,6 +233,13 @@ pub fn segments_free<'py>(
     b: PyReadonlyArray2<f64>,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
     per_segment(py, a, b, |a, b| grid.segment_free(a, b))
+}
+
+pub fn nearest_free(grid: &CoreGrid, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
+    if !(p.iter().all(|v| v.is_finite()) && max_distance.is_finite()) {
+        return None;
+    }
+    grid.nearest_free(Vec3::from_array(p), max_distance.min(1000.0 * grid.resolution)).map(|q| q.to_array())
 }
 
 /// `f` of every segment from a row of `a` to the same row of `b`, in

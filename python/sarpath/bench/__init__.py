@@ -3,7 +3,7 @@ SQLite, summarised with confidence intervals, drawn, and exported in
 OMPL's benchmark log format."""
 
 from sarpath.bench.campaign import RunSpec, expand, parse_grid, parse_seeds
-from sarpath.bench.runner import SessionResult, run_campaign
+from sarpath.bench.runner import Interrupted, SessionResult, run_campaign
 from sarpath.bench.store import Store
 
-__all__ = ["RunSpec", "SessionResult", "Store", "expand", "parse_grid", "parse_seeds", "run_campaign"]
+__all__ = ["Interrupted", "RunSpec", "SessionResult", "Store", "expand", "parse_grid", "parse_seeds", "run_campaign"]

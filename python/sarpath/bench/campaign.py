@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from sarpath.planners import ParameterError, planner_params
-from sarpath.scenario import MAP_MODES, Scene, load_scene
+from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
 
 
 @dataclass(frozen=True)
@@ -35,11 +35,17 @@ class RunSpec:
     identity: dict[str, Any] = field(hash=False, default_factory=dict)
     seed: int = 0
     map_mode: str = "sensor"
+    #: the loop options flown (the scene's, or the `--profile` given)
+    loop: dict[str, Any] = field(hash=False, default_factory=dict)
 
     @property
     def key(self) -> str:
         ident = {"scene": self.scene_hash, "planner": self.planner, "params": self.identity,
                  "seed": self.seed, "map": self.map_mode}
+        # the default loop adds nothing, so runs stored before the options existed stay valid
+        changed = {k: v for k, v in self.loop.items() if LOOP_PROFILES["default"].get(k, "default") != v}
+        if changed:
+            ident["loop"] = changed
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
@@ -61,27 +67,47 @@ def scene_reference(text: str) -> str:
     return text
 
 
+#: seeds per campaign at most (a campaign is stored run by run)
+MAX_SEEDS = 100_000
+
+
 def parse_seeds(text: str | int) -> list[int]:
     """`30` -> seeds 0..29; `5-9` -> 5..9; `1,4,7` -> those."""
     s = str(text).strip()
-    try:
-        if "," in s:
-            seeds = [int(x) for x in s.split(",") if x.strip()]
-        elif "-" in s.lstrip("-"):
-            lo, hi = (int(x) for x in s.split("-", 1))
-            if hi < lo:
-                raise ParameterError(f"--seeds range {s!r} is empty (end before start)")
-            seeds = list(range(lo, hi + 1))
-        else:
-            n = int(s)
-            if n < 1:
-                raise ParameterError(f"--seeds must be at least 1, got {n}")
-            seeds = list(range(n))
-    except ValueError:
-        raise ParameterError(f"--seeds expects a count (30), a range (5-9) or a list (1,4,7), got {s!r}") from None
-    if any(x < 0 for x in seeds):
-        raise ParameterError(f"--seeds must be non-negative, got {s!r}")
+
+    def number(x: str) -> int:
+        try:
+            return int(x)
+        except ValueError:
+            raise ParameterError(f"--seeds expects a count (30), a range (5-9) or a list (1,4,7), "
+                                 f"got {s!r}") from None
+
+    if "," in s:
+        items = [x.strip() for x in s.split(",")]
+        if not all(items):
+            raise ParameterError(f"--seeds {s!r} has an empty item")
+        seeds = [number(x) for x in items]
+    elif "-" in s.lstrip("-"):
+        lo, hi = (number(x) for x in s.split("-", 1))
+        if hi < lo:
+            raise ParameterError(f"--seeds range {s!r} is empty (end before start)")
+        _count_fits(hi - lo + 1, s)
+        seeds = list(range(lo, hi + 1))
+    else:
+        n = number(s)
+        if n < 1:
+            raise ParameterError(f"--seeds must be at least 1, got {n}")
+        _count_fits(n, s)
+        seeds = list(range(n))
+    if any(x < 0 or x >= 2**64 for x in seeds):
+        raise ParameterError(f"--seeds must be in [0, 2^64), got {s!r}")
+    _count_fits(len(seeds), s)
     return sorted(set(seeds))
+
+
+def _count_fits(n: int, text: str) -> None:
+    if n > MAX_SEEDS:
+        raise ParameterError(f"--seeds {text} asks for {n:,} seeds, over the limit of {MAX_SEEDS:,}")
 
 
 @dataclass(frozen=True)
@@ -126,9 +152,12 @@ def config_label(planner: str, overrides: dict[str, str]) -> str:
 
 
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
-           map_mode: str | None = None) -> list[RunSpec]:
+           map_mode: str | None = None, profile: str | None = None) -> list[RunSpec]:
     """Every run of the campaign, in a stable order (scene, configuration, seed).
-    All scenes and parameters are validated here, before anything flies."""
+    All scenes and parameters are validated here, before anything flies.
+    `profile` replaces every scene's loop options by a profile's."""
+    if profile is not None and profile not in LOOP_PROFILES:
+        raise ParameterError(f"--profile must be one of {', '.join(LOOP_PROFILES)}, got {profile!r}")
     if map_mode is not None and map_mode not in MAP_MODES:
         raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {map_mode!r}")
     if not scenes or not planners:
@@ -146,6 +175,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         scene = load_scene(ref)
         mode = map_mode or scene.map.mode
         digest = scene_hash(scene)
+        loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
         for planner in planners:
             for overrides in configs[planner]:
                 params = planner_params(planner, scene.preset(planner), overrides)
@@ -156,5 +186,6 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
                 identity = json.loads(params.model_dump_json(exclude_defaults=True))
                 for seed in seeds:
                     specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
-                                         config_label(planner, overrides), overrides, dumped, identity, seed, mode))
+                                         config_label(planner, overrides), overrides, dumped, identity, seed, mode,
+                                         loop))
     return specs

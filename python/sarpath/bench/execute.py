@@ -8,14 +8,17 @@ where a run was executed.
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import platform
+import signal
 import socket
+import sys
+import threading
 import time
 import traceback
 from datetime import datetime
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from importlib.metadata import PackageNotFoundError, version
 from multiprocessing import get_context
 from typing import Any, Callable, Iterable, Iterator
@@ -50,10 +53,13 @@ def run_one(spec: RunSpec) -> Record:
             raise RuntimeError(f"scene {spec.scene_ref!r} on this worker differs from the one the benchmark was "
                                f"planned with (hash {scene_hash(scene)} != {spec.scene_hash})")
         params = planner_params(spec.planner, scene.preset(spec.planner), spec.overrides)
-        result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode)
+        result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode, loop=spec.loop or None)
     except Exception as e:  # noqa: BLE001 - recorded, not swallowed: the run fails with the error
         return _failed_record(spec, f"error: {type(e).__name__}: {e}", time.perf_counter() - started,
                               traceback.format_exc())
+    if result.guard_tripped:
+        # Stopped by the wall clock, not by the run: no result, flown again next time.
+        return {"run": _base_row(spec) | {"reason": result.reason}, "iterations": [], "no_result": True}
     truth = GroundTruth.of(scene)
     return flight_record(spec, result, truth, time.perf_counter() - started)
 
@@ -87,6 +93,10 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
         "nodes_mean": _mean(s.nodes for s in stats),
         "edges_mean": _mean(s.edges_kept for s in stats),
         "wall_s": wall_s,
+        "sim_time_s": result.sim_time_s,
+        "planning_failures": result.planning_failures,
+        "recoveries": result.recoveries,
+        "guarded_segments": result.guarded_segments,
     }
     iterations = []
     for i, it in enumerate(result.log):
@@ -99,7 +109,8 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
             "clustering_s": it.clustering_s, "path_length": it.path_length,
             "samples": it.stats.samples_kept, "nodes": it.stats.nodes,
             "edges": it.stats.edges_kept, "scans": it.scans,
-            "stopped_short": int(it.stopped_short), "reason": it.reason,
+            "stopped_short": int(it.stopped_short), "reason": it.reason, "guarded": int(it.guarded),
+            "recovered": int(it.recovered), "sim_time_s": it.sim_time_s, "expanded": it.stats.expanded,
         })
     return {"run": run, "iterations": iterations}
 
@@ -114,6 +125,7 @@ def _base_row(spec: RunSpec) -> Record:
         "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
         "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
         "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
+        "loop": json.dumps(spec.loop, sort_keys=True), "profile": spec.loop.get("profile"),
         # microseconds: the report orders runs by it (newest scene version wins)
         "finished_at": datetime.now().isoformat(timespec="microseconds"),
     }
@@ -134,19 +146,45 @@ def _single_threaded_worker() -> None:
     os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
 
+def _local_worker() -> None:
+    """A pool worker: single-threaded, leaves Ctrl-C to the parent (which
+    stops the pool), and ends with its parent however the parent ends (a
+    SIGKILL gives the parent no chance to stop it)."""
+    _single_threaded_worker()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    # Elsewhere, and for a parent gone before prctl took effect: watch it.
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)
+
+
 def local_runs(specs: list[RunSpec], jobs: int) -> Iterator[Record]:
     """Run `specs` on `jobs` local processes (in this process when jobs == 1),
-    yielding records as they finish."""
+    yielding records as they finish. Closing the iterator early (an
+    interrupt) terminates the workers."""
     if jobs == 1:
         for spec in specs:
             yield run_one(spec)
         return
     # spawn, not fork: the parent may already hold Rust thread pools
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"),
-                             initializer=_single_threaded_worker) as pool:
-        futures = [pool.submit(run_one, s) for s in specs]
-        for f in as_completed(futures):
-            yield f.result()
+    pool = get_context("spawn").Pool(processes=jobs, initializer=_local_worker)
+    try:
+        yield from pool.imap_unordered(run_one, specs)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
 
 
 def dask_runs(specs: list[RunSpec], address: str) -> Iterator[Record]:
@@ -156,11 +194,18 @@ def dask_runs(specs: list[RunSpec], address: str) -> Iterator[Record]:
         from distributed import Client, as_completed as dask_completed
     except ImportError:
         raise RuntimeError("the dask executor needs the dask extra: pip install 'sarpath[dask]'") from None
-    with Client(address, timeout="30s") as client:
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as e:
+        raise RuntimeError(f"no Dask scheduler answers at {address}: {e}") from None
+    with client:
         client.run(_single_threaded_worker)
         futures = client.map(run_one, specs, pure=False)
-        for f in dask_completed(futures):
-            yield f.result()
+        try:
+            for f in dask_completed(futures):
+                yield f.result()
+        finally:
+            client.cancel(futures)
 
 
 def executor(name: str, jobs: int) -> Callable[[list[RunSpec]], Iterator[Record]]:
@@ -170,7 +215,14 @@ def executor(name: str, jobs: int) -> Callable[[list[RunSpec]], Iterator[Record]
     if name == "local":
         return lambda specs: local_runs(specs, jobs)
     if name.startswith("dask://"):
-        address = "tcp://" + name[len("dask://"):]
+        host, _, port = name[len("dask://"):].rpartition(":")
+        if not host or not port.isdigit() or not 0 < int(port) < 65536:
+            raise ValueError(f"--executor must be 'local' or 'dask://HOST:PORT', got {name!r}")
+        try:
+            socket.getaddrinfo(host, int(port))
+        except OSError:
+            raise ValueError(f"--executor {name}: unknown host {host!r}") from None
+        address = f"tcp://{host}:{port}"
         return lambda specs: dask_runs(specs, address)
     raise ValueError(f"--executor must be 'local' or 'dask://HOST:PORT', got {name!r}")
 

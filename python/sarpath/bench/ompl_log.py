@@ -102,7 +102,7 @@ def _experiment(store: Store, key: tuple[str, str, str], groups: list[Group]) ->
              "each run is one receding-horizon flight; time = total planning time of the flight"]
     out += ["<<<|", *setup, "|>>>", "<<<|", machine(), "|>>>"]
     out += [f"{seeds[0] if seeds else 0} is the random seed",
-            f"{LoopLimits().max_wall_time_s:g} seconds per run",
+            f"{LoopLimits().wall_guard_s:g} seconds per run",
             f"{_memory_mb():g} MB per run",
             f"{max(len(g.runs) for g in groups)} runs per planner",
             f"{sum(r['wall_s'] or 0.0 for r in runs):g} seconds spent to collect the data",

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import sqlite3
 import time
 from pathlib import Path
@@ -22,13 +23,17 @@ RUN_COLUMNS = {
     "collisions": "INTEGER", "samples_mean": "REAL", "nodes_mean": "REAL", "edges_mean": "REAL",
     "wall_s": "REAL", "host": "TEXT", "sarpath_version": "TEXT", "finished_at": "TEXT",
     "error_detail": "TEXT",
+    # the loop options flown (profile included), simulated time, what the loop did besides planning
+    "loop": "TEXT", "profile": "TEXT", "sim_time_s": "REAL", "planning_failures": "INTEGER",
+    "recoveries": "INTEGER", "guarded_segments": "INTEGER",
 }
 ITERATION_COLUMNS = {
     "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE", "idx": "INTEGER",
     "px": "REAL", "py": "REAL", "pz": "REAL", "planned": "INTEGER", "wx": "REAL", "wy": "REAL", "wz": "REAL",
     "planning_s": "REAL", "sensing_s": "REAL", "mapping_s": "REAL", "clustering_s": "REAL",
     "path_length": "REAL", "samples": "INTEGER", "nodes": "INTEGER", "edges": "INTEGER", "scans": "INTEGER",
-    "stopped_short": "INTEGER", "reason": "TEXT",
+    "stopped_short": "INTEGER", "reason": "TEXT", "guarded": "INTEGER", "recovered": "INTEGER",
+    "sim_time_s": "REAL", "expanded": "INTEGER",
 }
 #: each scene as it was flown, so the report can draw it from the database alone
 SCENE_COLUMNS = {
@@ -45,6 +50,43 @@ def _create(table: str, columns: dict[str, str], extra: str = "") -> str:
     return f"CREATE TABLE IF NOT EXISTS {table} ({cols}{extra})"
 
 
+class FolderLock:
+    """One benchmark writes to a folder at a time: an exclusive lock on
+    `FOLDER/bench.lock` (released by the system when the holder dies, even
+    by SIGKILL). A second holder gets a ValueError naming the first."""
+
+    def __init__(self, folder: str | Path):
+        self.path = Path(folder) / "bench.lock"
+        self.file = None
+
+    def __enter__(self) -> "FolderLock":
+        import fcntl
+
+        if self.file is not None:
+            return self
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        f = open(self.path, "a+")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.seek(0)
+            holder = f.read().strip() or "unknown"
+            f.close()
+            raise ValueError(f"another sarpath bench (pid {holder}) is writing to {self.path.parent}; wait for it "
+                             f"to end or use another --out") from None
+        f.seek(0)
+        f.truncate()
+        f.write(str(os.getpid()))
+        f.flush()
+        self.file = f
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.file is not None:
+            self.file.close()
+            self.file = None
+
+
 class Store:
     """One benchmark database file. Safe to reopen: tables are created once."""
 
@@ -59,6 +101,12 @@ class Store:
             self.db.execute(_create("iterations", ITERATION_COLUMNS, ", PRIMARY KEY (run_key, idx)"))
             self.db.execute(_create("sessions", SESSION_COLUMNS))
             self.db.execute(_create("scenes", SCENE_COLUMNS))
+            # a database written before a column was added gets it, empty
+            for table, columns in (("runs", RUN_COLUMNS), ("iterations", ITERATION_COLUMNS)):
+                have = {r[1] for r in self.db.execute(f"PRAGMA table_info({table})")}
+                for name, kind in columns.items():
+                    if name not in have:
+                        self.db.execute(f"ALTER TABLE {table} ADD COLUMN {name} {kind.split()[0]}")
 
     def close(self) -> None:
         self.db.close()

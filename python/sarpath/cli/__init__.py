@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from sarpath.bench import cli as bench_cli
-from sarpath.cli import fly, scene, tools
+from sarpath.cli import bench, fly, scene, tools
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Real-time 3D path planning for UAVs in search-and-rescue sites.")
@@ -13,8 +12,8 @@ app.command()(fly.run)
 app.command()(fly.scenes)
 app.command()(fly.planners)
 app.add_typer(scene.app, name="scene")
-app.command("bench")(bench_cli.bench)
-app.command("report")(bench_cli.report)
+app.command()(bench.bench)
+app.command()(bench.report)
 app.command()(tools.reference)
 app.command()(tools.clusters)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import NoReturn
 
 import typer
@@ -15,3 +16,16 @@ def fail(message: object, code: int = 2) -> NoReturn:
     """Print `error: message` on stderr and exit with `code` (2: bad input)."""
     err_console.print(f"[red]error:[/red] {message}", markup=True, highlight=False)
     raise typer.Exit(code)
+
+
+def writable_folder(folder: Path) -> Path:
+    """`folder`, created if needed, or ValueError saying why it cannot be
+    written to (checked before a long run, not after it)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".sarpath-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise ValueError(f"cannot write to {folder}: {e.strerror or e}") from None
+    return folder

@@ -9,7 +9,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import console, fail
+from sarpath.cli.common import console, fail, writable_folder
 from sarpath.planners import ParameterError, parse_assignments, planner_params
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
@@ -56,6 +56,8 @@ def run(
     map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
     sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
     save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
+    profile: Optional[str] = typer.Option(None, help="loop profile: default | thesis (fly to P(2), no turn, "
+                                                     "iterations as the thesis counts them)"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
@@ -65,20 +67,22 @@ def run(
         loaded = load_scene(scene)
         if sensor is not None:
             loaded = loaded.replace(sensor={"type": sensor})
+        if profile is not None:
+            loaded = loaded.replace(loop=profile)
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
             raise ValueError("--save-map needs a map built in flight: use --map sensor")
+        for folder in (out, save_map.parent if save_map is not None else None):
+            if folder is not None:
+                writable_folder(folder)
         with console.status(f"flying {loaded.name} with {params.title}..."):
             result = fly(loaded, planner, params, seed=seed, map_mode=map_mode)
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     console.print(summary_table(result, params))
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         result.save_json(out / "result.json")
-        plot_trajectory(loaded, result.trajectory, out / "trajectory.png",
-                        title=f"{loaded.name}: {params.title}, seed {seed}, "
-                              f"{'reached' if result.success else 'failed'}")
+        plot_trajectory(loaded, result, out / "trajectory.png", title=f"{loaded.name}: {params.title}, seed {seed}")
         console.print(f"wrote {out / 'result.json'} and {out / 'trajectory.png'}")
         if result.mapper is not None:
             plot_map(loaded, result.mapper.occupied_centres(), result.trajectory, out / "map.png")

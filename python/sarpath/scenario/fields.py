@@ -1,12 +1,12 @@
-"""Field validators and value formatting shared by the scene file model
-(:mod:`sarpath.scenario`) and the sensor models (:mod:`sarpath.perception`).
+"""Field validators and value formatting shared by the scene model
+(:mod:`sarpath.scenario.schema`) and the sensor spec
+(:mod:`sarpath.scenario.sensors`).
 
 Every message names the field and the offending value, formatted the way
 the scene file would write it. Errors are raised as ``scene_value``
 :class:`PydanticCustomError`, which :mod:`sarpath.scenario` reports verbatim.
 
-This module imports neither of the two (``scenario`` imports
-``perception``), nor the compiled core.
+This module imports neither of the two, nor the compiled core.
 """
 
 from __future__ import annotations
@@ -77,6 +77,21 @@ def non_negative(v: Any, info: ValidationInfo | None) -> float:
     if f < 0:
         raise err(f"{field_name(info)} must not be negative, got {fmt(v)}")
     return f
+
+
+def within(low: float, high: float, unit: str = "", why: str = "") -> Callable[[Any, ValidationInfo | None], float]:
+    """A validator for a finite number in [low, high]: the limits keep a run
+    bounded in time and memory, and the message says so (`why`)."""
+
+    def check(v: Any, info: ValidationInfo | None) -> float:
+        f = number(v, info)
+        if not low <= f <= high:
+            u = f" {unit}" if unit else ""
+            because = f" ({why})" if why else ""
+            raise err(f"{field_name(info)} must be between {low:g} and {high:g}{u}{because}, got {fmt(v)}")
+        return f
+
+    return check
 
 
 def vec3(v: Any, name: str, expected: str = "a list of 3 numbers") -> tuple[float, float, float]:

@@ -44,6 +44,7 @@ from sarpath.scenario.fields import (
     none_to as _none_to,
     positive as _positive_float,
     vec3,
+    within,
 )
 from sarpath.scenario.paths import data_root
 from sarpath.scenario.sensors import SENSOR_TYPES, SensorSpec
@@ -123,21 +124,78 @@ class Bounds(BaseModel):
         return tuple(hi - lo for lo, hi in zip(self.min, self.max))  # type: ignore[return-value]
 
 
+#: the largest planning grid a scene may ask for (voxels): its bitset, the
+#: map built in flight and a grid search over it must fit in memory
+MAX_GRID_VOXELS = 200_000_000
+#: the vehicle's radius in voxels at most: the inflation stencil grows with
+#: its cube
+MAX_RADIUS_VOXELS = 30
+#: scans per metre flown at most (sensor rate over speed)
+MAX_SCANS_PER_METRE = 400
+
+
 class Vehicle(BaseModel):
     """The vehicle, modelled as a sphere."""
 
     model_config = _CONFIG
-    radius: PositiveFloat = 0.5
+    radius: Annotated[float, BeforeValidator(within(0.001, 5.0, "m"))] = 0.5
     #: flight speed along each segment, m/s: with the sensor's rate it sets
     #: where scans are taken in flight
-    speed: PositiveFloat = 1.0
+    speed: Annotated[float, BeforeValidator(within(0.01, 50.0, "m/s"))] = 1.0
 
 
 class Grid(BaseModel):
     """Collision voxel grid."""
 
     model_config = _CONFIG
-    resolution: PositiveFloat = 0.1
+    resolution: Annotated[float, BeforeValidator(within(0.01, 10.0, "m"))] = 0.1
+
+
+class LoopOptions(BaseModel):
+    """How the receding-horizon loop behaves around the thesis' plan -> fly
+    to `P(2)` -> sense -> replan (docs/loop.md). ``profile`` sets every
+    option at once: ``default`` (sarpath's loop) or ``thesis`` (fly to
+    `P(2)`, no turn after a failed plan, iterations counted as the thesis
+    counts them, no recovery); options given beside it override it."""
+
+    model_config = _CONFIG
+    profile: Literal["default", "thesis"] = "default"
+    #: while flying to P(2), stop where the map built in flight shows the
+    #: rest of the segment blocked, and replan there
+    stop_short: bool = True
+    #: after a failed plan, turn 90 degrees (a fixed laser sees behind it)
+    turn_on_failure: bool = True
+    #: `iterations` counts failed planning iterations too (the thesis counts
+    #: the iterations that flew)
+    count_failed_iterations: bool = True
+    #: before flying to P(2), check the segment on the planner's own map and
+    #: fly only its free part (a planner that checks less, e.g. GPRM's edge
+    #: outside its grid, never flies into what the map shows)
+    guard_segment: bool = True
+    #: when the map closes in on the vehicle (its own voxel blocked),
+    #: retrace the flown path, or move to the nearest free voxel, and replan
+    recover: bool = True
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_profile(cls, v: Any) -> Any:
+        if isinstance(v, str):
+            v = {"profile": v}
+        if not isinstance(v, dict):
+            return v
+        profile = v.get("profile", "default")
+        if profile not in LOOP_PROFILES:
+            raise _err(f"loop.profile must be one of {', '.join(LOOP_PROFILES)}, got {_fmt(profile)}")
+        return {**LOOP_PROFILES[profile], **v}
+
+
+#: the options each profile sets
+LOOP_PROFILES: dict[str, dict[str, Any]] = {
+    "default": {"stop_short": True, "turn_on_failure": True, "count_failed_iterations": True,
+                "guard_segment": True, "recover": True},
+    "thesis": {"stop_short": False, "turn_on_failure": False, "count_failed_iterations": False,
+               "guard_segment": True, "recover": False},
+}
 
 
 class BoxObstacle(BaseModel):
@@ -466,6 +524,7 @@ class Scene(BaseModel):
     #: the laser the vehicle maps with when `map` is `sensor`
     sensor: Annotated[SensorSpec, BeforeValidator(_none_to(lambda: "hokuyo"))] = SensorSpec("hokuyo")
     mapping: Annotated[OctoMapSettings, BeforeValidator(_none_to(dict))] = OctoMapSettings()
+    loop: Annotated[LoopOptions, BeforeValidator(_none_to(dict))] = LoopOptions()
 
     _source: Path | None = PrivateAttr(default=None)
     _base_dir: Path | None = PrivateAttr(default=None)
@@ -485,6 +544,26 @@ class Scene(BaseModel):
         ctx = getattr(info, "context", None) or {}
         base = ctx.get("base_dir")
         self._base_dir = Path(base) if base else None
+        return self
+
+    @model_validator(mode="after")
+    def _check_resources(self) -> "Scene":
+        """What a flight will allocate and compute, against the limits above,
+        before anything is allocated."""
+        res = self.grid.resolution
+        voxels = math.prod(math.ceil(e / res) for e in self.bounds.extent)
+        if voxels > MAX_GRID_VOXELS:
+            raise _err(f"grid.resolution {_fmt(res)} m over the flight volume {_fmt(list(self.bounds.extent))} m "
+                       f"makes {voxels:,} voxels, over the limit of {MAX_GRID_VOXELS:,}: use a coarser "
+                       f"grid.resolution or smaller bounds")
+        if self.vehicle.radius > MAX_RADIUS_VOXELS * res:
+            raise _err(f"vehicle.radius {_fmt(self.vehicle.radius)} m is over {MAX_RADIUS_VOXELS} voxels of "
+                       f"grid.resolution {_fmt(res)} m: use a coarser grid.resolution")
+        per_metre = self.sensor.params.rate_hz / self.vehicle.speed
+        if per_metre > MAX_SCANS_PER_METRE:
+            raise _err(f"sensor.rate_hz {_fmt(self.sensor.params.rate_hz)} at vehicle.speed "
+                       f"{_fmt(self.vehicle.speed)} m/s is {per_metre:,.0f} scans per metre flown, over the "
+                       f"limit of {MAX_SCANS_PER_METRE}")
         return self
 
     @model_validator(mode="after")

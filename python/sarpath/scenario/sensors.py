@@ -23,13 +23,13 @@ import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, RootModel, ValidationInfo, model_validator
 
 from sarpath.scenario.fields import (
+    within,
     err as _err,
     field_name as _name,
     fmt as _fmt,
     non_negative as _non_negative,
     none_to,
     number as _number,
-    positive as _positive,
     vec3,
 )
 
@@ -45,7 +45,10 @@ __all__ = [
     "sensor_params",
 ]
 
-MAX_BEAMS = 10_000_000
+#: the most beams one scan may cast, and per second of flight: beyond them
+#: sensing alone takes longer than the flight it simulates
+MAX_BEAMS = 200_000
+MAX_BEAMS_PER_SECOND = 5_000_000
 
 # --------------------------------------------------------------------------
 # field validators: every message names the field and the offending value
@@ -83,7 +86,9 @@ def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
 
 
 Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
-PositiveFloat = Annotated[float, BeforeValidator(_positive)]
+Rate = Annotated[float, BeforeValidator(within(0.01, 200.0, "Hz"))]
+Range = Annotated[float, BeforeValidator(within(0.001, 1000.0, "m"))]
+Noise = Annotated[float, BeforeValidator(within(0.0, 10.0))]
 NonNegativeFloat = Annotated[float, BeforeValidator(_non_negative)]
 Count = Annotated[int, BeforeValidator(_count)]
 Fov = Annotated[float, BeforeValidator(_fov)]
@@ -105,7 +110,7 @@ class Spin(BaseModel):
 
     model_config = _CONFIG
     axis: Vec3 = (1.0, 0.0, 0.0)
-    rate_hz: PositiveFloat
+    rate_hz: Rate
 
     @model_validator(mode="after")
     def _check_axis(self) -> "Spin":
@@ -132,18 +137,18 @@ class PoseNoise(BaseModel):
     (degrees). Zero means the true pose."""
 
     model_config = _CONFIG
-    position: NonNegativeFloat = 0.0
-    attitude_deg: NonNegativeFloat = 0.0
+    position: Noise = 0.0
+    attitude_deg: Noise = 0.0
 
 
 class _RangeSensor(BaseModel):
     model_config = _CONFIG
 
     min_range: NonNegativeFloat
-    max_range: PositiveFloat
-    rate_hz: PositiveFloat
+    max_range: Range
+    rate_hz: Rate
     #: standard deviation of the range noise (m)
-    noise: NonNegativeFloat = 0.01
+    noise: Noise = 0.01
     mount: Annotated[Mount, BeforeValidator(none_to(dict))] = Mount()
     pose_noise: Annotated[PoseNoise, BeforeValidator(none_to(dict))] = PoseNoise()
 
@@ -156,6 +161,10 @@ class _RangeSensor(BaseModel):
             )
         if self.beam_count > MAX_BEAMS:
             raise _err(f"a scan may have at most {MAX_BEAMS:,} beams, got {self.beam_count:,}")
+        if self.beam_count * self.rate_hz > MAX_BEAMS_PER_SECOND:
+            raise _err(f"{self.beam_count:,} beams at rate_hz {_fmt(self.rate_hz)} are "
+                       f"{self.beam_count * self.rate_hz:,.0f} beams per second, over the limit of "
+                       f"{MAX_BEAMS_PER_SECOND:,}")
         return self
 
     @property
@@ -177,8 +186,8 @@ class HokuyoParams(_RangeSensor):
     fov_deg: Fov = 270.0
     beams: Count = 1081
     min_range: NonNegativeFloat = 0.1
-    max_range: PositiveFloat = 30.0
-    rate_hz: PositiveFloat = 40.0
+    max_range: Range = 30.0
+    rate_hz: Rate = 40.0
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -198,8 +207,8 @@ class Lidar3dParams(_RangeSensor):
     azimuth_steps: Count = 1800
     fov_deg: Fov = 360.0
     min_range: NonNegativeFloat = 0.5
-    max_range: PositiveFloat = 100.0
-    rate_hz: PositiveFloat = 10.0
+    max_range: Range = 100.0
+    rate_hz: Rate = 10.0
 
     @model_validator(mode="after")
     def _check_elevations(self) -> "Lidar3dParams":
@@ -244,7 +253,7 @@ class SensorSpec(RootModel[Annotated[SensorParams, Field(discriminator="type")]]
             raise _err(f"sensor must be a mapping with a 'type' key (hokuyo or lidar3d), got {_fmt(v)}")
         if "type" not in v:
             raise _err(f"sensor has no 'type' key (expected one of: {', '.join(SENSOR_TYPES)})")
-        if v["type"] not in SENSOR_TYPES:
+        if not isinstance(v["type"], str) or v["type"] not in SENSOR_TYPES:
             raise _err(f"unknown sensor type {_fmt(v['type'])} (expected one of: {', '.join(SENSOR_TYPES)})")
         return v
 

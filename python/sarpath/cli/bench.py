@@ -1,5 +1,5 @@
 """`sarpath bench` and `sarpath report`: the command-line front of the
-benchmark (registered on the main app in `sarpath.cli`)."""
+benchmark (:mod:`sarpath.bench`)."""
 
 from __future__ import annotations
 
@@ -7,14 +7,11 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from sarpath.cli.common import console, fail, writable_folder
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
-
-console = Console()
-err_console = Console(stderr=True)
 
 
 def _split(text: str) -> list[str]:
@@ -34,19 +31,24 @@ def bench(
     report: Optional[Path] = typer.Option(None, help="write the report here instead of OUT/report.md"),
     figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
+    profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
 ) -> None:
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
     (resumable: stored runs are skipped) and write the report."""
-    from sarpath.bench import Store, expand, parse_grid, parse_seeds, run_campaign
+    from sarpath.bench import Interrupted, Store, expand, parse_grid, parse_seeds, run_campaign
     from sarpath.bench.execute import executor as executor_for
+    from sarpath.bench.store import FolderLock
 
     try:
-        specs = expand(_split(scenes), _split(planners), parse_grid(set_), parse_seeds(seeds), map_mode)
+        specs = expand(_split(scenes), _split(planners), parse_grid(set_), parse_seeds(seeds), map_mode, profile)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
+        for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
+            if folder is not None:
+                writable_folder(folder)
+        lock = FolderLock(out).__enter__()
     except (SceneError, ParameterError, ValueError) as e:
-        err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
-        raise typer.Exit(2) from None
-    with Store(out / "bench.db") as store:
+        fail(e)
+    with lock, Store(out / "bench.db") as store:
         todo = len([s for s in specs if s.key not in store.done_keys()])
         console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -61,9 +63,14 @@ def bench(
             try:
                 session = run_campaign(specs, store, executor, jobs, on_record=advance)
             except (ValueError, RuntimeError) as e:
-                err_console.print(f"[red]error:[/red] {e}", markup=True, highlight=False)
-                raise typer.Exit(2) from None
+                fail(e)
+            except Interrupted as e:
+                progress.stop()
+                fail(e, 130 if e.signal_name == "SIGINT" else 143)
         console.print(f"flew {session.done} runs ({session.failed} failed) in {session.wall_s:.0f} s", highlight=False)
+        if session.no_result:
+            console.print(f"{session.no_result} runs stopped by the wall-clock guard are not stored: rerun the "
+                          f"same command to fly them again", highlight=False)
         _write_outputs(store, out, report, figures, ompl_log)
 
 
@@ -78,8 +85,7 @@ def report(
 
     db = folder if folder.suffix == ".db" else folder / "bench.db"
     if not db.is_file():
-        err_console.print(f"[red]error:[/red] no benchmark database at {db}", markup=True, highlight=False)
-        raise typer.Exit(2)
+        fail(f"no benchmark database at {db}")
     with Store(db) as store:
         _write_outputs(store, db.parent, out, figures, ompl_log)
 

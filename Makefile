@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench bench-micro install clean
+.PHONY: demo test test-rust test-python bench bench-micro fuzz install clean
 
 install: $(STAMP)
 
@@ -42,6 +42,11 @@ bench: $(STAMP)
 
 bench-micro: $(STAMP)
 	$(PY) benchmarks/bench_planners.py
+
+# 10,000 mutated scene files, each loaded and flown in a child with time and memory limits
+FUZZ_CASES ?= 10000
+fuzz: $(STAMP)
+	$(PY) tests/fuzz_scenes.py --cases $(FUZZ_CASES) --workers $(JOBS)
 
 clean:
 	rm -rf $(VENV) target out

@@ -51,7 +51,11 @@ def scene_geometry(scene: Scene) -> ObstacleGeometry:
         return geometry
     from sarpath.octomap_scene import load_octomap_boxes
 
-    boxes = load_octomap_boxes(path)
+    try:
+        boxes = load_octomap_boxes(path)
+    except ValueError as e:  # the file is there but not an OctoMap the loader can read
+        label = scene.source.name if scene.source is not None else scene.name
+        raise SceneError(f"map.octomap: {e}", file=label) from None
     n = len(boxes.mins)
     return ObstacleGeometry(
         box_centers=np.concatenate([geometry.box_centers, boxes.centers]),

@@ -20,26 +20,47 @@ from pydantic import ValidationInfo
 from pydantic_core import PydanticCustomError
 
 
-def fmt(v: Any) -> str:
-    """Format a raw (YAML-ish) value for an error message."""
+def fmt(v: Any, depth: int = 0) -> str:
+    """Format a raw (YAML-ish) value for an error message: short, whatever
+    the value (a number of a thousand digits, a list of a million items, a
+    list nested a thousand deep)."""
     if v is None:
         return "null"
     if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
+    if isinstance(v, numbers.Integral):
+        text = str(int(v)) if abs(int(v)) < 10**30 else f"{'-' if v < 0 else ''}a {len(str(abs(int(v))))}-digit number"
+        return text
     if isinstance(v, numbers.Real):
         f = float(v)
         if math.isnan(f):
             return "nan"
         if math.isinf(f):
             return "inf" if f > 0 else "-inf"
-        return repr(f) if isinstance(v, (float, np.floating)) else str(v)
+        return repr(f)
     if isinstance(v, np.ndarray):
         v = v.tolist()
+    if isinstance(v, (list, tuple, dict)) and depth >= 3:
+        return "[...]" if not isinstance(v, dict) else "{...}"
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(fmt(x) for x in v) + "]"
+        items = [fmt(x, depth + 1) for x in v[:6]]
+        more = f", ... ({len(v)} items)" if len(v) > 6 else ""
+        return "[" + ", ".join(items) + more + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {fmt(x)}" for k, x in v.items()) + "}"
-    return repr(v)
+        items = [f"{k}: {fmt(x, depth + 1)}" for k, x in list(v.items())[:6]]
+        more = f", ... ({len(v)} keys)" if len(v) > 6 else ""
+        return "{" + ", ".join(items) + more + "}"
+    text = repr(v)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def as_float(v: Any) -> float:
+    """`float(v)`, with an integer beyond any float read as infinite (which
+    the validators then refuse) instead of an OverflowError."""
+    try:
+        return float(v)
+    except OverflowError:
+        return math.inf if v > 0 else -math.inf
 
 
 def err(message: str) -> PydanticCustomError:
@@ -59,7 +80,7 @@ def number(v: Any, info: ValidationInfo | None) -> float:
     """A finite number."""
     if not is_number(v):
         raise err(f"{field_name(info)} must be a number, got {fmt(v)}")
-    f = float(v)
+    f = as_float(v)
     if not math.isfinite(f):
         raise err(f"{field_name(info)} must be a finite number, got {fmt(v)}")
     return f
@@ -100,7 +121,7 @@ def vec3(v: Any, name: str, expected: str = "a list of 3 numbers") -> tuple[floa
     items = v.tolist() if isinstance(v, np.ndarray) else v
     if not isinstance(items, (list, tuple)) or len(items) != 3 or not all(is_number(x) for x in items):
         raise err(f"{name} must be {expected}, got {fmt(v)}")
-    out = tuple(float(x) for x in items)
+    out = tuple(as_float(x) for x in items)
     if not all(math.isfinite(x) for x in out):
         raise err(f"{name} must contain finite numbers only (no NaN or infinity), got {fmt(v)}")
     return out  # type: ignore[return-value]

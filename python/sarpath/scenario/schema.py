@@ -42,6 +42,7 @@ from sarpath.scenario.fields import (
     fmt as _fmt,
     is_number as _is_number,
     none_to as _none_to,
+    number as _number,
     positive as _positive_float,
     vec3,
     within,
@@ -358,7 +359,7 @@ def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
 
 def _probability(v: Any, info: ValidationInfo) -> float:
     name = _field_name(info)
-    if not _is_number(v) or not 0.0 < float(v) < 1.0:
+    if not _is_number(v) or not 0.0 < _number(v, info) < 1.0:
         raise _err(f"{name} must be a probability strictly between 0 and 1, got {_fmt(v)}")
     return float(v)
 

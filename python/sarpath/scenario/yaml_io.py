@@ -127,8 +127,9 @@ def load_yaml(text: str, label: str) -> Any:
     if len(text) > MAX_FILE_BYTES:
         raise SceneError(f"the file is {len(text):,} characters long, over the limit of {MAX_FILE_BYTES:,}",
                          file=label)
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)
         node = loader.get_single_node()
         if node is None:
             return None
@@ -143,7 +144,8 @@ def load_yaml(text: str, label: str) -> Any:
     except ValueError as e:  # e.g. an integer of more digits than Python converts
         raise SceneError(f"invalid YAML value: {e}", file=label) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _yaml_error(e: yaml.YAMLError, label: str) -> SceneError:

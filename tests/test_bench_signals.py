@@ -1,0 +1,114 @@
+"""`sarpath bench` stopped by SIGINT, SIGTERM or SIGKILL mid-campaign: no
+worker outlives it, every run is stored once, and rerunning the same
+command completes the same set of runs as an uninterrupted campaign. A
+second bench on the same folder is refused."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+SARPATH = str(Path(sys.executable).with_name("sarpath"))
+ARGS = ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "24", "--map", "ground_truth", "--jobs", "2"]
+
+
+def _bench(out: Path, **kw) -> subprocess.Popen:
+    return subprocess.Popen([SARPATH, *ARGS, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, **kw)
+
+
+def _stored(out: Path) -> list[tuple]:
+    db = out / "bench.db"
+    if not db.exists():
+        return []
+    try:
+        with sqlite3.connect(db, timeout=5) as c:
+            return c.execute("SELECT run_key, success, distance_m, iterations FROM runs ORDER BY run_key").fetchall()
+    except sqlite3.OperationalError:
+        return []
+
+
+def _children(pid: int) -> set[int]:
+    """Every process descending from `pid`, from /proc."""
+    parent = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        kids = {c for c, pp in parent.items() if pp == p}
+        todo += list(kids - out)
+        out |= kids
+    return out
+
+
+def _alive(pids: set[int]) -> set[int]:
+    alive = set()
+    for p in pids:
+        try:
+            state = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            alive.add(p)
+    return alive
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory) -> list[tuple]:
+    out = tmp_path_factory.mktemp("whole")
+    p = _bench(out)
+    p.communicate(timeout=300)
+    assert p.returncode == 0
+    runs = _stored(out)
+    assert len(runs) == 24
+    return runs
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
+def test_interrupted_campaign_resumes_to_the_same_runs(sig, tmp_path, uninterrupted):
+    p = _bench(tmp_path)
+    deadline = time.time() + 120
+    while len(_stored(tmp_path)) < 2 and time.time() < deadline and p.poll() is None:
+        time.sleep(0.05)
+    workers = _children(p.pid)
+    assert workers, "the pool has workers"
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    stored = _stored(tmp_path)
+    assert 2 <= len(stored) < 24, "stopped mid-campaign"
+    if sig != signal.SIGKILL:
+        assert p.returncode in (130, 143)
+        assert f"{len(stored)} runs stored, rerun the same command to resume" in " ".join(err.split())
+    deadline = time.time() + 10
+    while _alive(workers) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not _alive(workers), "no worker outlives the campaign"
+    again = _bench(tmp_path)
+    out, _ = again.communicate(timeout=300)
+    assert again.returncode == 0, out
+    assert f"{len(stored)} already stored" in out
+    assert _stored(tmp_path) == uninterrupted
+
+
+def test_a_second_bench_on_the_same_folder_is_refused(tmp_path):
+    from sarpath.bench.store import FolderLock
+
+    with FolderLock(tmp_path):
+        p = _bench(tmp_path)
+        _, err = p.communicate(timeout=120)
+    assert p.returncode == 2
+    assert f"another sarpath bench (pid {os.getpid()}) is writing to {tmp_path}" in " ".join(err.split())
+    assert not (tmp_path / "bench.db").exists()

@@ -20,6 +20,8 @@ from sarpath.bench.stats import summarize, t_quantile_975
 from sarpath.cli import app
 from sarpath.planners import ParameterError
 from sarpath.scenario import load_scene
+
+from helpers import wall_scene
 from sarpath.sim import GroundTruth
 
 import ompl_grammar
@@ -322,3 +324,14 @@ def test_cli_bench_report_and_errors(tmp_path):
     assert bad.exit_code == 2 and "--jobs must be at least 1" in bad.output
     missing = runner.invoke(app, ["report", str(tmp_path / "nowhere")])
     assert missing.exit_code == 2 and "no benchmark database" in missing.output
+
+
+def test_report_of_sensor_runs_without_a_mapping_range(tmp_path):
+    """`mapping.max_range: null` (the default) maps the sensor's whole range."""
+    scene = wall_scene(vehicle={"speed": 4.0}).dump(tmp_path / "wall.yaml")
+    assert load_scene(scene).mapping.max_range is None
+    r = CliRunner().invoke(app, ["bench", "--scenes", str(scene), "--planners", "prm", "--seeds", "1", "--map",
+                                 "sensor", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    text = (tmp_path / "report.md").read_text()
+    assert "beams mapped up to 30 m" in text

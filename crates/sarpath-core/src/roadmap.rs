@@ -95,6 +95,12 @@ impl Roadmap {
             .collect()
     }
 
+    /// Drop the edge between `i` and `j` (both directions), if there is one.
+    pub fn remove_edge(&mut self, i: u32, j: u32) {
+        self.adjacency[i as usize].retain(|&(k, _)| k != j);
+        self.adjacency[j as usize].retain(|&(k, _)| k != i);
+    }
+
     pub fn points(&self, path: &[u32]) -> Vec<Vec3> {
         path.iter().map(|&i| self.nodes[i as usize]).collect()
     }

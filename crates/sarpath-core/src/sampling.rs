@@ -12,6 +12,26 @@ pub fn seeded(seed: u64) -> PlannerRng {
     ChaCha8Rng::seed_from_u64(seed)
 }
 
+/// Up to `n` uniform samples in `area` that `free` accepts, drawing until
+/// there are `n` or `max_draws` have been drawn (so a blocked area ends);
+/// also returns how many were drawn.
+pub fn free_samples_in(
+    rng: &mut PlannerRng,
+    area: &Aabb,
+    n: usize,
+    max_draws: usize,
+    free: impl Fn(Vec3) -> bool,
+) -> (Vec<Vec3>, usize) {
+    let mut out = Vec::with_capacity(n);
+    let mut drawn = 0;
+    while out.len() < n && drawn < max_draws {
+        let batch = uniform_in(rng, area, (n - out.len()).min(max_draws - drawn));
+        drawn += batch.len();
+        out.extend(batch.into_iter().filter(|&p| free(p)));
+    }
+    (out, drawn)
+}
+
 /// Who draws from a run's random numbers. Each consumer reads its own
 /// ChaCha8 streams of the run's seed (in the spirit of numpy's
 /// `SeedSequence.spawn`), so how much one of them draws (more samples, more

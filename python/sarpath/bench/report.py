@@ -7,6 +7,7 @@ per iteration, and box plots across seeds."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from collections import Counter
@@ -114,7 +115,8 @@ def _setup(scene, mode: str) -> str:
     spin = getattr(sensor.mount, "spin", None)
     laser = sensor.type + (f" on a mount spinning {spin.rate_hz:g} turn/s about {list(spin.axis)}" if spin else
                            " (rigid mount)")
-    return (f"Laser: {laser}, {sensor.rate_hz:g} Hz; OctoMap beams up to {scene.mapping.max_range:g} m; "
+    beams = min(sensor.max_range, scene.mapping.max_range or math.inf)
+    return (f"Laser: {laser}, {sensor.rate_hz:g} Hz; beams mapped up to {beams:g} m; "
             f"vehicle radius {scene.vehicle.radius:g} m, speed {scene.vehicle.speed:g} m/s.")
 
 

@@ -17,6 +17,8 @@ use crate::grid::CollisionWorld;
 pub mod gprm;
 pub mod pprm;
 pub mod prm;
+pub mod prm_grow;
+pub mod prm_star;
 
 pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
@@ -104,6 +106,8 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("prm", build_as::<Prm>),
     ("gprm", build_as::<Gprm>),
     ("pprm", build_as::<Pprm>),
+    ("prm_grow", build_as::<prm_grow::PrmGrow>),
+    ("prm_star", build_as::<prm_star::PrmStar>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.
@@ -126,14 +130,45 @@ pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> 
     Aabb::spanned_by(start, goal).grown(margin).intersection(bounds)
 }
 
+/// The plan with its path shortcut on `world` when `shortcut` (greedy
+/// string pulling: never longer, every leg still free).
+pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortcut: bool) -> PlanOutcome {
+    outcome.map(|mut plan| {
+        if shortcut {
+            plan.path = crate::gridsearch::shorten(world, &plan.path);
+            plan.length = crate::gridsearch::polyline_length(&plan.path);
+        }
+        plan
+    })
+}
+
 /// Seconds since `t`, for phase timings.
 pub(crate) fn secs(t: Instant) -> f64 {
     t.elapsed().as_secs_f64()
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::grid::VoxelGrid;
+    use crate::obstacles::ObstacleSet;
+
+    /// A 20 x 20 x 4 m volume cut at x = 10 by a wall with one 1.6 m gap (y
+    /// 16.2-17.8, free for a 0.5 m vehicle centre over 0.6 m), and a closed
+    /// box around (9.5, 9.5, 2): start and goal on either side of the wall.
+    pub(crate) fn narrow_passage() -> (VoxelGrid, Vec3, Vec3) {
+        const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(10.0, 8.1, 2.0), Vec3::new(0.2, 8.1, 2.0), I).unwrap();
+        set.add_box(Vec3::new(10.0, 18.9, 2.0), Vec3::new(0.2, 1.1, 2.0), I).unwrap();
+        for (c, h) in [((9.5, 9.5, 0.6), (1.5, 1.5, 0.2)), ((9.5, 9.5, 3.4), (1.5, 1.5, 0.2)),
+                       ((8.2, 9.5, 2.0), (0.2, 1.5, 1.6)), ((10.8, 9.5, 2.0), (0.2, 1.5, 1.6)),
+                       ((9.5, 8.2, 2.0), (1.5, 0.2, 1.6)), ((9.5, 10.8, 2.0), (1.5, 0.2, 1.6))] {
+            set.add_box(Vec3::new(c.0, c.1, c.2), Vec3::new(h.0, h.1, h.2), I).unwrap();
+        }
+        let world = VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0)), 0.1, 0.5).unwrap();
+        (world, Vec3::new(3.0, 3.0, 2.0), Vec3::new(17.0, 3.0, 2.0))
+    }
 
     #[test]
     fn built_by_name_with_defaults_and_nulls() {

@@ -1,0 +1,142 @@
+//! Lazy PRM*: the roadmap joins each node to its `k(n) = ceil(e (1 + 1/d)
+//! ln n)` nearest neighbours (d = 3), the connection rule under which PRM*
+//! is asymptotically optimal (Karaman & Frazzoli, "Sampling-based
+//! algorithms for optimal motion planning", IJRR 2011), and checks edges
+//! lazily (Bohlin & Kavraki, "Path planning using lazy PRM", ICRA 2000):
+//! Dijkstra runs on the unchecked roadmap, the edges of the path found are
+//! checked in order, a blocked one is removed, and the search repeats until
+//! the path is free or none is left. Most edges are never checked. The
+//! roadmap grows as in `prm_grow` when there is no path, and the path is
+//! shortcut on the planner's map.
+
+use std::collections::HashSet;
+use std::time::Instant;
+
+use serde::Deserialize;
+
+use super::prm_grow::Growth;
+use super::{environment_area, null_is_infinite, require, secs, shortened, FromParams, ParamError, Plan, PlanFailure,
+            PlanOutcome, PlanStats, Planner};
+use crate::geometry::Vec3;
+use crate::grid::CollisionWorld;
+use crate::roadmap::Roadmap;
+use crate::sampling::{seeded, PlannerRng};
+
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PrmStarParams {
+    pub n_samples: usize,
+    pub max_samples: usize,
+    /// Multiplies PRM*'s `e (1 + 1/d)`: 1 is the paper's rule.
+    pub k_factor: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
+    pub radius: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
+    pub area_margin: f64,
+    pub shortcut: bool,
+}
+
+impl Default for PrmStarParams {
+    fn default() -> Self {
+        Self { n_samples: 100, max_samples: 3200, k_factor: 1.0, radius: f64::INFINITY, area_margin: f64::INFINITY,
+               shortcut: true }
+    }
+}
+
+/// PRM*'s neighbour count for `n` nodes in 3 dimensions.
+pub fn k_star(n: usize, factor: f64) -> usize {
+    let k = factor * std::f64::consts::E * (1.0 + 1.0 / 3.0) * (n.max(2) as f64).ln();
+    (k.ceil() as usize).max(1)
+}
+
+pub struct PrmStar {
+    params: PrmStarParams,
+    rng: PlannerRng,
+}
+
+impl FromParams for PrmStar {
+    type Params = PrmStarParams;
+
+    fn new(params: PrmStarParams, seed: u64) -> Result<Self, ParamError> {
+        require(params.n_samples > 0, "n_samples", params.n_samples, "must be at least 1")?;
+        require(params.max_samples >= params.n_samples, "max_samples", params.max_samples, "must be at least n_samples")?;
+        require(params.k_factor > 0.0 && params.k_factor <= 10.0, "k_factor", params.k_factor, "must be in (0, 10]")?;
+        require(params.radius > 0.0, "radius", params.radius, "must be positive")?;
+        require(params.area_margin >= 0.0, "area_margin", params.area_margin, "must be zero or positive")?;
+        Ok(Self { params, rng: seeded(seed) })
+    }
+}
+
+/// Dijkstra on the unchecked roadmap, checking the path's edges and
+/// removing the blocked ones until a free path or none is left.
+fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, stats: &mut PlanStats) -> Option<(Vec<u32>, f64)> {
+    let mut free: HashSet<(u32, u32)> = HashSet::new();
+    loop {
+        let t = Instant::now();
+        let (ids, length) = roadmap.shortest_path(0, 1)?;
+        stats.search_s += secs(t);
+        let t = Instant::now();
+        let blocked = ids.windows(2).map(|w| (w[0].min(w[1]), w[0].max(w[1]))).find(|&(i, j)| {
+            if free.contains(&(i, j)) {
+                return false;
+            }
+            stats.edges_tried += 1;
+            let ok = world.segment_free(roadmap.nodes[i as usize], roadmap.nodes[j as usize]);
+            if ok {
+                free.insert((i, j));
+            }
+            !ok
+        });
+        stats.roadmap_s += secs(t);
+        match blocked {
+            None => {
+                stats.edges_kept = free.len();
+                return Some((ids, length));
+            }
+            Some((i, j)) => roadmap.remove_edge(i, j),
+        }
+    }
+}
+
+impl Planner for PrmStar {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let p = self.params.clone();
+        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let growth = Growth { first: p.n_samples, max: p.max_samples };
+        let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, mut stats, started| {
+            let t = Instant::now();
+            stats.nodes = nodes.len();
+            let roadmap = Roadmap::connect(nodes, k_star(stats.nodes, p.k_factor), p.radius, |_, _| true);
+            stats.roadmap_s += secs(t);
+            let found = lazy_search(roadmap.clone(), world, &mut stats);
+            stats.total_s = secs(started);
+            match found {
+                Some((ids, length)) => Ok(Plan { path: roadmap.points(&ids), length, stats }),
+                None => Err(PlanFailure { reason: "no path in the roadmap".into(), stats }),
+            }
+        });
+        shortened(outcome, world, p.shortcut)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::tests::narrow_passage;
+
+    #[test]
+    fn k_follows_prm_star() {
+        assert_eq!(k_star(100, 1.0), (std::f64::consts::E * 4.0 / 3.0 * 100f64.ln()).ceil() as usize);
+        assert!(k_star(1000, 1.0) > k_star(100, 1.0));
+    }
+
+    #[test]
+    fn lazy_checks_few_edges_and_returns_a_free_path() {
+        let (world, s, g) = narrow_passage();
+        let plan = PrmStar::new(PrmStarParams::default(), 2).unwrap().plan(s, g, &world).unwrap();
+        assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+        let nodes = plan.stats.nodes;
+        // Far fewer edges checked than the roadmap holds (n k / 2 at least).
+        assert!(plan.stats.edges_tried * 4 < nodes * k_star(nodes, 1.0), "{:?}", plan.stats);
+    }
+}

@@ -265,6 +265,41 @@ impl VoxelGrid {
         true
     }
 
+    /// This grid coarsened by `factor` voxels per side, optimistically: a
+    /// coarse voxel is blocked only when every voxel of this grid inside it
+    /// is. A route on it is a guide that never closes a real passage; a
+    /// blocked band as thick as the vehicle (any inflated obstacle) stays
+    /// blocked as long as a coarse voxel is at most a vehicle radius wide.
+    pub fn coarsened(&self, factor: usize) -> VoxelGrid {
+        let factor = factor.max(1);
+        let res = self.resolution * factor as f64;
+        let dims = self.dims.map(|d| d.div_ceil(factor));
+        let bricks = dims.map(|d| d.div_ceil(BRICK));
+        let mut coarse = VoxelGrid {
+            origin: self.origin,
+            resolution: res,
+            dims,
+            bounds: self.bounds,
+            cells: vec![0; bricks.iter().product::<usize>() * BRICK],
+            bricks,
+        };
+        for cz in 0..dims[2] {
+            for cy in 0..dims[1] {
+                for cx in 0..dims[0] {
+                    let lo = [cx * factor, cy * factor, cz * factor];
+                    let hi = [0, 1, 2].map(|a| (lo[a] + factor).min(self.dims[a]));
+                    let any_free = (lo[2]..hi[2]).any(|z| {
+                        (lo[1]..hi[1]).any(|y| (lo[0]..hi[0]).any(|x| !self.occupied([x, y, z])))
+                    });
+                    if !any_free {
+                        coarse.set_occupied([cx, cy, cz], true);
+                    }
+                }
+            }
+        }
+        coarse
+    }
+
     /// How far the vehicle centre can go from `a` towards `b` on this grid:
     /// the largest fraction `t` in [0, 1] found such that `a -> a + t (b - a)`
     /// is `segment_free` (0 when `a` itself is blocked). The walk stops at the
@@ -462,6 +497,23 @@ mod tests {
         // Towards a point outside the volume: stops at its edge.
         let t = g.free_reach(a, Vec3::new(1.0, 5.0, 10.0));
         assert!((2.0 + t * 8.0 - 4.0).abs() < 0.01 && t < 0.25, "{t}");
+    }
+
+    #[test]
+    fn coarsened_keeps_passages_and_walls() {
+        let mut set = ObstacleSet::new();
+        // A wall with a 1.4 m gap: 0.4 m free for a 0.5 m vehicle centre.
+        set.add_box(Vec3::new(5.0, 2.5, 2.0), Vec3::new(0.1, 2.5, 2.0), I).unwrap();
+        set.add_box(Vec3::new(5.0, 8.2, 2.0), Vec3::new(0.1, 1.8, 2.0), I).unwrap();
+        let g = VoxelGrid::from_obstacles(&set, bounds(), 0.1, 0.5).unwrap();
+        let c = g.coarsened(5);
+        assert_eq!(c.dims, [20, 20, 8]);
+        // The wall stays closed (no coarse voxel of its 1 m band is free) ...
+        assert!(!c.point_free(Vec3::new(5.0, 2.0, 2.0)));
+        // ... the gap stays open.
+        let gap = (0..20).filter(|&y| c.point_free(Vec3::new(5.05, y as f64 * 0.5 + 0.25, 2.0))).count();
+        assert!(gap >= 1, "{gap}");
+        assert!(crate::gridsearch::connected(&c, [2, 2, 4], [18, 2, 4]).unwrap());
     }
 
     #[test]

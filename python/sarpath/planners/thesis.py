@@ -74,6 +74,9 @@ class GprmParams(_Thesis):
     radius: float | None = Field(None, gt=0, allow_inf_nan=False, description="longest edge in m; none = no limit")
     area_margin: float | None = Field(None, ge=0, allow_inf_nan=False,
                                       description="growth of the start-goal box in m; none = whole volume")
+    clip_to_area: bool = Field(False, description="keep the grid inside the flight area eA (shifted into it, "
+                                                  "clipped where wider); the thesis' reading centres it on the "
+                                                  "vehicle whatever the area")
 
     @field_validator("grid_cells", mode="before")
     @classmethod

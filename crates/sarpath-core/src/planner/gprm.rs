@@ -26,6 +26,10 @@ pub struct GprmParams {
     pub radius: f64,
     #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
+    /// Keep the grid inside the flight area `eA`: shifted into it (clipped
+    /// where it is wider), so every cell's samples can be valid. The
+    /// thesis' reading (off) centres it on the vehicle whatever the area.
+    pub clip_to_area: bool,
 }
 
 impl Default for GprmParams {
@@ -37,6 +41,7 @@ impl Default for GprmParams {
             k_neighbours: 15,
             radius: f64::INFINITY,
             area_margin: f64::INFINITY,
+            clip_to_area: false,
         }
     }
 }
@@ -74,17 +79,26 @@ impl Gprm {
     pub fn grid_area(&self, centre: Vec3, flight_area: &Aabb) -> Aabb {
         let (n, m) = self.params.grid_cells;
         let half = Vec3::new(n as f64, m as f64, 0.0) * (0.5 * self.params.cell_size);
+        let mut c = centre;
+        if self.params.clip_to_area {
+            for a in 0..2 {
+                let (lo, hi) = (flight_area.min[a] + half[a], flight_area.max[a] - half[a]);
+                c[a] = if lo <= hi { c[a].clamp(lo, hi) } else { 0.5 * (flight_area.min[a] + flight_area.max[a]) };
+            }
+        }
         Aabb::new(
-            Vec3::new(centre.x - half.x, centre.y - half.y, flight_area.min.z),
-            Vec3::new(centre.x + half.x, centre.y + half.y, flight_area.max.z),
+            Vec3::new(c.x - half.x, c.y - half.y, flight_area.min.z),
+            Vec3::new(c.x + half.x, c.y + half.y, flight_area.max.z),
         )
     }
 
-    /// Cell `(i, j)` of grid area `eg`, as a column.
-    fn cell(&self, eg: &Aabb, i: usize, j: usize) -> Aabb {
+    /// Cell `(i, j)` of grid area `eg`, as a column (clipped to the flight
+    /// area with `clip_to_area`).
+    fn cell(&self, eg: &Aabb, i: usize, j: usize, flight_area: &Aabb) -> Aabb {
         let s = self.params.cell_size;
         let lo = Vec3::new(eg.min.x + i as f64 * s, eg.min.y + j as f64 * s, eg.min.z);
-        Aabb::new(lo, Vec3::new(lo.x + s, lo.y + s, eg.max.z))
+        let cell = Aabb::new(lo, Vec3::new(lo.x + s, lo.y + s, eg.max.z));
+        if self.params.clip_to_area { cell.intersection(flight_area) } else { cell }
     }
 }
 
@@ -98,15 +112,20 @@ impl Planner for Gprm {
         let mut nodes = Vec::with_capacity(n * m * p.samples_per_cell + 2);
         nodes.push(start);
         nodes.push(goal);
+        let mut drawn = 0;
         for i in 0..n {
             for j in 0..m {
-                let cell = self.cell(&eg, i, j);
+                let cell = self.cell(&eg, i, j, &ea);
+                if cell.is_empty() {
+                    continue;
+                }
                 let samples = uniform_in(&mut self.rng, &cell, p.samples_per_cell);
+                drawn += samples.len();
                 nodes.extend(samples.into_iter().filter(|&s| world.point_free(s)));
             }
         }
         let stats = PlanStats {
-            samples_drawn: n * m * p.samples_per_cell,
+            samples_drawn: drawn,
             samples_kept: nodes.len() - 2,
             sampling_s: secs(started),
             ..PlanStats::default()
@@ -138,7 +157,25 @@ mod tests {
         let ea = Aabb::new(Vec3::ZERO, Vec3::new(40.0, 40.0, 4.0));
         let eg = g.grid_area(Vec3::new(10.0, 20.0, 2.0), &ea);
         assert_eq!(eg, Aabb::new(Vec3::new(7.0, 16.0, 0.0), Vec3::new(13.0, 24.0, 4.0)));
-        assert_eq!(g.cell(&eg, 5, 7), Aabb::new(Vec3::new(12.0, 23.0, 0.0), Vec3::new(13.0, 24.0, 4.0)));
+        assert_eq!(g.cell(&eg, 5, 7, &ea), Aabb::new(Vec3::new(12.0, 23.0, 0.0), Vec3::new(13.0, 24.0, 4.0)));
+    }
+
+    #[test]
+    fn clip_to_area_keeps_the_grid_inside_the_flight_area() {
+        let params = GprmParams { grid_cells: (8, 24), ..GprmParams::default() };
+        let ea = Aabb::new(Vec3::ZERO, Vec3::new(36.0, 11.0, 2.0));
+        let centre = Vec3::new(2.0, 5.5, 1.0);
+        let faithful = Gprm::new(params.clone(), 0).unwrap().grid_area(centre, &ea);
+        assert_eq!((faithful.min.x, faithful.min.y), (-2.0, -6.5));
+        let g = Gprm::new(GprmParams { clip_to_area: true, ..params }, 0).unwrap();
+        let eg = g.grid_area(centre, &ea);
+        // Shifted into x 0-8; along y it is wider than the area: centred, cells clipped.
+        assert_eq!((eg.min.x, eg.max.x), (0.0, 8.0));
+        assert_eq!(g.cell(&eg, 0, 0, &ea).is_empty(), true);
+        let w = world(&[]);
+        let mut g = g;
+        let plan = g.plan(Vec3::new(2.0, 5.5, 1.0), Vec3::new(30.0, 5.5, 1.0), &w).unwrap();
+        assert_eq!(plan.stats.samples_kept, plan.stats.samples_drawn);
     }
 
     #[test]

@@ -15,7 +15,9 @@ use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 
 pub mod gprm;
+pub mod gprm_route;
 pub mod pprm;
+pub mod pprm_carry;
 pub mod prm;
 pub mod prm_grow;
 pub mod prm_star;
@@ -107,7 +109,9 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("gprm", build_as::<Gprm>),
     ("pprm", build_as::<Pprm>),
     ("prm_grow", build_as::<prm_grow::PrmGrow>),
+    ("gprm_route", build_as::<gprm_route::GprmRoute>),
     ("prm_star", build_as::<prm_star::PrmStar>),
+    ("pprm_carry", build_as::<pprm_carry::PprmCarry>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.

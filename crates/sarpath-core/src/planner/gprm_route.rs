@@ -1,0 +1,178 @@
+//! GPRM along a route: the thesis' GPRM lays its grid of cells around the
+//! vehicle only, so where the way to the goal turns away (a maze, a
+//! stairwell) its samples lie on the wrong side of the walls. This variant
+//! first finds a coarse route to the goal on the current map (A* on the map
+//! coarsened optimistically to `coarse` metres, `VoxelGrid::coarsened`:
+//! it never closes a passage), then lays GPRM's cells of `cell_size` along
+//! the whole route, `corridor` cells to each side of it in 3D, draws
+//! `samples_per_cell` valid states in each, and builds the roadmap and
+//! Dijkstra as GPRM does, but checks every edge over its whole length (the
+//! grid spans start to goal). When the roadmap has no path the samples per
+//! cell double, up to `max_per_cell`. The path is shortcut on the map.
+
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+use serde::Deserialize;
+
+use super::prm::connect_and_search;
+use super::{require, secs, shortened, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::geometry::{Aabb, Vec3};
+use crate::grid::CollisionWorld;
+use crate::gridsearch::{astar, voxel_at};
+use crate::sampling::{free_samples_in, seeded, PlannerRng};
+
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GprmRouteParams {
+    /// Side of a cell (m), as GPRM's `sizeG`.
+    pub cell_size: f64,
+    pub samples_per_cell: usize,
+    pub max_per_cell: usize,
+    /// Cells on each side of the route.
+    pub corridor: usize,
+    pub k_neighbours: usize,
+    /// Side of a voxel of the coarse map the route is found on (m).
+    pub coarse: f64,
+    pub shortcut: bool,
+}
+
+impl Default for GprmRouteParams {
+    fn default() -> Self {
+        Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
+               shortcut: true }
+    }
+}
+
+pub struct GprmRoute {
+    params: GprmRouteParams,
+    rng: PlannerRng,
+}
+
+impl FromParams for GprmRoute {
+    type Params = GprmRouteParams;
+
+    fn new(params: GprmRouteParams, seed: u64) -> Result<Self, ParamError> {
+        let p = &params;
+        require(p.cell_size > 0.0 && p.cell_size.is_finite(), "cell_size", p.cell_size, "must be positive")?;
+        require(p.samples_per_cell > 0, "samples_per_cell", p.samples_per_cell, "must be at least 1")?;
+        require(p.max_per_cell >= p.samples_per_cell, "max_per_cell", p.max_per_cell, "must be at least samples_per_cell")?;
+        require(p.corridor <= 10, "corridor", p.corridor, "must be at most 10 cells")?;
+        require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
+        require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
+        Ok(Self { params, rng: seeded(seed) })
+    }
+}
+
+impl GprmRoute {
+    /// The coarse route from `start` to `goal` as points (start and goal
+    /// included), with the voxels the search expanded; None without one.
+    fn route(&self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> Option<(Vec<Vec3>, usize)> {
+        let fine = world.voxels();
+        let coarse = fine.coarsened((self.params.coarse / fine.resolution).floor().max(1.0) as usize);
+        let s = voxel_at(&coarse, start, "start").ok()?;
+        let g = voxel_at(&coarse, goal, "goal").ok()?;
+        let found = astar(&coarse, s, g).ok()?;
+        let n = found.voxels.len();
+        let mut points = vec![start];
+        points.extend(found.voxels[1..n.saturating_sub(1)].iter().map(|&v| coarse.center(v)));
+        points.push(goal);
+        Some((points, found.expanded))
+    }
+
+    /// The lattice cells (of `cell_size`, through the world origin) within
+    /// `corridor` cells of the route, sampled every half cell.
+    fn cells(&self, route: &[Vec3]) -> BTreeSet<[i64; 3]> {
+        let s = self.params.cell_size;
+        let c = self.params.corridor as i64;
+        let mut cells = BTreeSet::new();
+        for w in route.windows(2) {
+            let steps = ((w[1] - w[0]).length() / (0.5 * s)).ceil().max(1.0) as usize;
+            for k in 0..=steps {
+                let q = (w[0] + (w[1] - w[0]) * (k as f64 / steps as f64)) / s;
+                let base = [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64];
+                for dz in -c..=c {
+                    for dy in -c..=c {
+                        for dx in -c..=c {
+                            cells.insert([base[0] + dx, base[1] + dy, base[2] + dz]);
+                        }
+                    }
+                }
+            }
+        }
+        cells
+    }
+}
+
+impl Planner for GprmRoute {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let started = Instant::now();
+        let p = self.params.clone();
+        let mut stats = PlanStats::default();
+        let Some((route, expanded)) = self.route(start, goal, world) else {
+            stats.total_s = secs(started);
+            return Err(PlanFailure { reason: "no route to the goal on the coarse map".into(), stats });
+        };
+        stats.expanded = expanded;
+        stats.search_s = secs(started);
+        let bounds = world.bounds();
+        let areas: Vec<Aabb> = self
+            .cells(&route)
+            .into_iter()
+            .map(|c| {
+                let lo = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * p.cell_size;
+                Aabb::new(lo, lo + Vec3::splat(p.cell_size)).intersection(&bounds)
+            })
+            .filter(|a| !a.is_empty())
+            .collect();
+        let mut nodes = vec![start, goal];
+        let mut per_cell = p.samples_per_cell;
+        let mut added = 0;
+        loop {
+            let t = Instant::now();
+            for a in &areas {
+                let (batch, drawn) = free_samples_in(&mut self.rng, a, per_cell - added, 4 * (per_cell - added),
+                                                     |q| world.point_free(q));
+                stats.samples_drawn += drawn;
+                nodes.extend(batch);
+            }
+            stats.samples_kept = nodes.len() - 2;
+            stats.sampling_s += secs(t);
+            let (_, outcome) = connect_and_search(nodes.clone(), p.k_neighbours, f64::INFINITY,
+                                                  |a, b| world.segment_free(a, b), stats.clone(), started);
+            match outcome {
+                Ok(plan) => return shortened(Ok(plan), world, p.shortcut),
+                Err(f) if per_cell >= p.max_per_cell => {
+                    return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
+                }
+                Err(f) => stats = f.stats,
+            }
+            added = per_cell;
+            per_cell = (per_cell * 2).min(p.max_per_cell);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::tests::narrow_passage;
+
+    #[test]
+    fn route_guides_the_cells_through_the_narrow_passage() {
+        let (world, s, g) = narrow_passage();
+        let mut p = GprmRoute::new(GprmRouteParams::default(), 3).unwrap();
+        let plan = p.plan(s, g, &world).unwrap();
+        assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+        // Through the gap (y 16.7-17.3 for the centre) of the wall at x = 10.
+        assert!(plan.path.iter().any(|q| q.y > 15.0));
+        assert!(plan.stats.expanded > 0);
+    }
+
+    #[test]
+    fn no_route_is_a_failure_with_a_reason() {
+        let (world, s, _) = narrow_passage();
+        let e = GprmRoute::new(GprmRouteParams::default(), 3).unwrap().plan(s, Vec3::new(9.5, 9.5, 2.0), &world);
+        assert_eq!(e.unwrap_err().reason, "no route to the goal on the coarse map");
+    }
+}

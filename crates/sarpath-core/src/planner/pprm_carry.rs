@@ -1,0 +1,237 @@
+//! PPRM that carries its particles along the route. The thesis' PPRM
+//! carries only the waypoints of the accepted paths, a handful of points
+//! that the vehicle then flies past, so most iterations resample from
+//! scratch and the particle filter's reuse seldom happens. This variant
+//! resamples as a particle filter does (importance resampling with
+//! roughening): the next iteration's `carried` particles are drawn along the
+//! accepted paths (a path chosen with probability proportional to its
+//! weight, eq. 6.1, a point uniform along its length), each moved by a
+//! Gaussian of `spread` metres, plus a share `explore` of uniform particles
+//! so the filter keeps looking elsewhere. Fresh uniform particles
+//! (`initial_samples`) are drawn on the first iteration and when the carried
+//! ones find no path. The path is shortcut on the map.
+
+use std::time::Instant;
+
+use rand::RngExt;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use super::pprm::path_weights;
+use super::{environment_area, null_is_infinite, require, secs, shortened, FromParams, ParamError, Plan, PlanFailure,
+            PlanOutcome, PlanStats, Planner};
+use crate::geometry::{Aabb, Vec3};
+use crate::grid::CollisionWorld;
+use crate::roadmap::Roadmap;
+use crate::sampling::{seeded, uniform_in, PlannerRng};
+
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PprmCarryParams {
+    pub initial_samples: usize,
+    /// Particles handed to the next iteration.
+    pub carried: usize,
+    pub k_neighbours: usize,
+    pub n_paths: usize,
+    pub accept_probability: f64,
+    /// Standard deviation (m) of the roughening of carried particles.
+    pub spread: f64,
+    /// Share of the carried particles drawn uniformly instead.
+    pub explore: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
+    pub radius: f64,
+    #[serde(deserialize_with = "null_is_infinite")]
+    pub area_margin: f64,
+    pub shortcut: bool,
+}
+
+impl Default for PprmCarryParams {
+    fn default() -> Self {
+        Self {
+            initial_samples: 100,
+            carried: 100,
+            k_neighbours: 10,
+            n_paths: 3,
+            accept_probability: 0.3,
+            spread: 0.5,
+            explore: 0.2,
+            radius: f64::INFINITY,
+            area_margin: f64::INFINITY,
+            shortcut: true,
+        }
+    }
+}
+
+/// What one iteration did with its particles.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CarryStats {
+    pub particles_used: usize,
+    pub paths_found: usize,
+    pub weights: Vec<f64>,
+    pub resampled: bool,
+    pub particles_carried: usize,
+}
+
+pub struct PprmCarry {
+    params: PprmCarryParams,
+    rng: PlannerRng,
+    particles: Vec<Vec3>,
+    last: CarryStats,
+}
+
+impl FromParams for PprmCarry {
+    type Params = PprmCarryParams;
+
+    fn new(params: PprmCarryParams, seed: u64) -> Result<Self, ParamError> {
+        let p = &params;
+        require(p.initial_samples > 0, "initial_samples", p.initial_samples, "must be at least 1")?;
+        require(p.carried > 0, "carried", p.carried, "must be at least 1")?;
+        require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
+        require(p.n_paths > 0 && p.n_paths <= 100, "n_paths", p.n_paths, "must be in 1..=100")?;
+        require((0.0..=1.0).contains(&p.accept_probability), "accept_probability", p.accept_probability, "must be in [0, 1]")?;
+        require(p.spread >= 0.0 && p.spread.is_finite(), "spread", p.spread, "must be zero or positive")?;
+        require((0.0..=1.0).contains(&p.explore), "explore", p.explore, "must be in [0, 1]")?;
+        require(p.radius > 0.0, "radius", p.radius, "must be positive")?;
+        require(p.area_margin >= 0.0, "area_margin", p.area_margin, "must be zero or positive")?;
+        Ok(Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default() })
+    }
+}
+
+impl PprmCarry {
+    /// The next particles: along the accepted paths by weight, roughened,
+    /// and a share uniform in `area`.
+    fn resample(&mut self, paths: &[(Vec<Vec3>, f64)], area: &Aabb) -> Vec<Vec3> {
+        let p = &self.params;
+        let uniform = ((p.carried as f64) * p.explore).round() as usize;
+        let mut out = uniform_in(&mut self.rng, area, uniform);
+        let total: f64 = paths.iter().map(|(_, w)| w).sum();
+        let normal = (p.spread > 0.0).then(|| Normal::new(0.0, p.spread).expect("finite spread"));
+        for _ in uniform..p.carried {
+            let mut pick = self.rng.random::<f64>() * total;
+            let (path, _) = paths.iter().find(|(_, w)| {
+                pick -= w;
+                pick <= 0.0
+            }).unwrap_or(&paths[0]);
+            let length: f64 = path.windows(2).map(|w| w[0].distance(w[1])).sum();
+            let mut at = self.rng.random::<f64>() * length;
+            let mut q = path[0];
+            for w in path.windows(2) {
+                let l = w[0].distance(w[1]);
+                if at <= l {
+                    q = w[0] + (w[1] - w[0]) * (at / l.max(1e-12));
+                    break;
+                }
+                at -= l;
+            }
+            if let Some(n) = &normal {
+                q += Vec3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng));
+            }
+            out.push(q);
+        }
+        out
+    }
+}
+
+impl Planner for PprmCarry {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let started = Instant::now();
+        let p = self.params.clone();
+        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let mut stats = PlanStats::default();
+        let mut info = CarryStats::default();
+        let mut resample = self.particles.is_empty();
+        let mut found = None;
+        for _ in 0..2 {
+            let t = Instant::now();
+            let particles =
+                if resample { uniform_in(&mut self.rng, &area, p.initial_samples) } else { std::mem::take(&mut self.particles) };
+            stats.samples_drawn += particles.len();
+            info.resampled |= resample;
+            let mut nodes = vec![start, goal];
+            nodes.extend(particles.into_iter().filter(|&q| area.contains(q) && world.point_free(q)));
+            stats.samples_kept = nodes.len() - 2;
+            stats.nodes = nodes.len();
+            info.particles_used = stats.samples_kept;
+            stats.sampling_s += secs(t);
+            let t = Instant::now();
+            let roadmap = Roadmap::connect(nodes, p.k_neighbours, p.radius, |a, b| world.segment_free(a, b));
+            stats.edges_tried += roadmap.edges_tried;
+            stats.edges_kept += roadmap.edges_kept;
+            stats.roadmap_s += secs(t);
+            let t = Instant::now();
+            let paths = roadmap.k_shortest_paths(0, 1, p.n_paths);
+            stats.search_s += secs(t);
+            if !paths.is_empty() {
+                found = Some((roadmap, paths));
+                break;
+            }
+            if resample {
+                break;
+            }
+            resample = true;
+        }
+        let outcome = match found {
+            None => {
+                self.particles.clear();
+                Err(PlanFailure { reason: "no path in the roadmap".into(), stats })
+            }
+            Some((roadmap, paths)) => {
+                let lengths: Vec<f64> = paths.iter().map(|(_, l)| *l).collect();
+                info.paths_found = paths.len();
+                info.weights = path_weights(&lengths, start.distance(goal));
+                // The best path always passes (its weight is the highest).
+                let accepted: Vec<(Vec<Vec3>, f64)> = paths
+                    .iter()
+                    .zip(&info.weights)
+                    .enumerate()
+                    .filter(|(i, (_, &w))| *i == 0 || w > p.accept_probability)
+                    .map(|(_, ((ids, _), &w))| (roadmap.points(ids), w.max(1e-6)))
+                    .collect();
+                self.particles = self.resample(&accepted, &area);
+                info.particles_carried = self.particles.len();
+                stats.total_s = secs(started);
+                let (best, length) = &paths[0];
+                Ok(Plan { path: roadmap.points(best), length: *length, stats })
+            }
+        };
+        self.last = info;
+        shortened(outcome, world, p.shortcut)
+    }
+
+    fn details(&self) -> Option<serde_json::Value> {
+        serde_json::to_value(&self.last).ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::VoxelGrid;
+    use crate::obstacles::ObstacleSet;
+
+    #[test]
+    fn carried_particles_follow_the_route_and_are_reused() {
+        // A wall across x = 10 with a 4 m gap at y 6-10.
+        let mut set = ObstacleSet::new();
+        set.add_box(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0), [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+            .unwrap();
+        let world = VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(20.0, 10.0, 4.0)), 0.1, 0.5).unwrap();
+        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        // Only the best path carries, unshortcut, no uniform share: every
+        // particle is drawn along the path the vehicle follows.
+        let params = PprmCarryParams { accept_probability: 1.0, explore: 0.0, shortcut: false, ..Default::default() };
+        let mut p = PprmCarry::new(params, 5).unwrap();
+        let first = p.plan(s, g, &world).unwrap();
+        assert!(p.last.resampled && p.last.particles_carried == 100);
+        // Nearly all carried particles lie within three spreads of that path.
+        let distance = |a: Vec3, b: Vec3, q: Vec3| {
+            let t = ((q - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+            q.distance(a + (b - a) * t)
+        };
+        let near = p.particles.iter().filter(|&&q| first.path.windows(2).any(|w| distance(w[0], w[1], q) < 1.5));
+        assert!(near.count() >= 90);
+        let next = p.plan(first.path[1], g, &world).unwrap();
+        assert!(!p.last.resampled, "the carried particles found a path");
+        assert!(next.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+    }
+}

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +17,29 @@ from sarpath.scenegen import DEFAULT_SIZES, KINDS, generate, parse_size, voxel_c
 from sarpath.sim import GroundTruth, check_endpoints
 
 runner = CliRunner()
+BEFORE_THE_MOVE = Path(__file__).parent / "data" / "scenegen"
 
+
+def _without_entries(text: str, keys: tuple[str, ...]) -> str:
+    """The YAML text without the top-level entries ``keys`` (a key's line
+    and the indented lines under it)."""
+    pattern = rf"^(?:{'|'.join(keys)}):.*\n(?:[ -].*\n)*"
+    return re.sub(pattern, "", text, flags=re.MULTILINE)
+
+
+@pytest.mark.parametrize("name,kind,seed,size", [
+    ("forest-0", "forest", 0, None), ("rubble-1", "rubble", 1, None), ("rooms-2", "rooms", 2, None),
+    ("forest-3-30x20x5", "forest", 3, (30, 20, 5)), ("rooms-1-12x12x3", "rooms", 1, (12, 12, 3)),
+])
+def test_same_files_as_before_the_move(tmp_path, name, kind, seed, size):
+    """The files the single-module generator wrote (tests/data/scenegen)
+    come again, byte for byte, but for the laser, the mapping and the
+    reference length, which the package adds on purpose."""
+    added = ("sensor", "mapping", "reference_length")
+    now = generate(kind, seed, size).dump(tmp_path / f"{name}.yaml").read_text()
+    before = (BEFORE_THE_MOVE / f"{name}.yaml").read_text()
+    assert _without_entries(now, added) == _without_entries(before, added)
+    assert "\nobstacles:\n- {type:" in now and "\nplanners:\n" in _without_entries(now, added)
 
 
 @pytest.mark.parametrize("kind", KINDS)

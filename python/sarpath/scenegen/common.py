@@ -1,0 +1,166 @@
+"""What every kind of generated scene shares: sizes, rounding, the geometry
+helpers that keep start and goal clear, the kind and option descriptions,
+and the solvability test."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+
+from sarpath.scenario import Scene, rpy_to_matrix
+
+Size = tuple[float, float, float]
+
+RADIUS = 0.5
+#: free space kept around start and goal beyond the vehicle radius (m)
+CLEAR = 1.0
+MIN_SIZE = (8.0, 8.0, 2.5)
+
+
+def rounded(v: float, nd: int = 2) -> float:
+    return float(round(float(v), nd)) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def rounded_vec(v, nd: int = 2) -> list[float]:
+    return [rounded(x, nd) for x in v]
+
+
+def parse_size(text: str) -> Size:
+    """``"40x20x6"`` -> ``(40.0, 20.0, 6.0)``; :class:`ValueError` with a clear message otherwise."""
+    parts = str(text).lower().replace("*", "x").split("x")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != 3 or not all(math.isfinite(v) and v > 0 for v in vals):
+        raise ValueError(f"size must be three positive numbers X x Y x Z in metres, e.g. 40x20x6, got {text!r}")
+    return vals  # type: ignore[return-value]
+
+
+def check_size(size: Any, kind: str) -> Size:
+    try:
+        vals = tuple(float(v) for v in size)
+    except (TypeError, ValueError):
+        vals = ()
+    if len(vals) != 3 or not all(math.isfinite(v) and v > 0 for v in vals):
+        raise ValueError(f"size must be three positive numbers (x, y, z) in metres, got {size!r}")
+    if any(v < m for v, m in zip(vals, MIN_SIZE)):
+        raise ValueError(f"a {kind} site must be at least {MIN_SIZE[0]:g} x {MIN_SIZE[1]:g} x {MIN_SIZE[2]:g} m, "
+                         f"got {vals[0]:g} x {vals[1]:g} x {vals[2]:g}")
+    return vals  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------
+# geometry helpers (no compiled core needed)
+# --------------------------------------------------------------------------
+
+
+def box_distance(points: np.ndarray, o: dict) -> np.ndarray:
+    """Exact distance from points (..., 3) to a (possibly rotated) solid box obstacle dict."""
+    rot = rpy_to_matrix(o.get("rpy", (0.0, 0.0, 0.0)))
+    local = (np.asarray(points, dtype=np.float64) - np.asarray(o["center"])) @ rot
+    q = np.maximum(np.abs(local) - np.asarray(o["size"]) / 2.0, 0.0)
+    return np.sqrt((q * q).sum(axis=-1))
+
+
+def vertical_extent(size, rpy) -> float:
+    """Half height of a rotated box (for resting it on the ground)."""
+    rot = rpy_to_matrix(rpy)
+    return float(np.abs(rot[2]) @ (np.asarray(size) / 2.0))
+
+
+def layout(size, along_y: bool):
+    """(start, goal) at the two ends of the travel axis, 1.5 m high (lower in low sites)."""
+    x, y, z = size
+    h = min(1.5, 0.5 + (z - 1.0) / 2.0)
+    if along_y:
+        return (x / 2.0, 2.0, h), (x / 2.0, y - 2.0, h)
+    return (2.0, y / 2.0, h), (x - 2.0, y / 2.0, h)
+
+
+def keep_clear(o: dict, points: np.ndarray, clear: float = CLEAR + RADIUS) -> bool:
+    return bool(box_distance(points, o).min() >= clear)
+
+
+def aligned_box(lo, hi) -> dict | None:
+    """The axis-aligned box obstacle between corners ``lo`` and ``hi``, or
+    None when it is empty along some axis."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    if np.all(hi - lo > 1e-6):
+        return {"type": "box", "center": rounded_vec((lo + hi) / 2.0), "size": rounded_vec(hi - lo)}
+    return None
+
+
+# --------------------------------------------------------------------------
+# kinds and their options
+# --------------------------------------------------------------------------
+
+
+class Site(NamedTuple):
+    """What a kind draws: obstacle dicts, start and goal."""
+
+    obstacles: list[dict]
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A kind of generated site: its default size, what its description
+    says, its planner presets and how a site is drawn from a random stream."""
+
+    name: str
+    size: Size
+    what: str
+    presets: dict
+    #: (rng, size, options) -> Site
+    draw: Callable[[np.random.Generator, Size, dict[str, Any]], Site]
+
+
+def spanning_tree(rng: np.random.Generator, cells, edges, order, extra: float = 0.0) -> set[int]:
+    """Indices into ``edges`` (pairs of cells) of a random spanning tree over
+    ``cells`` (Kruskal, edges taken in ``order``), plus each other edge with
+    probability ``extra``: every cell is reachable from every other."""
+    parent = {c: c for c in cells}
+
+    def find(c):
+        while parent[c] != c:
+            parent[c] = parent[parent[c]]
+            c = parent[c]
+        return c
+
+    chosen = set()
+    for k in order:
+        a, b = edges[k]
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+            chosen.add(k)
+        elif extra and rng.uniform() < extra:
+            chosen.add(k)
+    return chosen
+
+
+# --------------------------------------------------------------------------
+# solvability
+# --------------------------------------------------------------------------
+
+
+def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:
+    """Whether the goal can be reached from the start on the obstacles
+    inflated by the vehicle radius, rasterised at ``resolution`` (coarser
+    than the scene's grid for speed; conservative, so a passage narrower than
+    about a voxel beyond the vehicle's diameter counts as closed). The flood
+    fill is the core's, as in :func:`sarpath.reference.check_solvable`."""
+    from sarpath import _core
+    from sarpath.sim import GroundTruth
+
+    grid = _core.VoxelGrid.from_obstacles(GroundTruth.of(scene).obstacles, list(scene.bounds.min),
+                                          list(scene.bounds.max), resolution, scene.vehicle.radius)
+    ends = np.array([scene.start, scene.goal], dtype=np.float64)
+    if not grid.points_free(ends).all():
+        return False
+    return _core.grid_connected(grid, list(scene.start), list(scene.goal))

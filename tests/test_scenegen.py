@@ -96,8 +96,8 @@ def test_retries_from_the_same_stream_then_gives_up():
             raise SceneError("not yet")
 
     s = generate("rubble", 4, checker=fail_twice)
-    assert len(calls) == 3 and s.model_dump() == calls[2].model_dump()
-    assert calls[0].model_dump() != calls[2].model_dump()
+    assert len(calls) == 3 and s.replace(reference_length=None).model_dump() == calls[2].model_dump()
+    assert calls[0].model_dump() != calls[2].model_dump() and s.reference_length > 0
     # deterministic: the same seed gives the same third draw
     calls.clear()
     assert generate("rubble", 4, checker=fail_twice).model_dump() == s.model_dump()
@@ -157,3 +157,24 @@ def test_generated_scene_flies():
 
     assert fly(generate("rooms", 1), "prm", seed=0).success
 
+
+
+def test_every_generated_scene_can_be_flown_blind_and_knows_its_reference(tmp_path):
+    """The thesis scenes' spinning Hokuyo with 6 m beams, not the rigid level
+    one; the reference length computed once and written in the file."""
+    path = generate("rubble", 0, (10, 10, 3)).dump(tmp_path / "r.yaml")
+    s = load_scene(path)
+    laser = s.sensor.params
+    assert laser.type == "hokuyo" and laser.mount.spin is not None
+    assert laser.mount.spin.rate_hz == 1.0 and laser.mount.spin.axis == (1.0, 0.0, 0.0)
+    assert s.mapping.max_range == 6.0
+    from sarpath.reference import reference_path
+
+    assert s.reference_length == pytest.approx(reference_path(s).length, abs=0.005)
+
+
+def test_kinds_without_options_say_so(tmp_path):
+    with pytest.raises(ValueError, match="kind forest takes no options, got 'corridor'"):
+        generate("forest", 0, options={"corridor": 2})
+    r = runner.invoke(app, ["scene", "new", "--kind", "rooms", "--option", "doors", "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "--option expects key=value, got 'doors'" in r.output

@@ -10,14 +10,22 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from sarpath.scenario import Scene, rpy_to_matrix
+from sarpath.scenario import Scene, SceneError, parse_scene, rpy_to_matrix
 
 Size = tuple[float, float, float]
 
 RADIUS = 0.5
+#: the planners' voxels in generated scenes (m)
+RESOLUTION = 0.1
 #: free space kept around start and goal beyond the vehicle radius (m)
 CLEAR = 1.0
 MIN_SIZE = (8.0, 8.0, 2.5)
+#: The thesis scenes' laser, so that every generated site can be flown
+#: blind: the Hokuyo on a mount turned once a second about the forward axis
+#: sees low debris and overhangs a rigid level one never sees; beams are
+#: inserted up to 6 m (half of them go to the sky, see docs/scenes.md).
+SENSOR = {"type": "hokuyo", "mount": {"spin": {"axis": [1.0, 0.0, 0.0], "rate_hz": 1.0}}}
+MAPPING = {"max_range": 6.0}
 
 
 def rounded(v: float, nd: int = 2) -> float:
@@ -107,10 +115,64 @@ class Site(NamedTuple):
     goal: tuple[float, float, float]
 
 
+def _number_text(v: Any) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option of a kind: its name, default, what it means, and how a
+    value (text from the command line, or a Python value) is read; ``read``
+    raises :class:`ValueError` naming the option and the value."""
+
+    name: str
+    default: Any
+    help: str
+    #: (label such as "maze option corridor", raw value) -> value
+    read: Callable[[str, Any], Any]
+    #: the value as ``--option`` takes it back
+    show: Callable[[Any], str] = _number_text
+
+
+def metres(minimum: float = 0.0) -> Callable[[str, Any], float]:
+    """Reader of a length in metres greater than ``minimum``."""
+
+    def read(label: str, raw: Any) -> float:
+        try:
+            v = float(raw)
+        except (TypeError, ValueError):
+            v = math.nan
+        if isinstance(raw, bool) or not math.isfinite(v):
+            raise ValueError(f"{label} must be a number of metres, got {raw!r}")
+        if v <= minimum:
+            raise ValueError(f"{label} must be greater than {minimum:g} m, got {raw!r}")
+        return v
+
+    return read
+
+
+def whole(minimum: int, maximum: int) -> Callable[[str, Any], int]:
+    """Reader of a whole number from ``minimum`` to ``maximum``."""
+
+    def read(label: str, raw: Any) -> int:
+        try:
+            v = int(raw) if isinstance(raw, (int, np.integer)) else int(str(raw).strip())
+        except ValueError:
+            v = None
+        if v is None or isinstance(raw, bool):
+            raise ValueError(f"{label} must be a whole number, got {raw!r}")
+        if not minimum <= v <= maximum:
+            raise ValueError(f"{label} must be from {minimum} to {maximum}, got {raw!r}")
+        return v
+
+    return read
+
+
 @dataclass(frozen=True)
 class Kind:
     """A kind of generated site: its default size, what its description
-    says, its planner presets and how a site is drawn from a random stream."""
+    says, its planner presets, its options and how a site is drawn from a
+    random stream."""
 
     name: str
     size: Size
@@ -118,7 +180,28 @@ class Kind:
     presets: dict
     #: (rng, size, options) -> Site
     draw: Callable[[np.random.Generator, Size, dict[str, Any]], Site]
+    options: tuple[Option, ...] = ()
+    #: (size, options read) -> the options the site is drawn with, checked
+    #: against each other and the size (ValueError naming the option)
+    fit: Callable[[Size, dict[str, Any]], dict[str, Any]] | None = None
 
+    def read_options(self, given: dict[str, Any] | None, size: Size) -> dict[str, Any]:
+        """Every option's value: the given ones read, the others default."""
+        given = dict(given or {})
+        known = {o.name: o for o in self.options}
+        for key in given:
+            if key not in known:
+                if not known:
+                    raise ValueError(f"kind {self.name} takes no options, got {key!r}")
+                raise ValueError(f"unknown option {key!r} for kind {self.name} "
+                                 f"(its options: {', '.join(known)})")
+        values = {o.name: o.read(f"{self.name} option {o.name}", given[o.name]) if o.name in given else o.default
+                  for o in self.options}
+        return self.fit(size, values) if self.fit is not None else values
+
+    def show_options(self, values: dict[str, Any]) -> str:
+        """``key=value`` pairs as ``--option`` takes them back."""
+        return " ".join(f"{o.name}={o.show(values[o.name])}" for o in self.options)
 
 def spanning_tree(rng: np.random.Generator, cells, edges, order, extra: float = 0.0) -> set[int]:
     """Indices into ``edges`` (pairs of cells) of a random spanning tree over
@@ -147,6 +230,48 @@ def spanning_tree(rng: np.random.Generator, cells, edges, order, extra: float = 
 # --------------------------------------------------------------------------
 # solvability
 # --------------------------------------------------------------------------
+
+
+def min_passage(radius: float = RADIUS, resolution: float = RESOLUTION) -> float:
+    """The narrowest gap (m) between two walls that the planners' grid is
+    sure to leave open: the grid marks a voxel whose centre is within the
+    radius plus half a voxel diagonal of a wall, and a free voxel centre
+    must fit between the two inflated walls wherever the lattice falls."""
+    return 2.0 * (radius + resolution * math.sqrt(3.0) / 2.0) + resolution
+
+
+def site_data(name: str, description: str, bounds_min, bounds_max, start, goal, obstacles: list[dict],
+              presets: dict, *, radius: float = RADIUS, resolution: float = RESOLUTION,
+              octomap: str | None = None) -> dict:
+    """The scene file's content of a made site (every maker writes the same
+    fields, the laser and the mapping settings of :data:`SENSOR`)."""
+    data = {
+        "name": name,
+        "description": description,
+        "bounds": {"min": list(bounds_min), "max": list(bounds_max)},
+        "vehicle": {"radius": radius},
+        "start": rounded_vec(start),
+        "goal": rounded_vec(goal),
+        "goal_tolerance": 0.5,
+        "grid": {"resolution": resolution},
+        "obstacles": obstacles,
+        "planners": presets,
+        "sensor": SENSOR,
+        "mapping": MAPPING,
+    }
+    if octomap is not None:
+        data["map"] = {"octomap": octomap}
+    return data
+
+
+def with_reference(scene: Scene, truth=None, grid=None) -> Scene:
+    """The scene with its ``reference_length`` (0.01 m, as ``sarpath
+    reference --write`` stores it), computed once here so that whoever flies
+    the file need not; :class:`SceneError` when it is unsolvable."""
+    from sarpath.reference import reference_path
+
+    ref = reference_path(scene, truth, grid)
+    return scene.replace(reference_length=round(ref.length, 2))
 
 
 def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:

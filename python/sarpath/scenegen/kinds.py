@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Callable, Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 
-from sarpath.reference import check_solvable
 from sarpath.scenario import Scene, SceneError, parse_scene
 from sarpath.scenegen import forest, rooms, rubble
-from sarpath.scenegen.common import RADIUS, Kind, check_size, rounded, rounded_vec
+from sarpath.scenegen.common import Kind, check_size, rounded, site_data, with_reference
 
 KindName = Literal["forest", "rubble", "rooms"]
 
@@ -19,22 +18,17 @@ DEFAULT_SIZES: dict[str, tuple[float, float, float]] = {k.name: k.size for k in 
 KINDS = tuple(REGISTRY)
 
 
-def _draw(kind: Kind, rng: np.random.Generator, size, seed: int) -> Scene:
+def _draw(kind: Kind, rng: np.random.Generator, size, seed: int, options: dict[str, Any]) -> Scene:
     X, Y, Z = size
-    site = kind.draw(rng, size, {})
-    data = {
-        "name": f"{kind.name}-{seed}",
-        "description": f"Generated {kind.name} site ({X:g} x {Y:g} x {Z:g} m, seed {seed}): {kind.what}",
-        "bounds": {"min": [0.0, 0.0, 0.5], "max": [rounded(X), rounded(Y), rounded(Z - 0.5)]},
-        "vehicle": {"radius": RADIUS},
-        "start": rounded_vec(site.start),
-        "goal": rounded_vec(site.goal),
-        "goal_tolerance": 0.5,
-        "grid": {"resolution": 0.1},
-        "obstacles": site.obstacles,
-        "planners": kind.presets,
-    }
-    return parse_scene(data, label=f"{kind.name}-{seed}")
+    site = kind.draw(rng, size, options)
+    made = f"{X:g} x {Y:g} x {Z:g} m, seed {seed}"
+    if kind.options:
+        made += f", options {kind.show_options(options)}"
+    name = f"{kind.name}-{seed}"
+    data = site_data(name, f"Generated {kind.name} site ({made}): {kind.what}", [0.0, 0.0, 0.5],
+                     [rounded(X), rounded(Y), rounded(Z - 0.5)], site.start, site.goal, site.obstacles,
+                     kind.presets)
+    return parse_scene(data, label=name)
 
 
 def generate(
@@ -42,17 +36,21 @@ def generate(
     seed: int,
     size: tuple[float, float, float] | None = None,
     *,
+    options: dict[str, Any] | None = None,
     max_tries: int = 20,
     checker: Callable[[Scene], None] | None = None,
 ) -> Scene:
-    """A random, solvable scene of ``kind`` (``forest``, ``rubble`` or ``rooms``).
+    """A random, solvable scene of ``kind`` (one of :data:`KINDS`), its
+    ``reference_length`` computed.
 
     ``size`` is the site's (x, y, z) extent in metres (default
     :data:`DEFAULT_SIZES`); the flight volume for the vehicle centre is
-    x 0..X, y 0..Y, z 0.5..Z-0.5.  ``checker(scene)`` must raise
-    :class:`SceneError` for an unsolvable scene (default:
-    :func:`sarpath.reference.check_solvable`).  Raises :class:`SceneError` after ``max_tries``
-    unsolvable draws, :class:`ValueError` for a bad kind, seed or size.
+    x 0..X, y 0..Y, z 0.5..Z-0.5.  ``options`` are the kind's options
+    (``{"corridor": 2.0}`` or the text ``--option`` gives, ``{"corridor":
+    "2"}``).  ``checker(scene)`` must raise :class:`SceneError` for an
+    unsolvable scene (default: :func:`sarpath.reference.check_solvable`).
+    Raises :class:`SceneError` after ``max_tries`` unsolvable draws,
+    :class:`ValueError` for a bad kind, seed, size or option.
     """
     if kind not in REGISTRY:
         raise ValueError(f"unknown scene kind {kind!r}; expected one of: {', '.join(KINDS)}")
@@ -60,16 +58,18 @@ def generate(
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     spec = REGISTRY[kind]
     size = check_size(spec.size if size is None else size, kind)
-    check = checker or check_solvable
+    values = spec.read_options(options, size)
     rng = np.random.default_rng(int(seed))
     last = ""
     for _ in range(max_tries):
-        scene = _draw(spec, rng, size, int(seed))
+        scene = _draw(spec, rng, size, int(seed), values)
         try:
-            check(scene)
+            if checker is not None:
+                checker(scene)
+            # the reference path's search fails on an unsolvable scene, as
+            # check_solvable does on the same grid, and is needed anyway
+            return with_reference(scene)
         except SceneError as e:
             last = str(e)
-            continue
-        return scene
     raise SceneError(f"could not generate a solvable {kind} scene from seed {seed} in {max_tries} tries "
                      f"(last problem: {last}); try another seed or a larger size")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sarpath.scenegen.common import Kind, Site, aligned_box, keep_clear, layout, rounded_vec, spanning_tree
+from sarpath.scenegen.common import Kind, Site, aligned_box, keep_clear, layout, rounded_vec
 
 #: wall thickness (m)
 WALL = 0.2
@@ -26,6 +26,31 @@ def end_rooms(xs, ys, along_y: bool, h: float):
     if along_y:
         return ((xs[0] + xs[1]) / 2, 2.0, h), ((xs[-2] + xs[-1]) / 2, ys[-1] - 2.0, h)
     return (2.0, (ys[0] + ys[1]) / 2, h), (xs[-1] - 2.0, (ys[-2] + ys[-1]) / 2, h)
+
+
+def spanning_tree(rng: np.random.Generator, cells, edges, order, extra: float = 0.0) -> set[int]:
+    """Indices into ``edges`` (pairs of cells) of a random spanning tree over
+    ``cells`` (Kruskal, edges taken in ``order``), plus each other edge with
+    probability ``extra``: every cell is reachable from every other."""
+    parent = {c: c for c in cells}
+
+    def find(c):
+        while parent[c] != c:
+            parent[c] = parent[parent[c]]
+            c = parent[c]
+        return c
+
+    chosen = set()
+    for k in order:
+        a, b = edges[k]
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+            chosen.add(k)
+        elif extra and rng.uniform() < extra:
+            chosen.add(k)
+    return chosen
+
 
 
 def partitions(rng: np.random.Generator, xs, ys, z0: float, z1: float) -> list[dict]:

@@ -7,12 +7,12 @@ from typing import Any, Callable, Literal
 import numpy as np
 
 from sarpath.scenario import Scene, SceneError, parse_scene
-from sarpath.scenegen import building, forest, maze, rooms, rubble
+from sarpath.scenegen import building, cave, forest, maze, rooms, rubble
 from sarpath.scenegen.common import Kind, check_size, rounded, site_data, with_reference
 
-KindName = Literal["forest", "rubble", "rooms", "maze", "building"]
+KindName = Literal["forest", "rubble", "rooms", "maze", "building", "cave"]
 
-REGISTRY: dict[str, Kind] = {k.name: k for k in (forest.KIND, rubble.KIND, rooms.KIND, maze.KIND, building.KIND)}
+REGISTRY: dict[str, Kind] = {k.name: k for k in (forest.KIND, rubble.KIND, rooms.KIND, maze.KIND, building.KIND, cave.KIND)}
 #: default (x, y, z) extent of the site in metres, per kind
 DEFAULT_SIZES: dict[str, tuple[float, float, float]] = {k.name: k.size for k in REGISTRY.values()}
 KINDS = tuple(REGISTRY)

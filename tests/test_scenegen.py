@@ -17,6 +17,8 @@ from sarpath.scenegen import DEFAULT_SIZES, KINDS, generate, parse_size, voxel_c
 from sarpath.sim import GroundTruth, check_endpoints
 
 runner = CliRunner()
+#: sizes the tests draw each kind at: the defaults, small for the newer kinds
+SIZES = {**DEFAULT_SIZES, "maze": (10.0, 10.0, 3.0), "building": (12.0, 14.0, 5.0), "cave": (12.0, 16.0, 4.0)}
 BEFORE_THE_MOVE = Path(__file__).parent / "data" / "scenegen"
 
 
@@ -44,18 +46,18 @@ def test_same_files_as_before_the_move(tmp_path, name, kind, seed, size):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_same_seed_same_file(tmp_path, kind):
-    a = generate(kind, 5).dump(tmp_path / "a.yaml").read_bytes()
-    b = generate(kind, 5).dump(tmp_path / "b.yaml").read_bytes()
-    c = generate(kind, 6).dump(tmp_path / "c.yaml").read_bytes()
+    a = generate(kind, 5, SIZES[kind]).dump(tmp_path / "a.yaml").read_bytes()
+    b = generate(kind, 5, SIZES[kind]).dump(tmp_path / "b.yaml").read_bytes()
+    c = generate(kind, 6, SIZES[kind]).dump(tmp_path / "c.yaml").read_bytes()
     assert a == b and a != c
 
 
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("seed", [0, 1])
 def test_solvable_and_well_formed(kind, seed):
-    s = generate(kind, seed)
+    s = generate(kind, seed, SIZES[kind])
     assert s.name == f"{kind}-{seed}" and f"seed {seed}" in s.description
-    X, Y, Z = DEFAULT_SIZES[kind]
+    X, Y, Z = SIZES[kind]
     assert s.bounds.min == (0.0, 0.0, 0.5) and s.bounds.max == (X, Y, Z - 0.5)
     assert len(s.obstacles) >= 10 and s.vehicle.radius == 0.5
     # start and goal at opposite ends of the long side, in free space
@@ -178,3 +180,85 @@ def test_kinds_without_options_say_so(tmp_path):
         generate("forest", 0, options={"corridor": 2})
     r = runner.invoke(app, ["scene", "new", "--kind", "rooms", "--option", "doors", "-o", str(tmp_path / "x.yaml")])
     assert r.exit_code == 2 and "--option expects key=value, got 'doors'" in r.output
+
+
+# ---- the newer kinds ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind,seed,size,options", [
+    ("maze", 2, (12, 9, 2.5), {"corridor": 1.4}),
+    ("maze", 3, (9, 9, 6), {"levels": 2, "cells": "3x3"}),
+    ("building", 2, (14, 12, 7.5), {"storeys": 3, "collapsed": 2}),
+    ("cave", 2, (16, 12, 5), {"voxel": 0.4, "branches": 1}),
+])
+def test_newer_kinds_at_other_sizes_and_options(kind, seed, size, options):
+    s = generate(kind, seed, size, options=options)
+    assert s.bounds.max == (size[0], size[1], size[2] - 0.5)
+    assert all(f"{k}={v}" in s.description for k, v in options.items())
+    check_solvable(s)
+    straight = float(np.linalg.norm(np.subtract(s.goal, s.start)))
+    assert straight > 0.5 * max(size[:2]) and s.reference_length > straight
+
+
+def test_maze_is_perfect_and_its_levels_are_joined_by_shafts():
+    s = generate("maze", 4, (8, 8, 6), options={"cells": "4x4", "levels": 2, "wall": 0.25, "corridor": 1.5})
+    walls = [o for o in s.obstacles if o.size[2] < 4 or o.center[2] > 3]  # not the outer walls
+    inner = [o for o in walls if 0 < o.center[0] < 8 and 0 < o.center[1] < 8 and o.size[2] > 1]
+    # a perfect maze of 4 x 4 cells has 24 inner edges and 15 passages on each level
+    assert len(inner) == 2 * (24 - 15)
+    slabs = [o for o in s.obstacles if o.size[2] == 0.25]
+    assert slabs and all(o.center[2] == 3.0 for o in slabs)
+    # less one shaft (the file's 0.01 m rounding leaves slits of millimetres between the pieces)
+    assert sum(o.size[0] * o.size[1] for o in slabs) == pytest.approx(64 - 1.75 ** 2, abs=0.2)
+    assert s.start == (1.0, 1.0, 1.44) and s.goal[:2] == (7.0, 7.0) and s.goal[2] > 3.0
+    from sarpath.reference import reference_path
+
+    assert reference_path(s).path[:, 2].max() > 3.0
+
+
+def test_building_has_storeys_stairs_and_collapsed_slabs():
+    s = generate("building", 1, (14, 16, 7), options={"collapsed": 2})
+    slabs = [o for o in s.obstacles if o.type == "box" and o.size[2] == 0.25]
+    assert slabs and {o.center[2] for o in slabs} == {3.5}
+    tilted = [o for o in s.obstacles if o.type == "oriented_box" and abs(o.rpy[1]) > 20]
+    assert len(tilted) >= 2  # the stair flight and the collapsed parts
+    assert s.start[2] < 3.5 < s.goal[2]
+
+
+def test_cave_is_rock_boxes_around_a_tunnel():
+    s = generate("cave", 1, (12, 16, 4), options={"radius": 1.6, "voxel": 0.25})
+    assert all(o.type == "box" for o in s.obstacles) and 50 < len(s.obstacles) <= 20_000
+    rock = sum(float(np.prod(o.size)) for o in s.obstacles)
+    assert 0.6 * 12 * 16 * 4 < rock < 0.97 * 12 * 16 * 4
+
+
+@pytest.mark.parametrize("kind,size,options,message", [
+    ("maze", None, {"corridor": 1.2}, "maze option corridor 1.2 m is narrower than the vehicle can fly: at least 1.27 m"),
+    ("maze", (10, 10, 3), {"cells": "8x8"}, "maze option cells 8x8 leaves corridors 1.05 m wide"),
+    ("maze", (10, 10, 2.5), {"levels": 2}, "maze option levels 2 leaves 1.05 m between the slabs"),
+    ("maze", None, {"cells": "8by8"}, "maze option cells must be auto or two cell counts"),
+    ("maze", None, {"corridor": "wide"}, "maze option corridor must be a number of metres, got 'wide'"),
+    ("maze", None, {"levels": "0"}, "maze option levels must be from 1 to 8, got '0'"),
+    ("maze", None, {"corridors": 2}, "unknown option 'corridors' for kind maze (its options: cells, corridor, levels, wall)"),
+    ("building", None, {"storeys": 3}, "building option storeys 3 makes storeys 2.33 m high"),
+    ("building", None, {"collapsed": 1.5}, "building option collapsed must be a whole number, got 1.5"),
+    ("cave", None, {"radius": 1.0}, "cave option radius 1 m leaves the tunnel 0.43 m wide"),
+    ("cave", None, {"radius": 10}, "cave option radius 10 m does not fit a site 24 m wide"),
+    ("cave", None, {"voxel": 0.1}, "cave option voxel must be from 0.2 to 1 m, got 0.1"),
+])
+def test_options_are_checked(kind, size, options, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        generate(kind, 0, size, options=options)
+
+
+def test_cli_scene_new_with_options(tmp_path):
+    out = tmp_path / "maze.yaml"
+    r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--seed", "1", "--size", "10x10x3",
+                            "--option", "corridor=1.5", "--option", "cells=4x4", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "reference length" in r.output and "cells=4x4 corridor=1.5 levels=1 wall=0.2" in load_scene(out).description
+    r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--option", "corridor=0.9", "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "maze option corridor 0.9 m is narrower than the vehicle" in " ".join(r.output.split())
+    r = runner.invoke(app, ["scene", "new", "--kind", "cave", "--option", "size=3", "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "its options: radius, branches, voxel" in " ".join(r.output.split())
+    assert not (tmp_path / "x.yaml").exists()

@@ -5,7 +5,9 @@ Space", SoCS 2018; data ODC-By, see ../shared/data/SOURCES.md).
 Each `.3dscen` line gives a start, a goal and the optimal cost under the
 benchmark's movement model (26-connected, costs 1/sqrt2/sqrt3, no corner
 cutting); our A* on a grid whose occupied voxels are exactly the blocked
-ones must find the same cost. The data is read in place, never copied.
+ones must find the same cost; so must the reference A* on a scene cropped
+from a map around a query (`sarpath scene from-movingai`). The data is read
+in place, never copied.
 """
 
 from __future__ import annotations
@@ -18,30 +20,9 @@ import pytest
 
 from sarpath import _core
 from sarpath.scenario import data_root
+from sarpath.scenegen.movingai import read_3dmap, read_3dscen
 
 DATA = data_root() / "movingai-3d"
-
-
-def read_3dmap(path: Path) -> tuple[tuple[int, int, int], np.ndarray]:
-    """(dims, blocked voxels (N,3) int64) of a `.3dmap` file."""
-    with open(path, encoding="ascii") as f:
-        head = f.readline().split()
-        if len(head) != 4 or head[0] != "voxel":
-            raise ValueError(f"{path}: expected 'voxel X Y Z' on line 1, got {' '.join(head)!r}")
-        dims = tuple(int(v) for v in head[1:])
-        blocked = np.loadtxt(f, dtype=np.int64, ndmin=2).reshape(-1, 3)
-    return dims, blocked  # type: ignore[return-value]
-
-
-def read_3dscen(path: Path) -> tuple[str, np.ndarray]:
-    """(map name, scenarios (N,8) float64: sx sy sz gx gy gz cost ratio)."""
-    with open(path, encoding="ascii") as f:
-        version = f.readline().split()
-        if version != ["version", "1"]:
-            raise ValueError(f"{path}: expected 'version 1' on line 1, got {' '.join(version)!r}")
-        map_name = f.readline().strip()
-        rows = np.loadtxt(f, dtype=np.float64, ndmin=2)
-    return map_name, rows
 
 
 @lru_cache(maxsize=4)
@@ -92,3 +73,74 @@ def test_astar_cost_is_the_benchmark_optimum(map_name, n):
         assert np.sqrt(step.sum(axis=1)).sum() == pytest.approx(cost, abs=1e-6)
         # The endpoints are connected by the flood fill too.
         assert _core.grid_connected(grid, [c + 0.5 for c in s], [c + 0.5 for c in g])
+
+
+@pytest.mark.parametrize("map_name,n", [("Simple.3dmap", 4), ("Complex.3dmap", 4)])
+def test_a_crop_reproduces_the_optimal_cost(map_name, n):
+    """The crop's inflated grid has exactly the blocked voxels, and its A*
+    the benchmark's optimal cost: the default margin holds every optimal
+    path. Queries spread over the file, the Complex ones deflected by
+    obstacles (ratio >= 1.05)."""
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.scenegen.movingai import crop_scene
+    from sarpath.sim import GroundTruth
+
+    _, rows = read_3dscen(DATA / f"{map_name}.3dscen")
+    dims, blocked = read_3dmap(DATA / map_name)
+    chosen = np.flatnonzero((rows[:, 7] >= (1.05 if map_name == "Complex.3dmap" else 1.0)) & (rows[:, 6] < 60))
+    for q in chosen[np.linspace(0, len(chosen) - 1, n).round().astype(int)]:
+        crop = crop_scene(DATA / map_name, query=int(q))
+        assert crop.astar_cost == pytest.approx(rows[q, 6], abs=1e-6), f"{map_name} query {q}"
+        s = crop.scene
+        assert s.start == tuple(rows[q, :3] + 0.5) and s.goal == tuple(rows[q, 3:6] + 0.5)
+        assert s.bounds.min == tuple(float(v) for v in crop.lo) and s.bounds.max == tuple(float(v) for v in crop.hi)
+        occ = ground_truth_grid(GroundTruth.of(s)).occupancy()  # [z, y, x]
+        lo, hi = np.asarray(crop.lo), np.asarray(crop.hi)
+        inside = blocked[np.all((blocked >= lo) & (blocked < hi), axis=1)] - lo
+        want = np.zeros(occ.shape, dtype=bool)
+        want[inside[:, 2], inside[:, 1], inside[:, 0]] = True
+        assert np.array_equal(occ.astype(bool), want)
+        assert 0 < s.reference_length <= crop.optimal_cost + 1e-9
+
+
+def test_crop_scales_and_narrow_margins_cut_paths_off(tmp_path):
+    from sarpath.scenario import SceneError
+    from sarpath.scenegen.movingai import crop_scene
+
+    _, rows = read_3dscen(DATA / "Complex.3dmap.3dscen")
+    half = crop_scene(DATA / "Complex.3dmap", query=544, voxel=0.5)
+    assert half.astar_cost == pytest.approx(rows[544, 6], abs=1e-6) and half.scene.vehicle.radius == 0.025
+    tight = crop_scene(DATA / "Complex.3dmap", query=544, margin=2)
+    assert tight.astar_cost > rows[544, 6] + 1 and "margin 2" in tight.scene.description
+    with pytest.raises(SceneError, match="margin 1 cuts every path off"):
+        crop_scene(DATA / "Complex.3dmap", query=544, margin=1)
+
+
+def test_bad_files_and_queries_are_named(tmp_path):
+    from sarpath.scenegen.movingai import crop_scene
+
+    simple, scen = DATA / "Simple.3dmap", DATA / "Simple.3dmap.3dscen"
+    with pytest.raises(ValueError, match=r"Simple.3dmap.3dscen: query 10000 is out of range: the file has 10,000 "
+                                         r"queries, 0 to 9999"):
+        crop_scene(simple, query=10_000)
+    with pytest.raises(ValueError, match="Moving AI map not found: .*nowhere.3dmap"):
+        crop_scene(tmp_path / "nowhere.3dmap", scen)
+    bad = tmp_path / "bad.3dmap"
+    bad.write_text("voxel 4 4 4\n1 2 3\n\n1 2\n")
+    with pytest.raises(ValueError, match=r"bad.3dmap line 4: expected a blocked voxel 'x y z', got '1 2'"):
+        read_3dmap(bad)
+    bad.write_text("voxel 4 4 4\n1 2 3\n\n1 2 4\n")
+    with pytest.raises(ValueError, match=r"bad.3dmap line 4: voxel \[1, 2, 4\] is outside the map's 4 x 4 x 4"):
+        read_3dmap(bad)
+    bad.write_text("voxels 4 4\n")
+    with pytest.raises(ValueError, match="bad.3dmap line 1: expected 'voxel X Y Z', got 'voxels 4 4'"):
+        read_3dmap(bad)
+    lines = scen.read_text().split("\n")
+    broken = tmp_path / "Simple.3dmap.3dscen"
+    broken.write_text("\n".join(lines[:5] + ["56 76 52 48 85 x 15.3 1.0"] + lines[6:8]))
+    with pytest.raises(ValueError, match=r"Simple.3dmap.3dscen line 6: expected a query 'sx sy sz gx gy gz cost "
+                                         r"ratio', got '56 76 52 48 85 x 15.3 1.0'"):
+        crop_scene(simple, broken, 0)
+    broken.write_text("\n".join(["version 1", "Complex.3dmap"] + lines[2:5]))
+    with pytest.raises(ValueError, match="line 2: its queries are for the map 'Complex.3dmap', not 'Simple.3dmap'"):
+        crop_scene(simple, broken, 0)

@@ -47,3 +47,28 @@ def scene_new(
         fail(e)
     console.print(f"wrote {path} ({scene.name}: {len(scene.obstacles)} obstacles, "
                   f"reference length {scene.reference_length:.2f} m)", highlight=False)
+
+
+@app.command("from-movingai")
+def scene_from_movingai(
+    map_file: Path = typer.Argument(..., metavar="MAP.3dmap", help="a Moving AI 3D voxel map"),
+    scen: Optional[Path] = typer.Option(None, "--scen", help="its queries (default: MAP.3dmap.3dscen beside it)"),
+    query: int = typer.Option(..., "--query", help="the query: 0 is the first line after the map name"),
+    margin: Optional[int] = typer.Option(None, "--margin", help="voxels kept around start and goal on every axis "
+                                         "(default: per axis, as many as an optimal path can use)"),
+    voxel: float = typer.Option(1.0, "--voxel", help="voxel size in metres"),
+    output: Path = typer.Option(..., "-o", "--output", help="scene file to write (.yaml)"),
+) -> None:
+    """A scene cropped from a Moving AI 3D map around one query, whose
+    reference A* reproduces the benchmark's optimal cost."""
+    from sarpath.scenegen.movingai import crop_scene
+
+    try:
+        crop = crop_scene(map_file, scen, query, margin, voxel)
+        path = crop.scene.dump(output)
+    except (SceneError, ValueError, OSError) as e:
+        fail(e)
+    same = "=" if abs(crop.astar_cost - crop.optimal_cost) <= 1e-6 else "!="
+    console.print(f"wrote {path} ({crop.scene.name}: {len(crop.scene.obstacles)} boxes, crop {list(crop.lo)} to "
+                  f"{list(crop.hi)}; A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels, "
+                  f"reference length {crop.scene.reference_length:.2f} m)", highlight=False)

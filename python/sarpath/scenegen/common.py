@@ -10,7 +10,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from sarpath.scenario import Scene, SceneError, parse_scene, rpy_to_matrix
+from sarpath.scenario import Scene, rpy_to_matrix
 
 Size = tuple[float, float, float]
 
@@ -218,16 +218,17 @@ def min_passage(radius: float = RADIUS, resolution: float = RESOLUTION) -> float
 
 def site_data(name: str, description: str, bounds_min, bounds_max, start, goal, obstacles: list[dict],
               presets: dict, *, radius: float = RADIUS, resolution: float = RESOLUTION,
-              octomap: str | None = None) -> dict:
+              octomap: str | None = None, digits: int = 2) -> dict:
     """The scene file's content of a made site (every maker writes the same
-    fields, the laser and the mapping settings of :data:`SENSOR`)."""
+    fields, the laser and the mapping settings of :data:`SENSOR`); start
+    and goal rounded to ``digits`` decimals."""
     data = {
         "name": name,
         "description": description,
         "bounds": {"min": list(bounds_min), "max": list(bounds_max)},
         "vehicle": {"radius": radius},
-        "start": rounded_vec(start),
-        "goal": rounded_vec(goal),
+        "start": rounded_vec(start, digits),
+        "goal": rounded_vec(goal, digits),
         "goal_tolerance": 0.5,
         "grid": {"resolution": resolution},
         "obstacles": obstacles,
@@ -240,13 +241,15 @@ def site_data(name: str, description: str, bounds_min, bounds_max, start, goal, 
     return data
 
 
-def with_reference(scene: Scene, truth=None, grid=None) -> Scene:
+def with_reference(scene: Scene, ref=None) -> Scene:
     """The scene with its ``reference_length`` (0.01 m, as ``sarpath
     reference --write`` stores it), computed once here so that whoever flies
-    the file need not; :class:`SceneError` when it is unsolvable."""
+    the file need not (or taken from ``ref``, the scene's
+    :class:`~sarpath.reference.ReferencePath`); :class:`SceneError` when
+    the scene is unsolvable."""
     from sarpath.reference import reference_path
 
-    ref = reference_path(scene, truth, grid)
+    ref = ref if ref is not None else reference_path(scene)
     return scene.replace(reference_length=round(ref.length, 2))
 
 

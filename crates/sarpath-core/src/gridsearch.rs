@@ -10,7 +10,8 @@
 //! * [`shorten`]: any-angle shortening of a polyline by greedy string
 //!   pulling, each shortcut checked with the grid's `segment_free`.
 //! * [`connected`]: whether two voxels are joined by moves of the same model
-//!   (flood fill with a bitset, no costs, no heap).
+//!   (flood fill with a bitset, no costs, no heap); [`component`]: every
+//!   voxel joined to one.
 //! * [`plan`]: start and goal points to a shortened path.
 //!
 //! Why a hand-written A* rather than the `pathfinding` crate's `astar`:
@@ -295,8 +296,8 @@ pub fn connected(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Resul
 }
 
 /// Flood fill from `s`; stops early at `target`. Returns (target reached,
-/// voxels visited).
-fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
+/// voxels visited, the visited voxels as a bitset over the linear index).
+fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize, Vec<u64>) {
     let dims = grid.dims;
     let dense = dense(grid);
     let cells = &dense[..];
@@ -314,7 +315,7 @@ fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
     while let Some(idx) = stack.pop() {
         let i = idx as usize;
         if Some(i) == target {
-            return (true, visited);
+            return (true, visited, seen);
         }
         let v = coords(i, dims);
         let free = neighbourhood(cells, dims, v, i);
@@ -323,7 +324,7 @@ fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
                 let j = (i as i64 + m.offset) as usize;
                 if mark(&mut seen, j) {
                     if Some(j) == target {
-                        return (true, visited + 1);
+                        return (true, visited + 1, seen);
                     }
                     visited += 1;
                     stack.push(j as u32);
@@ -331,7 +332,7 @@ fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
             }
         }
     }
-    (false, visited)
+    (false, visited, seen)
 }
 
 /// Number of free voxels reachable from `start` (its connected component).
@@ -339,6 +340,17 @@ pub fn component_size(grid: &VoxelGrid, start: [usize; 3]) -> Result<usize, Sear
     check_size(grid)?;
     let s = check_voxel(grid, start, "start")?;
     Ok(flood(grid, s, None).1)
+}
+
+/// The free voxels reachable from `start` (its connected component): one
+/// flag per voxel, x fastest (the order of `VoxelGrid::occupancy_xyz`), so
+/// that many candidate goals are tested against one flood fill.
+pub fn component(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<bool>, SearchError> {
+    check_size(grid)?;
+    let s = check_voxel(grid, start, "start")?;
+    let seen = flood(grid, s, None).2;
+    let n = grid.dims.iter().product::<usize>();
+    Ok((0..n).map(|i| seen[i >> 6] >> (i & 63) & 1 == 1).collect())
 }
 
 pub fn polyline_length(p: &[Vec3]) -> f64 {
@@ -513,6 +525,9 @@ mod tests {
         assert!(matches!(plan(&g, Vec3::new(2.5, 2.5, 2.5), Vec3::new(17.5, 2.5, 2.5)), Err(SearchError::NoPath)));
         assert!(!connected(&g, [2, 2, 2], [17, 2, 2]).unwrap());
         assert_eq!(component_size(&g, [2, 2, 2]).unwrap(), 10 * 20 * 5);
+        let part = component(&g, [2, 2, 2]).unwrap();
+        assert_eq!(part.iter().filter(|&&c| c).count(), 10 * 20 * 5);
+        assert!(part[index([9, 19, 4], g.dims)] && !part[index([10, 0, 0], g.dims)] && !part[index([17, 2, 2], g.dims)]);
     }
 
     #[test]
@@ -578,6 +593,7 @@ mod tests {
             let reach = connected(&g, s, t).unwrap();
             let best = oracle(&g, s, t);
             prop_assert_eq!(found.is_ok(), reach);
+            prop_assert_eq!(component(&g, s).unwrap()[index(t, dims)], reach);
             prop_assert_eq!(best.is_some(), reach);
             if let Ok(p) = found {
                 prop_assert!((p.cost - best.unwrap()).abs() < 1e-6, "{} vs {:?}", p.cost, best);

@@ -26,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(search::grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_plan, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_connected, m)?)?;
+    m.add_function(wrap_pyfunction!(search::grid_component, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_shorten, m)?)?;
     m.add_function(wrap_pyfunction!(search::merge_voxel_cells, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::cluster_thesis, m)?)?;

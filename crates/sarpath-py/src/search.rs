@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -141,6 +141,21 @@ pub fn grid_connected(py: Python<'_>, grid: &VoxelGrid, start: [f64; 3], goal: [
         gridsearch::connected(g, s, t)
     })
     .map_err(value_error)
+}
+
+/// The free voxels joined to the voxel of point `start` by the A* model's
+/// moves (its connected component): a uint8 array shaped like
+/// `VoxelGrid.occupancy()`, [z, y, x], 1 where joined. Raises ValueError if
+/// the start is occupied or outside the grid.
+#[pyfunction]
+pub fn grid_component<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3]) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let g: &CoreGrid = &grid.inner;
+    let part = py
+        .detach(|| gridsearch::voxel_at(g, vec3(start), "start").and_then(|s| gridsearch::component(g, s)))
+        .map_err(value_error)?;
+    let [nx, ny, nz] = g.dims;
+    let flags: Vec<u8> = part.into_iter().map(u8::from).collect();
+    Ok(numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), flags).expect("grid dims").into_pyarray(py))
 }
 
 /// Greedy string pulling of a polyline (N,3) on the grid.

@@ -72,3 +72,28 @@ def scene_from_movingai(
     console.print(f"wrote {path} ({crop.scene.name}: {len(crop.scene.obstacles)} boxes, crop {list(crop.lo)} to "
                   f"{list(crop.hi)}; A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels, "
                   f"reference length {crop.scene.reference_length:.2f} m)", highlight=False)
+
+
+@app.command("from-octomap")
+def scene_from_octomap(
+    map_file: Path = typer.Argument(..., metavar="MAP.bt", help="an OctoMap file (binary .bt)"),
+    bounds: Optional[str] = typer.Option(None, "--bounds", help="flight volume x0,y0,z0,x1,y1,z1 in metres "
+                                         "(default: the box of the map's known free space, a radius inside)"),
+    seed: int = typer.Option(0, "--seed", help="random seed of the start and goal; the same seed gives the same file"),
+    radius: float = typer.Option(0.3, "--radius", help="vehicle radius in metres"),
+    resolution: Optional[float] = typer.Option(None, "--resolution", help="planners' voxel in metres "
+                                               "(default: the map's)"),
+    output: Path = typer.Option(..., "-o", "--output", help="scene file to write (.yaml)"),
+) -> None:
+    """A scene over a real OctoMap, start and goal picked in known free space,
+    far apart, out of each other's sight and joined through free space."""
+    from sarpath.scenegen.octomap_site import octomap_site, parse_bounds
+
+    try:
+        box = parse_bounds(bounds) if bounds is not None else None
+        scene = octomap_site(map_file, box, seed, radius, resolution)
+        path = scene.dump(output)
+    except (SceneError, ValueError, OSError) as e:
+        fail(e)
+    console.print(f"wrote {path} ({scene.name}: start {list(scene.start)}, goal {list(scene.goal)}, reference "
+                  f"length {scene.reference_length:.2f} m)", highlight=False)

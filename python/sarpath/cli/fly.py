@@ -99,8 +99,9 @@ def scenes() -> None:
     from sarpath.scenegen import KINDS
 
     table.add_row(" | ".join(KINDS),
-                  "Generated: `sarpath scene new --kind KIND --seed N [--size XxYxZ] -o FILE` writes a "
-                  "solvable random scene, the same file for the same seed")
+                  "Generated: `sarpath scene new --kind KIND --seed N [--size XxYxZ] [--option key=value] -o FILE` "
+                  "writes a solvable random scene, the same file for the same seed; `sarpath scene suite -o FOLDER` "
+                  "writes the generalization suite")
     console.print(table)
 
 

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Optional
 
 import typer
+from rich.table import Table
 
 from sarpath.cli.common import console, fail
 from sarpath.scenario import SceneError
@@ -97,3 +99,44 @@ def scene_from_octomap(
         fail(e)
     console.print(f"wrote {path} ({scene.name}: start {list(scene.start)}, goal {list(scene.goal)}, reference "
                   f"length {scene.reference_length:.2f} m)", highlight=False)
+
+
+@app.command("suite")
+def scene_suite(
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="folder to write the scene files into"),
+    only: list[str] = typer.Option([], "--only", help="make only this scene of the suite (repeatable)"),
+    force: bool = typer.Option(False, "--force", help="make every scene again, even when its file is the "
+                               "recipe's (files are written only when they change)"),
+) -> None:
+    """The generalization suite: list its scenes, or (with -o) write them,
+    each with its reference length, skipping those already written from the
+    same recipe. Exits 1 when a scene could not be made."""
+    from sarpath.scenegen.suite import entries, materialise, recipe
+
+    try:
+        chosen = entries(only or None)
+    except ValueError as e:
+        fail(e)
+    if output is None:
+        table = Table(show_header=True)
+        table.add_column("scene")
+        table.add_column("recipe")
+        for e in chosen:
+            r = recipe(e)
+            table.add_row(e.name, ", ".join(f"{k}={v}" for k, v in r.items() if k not in ("name", "type")))
+        console.print(table)
+        console.print(f"{len(chosen)} scenes", highlight=False)
+        return
+
+    def show(m) -> None:
+        why = f": {m.reason}" if m.reason else ""
+        console.print(f"{m.status:9s} {m.path} ({m.seconds:.1f} s){why}", highlight=False)
+
+    t0 = time.perf_counter()
+    made = materialise(output, [e.name for e in chosen], force, show)
+    failed = [m for m in made if m.status == "failed"]
+    counts = {s: sum(m.status == s for m in made) for s in ("written", "unchanged", "kept", "failed")}
+    console.print(", ".join(f"{n} {s}" for s, n in counts.items()) + f" in {time.perf_counter() - t0:.1f} s",
+                  highlight=False)
+    if failed:
+        raise typer.Exit(1)

@@ -192,8 +192,8 @@ def _pick(rng: np.random.Generator, points: np.ndarray, grid: _core.VoxelGrid, r
         if len(hidden):
             return start, points[hidden[0]]
     raise SceneError(f"{where}: found no start and goal in known free space at least {far:.1f} m apart, out of "
-                     f"each other's sight and joined through free space ({parts} connected parts tried); try "
-                     "another seed or other bounds")
+                     f"each other's sight and joined through free space ({parts} connected "
+                     f"part{'s' if parts != 1 else ''} tried); try another seed or other bounds")
 
 
 def _hidden(rays: _core.RayScene, start: np.ndarray, goals: np.ndarray, width: float) -> np.ndarray:

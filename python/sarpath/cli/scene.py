@@ -4,27 +4,27 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Any, Callable, Optional
 
 import typer
 from rich.table import Table
 
 from sarpath.cli.common import console, fail
-from sarpath.scenario import SceneError
+from sarpath.scenario import Scene, SceneError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Make scene files: generated sites, crops of the Moving AI 3D maps, real OctoMaps, "
                        "the generalization suite.")
 
 
-def _key_values(pairs: list[str], flag: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for a in pairs:
-        key, sep, value = a.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"{flag} expects key=value, got {a!r}")
-        out[key.strip()] = value.strip()
-    return out
+def _write(make: Callable[[], Any], output: Path, scene_of: Callable[[Any], Scene] = lambda s: s) -> tuple[Any, Path]:
+    """What ``make()`` returns, and the file its scene was written to; bad
+    input or an unsolvable scene is the one-line error exit."""
+    try:
+        made = make()
+        return made, scene_of(made).dump(output)
+    except (SceneError, ValueError, OSError) as e:
+        fail(e)
 
 
 @app.command("new")
@@ -39,14 +39,11 @@ def scene_new(
 ) -> None:
     """Generate a random, solvable scene and write it as a scene file (with
     its reference length)."""
+    from sarpath.planners.registry import parse_assignments
     from sarpath.scenegen import generate, parse_size
 
-    try:
-        dims = parse_size(size) if size is not None else None
-        scene = generate(kind, seed, dims, options=_key_values(option, "--option"))  # type: ignore[arg-type]
-        path = scene.dump(output)
-    except (SceneError, ValueError, OSError) as e:
-        fail(e)
+    scene, path = _write(lambda: generate(kind, seed, parse_size(size) if size is not None else None,  # type: ignore[arg-type]
+                                          options=parse_assignments(option, "--option")), output)
     console.print(f"wrote {path} ({scene.name}: {len(scene.obstacles)} obstacles, "
                   f"reference length {scene.reference_length:.2f} m)", highlight=False)
 
@@ -65,11 +62,7 @@ def scene_from_movingai(
     reference A* reproduces the benchmark's optimal cost."""
     from sarpath.scenegen.movingai import crop_scene
 
-    try:
-        crop = crop_scene(map_file, scen, query, margin, voxel)
-        path = crop.scene.dump(output)
-    except (SceneError, ValueError, OSError) as e:
-        fail(e)
+    crop, path = _write(lambda: crop_scene(map_file, scen, query, margin, voxel), output, lambda c: c.scene)
     same = "=" if abs(crop.astar_cost - crop.optimal_cost) <= 1e-6 else "!="
     console.print(f"wrote {path} ({crop.scene.name}: {len(crop.scene.obstacles)} boxes, crop {list(crop.lo)} to "
                   f"{list(crop.hi)}; A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels, "
@@ -91,12 +84,8 @@ def scene_from_octomap(
     far apart, out of each other's sight and joined through free space."""
     from sarpath.scenegen.octomap_site import octomap_site, parse_bounds
 
-    try:
-        box = parse_bounds(bounds) if bounds is not None else None
-        scene = octomap_site(map_file, box, seed, radius, resolution)
-        path = scene.dump(output)
-    except (SceneError, ValueError, OSError) as e:
-        fail(e)
+    scene, path = _write(lambda: octomap_site(map_file, parse_bounds(bounds) if bounds is not None else None, seed,
+                                              radius, resolution), output)
     console.print(f"wrote {path} ({scene.name}: start {list(scene.start)}, goal {list(scene.goal)}, reference "
                   f"length {scene.reference_length:.2f} m)", highlight=False)
 

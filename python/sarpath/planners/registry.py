@@ -108,12 +108,13 @@ def planner_params(name: str, preset: dict[str, Any] | None = None,
         raise ParameterError("\n".join(lines)) from None
 
 
-def parse_assignments(items: list[str]) -> dict[str, str]:
-    """`["k_neighbours=15", "n_samples=400"]` -> a dict; a clear error otherwise."""
+def parse_assignments(items: list[str], flag: str = "--set") -> dict[str, str]:
+    """`["k_neighbours=15", "n_samples=400"]` -> a dict; a clear error naming
+    the command line's ``flag`` otherwise."""
     out: dict[str, str] = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
-            raise ParameterError(f"--set expects key=value, got {item!r}")
+            raise ParameterError(f"{flag} expects key=value, got {item!r}")
         out[key.strip()] = value.strip()
     return out

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from sarpath.scenegen.common import Kind, Option, Site, keep_clear, level_height, rounded_vec, slab, whole
+from sarpath.scenegen.common import Kind, Option, Site, keep_clear, level_height, oriented_box, slab, whole
 from sarpath.scenegen.rooms import WALL, debris, end_rooms, outer_walls, partitions, room_lines
 
 #: slab thickness (m)
@@ -75,9 +75,8 @@ def _stairwell(rng, lo, hi, floor: float, landing: float):
     rise = landing - floor
     mid = np.empty(2)
     mid[axis], mid[across] = top - sign * run / 2, c
-    flight = {"type": "oriented_box", "center": rounded_vec((mid[0], mid[1], floor + rise / 2)),
-              "size": rounded_vec((math.hypot(run, rise), width - 0.2, 0.2)),
-              "rpy": rounded_vec((0.0, -math.degrees(math.atan2(rise, run)), yaw), 1)}
+    flight = oriented_box((mid[0], mid[1], floor + rise / 2), (math.hypot(run, rise), width - 0.2, 0.2),
+                          (0.0, -math.degrees(math.atan2(rise, run)), yaw))
     return (*hole_lo, *hole_hi), flight
 
 
@@ -94,8 +93,8 @@ def _collapsed(rng, lo, hi, slab_z: float, drop: float):
     hinge[axis] = hole_lo[axis] if sign > 0 else hole_hi[axis]
     centre = hinge.copy()
     centre[axis] += sign * a / 2 * math.cos(tilt)
-    piece = {"type": "oriented_box", "center": rounded_vec((centre[0], centre[1], slab_z - a / 2 * math.sin(tilt))),
-             "size": rounded_vec((a, b - 0.1, SLAB)), "rpy": rounded_vec((0.0, math.degrees(tilt), yaw), 1)}
+    piece = oriented_box((centre[0], centre[1], slab_z - a / 2 * math.sin(tilt)), (a, b - 0.1, SLAB),
+                         (0.0, math.degrees(tilt), yaw))
     return (*hole_lo, *hole_hi), piece
 
 

@@ -93,6 +93,23 @@ def keep_clear(o: dict, points: np.ndarray, clear: float = CLEAR + RADIUS) -> bo
     return bool(box_distance(points, o).min() >= clear)
 
 
+def oriented_box(center, size, rpy) -> dict:
+    """The oriented box obstacle: centre and size to the centimetre, angles
+    to a tenth of a degree (as the files write them)."""
+    return {"type": "oriented_box", "center": rounded_vec(center), "size": rounded_vec(size),
+            "rpy": rounded_vec(rpy, 1)}
+
+
+def first_clear(draw: Callable[[], dict], ends: np.ndarray, tries: int) -> list[dict]:
+    """The first of at most ``tries`` obstacles ``draw()`` makes that keeps
+    clear of start and goal, as a list of it (empty when none does)."""
+    for _ in range(tries):
+        o = draw()
+        if keep_clear(o, ends):
+            return [o]
+    return []
+
+
 def aligned_box(lo, hi) -> dict | None:
     """The axis-aligned box obstacle between corners ``lo`` and ``hi``, or
     None when it is empty along some axis."""

@@ -4,7 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from sarpath.scenegen.common import Kind, Site, box_distance, keep_clear, layout, rounded_vec, vertical_extent
+from sarpath.scenegen.common import (
+    Kind,
+    Site,
+    box_distance,
+    first_clear,
+    keep_clear,
+    layout,
+    oriented_box,
+    vertical_extent,
+)
 
 
 def draw(rng: np.random.Generator, size, options) -> Site:
@@ -22,23 +31,21 @@ def draw(rng: np.random.Generator, size, options) -> Site:
         c = (rng.uniform(0.0, X), rng.uniform(0.0, Y))
         tilt = rng.uniform(-4.0, 4.0, size=2)
         h = Z + 1.0  # trunks reach above the flight volume
-        o = {"type": "oriented_box", "center": rounded_vec((c[0], c[1], h / 2.0)), "size": rounded_vec((d, d, h)),
-             "rpy": rounded_vec((tilt[0], tilt[1], rng.uniform(0.0, 90.0)), 1)}
+        o = oriented_box((c[0], c[1], h / 2.0), (d, d, h), (tilt[0], tilt[1], rng.uniform(0.0, 90.0)))
         # trunk axes at least 2 m from the other trunks' surfaces: gaps of about 1.5 m or more
         if keep_clear(o, ends) and all(box_distance(np.array(t["center"][:2] + [o["center"][2]]), o) > 2.0
                                        for t in out):
             out.append(o)
+
+    def fallen() -> dict:
+        length = float(rng.uniform(3.0, 8.0))
+        d = float(rng.uniform(0.4, 0.7))
+        rpy = (0.0, float(rng.uniform(-12.0, 12.0)), float(rng.uniform(0.0, 180.0)))
+        zc = vertical_extent((length, d, d), rpy) + float(rng.uniform(0.0, 0.3))
+        return oriented_box((rng.uniform(0, X), rng.uniform(0, Y), zc), (length, d, d), rpy)
+
     for _ in range(n_fallen):
-        for _try in range(50):
-            length = float(rng.uniform(3.0, 8.0))
-            d = float(rng.uniform(0.4, 0.7))
-            rpy = (0.0, float(rng.uniform(-12.0, 12.0)), float(rng.uniform(0.0, 180.0)))
-            zc = vertical_extent((length, d, d), rpy) + float(rng.uniform(0.0, 0.3))
-            o = {"type": "oriented_box", "center": rounded_vec((rng.uniform(0, X), rng.uniform(0, Y), zc)),
-                 "size": rounded_vec((length, d, d)), "rpy": rounded_vec(rpy, 1)}
-            if keep_clear(o, ends):
-                out.append(o)
-                break
+        out += first_clear(fallen, ends, 50)
     return Site(out, start, goal)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sarpath.scenegen.common import Kind, Site, aligned_box, keep_clear, layout, rounded_vec
+from sarpath.scenegen.common import Kind, Site, aligned_box, keep_clear, layout, oriented_box
 
 #: wall thickness (m)
 WALL = 0.2
@@ -107,8 +107,7 @@ def debris(rng: np.random.Generator, rooms, xs, ys, floor: float, top: float, en
             cy = rng.uniform(ys[j] + 1.0, ys[j + 1] - 1.0)
             s = (rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5), rng.uniform(0.4, top))
             rpy = (0.0, 0.0, rng.uniform(0, 90))
-            o = {"type": "oriented_box", "center": rounded_vec((cx, cy, floor + s[2] / 2)), "size": rounded_vec(s),
-                 "rpy": rounded_vec(rpy, 1)}
+            o = oriented_box((cx, cy, floor + s[2] / 2), s, rpy)
             if keep_clear(o, ends):
                 out.append(o)
     return out

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sarpath.scenegen.common import Kind, Site, keep_clear, layout, rounded_vec, vertical_extent
+from sarpath.scenegen.common import Kind, Site, first_clear, keep_clear, layout, oriented_box, vertical_extent
 
 
 def draw(rng: np.random.Generator, size, options) -> Site:
@@ -29,22 +29,19 @@ def draw(rng: np.random.Generator, size, options) -> Site:
             half = vertical_extent(s, rpy)
             xy = hc + rng.normal(0.0, spread, size=2)
             zc = min(level, Z - 1.5 - half) + half
-            o = {"type": "oriented_box", "center": rounded_vec((xy[0], xy[1], zc)), "size": rounded_vec(s),
-                 "rpy": rounded_vec(rpy, 1)}
+            o = oriented_box((xy[0], xy[1], zc), s, rpy)
             if keep_clear(o, ends):
                 out.append(o)
                 level += 0.5 * rng.uniform(0.2, 1.0) * 2 * half  # pile up a little
     # a few standing wall fragments
+
+    def fragment() -> dict:
+        s = (rng.uniform(2.0, 6.0), 0.3, rng.uniform(1.5, Z + 0.5))
+        rpy = (0.0, rng.uniform(-8, 8), rng.uniform(0, 180))
+        return oriented_box((rng.uniform(0, X), rng.uniform(0, Y), vertical_extent(s, rpy)), s, rpy)
+
     for _ in range(int(rng.integers(1, 4))):
-        for _try in range(30):
-            s = (rng.uniform(2.0, 6.0), 0.3, rng.uniform(1.5, Z + 0.5))
-            rpy = (0.0, rng.uniform(-8, 8), rng.uniform(0, 180))
-            o = {"type": "oriented_box",
-                 "center": rounded_vec((rng.uniform(0, X), rng.uniform(0, Y), vertical_extent(s, rpy))),
-                 "size": rounded_vec(s), "rpy": rounded_vec(rpy, 1)}
-            if keep_clear(o, ends):
-                out.append(o)
-                break
+        out += first_clear(fragment, ends, 30)
     return Site(out, start, goal)
 
 

@@ -144,3 +144,21 @@ def test_bad_files_and_queries_are_named(tmp_path):
     broken.write_text("\n".join(["version 1", "Complex.3dmap"] + lines[2:5]))
     with pytest.raises(ValueError, match="line 2: its queries are for the map 'Complex.3dmap', not 'Simple.3dmap'"):
         crop_scene(simple, broken, 0)
+
+
+def test_cli_from_movingai(tmp_path):
+    from typer.testing import CliRunner
+
+    from sarpath.cli import app
+    from sarpath.scenario import load_scene
+
+    out = tmp_path / "c.yaml"
+    r = CliRunner().invoke(app, ["scene", "from-movingai", str(DATA / "Complex.3dmap"), "--query", "544",
+                                 "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "A* cost 22.388905 = optimal 22.388905 voxels" in " ".join(r.output.split())
+    s = load_scene(out)
+    assert s.name == "complex-q544" and s.sensor.params.mount.spin is not None and s.reference_length > 0
+    r = CliRunner().invoke(app, ["scene", "from-movingai", str(DATA / "Complex.3dmap"), "--query", "-1",
+                                 "-o", str(tmp_path / "x.yaml")])
+    assert r.exit_code == 2 and "query -1 is out of range" in r.output and not (tmp_path / "x.yaml").exists()

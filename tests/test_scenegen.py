@@ -233,13 +233,15 @@ def test_cave_is_rock_boxes_around_a_tunnel():
 
 
 @pytest.mark.parametrize("kind,size,options,message", [
-    ("maze", None, {"corridor": 1.2}, "maze option corridor 1.2 m is narrower than the vehicle can fly: at least 1.27 m"),
+    ("maze", None, {"corridor": 1.2},
+     "maze option corridor 1.2 m is narrower than the vehicle can fly: at least 1.27 m"),
     ("maze", (10, 10, 3), {"cells": "8x8"}, "maze option cells 8x8 leaves corridors 1.05 m wide"),
     ("maze", (10, 10, 2.5), {"levels": 2}, "maze option levels 2 leaves 1.05 m between the slabs"),
     ("maze", None, {"cells": "8by8"}, "maze option cells must be auto or two cell counts"),
     ("maze", None, {"corridor": "wide"}, "maze option corridor must be a number of metres, got 'wide'"),
     ("maze", None, {"levels": "0"}, "maze option levels must be from 1 to 8, got '0'"),
-    ("maze", None, {"corridors": 2}, "unknown option 'corridors' for kind maze (its options: cells, corridor, levels, wall)"),
+    ("maze", None, {"corridors": 2},
+     "unknown option 'corridors' for kind maze (its options: cells, corridor, levels, wall)"),
     ("building", None, {"storeys": 3}, "building option storeys 3 makes storeys 2.33 m high"),
     ("building", None, {"collapsed": 1.5}, "building option collapsed must be a whole number, got 1.5"),
     ("cave", None, {"radius": 1.0}, "cave option radius 1 m leaves the tunnel 0.43 m wide"),
@@ -256,9 +258,18 @@ def test_cli_scene_new_with_options(tmp_path):
     r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--seed", "1", "--size", "10x10x3",
                             "--option", "corridor=1.5", "--option", "cells=4x4", "-o", str(out)])
     assert r.exit_code == 0, r.output
-    assert "reference length" in r.output and "cells=4x4 corridor=1.5 levels=1 wall=0.2" in load_scene(out).description
-    r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--option", "corridor=0.9", "-o", str(tmp_path / "x.yaml")])
+    assert "reference length" in r.output
+    assert "cells=4x4 corridor=1.5 levels=1 wall=0.2" in load_scene(out).description
+    r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--option", "corridor=0.9",
+                            "-o", str(tmp_path / "x.yaml")])
     assert r.exit_code == 2 and "maze option corridor 0.9 m is narrower than the vehicle" in " ".join(r.output.split())
     r = runner.invoke(app, ["scene", "new", "--kind", "cave", "--option", "size=3", "-o", str(tmp_path / "x.yaml")])
     assert r.exit_code == 2 and "its options: radius, branches, voxel" in " ".join(r.output.split())
     assert not (tmp_path / "x.yaml").exists()
+
+
+def test_cli_scene_kinds_lists_every_kind_and_option():
+    r = runner.invoke(app, ["scene", "kinds"])
+    text = " ".join(r.output.split())
+    assert r.exit_code == 0 and all(k in text for k in KINDS)
+    assert "corridor = 2" in text and "storeys = 2" in text and "voxel = 0.5" in text

@@ -27,9 +27,26 @@ def _write(make: Callable[[], Any], output: Path, scene_of: Callable[[Any], Scen
         fail(e)
 
 
+@app.command("kinds")
+def scene_kinds() -> None:
+    """List the kinds of generated sites with their default size and options."""
+    from sarpath.scenegen.kinds import REGISTRY
+
+    table = Table(show_header=True, show_lines=True)
+    table.add_column("kind")
+    table.add_column("default size (m)")
+    table.add_column("site")
+    table.add_column("options (default)")
+    for k in REGISTRY.values():
+        options = "\n".join(f"{o.name} = {o.show(o.default)}: {o.help}" for o in k.options) or "none"
+        table.add_row(k.name, " x ".join(f"{v:g}" for v in k.size), k.what, options)
+    console.print(table)
+
+
 @app.command("new")
 def scene_new(
-    kind: str = typer.Option(..., "--kind", help="forest, rubble, rooms, maze, building or cave"),
+    kind: str = typer.Option(..., "--kind", help="forest, rubble, rooms, maze, building or cave "
+                             "(`sarpath scene kinds` lists them with their options)"),
     seed: int = typer.Option(0, "--seed", help="random seed; the same seed gives the same file"),
     size: Optional[str] = typer.Option(None, "--size", help="site size XxYxZ in metres, e.g. 40x20x6 "
                                        "(default per kind)"),
@@ -42,8 +59,11 @@ def scene_new(
     from sarpath.planners.registry import parse_assignments
     from sarpath.scenegen import generate, parse_size
 
-    scene, path = _write(lambda: generate(kind, seed, parse_size(size) if size is not None else None,  # type: ignore[arg-type]
-                                          options=parse_assignments(option, "--option")), output)
+    def make():
+        dims = parse_size(size) if size is not None else None
+        return generate(kind, seed, dims, options=parse_assignments(option, "--option"))  # type: ignore[arg-type]
+
+    scene, path = _write(make, output)
     console.print(f"wrote {path} ({scene.name}: {len(scene.obstacles)} obstacles, "
                   f"reference length {scene.reference_length:.2f} m)", highlight=False)
 

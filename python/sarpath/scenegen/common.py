@@ -1,6 +1,7 @@
 """What every kind of generated scene shares: sizes, rounding, the geometry
-helpers that keep start and goal clear, the kind and option descriptions,
-and the solvability test."""
+helpers (boxes, slabs with holes, keeping start and goal clear), the kind
+and option descriptions, the scene file's content, the reference length and
+the solvability test."""
 
 from __future__ import annotations
 
@@ -62,7 +63,7 @@ def check_size(size: Any, kind: str) -> Size:
 
 
 # --------------------------------------------------------------------------
-# geometry helpers (no compiled core needed)
+# geometry helpers
 # --------------------------------------------------------------------------
 
 
@@ -117,6 +118,32 @@ def aligned_box(lo, hi) -> dict | None:
     if np.all(hi - lo > 1e-6):
         return {"type": "box", "center": rounded_vec((lo + hi) / 2.0), "size": rounded_vec(hi - lo)}
     return None
+
+
+def level_height(floor: float, ceiling: float) -> float:
+    """Where start and goal fly between a floor and a ceiling: 1.5 m up, or
+    half way in a low space."""
+    return min(floor + 1.5, (floor + ceiling) / 2.0)
+
+
+def slab(lo, hi, holes) -> list[dict]:
+    """Axis-aligned boxes covering the horizontal slab between corners
+    ``lo`` and ``hi`` but for the rectangular ``holes`` ``(x0, y0, x1, y1)``
+    (stairwells, shafts, collapsed parts): the slab is cut along every hole
+    edge and the pieces outside the holes merged into a few boxes."""
+    from sarpath import _core
+
+    holes = np.asarray(holes, dtype=np.float64).reshape(-1, 4)
+    xs = np.unique(np.clip(np.concatenate([[lo[0], hi[0]], holes[:, [0, 2]].ravel()]), lo[0], hi[0]))
+    ys = np.unique(np.clip(np.concatenate([[lo[1], hi[1]], holes[:, [1, 3]].ravel()]), lo[1], hi[1]))
+    cx, cy = (xs[:-1] + xs[1:]) / 2.0, (ys[:-1] + ys[1:]) / 2.0
+    in_hole = ((cx[:, None, None] > holes[:, 0]) & (cx[:, None, None] < holes[:, 2])
+               & (cy[None, :, None] > holes[:, 1]) & (cy[None, :, None] < holes[:, 3])).any(axis=-1)
+    i, j = np.nonzero(~in_hole)
+    cells = np.ascontiguousarray(np.stack([i, j, np.zeros_like(i)], axis=1), dtype=np.int64)
+    a, b = _core.merge_voxel_cells(cells)
+    boxes = (aligned_box((xs[p[0]], ys[p[1]], lo[2]), (xs[q[0]], ys[q[1]], hi[2])) for p, q in zip(a, b))
+    return [o for o in boxes if o is not None]
 
 
 # --------------------------------------------------------------------------
@@ -220,8 +247,9 @@ class Kind:
         """``key=value`` pairs as ``--option`` takes them back."""
         return " ".join(f"{o.name}={o.show(values[o.name])}" for o in self.options)
 
+
 # --------------------------------------------------------------------------
-# solvability
+# the scene file and its solvability
 # --------------------------------------------------------------------------
 
 
@@ -286,28 +314,3 @@ def voxel_connected(scene: Scene, resolution: float = 0.2) -> bool:
         return False
     return _core.grid_connected(grid, list(scene.start), list(scene.goal))
 
-
-def level_height(floor: float, ceiling: float) -> float:
-    """Where start and goal fly between a floor and a ceiling: 1.5 m up, or
-    half way in a low space."""
-    return min(floor + 1.5, (floor + ceiling) / 2.0)
-
-
-def slab(lo, hi, holes) -> list[dict]:
-    """Axis-aligned boxes covering the horizontal slab between corners
-    ``lo`` and ``hi`` but for the rectangular ``holes`` ``(x0, y0, x1, y1)``
-    (stairwells, shafts, collapsed parts): the slab is cut along every hole
-    edge and the pieces outside the holes merged into a few boxes."""
-    from sarpath import _core
-
-    holes = np.asarray(holes, dtype=np.float64).reshape(-1, 4)
-    xs = np.unique(np.clip(np.concatenate([[lo[0], hi[0]], holes[:, [0, 2]].ravel()]), lo[0], hi[0]))
-    ys = np.unique(np.clip(np.concatenate([[lo[1], hi[1]], holes[:, [1, 3]].ravel()]), lo[1], hi[1]))
-    cx, cy = (xs[:-1] + xs[1:]) / 2.0, (ys[:-1] + ys[1:]) / 2.0
-    in_hole = ((cx[:, None, None] > holes[:, 0]) & (cx[:, None, None] < holes[:, 2])
-               & (cy[None, :, None] > holes[:, 1]) & (cy[None, :, None] < holes[:, 3])).any(axis=-1)
-    i, j = np.nonzero(~in_hole)
-    cells = np.ascontiguousarray(np.stack([i, j, np.zeros_like(i)], axis=1), dtype=np.int64)
-    a, b = _core.merge_voxel_cells(cells)
-    boxes = (aligned_box((xs[p[0]], ys[p[1]], lo[2]), (xs[q[0]], ys[q[1]], hi[2])) for p, q in zip(a, b))
-    return [o for o in boxes if o is not None]

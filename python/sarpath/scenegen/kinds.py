@@ -12,7 +12,8 @@ from sarpath.scenegen.common import Kind, check_size, rounded, site_data, with_r
 
 KindName = Literal["forest", "rubble", "rooms", "maze", "building", "cave"]
 
-REGISTRY: dict[str, Kind] = {k.name: k for k in (forest.KIND, rubble.KIND, rooms.KIND, maze.KIND, building.KIND, cave.KIND)}
+REGISTRY: dict[str, Kind] = {k.name: k for k in (forest.KIND, rubble.KIND, rooms.KIND, maze.KIND, building.KIND,
+                                                  cave.KIND)}
 #: default (x, y, z) extent of the site in metres, per kind
 DEFAULT_SIZES: dict[str, tuple[float, float, float]] = {k.name: k.size for k in REGISTRY.values()}
 KINDS = tuple(REGISTRY)
@@ -47,8 +48,10 @@ def generate(
     :data:`DEFAULT_SIZES`); the flight volume for the vehicle centre is
     x 0..X, y 0..Y, z 0.5..Z-0.5.  ``options`` are the kind's options
     (``{"corridor": 2.0}`` or the text ``--option`` gives, ``{"corridor":
-    "2"}``).  ``checker(scene)`` must raise :class:`SceneError` for an
-    unsolvable scene (default: :func:`sarpath.reference.check_solvable`).
+    "2"}``).  ``checker(scene)`` may add a check that raises
+    :class:`SceneError` for a scene to draw again; without it a scene is
+    kept when the reference path's search reaches the goal (on the grid of
+    :func:`sarpath.reference.check_solvable`).
     Raises :class:`SceneError` after ``max_tries`` unsolvable draws,
     :class:`ValueError` for a bad kind, seed, size or option.
     """

@@ -33,7 +33,7 @@ from sarpath.scenegen.rooms import outer_walls
 def _read_cells(label: str, raw: Any) -> tuple[int, int] | None:
     if raw is None or str(raw).strip().lower() == "auto":
         return None
-    parts = str(raw).lower().split("x") if isinstance(raw, str) else list(raw) if isinstance(raw, (list, tuple)) else []
+    parts = raw.lower().split("x") if isinstance(raw, str) else list(raw) if isinstance(raw, (list, tuple)) else []
     try:
         cells = tuple(int(str(p).strip()) for p in parts)
     except ValueError:
@@ -151,4 +151,5 @@ def draw(rng: np.random.Generator, size, o: dict[str, Any]) -> Site:
 
 
 KIND = Kind("maze", (20.0, 20.0, 3.0), "a perfect maze (one way between any two cells; levels joined by "
-            "vertical shafts), start and goal in opposite corner cells", {"prm": {"n_samples": 600, "k_neighbours": 15}}, draw, OPTIONS, fit)
+            "vertical shafts), start and goal in opposite corner cells",
+            {"prm": {"n_samples": 600, "k_neighbours": 15}}, draw, OPTIONS, fit)

@@ -167,7 +167,8 @@ def crop_scene(map_path: str | Path, scen_path: str | Path | None = None, query:
             raise ValueError(f"{scen_path.name} line {query + 3}: {what} voxel {v.tolist()} is outside the map's "
                              f"{dims[0]} x {dims[1]} x {dims[2]} voxels")
         if np.any(np.all(blocked == v, axis=1)):
-            raise ValueError(f"{scen_path.name} line {query + 3}: {what} voxel {v.tolist()} is blocked in {map_path.name}")
+            raise ValueError(f"{scen_path.name} line {query + 3}: {what} voxel {v.tolist()} is blocked in "
+                             f"{map_path.name}")
     grow = auto_margin(start, goal, cost) if margin is None else np.full(3, int(margin))
     lo = np.maximum(np.minimum(start, goal) - grow, 0)
     hi = np.minimum(np.maximum(start, goal) + grow + 1, dims)

@@ -14,15 +14,19 @@ voxels of the planners' inflated grid that are
 and the pair is
 
 * far apart: at least :data:`FAR` of the span of those voxels,
-* out of each other's sight: the straight line between them hits an
-  occupied leaf (a ray cast against the map's boxes), so the flight cannot
-  be a straight line and the laser does not see the goal from the start,
+* out of each other's sight: the straight line between them, and four
+  lines beside it a vehicle radius away, hit an occupied leaf (rays cast
+  against the map's boxes), so the laser does not see the goal from the
+  start and the flight cannot be a straight line,
 * in the same connected part of the grid's free space (the core's flood
   fill, the reference path's model).
 
 A start is drawn and the goal is the farthest candidate in its connected
 part that passes; when none does, the next start is drawn in another part,
 for a few parts.
+
+The default flight volume is the box of the map's known free space, a
+vehicle radius inside (:func:`known_box`).
 """
 
 from __future__ import annotations
@@ -91,10 +95,12 @@ def known_free(tree, points: np.ndarray) -> np.ndarray:
 
 
 def known_box(tree, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    """The box around the known free space of the tree within lo..hi: the
-    default flight volume. The ground truth takes unknown space as free, so
-    the map's whole extent would let paths run outside the scanned walls or
-    under the floor."""
+    """The box around the known free space of the tree within lo..hi
+    (free leaves at :data:`PROBES` lattice points). The ground truth takes
+    unknown space as free: over the map's whole extent paths would run
+    outside the scanned walls or under the floor; a vehicle radius inside
+    this box they neither dip through the gaps of a scanned floor nor lean
+    out of the building."""
     lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
     step = (np.prod(hi - lo) / PROBES) ** (1 / 3)
     axes = [np.arange(a + step / 2, b, step) for a, b in zip(lo, hi)]
@@ -136,8 +142,6 @@ def octomap_site(path: str | Path, bounds=None, seed: int = 0, radius: float = R
     boxes = load_octomap_boxes(path)
     tree = read_tree(path)
     if bounds is None:
-        # a radius inside the known free space: the vehicle neither dips
-        # through the gaps of a scanned floor nor leans out of the building
         lo, hi = known_box(tree, boxes.metric_min, boxes.metric_max)
         lo, hi = np.ceil((lo + radius) * 100) / 100, np.floor((hi - radius) * 100) / 100  # to the cm, inwards
     else:

@@ -66,6 +66,7 @@ def test_solvable_and_well_formed(kind, seed):
     assert voxel_connected(s)
     check_solvable(s)
     assert s.preset("prm")["n_samples"] >= 300
+    assert s.sensor.params.mount.spin is not None and s.mapping.max_range == 6.0 and s.reference_length > 0
 
 
 def test_kinds_look_like_their_names():

@@ -687,6 +687,14 @@ class Scene(BaseModel):
         for key in ("reference_length", "survey", "faces"):
             if data.get(key) is None:
                 data.pop(key, None)
+        # the loop options as the file would say them: the profile and what differs from it
+        loop = self.loop.model_dump()
+        profile = LOOP_PROFILES[loop["profile"]]
+        changed = {k: v for k, v in loop.items() if k != "profile" and profile[k] != v}
+        if loop["profile"] == "default" and not changed:
+            data.pop("loop", None)
+        else:
+            data["loop"] = {"profile": loop["profile"], **changed}
         return data
 
     def dump(self, path: str | Path) -> Path:

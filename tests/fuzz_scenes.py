@@ -270,8 +270,11 @@ class Server:
         self.proc.wait(timeout=60)
 
 
-def campaign(cases: int, workers: int, seed: int) -> Counter:
-    """`cases` cases over `workers` servers; print progress, return the counts."""
+def campaign(cases: int, workers: int, seed: int, problems_file: Path | None = None,
+             only: int | None = None) -> Counter:
+    """`cases` cases over `workers` servers; print progress, return the
+    counts. Each crash, hang or abort is appended to `problems_file` (JSON
+    lines with the case's index: `--only INDEX` replays it)."""
     import shutil
     import threading
 
@@ -279,7 +282,7 @@ def campaign(cases: int, workers: int, seed: int) -> Counter:
     counts: Counter = Counter()
     problems: list[tuple[Case, dict]] = []
     lock = threading.Lock()
-    next_case = iter(range(cases))
+    next_case = iter(range(cases) if only is None else [only])
 
     def work() -> None:
         server = Server()
@@ -295,6 +298,10 @@ def campaign(cases: int, workers: int, seed: int) -> Counter:
                     counts[answer["outcome"]] += 1
                     if answer["outcome"] not in ("flew", "refused"):
                         problems.append((case, answer))
+                        if problems_file is not None:
+                            with open(problems_file, "a") as f:
+                                f.write(json.dumps({"index": i, "seed": seed, **answer, "case": case.text[:20000],
+                                                    "planner": case.planner, "map_mode": case.map_mode}) + "\n")
                     done = sum(counts.values())
                     if done % 250 == 0 or done == cases:
                         print(f"{done}/{cases}: " + ", ".join(f"{k} {counts[k]}" for k in OUTCOMES), flush=True)
@@ -320,12 +327,14 @@ def main() -> None:
     ap.add_argument("--cases", type=int, default=10_000)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--problems", type=Path, help="append each crash, hang or abort here (JSON lines)")
+    ap.add_argument("--only", type=int, help="replay one case by its index")
     args = ap.parse_args()
     if args.serve:
         serve()
         return
     started = time.time()
-    counts = campaign(args.cases, args.workers, args.seed)
+    counts = campaign(args.cases, args.workers, args.seed, args.problems, args.only)
     print(f"\n{sum(counts.values())} cases in {time.time() - started:.0f} s: "
           + ", ".join(f"{k} {counts[k]}" for k in OUTCOMES))
     sys.exit(1 if any(counts[k] for k in ("crash", "hang", "abort")) else 0)

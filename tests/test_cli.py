@@ -8,7 +8,7 @@ runner = CliRunner()
 
 
 def test_run_writes_summary_json_and_figure(tmp_path):
-    r = runner.invoke(app, ["run", "demo", "--seed", "2", "--set", "n_samples=120", "--out", str(tmp_path)])
+    r = runner.invoke(app, ["run", "demo", "--planner", "prm", "--seed", "2", "--set", "n_samples=120", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     for row in ("Mean planning time (s)", "Iterations", "Samples", "Neighbours", "Distance flown (m)"):
         assert row in r.output
@@ -61,3 +61,11 @@ def test_run_blind_writes_the_map_and_its_figure(tmp_path):
 def test_save_map_needs_a_sensor_map(tmp_path):
     r = runner.invoke(app, ["run", "demo", "--save-map", str(tmp_path / "m.bt")])
     assert r.exit_code == 2 and "--save-map needs a map built in flight" in r.output
+
+
+def test_run_without_a_planner_flies_the_recommended_one():
+    from sarpath.planners import RECOMMENDED
+
+    r = runner.invoke(app, ["run", "demo", "--seed", "0"])
+    assert r.exit_code == 0, r.output
+    assert "goal reached" in r.output and "GPRM (route)" in r.output and RECOMMENDED == "gprm_route"

@@ -32,7 +32,7 @@ pub trait CollisionWorld: Sync {
     fn voxels(&self) -> &VoxelGrid;
 }
 
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct VoxelGrid {
     /// Minimum corner of voxel (0, 0, 0).
     pub origin: Vec3,
@@ -46,6 +46,25 @@ pub struct VoxelGrid {
     cells: Vec<u64>,
     /// Bricks along x, y, z.
     bricks: [usize; 3],
+    /// Which grid this is and how many times a voxel was set since it was
+    /// made: two grids with the same stamp hold the same voxels, so a
+    /// planner can keep what it derived from one until the stamp changes.
+    stamp: (u64, u64),
+}
+
+impl Clone for VoxelGrid {
+    /// A copy is another grid: changed apart from the original, it must not
+    /// share its stamp.
+    fn clone(&self) -> Self {
+        Self { cells: self.cells.clone(), stamp: new_stamp(), ..*self }
+    }
+}
+
+/// Tells grids apart for `VoxelGrid::stamp`.
+static GRIDS_MADE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+fn new_stamp() -> (u64, u64) {
+    (GRIDS_MADE.fetch_add(1, std::sync::atomic::Ordering::Relaxed), 0)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -101,6 +120,7 @@ impl VoxelGrid {
             bounds,
             cells: vec![0; bricks.iter().product::<usize>() * BRICK],
             bricks,
+            stamp: new_stamp(),
         })
     }
 
@@ -170,7 +190,13 @@ impl VoxelGrid {
         self.cells[w] & bit != 0
     }
 
+    /// See the `stamp` field.
+    pub fn stamp(&self) -> (u64, u64) {
+        self.stamp
+    }
+
     pub fn set_occupied(&mut self, v: [usize; 3], occupied: bool) {
+        self.stamp.1 += 1;
         let (w, bit) = self.slot(v);
         if occupied {
             self.cells[w] |= bit;
@@ -282,6 +308,7 @@ impl VoxelGrid {
             bounds: self.bounds,
             cells: vec![0; bricks.iter().product::<usize>() * BRICK],
             bricks,
+            stamp: new_stamp(),
         };
         for cz in 0..dims[2] {
             for cy in 0..dims[1] {

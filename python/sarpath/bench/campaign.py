@@ -16,6 +16,9 @@ from typing import Any
 from sarpath.planners import ParameterError, planner_params
 from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
 
+#: how a map built in flight may see unobserved space (`mapping.unknown`)
+UNKNOWN_POLICIES = ("free", "occupied")
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -37,6 +40,8 @@ class RunSpec:
     map_mode: str = "sensor"
     #: the loop options flown (the scene's, or the `--profile` given)
     loop: dict[str, Any] = field(hash=False, default_factory=dict)
+    #: how the map built in flight sees unobserved space (`--unknown`); None = the scene's
+    unknown: str | None = None
 
     @property
     def key(self) -> str:
@@ -46,6 +51,8 @@ class RunSpec:
         changed = {k: v for k, v in self.loop.items() if LOOP_PROFILES["default"].get(k, "default") != v}
         if changed:
             ident["loop"] = changed
+        if self.unknown is not None:
+            ident["unknown"] = self.unknown
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
@@ -152,14 +159,23 @@ def config_label(planner: str, overrides: dict[str, str]) -> str:
 
 
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
-           map_mode: str | None = None, profile: str | None = None) -> list[RunSpec]:
-    """Every run of the campaign, in a stable order (scene, configuration, seed).
-    All scenes and parameters are validated here, before anything flies.
-    `profile` replaces every scene's loop options by a profile's."""
+           map_mode: str | list[str] | None = None, profile: str | None = None,
+           unknown: list[str] | None = None) -> list[RunSpec]:
+    """Every run of the campaign, in a stable order (scene, configuration,
+    map mode, seed). All scenes and parameters are validated here, before
+    anything flies. `map_mode` is one mode or several; `profile` replaces
+    every scene's loop options by a profile's; `unknown` flies the map built
+    in flight once per policy for unobserved space (ground-truth runs are
+    not repeated)."""
     if profile is not None and profile not in LOOP_PROFILES:
         raise ParameterError(f"--profile must be one of {', '.join(LOOP_PROFILES)}, got {profile!r}")
-    if map_mode is not None and map_mode not in MAP_MODES:
-        raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {map_mode!r}")
+    modes = [map_mode] if isinstance(map_mode, str) or map_mode is None else list(map_mode)
+    for m in modes:
+        if m is not None and m not in MAP_MODES:
+            raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {m!r}")
+    for u in unknown or ():
+        if u not in UNKNOWN_POLICIES:
+            raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {u!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
     unknown_scope = {a.planner for a in grid if a.planner is not None} - set(planners)
@@ -173,19 +189,22 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     specs = []
     for ref in scenes:
         scene = load_scene(ref)
-        mode = map_mode or scene.map.mode
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
+        flights = [(m or scene.map.mode, u) for m in modes
+                   for u in (unknown if unknown and (m or scene.map.mode) == "sensor" else [None])]
         for planner in planners:
             for overrides in configs[planner]:
                 params = planner_params(planner, scene.preset(planner), overrides)
                 params.check_fits(scene)
-                if params.obstacles == "clusters" and mode != "sensor":
-                    raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map sensor")
                 dumped = json.loads(params.model_dump_json())
                 identity = json.loads(params.model_dump_json(exclude_defaults=True))
-                for seed in seeds:
-                    specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
-                                         config_label(planner, overrides), overrides, dumped, identity, seed, mode,
-                                         loop))
+                for mode, policy in flights:
+                    if params.obstacles == "clusters" and mode != "sensor":
+                        raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map "
+                                             f"sensor")
+                    for seed in seeds:
+                        specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
+                                             config_label(planner, overrides), overrides, dumped, identity, seed, mode,
+                                             loop, policy))
     return specs

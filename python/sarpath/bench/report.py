@@ -55,17 +55,17 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
     (the one flown last) is reported: the older runs answer another question."""
     newest: dict[tuple[str, str], tuple[str, str]] = {}
     for r in store.runs():
-        k = (r["scene"], r["map_mode"])
+        k = (r["scene"], map_label(r))
         stamp = (r["finished_at"] or "", r["scene_hash"])
         newest[k] = max(newest.get(k, stamp), stamp)
     by: dict[tuple[str, str, str], dict[str, Group]] = {}
     for r in store.runs():
-        if newest[(r["scene"], r["map_mode"])][1] != r["scene_hash"]:
+        if newest[(r["scene"], map_label(r))][1] != r["scene_hash"]:
             continue
-        scene_key = (r["scene"], r["scene_hash"], r["map_mode"])
+        scene_key = (r["scene"], r["scene_hash"], map_label(r))
         configs = by.setdefault(scene_key, {})
         if r["config"] not in configs:
-            configs[r["config"]] = Group(r["scene"], r["scene_hash"], r["map_mode"], r["config"], r["planner"],
+            configs[r["config"]] = Group(r["scene"], r["scene_hash"], map_label(r), r["config"], r["planner"],
                                          json.loads(r["params"]), [])
         configs[r["config"]].runs.append(r)
 
@@ -77,6 +77,12 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
         return (_SCENE_ORDER.index(key[0]) if key[0] in _SCENE_ORDER else len(_SCENE_ORDER), key)
 
     return {k: sorted(by[k].values(), key=order) for k in sorted(by, key=scene_order)}
+
+
+def map_label(run: dict[str, Any]) -> str:
+    """The map a run planned on: `ground_truth`, `sensor`, or `sensor,
+    unknown occupied` when the campaign set the unknown-space policy."""
+    return run["map_mode"] + (f", unknown {run['unknown']}" if run.get("unknown") else "")
 
 
 def _trajectory(store: Store, run_key: str) -> np.ndarray:
@@ -101,7 +107,7 @@ def _cell(values, scale: float = 1.0) -> str:
     return summarize(values).show(scale)
 
 
-def _short_reason(reason: str) -> str:
+def short_reason(reason: str) -> str:
     """The reason without its coordinates and numbers, so equal causes count together."""
     text = re.sub(r"\[[^\]]*\]", "…", reason or "?")
     return re.sub(r"-?\d+(\.\d+)?", "N", text)
@@ -109,7 +115,7 @@ def _short_reason(reason: str) -> str:
 
 def _setup(scene, mode: str) -> str:
     """One line on how the scene was flown: the laser and the map."""
-    if mode != "sensor":
+    if not mode.startswith("sensor"):
         return f"Map: the true obstacles ({mode}); vehicle radius {scene.vehicle.radius:g} m."
     sensor = scene.sensor.root
     spin = getattr(sensor.mount, "spin", None)
@@ -183,7 +189,7 @@ def _failures(groups: list[Group]) -> list[str]:
     for g in groups:
         failed = [r for r in g.runs if not r["success"]]
         if failed:
-            counts = Counter(_short_reason(r["reason"]) for r in failed)
+            counts = Counter(short_reason(r["reason"]) for r in failed)
             seeds = ", ".join(str(r["seed"]) for r in failed)
             lines.append(f"- **{g.config}** failed {len(failed)} of {len(g.runs)} (seeds {seeds}): "
                          + "; ".join(f"{reason} ({n})" for reason, n in counts.most_common()))

@@ -19,10 +19,20 @@ def _split(text: str) -> list[str]:
 
 
 def bench(
-    scenes: str = typer.Option("window,maze,rescue", help="comma-separated scene names or files"),
-    planners: str = typer.Option("prm,gprm,pprm", help="comma-separated planners, e.g. gprm,ompl:RRTConnect"),
-    seeds: str = typer.Option("30", help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7)"),
-    map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: each scene's)"),
+    scenes: Optional[str] = typer.Option(None, help="comma-separated scene names or files (default: the thesis' "
+                                                    "window,maze,rescue; with --suite, the suite's, or those of "
+                                                    "its scenes named)"),
+    planners: Optional[str] = typer.Option(None, help="comma-separated planners, e.g. gprm,ompl:RRTConnect "
+                                                      "(default: prm,gprm,pprm; with --suite, the suite's)"),
+    seeds: Optional[str] = typer.Option(None, help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7) "
+                                                   "(default 30; with --suite, its own)"),
+    map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth, or both comma-separated "
+                                                               "(default: each scene's)"),
+    unknown: Optional[str] = typer.Option(None, help="the map built in flight sees unknown space as free, "
+                                                     "occupied, or both (free,occupied): one run per policy"),
+    suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
+                                                   "for, every planner, the true map and the map built in flight "
+                                                   "(report: OUT/generalization.md)"),
     set_: list[str] = typer.Option([], "--set", help="parameter override: key=v, planner.key=v, or a grid "
                                    "key=v1,v2 (repeatable; grids multiply)"),
     jobs: int = typer.Option(1, "--jobs", "-j", help="runs in parallel on this machine"),
@@ -40,7 +50,13 @@ def bench(
     from sarpath.bench.store import FolderLock
 
     try:
-        specs = expand(_split(scenes), _split(planners), parse_grid(set_), parse_seeds(seeds), map_mode, profile)
+        if suite is not None:
+            specs = _suite_specs(suite, scenes, planners, seeds, set_, out)
+        else:
+            modes = _split(map_mode) if map_mode else None
+            specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"),
+                           parse_grid(set_), parse_seeds(seeds or "30"), modes, profile,
+                           _split(unknown) if unknown else None)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
             if folder is not None:
@@ -71,7 +87,22 @@ def bench(
         if session.no_result:
             console.print(f"{session.no_result} runs stopped by the wall-clock guard are not stored: rerun the "
                           f"same command to fly them again", highlight=False)
-        _write_outputs(store, out, report, figures, ompl_log)
+        _write_outputs(store, out, report, figures, ompl_log, suite)
+
+
+def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], seeds: Optional[str], set_: list[str],
+                 out: Path):
+    from sarpath.bench import parse_seeds
+    from sarpath.bench.generalization import suite_scenes, suite_specs
+
+    if suite != "generalization":
+        raise ValueError(f"--suite must be 'generalization', got {suite!r}")
+    if set_:
+        raise ValueError("--set does not apply to --suite: the suite flies every planner with its defaults")
+    with console.status("making the suite's scene files (once)..."):
+        files = suite_scenes(out / "scenes", _split(scenes) if scenes else None)
+    chosen = tuple(_split(planners)) if planners else None
+    return suite_specs(files, parse_seeds(seeds) if seeds else None, *((chosen, chosen) if chosen else ()))
 
 
 def report(
@@ -79,6 +110,7 @@ def report(
     out: Optional[Path] = typer.Option(None, help="report file (default: FOLDER/report.md)"),
     figures: Optional[Path] = typer.Option(None, help="folder for the figures (default: beside the report)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
+    suite: Optional[str] = typer.Option(None, help="generalization: write the suite's report instead"),
 ) -> None:
     """Regenerate the report, the CSV files and optionally OMPL logs from a benchmark database alone."""
     from sarpath.bench import Store
@@ -87,11 +119,11 @@ def report(
     if not db.is_file():
         fail(f"no benchmark database at {db}")
     with Store(db) as store:
-        _write_outputs(store, db.parent, out, figures, ompl_log)
+        _write_outputs(store, db.parent, out, figures, ompl_log, suite)
 
 
 def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optional[Path],
-                   ompl_log: Optional[Path]) -> None:
+                   ompl_log: Optional[Path], suite: Optional[str] = None) -> None:
     from sarpath.bench.ompl_log import write_ompl_logs
     from sarpath.bench.report import write_report
 
@@ -99,6 +131,13 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
         console.print(f"wrote {path}", highlight=False)
     if not store.runs():
         console.print("no runs stored yet: no report", highlight=False)
+        return
+    if suite is not None:
+        from sarpath.bench.generalization import write_generalization_report
+        from sarpath.planners import RECOMMENDED
+
+        path = write_generalization_report(store, report or folder / "generalization.md", RECOMMENDED)
+        console.print(f"wrote {path}", highlight=False)
         return
     console.print(f"wrote {write_report(store, report or folder / 'report.md', figures)}", highlight=False)
     if ompl_log is not None:

@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from sarpath.cli.common import console, fail, writable_folder
-from sarpath.planners import ParameterError, parse_assignments, planner_params
+from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
 
@@ -49,7 +49,8 @@ def _sensing_rows(result) -> list[tuple[str, str]]:
 
 def run(
     scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
-    planner: str = typer.Option("prm", help="planner name (`sarpath planners` lists them)"),
+    planner: str = typer.Option(RECOMMENDED, help="planner name (`sarpath planners` lists them; the default is "
+                                                  "the one recommended for a site nobody tuned for)"),
     seed: int = typer.Option(0, help="random seed; the run is reproducible from it"),
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),

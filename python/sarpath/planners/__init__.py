@@ -9,7 +9,7 @@ OMPL's planners as peers, and any planner a package registers.
 """
 
 from sarpath.planners.base import KINDS, ParameterError, Planner, PlannerParams, PlanResult, PlanStats
-from sarpath.planners.registry import parse_assignments, planner_class, planner_params, planners, register
+from sarpath.planners.registry import RECOMMENDED, parse_assignments, planner_class, planner_params, planners, register
 
 __all__ = [
     "KINDS",
@@ -18,6 +18,7 @@ __all__ = [
     "PlanStats",
     "Planner",
     "PlannerParams",
+    "RECOMMENDED",
     "parse_assignments",
     "planner_class",
     "planner_params",

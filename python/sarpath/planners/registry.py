@@ -25,6 +25,15 @@ from sarpath.planners.base import KINDS, ParameterError, PlannerParams
 
 GROUP = "sarpath.planners"
 
+#: The planner for a site nobody tuned for, and the default of `sarpath run`:
+#: GPRM's cells laid along a coarse route to the goal on the current map.
+#: It keeps the thesis' GPRM (a grid of cells, a roadmap, Dijkstra, fly to
+#: P(2)) but the grid follows the way to the goal instead of sitting around
+#: the vehicle, so mazes, rooms and storeys do not trap it, and its
+#: shortcut path stays close to the shortest (docs/generalization.md has
+#: the measurements).
+RECOMMENDED = "gprm_route"
+
 _registered: dict[str, type[PlannerParams]] = {}
 _aliases: dict[str, str] = {}
 _loaded = False

@@ -81,7 +81,9 @@ class GprmRouteParams(_Variant):
     k_neighbours: int = Field(15, ge=1, le=1000, description="nearest neighbours tried per node")
     coarse: float = Field(0.5, gt=0, le=10, allow_inf_nan=False,
                           description="voxel of the coarse map the route is found on (m; at most the vehicle "
-                                      "radius keeps every wall closed)")
+                                      "radius keeps every wall closed; refined when the route's roadmap fails)")
+    reuse: bool = Field(True, description="keep the last plan while the map is unchanged and the vehicle flew to "
+                                          "its P(2)")
 
     @model_validator(mode="after")
     def _fits(self) -> "GprmRouteParams":

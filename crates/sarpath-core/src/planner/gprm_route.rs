@@ -7,8 +7,15 @@
 //! the whole route, `corridor` cells to each side of it in 3D, draws
 //! `samples_per_cell` valid states in each, and builds the roadmap and
 //! Dijkstra as GPRM does, but checks every edge over its whole length (the
-//! grid spans start to goal). When the roadmap has no path the samples per
-//! cell double, up to `max_per_cell`. The path is shortcut on the map.
+//! grid spans start to goal). The route's own cells also give one node each
+//! (the free voxel nearest their centre), so a passage narrower than a cell
+//! holds a node. When the roadmap has no path the samples per cell double,
+//! up to `max_per_cell`; then the coarse map is refined (half the voxel,
+//! down to the map's own) and the route found again: a coarse voxel can
+//! join two sides of a wall thinner than itself. The path is shortcut on
+//! the map. The coarse map is kept until the map changes, and so is the
+//! plan: on an unchanged map, from the plan's own `P(2)`, the rest of the
+//! last plan is the plan (`reuse`), so a known site is planned once.
 
 use std::collections::BTreeSet;
 use std::time::Instant;
@@ -16,10 +23,10 @@ use std::time::Instant;
 use serde::Deserialize;
 
 use super::prm::connect_and_search;
-use super::{require, secs, shortened, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::{require, secs, shortened, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
-use crate::gridsearch::{astar, voxel_at};
+use crate::grid::{CollisionWorld, VoxelGrid};
+use crate::gridsearch::{astar, polyline_length, voxel_at};
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -35,18 +42,26 @@ pub struct GprmRouteParams {
     /// Side of a voxel of the coarse map the route is found on (m).
     pub coarse: f64,
     pub shortcut: bool,
+    /// Keep the last plan while the map is unchanged and the vehicle flew
+    /// to its `P(2)`.
+    pub reuse: bool,
 }
 
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true }
+               shortcut: true, reuse: true }
     }
 }
 
 pub struct GprmRoute {
     params: GprmRouteParams,
     rng: PlannerRng,
+    /// The last coarse map: the stamp of the map it came from, its factor.
+    coarse: Option<((u64, u64), usize, VoxelGrid)>,
+    /// The last plan's path and the stamp of the map it was made on.
+    last: Option<((u64, u64), Vec<Vec3>)>,
+    reused: bool,
 }
 
 impl FromParams for GprmRoute {
@@ -60,24 +75,34 @@ impl FromParams for GprmRoute {
         require(p.corridor <= 10, "corridor", p.corridor, "must be at most 10 cells")?;
         require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
         require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
-        Ok(Self { params, rng: seeded(seed) })
+        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false })
     }
 }
 
 impl GprmRoute {
-    /// The coarse route from `start` to `goal` as points (start and goal
-    /// included), with the voxels the search expanded; None without one.
-    fn route(&self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> Option<(Vec<Vec3>, usize)> {
+    /// The coarse route from `start` to `goal` on the map coarsened by
+    /// `factor`, as points (start and goal included), the free fine voxels
+    /// nearest the centres of its cells, and the voxels the search expanded;
+    /// None without one.
+    fn route(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld, factor: usize)
+             -> Option<(Vec<Vec3>, Vec<Vec3>, usize)> {
         let fine = world.voxels();
-        let coarse = fine.coarsened((self.params.coarse / fine.resolution).floor().max(1.0) as usize);
-        let s = voxel_at(&coarse, start, "start").ok()?;
-        let g = voxel_at(&coarse, goal, "goal").ok()?;
-        let found = astar(&coarse, s, g).ok()?;
+        let key = (fine.stamp(), factor);
+        if self.coarse.as_ref().is_none_or(|(stamp, f, _)| (*stamp, *f) != key) {
+            self.coarse = Some((key.0, factor, fine.coarsened(factor)));
+        }
+        let coarse = &self.coarse.as_ref().expect("just made").2;
+        let s = voxel_at(coarse, start, "start").ok()?;
+        let g = voxel_at(coarse, goal, "goal").ok()?;
+        let found = astar(coarse, s, g).ok()?;
         let n = found.voxels.len();
+        let inner = &found.voxels[1..n.saturating_sub(1)];
         let mut points = vec![start];
-        points.extend(found.voxels[1..n.saturating_sub(1)].iter().map(|&v| coarse.center(v)));
+        points.extend(inner.iter().map(|&v| coarse.center(v)));
         points.push(goal);
-        Some((points, found.expanded))
+        let half_diagonal = coarse.half_diagonal();
+        let anchors = inner.iter().filter_map(|&v| fine.nearest_free(coarse.center(v), half_diagonal)).collect();
+        Some((points, anchors, found.expanded))
     }
 
     /// The lattice cells (of `cell_size`, through the world origin) within
@@ -106,18 +131,63 @@ impl GprmRoute {
 
 impl Planner for GprmRoute {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let stamp = world.voxels().stamp();
+        let kept = self.last.take().filter(|(s, path)| {
+            self.params.reuse && *s == stamp && path.len() > 2 && path[1] == start && path.last() == Some(&goal)
+        });
+        self.reused = kept.is_some();
+        let outcome = match kept {
+            Some((_, path)) => {
+                let rest = path[1..].to_vec();
+                Ok(Plan { length: polyline_length(&rest), path: rest, stats: PlanStats::default() })
+            }
+            None => self.plan_anew(start, goal, world),
+        };
+        if let Ok(plan) = &outcome {
+            self.last = Some((stamp, plan.path.clone()));
+        }
+        outcome
+    }
+
+    fn details(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({ "reused": self.reused }))
+    }
+}
+
+impl GprmRoute {
+    fn plan_anew(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
         let mut stats = PlanStats::default();
-        let Some((route, expanded)) = self.route(start, goal, world) else {
-            stats.total_s = secs(started);
-            return Err(PlanFailure { reason: "no route to the goal on the coarse map".into(), stats });
-        };
-        stats.expanded = expanded;
-        stats.search_s = secs(started);
+        let mut factor = (p.coarse / world.voxels().resolution).floor().max(1.0) as usize;
+        loop {
+            let t = Instant::now();
+            let Some((route, anchors, expanded)) = self.route(start, goal, world, factor) else {
+                stats.total_s = secs(started);
+                return Err(PlanFailure { reason: "no route to the goal on the coarse map".into(), stats });
+            };
+            stats.expanded += expanded;
+            stats.search_s += secs(t);
+            match self.along(&route, anchors, start, goal, world, &mut stats, started) {
+                Ok(plan) => return shortened(Ok(plan), world, p.shortcut),
+                Err(f) if factor == 1 => {
+                    return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
+                }
+                Err(f) => stats = f.stats,
+            }
+            factor /= 2;
+        }
+    }
+
+    /// GPRM's roadmap over the cells along `route` (and its `anchors`),
+    /// samples per cell doubling until a path is found or `max_per_cell`.
+    #[allow(clippy::too_many_arguments)]
+    fn along(&mut self, route: &[Vec3], anchors: Vec<Vec3>, start: Vec3, goal: Vec3, world: &dyn CollisionWorld,
+             stats: &mut PlanStats, started: Instant) -> PlanOutcome {
+        let p = self.params.clone();
         let bounds = world.bounds();
         let areas: Vec<Aabb> = self
-            .cells(&route)
+            .cells(route)
             .into_iter()
             .map(|c| {
                 let lo = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * p.cell_size;
@@ -126,6 +196,7 @@ impl Planner for GprmRoute {
             .filter(|a| !a.is_empty())
             .collect();
         let mut nodes = vec![start, goal];
+        nodes.extend(anchors);
         let mut per_cell = p.samples_per_cell;
         let mut added = 0;
         loop {
@@ -141,11 +212,9 @@ impl Planner for GprmRoute {
             let (_, outcome) = connect_and_search(nodes.clone(), p.k_neighbours, f64::INFINITY,
                                                   |a, b| world.segment_free(a, b), stats.clone(), started);
             match outcome {
-                Ok(plan) => return shortened(Ok(plan), world, p.shortcut),
-                Err(f) if per_cell >= p.max_per_cell => {
-                    return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
-                }
-                Err(f) => stats = f.stats,
+                Ok(plan) => return Ok(plan),
+                Err(f) if per_cell >= p.max_per_cell => return Err(f),
+                Err(f) => *stats = f.stats,
             }
             added = per_cell;
             per_cell = (per_cell * 2).min(p.max_per_cell);
@@ -167,6 +236,13 @@ mod tests {
         // Through the gap (y 16.7-17.3 for the centre) of the wall at x = 10.
         assert!(plan.path.iter().any(|q| q.y > 15.0));
         assert!(plan.stats.expanded > 0);
+        // On the same map, from its P(2), the plan is the rest of the last one.
+        let next = p.plan(plan.path[1], g, &world).unwrap();
+        assert_eq!(next.path, plan.path[1..].to_vec());
+        assert_eq!(p.details().unwrap()["reused"], true);
+        // Elsewhere it plans anew.
+        p.plan(s, g, &world).unwrap();
+        assert_eq!(p.details().unwrap()["reused"], false);
     }
 
     #[test]

@@ -67,12 +67,12 @@ pub(crate) fn connect_and_search(
     let t = Instant::now();
     stats.nodes = nodes.len();
     let roadmap = Roadmap::connect(nodes, k, radius, edge_free);
-    stats.edges_tried = roadmap.edges_tried;
-    stats.edges_kept = roadmap.edges_kept;
-    stats.roadmap_s = secs(t);
+    stats.edges_tried += roadmap.edges_tried;
+    stats.edges_kept += roadmap.edges_kept;
+    stats.roadmap_s += secs(t);
     let t = Instant::now();
     let found = roadmap.shortest_path(0, 1);
-    stats.search_s = secs(t);
+    stats.search_s += secs(t);
     stats.total_s = secs(started);
     let outcome = match found {
         Some((ids, length)) => Ok(Plan { path: roadmap.points(&ids), length, stats }),

@@ -1,0 +1,257 @@
+"""`sarpath bench --suite generalization`: every planner on the project's
+suite of scenes nobody tuned for (:mod:`sarpath.scenegen.suite`), on the
+true map and on the map built in flight (unknown space free, and
+occupied), and the report that sets them side by side per scene kind
+(``docs/generalization.md``)."""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from sarpath.bench.campaign import RunSpec, expand
+from sarpath.bench.report import map_label
+from sarpath.bench.store import Store
+
+#: the planners flown on the true map: the thesis', the variants and the peers
+GROUND_TRUTH_PLANNERS = ("prm", "gprm", "pprm", "prm_grow", "prm_star", "gprm_route", "pprm_carry",
+                         "ompl:RRTConnect", "ompl:BITstar")
+#: the planners flown blind, where each flight costs seconds of sensing
+SENSOR_PLANNERS = ("gprm", "gprm_route", "pprm_carry", "ompl:RRTConnect", "ompl:BITstar")
+GROUND_TRUTH_SEEDS = 5
+SENSOR_SEEDS = 2
+#: the targets of the recommended planner (issue "Fly any site")
+TARGETS = {"success_ground_truth": 0.99, "ratio_median": 1.15, "ratio_p95": 1.4, "plan_ms_median": 10.0,
+           "success_sensor": 0.97}
+
+
+def suite_scenes(folder: Path, names: list[str] | None = None,
+                 progress: Callable[[Any], None] | None = None) -> list[str]:
+    """The suite's scene files in `folder` (made once, then kept: each
+    file's reference length is computed when it is made)."""
+    from sarpath.scenegen.suite import materialise
+
+    made = materialise(folder, names, progress=progress)
+    failed = [m for m in made if m.status == "failed"]
+    if failed:
+        raise ValueError("suite scenes could not be made: " + "; ".join(f"{m.name}: {m.reason}" for m in failed))
+    return [str(m.path) for m in made]
+
+
+def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth: tuple[str, ...] = GROUND_TRUTH_PLANNERS,
+                sensor: tuple[str, ...] = SENSOR_PLANNERS) -> list[RunSpec]:
+    """The suite's runs: `ground_truth` planners on the true map, `sensor`
+    planners blind with unknown space free and occupied."""
+    gt_seeds = seeds if seeds is not None else list(range(GROUND_TRUTH_SEEDS))
+    blind_seeds = seeds if seeds is not None else list(range(SENSOR_SEEDS))
+    specs = expand(scenes, list(ground_truth), [], gt_seeds, "ground_truth") if ground_truth else []
+    if sensor:
+        specs += expand(scenes, list(sensor), [], blind_seeds, "sensor", unknown=["free", "occupied"])
+    return specs
+
+
+# ---- the report ----------------------------------------------------------------------
+
+
+def _kind(scene: str) -> str:
+    from sarpath.scenegen.suite import Generated, MovingAICrop, entries
+
+    by_name = {e.name: e for e in entries()}
+    e = by_name.get(scene)
+    if isinstance(e, Generated):
+        return e.kind
+    if isinstance(e, MovingAICrop):
+        return "movingai"
+    return "octomap" if e is not None else "other"
+
+
+@dataclass
+class Row:
+    kind: str
+    planner: str
+    mode: str
+    runs: list[dict[str, Any]]
+    plan_s: list[float]
+
+    @property
+    def success(self) -> float:
+        return sum(r["success"] for r in self.runs) / len(self.runs) if self.runs else math.nan
+
+    @property
+    def collisions(self) -> int:
+        return sum(r["collisions"] or 0 for r in self.runs)
+
+    def ratios(self) -> np.ndarray:
+        return np.asarray([r["distance_ratio"] for r in self.runs if r["success"] and r["distance_ratio"]])
+
+    @property
+    def stranded(self) -> int:
+        """Failed runs that never left the start."""
+        return sum(1 for r in self.runs if not r["success"] and not r["distance_m"])
+
+
+def rows(store: Store) -> list[Row]:
+    """Runs grouped by scene kind, planner and map (the newest run of each key)."""
+    by: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in store.runs():
+        by[(_kind(r["scene"]), r["config"], map_label(r))].append(r)
+    out = []
+    for (kind, planner, mode), runs in sorted(by.items()):
+        keys = [r["run_key"] for r in runs]
+        plan_s = [row[0] for row in store.db.execute(
+            f"SELECT planning_s FROM iterations WHERE planning_s IS NOT NULL AND run_key IN "
+            f"({', '.join('?' * len(keys))})", keys)]
+        out.append(Row(kind, planner, mode, runs, plan_s))
+    return out
+
+
+def _peer_ratios(store: Store) -> dict[tuple[str, str], dict[str, float]]:
+    """On the map built in flight, each successful run's distance over the
+    shortest distance any planner flew on the same scene, map and seed."""
+    best: dict[tuple, float] = {}
+    for r in store.runs():
+        if r["success"] and r["map_mode"] == "sensor":
+            k = (r["scene"], map_label(r), r["seed"])
+            best[k] = min(best.get(k, math.inf), r["distance_m"])
+    out: dict[tuple[str, str], dict[str, float]] = defaultdict(dict)
+    for r in store.runs():
+        if r["success"] and r["map_mode"] == "sensor":
+            out[(r["config"], map_label(r))][r["run_key"]] = r["distance_m"] / best[(r["scene"], map_label(r), r["seed"])]
+    return out
+
+
+def _q(a: np.ndarray, q: float) -> str:
+    return f"{np.percentile(a, q):.2f}" if len(a) else "-"
+
+
+def write_generalization_report(store: Store, out: Path, recommended: str) -> Path:
+    all_rows = rows(store)
+    peers = _peer_ratios(store)
+    lines = ["# Generalization: flying sites nobody tuned for", "",
+             "Generated by `sarpath bench --suite generalization` from its database alone. The scenes are "
+             "the suite of `sarpath/scenegen/suite.py` (generated kinds x sizes x seeds, Moving AI crops and "
+             "real OctoMap maps), none of them adjusted to any planner. Every flown segment is judged against "
+             "the true obstacles by the exact checker. Distance / reference is over the runs that reached the "
+             "goal, against the scene's near-optimal length (26-connected A* on the true grid, shortened); on "
+             "the map built in flight, *distance / best* is against the shortest flight any planner made of the "
+             "same scene and seed. *Stranded* counts failed runs that never left the start.", "",
+             f"Recommended planner for an unknown site: **{recommended}**.", ""]
+    lines += _targets(all_rows, peers, recommended)
+    for mode in dict.fromkeys(r.mode for r in all_rows):
+        lines += [f"## {mode} map", "",
+                  "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "
+                  "p95, worst | distance / best | planning ms / iteration: median, p95 |",
+                  "|---|---|---:|---:|---:|---:|---|---|---|"]
+        for row in (r for r in all_rows if r.mode == mode):
+            ratios = row.ratios()
+            best = np.asarray(list(peers.get((row.planner, mode), {}).values()))
+            plan = np.asarray(row.plan_s) * 1e3
+            mark = "**" if row.planner == recommended else ""
+            lines.append(
+                f"| {row.kind} | {mark}{row.planner}{mark} | {len(row.runs)} | {100 * row.success:.0f} % | "
+                f"{row.collisions} | {row.stranded} | {_q(ratios, 50)}, {_q(ratios, 95)}, "
+                f"{ratios.max() if len(ratios) else float('nan'):.2f} | "
+                f"{_q(best, 50) if mode != 'ground_truth' else '-'} | {_q(plan, 50)}, {_q(plan, 95)} |")
+        lines.append("")
+    lines += _failures(all_rows)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    return out
+
+
+def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
+    def pooled(mode_prefix: str, planner: str) -> list[dict[str, Any]]:
+        return [r for row in all_rows if row.planner == planner and row.mode.startswith(mode_prefix) for r in row.runs]
+
+    gt = pooled("ground_truth", recommended)
+    blind = pooled("sensor", recommended)
+    ratios = np.asarray([r["distance_ratio"] for r in gt if r["success"] and r["distance_ratio"]])
+    plan = np.asarray([s for row in all_rows if row.planner == recommended and row.mode == "ground_truth"
+                       for s in row.plan_s]) * 1e3
+    lines = ["## Targets of the recommended planner", "", "| target | measured | met |", "|---|---|---|"]
+
+    def add(name: str, value: float, ok: bool, show: str) -> None:
+        lines.append(f"| {name} | {show} | {'yes' if ok else '**no**'} |")
+
+    if gt:
+        s = sum(r["success"] for r in gt) / len(gt)
+        add("success >= 99 % of flights (true map)", s, s >= TARGETS["success_ground_truth"],
+            f"{100 * s:.1f} % of {len(gt)}")
+        c = sum(r["collisions"] or 0 for r in gt + blind)
+        add("0 collisions", c, c == 0, str(c))
+    if len(ratios):
+        add("distance / reference: median <= 1.15", float(np.median(ratios)),
+            np.median(ratios) <= TARGETS["ratio_median"], f"{np.median(ratios):.3f}")
+        add("distance / reference: p95 <= 1.4", float(np.percentile(ratios, 95)),
+            np.percentile(ratios, 95) <= TARGETS["ratio_p95"], f"{np.percentile(ratios, 95):.3f}")
+    if len(plan):
+        add("planning per iteration: median <= 10 ms", float(np.median(plan)),
+            np.median(plan) <= TARGETS["plan_ms_median"], f"{np.median(plan):.2f} ms")
+    if blind:
+        s = sum(r["success"] for r in blind) / len(blind)
+        add("success >= 97 % (map built in flight, unknown free and occupied)", s,
+            s >= TARGETS["success_sensor"], f"{100 * s:.1f} % of {len(blind)}")
+        stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
+        add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
+    lines += ["", *_versus_peers(all_rows, recommended), ""]
+    return lines
+
+
+def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
+    """Per kind and map: the recommended planner's success and median
+    distance ratio beside OMPL's, measured in the same campaign."""
+    peers = [p for p in ("ompl:RRTConnect", "ompl:BITstar") if any(r.planner == p for r in all_rows)]
+    if not peers:
+        return []
+    table = {(r.kind, r.mode, r.planner): r for r in all_rows}
+    out = ["Ahead of OMPL's planners (success, median distance / reference; on the map built in flight the "
+           "distance is the mean of the same seeds' flights):", "",
+           f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
+    for kind, mode in sorted({(r.kind, r.mode) for r in all_rows}):
+        ours = table.get((kind, mode, recommended))
+        if ours is None:
+            continue
+        cells, ahead = [], True
+        for p in peers:
+            other = table.get((kind, mode, p))
+            if other is None:
+                cells.append("-")
+                continue
+            cells.append(_short(other))
+            ahead &= ours.success >= other.success and _median(ours) <= _median(other) + 1e-9
+        out.append(f"| {kind} | {mode} | {_short(ours)} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
+    return out
+
+
+def _median(row: Row) -> float:
+    r = row.ratios()
+    if len(r):
+        return float(np.median(r))
+    d = [x["distance_m"] for x in row.runs if x["success"]]
+    return float(np.median(d)) if d else math.inf
+
+
+def _short(row: Row) -> str:
+    m = _median(row)
+    return f"{100 * row.success:.0f} %, {m:.2f}" if math.isfinite(m) else f"{100 * row.success:.0f} %"
+
+
+def _failures(all_rows: list[Row]) -> list[str]:
+    from sarpath.bench.report import short_reason
+
+    lines = ["## Why flights failed", ""]
+    for row in all_rows:
+        failed = [r for r in row.runs if not r["success"]]
+        if not failed:
+            continue
+        reasons: dict[str, int] = defaultdict(int)
+        for r in failed:
+            reasons[short_reason(r["reason"])] += 1
+        top = "; ".join(f"{k} ({n})" for k, n in sorted(reasons.items(), key=lambda x: -x[1])[:3])
+        lines.append(f"- {row.kind}, {row.planner}, {row.mode}: {len(failed)} of {len(row.runs)}: {top}")
+    return lines + [""]

@@ -29,10 +29,10 @@ def test_run_with_a_scene_file(tmp_path):
 
 def test_bad_input_exits_2_with_a_message():
     r = runner.invoke(app, ["run", "demo", "--set", "k_neighbours=0"])
-    assert r.exit_code == 2 and "prm.k_neighbours" in r.output
+    assert r.exit_code == 2 and "gprm_route.k_neighbours" in r.output
     r = runner.invoke(app, ["run", "nowhere"])
     assert r.exit_code == 2 and "unknown scene 'nowhere'" in r.output
-    r = runner.invoke(app, ["run", "demo", "--planner", "astar"])
+    r = runner.invoke(app, ["run", "demo", "--planner", "no-such-planner"])
     assert r.exit_code == 2 and "unknown planner" in r.output
 
 

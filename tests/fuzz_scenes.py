@@ -13,7 +13,9 @@ random map mode, and reports:
 * ``refused``: a :class:`SceneError` or :class:`ParameterError`, i.e. a
   clean error naming what is wrong;
 * ``crash``: any other exception (with its traceback);
-* ``hang``: over the time limit;
+* ``hang``: over the CPU-time limit (CPU, not wall time, so that a busy
+  machine does not make a slow case a hang), or over a generous wall-time
+  limit;
 * ``abort``: killed by a signal (an allocation abort, a segfault).
 
 Children are forked by a server process that imported sarpath and nothing
@@ -47,8 +49,9 @@ import yaml
 
 SCENES = ("demo", "window", "maze", "rescue", "cluttered", "polygons", "fr079")
 OUTCOMES = ("flew", "refused", "crash", "hang", "abort")
-#: per case: wall seconds and address space
-TIME_LIMIT_S = 60
+#: per case: CPU seconds, wall seconds (a safety net) and address space
+CPU_LIMIT_S = 30
+WALL_LIMIT_S = 600
 MEMORY_LIMIT_BYTES = 6 * 1024**3
 
 _BAD_VALUES: list[Any] = [
@@ -204,6 +207,7 @@ def _child(path: str, planner: str, map_mode: str, out_fd: int) -> None:
     import resource
 
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
+    resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT_S, CPU_LIMIT_S + 1))
     os.environ["RAYON_NUM_THREADS"] = "1"
     result = _run_case(path, planner, map_mode)
     os.write(out_fd, json.dumps(result).encode())
@@ -226,7 +230,7 @@ def serve() -> None:
         os.close(w)
         started, chunks, status = time.monotonic(), [], None
         while status is None:
-            left = TIME_LIMIT_S - (time.monotonic() - started)
+            left = WALL_LIMIT_S - (time.monotonic() - started)
             if left <= 0:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
@@ -243,7 +247,9 @@ def serve() -> None:
                 status = code
         os.close(r)
         if status == "hang":
-            answer = {"outcome": "hang", "detail": f"over {TIME_LIMIT_S} s"}
+            answer = {"outcome": "hang", "detail": f"over {WALL_LIMIT_S} s of wall time"}
+        elif os.WIFSIGNALED(status) and os.WTERMSIG(status) in (signal.SIGXCPU, signal.SIGKILL):
+            answer = {"outcome": "hang", "detail": f"over {CPU_LIMIT_S} s of CPU time"}
         elif os.WIFSIGNALED(status):
             answer = {"outcome": "abort", "detail": f"killed by {signal.Signals(os.WTERMSIG(status)).name}"}
         elif chunks:

@@ -18,6 +18,21 @@ from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
 UNKNOWN_POLICIES = ("free", "occupied")
+#: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, a 3D lidar
+SENSORS: dict[str, dict[str, Any]] = {
+    "hokuyo": {"type": "hokuyo"},
+    "spinning-hokuyo": {"type": "hokuyo", "mount": {"spin": {"rate_hz": 1.0}}},
+    "lidar3d": {"type": "lidar3d"},
+}
+
+
+def apply_changes(scene: Scene, changes: dict[str, Any]) -> dict[str, Any]:
+    """`changes` as arguments of `Scene.replace`: mapping fields merged
+    into the scene's, other fields replaced."""
+    out = dict(changes)
+    if "mapping" in changes:
+        out["mapping"] = {**scene.mapping.model_dump(), **changes["mapping"]}
+    return out
 
 
 @dataclass(frozen=True)
@@ -40,8 +55,9 @@ class RunSpec:
     map_mode: str = "sensor"
     #: the loop options flown (the scene's, or the `--profile` given)
     loop: dict[str, Any] = field(hash=False, default_factory=dict)
-    #: how the map built in flight sees unobserved space (`--unknown`); None = the scene's
-    unknown: str | None = None
+    #: scene fields changed for this run (merged into mapping fields): the
+    #: unknown-space policy (`--unknown`), the laser (`--sensor`)
+    changes: dict[str, Any] = field(hash=False, default_factory=dict)
 
     @property
     def key(self) -> str:
@@ -51,8 +67,8 @@ class RunSpec:
         changed = {k: v for k, v in self.loop.items() if LOOP_PROFILES["default"].get(k, "default") != v}
         if changed:
             ident["loop"] = changed
-        if self.unknown is not None:
-            ident["unknown"] = self.unknown
+        if self.changes:
+            ident["changes"] = self.changes
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
@@ -160,13 +176,16 @@ def config_label(planner: str, overrides: dict[str, str]) -> str:
 
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
            map_mode: str | list[str] | None = None, profile: str | None = None,
-           unknown: list[str] | None = None) -> list[RunSpec]:
+           unknown: list[str] | None = None, sensor: str | None = None) -> list[RunSpec]:
     """Every run of the campaign, in a stable order (scene, configuration,
     map mode, seed). All scenes and parameters are validated here, before
     anything flies. `map_mode` is one mode or several; `profile` replaces
     every scene's loop options by a profile's; `unknown` flies the map built
     in flight once per policy for unobserved space (ground-truth runs are
-    not repeated)."""
+    not repeated); `sensor` replaces every scene's laser (`hokuyo`, the
+    thesis' rigid level one; `spinning-hokuyo`; `lidar3d`)."""
+    if sensor is not None and sensor not in SENSORS:
+        raise ParameterError(f"--sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:
         raise ParameterError(f"--profile must be one of {', '.join(LOOP_PROFILES)}, got {profile!r}")
     modes = [map_mode] if isinstance(map_mode, str) or map_mode is None else list(map_mode)
@@ -191,20 +210,28 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         scene = load_scene(ref)
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
-        flights = [(m or scene.map.mode, u) for m in modes
-                   for u in (unknown if unknown and (m or scene.map.mode) == "sensor" else [None])]
+        flights = []
+        for m in modes:
+            mode = m or scene.map.mode
+            for u in (unknown if unknown and mode == "sensor" else [None]):
+                changes = {"mapping": {"unknown": u}} if u else {}
+                if sensor is not None and mode == "sensor":
+                    changes["sensor"] = SENSORS[sensor]
+                flights.append((mode, changes))
+        for mode, changes in flights:
+            scene.replace(**apply_changes(scene, changes))  # a bad combination fails here, before any flight
         for planner in planners:
             for overrides in configs[planner]:
                 params = planner_params(planner, scene.preset(planner), overrides)
                 params.check_fits(scene)
                 dumped = json.loads(params.model_dump_json())
                 identity = json.loads(params.model_dump_json(exclude_defaults=True))
-                for mode, policy in flights:
+                for mode, changes in flights:
                     if params.obstacles == "clusters" and mode != "sensor":
                         raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map "
                                              f"sensor")
                     for seed in seeds:
                         specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
                                              config_label(planner, overrides), overrides, dumped, identity, seed, mode,
-                                             loop, policy))
+                                             loop, changes))
     return specs

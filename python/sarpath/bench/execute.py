@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from sarpath.bench.campaign import RunSpec, scene_hash
+from sarpath.bench.campaign import RunSpec, apply_changes, scene_hash
 from sarpath.bench.stats import summarize
 
 Record = dict[str, Any]
@@ -53,8 +53,8 @@ def run_one(spec: RunSpec) -> Record:
             raise RuntimeError(f"scene {spec.scene_ref!r} on this worker differs from the one the benchmark was "
                                f"planned with (hash {scene_hash(scene)} != {spec.scene_hash})")
         params = planner_params(spec.planner, scene.preset(spec.planner), spec.overrides)
-        if spec.unknown is not None:
-            scene = scene.replace(mapping={**scene.mapping.model_dump(), "unknown": spec.unknown})
+        if spec.changes:
+            scene = scene.replace(**apply_changes(scene, spec.changes))
         result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode, loop=spec.loop or None)
     except Exception as e:  # noqa: BLE001 - recorded, not swallowed: the run fails with the error
         return _failed_record(spec, f"error: {type(e).__name__}: {e}", time.perf_counter() - started,
@@ -128,7 +128,7 @@ def _base_row(spec: RunSpec) -> Record:
         "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
         "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
         "loop": json.dumps(spec.loop, sort_keys=True), "profile": spec.loop.get("profile"),
-        "unknown": spec.unknown,
+        "changes": json.dumps(spec.changes, sort_keys=True) if spec.changes else None,
         # microseconds: the report orders runs by it (newest scene version wins)
         "finished_at": datetime.now().isoformat(timespec="microseconds"),
     }

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from sarpath.bench.campaign import apply_changes
 from sarpath.bench.stats import summarize
 from sarpath.bench.store import Store
 from sarpath.bench.thesis import ThesisRun, thesis_result
@@ -80,9 +81,19 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
 
 
 def map_label(run: dict[str, Any]) -> str:
-    """The map a run planned on: `ground_truth`, `sensor`, or `sensor,
-    unknown occupied` when the campaign set the unknown-space policy."""
-    return run["map_mode"] + (f", unknown {run['unknown']}" if run.get("unknown") else "")
+    """How a run was flown: the map (`ground_truth`, `sensor`), what the
+    campaign changed in the scene (`unknown occupied`, the laser) and the
+    loop profile when it is not the default."""
+    parts = [run["map_mode"]]
+    changes = json.loads(run["changes"]) if run.get("changes") else {}
+    if "unknown" in changes.get("mapping", {}):
+        parts.append(f"unknown {changes['mapping']['unknown']}")
+    if "sensor" in changes:
+        sensor = changes["sensor"]
+        parts.append(("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"])
+    if run.get("profile") not in (None, "default"):
+        parts.append(f"{run['profile']} profile")
+    return ", ".join(parts)
 
 
 def _trajectory(store: Store, run_key: str) -> np.ndarray:
@@ -202,7 +213,7 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
     from sarpath.viz import PathLayer, plot_paths
 
     scene_name, digest, mode = scene_key
-    stem = f"{scene_name}_{mode}"
+    stem = f"{scene_name}_{re.sub(r'[^a-z0-9]+', '-', mode)}"
     folder.mkdir(parents=True, exist_ok=True)
     scene = store.scene(digest)
     colours = {g.config: _COLOURS[i % len(_COLOURS)] for i, g in enumerate(groups)}
@@ -311,8 +322,12 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
     for key, groups in groups.items():
         scene, digest, mode = key
         n_seeds = len({r["seed"] for g in groups for r in g.runs})
+        changes = groups[0].runs[0].get("changes")
+        flown = store.scene(digest)
+        if changes:
+            flown = flown.replace(**apply_changes(flown, json.loads(changes)))
         lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", "",
-                  _setup(store.scene(digest), mode), ""]
+                  _setup(flown, mode), ""]
         lines += _table(groups, scene)
         lines.append("")
         failures = _failures(groups)

@@ -25,7 +25,7 @@ RUN_COLUMNS = {
     "error_detail": "TEXT",
     # the loop options flown (profile included), simulated time, what the loop did besides planning
     "loop": "TEXT", "profile": "TEXT", "sim_time_s": "REAL", "planning_failures": "INTEGER",
-    "recoveries": "INTEGER", "guarded_segments": "INTEGER", "unknown": "TEXT",
+    "recoveries": "INTEGER", "guarded_segments": "INTEGER", "changes": "TEXT",
 }
 ITERATION_COLUMNS = {
     "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE", "idx": "INTEGER",

@@ -30,6 +30,8 @@ def bench(
                                                                "(default: each scene's)"),
     unknown: Optional[str] = typer.Option(None, help="the map built in flight sees unknown space as free, "
                                                      "occupied, or both (free,occupied): one run per policy"),
+    sensor: Optional[str] = typer.Option(None, help="replace every scene's laser on the map built in flight: "
+                                                    "hokuyo (the thesis' rigid level one), spinning-hokuyo, lidar3d"),
     suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
                                                    "for, every planner, the true map and the map built in flight "
                                                    "(report: OUT/generalization.md)"),
@@ -56,7 +58,7 @@ def bench(
             modes = _split(map_mode) if map_mode else None
             specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"),
                            parse_grid(set_), parse_seeds(seeds or "30"), modes, profile,
-                           _split(unknown) if unknown else None)
+                           _split(unknown) if unknown else None, sensor)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
             if folder is not None:

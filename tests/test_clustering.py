@@ -280,3 +280,22 @@ def test_cli_clusters_rejects_a_bad_method():
 
     r = CliRunner().invoke(app, ["clusters", "polygons", "--method", "kmeans"])
     assert r.exit_code == 2 and "kmeans" in r.output
+
+
+def test_leaf_order_is_octomaps_own():
+    """`order="leaf"` walks the voxels as OctoMap's `begin_leafs` does."""
+    import octomap
+
+    from sarpath.clustering import leaf_order
+
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-2, 2, size=(400, 3))
+    tree = octomap.OcTree(0.1)
+    tree.insertPointCloud(points, np.zeros(3), maxrange=-1.0, lazy_eval=False)
+    visited = np.array([leaf.getCoordinate() for leaf in tree.begin_leafs()
+                        if tree.isNodeOccupied(leaf) and leaf.getDepth() == 16])
+    centres = (np.floor(points / 0.1) + 0.5) * 0.1
+    unique = np.unique(centres.round(6), axis=0)
+    ours = unique[leaf_order(unique, 0.1)]
+    assert len(ours) == len(visited)
+    assert np.allclose(ours, visited, atol=1e-6)

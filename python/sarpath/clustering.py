@@ -47,7 +47,10 @@ class ThesisClusterParams(BaseModel):
                                description="m; consecutive points of one cluster are closer than this")
     angle_thresh: float = Field(45.0, gt=0, lt=90, description="degrees; eq. 5.2")
     min_points: int = Field(10, ge=1, description="smaller clusters are dropped")
-    order: Literal["scanline", "given"] = "scanline"
+    #: the order the points are walked in: scan-line order of their voxel
+    #: keys, OctoMap's leaf order (`begin_leafs`, depth first: Morton order
+    #: of the keys), or as given
+    order: Literal["scanline", "leaf", "given"] = "scanline"
     voxel_size: float | None = Field(None, gt=0, allow_inf_nan=False,
                                      description="m; lattice of the scan-line keys (default dist_thresh / 1.5)")
 
@@ -126,9 +129,11 @@ def cluster(points: Any, method: str = "thesis", **params: Any) -> Clusters:
     prm = cluster_params(method, **params)
     t0 = time.perf_counter()
     if isinstance(prm, ThesisClusterParams):
+        vs = prm.voxel_size if prm.voxel_size is not None else prm.dist_thresh / 1.5
         if prm.order == "scanline":
-            vs = prm.voxel_size if prm.voxel_size is not None else prm.dist_thresh / 1.5
             order = _core.scanline_order(p, vs)
+        elif prm.order == "leaf":
+            order = leaf_order(p, vs)
         else:
             order = np.arange(len(p))
         d = _core.cluster_thesis(np.ascontiguousarray(p[order]), prm.dist_thresh, prm.angle_thresh, prm.min_points)
@@ -141,6 +146,23 @@ def cluster(points: Any, method: str = "thesis", **params: Any) -> Clusters:
     return Clusters(method=method, labels=labels, sizes=d["sizes"], centroids=d["centroids"],
                     aabb_corners=d["aabb_corners"], obb_centers=d["obb_centers"], obb_axes=d["obb_axes"],
                     obb_half_extents=d["obb_half_extents"], obb_corners=d["obb_corners"], time_s=dt)
+
+
+def leaf_order(points: np.ndarray, voxel_size: float) -> np.ndarray:
+    """The order OctoMap's leaf iterator visits these voxels in: depth
+    first from the root, children 0-7 in turn, i.e. ascending Morton order
+    of the 16-bit keys with, at each level, the z bit above the y bit above
+    the x bit (checked against `OcTree.begin_leafs` in the tests)."""
+    keys = np.floor(np.asarray(points) / voxel_size).astype(np.int64) + _KEY_OFFSET
+    code = np.zeros(len(keys), dtype=np.int64)
+    for bit in range(15, -1, -1):
+        for axis in (2, 1, 0):
+            code = (code << 1) | ((keys[:, axis] >> bit) & 1)
+    return np.argsort(code, kind="stable")
+
+
+#: OctoMap's key of coordinate 0 (`tree_max_val` of a 16-level tree)
+_KEY_OFFSET = 32768
 
 
 def cluster_boxes(clusters: Clusters, pad: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

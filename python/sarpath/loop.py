@@ -281,7 +281,8 @@ class _SensedMap:
         if p.obstacles == "voxels":
             return self.world, 0.0
         t = time.perf_counter()
-        grid = cluster_grid(self.scene, self.mapper.occupied_centres(), p.cluster_fit, p.cluster_small, p.cluster_pad)
+        grid = cluster_grid(self.scene, self.mapper.occupied_centres(), p.cluster_fit, p.cluster_small, p.cluster_pad,
+                            p.cluster_order)
         return grid, time.perf_counter() - t
 
     def sense(self, position, yaw_deg) -> tuple[float, float]:

@@ -128,16 +128,17 @@ def survey_map(scene, step: float = 0.25, seed: int = 0) -> np.ndarray:
 
 
 def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: str = "drop",
-                 pad: float = 0.0) -> _core.VoxelGrid:
+                 pad: float = 0.0, order: str = "scanline") -> _core.VoxelGrid:
     """The thesis' pipeline: occupied voxel centres -> clusters (one per
     obstacle face, chapter 5) -> obstacles inflated by the vehicle radius,
     rasterised into a planning grid. ``fit="box"``: each cluster's oriented
     box (the thesis' reading); ``"rectangles"``: each cluster cut into the
     rectangles of its face frame that cover its voxels. ``small="voxels"``
     keeps the voxels of the clusters dropped by ``min_points`` as obstacles.
-    ``pad`` (m) grows every box."""
+    ``pad`` (m) grows every box; ``order`` is the order the voxels are
+    clustered in (``scanline`` or OctoMap's ``leaf`` order)."""
     res = scene.grid.resolution
-    cl = cluster(occupied, method="thesis")
+    cl = cluster(occupied, method="thesis", order=order)
     if fit == "box":
         centers, half_extents, rotations = cluster_boxes(cl)
         # A face's box is flat; give it the thickness of a voxel.

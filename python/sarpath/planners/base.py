@@ -96,6 +96,10 @@ class PlannerParams(BaseModel):
     cluster_small: Literal["drop", "voxels"] = "drop"
     #: obstacles=clusters: margin (m) added to every half extent of the boxes
     cluster_pad: float = Field(0.0, ge=0, le=10, allow_inf_nan=False)
+    #: obstacles=clusters: the order the occupied voxels are clustered in:
+    #: scan-line order of their keys, or OctoMap's leaf order (the order
+    #: the thesis most likely received them in)
+    cluster_order: Literal["scanline", "leaf"] = "scanline"
 
     #: name used on the command line and in scene presets
     name: ClassVar[str]

@@ -1,0 +1,56 @@
+"""The statistical tests of the thesis comparison, against values worked
+by hand and SciPy's documented examples, and their properties."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney
+
+
+def test_mann_whitney_exact_small_samples():
+    # Fully separated 3 vs 3: U = 0, exact two-sided p = 2 / C(6, 3) = 0.1.
+    r = mann_whitney([1, 2, 3], [4, 5, 6])
+    assert r.statistic == 0 and r.p == pytest.approx(0.1)
+    # SciPy's documented example (Mann & Whitney's): U = 17, exact p = 0.1111.
+    males = [19, 22, 16, 29, 24]
+    females = [20, 11, 17, 12]
+    r = mann_whitney(males, females)
+    assert r.statistic == 17 and r.p == pytest.approx(0.1111, abs=1e-4)
+
+
+def test_mann_whitney_normal_approximation_with_ties():
+    a = [1, 2, 2, 3, 3, 3, 4] * 8
+    b = [3, 4, 4, 5, 5, 6, 6] * 8
+    r = mann_whitney(a, b)
+    assert r.p < 1e-6
+    assert mann_whitney(a, a).p == pytest.approx(1.0)
+
+
+@given(st.lists(st.floats(-100, 100), min_size=1, max_size=15), st.lists(st.floats(-100, 100), min_size=1, max_size=15))
+def test_mann_whitney_is_symmetric_and_a_probability(a, b):
+    ab, ba = mann_whitney(a, b), mann_whitney(b, a)
+    assert 0.0 <= ab.p <= 1.0
+    assert ab.p == pytest.approx(ba.p)
+    assert ab.statistic + ba.statistic == pytest.approx(len(a) * len(b))
+
+
+def test_bootstrap_interval_holds_the_difference_and_repeats():
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(10, 1, 30), rng.normal(8, 1, 30)
+    d, lo, hi = bootstrap_ci(a, b)
+    assert lo < d < hi and lo > 0.5
+    assert bootstrap_ci(a, b) == (d, lo, hi)
+    assert all(math.isnan(x) for x in bootstrap_ci([], b))
+
+
+def test_kruskal_wallis_sees_a_shift_and_not_noise():
+    rng = np.random.default_rng(2)
+    same = [rng.normal(0, 1, 10) for _ in range(3)]
+    shifted = [rng.normal(m, 1, 10) for m in (0, 2, 4)]
+    assert kruskal_wallis(same).p > 0.05
+    assert kruskal_wallis(shifted).p < 0.01
+    assert math.isnan(kruskal_wallis([[1.0]]).p)

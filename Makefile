@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench bench-micro fuzz install clean
+.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-micro fuzz install clean
 
 install: $(STAMP)
 
@@ -39,6 +39,16 @@ bench: $(STAMP)
 	$(VENV)/bin/sarpath bench --scenes $(SCENES) --planners prm,gprm,pprm --seeds $(SEEDS) \
 		--map sensor --jobs $(JOBS) --out out/bench --report docs/benchmark.md \
 		--figures docs/figures/benchmark --ompl-log out/bench/thesis.log
+
+# the thesis' comparison like for like (three set-ups, parameter sweeps, its claims tested) -> docs/thesis-comparison.md
+bench-thesis: $(STAMP)
+	$(VENV)/bin/sarpath bench --suite thesis --jobs $(JOBS) --out out/thesis --report docs/thesis-comparison.md \
+		--figures docs/figures/thesis
+
+# every planner on the generalization suite, true map and map built in flight -> docs/generalization.md
+bench-generalization: $(STAMP)
+	$(VENV)/bin/sarpath bench --suite generalization --jobs $(JOBS) --out out/generalization \
+		--report docs/generalization.md
 
 bench-micro: $(STAMP)
 	$(PY) benchmarks/bench_planners.py

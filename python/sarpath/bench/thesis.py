@@ -31,8 +31,8 @@ THESIS_RESULTS: dict[tuple[str, str], ThesisRun] = {
                                   _prm(50, 10) | {"Paths": "2", "Accept probability": "0.5"}),
     ("maze", "prm"): ThesisRun(0.1694, 7.454, 44, 143.12, _prm(50, 15)),
     ("maze", "gprm"): ThesisRun(0.4899, 33.31, 68, 77.72, _gprm(15, "8x24")),
-    # the thesis' Maze table gives no paths / acceptance for PPRM
-    ("maze", "pprm"): ThesisRun(0.1457, 2.331, 16, 97.30, _prm(50, 15)),
+    ("maze", "pprm"): ThesisRun(0.1457, 2.331, 16, 97.30,
+                                _prm(50, 15) | {"Paths": "2", "Accept probability": "0.5"}),
     ("rescue", "prm"): ThesisRun(9.218, 294.98, 32, 47.63, _prm(400, 15)),
     ("rescue", "gprm"): ThesisRun(2.877, 89.17, 31, 44.24, _gprm(15, "12x24")),
     ("rescue", "pprm"): ThesisRun(9.425, 405.28, 43, 40.91,

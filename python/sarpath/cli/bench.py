@@ -14,6 +14,10 @@ from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
 
+#: the campaigns `--suite` names
+SUITES = ("generalization", "thesis")
+
+
 def _split(text: str) -> list[str]:
     return [x.strip() for x in text.split(",") if x.strip()]
 
@@ -34,7 +38,9 @@ def bench(
                                                     "hokuyo (the thesis' rigid level one), spinning-hokuyo, lidar3d"),
     suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
                                                    "for, every planner, the true map and the map built in flight "
-                                                   "(report: OUT/generalization.md)"),
+                                                   "(report: OUT/generalization.md); thesis: the thesis' "
+                                                   "comparison like for like, its claims tested (report: "
+                                                   "OUT/thesis-comparison.md)"),
     set_: list[str] = typer.Option([], "--set", help="parameter override: key=v, planner.key=v, or a grid "
                                    "key=v1,v2 (repeatable; grids multiply)"),
     jobs: int = typer.Option(1, "--jobs", "-j", help="runs in parallel on this machine"),
@@ -97,10 +103,16 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
     from sarpath.bench import parse_seeds
     from sarpath.bench.generalization import suite_scenes, suite_specs
 
-    if suite != "generalization":
-        raise ValueError(f"--suite must be 'generalization', got {suite!r}")
+    if suite not in SUITES:
+        raise ValueError(f"--suite must be one of {', '.join(SUITES)}, got {suite!r}")
     if set_:
-        raise ValueError("--set does not apply to --suite: the suite flies every planner with its defaults")
+        raise ValueError("--set does not apply to --suite: a suite flies its own configurations")
+    if suite == "thesis":
+        from sarpath.bench.thesis_comparison import thesis_specs
+
+        if scenes or planners:
+            raise ValueError("--suite thesis flies the thesis' scenes and planners: no --scenes or --planners")
+        return thesis_specs(parse_seeds(seeds) if seeds else None)
     with console.status("making the suite's scene files (once)..."):
         files = suite_scenes(out / "scenes", _split(scenes) if scenes else None)
     chosen = tuple(_split(planners)) if planners else None
@@ -134,11 +146,17 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
     if not store.runs():
         console.print("no runs stored yet: no report", highlight=False)
         return
-    if suite is not None:
+    if suite == "generalization":
         from sarpath.bench.generalization import write_generalization_report
         from sarpath.planners import RECOMMENDED
 
         path = write_generalization_report(store, report or folder / "generalization.md", RECOMMENDED)
+        console.print(f"wrote {path}", highlight=False)
+        return
+    if suite == "thesis":
+        from sarpath.bench.thesis_comparison import write_thesis_comparison
+
+        path = write_thesis_comparison(store, report or folder / "thesis-comparison.md", figures)
         console.print(f"wrote {path}", highlight=False)
         return
     console.print(f"wrote {write_report(store, report or folder / 'report.md', figures)}", highlight=False)

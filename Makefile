@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-micro fuzz install clean
+.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-micro fuzz audit install clean
 
 install: $(STAMP)
 
@@ -57,6 +57,10 @@ bench-micro: $(STAMP)
 FUZZ_CASES ?= 10000
 fuzz: $(STAMP)
 	$(PY) tests/fuzz_scenes.py --cases $(FUZZ_CASES) --workers $(JOBS)
+
+# over 10,000 short flights (generated scenes x planners x seeds, both maps), every path judged again
+audit: $(STAMP)
+	$(VENV)/bin/sarpath bench --suite audit --jobs $(JOBS) --out out/audit
 
 clean:
 	rm -rf $(VENV) target out

@@ -58,6 +58,8 @@ class RunSpec:
     #: scene fields changed for this run (merged into mapping fields): the
     #: unknown-space policy (`--unknown`), the laser (`--sensor`)
     changes: dict[str, Any] = field(hash=False, default_factory=dict)
+    #: the loop's caps for this run (`LoopLimits` fields), when not its defaults
+    limits: dict[str, Any] = field(hash=False, default_factory=dict)
 
     @property
     def key(self) -> str:
@@ -69,6 +71,8 @@ class RunSpec:
             ident["loop"] = changed
         if self.changes:
             ident["changes"] = self.changes
+        if self.limits:
+            ident["limits"] = self.limits
         return hashlib.sha256(json.dumps(ident, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 

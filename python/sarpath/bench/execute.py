@@ -41,7 +41,7 @@ def sarpath_version() -> str:
 def run_one(spec: RunSpec) -> Record:
     """Fly one run and return its record. A run that raises is recorded as
     failed with the error, so one broken run does not end a campaign."""
-    from sarpath.loop import fly
+    from sarpath.loop import LoopLimits, fly
     from sarpath.planners import planner_params
     from sarpath.scenario import load_scene
     from sarpath.sim import GroundTruth
@@ -55,7 +55,8 @@ def run_one(spec: RunSpec) -> Record:
         params = planner_params(spec.planner, scene.preset(spec.planner), spec.overrides)
         if spec.changes:
             scene = scene.replace(**apply_changes(scene, spec.changes))
-        result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode, loop=spec.loop or None)
+        result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode, loop=spec.loop or None,
+                     limits=LoopLimits(**spec.limits))
     except Exception as e:  # noqa: BLE001 - recorded, not swallowed: the run fails with the error
         return _failed_record(spec, f"error: {type(e).__name__}: {e}", time.perf_counter() - started,
                               traceback.format_exc())

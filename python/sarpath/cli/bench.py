@@ -15,7 +15,7 @@ from sarpath.scenario import SceneError
 
 
 #: the campaigns `--suite` names
-SUITES = ("generalization", "thesis")
+SUITES = ("generalization", "thesis", "audit")
 
 
 def _split(text: str) -> list[str]:
@@ -40,7 +40,8 @@ def bench(
                                                    "for, every planner, the true map and the map built in flight "
                                                    "(report: OUT/generalization.md); thesis: the thesis' "
                                                    "comparison like for like, its claims tested (report: "
-                                                   "OUT/thesis-comparison.md)"),
+                                                   "OUT/thesis-comparison.md); audit: over 10,000 short flights, "
+                                                   "every path judged again (report: OUT/audit.md)"),
     set_: list[str] = typer.Option([], "--set", help="parameter override: key=v, planner.key=v, or a grid "
                                    "key=v1,v2 (repeatable; grids multiply)"),
     jobs: int = typer.Option(1, "--jobs", "-j", help="runs in parallel on this machine"),
@@ -107,6 +108,12 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
         raise ValueError(f"--suite must be one of {', '.join(SUITES)}, got {suite!r}")
     if set_:
         raise ValueError("--set does not apply to --suite: a suite flies its own configurations")
+    if suite == "audit":
+        from sarpath.bench.audit import audit_scenes, audit_specs
+
+        with console.status("making the audit's scene files (once)..."):
+            files = audit_scenes(out / "scenes")
+        return audit_specs(files, _split(planners) if planners else None, parse_seeds(seeds) if seeds else None)
     if suite == "thesis":
         from sarpath.bench.thesis_comparison import thesis_specs
 
@@ -152,6 +159,11 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
 
         path = write_generalization_report(store, report or folder / "generalization.md", RECOMMENDED)
         console.print(f"wrote {path}", highlight=False)
+        return
+    if suite == "audit":
+        from sarpath.bench.audit import write_audit_report
+
+        console.print(f"wrote {write_audit_report(store, report or folder / 'audit.md')}", highlight=False)
         return
     if suite == "thesis":
         from sarpath.bench.thesis_comparison import write_thesis_comparison

@@ -201,7 +201,7 @@ def _lower(main, setup: str, scene: str, planner: str, others: tuple[str, ...], 
         if math.isnan(d):
             return Claim(text, scene, f"no {what} to compare", None)
         parts.append(f"{planner.upper()} - {other.upper()}: median {d:+.3g} [{lo:+.3g}, {hi:+.3g}], p = {p:.3g}")
-        holds &= hi < 0 and p < SIGNIFICANCE
+        holds &= bool(hi < 0 and p < SIGNIFICANCE)
     return Claim(text, scene, "; ".join(parts), holds)
 
 
@@ -215,7 +215,7 @@ def _dispersion(main, setup: str, scene: str) -> Claim:
             return Claim(text, scene, "too few reached runs", None)
         d, lo, hi = bootstrap_ci(a, b, stat=lambda v: float(np.std(v, ddof=1)))
         parts.append(f"std GPRM - {other.upper()}: {d:+.3g} m [{lo:+.3g}, {hi:+.3g}]")
-        holds &= hi < 0
+        holds &= bool(hi < 0)
     return Claim(text, scene, "; ".join(parts), holds)
 
 

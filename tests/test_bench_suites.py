@@ -1,0 +1,105 @@
+"""The campaigns behind `--suite`: what they fly, and reports that say
+what the runs say (small real campaigns and hand-made records)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from sarpath.bench import Store, expand, run_campaign
+from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
+from sarpath.bench.generalization import suite_specs, write_generalization_report
+from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
+from sarpath.planners import ParameterError
+
+from helpers import wall_scene
+
+
+def test_specs_of_several_maps_policies_lasers_and_caps(tmp_path):
+    scene = wall_scene().dump(tmp_path / "w.yaml")
+    specs = expand([str(scene)], ["prm"], [], [0], ["ground_truth", "sensor"], unknown=["free", "occupied"],
+                   sensor="spinning-hokuyo")
+    assert [(s.map_mode, s.changes.get("mapping", {}).get("unknown")) for s in specs] == [
+        ("ground_truth", None), ("sensor", "free"), ("sensor", "occupied")]
+    assert specs[1].changes["sensor"]["mount"]["spin"]["rate_hz"] == 1.0
+    assert len({s.key for s in specs}) == 3
+    with pytest.raises(ParameterError, match="--unknown must be one of free, occupied"):
+        expand([str(scene)], ["prm"], [], [0], "sensor", unknown=["maybe"])
+    with pytest.raises(ParameterError, match="--sensor must be one of"):
+        expand([str(scene)], ["prm"], [], [0], "sensor", sensor="sonar")
+    capped = audit_specs([str(scene)], ["prm"], [0])
+    assert all(s.limits == LIMITS for s in capped) and len(capped) == 2
+    assert capped[0].key != expand([str(scene)], ["prm"], [], [0], "ground_truth")[0].key
+
+
+def test_thesis_suite_flies_every_setup_and_sweep():
+    specs = thesis_specs([0])
+    sensor = [s for s in specs if s.map_mode == "sensor"]
+    assert len(sensor) == len(SETUPS) * 9
+    faithful = [s for s in sensor if s.params["obstacles"] == "clusters"]
+    assert all(s.loop["profile"] == "thesis" and s.changes == {"sensor": {"type": "hokuyo"}} for s in faithful)
+    assert all(s.params["cluster_order"] == "leaf" for s in faithful)
+    truth = [s for s in specs if s.map_mode == "ground_truth"]
+    assert {s.planner for s in truth} == {p for p, _, _ in SWEEPS} and len({s.key for s in specs}) == len(specs)
+
+
+def test_generalization_report_of_a_small_campaign(tmp_path):
+    scenes = [str(wall_scene(name="maze-narrow-s0").dump(tmp_path / "a.yaml")),
+              str(wall_scene(name="rooms-s0", goal=[18, 8, 2]).dump(tmp_path / "b.yaml"))]
+    specs = suite_specs(scenes, [0, 1], ground_truth=("gprm", "gprm_route"), sensor=())
+    with Store(tmp_path / "g.db") as store:
+        run_campaign(specs, store)
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+    assert "| maze | **gprm_route** | 2 | 100 % | 0 |" in text
+    assert "success >= 99 % of flights (true map) | 100.0 % of 4 | yes" in text
+    assert "## ground_truth map" in text
+
+
+def _record(scene, planner, seed, distance, plan_s, iterations=10, success=1, profile="thesis", mode="sensor",
+            params=None, changes=None):
+    return {"run": {"run_key": f"{scene}-{planner}-{seed}-{profile}-{mode}-{json.dumps(params)}", "scene": scene,
+                    "scene_hash": "h", "planner": planner, "config": planner, "seed": seed, "map_mode": mode,
+                    "params": json.dumps(params or {"obstacles": "voxels"}), "success": success,
+                    "distance_m": distance, "plan_mean_s": plan_s, "plan_total_s": plan_s * iterations,
+                    "iterations": iterations, "collisions": 0, "profile": profile,
+                    "changes": json.dumps(changes) if changes else None, "reason": "goal reached"},
+            "iterations": []}
+
+
+def test_claims_hold_when_the_runs_say_so_and_not_otherwise(tmp_path):
+    rng = np.random.default_rng(0)
+    with Store(tmp_path / "t.db") as store:
+        for seed in range(10):
+            for scene in ("window", "maze", "rescue"):
+                # GPRM clearly shortest and steadiest; PPRM as long as PRM; PPRM fastest everywhere
+                store.add(_record(scene, "gprm", seed, 40 + rng.normal(0, 0.2), 0.05))
+                store.add(_record(scene, "prm", seed, 60 + rng.normal(0, 5), 0.08))
+                store.add(_record(scene, "pprm", seed, 60 + rng.normal(0, 5), 0.01))
+        found = {(c.text, c.scene): c.holds for c in claims(store)}
+    assert found[("GPRM flies the shortest paths", "maze")] is True
+    assert found[("GPRM's distances are the least dispersed", "window")] is True
+    assert found[("PPRM flies less than PRM", "rescue")] is False
+    assert found[("PPRM is the fastest (mean planning time per iteration) in the simple scenes", "window")] is True
+    assert found[("GPRM is the fastest in Rescue", "rescue")] is False
+
+
+def test_thesis_comparison_states_the_differences(tmp_path):
+    with Store(tmp_path / "t.db") as store:
+        for seed in range(3):
+            store.add(_record("window", "gprm", seed, 40.0 + seed, 0.05))
+        text = write_thesis_comparison(store, tmp_path / "c.md").read_text()
+    for words in ("## How this compares to the thesis", "rigid level Hokuyo", "iterations that flew",
+                  "| GPRM | distance flown (m) | 51.74 |", "## The thesis' conclusions, tested"):
+        assert words in text
+
+
+def test_audit_report_counts_collisions(tmp_path):
+    with Store(tmp_path / "a.db") as store:
+        store.add(_record("audit-maze-0", "prm", 0, 10.0, 0.01, mode="ground_truth"))
+        bad = _record("audit-maze-0", "gprm", 0, 10.0, 0.01, mode="ground_truth")
+        bad["run"]["collisions"] = 2
+        store.add(bad)
+        text = write_audit_report(store, tmp_path / "a.md").read_text()
+    assert "**2 colliding segments** in 1 flights" in text and "audit-maze-0 gprm ground_truth seed 0" in text

@@ -3,7 +3,7 @@ runs them (`crates/sarpath-core/src/planner/{prm,gprm,pprm}.rs`)."""
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -139,6 +139,9 @@ class PprmParams(_Thesis):
                                       description="paths weighted above it pass their waypoints on")
     min_particles: int = Field(1, ge=0, le=100_000, description="resample below this many carried particles")
     jitter: float = Field(0.0, ge=0, le=100, allow_inf_nan=False, description="std of carried-particle jitter (m)")
+    particles: Literal["waypoints", "count"] = Field(
+        "waypoints", description="what accepted paths hand on: their waypoints (the text and fig. 6.2) or their "
+                                 "count nS_P, drawn anew (algorithm 7 as written)")
     radius: float | None = Field(None, gt=0, allow_inf_nan=False, description="longest edge in m; none = no limit")
     area_margin: float | None = Field(None, ge=0, allow_inf_nan=False,
                                       description="growth of the start-goal box in m; none = whole volume")

@@ -37,6 +37,18 @@ pub struct PprmParams {
     pub radius: f64,
     #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
+    /// What the accepted paths hand on: their waypoints, kept as they are
+    /// (the digest's reading of the text and fig. 6.2), or only their count
+    /// `nS_P`, drawn anew uniformly (algorithm 7 as written:
+    /// `S <- Sampling(nS, eA)`).
+    pub particles: Particles,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Particles {
+    Waypoints,
+    Count,
 }
 
 impl Default for PprmParams {
@@ -50,6 +62,7 @@ impl Default for PprmParams {
             jitter: 0.0,
             radius: f64::INFINITY,
             area_margin: f64::INFINITY,
+            particles: Particles::Waypoints,
         }
     }
 }
@@ -171,7 +184,10 @@ impl Planner for Pprm {
         let area = environment_area(start, goal, p.area_margin, &world.bounds());
         let mut stats = PlanStats::default();
         let mut info = PprmStats::default();
-        let reused = self.reused_particles(start);
+        let reused = match p.particles {
+            Particles::Waypoints => self.reused_particles(start),
+            Particles::Count => uniform_in(&mut self.rng, &area, self.particles.len()),
+        };
         let mut resample = reused.len() < p.min_particles;
         let mut found = None;
         for _ in 0..2 {
@@ -307,6 +323,21 @@ mod tests {
         let plan = p.plan(s, g, &w).unwrap();
         assert!(p.last.resampled, "retried with fresh particles");
         assert_eq!(plan.path.last(), Some(&g));
+    }
+
+    #[test]
+    fn the_count_reading_draws_as_many_fresh_particles_as_were_accepted() {
+        let w = wall_world();
+        let params = PprmParams { initial_samples: 200, n_paths: 3, accept_probability: 0.0, particles: Particles::Count,
+                                  ..PprmParams::default() };
+        let mut p = Pprm::new(params, 4).unwrap();
+        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let plan = p.plan(s, g, &w).unwrap();
+        let carried = p.particles().len();
+        let next = p.plan(plan.path[1], g, &w).unwrap();
+        assert!(!p.last.resampled);
+        // as many drawn, uniformly, as were carried (the waypoint reading would drop the one at P(2))
+        assert_eq!(next.stats.samples_drawn, carried);
     }
 
     #[test]

@@ -105,7 +105,7 @@ def _main(store: Store) -> dict[tuple[str, str, str], Runs]:
     out: dict[tuple[str, str, str], Runs] = defaultdict(lambda: Runs([]))
     for r in store.runs():
         setup = _setup_of(r)
-        if setup is not None and r["config"] == r["planner"] and r["scene"] in SCENES:
+        if setup is not None and r["scene"] in SCENES:
             out[(setup, r["scene"], r["planner"])].runs.append(r)
     return out
 
@@ -279,7 +279,7 @@ def _sweeps(store: Store, figures: Path, out_dir: Path) -> list[str]:
     by = _sweep_runs(store)
     lines = ["## Sensitivity to the parameters (true map, thesis loop)", "",
              "Kruskal-Wallis across the values of one parameter, the others at the scene's preset (p by "
-             "permutation); *monotone* when the medians fall (or rise) with the value.", "",
+             "permutation); *sensitive* when the distance or the iterations differ at p < 0.05.", "",
              "| planner | parameter | scene | values: reached, median distance (m), median iterations, median "
              "planning ms | distance: H, p | iterations: H, p | sensitive |", "|---|---|---|---|---|---|---|"]
     plots = []
@@ -362,15 +362,18 @@ def write_thesis_comparison(store: Store, out: Path, figures: Path | None = None
     lines += _differences(store)
     lines += _tables(main)
     lines += ["## The thesis' conclusions, tested", "",
-              f"On the *thesis loop* set-up (the thesis' loop, the set-up that sees all three scenes). A claim "
-              f"**holds** when the difference's 95 % bootstrap interval excludes zero in the claimed direction "
-              f"and Mann-Whitney's two-sided p < {SIGNIFICANCE}; *n/a* when there is nothing to compare "
-              f"(e.g. no run reached the goal).", "",
-              "| claim | scene | evidence (medians across seeds, a - b) | holds |", "|---|---|---|---|"]
-    for c in claims(store):
-        verdict = "n/a" if c.holds is None else ("**holds**" if c.holds else "does not hold")
-        lines.append(f"| {c.text} | {c.scene} | {c.evidence} | {verdict} |")
-    lines.append("")
+              f"On the two set-ups with the thesis' planners on voxels: the thesis' loop, and sarpath's (which "
+              f"stops short of what it sees on the way, so more of its flights reach the goal). A claim **holds** "
+              f"when the difference's 95 % bootstrap interval excludes zero in the claimed direction and "
+              f"Mann-Whitney's two-sided p < {SIGNIFICANCE}; *n/a* when there is nothing to compare (e.g. no run "
+              f"reached the goal). Distances are over the runs that reached the goal, times over all runs.", ""]
+    for setup in ("thesis loop", "sarpath"):
+        lines += [f"### {setup}", "", "| claim | scene | evidence (medians across seeds, a - b) | holds |",
+                  "|---|---|---|---|"]
+        for c in claims(store, setup):
+            verdict = "n/a" if c.holds is None else ("**holds**" if c.holds else "does not hold")
+            lines.append(f"| {c.text} | {c.scene} | {c.evidence} | {verdict} |")
+        lines.append("")
     lines += _sweeps(store, figures, out.parent)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")

@@ -112,6 +112,9 @@ class Bounds(BaseModel):
                 f"max must be greater than min on every axis, got min {_fmt(list(self.min))} "
                 f"max {_fmt(list(self.max))}"
             )
+        if not all(math.isfinite(e) for e in self.extent):
+            raise _err(f"the flight volume must have a finite size, got min {_fmt(list(self.min))} "
+                       f"max {_fmt(list(self.max))}")
         return self
 
     def contains(self, p: Any, margin: float = 0.0) -> bool:

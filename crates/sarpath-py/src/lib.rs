@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 
 mod clustering;
 mod convert;
-mod mapping;
+mod nativemap;
 mod planners;
 mod search;
 mod sensors;
@@ -18,7 +18,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::ExactChecker>()?;
     m.add_class::<world::VoxelGrid>()?;
     m.add_class::<planners::Planner>()?;
-    m.add_class::<mapping::SensorMap>()?;
+    m.add_class::<nativemap::SensorMap>()?;
     m.add_class::<sensors::RayScene>()?;
     m.add_class::<sensors::Sensor>()?;
     m.add_function(wrap_pyfunction!(search::grid_from_voxels, m)?)?;
@@ -32,6 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(clustering::cluster_components, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::scanline_order, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::face_rectangles, m)?)?;
+    m.add_function(wrap_pyfunction!(nativemap::bt_occupied_cells, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

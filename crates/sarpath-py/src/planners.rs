@@ -9,7 +9,7 @@ use sarpath_core::planner::{
 };
 
 use crate::convert::{points_out, value_error, vec3};
-use crate::mapping::SensorMap;
+use crate::nativemap::SensorMap;
 use crate::world::VoxelGrid;
 
 fn stats_dict<'py>(py: Python<'py>, s: &PlanStats) -> PyResult<Bound<'py, PyDict>> {
@@ -109,7 +109,7 @@ impl Planner {
         let sensed = world.cast::<SensorMap>().ok().map(|m| m.borrow());
         let world: &CoreGrid = match (&fixed, &sensed) {
             (Some(g), _) => g,
-            (None, Some(m)) => &m.inner.grid,
+            (None, Some(m)) => m.inner.grid(),
             _ => return Err(value_error("plan() needs a VoxelGrid or a SensorMap")),
         };
         let planner = &mut self.inner;

@@ -1,0 +1,483 @@
+//! OctoMap's binary tree file (`.bt`), read and written.
+//!
+//! Layout (`AbstractOccupancyOcTree::writeBinary`): a text header (first
+//! line `# Octomap OcTree binary file`, then `id`, `size` = node count,
+//! `res`, `data`), then the tree depth first: per inner node two bytes, two
+//! bits per child (child `i` at bits `2 (i % 4)` of byte `i / 4`, as
+//! numbers): 1 free leaf, 2 occupied leaf, 3 inner node, 0 unknown; the
+//! children's own bytes follow in child order. A written tree is made
+//! max-likelihood and pruned first, so leaves can be coarser than a cell.
+//!
+//! Every bad file is an error naming it and the problem; nothing the file
+//! says is allocated before the structure it describes has been read.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::bricks::{self, Cursor, CELLS};
+use super::key::{Key, TREE_DEPTH};
+use super::occupancy::{Leaf, LogOdds, OccupancyMap, BRICK_DEPTH};
+
+const BINARY_HEADER: &str = "# Octomap OcTree binary file";
+
+/// What is wrong with a map file.
+#[derive(Debug, thiserror::Error)]
+pub enum Problem {
+    #[error("cannot read it: {0}")]
+    Io(#[from] std::io::Error),
+    #[error("the file is empty")]
+    Empty,
+    #[error("not an OctoMap binary tree: the first line is not `{BINARY_HEADER}`")]
+    NotBinaryTree,
+    #[error("bad header: {0}")]
+    Header(String),
+    #[error("tree type `{0}` is not an occupancy octree (OcTree or ColorOcTree)")]
+    TreeType(String),
+    #[error("truncated: the tree data ends after {data_bytes} bytes with the tree unfinished")]
+    Truncated { data_bytes: usize },
+    #[error("a node at depth {TREE_DEPTH} has children: the tree is deeper than OctoMap's {TREE_DEPTH} levels")]
+    TooDeep,
+    #[error("the header says {header} nodes, the data holds {read}")]
+    SizeMismatch { header: u64, read: u64 },
+    #[error("resolution {file} m, expected {expected} m")]
+    Resolution { file: f64, expected: f64 },
+    #[error("too large to hold in memory: {0}")]
+    TooLarge(String),
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {problem}", path.display())]
+pub struct MapFileError {
+    pub path: PathBuf,
+    pub problem: Problem,
+}
+
+/// The header of a tree file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Header {
+    pub id: String,
+    pub nodes: u64,
+    pub resolution: f64,
+}
+
+/// `AbstractOcTree::readHeader` after the first line: `#` comments, `id`,
+/// `size`, `res` in any order up to `data`; unknown keywords skip their
+/// line. Returns the header and where the tree data starts.
+fn parse_header(bytes: &[u8]) -> Result<(Header, usize), Problem> {
+    if bytes.is_empty() {
+        return Err(Problem::Empty);
+    }
+    let first_end = bytes.iter().position(|&b| b == b'\n').unwrap_or(bytes.len());
+    if !bytes[..first_end].starts_with(BINARY_HEADER.as_bytes()) {
+        return Err(Problem::NotBinaryTree);
+    }
+    let mut pos = (first_end + 1).min(bytes.len());
+    let token = |pos: &mut usize| -> Option<&[u8]> {
+        while *pos < bytes.len() && bytes[*pos].is_ascii_whitespace() {
+            *pos += 1;
+        }
+        let start = *pos;
+        while *pos < bytes.len() && !bytes[*pos].is_ascii_whitespace() {
+            *pos += 1;
+        }
+        (start < *pos).then(|| &bytes[start..*pos])
+    };
+    let skip_line = |pos: &mut usize| {
+        *pos = bytes[*pos..].iter().position(|&b| b == b'\n').map_or(bytes.len(), |i| *pos + i + 1);
+    };
+    let value = |pos: &mut usize, name: &str| -> Result<String, Problem> {
+        let t = token(pos).ok_or_else(|| Problem::Header(format!("`{name}` has no value")))?;
+        Ok(String::from_utf8_lossy(t).into_owned())
+    };
+    let (mut id, mut nodes, mut resolution) = (None, 0u64, 0.0f64);
+    loop {
+        let Some(t) = token(&mut pos) else {
+            return Err(Problem::Header("no `data` line".into()));
+        };
+        match t {
+            b"data" => {
+                skip_line(&mut pos);
+                break;
+            }
+            b"id" => id = Some(value(&mut pos, "id")?),
+            b"size" => {
+                let v = value(&mut pos, "size")?;
+                nodes = v.parse().map_err(|_| Problem::Header(format!("size `{v}` is not a node count")))?;
+            }
+            b"res" => {
+                let v = value(&mut pos, "res")?;
+                resolution = v.parse().map_err(|_| Problem::Header(format!("res `{v}` is not a number")))?;
+            }
+            _ => skip_line(&mut pos),
+        }
+    }
+    let id = id.ok_or_else(|| Problem::Header("no `id`".into()))?;
+    if !(resolution.is_finite() && resolution > 0.0) {
+        return Err(Problem::Header(format!("resolution {resolution} is not positive")));
+    }
+    // OctoMap's deprecated id of an OcTree.
+    let id = if id == "1" { "OcTree".to_string() } else { id };
+    if id != "OcTree" && id != "ColorOcTree" {
+        return Err(Problem::TreeType(id));
+    }
+    Ok((Header { id, nodes, resolution }, pos))
+}
+
+/// A walk of the binary tree data, calling `visit(key, depth, occupied)`
+/// for each leaf (`key` its lowest cell).
+struct BinaryTree<'a> {
+    data: &'a [u8],
+    pos: usize,
+    nodes: u64,
+    /// Inner nodes at brick depth: the bricks the tree needs.
+    brick_nodes: u64,
+}
+
+impl<'a> BinaryTree<'a> {
+    fn walk(data: &'a [u8], visit: &mut impl FnMut(Key, u32, bool)) -> Result<Self, Problem> {
+        let mut tree = Self { data, pos: 0, nodes: 1, brick_nodes: 0 };
+        if !tree.node([0; 3], 0, visit)? {
+            // OctoMap leaves a childless root at its initial value,
+            // `clamping_thres_max`: the whole tree is one occupied leaf.
+            visit([0; 3], 0, true);
+        }
+        Ok(tree)
+    }
+
+    /// Reads the node at `depth` whose lowest cell is `key`; false when it
+    /// has no children.
+    fn node(&mut self, key: Key, depth: u32, visit: &mut impl FnMut(Key, u32, bool)) -> Result<bool, Problem> {
+        if self.pos + 2 > self.data.len() {
+            return Err(Problem::Truncated { data_bytes: self.data.len() });
+        }
+        let (low, high) = (self.data[self.pos], self.data[self.pos + 1]);
+        self.pos += 2;
+        let child_depth = depth + 1;
+        let half = 1u16 << (TREE_DEPTH - child_depth);
+        let child_key = |i: usize| [key[0] + (i & 1) as u16 * half, key[1] + ((i >> 1) & 1) as u16 * half, key[2] + (i >> 2) as u16 * half];
+        let codes: [u8; 8] = std::array::from_fn(|i| ((if i < 4 { low } else { high }) >> (2 * (i % 4))) & 3);
+        for (i, &code) in codes.iter().enumerate() {
+            match code {
+                0b01 => visit(child_key(i), child_depth, false),
+                0b10 => visit(child_key(i), child_depth, true),
+                0b11 if child_depth == TREE_DEPTH => return Err(Problem::TooDeep),
+                _ => {}
+            }
+            self.nodes += (code != 0) as u64;
+        }
+        for (i, _) in codes.iter().enumerate().filter(|(_, &c)| c == 0b11) {
+            self.brick_nodes += (child_depth == BRICK_DEPTH) as u64;
+            if !self.node(child_key(i), child_depth, visit)? {
+                // An inner node without children: OctoMap sets it to the
+                // maximum of no children, `-FLT_MAX`, a free leaf.
+                visit(child_key(i), child_depth, false);
+            }
+        }
+        Ok(codes.iter().any(|&c| c != 0))
+    }
+}
+
+/// A parsed `.bt` file: the header and the tree's shape, checked.
+struct BinaryFile {
+    header: Header,
+    data_start: usize,
+    brick_nodes: u64,
+}
+
+fn check_binary(bytes: &[u8], mut visit: impl FnMut(Key, u32, bool)) -> Result<BinaryFile, Problem> {
+    let (header, data_start) = parse_header(bytes)?;
+    if header.nodes == 0 {
+        return Ok(BinaryFile { header, data_start, brick_nodes: 0 });
+    }
+    let tree = BinaryTree::walk(&bytes[data_start..], &mut visit)?;
+    if tree.nodes != header.nodes {
+        return Err(Problem::SizeMismatch { header: header.nodes, read: tree.nodes });
+    }
+    Ok(BinaryFile { header, data_start, brick_nodes: tree.brick_nodes })
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, MapFileError> {
+    std::fs::read(path).map_err(|e| MapFileError { path: path.to_path_buf(), problem: Problem::Io(e) })
+}
+
+/// A `.bt` file's bytes as a map: occupied leaves at `clamp_max`, free
+/// ones at `clamp_min` (as OctoMap reads them), pruned leaves kept whole.
+/// With `expected_resolution`, a file at another resolution is an error.
+pub fn parse_bt(bytes: &[u8], log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, Problem> {
+    let file = check_binary(bytes, |_, _, _| {})?;
+    let resolution = file.header.resolution;
+    if let Some(expected) = expected_resolution {
+        if (resolution - expected).abs() > 1e-9 * expected.abs() {
+            return Err(Problem::Resolution { file: resolution, expected });
+        }
+    }
+    let mut map = OccupancyMap::new(resolution, log_odds).map_err(|e| Problem::Header(e.to_string()))?;
+    if file.header.nodes == 0 {
+        return Ok(map);
+    }
+    if !map.reserve_bricks(file.brick_nodes as usize) {
+        return Err(Problem::TooLarge(format!("{} bricks of 8^3 cells", file.brick_nodes)));
+    }
+    let mut cursor = Cursor::default();
+    let value = |occupied| if occupied { log_odds.clamp_max } else { log_odds.clamp_min };
+    BinaryTree::walk(&bytes[file.data_start..], &mut |key, depth, occupied| {
+        map.set_leaf(Leaf { key, depth, value: value(occupied) }, &mut cursor)
+    })?;
+    Ok(map)
+}
+
+pub fn read_bt(path: &Path, log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, MapFileError> {
+    let bytes = read_file(path)?;
+    parse_bt(&bytes, log_odds, expected_resolution).map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
+}
+
+/// The occupied volume of a `.bt` file, for scenes built on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OccupiedCells {
+    pub resolution: f64,
+    /// Lattice indices (key minus 32768) of every occupied full-depth
+    /// cell, pruned leaves expanded.
+    pub cells: Vec<[i64; 3]>,
+    pub occupied_leaves: u64,
+    pub leaves: u64,
+    /// Extent of all leaves, free ones included (`getMetricMin/Max`).
+    pub metric_min: [f64; 3],
+    pub metric_max: [f64; 3],
+}
+
+pub fn occupied_cells(path: &Path) -> Result<OccupiedCells, MapFileError> {
+    let bytes = read_file(path)?;
+    parse_occupied_cells(&bytes).map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
+}
+
+fn parse_occupied_cells(bytes: &[u8]) -> Result<OccupiedCells, Problem> {
+    let (mut cells, mut occupied_leaves, mut leaves) = (0u64, 0u64, 0u64);
+    let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
+    let file = check_binary(bytes, |key, depth, occupied| {
+        let side = 1i64 << (TREE_DEPTH - depth);
+        leaves += 1;
+        for a in 0..3 {
+            lo[a] = lo[a].min(key[a] as i64);
+            hi[a] = hi[a].max(key[a] as i64 + side);
+        }
+        if occupied {
+            occupied_leaves += 1;
+            cells += (side * side * side) as u64;
+        }
+    })?;
+    let resolution = file.header.resolution;
+    let mut out = Vec::new();
+    usize::try_from(cells)
+        .ok()
+        .and_then(|n| out.try_reserve_exact(n).ok())
+        .ok_or_else(|| Problem::TooLarge(format!("{cells} occupied cells")))?;
+    if file.header.nodes > 0 {
+        BinaryTree::walk(&bytes[file.data_start..], &mut |key, depth, occupied| {
+            if occupied {
+                let side = 1i64 << (TREE_DEPTH - depth);
+                let k = super::key::lattice(key);
+                for z in 0..side {
+                    for y in 0..side {
+                        out.extend((0..side).map(|x| [k[0] + x, k[1] + y, k[2] + z]));
+                    }
+                }
+            }
+        })?;
+    }
+    let metric = |k: [i64; 3]| k.map(|k| if leaves == 0 { 0.0 } else { (k - super::key::TREE_MAX_VAL as i64) as f64 * resolution });
+    Ok(OccupiedCells { resolution, cells: out, occupied_leaves, leaves, metric_min: metric(lo), metric_max: metric(hi) })
+}
+
+/// Interleaves three 13-bit brick indices, x lowest: bricks in the order
+/// of a depth-first walk of the tree, each subtree one run.
+fn morton(brick: u64) -> u64 {
+    let spread = |mut v: u64| {
+        let mut out = 0u64;
+        for b in 0..13 {
+            out |= (v & 1) << (3 * b);
+            v >>= 1;
+        }
+        out
+    };
+    let mask = (1 << 13) - 1;
+    spread(brick & mask) | spread((brick >> 13) & mask) << 1 | spread((brick >> 26) & mask) << 2
+}
+
+/// A run of brick-depth nodes in the written tree.
+#[derive(Clone, Copy)]
+enum Part<'a> {
+    /// Known throughout and of one state after max likelihood.
+    Uniform { occupied: bool },
+    Cells(&'a [f32; CELLS]),
+}
+
+struct Item<'a> {
+    /// Morton index of the first brick-depth node, and how many it covers.
+    start: u64,
+    span: u64,
+    part: Part<'a>,
+}
+
+/// The writer's view of the map: brick-depth runs in tree order, with
+/// running totals of uniform free and occupied nodes to tell a subtree
+/// that prunes to one leaf in constant time.
+struct Tree<'a> {
+    items: Vec<Item<'a>>,
+    free: Vec<u64>,
+    occupied: Vec<u64>,
+    log_odds: LogOdds,
+    out: Vec<u8>,
+    nodes: u64,
+}
+
+/// A child's two-bit code in the binary format.
+const UNKNOWN: u8 = 0b00;
+const FREE: u8 = 0b01;
+const OCCUPIED: u8 = 0b10;
+const INNER: u8 = 0b11;
+
+impl<'a> Tree<'a> {
+    fn new(map: &'a OccupancyMap) -> Self {
+        let lo = map.log_odds;
+        let mut items: Vec<Item> = map
+            .bricks()
+            .map(|(b, values)| {
+                let first = values[0];
+                let uniform = !first.is_nan() && values.iter().all(|&v| !v.is_nan() && lo.is_occupied(v) == lo.is_occupied(first));
+                let part = if uniform { Part::Uniform { occupied: lo.is_occupied(first) } } else { Part::Cells(values) };
+                Item { start: morton(b), span: 1, part }
+            })
+            .collect();
+        items.extend(map.leaves().filter(|l| l.depth <= BRICK_DEPTH).map(|l| Item {
+            start: morton(bricks::brick_of(l.key)),
+            span: 1 << (3 * (BRICK_DEPTH - l.depth)),
+            part: Part::Uniform { occupied: lo.is_occupied(l.value) },
+        }));
+        items.sort_unstable_by_key(|i| i.start);
+        let running = |occupied: bool| {
+            let mut sum = 0;
+            let mut out = vec![0];
+            out.extend(items.iter().map(|i| {
+                sum += match i.part {
+                    Part::Uniform { occupied: o } if o == occupied => i.span,
+                    _ => 0,
+                };
+                sum
+            }));
+            out
+        };
+        let (free, occupied) = (running(false), running(true));
+        Self { items, free, occupied, log_odds: lo, out: Vec::new(), nodes: 0 }
+    }
+
+    /// Writes the inner node at `depth` (< brick depth) covering brick-depth
+    /// nodes from `start`, whose items are `items[first..last]`.
+    fn node(&mut self, depth: u32, start: u64, first: usize, last: usize) {
+        let span = 1u64 << (3 * (BRICK_DEPTH - depth - 1));
+        let mut bounds = [first; 9];
+        for c in 0..8 {
+            let end = start + (c as u64 + 1) * span;
+            bounds[c + 1] = bounds[c] + self.items[bounds[c]..last].partition_point(|i| i.start < end);
+        }
+        let codes: [u8; 8] = std::array::from_fn(|c| {
+            let (a, b) = (bounds[c], bounds[c + 1]);
+            if a == b {
+                UNKNOWN
+            } else if self.free[b] - self.free[a] == span {
+                FREE
+            } else if self.occupied[b] - self.occupied[a] == span {
+                OCCUPIED
+            } else {
+                INNER
+            }
+        });
+        self.emit(&codes);
+        for c in (0..8).filter(|&c| codes[c] == INNER) {
+            if depth + 1 < BRICK_DEPTH {
+                self.node(depth + 1, start + c as u64 * span, bounds[c], bounds[c + 1]);
+            } else if let Part::Cells(values) = self.items[bounds[c]].part {
+                self.cells(values, [0; 3], bricks::SIDE);
+            }
+        }
+    }
+
+    /// Writes the inner node of side `side` cells at `origin` in a brick.
+    fn cells(&mut self, values: &[f32; CELLS], origin: [usize; 3], side: usize) {
+        let half = side / 2;
+        let lo = self.log_odds;
+        let child_origin = |c: usize| [origin[0] + (c & 1) * half, origin[1] + ((c >> 1) & 1) * half, origin[2] + (c >> 2) * half];
+        let codes: [u8; 8] = std::array::from_fn(|c| {
+            let o = child_origin(c);
+            let (mut known, mut occupied) = (0, 0);
+            for z in 0..half {
+                for y in 0..half {
+                    for x in 0..half {
+                        let v = values[(o[0] + x) | (o[1] + y) << 3 | (o[2] + z) << 6];
+                        known += !v.is_nan() as usize;
+                        occupied += lo.is_occupied(v) as usize;
+                    }
+                }
+            }
+            let n = half * half * half;
+            match (known, occupied) {
+                (0, _) => UNKNOWN,
+                (k, 0) if k == n => FREE,
+                (k, o) if k == n && o == n => OCCUPIED,
+                _ => INNER,
+            }
+        });
+        self.emit(&codes);
+        for c in (0..8).filter(|&c| codes[c] == INNER) {
+            self.cells(values, child_origin(c), half);
+        }
+    }
+
+    fn emit(&mut self, codes: &[u8; 8]) {
+        let byte = |cs: &[u8]| cs.iter().enumerate().fold(0u8, |b, (i, &c)| b | c << (2 * i));
+        self.out.extend([byte(&codes[..4]), byte(&codes[4..])]);
+        self.nodes += codes.iter().filter(|&&c| c != UNKNOWN).count() as u64;
+    }
+}
+
+/// C++ `ostream << double` at its default precision (`%g`, 6 digits).
+fn format_g(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let exponent = format!("{v:.5e}").split_once('e').map_or(0, |(_, e)| e.parse::<i32>().unwrap_or(0));
+    let trim = |s: String| if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if (-4..6).contains(&exponent) {
+        trim(format!("{v:.*}", (5 - exponent) as usize))
+    } else {
+        let s = format!("{v:.5e}");
+        let (mantissa, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let e: i32 = e.parse().unwrap_or(0);
+        format!("{}e{}{:02}", trim(mantissa.to_string()), if e < 0 { '-' } else { '+' }, e.abs())
+    }
+}
+
+/// The map as OctoMap's `writeBinary` writes a tree: max likelihood,
+/// pruned (a subtree known throughout in one state becomes one leaf; the
+/// root stays a node).
+pub fn encode_bt(map: &OccupancyMap) -> Vec<u8> {
+    let mut tree = Tree::new(map);
+    if !tree.items.is_empty() {
+        tree.nodes = 1;
+        let n = tree.items.len();
+        tree.node(0, 0, 0, n);
+    }
+    let mut out = format!(
+        "{BINARY_HEADER}\n# (feel free to add / change comments, but leave the first line as it is!)\n#\nid OcTree\nsize {}\nres {}\ndata\n",
+        tree.nodes,
+        format_g(map.resolution())
+    )
+    .into_bytes();
+    out.extend_from_slice(&tree.out);
+    out
+}
+
+pub fn write_bt(map: &OccupancyMap, path: &Path) -> Result<(), MapFileError> {
+    let err = |e| MapFileError { path: path.to_path_buf(), problem: Problem::Io(e) };
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
+    f.write_all(&encode_bt(map)).and_then(|_| f.flush()).map_err(err)
+}

@@ -1,0 +1,280 @@
+//! The planners' inflated grid over the flight volume, updated in the same
+//! pass as the map, only where a cell's occupancy flipped.
+//!
+//! Each planning voxel counts the occupied map cells within `radius + half
+//! diagonal` of its centre (the grid's own marking rule, through a
+//! precomputed Euclidean stencil); a voxel changes only when its count
+//! leaves or reaches zero. Counts are kept in hashed bricks, so only the
+//! inflated surroundings of occupied cells cost memory.
+
+use crate::geometry::{Aabb, Vec3};
+use crate::grid::{CollisionWorld, VoxelGrid};
+
+use super::bricks::{brick_of, cell_of, BrickTable, Cursor, CELLS, SIDE};
+use super::key::{lattice, Key, TREE_MAX_VAL};
+use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
+use super::MapError;
+
+/// How the planners see space no scan has reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unknown {
+    /// The thesis' optimism.
+    Free,
+    /// Conservative: the vehicle centre stays in observed free space.
+    Occupied,
+}
+
+/// The inflated grid and the counts behind it.
+#[derive(Clone, Debug)]
+struct Inflation {
+    grid: VoxelGrid,
+    counts: BrickTable<[u16; CELLS]>,
+    /// Half width along x of the stencil row at `(dy, dz)`, `-1` where the
+    /// row is empty; `(2 margin + 1)^2` rows, dy fastest.
+    half_widths: Vec<i32>,
+    margin: i32,
+    /// Map keys of planning voxel (0, 0, 0) and one past the last.
+    key_lo: [i32; 3],
+    key_hi: [i32; 3],
+    unknown: Unknown,
+}
+
+impl Inflation {
+    fn new(bounds: Aabb, resolution: f64, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(MapError::BadRadius(radius));
+        }
+        let mut grid = VoxelGrid::aligned(bounds, resolution)?;
+        let reach = radius + grid.half_diagonal() + 1e-9;
+        let margin = (reach / resolution + 0.5).ceil() as i32;
+        let side = 2 * margin + 1;
+        let mut half_widths = vec![-1; (side * side) as usize];
+        let mut stencil_cells = 0u64;
+        let within = |x: i32, y: i32, z: i32| {
+            let gap = Vec3::new(x as f64, y as f64, z as f64).abs() - Vec3::splat(0.5);
+            gap.max(Vec3::ZERO).length() * resolution <= reach
+        };
+        for dz in -margin..=margin {
+            for dy in -margin..=margin {
+                // The gap grows with |dx|: the row is one run about dx = 0.
+                let w = (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w);
+                half_widths[((dz + margin) * side + dy + margin) as usize] = w;
+                stencil_cells += (2 * w + 1).max(0) as u64;
+            }
+        }
+        // A count never exceeds the stencil's size.
+        if stencil_cells > u16::MAX as u64 {
+            return Err(MapError::StencilTooLarge { radius, resolution, cells: stencil_cells });
+        }
+        let lattice = (grid.origin / resolution).round();
+        let key_lo = [lattice.x, lattice.y, lattice.z].map(|l| l as i64 + TREE_MAX_VAL as i64);
+        let key_hi = [0, 1, 2].map(|a| key_lo[a] + grid.dims[a] as i64);
+        if key_lo.iter().chain(&key_hi).any(|&k| !(0..=2 * TREE_MAX_VAL as i64).contains(&k)) {
+            return Err(MapError::OutsideTree { min: bounds.min.to_array(), max: bounds.max.to_array(), resolution });
+        }
+        if unknown == Unknown::Occupied {
+            let [nx, ny, nz] = grid.dims;
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        grid.set_occupied([x, y, z], true);
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            grid,
+            counts: BrickTable::default(),
+            half_widths,
+            margin,
+            key_lo: key_lo.map(|k| k as i32),
+            key_hi: key_hi.map(|k| k as i32),
+            unknown,
+        })
+    }
+
+    #[inline]
+    fn voxel(&self, key: [i32; 3]) -> Option<[usize; 3]> {
+        (0..3)
+            .all(|a| key[a] >= self.key_lo[a] && key[a] < self.key_hi[a])
+            .then(|| [0, 1, 2].map(|a| (key[a] - self.key_lo[a]) as usize))
+    }
+
+    fn count(&self, key: Key) -> u16 {
+        self.counts.slot(brick_of(key)).map_or(0, |s| self.counts.get(s)[cell_of(key)])
+    }
+
+    /// Brings voxel `key` (inside the grid) up to date with its count and,
+    /// when unknown space blocks, its own cell's knownness.
+    fn refresh(&mut self, key: Key, map: &OccupancyMap) {
+        let k = key.map(|a| a as i32);
+        if let Some(v) = self.voxel(k) {
+            let blocked = self.count(key) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));
+            self.grid.set_occupied(v, blocked);
+        }
+    }
+
+    /// Adds (`occupied`) or removes the occupied cell `key` from the counts
+    /// of the voxels within reach, brick by brick of counts.
+    fn apply(&mut self, key: Key, occupied: bool, map: &OccupancyMap) {
+        let k = key.map(|a| a as i32);
+        let m = self.margin;
+        let lo = [0, 1, 2].map(|a| (k[a] - m).max(self.key_lo[a]));
+        let hi = [0, 1, 2].map(|a| (k[a] + m).min(self.key_hi[a] - 1));
+        if (0..3).any(|a| lo[a] > hi[a]) {
+            return;
+        }
+        let side = 2 * m + 1;
+        let b = SIDE as i32;
+        let mut cursor = Cursor::default();
+        for bz in (lo[2] / b)..=(hi[2] / b) {
+            for by in (lo[1] / b)..=(hi[1] / b) {
+                for bx in (lo[0] / b)..=(hi[0] / b) {
+                    let slot = cursor.slot_or_insert_with(
+                        &mut self.counts,
+                        brick_of([bx, by, bz].map(|c| (c * b) as u16)),
+                        || [0; CELLS],
+                    );
+                    for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
+                        for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
+                            let w = self.half_widths[((z - k[2] + m) * side + y - k[1] + m) as usize];
+                            let x0 = lo[0].max(bx * b).max(k[0] - w);
+                            let x1 = hi[0].min(bx * b + b - 1).min(k[0] + w);
+                            for x in x0..=x1 {
+                                let cell = [x, y, z].map(|c| c as u16);
+                                let count = &mut self.counts.get_mut(slot)[cell_of(cell)];
+                                let voxel = [0, 1, 2].map(|a| ([x, y, z][a] - self.key_lo[a]) as usize);
+                                if occupied {
+                                    *count += 1;
+                                    if *count == 1 {
+                                        self.grid.set_occupied(voxel, true);
+                                    }
+                                } else {
+                                    *count -= 1;
+                                    if *count == 0 {
+                                        let unknown_blocks = self.unknown == Unknown::Occupied && !map.is_known(cell);
+                                        self.grid.set_occupied(voxel, unknown_blocks);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The part of `leaf` within the grid grown by `grow` cells, as
+    /// inclusive key ranges.
+    fn overlap(&self, leaf: &Leaf, grow: i32) -> Option<([i32; 3], [i32; 3])> {
+        let side = leaf.side() as i32;
+        let lo = [0, 1, 2].map(|a| (leaf.key[a] as i32).max(self.key_lo[a] - grow));
+        let hi = [0, 1, 2].map(|a| (leaf.key[a] as i32 + side - 1).min(self.key_hi[a] - 1 + grow));
+        (0..3).all(|a| lo[a] <= hi[a]).then_some((lo, hi))
+    }
+}
+
+/// Every cell of an inclusive key box, x fastest.
+fn cells_of(lo: [i32; 3], hi: [i32; 3]) -> impl Iterator<Item = Key> {
+    (lo[2]..=hi[2]).flat_map(move |z| {
+        (lo[1]..=hi[1]).flat_map(move |y| (lo[0]..=hi[0]).map(move |x| [x as u16, y as u16, z as u16]))
+    })
+}
+
+/// The map of record and the planners' inflated grid, kept in step.
+#[derive(Clone, Debug)]
+pub struct PlanningMap {
+    map: OccupancyMap,
+    inflation: Inflation,
+    changes: Vec<CellChange>,
+}
+
+impl PlanningMap {
+    /// An empty map and an all-free (or, with `Unknown::Occupied`, all
+    /// blocked) grid over `bounds`, on the map's lattice.
+    pub fn new(bounds: Aabb, resolution: f64, radius: f64, log_odds: LogOdds, unknown: Unknown) -> Result<Self, MapError> {
+        Self::from_map(OccupancyMap::new(resolution, log_odds)?, bounds, radius, unknown)
+    }
+
+    /// The grid over `bounds` for a map that already holds cells (read
+    /// from a file).
+    pub fn from_map(map: OccupancyMap, bounds: Aabb, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
+        let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown)?;
+        let margin = inflation.margin;
+        for leaf in map.leaves().filter(|l| map.log_odds.is_occupied(l.value)) {
+            if let Some((lo, hi)) = inflation.overlap(&leaf, margin) {
+                for cell in cells_of(lo, hi) {
+                    inflation.apply(cell, true, &map);
+                }
+            }
+        }
+        if unknown == Unknown::Occupied {
+            for leaf in map.leaves() {
+                if let Some((lo, hi)) = inflation.overlap(&leaf, 0) {
+                    for cell in cells_of(lo, hi) {
+                        inflation.refresh(cell, &map);
+                    }
+                }
+            }
+        }
+        Ok(Self { map, inflation, changes: Vec::new() })
+    }
+
+    pub fn map(&self) -> &OccupancyMap {
+        &self.map
+    }
+
+    pub fn grid(&self) -> &VoxelGrid {
+        &self.inflation.grid
+    }
+
+    pub fn unknown(&self) -> Unknown {
+        self.inflation.unknown
+    }
+
+    /// Insert one scan (world frame, float points, as OctoMap receives it)
+    /// into the map and the grid.
+    pub fn insert(&mut self, origin: [f32; 3], points: &[[f32; 3]], max_range: f64, discretize: bool) -> ScanUpdate {
+        let track_known = self.inflation.unknown == Unknown::Occupied;
+        let mut changes = std::mem::take(&mut self.changes);
+        let update = self.map.insert_scan(origin, points, max_range, discretize, track_known, &mut changes);
+        for c in &changes {
+            if c.was_occupied != c.occupied {
+                self.inflation.apply(c.key, c.occupied, &self.map);
+            }
+            if track_known && !c.was_known {
+                self.inflation.refresh(c.key, &self.map);
+            }
+        }
+        self.changes = changes;
+        update
+    }
+
+    /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
+    /// inside the planning grid, z slowest then y then x.
+    pub fn occupied_lattice(&self) -> Vec<[i64; 3]> {
+        let mut out: Vec<[i64; 3]> = Vec::new();
+        for leaf in self.map.leaves().filter(|l| self.map.log_odds.is_occupied(l.value)) {
+            if let Some((lo, hi)) = self.inflation.overlap(&leaf, 0) {
+                out.extend(cells_of(lo, hi).map(lattice));
+            }
+        }
+        out.sort_unstable_by_key(|k| [k[2], k[1], k[0]]);
+        out
+    }
+}
+
+impl CollisionWorld for PlanningMap {
+    fn bounds(&self) -> Aabb {
+        self.inflation.grid.bounds()
+    }
+    fn point_free(&self, p: Vec3) -> bool {
+        self.inflation.grid.point_free(p)
+    }
+    fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
+        self.inflation.grid.segment_free(a, b)
+    }
+    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
+        self.inflation.grid.segment_free_within(a, b, area)
+    }
+}

@@ -1,0 +1,201 @@
+//! The native occupancy map and the planning grid kept in step with it;
+//! OctoMap `.bt` files read and written.
+
+use std::path::PathBuf;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyMemoryError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use sarpath_core::map::{self, LogOdds, PlanningMap, Unknown};
+
+use crate::convert::{aabb, value_error};
+use crate::world;
+
+/// (hit, miss, clamp_min, clamp_max, occupied) log-odds, as OctoMap's getters give them.
+type LogOddsTuple = (f32, f32, f32, f32, f32);
+
+fn log_odds_of(t: Option<LogOddsTuple>) -> LogOdds {
+    t.map_or_else(LogOdds::octomap_default, |(hit, miss, clamp_min, clamp_max, occupied)| LogOdds {
+        hit,
+        miss,
+        clamp_min,
+        clamp_max,
+        occupied,
+    })
+}
+
+fn unknown_of(occupied: bool) -> Unknown {
+    if occupied { Unknown::Occupied } else { Unknown::Free }
+}
+
+fn lattice_array<'py>(py: Python<'py>, keys: Vec<[i64; 3]>) -> Bound<'py, PyArray2<i64>> {
+    let n = keys.len();
+    Array2::from_shape_vec((n, 3), keys.into_iter().flatten().collect()).expect("n x 3").into_pyarray(py)
+}
+
+#[pyclass(module = "sarpath._core")]
+pub struct SensorMap {
+    pub inner: PlanningMap,
+}
+
+#[pymethods]
+impl SensorMap {
+    /// An empty map at `resolution` and its planning grid over the bounds;
+    /// `log_odds` as OctoMap's getters give them; `unknown_occupied`
+    /// blocks unobserved space.
+    #[new]
+    fn new(
+        bounds_min: [f64; 3],
+        bounds_max: [f64; 3],
+        resolution: f64,
+        radius: f64,
+        log_odds: LogOddsTuple,
+        unknown_occupied: bool,
+    ) -> PyResult<Self> {
+        let bounds = aabb(bounds_min, bounds_max);
+        let inner = PlanningMap::new(bounds, resolution, radius, log_odds_of(Some(log_odds)), unknown_of(unknown_occupied))
+            .map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    /// The map of a `.bt` file (occupied leaves at `clamp_max`, free at
+    /// `clamp_min`; OctoMap's defaults without `log_odds`) and its planning
+    /// grid over the bounds. With `resolution`, a file at another
+    /// resolution is a ValueError.
+    #[staticmethod]
+    #[pyo3(signature = (path, bounds_min, bounds_max, radius, log_odds=None, unknown_occupied=false, resolution=None))]
+    fn from_bt(
+        py: Python<'_>,
+        path: PathBuf,
+        bounds_min: [f64; 3],
+        bounds_max: [f64; 3],
+        radius: f64,
+        log_odds: Option<LogOddsTuple>,
+        unknown_occupied: bool,
+        resolution: Option<f64>,
+    ) -> PyResult<Self> {
+        let bounds = aabb(bounds_min, bounds_max);
+        let inner = py.detach(|| {
+            let m = map::read_bt(&path, log_odds_of(log_odds), resolution).map_err(value_error)?;
+            PlanningMap::from_map(m, bounds, radius, unknown_of(unknown_occupied))
+                .map_err(|e| value_error(format!("{}: {e}", path.display())))
+        })?;
+        Ok(Self { inner })
+    }
+
+    /// Apply one scan exactly as `OcTree.insertPointCloud(points, origin,
+    /// maxrange, discretize=discretize)` does (points and origin are
+    /// rounded to float32 as OctoMap stores them), and update the planning
+    /// grid. A negative `max_range` is no limit.
+    #[pyo3(signature = (points, origin, max_range, discretize=false))]
+    fn insert<'py>(
+        &mut self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<f64>,
+        origin: PyReadonlyArray1<f64>,
+        max_range: f64,
+        discretize: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let pts = points.as_array();
+        if pts.ncols() != 3 {
+            return Err(value_error(format!("points must have shape (N, 3), got {:?}", pts.shape())));
+        }
+        let o = origin.as_array();
+        if o.len() != 3 {
+            return Err(value_error("origin must have 3 coordinates"));
+        }
+        let o = [o[0] as f32, o[1] as f32, o[2] as f32];
+        let p: Vec<[f32; 3]> = pts.rows().into_iter().map(|r| [r[0] as f32, r[1] as f32, r[2] as f32]).collect();
+        let inner = &mut self.inner;
+        let u = py.detach(|| inner.insert(o, &p, max_range, discretize));
+        let d = PyDict::new(py);
+        d.set_item("free_updates", u.free_updates)?;
+        d.set_item("occupied_updates", u.occupied_updates)?;
+        d.set_item("became_occupied", u.became_occupied)?;
+        d.set_item("became_free", u.became_free)?;
+        Ok(d)
+    }
+
+    /// Integer lattice indices (OctoMap key minus 32768) of the occupied map
+    /// cells inside the flight volume's grid, (M, 3) int64, z slowest.
+    fn occupied_lattice<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let inner = &self.inner;
+        lattice_array(py, py.detach(|| inner.occupied_lattice()))
+    }
+
+    /// Every known full-depth cell of the map, inside the flight volume or
+    /// not: lattice indices (N, 3) int64 and log-odds (N,) float32.
+    fn leaves<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<f32>>)> {
+        let m = self.inner.map();
+        let (keys, values) = py
+            .detach(|| m.full_depth_cells())
+            .ok_or_else(|| PyMemoryError::new_err("the map's cells do not fit in memory"))?;
+        Ok((lattice_array(py, keys), values.into_pyarray(py)))
+    }
+
+    /// Write the map as OctoMap's `writeBinary` would (max likelihood, pruned).
+    fn write_bt(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let m = self.inner.map();
+        py.detach(|| map::write_bt(m, &path)).map_err(value_error)
+    }
+
+    /// (hit, miss, clamp_min, clamp_max, occupied) log-odds.
+    #[getter]
+    fn log_odds(&self) -> LogOddsTuple {
+        let l = self.inner.map().log_odds;
+        (l.hit, l.miss, l.clamp_min, l.clamp_max, l.occupied)
+    }
+
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.grid().resolution
+    }
+
+    #[getter]
+    fn origin(&self) -> [f64; 3] {
+        self.inner.grid().origin.to_array()
+    }
+
+    #[getter]
+    fn dims(&self) -> [usize; 3] {
+        self.inner.grid().dims
+    }
+
+    /// The inflated planning occupancy as uint8 `[z, y, x]`.
+    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
+        world::occupancy(py, self.inner.grid())
+    }
+
+    fn points_free<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        world::points_free(py, self.inner.grid(), p)
+    }
+
+    fn segments_free<'py>(
+        &self,
+        py: Python<'py>,
+        a: PyReadonlyArray2<f64>,
+        b: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        world::segments_free(py, self.inner.grid(), a, b)
+    }
+}
+
+/// The occupied cells of a `.bt` file, read without building a map: a dict
+/// with `cells` (lattice indices (N, 3) int64, pruned leaves expanded),
+/// `resolution`, `occupied_leaves`, `leaves` and the extent of all leaves
+/// `metric_min`, `metric_max` (m).
+#[pyfunction]
+pub fn bt_occupied_cells<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let c = py.detach(|| map::file::occupied_cells(&path)).map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("resolution", c.resolution)?;
+    d.set_item("occupied_leaves", c.occupied_leaves)?;
+    d.set_item("leaves", c.leaves)?;
+    d.set_item("metric_min", c.metric_min)?;
+    d.set_item("metric_max", c.metric_max)?;
+    d.set_item("cells", lattice_array(py, c.cells))?;
+    Ok(d)
+}

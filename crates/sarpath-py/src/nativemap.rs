@@ -66,6 +66,7 @@ impl SensorMap {
     /// grid over the bounds. With `resolution`, a file at another
     /// resolution is a ValueError.
     #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (path, bounds_min, bounds_max, radius, log_odds=None, unknown_occupied=false, resolution=None))]
     fn from_bt(
         py: Python<'_>,
@@ -128,6 +129,7 @@ impl SensorMap {
 
     /// Every known full-depth cell of the map, inside the flight volume or
     /// not: lattice indices (N, 3) int64 and log-odds (N,) float32.
+    #[allow(clippy::type_complexity)]
     fn leaves<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<f32>>)> {
         let m = self.inner.map();
         let (keys, values) = py

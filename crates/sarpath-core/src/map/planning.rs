@@ -278,3 +278,128 @@ impl CollisionWorld for PlanningMap {
         self.inflation.grid.segment_free_within(a, b, area)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::key::point_key;
+    use proptest::prelude::*;
+
+    fn map(unknown: Unknown) -> PlanningMap {
+        let b = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(6.0, 6.0, 3.0));
+        PlanningMap::new(b, 0.1, 0.3, LogOdds::octomap_default(), unknown).unwrap()
+    }
+
+    #[test]
+    fn a_wall_scan_marks_the_wall_and_inflates_it() {
+        let mut m = map(Unknown::Free);
+        let origin = [1.0f32, 3.0, 1.5];
+        let points: Vec<[f32; 3]> = (0..50).map(|i| [4.05f32, 2.0 + i as f32 * 0.04, 1.5]).collect();
+        let u = m.insert(origin, &points, 30.0, false);
+        assert!(u.became_occupied > 0 && u.free_updates > 0);
+        let occ = m.occupied_lattice();
+        assert!(occ.iter().all(|k| k[0] == 40));
+        // Inflated by 0.3 m: a point 0.25 m in front of the wall is blocked,
+        // the sensor's own position is free.
+        assert!(!m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+        assert!(m.point_free(Vec3::new(1.0, 3.0, 1.5)));
+        // Beams along the same directions ending beyond the wall clear it.
+        let through: Vec<[f32; 3]> = points
+            .iter()
+            .map(|p| [origin[0] + (p[0] - origin[0]) * 1.4, origin[1] + (p[1] - origin[1]) * 1.4, p[2]])
+            .collect();
+        for _ in 0..10 {
+            m.insert(origin, &through, 30.0, false);
+        }
+        assert!(m.occupied_lattice().iter().all(|k| k[0] == 52));
+        assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+    }
+
+    #[test]
+    fn unknown_space_can_block_the_vehicle_centre() {
+        let mut m = map(Unknown::Occupied);
+        assert!(!m.point_free(Vec3::new(2.0, 3.0, 1.5)));
+        m.insert([1.0, 3.0, 1.5], &[[3.0, 3.0, 1.5]], 30.0, false);
+        assert!(m.point_free(Vec3::new(2.0, 3.0, 1.55)));
+        assert!(!m.point_free(Vec3::new(2.0, 3.5, 1.55)));
+    }
+
+    #[test]
+    fn cells_outside_the_flight_volume_are_mapped_but_not_planned_on() {
+        let mut m = map(Unknown::Free);
+        m.insert([1.0, 3.0, 1.5], &[[9.05, 3.05, 1.55]], -1.0, false);
+        assert!(m.map().is_occupied(point_key([9.05, 3.05, 1.55], 10.0).unwrap()));
+        assert!(m.occupied_lattice().is_empty());
+        assert_eq!(m.grid().occupied_count(), 0);
+    }
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let b = Aabb::new(Vec3::ZERO, Vec3::splat(2.0));
+        let lo = LogOdds::octomap_default();
+        assert!(matches!(PlanningMap::new(b, 0.0, 0.3, lo, Unknown::Free), Err(MapError::BadResolution(_))));
+        assert!(matches!(PlanningMap::new(b, 0.1, -1.0, lo, Unknown::Free), Err(MapError::BadRadius(_))));
+        assert!(matches!(PlanningMap::new(b, 0.01, 1.0, lo, Unknown::Free), Err(MapError::StencilTooLarge { .. })));
+        let far = Aabb::new(Vec3::new(3270.0, 0.0, 0.0), Vec3::new(3280.0, 1.0, 1.0));
+        assert!(matches!(PlanningMap::new(far, 0.1, 0.3, lo, Unknown::Free), Err(MapError::OutsideTree { .. })));
+    }
+
+    #[test]
+    fn a_large_volume_costs_memory_only_where_it_is_observed() {
+        // 160 x 250 x 32 m at 0.2 m: 160 M voxels, 20 MB of grid bits.
+        let b = Aabb::new(Vec3::ZERO, Vec3::new(160.0, 250.0, 32.0));
+        let mut m = PlanningMap::new(b, 0.2, 0.5, LogOdds::octomap_default(), Unknown::Free).unwrap();
+        let points: Vec<[f32; 3]> = (0..1000).map(|i| [20.0 + (i % 40) as f32 * 0.2, 30.0, 1.0 + (i / 40) as f32 * 0.2]).collect();
+        m.insert([24.0, 20.0, 3.0], &points, -1.0, false);
+        assert!(m.inflation.counts.len() < 200, "{} count bricks", m.inflation.counts.len());
+    }
+
+    /// Whether planning voxel `v` is blocked, straight from the rule: an
+    /// occupied cell within `radius + half diagonal` of its centre (or its
+    /// own cell unknown, when unknown blocks).
+    fn blocked_by_rule(m: &PlanningMap, radius: f64, v: [usize; 3], occupied: &[[i64; 3]]) -> bool {
+        let g = m.grid();
+        let reach = radius + g.half_diagonal() + 1e-9;
+        let lattice0 = (g.origin / g.resolution).round();
+        let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
+        let near = occupied.iter().any(|o| {
+            let gap = Vec3::new((o[0] - c[0]) as f64, (o[1] - c[1]) as f64, (o[2] - c[2]) as f64).abs() - Vec3::splat(0.5);
+            gap.max(Vec3::ZERO).length() * g.resolution <= reach
+        });
+        let own = c.map(|a| (a + TREE_MAX_VAL as i64) as u16);
+        near || (m.unknown() == Unknown::Occupied && !m.map().is_known(own))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn the_grid_follows_the_map_through_flips(
+            scans in prop::collection::vec(
+                (prop::array::uniform3(0.5f32..2.5), prop::collection::vec(prop::array::uniform3(-0.5f32..3.5), 1..30)),
+                1..8),
+            radius in 0.0f64..0.35,
+            unknown_blocks in any::<bool>(),
+        ) {
+            let b = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 2.0));
+            let unknown = if unknown_blocks { Unknown::Occupied } else { Unknown::Free };
+            let mut m = PlanningMap::new(b, 0.1, radius, LogOdds::octomap_default(), unknown).unwrap();
+            for (origin, points) in &scans {
+                m.insert(*origin, points, 2.0, false);
+                // Then the same beams cut short, so cells flip back to free.
+                let short: Vec<[f32; 3]> = points.iter().map(|p| [0, 1, 2].map(|a| origin[a] + (p[a] - origin[a]) * 0.5)).collect();
+                m.insert(*origin, &short, 2.0, false);
+            }
+            let occupied: Vec<[i64; 3]> = m.map().leaves().filter(|l| m.map().log_odds.is_occupied(l.value)).map(|l| lattice(l.key)).collect();
+            let [nx, ny, nz] = m.grid().dims;
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        prop_assert_eq!(m.grid().occupied([x, y, z]), blocked_by_rule(&m, radius, [x, y, z], &occupied), "voxel {:?}", [x, y, z]);
+                    }
+                }
+            }
+            let rebuilt = PlanningMap::from_map(m.map().clone(), b, radius, unknown).unwrap();
+            prop_assert_eq!(rebuilt.grid().occupancy_xyz(), m.grid().occupancy_xyz());
+        }
+    }
+}

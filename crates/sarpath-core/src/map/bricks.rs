@@ -1,17 +1,26 @@
 //! Hashed 8 x 8 x 8 bricks of cells: storage that grows with the observed
 //! volume, not with the volume the keys can address.
 //!
-//! A beam crosses a brick in a few consecutive cells, so callers keep the
-//! last brick they used (`Cursor`) and hash once per brick, not per cell.
+//! Bricks are found through chunks of 16^3 brick slots (one hash per chunk,
+//! then an array index), and a walk keeps the last brick and chunk it used
+//! (`Cursor`): a beam crosses a brick in a few cells and a chunk in a
+//! hundred. Inside a brick cells are in Morton order, so the 16 cells of a
+//! cache line are a 4 x 2 x 2 block that a beam crosses in a few steps,
+//! and each octant of a brick is one run of cells.
 
 use hashbrown::HashMap;
 
 use super::key::Key;
 
-/// Cells per brick side (a depth-13 node of OctoMap's tree).
+/// Cells per brick side (a brick is a depth-13 node of OctoMap's tree).
 pub const SIDE: usize = 8;
 pub const SHIFT: u32 = 3;
 pub const CELLS: usize = SIDE * SIDE * SIDE;
+
+/// Brick slots per chunk side.
+const CHUNK_SHIFT: u32 = 4;
+const CHUNK_SLOTS: usize = 1 << (3 * CHUNK_SHIFT);
+const NO_SLOT: u32 = u32::MAX;
 
 /// The brick holding a cell, three 13-bit brick indices in one word.
 #[inline]
@@ -19,10 +28,19 @@ pub fn brick_of(key: Key) -> u64 {
     (key[0] >> SHIFT) as u64 | ((key[1] >> SHIFT) as u64) << 13 | ((key[2] >> SHIFT) as u64) << 26
 }
 
-/// A cell's place inside its brick, x fastest.
+/// Bits 0, 1, 2 of an index spread to bits 0, 3, 6.
+const SPREAD: [u16; 8] = [0, 1, 8, 9, 64, 65, 72, 73];
+
+#[inline]
+const fn compact(v: usize) -> u16 {
+    ((v & 1) | (v >> 2) & 2 | (v >> 4) & 4) as u16
+}
+
+/// A cell's place inside its brick: Morton order, x in the lowest bit
+/// (OctoMap's child index at each level).
 #[inline]
 pub fn cell_of(key: Key) -> usize {
-    (key[0] as usize & 7) | (key[1] as usize & 7) << 3 | (key[2] as usize & 7) << 6
+    (SPREAD[key[0] as usize & 7] | SPREAD[key[1] as usize & 7] << 1 | SPREAD[key[2] as usize & 7] << 2) as usize
 }
 
 /// The first (lowest) key of a brick.
@@ -35,19 +53,31 @@ pub fn brick_origin(brick: u64) -> Key {
 /// The key of cell `cell` in the brick whose first key is `origin`.
 #[inline]
 pub fn cell_key(origin: Key, cell: usize) -> Key {
-    [origin[0] + (cell & 7) as u16, origin[1] + ((cell >> 3) & 7) as u16, origin[2] + (cell >> 6) as u16]
+    [origin[0] + compact(cell), origin[1] + compact(cell >> 1), origin[2] + compact(cell >> 2)]
 }
 
-/// Bricks of type `B` by brick index, in insertion order.
+/// The chunk of a brick and the brick's place in it.
+#[inline]
+fn chunk_of(brick: u64) -> (u64, usize) {
+    let m = (1u64 << 13) - 1;
+    let b = [brick & m, (brick >> 13) & m, brick >> 26];
+    let low = (1u64 << CHUNK_SHIFT) - 1;
+    let chunk = (b[0] >> CHUNK_SHIFT) | (b[1] >> CHUNK_SHIFT) << 16 | (b[2] >> CHUNK_SHIFT) << 32;
+    let within = (b[0] & low) | (b[1] & low) << CHUNK_SHIFT | (b[2] & low) << (2 * CHUNK_SHIFT);
+    (chunk, within as usize)
+}
+
+/// Bricks of type `B` by brick index, in insertion order; slots are stable.
 #[derive(Clone, Debug)]
 pub struct BrickTable<B> {
-    slots: HashMap<u64, u32>,
+    chunks: HashMap<u64, u32>,
+    directory: Vec<Box<[u32; CHUNK_SLOTS]>>,
     bricks: Vec<(u64, B)>,
 }
 
 impl<B> Default for BrickTable<B> {
     fn default() -> Self {
-        Self { slots: HashMap::new(), bricks: Vec::new() }
+        Self { chunks: HashMap::new(), directory: Vec::new(), bricks: Vec::new() }
     }
 }
 
@@ -58,17 +88,29 @@ impl<B> BrickTable<B> {
 
     #[inline]
     pub fn slot(&self, brick: u64) -> Option<u32> {
-        self.slots.get(&brick).copied()
+        let (chunk, within) = chunk_of(brick);
+        let dir = *self.chunks.get(&chunk)?;
+        let slot = self.directory[dir as usize][within];
+        (slot != NO_SLOT).then_some(slot)
     }
 
-    /// The brick's slot, made with `make` when it is missing.
-    #[inline]
-    pub fn slot_or_insert_with(&mut self, brick: u64, make: impl FnOnce() -> B) -> u32 {
-        let bricks = &mut self.bricks;
-        *self.slots.entry(brick).or_insert_with(|| {
-            bricks.push((brick, make()));
-            (bricks.len() - 1) as u32
+    fn chunk_or_insert(&mut self, chunk: u64) -> u32 {
+        let directory = &mut self.directory;
+        *self.chunks.entry(chunk).or_insert_with(|| {
+            directory.push(Box::new([NO_SLOT; CHUNK_SLOTS]));
+            (directory.len() - 1) as u32
         })
+    }
+
+    /// The slot of `brick` in chunk `dir`, made with `make` when missing.
+    #[inline]
+    fn slot_in(&mut self, dir: u32, brick: u64, within: usize, make: impl FnOnce() -> B) -> u32 {
+        let slot = &mut self.directory[dir as usize][within];
+        if *slot == NO_SLOT {
+            *slot = self.bricks.len() as u32;
+            self.bricks.push((brick, make()));
+        }
+        *slot
     }
 
     #[inline]
@@ -84,40 +126,86 @@ impl<B> BrickTable<B> {
     /// Room for `n` more bricks; false (instead of an allocation abort)
     /// when the allocator refuses.
     pub fn try_reserve(&mut self, n: usize) -> bool {
-        self.bricks.try_reserve_exact(n).is_ok() && self.slots.try_reserve(n).is_ok()
+        self.bricks.try_reserve_exact(n).is_ok()
     }
 
     /// `(brick index, brick)` pairs, in insertion order.
     pub fn iter(&self) -> impl Iterator<Item = (u64, &B)> {
         self.bricks.iter().map(|(k, b)| (*k, b))
     }
-
-    pub fn iter_mut(&mut self) -> impl Iterator<Item = (u64, &mut B)> {
-        self.bricks.iter_mut().map(|(k, b)| (*k, b))
-    }
 }
 
-/// The last brick a walk used, to skip the hash for the next cells.
+/// The last brick and chunk a walk used, to skip the lookups for the next
+/// cells. Valid for one table (slots never move).
 #[derive(Clone, Copy, Debug)]
 pub struct Cursor {
     brick: u64,
     slot: u32,
+    chunk: u64,
+    dir: u32,
 }
 
 impl Default for Cursor {
     fn default() -> Self {
-        // No brick index has bit 39 set.
-        Self { brick: u64::MAX, slot: 0 }
+        // No brick index has bit 39 set, no chunk index bit 63.
+        Self { brick: u64::MAX, slot: 0, chunk: u64::MAX, dir: 0 }
     }
 }
 
 impl Cursor {
-    #[inline]
-    pub fn slot_or_insert_with<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> u32 {
-        if brick != self.brick {
-            self.slot = table.slot_or_insert_with(brick, make);
-            self.brick = brick;
+    /// The slot of `brick`, made with `make` when missing, and whether the
+    /// cursor moved to another brick.
+    #[inline(always)]
+    pub fn slot_or_insert_with<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> (u32, bool) {
+        if brick == self.brick {
+            return (self.slot, false);
         }
-        self.slot
+        self.move_to(table, brick, make)
+    }
+
+    #[inline(never)]
+    fn move_to<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> (u32, bool) {
+        let (chunk, within) = chunk_of(brick);
+        if chunk != self.chunk {
+            self.dir = table.chunk_or_insert(chunk);
+            self.chunk = chunk;
+        }
+        self.slot = table.slot_in(self.dir, brick, within, make);
+        self.brick = brick;
+        (self.slot, true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_and_bricks_invert() {
+        for cell in 0..CELLS {
+            let k = cell_key([800, 1600, 65528], cell);
+            assert_eq!(cell_of(k), cell);
+            assert_eq!(brick_origin(brick_of(k)), [800, 1600, 65528]);
+        }
+        // An octant of the brick is one run of 64 cells.
+        assert_eq!(cell_of([4, 0, 0]), 64);
+        assert_eq!(cell_of([0, 4, 0]), 128);
+        assert_eq!(cell_of([7, 7, 7]), 511);
+    }
+
+    #[test]
+    fn slots_are_found_again_through_cursor_and_table() {
+        let mut t = BrickTable::default();
+        let mut c = Cursor::default();
+        let bricks: Vec<u64> = [[0u16, 0, 0], [8, 0, 0], [65528, 65528, 65528], [128, 0, 0], [0, 8, 0]].map(brick_of).to_vec();
+        for (i, &b) in bricks.iter().enumerate() {
+            assert_eq!(c.slot_or_insert_with(&mut t, b, || i), (i as u32, true));
+        }
+        assert_eq!(c.slot_or_insert_with(&mut t, bricks[4], || 99), (4, false));
+        for (i, &b) in bricks.iter().enumerate() {
+            assert_eq!(t.slot(b), Some(i as u32));
+            assert_eq!(*t.get(i as u32), i);
+        }
+        assert_eq!(t.slot(brick_of([16, 0, 0])), None);
     }
 }

@@ -396,29 +396,20 @@ impl<'a> Tree<'a> {
             if depth + 1 < BRICK_DEPTH {
                 self.node(depth + 1, start + c as u64 * span, bounds[c], bounds[c + 1]);
             } else if let Part::Cells(values) = self.items[bounds[c]].part {
-                self.cells(values, [0; 3], bricks::SIDE);
+                self.cells(values);
             }
         }
     }
 
-    /// Writes the inner node of side `side` cells at `origin` in a brick.
-    fn cells(&mut self, values: &[f32; CELLS], origin: [usize; 3], side: usize) {
-        let half = side / 2;
+    /// Writes the inner node of `cells.len()` cells in a brick (an octant
+    /// is a run of cells in Morton order).
+    fn cells(&mut self, cells: &[f32]) {
         let lo = self.log_odds;
-        let child_origin = |c: usize| [origin[0] + (c & 1) * half, origin[1] + ((c >> 1) & 1) * half, origin[2] + (c >> 2) * half];
+        let n = cells.len() / 8;
         let codes: [u8; 8] = std::array::from_fn(|c| {
-            let o = child_origin(c);
-            let (mut known, mut occupied) = (0, 0);
-            for z in 0..half {
-                for y in 0..half {
-                    for x in 0..half {
-                        let v = values[(o[0] + x) | (o[1] + y) << 3 | (o[2] + z) << 6];
-                        known += !v.is_nan() as usize;
-                        occupied += lo.is_occupied(v) as usize;
-                    }
-                }
-            }
-            let n = half * half * half;
+            let octant = &cells[c * n..(c + 1) * n];
+            let known = octant.iter().filter(|v| !v.is_nan()).count();
+            let occupied = octant.iter().filter(|&&v| lo.is_occupied(v)).count();
             match (known, occupied) {
                 (0, _) => UNKNOWN,
                 (k, 0) if k == n => FREE,
@@ -428,7 +419,7 @@ impl<'a> Tree<'a> {
         });
         self.emit(&codes);
         for c in (0..8).filter(|&c| codes[c] == INNER) {
-            self.cells(values, child_origin(c), half);
+            self.cells(&cells[c * n..(c + 1) * n]);
         }
     }
 

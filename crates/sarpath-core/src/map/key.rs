@@ -61,20 +61,15 @@ pub fn cut_at_range(origin: [f32; 3], p: [f32; 3], max_range: f64) -> [f32; 3] {
     [origin[0] + diff[0] / len * m, origin[1] + diff[1] / len * m, origin[2] + diff[2] / len * m]
 }
 
-/// OctoMap's `computeRayKeys`: calls `visit` with each cell a beam from
+/// OctoMap's `computeRayKeys` as an iterator: the cells a beam from
 /// `origin` to `end` crosses, from the origin's cell on, without the end's
-/// own cell. False (and no cell visited) when either end is outside the
-/// tree: OctoMap then skips the beam.
+/// own cell. `None` when either end is outside the tree: OctoMap then skips
+/// the beam.
 #[inline]
-pub fn walk_ray(origin: [f32; 3], end: [f32; 3], resolution: f64, mut visit: impl FnMut(Key)) -> bool {
+pub fn ray_cells(origin: [f32; 3], end: [f32; 3], resolution: f64) -> Option<RayCells> {
     let rf = 1.0 / resolution;
-    let (Some(key_origin), Some(key_end)) = (point_key(origin, rf), point_key(end, rf)) else {
-        return false;
-    };
-    if key_origin == key_end {
-        return true;
-    }
-    visit(key_origin);
+    let key_origin = point_key(origin, rf)?;
+    let key_end = point_key(end, rf)?;
     let mut direction = sub(end, origin);
     let length = norm(direction) as f32;
     for d in &mut direction {
@@ -98,31 +93,88 @@ pub fn walk_ray(origin: [f32; 3], end: [f32; 3], resolution: f64, mut visit: imp
             t_delta[i] = resolution / (direction[i] as f64).abs();
         }
     }
-    let end = key_end.map(|k| k as i32);
-    let mut key = key_origin.map(|k| k as i32);
-    loop {
-        let dim = if t_max[0] < t_max[1] {
-            if t_max[0] < t_max[2] { 0 } else { 2 }
-        } else if t_max[1] < t_max[2] {
-            1
+    let [x, y, z] = key_origin.map(|k| k as i32);
+    let [ex, ey, ez] = key_end.map(|k| k as i32);
+    let [tx, ty, tz] = t_max;
+    let [sx, sy, sz] = step;
+    let [dx, dy, dz] = t_delta;
+    // A non-finite or zero length (not possible between two cells in the
+    // tree) would give NaN borders: no walk, where OctoMap would loop.
+    let state = if key_origin == key_end || !(length > 0.0 && length.is_finite()) {
+        RayState::Done
+    } else {
+        RayState::AtOrigin
+    };
+    Some(RayCells { x, y, z, ex, ey, ez, tx, ty, tz, sx, sy, sz, dx, dy, dz, length: length as f64, state })
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RayState {
+    AtOrigin,
+    Walking,
+    Done,
+}
+
+/// The walk of `ray_cells`, one scalar per axis: an array indexed by the
+/// stepped axis would live in memory and stall every step on store
+/// forwarding.
+#[derive(Clone, Debug)]
+pub struct RayCells {
+    x: i32,
+    y: i32,
+    z: i32,
+    ex: i32,
+    ey: i32,
+    ez: i32,
+    tx: f64,
+    ty: f64,
+    tz: f64,
+    sx: i32,
+    sy: i32,
+    sz: i32,
+    dx: f64,
+    dy: f64,
+    dz: f64,
+    length: f64,
+    state: RayState,
+}
+
+impl Iterator for RayCells {
+    type Item = Key;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Key> {
+        match self.state {
+            RayState::Walking => {}
+            RayState::AtOrigin => {
+                self.state = RayState::Walking;
+                return Some([self.x as u16, self.y as u16, self.z as u16]);
+            }
+            RayState::Done => return None,
+        }
+        // OctoMap's choice of axis, ties included. (Branch-free selects make
+        // each step wait on the last one's comparisons: slower, although
+        // the order of axes is mispredicted every few steps.)
+        if self.tx < self.ty && self.tx < self.tz {
+            self.x += self.sx;
+            self.tx += self.dx;
+        } else if !(self.tx < self.ty) && self.ty < self.tz {
+            self.y += self.sy;
+            self.ty += self.dy;
         } else {
-            2
-        };
-        key[dim] += step[dim];
-        t_max[dim] += t_delta[dim];
-        if key == end {
-            return true;
+            self.z += self.sz;
+            self.tz += self.dz;
         }
-        // Rounding can carry the walk past the end's key: stop at the
-        // length. The `!(<=)` also ends a walk whose direction rounded to
-        // NaN, and the range test one that would leave the tree (OctoMap
-        // asserts there).
-        if !(t_max[0].min(t_max[1]).min(t_max[2]) <= length as f64)
-            || !(0..2 * TREE_MAX_VAL).contains(&key[dim])
-        {
-            return true;
+        // Stop at the end's cell, or at the length when rounding carried
+        // the walk past it (all three borders beyond it: their minimum is),
+        // or where the walk would leave the tree (OctoMap asserts it does not).
+        let at_end = ((self.x ^ self.ex) | (self.y ^ self.ey) | (self.z ^ self.ez)) == 0;
+        let past = (self.tx > self.length) & (self.ty > self.length) & (self.tz > self.length);
+        if at_end | past | ((self.x | self.y | self.z) as u32 >= 2 * TREE_MAX_VAL as u32) {
+            self.state = RayState::Done;
+            return None;
         }
-        visit(key.map(|k| k as u16));
+        Some([self.x as u16, self.y as u16, self.z as u16])
     }
 }
 
@@ -131,8 +183,7 @@ mod tests {
     use super::*;
 
     fn ray(origin: [f32; 3], end: [f32; 3], res: f64) -> Option<Vec<Key>> {
-        let mut out = Vec::new();
-        walk_ray(origin, end, res, |k| out.push(k)).then_some(out)
+        ray_cells(origin, end, res).map(|r| r.collect())
     }
 
     #[test]

@@ -9,7 +9,7 @@
 use hashbrown::{HashMap, HashSet};
 
 use super::bricks::{self, brick_of, cell_of, BrickTable, Cursor, CELLS};
-use super::key::{self, cut_at_range, norm, point_key, sub, walk_ray, Key, TREE_DEPTH};
+use super::key::{self, cut_at_range, norm, point_key, ray_cells, sub, Key, TREE_DEPTH};
 use super::MapError;
 
 /// Log-odds constants, as OctoMap's getters report them.
@@ -88,25 +88,22 @@ impl Leaf {
 }
 
 #[derive(Clone, Debug)]
+#[repr(C, align(64))]
 struct CellBrick {
-    values: [f32; CELLS],
-    /// Cells the current scan has updated (`stamp` = that scan).
+    /// Cells the current scan has updated: one cache line, hot while a
+    /// beam crosses the brick.
     updated: [u64; CELLS / 64],
-    stamp: u32,
+    values: [f32; CELLS],
 }
 
 impl CellBrick {
     fn filled(value: f32) -> Self {
-        Self { values: [value; CELLS], updated: [0; CELLS / 64], stamp: 0 }
+        Self { updated: [0; CELLS / 64], values: [value; CELLS] }
     }
 
-    /// Marks the cell as updated by scan `scan`; false if it already was.
+    /// Marks the cell as updated by this scan; false if it already was.
     #[inline]
-    fn first_update(&mut self, cell: usize, scan: u32) -> bool {
-        if self.stamp != scan {
-            self.stamp = scan;
-            self.updated = [0; CELLS / 64];
-        }
+    fn first_update(&mut self, cell: usize) -> bool {
         let (word, bit) = (cell / 64, 1u64 << (cell % 64));
         let first = self.updated[word] & bit == 0;
         self.updated[word] |= bit;
@@ -192,7 +189,8 @@ pub struct OccupancyMap {
     pub log_odds: LogOdds,
     bricks: BrickTable<CellBrick>,
     coarse: CoarseLeaves,
-    scan: u32,
+    /// Bricks the current scan has updated, to clear their marks after it.
+    touched: Vec<u32>,
     /// Beam ends of the current scan (scratch kept between scans).
     ends: Vec<[f32; 3]>,
 }
@@ -202,7 +200,7 @@ impl OccupancyMap {
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(MapError::BadResolution(resolution));
         }
-        Ok(Self { resolution, log_odds, bricks: BrickTable::default(), coarse: CoarseLeaves::default(), scan: 0, ends: Vec::new() })
+        Ok(Self { resolution, log_odds, bricks: BrickTable::default(), coarse: CoarseLeaves::default(), touched: Vec::new(), ends: Vec::new() })
     }
 
     pub fn resolution(&self) -> f64 {
@@ -281,7 +279,7 @@ impl OccupancyMap {
             self.coarse.levels[leaf.depth as usize].insert(node_of(leaf.key, leaf.depth), leaf.value);
             return;
         }
-        let slot = cursor.slot_or_insert_with(&mut self.bricks, brick_of(leaf.key), || CellBrick::filled(f32::NAN));
+        let (slot, _) = cursor.slot_or_insert_with(&mut self.bricks, brick_of(leaf.key), || CellBrick::filled(f32::NAN));
         let values = &mut self.bricks.get_mut(slot).values;
         let side = leaf.side() as u16;
         for z in 0..side {
@@ -293,25 +291,22 @@ impl OccupancyMap {
         }
     }
 
-    /// The brick of `key`, made (unknown, or split off a coarse leaf) when missing.
-    #[inline]
-    fn brick_slot(&mut self, key: Key, cursor: &mut Cursor) -> u32 {
-        let coarse = &mut self.coarse;
-        cursor.slot_or_insert_with(&mut self.bricks, brick_of(key), || {
-            CellBrick::filled(if coarse.is_empty() { f32::NAN } else { coarse.split_to_brick(key).unwrap_or(f32::NAN) })
-        })
-    }
-
-    /// One cell's update of scan `self.scan`, unless the scan updated it
+    /// One cell's update of the current scan, unless the scan updated it
     /// already. Returns whether it was applied.
-    #[inline]
+    #[inline(always)]
     fn update_cell(&mut self, key: Key, delta: f32, cursor: &mut Cursor, track_known: bool, changes: &mut Vec<CellChange>) -> bool {
-        let slot = self.brick_slot(key, cursor);
-        let scan = self.scan;
+        let coarse = &mut self.coarse;
+        let (slot, moved) = cursor.slot_or_insert_with(&mut self.bricks, brick_of(key), || {
+            // A brick first reached: unknown, or split off a coarse leaf.
+            CellBrick::filled(if coarse.is_empty() { f32::NAN } else { coarse.split_to_brick(key).unwrap_or(f32::NAN) })
+        });
         let lo = self.log_odds;
         let brick = self.bricks.get_mut(slot);
+        if moved && brick.updated.iter().fold(0, |a, w| a | w) == 0 {
+            self.touched.push(slot);
+        }
         let cell = cell_of(key);
-        if !brick.first_update(cell, scan) {
+        if !brick.first_update(cell) {
             return false;
         }
         let before = brick.values[cell];
@@ -339,7 +334,6 @@ impl OccupancyMap {
         changes: &mut Vec<CellChange>,
     ) -> ScanUpdate {
         changes.clear();
-        self.next_scan();
         let rf = 1.0 / self.resolution;
         let mut ends = std::mem::take(&mut self.ends);
         ends.clear();
@@ -371,11 +365,14 @@ impl OccupancyMap {
         }
         let resolution = self.resolution;
         for &end in &ends {
-            walk_ray(origin, end, resolution, |k| {
+            for k in ray_cells(origin, end, resolution).into_iter().flatten() {
                 out.free_updates += self.update_cell(k, miss, &mut cursor, track_known, changes) as usize;
-            });
+            }
         }
         self.ends = ends;
+        for slot in self.touched.drain(..) {
+            self.bricks.get_mut(slot).updated = [0; CELLS / 64];
+        }
         for c in changes.iter().filter(|c| c.was_occupied != c.occupied) {
             if c.occupied {
                 out.became_occupied += 1;
@@ -386,15 +383,6 @@ impl OccupancyMap {
         out
     }
 
-    fn next_scan(&mut self) {
-        if self.scan == u32::MAX {
-            for (_, b) in self.bricks.iter_mut() {
-                b.stamp = 0;
-            }
-            self.scan = 0;
-        }
-        self.scan += 1;
-    }
 }
 
 #[cfg(test)]
@@ -416,17 +404,11 @@ pub(crate) mod tests {
     ) {
         let (mut free, mut occupied) = (BTreeSet::new(), BTreeSet::new());
         for &p in points {
-            if max_range < 0.0 || norm(sub(p, origin)) <= max_range {
-                walk_ray(origin, p, res, |k| {
-                    free.insert(k);
-                });
-                if let Some(k) = point_key(p, 1.0 / res) {
-                    occupied.insert(k);
-                }
-            } else {
-                walk_ray(origin, cut_at_range(origin, p, max_range), res, |k| {
-                    free.insert(k);
-                });
+            let within = max_range < 0.0 || norm(sub(p, origin)) <= max_range;
+            let end = if within { p } else { cut_at_range(origin, p, max_range) };
+            free.extend(ray_cells(origin, end, res).into_iter().flatten());
+            if let Some(k) = point_key(p, 1.0 / res).filter(|_| within) {
+                occupied.insert(k);
             }
         }
         for k in free.difference(&occupied) {

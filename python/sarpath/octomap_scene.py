@@ -1,8 +1,8 @@
 """Real maps as scene obstacles: the occupied leaves of an OctoMap file.
 
 A scene with ``map: {octomap: data:octomap/geb079.bt}`` takes obstacles
-from the map, read with the OctoMap library itself (``octomap-python``,
-import name ``octomap``). Every occupied leaf is a cube of its own size
+from the map (a ``.bt`` or ``.ot`` file, read natively:
+``_core.bt_occupied_cells``). Every occupied leaf is a cube of its own size
 (leaves of a pruned tree can be 2, 4, ... voxels wide); the cubes are split
 into unit cells of the map's resolution and merged again into disjoint
 axis-aligned boxes covering exactly the same cells (``_core.merge_voxel_cells``),
@@ -50,41 +50,12 @@ class OctomapBoxes:
         return (self.maxs - self.mins) / 2
 
 
-def _occupied_cells(tree, res: float) -> tuple[np.ndarray, int]:
-    """Integer cells (N,3) of the occupied leaves, each leaf expanded to its
-    size, and the number of occupied leaves."""
-    centres, sizes = [], []
-    for leaf in tree.begin_leafs():
-        if tree.isNodeOccupied(leaf):
-            centres.append(leaf.getCoordinate())
-            sizes.append(leaf.getSize())
-    if not centres:
-        return np.zeros((0, 3), dtype=np.int64), 0
-    c = np.asarray(centres, dtype=np.float64)
-    k = np.rint(np.asarray(sizes, dtype=np.float64) / res).astype(np.int64)  # leaf width in cells
-    lo = np.rint(c / res - k[:, None] / 2).astype(np.int64)  # leaves are aligned to the cell lattice
-    cells = [lo[k == 1]]
-    for w in np.unique(k[k > 1]):
-        g = np.stack(np.meshgrid(np.arange(w), np.arange(w), np.arange(w), indexing="ij"), -1).reshape(-1, 3)
-        cells.append((lo[k == w][:, None, :] + g[None, :, :]).reshape(-1, 3))
-    return np.ascontiguousarray(np.concatenate(cells)), len(centres)
-
-
 @functools.lru_cache(maxsize=8)
 def _load_cached(path: str, mtime_ns: int, size: int) -> OctomapBoxes:
-    import octomap  # the octomap-python binding of the OctoMap library
-
     t0 = time.perf_counter()
-    tree = octomap.OcTree(0.1)
-    if path.endswith(".bt"):
-        ok = tree.readBinary(path.encode())
-    else:
-        tree = octomap.OcTree(path.encode())
-        ok = tree.size() > 0
-    if not ok:
-        raise ValueError(f"could not read OctoMap file {path}")
-    res = float(tree.getResolution())
-    cells, n_leaves = _occupied_cells(tree, res)
+    tree = _core.bt_occupied_cells(path)  # ValueError naming the file when it is not a readable tree
+    res = float(tree["resolution"])
+    cells = tree["cells"]
     lo, hi = _core.merge_voxel_cells(cells)
     mins = np.ascontiguousarray(lo * res, dtype=np.float64)
     maxs = np.ascontiguousarray(hi * res, dtype=np.float64)
@@ -95,9 +66,9 @@ def _load_cached(path: str, mtime_ns: int, size: int) -> OctomapBoxes:
         resolution=res,
         mins=mins,
         maxs=maxs,
-        occupied_leaves=n_leaves,
-        metric_min=tuple(float(v) for v in tree.getMetricMin()),
-        metric_max=tuple(float(v) for v in tree.getMetricMax()),
+        occupied_leaves=int(tree["occupied_leaves"]),
+        metric_min=tuple(float(v) for v in tree["metric_min"]),
+        metric_max=tuple(float(v) for v in tree["metric_max"]),
         load_s=time.perf_counter() - t0,
     )
 

@@ -80,7 +80,7 @@ impl SensorMap {
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
         let inner = py.detach(|| {
-            let m = map::read_bt(&path, log_odds_of(log_odds), resolution).map_err(value_error)?;
+            let m = map::read_tree(&path, log_odds_of(log_odds), resolution).map_err(value_error)?;
             PlanningMap::from_map(m, bounds, radius, unknown_of(unknown_occupied))
                 .map_err(|e| value_error(format!("{}: {e}", path.display())))
         })?;

@@ -1,12 +1,16 @@
-//! OctoMap's binary tree file (`.bt`), read and written.
+//! OctoMap's tree files: `.bt` read and written, `.ot` read.
 //!
-//! Layout (`AbstractOccupancyOcTree::writeBinary`): a text header (first
-//! line `# Octomap OcTree binary file`, then `id`, `size` = node count,
-//! `res`, `data`), then the tree depth first: per inner node two bytes, two
-//! bits per child (child `i` at bits `2 (i % 4)` of byte `i / 4`, as
-//! numbers): 1 free leaf, 2 occupied leaf, 3 inner node, 0 unknown; the
-//! children's own bytes follow in child order. A written tree is made
-//! max-likelihood and pruned first, so leaves can be coarser than a cell.
+//! Both start with a text header (first line `# Octomap OcTree binary
+//! file` or `# Octomap OcTree file`, then `id`, `size` = node count, `res`,
+//! `data`) and hold the tree depth first. A `.bt` node
+//! (`AbstractOccupancyOcTree::writeBinary`) is two bytes, two bits per
+//! child (child `i` at bits `2 (i % 4)` of byte `i / 4`, as numbers): 1
+//! free leaf, 2 occupied leaf, 3 inner node, 0 unknown; the children's own
+//! bytes follow in child order. A written tree is made max-likelihood and
+//! pruned first, so leaves can be coarser than a cell. A `.ot` node
+//! (`OcTreeBaseImpl::writeData`) is its float log-odds (and, in a
+//! ColorOcTree, three colour bytes), then one byte with a bit per existing
+//! child, then the children.
 //!
 //! Every bad file is an error naming it and the problem; nothing the file
 //! says is allocated before the structure it describes has been read.
@@ -19,6 +23,12 @@ use super::key::{Key, TREE_DEPTH};
 use super::occupancy::{Leaf, LogOdds, OccupancyMap, BRICK_DEPTH};
 
 const BINARY_HEADER: &str = "# Octomap OcTree binary file";
+/// A child's two-bit code in the binary format.
+const UNKNOWN: u8 = 0b00;
+const FREE: u8 = 0b01;
+const OCCUPIED: u8 = 0b10;
+const INNER: u8 = 0b11;
+const FULL_HEADER: &str = "# Octomap OcTree file";
 
 /// What is wrong with a map file.
 #[derive(Debug, thiserror::Error)]
@@ -27,8 +37,8 @@ pub enum Problem {
     Io(#[from] std::io::Error),
     #[error("the file is empty")]
     Empty,
-    #[error("not an OctoMap binary tree: the first line is not `{BINARY_HEADER}`")]
-    NotBinaryTree,
+    #[error("not an OctoMap tree: the first line is neither `{BINARY_HEADER}` nor `{FULL_HEADER}`")]
+    NotATree,
     #[error("bad header: {0}")]
     Header(String),
     #[error("tree type `{0}` is not an occupancy octree (OcTree or ColorOcTree)")]
@@ -37,6 +47,8 @@ pub enum Problem {
     Truncated { data_bytes: usize },
     #[error("a node at depth {TREE_DEPTH} has children: the tree is deeper than OctoMap's {TREE_DEPTH} levels")]
     TooDeep,
+    #[error("a leaf's log-odds is {0}")]
+    BadValue(f32),
     #[error("the header says {header} nodes, the data holds {read}")]
     SizeMismatch { header: u64, read: u64 },
     #[error("resolution {file} m, expected {expected} m")]
@@ -52,9 +64,19 @@ pub struct MapFileError {
     pub problem: Problem,
 }
 
+/// How a file stores its nodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.bt`: occupancy bits only.
+    Binary,
+    /// `.ot`: every node's log-odds, and `extra` bytes (colour) per node.
+    Full { extra: usize },
+}
+
 /// The header of a tree file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Header {
+    pub format: Format,
     pub id: String,
     pub nodes: u64,
     pub resolution: f64,
@@ -68,9 +90,14 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, usize), Problem> {
         return Err(Problem::Empty);
     }
     let first_end = bytes.iter().position(|&b| b == b'\n').unwrap_or(bytes.len());
-    if !bytes[..first_end].starts_with(BINARY_HEADER.as_bytes()) {
-        return Err(Problem::NotBinaryTree);
-    }
+    let first = &bytes[..first_end];
+    let binary = if first.starts_with(BINARY_HEADER.as_bytes()) {
+        true
+    } else if first.starts_with(FULL_HEADER.as_bytes()) {
+        false
+    } else {
+        return Err(Problem::NotATree);
+    };
     let mut pos = (first_end + 1).min(bytes.len());
     let token = |pos: &mut usize| -> Option<&[u8]> {
         while *pos < bytes.len() && bytes[*pos].is_ascii_whitespace() {
@@ -117,94 +144,166 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, usize), Problem> {
     }
     // OctoMap's deprecated id of an OcTree.
     let id = if id == "1" { "OcTree".to_string() } else { id };
-    if id != "OcTree" && id != "ColorOcTree" {
-        return Err(Problem::TreeType(id));
-    }
-    Ok((Header { id, nodes, resolution }, pos))
+    let format = match (binary, id.as_str()) {
+        (true, "OcTree" | "ColorOcTree") => Format::Binary,
+        (false, "OcTree") => Format::Full { extra: 0 },
+        (false, "ColorOcTree") => Format::Full { extra: 3 },
+        _ => return Err(Problem::TreeType(id)),
+    };
+    Ok((Header { format, id, nodes, resolution }, pos))
 }
 
-/// A walk of the binary tree data, calling `visit(key, depth, occupied)`
-/// for each leaf (`key` its lowest cell).
-struct BinaryTree<'a> {
+/// A leaf as a file stores it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stored {
+    Free,
+    Occupied,
+    LogOdds(f32),
+}
+
+impl Stored {
+    /// As OctoMap reads it: binary leaves at the clamping bounds.
+    fn value(self, lo: &LogOdds) -> f32 {
+        match self {
+            Stored::Free => lo.clamp_min,
+            Stored::Occupied => lo.clamp_max,
+            Stored::LogOdds(v) => v,
+        }
+    }
+}
+
+/// A walk of a file's tree data, calling `visit(key, depth, leaf)` for
+/// each leaf (`key` its lowest cell).
+struct TreeWalk<'a> {
     data: &'a [u8],
+    format: Format,
     pos: usize,
     nodes: u64,
     /// Inner nodes at brick depth: the bricks the tree needs.
     brick_nodes: u64,
 }
 
-impl<'a> BinaryTree<'a> {
-    fn walk(data: &'a [u8], visit: &mut impl FnMut(Key, u32, bool)) -> Result<Self, Problem> {
-        let mut tree = Self { data, pos: 0, nodes: 1, brick_nodes: 0 };
-        if !tree.node([0; 3], 0, visit)? {
-            // OctoMap leaves a childless root at its initial value,
-            // `clamping_thres_max`: the whole tree is one occupied leaf.
-            visit([0; 3], 0, true);
+type Visit<'v> = &'v mut dyn FnMut(Key, u32, Stored);
+
+impl<'a> TreeWalk<'a> {
+    fn walk(data: &'a [u8], format: Format, visit: Visit) -> Result<Self, Problem> {
+        let mut tree = Self { data, format, pos: 0, nodes: 1, brick_nodes: 0 };
+        match format {
+            Format::Binary => {
+                if !tree.binary_node([0; 3], 0, visit)? {
+                    // OctoMap leaves a childless root at its initial value,
+                    // `clamping_thres_max`: the whole tree is one occupied leaf.
+                    visit([0; 3], 0, Stored::Occupied);
+                }
+            }
+            Format::Full { .. } => tree.full_node([0; 3], 0, visit)?,
         }
         Ok(tree)
     }
 
-    /// Reads the node at `depth` whose lowest cell is `key`; false when it
-    /// has no children.
-    fn node(&mut self, key: Key, depth: u32, visit: &mut impl FnMut(Key, u32, bool)) -> Result<bool, Problem> {
-        if self.pos + 2 > self.data.len() {
-            return Err(Problem::Truncated { data_bytes: self.data.len() });
-        }
-        let (low, high) = (self.data[self.pos], self.data[self.pos + 1]);
-        self.pos += 2;
-        let child_depth = depth + 1;
-        let half = 1u16 << (TREE_DEPTH - child_depth);
-        let child_key = |i: usize| [key[0] + (i & 1) as u16 * half, key[1] + ((i >> 1) & 1) as u16 * half, key[2] + (i >> 2) as u16 * half];
-        let codes: [u8; 8] = std::array::from_fn(|i| ((if i < 4 { low } else { high }) >> (2 * (i % 4))) & 3);
+    fn take(&mut self, n: usize) -> Result<&'a [u8], Problem> {
+        let bytes = self.data.get(self.pos..self.pos + n).ok_or(Problem::Truncated { data_bytes: self.data.len() })?;
+        self.pos += n;
+        Ok(bytes)
+    }
+
+    /// The lowest cell of child `i` of the node at `depth` from `key`.
+    fn child_key(key: Key, depth: u32, i: usize) -> Key {
+        let half = 1u16 << (TREE_DEPTH - depth - 1);
+        [key[0] + (i & 1) as u16 * half, key[1] + ((i >> 1) & 1) as u16 * half, key[2] + (i >> 2) as u16 * half]
+    }
+
+    /// Reads the `.bt` node at `depth` whose lowest cell is `key`; false
+    /// when it has no children.
+    fn binary_node(&mut self, key: Key, depth: u32, visit: Visit) -> Result<bool, Problem> {
+        let b = self.take(2)?;
+        let codes: [u8; 8] = std::array::from_fn(|i| (b[i / 4] >> (2 * (i % 4))) & 3);
         for (i, &code) in codes.iter().enumerate() {
             match code {
-                0b01 => visit(child_key(i), child_depth, false),
-                0b10 => visit(child_key(i), child_depth, true),
-                0b11 if child_depth == TREE_DEPTH => return Err(Problem::TooDeep),
+                FREE => visit(Self::child_key(key, depth, i), depth + 1, Stored::Free),
+                OCCUPIED => visit(Self::child_key(key, depth, i), depth + 1, Stored::Occupied),
+                INNER if depth + 1 == TREE_DEPTH => return Err(Problem::TooDeep),
                 _ => {}
             }
-            self.nodes += (code != 0) as u64;
+            self.nodes += (code != UNKNOWN) as u64;
         }
-        for (i, _) in codes.iter().enumerate().filter(|(_, &c)| c == 0b11) {
-            self.brick_nodes += (child_depth == BRICK_DEPTH) as u64;
-            if !self.node(child_key(i), child_depth, visit)? {
+        for i in (0..8).filter(|&i| codes[i] == INNER) {
+            self.brick_nodes += (depth + 1 == BRICK_DEPTH) as u64;
+            if !self.binary_node(Self::child_key(key, depth, i), depth + 1, visit)? {
                 // An inner node without children: OctoMap sets it to the
                 // maximum of no children, `-FLT_MAX`, a free leaf.
-                visit(child_key(i), child_depth, false);
+                visit(Self::child_key(key, depth, i), depth + 1, Stored::Free);
             }
         }
-        Ok(codes.iter().any(|&c| c != 0))
+        Ok(codes.iter().any(|&c| c != UNKNOWN))
+    }
+
+    /// Reads the `.ot` node at `depth` whose lowest cell is `key`.
+    fn full_node(&mut self, key: Key, depth: u32, visit: Visit) -> Result<(), Problem> {
+        let Format::Full { extra } = self.format else { unreachable!("full_node walks .ot data") };
+        let value = f32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes"));
+        self.take(extra)?;
+        let children = self.take(1)?[0];
+        if children == 0 {
+            if !value.is_finite() {
+                return Err(Problem::BadValue(value));
+            }
+            visit(key, depth, Stored::LogOdds(value));
+            return Ok(());
+        }
+        if depth == TREE_DEPTH {
+            return Err(Problem::TooDeep);
+        }
+        self.brick_nodes += (depth == BRICK_DEPTH) as u64;
+        for i in (0..8).filter(|i| children >> i & 1 == 1) {
+            self.nodes += 1;
+            self.full_node(Self::child_key(key, depth, i), depth + 1, visit)?;
+        }
+        Ok(())
     }
 }
 
-/// A parsed `.bt` file: the header and the tree's shape, checked.
-struct BinaryFile {
+/// A parsed tree file: the header and the tree's shape, checked.
+struct TreeFile<'a> {
     header: Header,
-    data_start: usize,
+    data: &'a [u8],
     brick_nodes: u64,
 }
 
-fn check_binary(bytes: &[u8], mut visit: impl FnMut(Key, u32, bool)) -> Result<BinaryFile, Problem> {
-    let (header, data_start) = parse_header(bytes)?;
-    if header.nodes == 0 {
-        return Ok(BinaryFile { header, data_start, brick_nodes: 0 });
+impl<'a> TreeFile<'a> {
+    /// Reads the header and walks the tree once with `visit`, checking it.
+    fn check(bytes: &'a [u8], visit: Visit) -> Result<Self, Problem> {
+        let (header, data_start) = parse_header(bytes)?;
+        let data = &bytes[data_start..];
+        if header.nodes == 0 {
+            return Ok(Self { header, data, brick_nodes: 0 });
+        }
+        let tree = TreeWalk::walk(data, header.format, visit)?;
+        if tree.nodes != header.nodes {
+            return Err(Problem::SizeMismatch { header: header.nodes, read: tree.nodes });
+        }
+        Ok(Self { header, data, brick_nodes: tree.brick_nodes })
     }
-    let tree = BinaryTree::walk(&bytes[data_start..], &mut visit)?;
-    if tree.nodes != header.nodes {
-        return Err(Problem::SizeMismatch { header: header.nodes, read: tree.nodes });
+
+    /// Walks the (checked) tree again.
+    fn walk(&self, visit: Visit) -> Result<(), Problem> {
+        if self.header.nodes > 0 {
+            TreeWalk::walk(self.data, self.header.format, visit)?;
+        }
+        Ok(())
     }
-    Ok(BinaryFile { header, data_start, brick_nodes: tree.brick_nodes })
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, MapFileError> {
     std::fs::read(path).map_err(|e| MapFileError { path: path.to_path_buf(), problem: Problem::Io(e) })
 }
 
-/// A `.bt` file's bytes as a map: occupied leaves at `clamp_max`, free
-/// ones at `clamp_min` (as OctoMap reads them), pruned leaves kept whole.
-/// With `expected_resolution`, a file at another resolution is an error.
-pub fn parse_bt(bytes: &[u8], log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, Problem> {
-    let file = check_binary(bytes, |_, _, _| {})?;
+/// A tree file's bytes as a map: `.bt` occupied leaves at `clamp_max`,
+/// free ones at `clamp_min` (as OctoMap reads them), `.ot` leaves at their
+/// log-odds; pruned leaves kept whole. With `expected_resolution`, a file
+/// at another resolution is an error.
+pub fn parse_tree(bytes: &[u8], log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, Problem> {
+    let file = TreeFile::check(bytes, &mut |_, _, _| {})?;
     let resolution = file.header.resolution;
     if let Some(expected) = expected_resolution {
         if (resolution - expected).abs() > 1e-9 * expected.abs() {
@@ -212,26 +311,21 @@ pub fn parse_bt(bytes: &[u8], log_odds: LogOdds, expected_resolution: Option<f64
         }
     }
     let mut map = OccupancyMap::new(resolution, log_odds).map_err(|e| Problem::Header(e.to_string()))?;
-    if file.header.nodes == 0 {
-        return Ok(map);
-    }
     if !map.reserve_bricks(file.brick_nodes as usize) {
         return Err(Problem::TooLarge(format!("{} bricks of 8^3 cells", file.brick_nodes)));
     }
     let mut cursor = Cursor::default();
-    let value = |occupied| if occupied { log_odds.clamp_max } else { log_odds.clamp_min };
-    BinaryTree::walk(&bytes[file.data_start..], &mut |key, depth, occupied| {
-        map.set_leaf(Leaf { key, depth, value: value(occupied) }, &mut cursor)
-    })?;
+    file.walk(&mut |key, depth, stored| map.set_leaf(Leaf { key, depth, value: stored.value(&log_odds) }, &mut cursor))?;
     Ok(map)
 }
 
-pub fn read_bt(path: &Path, log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, MapFileError> {
+/// `parse_tree` of the file at `path`.
+pub fn read_tree(path: &Path, log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, MapFileError> {
     let bytes = read_file(path)?;
-    parse_bt(&bytes, log_odds, expected_resolution).map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
+    parse_tree(&bytes, log_odds, expected_resolution).map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
 }
 
-/// The occupied volume of a `.bt` file, for scenes built on it.
+/// The occupied volume of a tree file, for scenes built on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OccupiedCells {
     pub resolution: f64,
@@ -251,16 +345,19 @@ pub fn occupied_cells(path: &Path) -> Result<OccupiedCells, MapFileError> {
 }
 
 fn parse_occupied_cells(bytes: &[u8]) -> Result<OccupiedCells, Problem> {
+    // `.ot` leaves are occupied at a new tree's threshold, as OctoMap reads them.
+    let lo = LogOdds::octomap_default();
+    let occupied = |s: Stored| lo.is_occupied(s.value(&lo));
     let (mut cells, mut occupied_leaves, mut leaves) = (0u64, 0u64, 0u64);
-    let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
-    let file = check_binary(bytes, |key, depth, occupied| {
+    let (mut min, mut max) = ([i64::MAX; 3], [i64::MIN; 3]);
+    let file = TreeFile::check(bytes, &mut |key, depth, stored| {
         let side = 1i64 << (TREE_DEPTH - depth);
         leaves += 1;
         for a in 0..3 {
-            lo[a] = lo[a].min(key[a] as i64);
-            hi[a] = hi[a].max(key[a] as i64 + side);
+            min[a] = min[a].min(key[a] as i64);
+            max[a] = max[a].max(key[a] as i64 + side);
         }
-        if occupied {
+        if occupied(stored) {
             occupied_leaves += 1;
             cells += (side * side * side) as u64;
         }
@@ -271,21 +368,19 @@ fn parse_occupied_cells(bytes: &[u8]) -> Result<OccupiedCells, Problem> {
         .ok()
         .and_then(|n| out.try_reserve_exact(n).ok())
         .ok_or_else(|| Problem::TooLarge(format!("{cells} occupied cells")))?;
-    if file.header.nodes > 0 {
-        BinaryTree::walk(&bytes[file.data_start..], &mut |key, depth, occupied| {
-            if occupied {
-                let side = 1i64 << (TREE_DEPTH - depth);
-                let k = super::key::lattice(key);
-                for z in 0..side {
-                    for y in 0..side {
-                        out.extend((0..side).map(|x| [k[0] + x, k[1] + y, k[2] + z]));
-                    }
+    file.walk(&mut |key, depth, stored| {
+        if occupied(stored) {
+            let side = 1i64 << (TREE_DEPTH - depth);
+            let k = super::key::lattice(key);
+            for z in 0..side {
+                for y in 0..side {
+                    out.extend((0..side).map(|x| [k[0] + x, k[1] + y, k[2] + z]));
                 }
             }
-        })?;
-    }
+        }
+    })?;
     let metric = |k: [i64; 3]| k.map(|k| if leaves == 0 { 0.0 } else { (k - super::key::TREE_MAX_VAL as i64) as f64 * resolution });
-    Ok(OccupiedCells { resolution, cells: out, occupied_leaves, leaves, metric_min: metric(lo), metric_max: metric(hi) })
+    Ok(OccupiedCells { resolution, cells: out, occupied_leaves, leaves, metric_min: metric(min), metric_max: metric(max) })
 }
 
 /// Interleaves three 13-bit brick indices, x lowest: bricks in the order
@@ -330,11 +425,6 @@ struct Tree<'a> {
     nodes: u64,
 }
 
-/// A child's two-bit code in the binary format.
-const UNKNOWN: u8 = 0b00;
-const FREE: u8 = 0b01;
-const OCCUPIED: u8 = 0b10;
-const INNER: u8 = 0b11;
 
 impl<'a> Tree<'a> {
     fn new(map: &'a OccupancyMap) -> Self {
@@ -510,13 +600,13 @@ mod tests {
         for res in [0.1, 0.05, 0.2] {
             let m = scanned(res);
             let bytes = encode_bt(&m);
-            let back = parse_bt(&bytes, lo(), Some(res)).unwrap();
+            let back = parse_tree(&bytes, lo(), Some(res)).unwrap();
             assert_eq!(states(&back), states(&m));
             assert!(cells_of(&back).values().all(|&v| v == lo().clamp_min || v == lo().clamp_max));
             // Pruned: some leaves are coarser than a cell.
             let (header, start) = parse_header(&bytes).unwrap();
             let mut coarse = 0;
-            BinaryTree::walk(&bytes[start..], &mut |_, depth, _| coarse += (depth < TREE_DEPTH) as usize).unwrap();
+            TreeWalk::walk(&bytes[start..], header.format, &mut |_, depth, _| coarse += (depth < TREE_DEPTH) as usize).unwrap();
             assert!(coarse > 0 && header.nodes > 1);
             assert_eq!(encode_bt(&back), bytes);
         }
@@ -528,7 +618,7 @@ mod tests {
         // 2^14 cells a side; child 1 a free leaf of 2^15 a side.
         let data = [0b0111, 0, 0, 0b1000_0000];
         let bytes = bt(&HEADER.replace("size 2", "size 4"), &data);
-        let m = parse_bt(&bytes, lo(), None).unwrap();
+        let m = parse_tree(&bytes, lo(), None).unwrap();
         let leaves: Vec<Leaf> = m.leaves().collect();
         assert_eq!(leaves.len(), 2);
         assert!(leaves.contains(&Leaf { key: [16384, 16384, 16384], depth: 2, value: lo().clamp_max }));
@@ -545,7 +635,7 @@ mod tests {
         assert_eq!(cells.cells[0], [-32768; 3]);
         assert_eq!(cells.metric_min, [-3276.8; 3]);
         assert!((cells.metric_max[0] + 3276.4).abs() < 1e-9);
-        let m = parse_bt(&bytes, lo(), None).unwrap();
+        let m = parse_tree(&bytes, lo(), None).unwrap();
         assert_eq!(m.storage(), (1, 0));
         assert_eq!(encode_bt(&m), bt(&HEADER.replace("# comment\n", "# (feel free to add / change comments, but leave the first line as it is!)\n#\n").replace("size 2", "size 15"), &chain));
     }
@@ -555,7 +645,7 @@ mod tests {
         let m = OccupancyMap::new(0.1, lo()).unwrap();
         let bytes = encode_bt(&m);
         assert!(String::from_utf8_lossy(&bytes).ends_with("size 0\nres 0.1\ndata\n"));
-        assert_eq!(parse_bt(&bytes, lo(), None).unwrap().leaves().count(), 0);
+        assert_eq!(parse_tree(&bytes, lo(), None).unwrap().leaves().count(), 0);
     }
 
     #[test]
@@ -569,14 +659,14 @@ mod tests {
     }
 
     fn problem(bytes: &[u8]) -> Problem {
-        parse_bt(bytes, lo(), None).unwrap_err()
+        parse_tree(bytes, lo(), None).unwrap_err()
     }
 
     #[test]
     fn bad_files_are_errors_that_say_why() {
         assert!(matches!(problem(b""), Problem::Empty));
-        assert!(matches!(problem(b"\x89PNG\r\n\x1a\n garbage"), Problem::NotBinaryTree));
-        assert!(matches!(problem(b"# Octomap OcTree file\nid OcTree\n"), Problem::NotBinaryTree));
+        assert!(matches!(problem(b"\x89PNG\r\n\x1a\n garbage"), Problem::NotATree));
+        assert!(matches!(problem(b"# Octomap OcTree file\nid OcTree\n"), Problem::Header(_)));
         assert!(matches!(problem(b"# Octomap OcTree binary file\nid OcTree\nres 0.1\n"), Problem::Header(_)));
         assert!(matches!(problem(&bt("# Octomap OcTree binary file\nsize 2\nres 0.1\ndata\n", &[2, 0])), Problem::Header(_)));
         assert!(matches!(problem(&bt(&HEADER.replace("0.1", "-1"), &[2, 0])), Problem::Header(_)));
@@ -589,16 +679,50 @@ mod tests {
         let chain = [3u8, 0].repeat(16);
         assert!(matches!(problem(&bt(&HEADER.replace("size 2", "size 17"), &chain)), Problem::TooDeep));
         let ok = bt(HEADER, &[2, 0]);
-        assert!(parse_bt(&ok, lo(), Some(0.1)).is_ok());
-        assert!(matches!(parse_bt(&ok, lo(), Some(0.2)), Err(Problem::Resolution { .. })));
+        assert!(parse_tree(&ok, lo(), Some(0.1)).is_ok());
+        assert!(matches!(parse_tree(&ok, lo(), Some(0.2)), Err(Problem::Resolution { .. })));
         // ColorOcTree and the deprecated id "1" are occupancy trees.
-        assert!(parse_bt(&bt(&HEADER.replace("OcTree\n", "ColorOcTree\n"), &[2, 0]), lo(), None).is_ok());
-        assert!(parse_bt(&bt(&HEADER.replace("OcTree\n", "1\n"), &[2, 0]), lo(), None).is_ok());
+        assert!(parse_tree(&bt(&HEADER.replace("OcTree\n", "ColorOcTree\n"), &[2, 0]), lo(), None).is_ok());
+        assert!(parse_tree(&bt(&HEADER.replace("OcTree\n", "1\n"), &[2, 0]), lo(), None).is_ok());
+    }
+
+    /// A `.ot` file: a chain of inner nodes from the root to depth 15,
+    /// whose node has two full-depth leaves (children 0 and 7).
+    fn full_tree(id: &str, extra: usize) -> Vec<u8> {
+        let mut data = Vec::new();
+        let node = |data: &mut Vec<u8>, value: f32, children: u8| {
+            data.extend(value.to_le_bytes());
+            data.extend(std::iter::repeat_n(7u8, extra));
+            data.push(children);
+        };
+        for depth in 0..16 {
+            node(&mut data, 0.5, if depth == 15 { 0b1000_0001 } else { 1 });
+        }
+        node(&mut data, 1.5, 0);
+        node(&mut data, -0.5, 0);
+        bt(&format!("# Octomap OcTree file\nid {id}\nsize 18\nres 0.05\ndata\n"), &data)
+    }
+
+    #[test]
+    fn full_trees_read_with_their_log_odds() {
+        for (id, extra) in [("OcTree", 0), ("ColorOcTree", 3)] {
+            let bytes = full_tree(id, extra);
+            let m = parse_tree(&bytes, lo(), Some(0.05)).unwrap();
+            assert_eq!(cells_of(&m).into_iter().collect::<Vec<_>>(), vec![([0, 0, 0], 1.5), ([1, 1, 1], -0.5)]);
+            let cells = parse_occupied_cells(&bytes).unwrap();
+            assert_eq!((cells.cells, cells.leaves), (vec![[-32768; 3]], 2));
+            assert!(matches!(problem(&bytes[..bytes.len() - 1]), Problem::Truncated { .. }));
+        }
+        let mut nan = full_tree("OcTree", 0);
+        let n = nan.len();
+        nan[n - 5..n - 1].copy_from_slice(&f32::NAN.to_le_bytes());
+        assert!(matches!(problem(&nan), Problem::BadValue(_)));
+        assert!(matches!(problem(&full_tree("OcTreeStamped", 4)), Problem::TreeType(_)));
     }
 
     #[test]
     fn errors_name_the_file() {
-        let e = read_bt(Path::new("/no/such/map.bt"), lo(), None).unwrap_err();
+        let e = read_tree(Path::new("/no/such/map.bt"), lo(), None).unwrap_err();
         assert!(e.to_string().starts_with("/no/such/map.bt: cannot read it"), "{e}");
     }
 
@@ -612,7 +736,7 @@ mod tests {
                 bytes[at % n] ^= b;
             }
             bytes.truncate(cut.min(bytes.len()));
-            let _ = parse_bt(&bytes, lo(), None);
+            let _ = parse_tree(&bytes, lo(), None);
             let _ = parse_occupied_cells(&bytes);
         }
     }

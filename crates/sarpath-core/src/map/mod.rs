@@ -15,7 +15,7 @@ pub mod key;
 mod occupancy;
 mod planning;
 
-pub use file::{read_bt, write_bt, MapFileError};
+pub use file::{read_tree, write_bt, MapFileError};
 pub use key::{Key, TREE_DEPTH, TREE_MAX_VAL};
 pub use occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 pub use planning::{PlanningMap, Unknown};

@@ -10,7 +10,7 @@
 
 use hashbrown::HashMap;
 
-use super::key::Key;
+use super::key::{pack, unpack, Key, Packed};
 
 /// Cells per brick side (a brick is a depth-13 node of OctoMap's tree).
 pub const SIDE: usize = 8;
@@ -22,32 +22,57 @@ const CHUNK_SHIFT: u32 = 4;
 const CHUNK_SLOTS: usize = 1 << (3 * CHUNK_SHIFT);
 const NO_SLOT: u32 = u32::MAX;
 
-/// The brick holding a cell, three 13-bit brick indices in one word.
+/// Brick index fields (13 bits each) in a packed brick index.
+const BRICK_FIELDS: u64 = 0x1fff | 0x1fff << 21 | 0x1fff << 42;
+
+/// The brick holding a packed cell: its key's fields shifted down.
 #[inline]
-pub fn brick_of(key: Key) -> u64 {
-    (key[0] >> SHIFT) as u64 | ((key[1] >> SHIFT) as u64) << 13 | ((key[2] >> SHIFT) as u64) << 26
+pub fn brick_in(p: Packed) -> u64 {
+    (p >> SHIFT) & BRICK_FIELDS
 }
 
-/// Bits 0, 1, 2 of an index spread to bits 0, 3, 6.
-const SPREAD: [u16; 8] = [0, 1, 8, 9, 64, 65, 72, 73];
+#[inline]
+pub fn brick_of(key: Key) -> u64 {
+    brick_in(pack(key))
+}
+
+/// Bits 0, 1, 2 of `v` spread to bits 0, 3, 6.
+const fn spread(v: usize) -> usize {
+    (v & 1) | (v & 2) << 2 | (v & 4) << 4
+}
+
+/// Morton order of the cells of a brick, by `x + 8 y + 64 z`.
+const MORTON: [u16; CELLS] = {
+    let mut t = [0u16; CELLS];
+    let mut i = 0;
+    while i < CELLS {
+        t[i] = (spread(i & 7) | spread((i >> 3) & 7) << 1 | spread(i >> 6) << 2) as u16;
+        i += 1;
+    }
+    t
+};
 
 #[inline]
 const fn compact(v: usize) -> u16 {
     ((v & 1) | (v >> 2) & 2 | (v >> 4) & 4) as u16
 }
 
-/// A cell's place inside its brick: Morton order, x in the lowest bit
-/// (OctoMap's child index at each level).
+/// A packed cell's place inside its brick: Morton order, x in the lowest
+/// bit (OctoMap's child index at each level).
+#[inline]
+pub fn cell_in(p: Packed) -> usize {
+    MORTON[(p & 7) as usize | (p >> 18) as usize & 0x38 | (p >> 36) as usize & 0x1c0] as usize
+}
+
 #[inline]
 pub fn cell_of(key: Key) -> usize {
-    (SPREAD[key[0] as usize & 7] | SPREAD[key[1] as usize & 7] << 1 | SPREAD[key[2] as usize & 7] << 2) as usize
+    cell_in(pack(key))
 }
 
 /// The first (lowest) key of a brick.
 #[inline]
 pub fn brick_origin(brick: u64) -> Key {
-    let mask = (1u64 << 13) - 1;
-    [(brick & mask) as u16, ((brick >> 13) & mask) as u16, ((brick >> 26) & mask) as u16].map(|b| b << SHIFT)
+    unpack(brick << SHIFT)
 }
 
 /// The key of cell `cell` in the brick whose first key is `origin`.
@@ -59,11 +84,9 @@ pub fn cell_key(origin: Key, cell: usize) -> Key {
 /// The chunk of a brick and the brick's place in it.
 #[inline]
 fn chunk_of(brick: u64) -> (u64, usize) {
-    let m = (1u64 << 13) - 1;
-    let b = [brick & m, (brick >> 13) & m, brick >> 26];
-    let low = (1u64 << CHUNK_SHIFT) - 1;
-    let chunk = (b[0] >> CHUNK_SHIFT) | (b[1] >> CHUNK_SHIFT) << 16 | (b[2] >> CHUNK_SHIFT) << 32;
-    let within = (b[0] & low) | (b[1] & low) << CHUNK_SHIFT | (b[2] & low) << (2 * CHUNK_SHIFT);
+    const CHUNK_FIELDS: u64 = 0x1ff | 0x1ff << 21 | 0x1ff << 42;
+    let chunk = (brick >> CHUNK_SHIFT) & CHUNK_FIELDS;
+    let within = (brick & 0xf) | (brick >> 17) & 0xf0 | (brick >> 34) & 0xf00;
     (chunk, within as usize)
 }
 
@@ -147,24 +170,23 @@ pub struct Cursor {
 
 impl Default for Cursor {
     fn default() -> Self {
-        // No brick index has bit 39 set, no chunk index bit 63.
+        // No brick or chunk index has bit 63 set.
         Self { brick: u64::MAX, slot: 0, chunk: u64::MAX, dir: 0 }
     }
 }
 
 impl Cursor {
-    /// The slot of `brick`, made with `make` when missing, and whether the
-    /// cursor moved to another brick.
+    /// The slot of `brick`, made with `make` when missing.
     #[inline(always)]
-    pub fn slot_or_insert_with<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> (u32, bool) {
+    pub fn slot_or_insert_with<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> u32 {
         if brick == self.brick {
-            return (self.slot, false);
+            return self.slot;
         }
         self.move_to(table, brick, make)
     }
 
     #[inline(never)]
-    fn move_to<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> (u32, bool) {
+    fn move_to<B>(&mut self, table: &mut BrickTable<B>, brick: u64, make: impl FnOnce() -> B) -> u32 {
         let (chunk, within) = chunk_of(brick);
         if chunk != self.chunk {
             self.dir = table.chunk_or_insert(chunk);
@@ -172,7 +194,7 @@ impl Cursor {
         }
         self.slot = table.slot_in(self.dir, brick, within, make);
         self.brick = brick;
-        (self.slot, true)
+        self.slot
     }
 }
 
@@ -199,9 +221,9 @@ mod tests {
         let mut c = Cursor::default();
         let bricks: Vec<u64> = [[0u16, 0, 0], [8, 0, 0], [65528, 65528, 65528], [128, 0, 0], [0, 8, 0]].map(brick_of).to_vec();
         for (i, &b) in bricks.iter().enumerate() {
-            assert_eq!(c.slot_or_insert_with(&mut t, b, || i), (i as u32, true));
+            assert_eq!(c.slot_or_insert_with(&mut t, b, || i), i as u32);
         }
-        assert_eq!(c.slot_or_insert_with(&mut t, bricks[4], || 99), (4, false));
+        assert_eq!(c.slot_or_insert_with(&mut t, bricks[4], || 99), 4);
         for (i, &b) in bricks.iter().enumerate() {
             assert_eq!(t.slot(b), Some(i as u32));
             assert_eq!(*t.get(i as u32), i);

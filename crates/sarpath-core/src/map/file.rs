@@ -394,8 +394,8 @@ fn morton(brick: u64) -> u64 {
         }
         out
     };
-    let mask = (1 << 13) - 1;
-    spread(brick & mask) | spread((brick >> 13) & mask) << 1 | spread((brick >> 26) & mask) << 2
+    let b = bricks::brick_origin(brick).map(|k| (k >> bricks::SHIFT) as u64);
+    spread(b[0]) | spread(b[1]) << 1 | spread(b[2]) << 2
 }
 
 /// A run of brick-depth nodes in the written tree.

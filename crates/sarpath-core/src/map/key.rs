@@ -61,120 +61,148 @@ pub fn cut_at_range(origin: [f32; 3], p: [f32; 3], max_range: f64) -> [f32; 3] {
     [origin[0] + diff[0] / len * m, origin[1] + diff[1] / len * m, origin[2] + diff[2] / len * m]
 }
 
-/// OctoMap's `computeRayKeys` as an iterator: the cells a beam from
-/// `origin` to `end` crosses, from the origin's cell on, without the end's
-/// own cell. `None` when either end is outside the tree: OctoMap then skips
-/// the beam.
+/// A key in one word: x in bits 0-15, y in 21-36, z in 42-57. Equal keys
+/// are equal words, a step is one add, and a step off the tree sets a bit
+/// in the gaps (or borrows through them).
+pub type Packed = u64;
+
+const FIELD: u32 = 21;
+const OFF_TREE: Packed = (0x1f << 16) | (0x1f << (16 + FIELD)) | (0x3f << (16 + 2 * FIELD));
+
 #[inline]
-pub fn ray_cells(origin: [f32; 3], end: [f32; 3], resolution: f64) -> Option<RayCells> {
+pub fn pack(k: Key) -> Packed {
+    k[0] as u64 | (k[1] as u64) << FIELD | (k[2] as u64) << (2 * FIELD)
+}
+
+#[inline]
+pub fn unpack(p: Packed) -> Key {
+    [p as u16, (p >> FIELD) as u16, (p >> (2 * FIELD)) as u16]
+}
+
+/// OctoMap's `computeRayKeys`: the origin's cell and an iterator over the
+/// cells after it that a beam from `origin` to `end` crosses, without the
+/// end's own cell. `None` when there are none: either end outside the tree
+/// (OctoMap then skips the beam), or both in one cell.
+#[inline]
+pub fn ray_cells(origin: [f32; 3], end: [f32; 3], resolution: f64) -> Option<(Packed, RayCells)> {
     let rf = 1.0 / resolution;
     let key_origin = point_key(origin, rf)?;
     let key_end = point_key(end, rf)?;
     let mut direction = sub(end, origin);
     let length = norm(direction) as f32;
+    // A non-finite or zero length (not possible between two cells in the
+    // tree) would give NaN borders, on which OctoMap would loop.
+    if key_origin == key_end || !(length > 0.0 && length.is_finite()) {
+        return None;
+    }
     for d in &mut direction {
         *d /= length;
     }
-    let mut step = [0i32; 3];
+    let mut step = [0u64; 3];
     let mut t_max = [f64::MAX; 3];
     let mut t_delta = [f64::MAX; 3];
     for i in 0..3 {
-        step[i] = if direction[i] > 0.0 {
-            1
+        let unit = 1u64 << (FIELD * i as u32);
+        let sign = if direction[i] > 0.0 {
+            step[i] = unit;
+            1.0
         } else if direction[i] < 0.0 {
-            -1
+            step[i] = unit.wrapping_neg();
+            -1.0
         } else {
-            0
+            continue;
         };
-        if step[i] != 0 {
-            let mut border = axis_centre(key_origin[i], resolution);
-            border += (step[i] as f64 * resolution * 0.5) as f32 as f64;
-            t_max[i] = (border - origin[i] as f64) / direction[i] as f64;
-            t_delta[i] = resolution / (direction[i] as f64).abs();
-        }
+        let mut border = axis_centre(key_origin[i], resolution);
+        border += (sign * resolution * 0.5) as f32 as f64;
+        t_max[i] = (border - origin[i] as f64) / direction[i] as f64;
+        t_delta[i] = resolution / (direction[i] as f64).abs();
     }
-    let [x, y, z] = key_origin.map(|k| k as i32);
-    let [ex, ey, ez] = key_end.map(|k| k as i32);
+    let key = pack(key_origin);
     let [tx, ty, tz] = t_max;
     let [sx, sy, sz] = step;
     let [dx, dy, dz] = t_delta;
-    // A non-finite or zero length (not possible between two cells in the
-    // tree) would give NaN borders: no walk, where OctoMap would loop.
-    let state = if key_origin == key_end || !(length > 0.0 && length.is_finite()) {
-        RayState::Done
-    } else {
-        RayState::AtOrigin
-    };
-    Some(RayCells { x, y, z, ex, ey, ez, tx, ty, tz, sx, sy, sz, dx, dy, dz, length: length as f64, state })
+    Some((key, RayCells { key, end: pack(key_end), tx, ty, tz, sx, sy, sz, dx, dy, dz, length: length as f64, done: false }))
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum RayState {
-    AtOrigin,
-    Walking,
-    Done,
-}
-
-/// The walk of `ray_cells`, one scalar per axis: an array indexed by the
-/// stepped axis would live in memory and stall every step on store
-/// forwarding.
+/// The walk of `ray_cells`.
 #[derive(Clone, Debug)]
 pub struct RayCells {
-    x: i32,
-    y: i32,
-    z: i32,
-    ex: i32,
-    ey: i32,
-    ez: i32,
+    key: Packed,
+    end: Packed,
     tx: f64,
     ty: f64,
     tz: f64,
-    sx: i32,
-    sy: i32,
-    sz: i32,
+    /// Packed steps (`+1` or `-1` in the axis' field, 0 for a still axis).
+    sx: u64,
+    sy: u64,
+    sz: u64,
     dx: f64,
     dy: f64,
     dz: f64,
     length: f64,
-    state: RayState,
+    done: bool,
+}
+
+impl RayCells {
+    /// At least the number of cells of the whole walk, origin included:
+    /// a step crosses a border within the beam's length, and an axis has
+    /// at most one more such border than the cells between the ends.
+    pub fn bound(&self) -> usize {
+        let (k, e) = (unpack(self.key), unpack(self.end));
+        8 + (0..3).map(|a| (k[a] as i32 - e[a] as i32).unsigned_abs() as usize).sum::<usize>()
+    }
+
+    /// Walks on, writing the cells into `out` until it is full or the walk
+    /// ends; returns how many it wrote. The state is copied to locals, one
+    /// scalar per axis, so that the loop runs in registers (an array
+    /// indexed by the stepped axis would stall every step on store
+    /// forwarding), and the function is kept apart from its callers, whose
+    /// other live values would push the loop's floats onto the stack.
+    #[inline(never)]
+    pub fn fill(&mut self, out: &mut [Packed]) -> usize {
+        if self.done {
+            return 0;
+        }
+        let (mut key, mut tx, mut ty, mut tz) = (self.key, self.tx, self.ty, self.tz);
+        let (end, sx, sy, sz, dx, dy, dz, length) = (self.end, self.sx, self.sy, self.sz, self.dx, self.dy, self.dz, self.length);
+        let mut n = 0;
+        while n < out.len() {
+            // OctoMap's choice of axis, ties included (the borders are
+            // never NaN). Branch-free selects would make each step wait on
+            // the last one's comparisons: slower, although the order of
+            // axes is mispredicted every few steps.
+            if tx < ty && tx < tz {
+                key = key.wrapping_add(sx);
+                tx += dx;
+            } else if tx >= ty && ty < tz {
+                key = key.wrapping_add(sy);
+                ty += dy;
+            } else {
+                key = key.wrapping_add(sz);
+                tz += dz;
+            }
+            // Stop at the end's cell, or at the length when rounding carried
+            // the walk past it (all three borders beyond it: their minimum
+            // is), or where the walk would leave the tree (OctoMap asserts it
+            // does not).
+            if (key == end) | ((tx > length) & (ty > length) & (tz > length)) | (key & OFF_TREE != 0) {
+                self.done = true;
+                break;
+            }
+            out[n] = key;
+            n += 1;
+        }
+        (self.key, self.tx, self.ty, self.tz) = (key, tx, ty, tz);
+        n
+    }
 }
 
 impl Iterator for RayCells {
-    type Item = Key;
+    type Item = Packed;
 
-    #[inline(always)]
-    fn next(&mut self) -> Option<Key> {
-        match self.state {
-            RayState::Walking => {}
-            RayState::AtOrigin => {
-                self.state = RayState::Walking;
-                return Some([self.x as u16, self.y as u16, self.z as u16]);
-            }
-            RayState::Done => return None,
-        }
-        // OctoMap's choice of axis, ties included. (Branch-free selects make
-        // each step wait on the last one's comparisons: slower, although
-        // the order of axes is mispredicted every few steps.)
-        if self.tx < self.ty && self.tx < self.tz {
-            self.x += self.sx;
-            self.tx += self.dx;
-        } else if !(self.tx < self.ty) && self.ty < self.tz {
-            self.y += self.sy;
-            self.ty += self.dy;
-        } else {
-            self.z += self.sz;
-            self.tz += self.dz;
-        }
-        // Stop at the end's cell, or at the length when rounding carried
-        // the walk past it (all three borders beyond it: their minimum is),
-        // or where the walk would leave the tree (OctoMap asserts it does not).
-        let at_end = ((self.x ^ self.ex) | (self.y ^ self.ey) | (self.z ^ self.ez)) == 0;
-        let past = (self.tx > self.length) & (self.ty > self.length) & (self.tz > self.length);
-        if at_end | past | ((self.x | self.y | self.z) as u32 >= 2 * TREE_MAX_VAL as u32) {
-            self.state = RayState::Done;
-            return None;
-        }
-        Some([self.x as u16, self.y as u16, self.z as u16])
+    fn next(&mut self) -> Option<Packed> {
+        let mut one = [0];
+        (self.fill(&mut one) == 1).then_some(one[0])
     }
 }
 
@@ -183,7 +211,10 @@ mod tests {
     use super::*;
 
     fn ray(origin: [f32; 3], end: [f32; 3], res: f64) -> Option<Vec<Key>> {
-        ray_cells(origin, end, res).map(|r| r.collect())
+        let rf = 1.0 / res;
+        point_key(origin, rf)?;
+        point_key(end, rf)?;
+        Some(ray_cells(origin, end, res).map_or(vec![], |(first, rest)| std::iter::once(first).chain(rest).map(unpack).collect()))
     }
 
     #[test]
@@ -196,6 +227,7 @@ mod tests {
         assert_eq!(axis_key(f32::INFINITY, 10.0), None);
         assert_eq!(lattice([32768, 32767, 0]), [0, -1, -32768]);
         assert!((axis_centre(32767, 0.1) + 0.05).abs() < 1e-12);
+        assert_eq!(unpack(pack([1, 65535, 7])), [1, 65535, 7]);
     }
 
     #[test]
@@ -204,6 +236,9 @@ mod tests {
         assert_eq!(xs, (0..9).collect::<Vec<_>>());
         assert_eq!(ray([0.05, 0.05, 0.05], [0.06, 0.05, 0.05], 0.1), Some(vec![]));
         assert_eq!(ray([0.05, 0.05, 0.05], [4000.0, 0.05, 0.05], 0.1), None);
+        // A walk along the tree's edge stops there.
+        let edge = ray([-3276.75, 0.05, 0.05], [-3276.75, 3.05, 0.05], 0.1).unwrap();
+        assert_eq!((edge.len(), edge[0][0]), (30, 0));
     }
 
     #[test]

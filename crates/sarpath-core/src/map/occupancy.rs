@@ -8,8 +8,8 @@
 
 use hashbrown::{HashMap, HashSet};
 
-use super::bricks::{self, brick_of, cell_of, BrickTable, Cursor, CELLS};
-use super::key::{self, cut_at_range, norm, point_key, ray_cells, sub, Key, TREE_DEPTH};
+use super::bricks::{self, brick_in, brick_of, cell_in, cell_of, BrickTable, Cursor, CELLS};
+use super::key::{self, cut_at_range, norm, pack, point_key, ray_cells, sub, unpack, Key, Packed, TREE_DEPTH};
 use super::MapError;
 
 /// Log-odds constants, as OctoMap's getters report them.
@@ -191,8 +191,9 @@ pub struct OccupancyMap {
     coarse: CoarseLeaves,
     /// Bricks the current scan has updated, to clear their marks after it.
     touched: Vec<u32>,
-    /// Beam ends of the current scan (scratch kept between scans).
+    /// Beam ends and cell keys of the current scan (scratch kept between scans).
     ends: Vec<[f32; 3]>,
+    keys: Vec<Packed>,
 }
 
 impl OccupancyMap {
@@ -200,7 +201,7 @@ impl OccupancyMap {
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(MapError::BadResolution(resolution));
         }
-        Ok(Self { resolution, log_odds, bricks: BrickTable::default(), coarse: CoarseLeaves::default(), touched: Vec::new(), ends: Vec::new() })
+        Ok(Self { resolution, log_odds, bricks: BrickTable::default(), coarse: CoarseLeaves::default(), touched: Vec::new(), ends: Vec::new(), keys: Vec::new() })
     }
 
     pub fn resolution(&self) -> f64 {
@@ -279,7 +280,7 @@ impl OccupancyMap {
             self.coarse.levels[leaf.depth as usize].insert(node_of(leaf.key, leaf.depth), leaf.value);
             return;
         }
-        let (slot, _) = cursor.slot_or_insert_with(&mut self.bricks, brick_of(leaf.key), || CellBrick::filled(f32::NAN));
+        let slot = cursor.slot_or_insert_with(&mut self.bricks, brick_of(leaf.key), || CellBrick::filled(f32::NAN));
         let values = &mut self.bricks.get_mut(slot).values;
         let side = leaf.side() as u16;
         for z in 0..side {
@@ -291,33 +292,49 @@ impl OccupancyMap {
         }
     }
 
-    /// One cell's update of the current scan, unless the scan updated it
-    /// already. Returns whether it was applied.
-    #[inline(always)]
-    fn update_cell(&mut self, key: Key, delta: f32, cursor: &mut Cursor, track_known: bool, changes: &mut Vec<CellChange>) -> bool {
+    /// The brick of packed cell `key`, made (unknown, or split off a coarse
+    /// leaf) when missing, and noted as touched by the current scan.
+    #[inline(never)]
+    fn scan_brick(&mut self, key: Packed, cursor: &mut Cursor) -> &mut CellBrick {
         let coarse = &mut self.coarse;
-        let (slot, moved) = cursor.slot_or_insert_with(&mut self.bricks, brick_of(key), || {
-            // A brick first reached: unknown, or split off a coarse leaf.
-            CellBrick::filled(if coarse.is_empty() { f32::NAN } else { coarse.split_to_brick(key).unwrap_or(f32::NAN) })
+        let slot = cursor.slot_or_insert_with(&mut self.bricks, brick_in(key), || {
+            CellBrick::filled(if coarse.is_empty() { f32::NAN } else { coarse.split_to_brick(unpack(key)).unwrap_or(f32::NAN) })
         });
-        let lo = self.log_odds;
-        let brick = self.bricks.get_mut(slot);
-        if moved && brick.updated.iter().fold(0, |a, w| a | w) == 0 {
+        if self.bricks.get(slot).updated.iter().all(|&w| w == 0) {
             self.touched.push(slot);
         }
-        let cell = cell_of(key);
-        if !brick.first_update(cell) {
-            return false;
+        self.bricks.get_mut(slot)
+    }
+
+    /// Each cell's update of the current scan, unless the scan updated it
+    /// already. Returns how many were applied.
+    fn update_cells(&mut self, keys: &[Packed], delta: f32, cursor: &mut Cursor, track_known: bool, changes: &mut Vec<CellChange>) -> usize {
+        let lo = self.log_odds;
+        let mut applied = 0;
+        let mut current = u64::MAX;
+        let mut here = None;
+        for &key in keys {
+            // Consecutive cells of a beam share bricks: look up on a change only.
+            if brick_in(key) != current {
+                current = brick_in(key);
+                here = Some(self.scan_brick(key, cursor));
+            }
+            let Some(brick) = here.as_deref_mut() else { unreachable!("set on the first key") };
+            let cell = cell_in(key);
+            if !brick.first_update(cell) {
+                continue;
+            }
+            applied += 1;
+            let before = brick.values[cell];
+            let after = lo.updated(before, delta);
+            brick.values[cell] = after;
+            let (was_occupied, occupied) = (lo.is_occupied(before), lo.is_occupied(after));
+            let was_known = !before.is_nan();
+            if was_occupied != occupied || (track_known && !was_known) {
+                changes.push(CellChange { key: unpack(key), was_known, was_occupied, occupied });
+            }
         }
-        let before = brick.values[cell];
-        let after = lo.updated(before, delta);
-        brick.values[cell] = after;
-        let (was_occupied, occupied) = (lo.is_occupied(before), lo.is_occupied(after));
-        let was_known = !before.is_nan();
-        if was_occupied != occupied || (track_known && !was_known) {
-            changes.push(CellChange { key, was_known, was_occupied, occupied });
-        }
-        true
+        applied
     }
 
     /// `insertPointCloud(points, origin, max_range, lazy_eval, discretize)`:
@@ -353,22 +370,42 @@ impl OccupancyMap {
         let mut out = ScanUpdate::default();
         let (hit, miss) = (self.log_odds.hit, self.log_odds.miss);
         let mut cursor = Cursor::default();
+        // Keys are gathered first, then applied: the walk's floats stay in
+        // registers, apart from the map's calls.
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
         // Occupied end cells first, so that no beam clears them.
         for end in &mut ends {
             if max_range < 0.0 || norm(sub(*end, origin)) <= max_range {
-                if let Some(k) = point_key(*end, rf) {
-                    out.occupied_updates += self.update_cell(k, hit, &mut cursor, track_known, changes) as usize;
-                }
+                keys.extend(point_key(*end, rf).map(pack));
             } else {
                 *end = cut_at_range(origin, *end, max_range);
             }
         }
+        out.occupied_updates = self.update_cells(&keys, hit, &mut cursor, track_known, changes);
+        // From here on `keys` holds one beam's cells at its start.
         let resolution = self.resolution;
         for &end in &ends {
-            for k in ray_cells(origin, end, resolution).into_iter().flatten() {
-                out.free_updates += self.update_cell(k, miss, &mut cursor, track_known, changes) as usize;
+            if let Some((first, mut rest)) = ray_cells(origin, end, resolution) {
+                // Room for the walk first: a call in its loop (to grow a
+                // vector) would move its floats out of registers.
+                let bound = rest.bound();
+                if keys.len() < bound {
+                    keys.resize(bound, 0);
+                }
+                keys[0] = first;
+                let mut n = 1;
+                loop {
+                    n += rest.fill(&mut keys[n..]);
+                    if n < keys.len() {
+                        break;
+                    }
+                    keys.resize(2 * n, 0);
+                }
+                out.free_updates += self.update_cells(&keys[..n], miss, &mut cursor, track_known, changes);
             }
         }
+        self.keys = keys;
         self.ends = ends;
         for slot in self.touched.drain(..) {
             self.bricks.get_mut(slot).updated = [0; CELLS / 64];
@@ -406,7 +443,9 @@ pub(crate) mod tests {
         for &p in points {
             let within = max_range < 0.0 || norm(sub(p, origin)) <= max_range;
             let end = if within { p } else { cut_at_range(origin, p, max_range) };
-            free.extend(ray_cells(origin, end, res).into_iter().flatten());
+            if let Some((first, rest)) = ray_cells(origin, end, res) {
+                free.extend(std::iter::once(first).chain(rest).map(unpack));
+            }
             if let Some(k) = point_key(p, 1.0 / res).filter(|_| within) {
                 occupied.insert(k);
             }

@@ -130,7 +130,7 @@ impl Inflation {
         for bz in (lo[2] / b)..=(hi[2] / b) {
             for by in (lo[1] / b)..=(hi[1] / b) {
                 for bx in (lo[0] / b)..=(hi[0] / b) {
-                    let (slot, _) = cursor.slot_or_insert_with(
+                    let slot = cursor.slot_or_insert_with(
                         &mut self.counts,
                         brick_of([bx, by, bz].map(|c| (c * b) as u16)),
                         || [0; CELLS],

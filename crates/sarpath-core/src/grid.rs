@@ -177,6 +177,21 @@ impl VoxelGrid {
         }
     }
 
+    /// Sets the voxels `v + (i, 0, 0)` for each bit `i` of `mask`, all in
+    /// `v`'s brick (`v[0] % 8` plus the highest bit below 8): one word of
+    /// the bitset.
+    #[inline]
+    pub(crate) fn set_occupied_mask(&mut self, v: [usize; 3], mask: u64, occupied: bool) {
+        debug_assert!(mask < 1 << (BRICK - v[0] % BRICK));
+        let (w, first) = self.slot(v);
+        let bits = mask * first;
+        if occupied {
+            self.cells[w] |= bits;
+        } else {
+            self.cells[w] &= !bits;
+        }
+    }
+
     /// The voxel holding `p`, unclamped (may lie outside the grid).
     #[inline]
     pub fn voxel_of(&self, p: Vec3) -> [i64; 3] {

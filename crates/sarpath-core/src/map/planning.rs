@@ -4,13 +4,15 @@
 //! Each planning voxel counts the occupied map cells within `radius + half
 //! diagonal` of its centre (the grid's own marking rule, through a
 //! precomputed Euclidean stencil); a voxel changes only when its count
-//! leaves or reaches zero. Counts are kept in hashed bricks, so only the
-//! inflated surroundings of occupied cells cost memory.
+//! leaves or reaches zero. Counts are kept in hashed bricks aligned with
+//! the grid's own, so only the inflated surroundings of occupied cells cost
+//! memory, and a stencil row within a brick is one run of counts and one
+//! word of the grid's bits.
 
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::{CollisionWorld, VoxelGrid};
 
-use super::bricks::{brick_of, cell_of, BrickTable, Cursor, CELLS, SIDE};
+use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 use super::MapError;
@@ -100,27 +102,33 @@ impl Inflation {
             .then(|| [0, 1, 2].map(|a| (key[a] - self.key_lo[a]) as usize))
     }
 
-    fn count(&self, key: Key) -> u16 {
-        self.counts.slot(brick_of(key)).map_or(0, |s| self.counts.get(s)[cell_of(key)])
+    fn count(&self, v: [usize; 3]) -> u16 {
+        self.counts.slot(count_brick(v)).map_or(0, |s| self.counts.get(s)[count_cell(v)])
+    }
+
+    /// The map cell of voxel `v`.
+    fn key_of(&self, v: [usize; 3]) -> Key {
+        [0, 1, 2].map(|a| (v[a] as i32 + self.key_lo[a]) as u16)
     }
 
     /// Brings voxel `key` (inside the grid) up to date with its count and,
     /// when unknown space blocks, its own cell's knownness.
     fn refresh(&mut self, key: Key, map: &OccupancyMap) {
-        let k = key.map(|a| a as i32);
-        if let Some(v) = self.voxel(k) {
-            let blocked = self.count(key) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));
+        if let Some(v) = self.voxel(key.map(|a| a as i32)) {
+            let blocked = self.count(v) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));
             self.grid.set_occupied(v, blocked);
         }
     }
 
     /// Adds (`occupied`) or removes the occupied cell `key` from the counts
-    /// of the voxels within reach, brick by brick of counts.
+    /// of the voxels within reach, brick by brick of counts, row by row.
     fn apply(&mut self, key: Key, occupied: bool, map: &OccupancyMap) {
-        let k = key.map(|a| a as i32);
         let m = self.margin;
-        let lo = [0, 1, 2].map(|a| (k[a] - m).max(self.key_lo[a]));
-        let hi = [0, 1, 2].map(|a| (k[a] + m).min(self.key_hi[a] - 1));
+        // The cell in voxel coordinates (it may lie outside the grid).
+        let c = [0, 1, 2].map(|a| key[a] as i32 - self.key_lo[a]);
+        let dims = self.grid.dims.map(|d| d as i32);
+        let lo = [0, 1, 2].map(|a| (c[a] - m).max(0));
+        let hi = [0, 1, 2].map(|a| (c[a] + m).min(dims[a] - 1));
         if (0..3).any(|a| lo[a] > hi[a]) {
             return;
         }
@@ -130,33 +138,40 @@ impl Inflation {
         for bz in (lo[2] / b)..=(hi[2] / b) {
             for by in (lo[1] / b)..=(hi[1] / b) {
                 for bx in (lo[0] / b)..=(hi[0] / b) {
-                    let slot = cursor.slot_or_insert_with(
-                        &mut self.counts,
-                        brick_of([bx, by, bz].map(|c| (c * b) as u16)),
-                        || [0; CELLS],
-                    );
+                    let brick = count_brick([bx, by, bz].map(|i| (i * b) as usize));
+                    let slot = cursor.slot_or_insert_with(&mut self.counts, brick, || [0; CELLS]);
+                    let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
                     for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
                         for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
-                            let w = self.half_widths[((z - k[2] + m) * side + y - k[1] + m) as usize];
-                            let x0 = lo[0].max(bx * b).max(k[0] - w);
-                            let x1 = hi[0].min(bx * b + b - 1).min(k[0] + w);
-                            for x in x0..=x1 {
-                                let cell = [x, y, z].map(|c| c as u16);
-                                let count = &mut self.counts.get_mut(slot)[cell_of(cell)];
-                                let voxel = [0, 1, 2].map(|a| ([x, y, z][a] - self.key_lo[a]) as usize);
-                                if occupied {
-                                    *count += 1;
-                                    if *count == 1 {
-                                        self.grid.set_occupied(voxel, true);
-                                    }
-                                } else {
-                                    *count -= 1;
-                                    if *count == 0 {
-                                        let unknown_blocks = self.unknown == Unknown::Occupied && !map.is_known(cell);
-                                        self.grid.set_occupied(voxel, unknown_blocks);
-                                    }
+                            let w = self.half_widths[((z - c[2] + m) * side + y - c[1] + m) as usize];
+                            let (x0, x1) = (x_lo.max(c[0] - w), x_hi.min(c[0] + w));
+                            if x0 > x1 {
+                                continue;
+                            }
+                            let v = [x0 as usize, y as usize, z as usize];
+                            let first = count_cell(v);
+                            let row = &mut self.counts.get_mut(slot)[first..=first + (x1 - x0) as usize];
+                            if occupied {
+                                row.iter_mut().for_each(|n| *n += 1);
+                                self.grid.set_occupied_mask(v, (1 << row.len()) - 1, true);
+                                continue;
+                            }
+                            let mut emptied = 0u64;
+                            for (i, n) in row.iter_mut().enumerate() {
+                                *n -= 1;
+                                emptied |= ((*n == 0) as u64) << i;
+                            }
+                            if emptied == 0 {
+                                continue;
+                            }
+                            let mut unknown = 0u64;
+                            if self.unknown == Unknown::Occupied {
+                                for i in (0..row.len()).filter(|i| emptied >> i & 1 == 1) {
+                                    let own = self.key_of([v[0] + i, v[1], v[2]]);
+                                    unknown |= (!map.is_known(own) as u64) << i;
                                 }
                             }
+                            self.grid.set_occupied_mask(v, emptied & !unknown, false);
                         }
                     }
                 }
@@ -172,6 +187,19 @@ impl Inflation {
         let hi = [0, 1, 2].map(|a| (leaf.key[a] as i32 + side - 1).min(self.key_hi[a] - 1 + grow));
         (0..3).all(|a| lo[a] <= hi[a]).then_some((lo, hi))
     }
+}
+
+/// The brick of counts holding voxel `v`.
+#[inline]
+fn count_brick(v: [usize; 3]) -> u64 {
+    brick_of(v.map(|c| c as u16))
+}
+
+/// A voxel's place in its brick of counts, x fastest: a run along x is a
+/// run of counts, as it is a run of bits in one word of the grid.
+#[inline]
+fn count_cell(v: [usize; 3]) -> usize {
+    (v[0] & 7) | (v[1] & 7) << 3 | (v[2] & 7) << 6
 }
 
 /// Every cell of an inclusive key box, x fastest.

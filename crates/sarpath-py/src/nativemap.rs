@@ -31,6 +31,10 @@ fn unknown_of(occupied: bool) -> Unknown {
     if occupied { Unknown::Occupied } else { Unknown::Free }
 }
 
+fn too_large(what: &str) -> PyErr {
+    PyMemoryError::new_err(format!("the map's {what} do not fit in memory"))
+}
+
 fn lattice_array<'py>(py: Python<'py>, keys: Vec<[i64; 3]>) -> Bound<'py, PyArray2<i64>> {
     let n = keys.len();
     Array2::from_shape_vec((n, 3), keys.into_iter().flatten().collect()).expect("n x 3").into_pyarray(py)
@@ -122,9 +126,10 @@ impl SensorMap {
 
     /// Integer lattice indices (OctoMap key minus 32768) of the occupied map
     /// cells inside the flight volume's grid, (M, 3) int64, z slowest.
-    fn occupied_lattice<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+    fn occupied_lattice<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let inner = &self.inner;
-        lattice_array(py, py.detach(|| inner.occupied_lattice()))
+        let keys = py.detach(|| inner.occupied_lattice()).ok_or_else(|| too_large("occupied cells"))?;
+        Ok(lattice_array(py, keys))
     }
 
     /// Every known full-depth cell of the map, inside the flight volume or
@@ -132,9 +137,7 @@ impl SensorMap {
     #[allow(clippy::type_complexity)]
     fn leaves<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<f32>>)> {
         let m = self.inner.map();
-        let (keys, values) = py
-            .detach(|| m.full_depth_cells())
-            .ok_or_else(|| PyMemoryError::new_err("the map's cells do not fit in memory"))?;
+        let (keys, values) = py.detach(|| m.full_depth_cells()).ok_or_else(|| too_large("cells"))?;
         Ok((lattice_array(py, keys), values.into_pyarray(py)))
     }
 

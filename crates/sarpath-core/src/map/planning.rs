@@ -31,6 +31,8 @@ pub enum Unknown {
 struct Inflation {
     grid: VoxelGrid,
     counts: BrickTable<[u16; CELLS]>,
+    /// The last brick of counts used: flips are near each other.
+    cursor: Cursor,
     /// Half width along x of the stencil row at `(dy, dz)`, `-1` where the
     /// row is empty; `(2 margin + 1)^2` rows, dy fastest.
     half_widths: Vec<i32>,
@@ -87,6 +89,7 @@ impl Inflation {
         Ok(Self {
             grid,
             counts: BrickTable::default(),
+            cursor: Cursor::default(),
             half_widths,
             margin,
             key_lo: key_lo.map(|k| k as i32),
@@ -134,12 +137,11 @@ impl Inflation {
         }
         let side = 2 * m + 1;
         let b = SIDE as i32;
-        let mut cursor = Cursor::default();
         for bz in (lo[2] / b)..=(hi[2] / b) {
             for by in (lo[1] / b)..=(hi[1] / b) {
                 for bx in (lo[0] / b)..=(hi[0] / b) {
                     let brick = count_brick([bx, by, bz].map(|i| (i * b) as usize));
-                    let slot = cursor.slot_or_insert_with(&mut self.counts, brick, || [0; CELLS]);
+                    let slot = self.cursor.slot_or_insert_with(&mut self.counts, brick, || [0; CELLS]);
                     let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
                     for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
                         for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
@@ -280,15 +282,21 @@ impl PlanningMap {
 
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
     /// inside the planning grid, z slowest then y then x.
-    pub fn occupied_lattice(&self) -> Vec<[i64; 3]> {
+    /// `None` when the allocator refuses the room (a map read from a file
+    /// can hold occupied leaves far larger than the grid's surface).
+    pub fn occupied_lattice(&self) -> Option<Vec<[i64; 3]>> {
+        let occupied = || {
+            let lo = &self.map.log_odds;
+            self.map.leaves().filter(|l| lo.is_occupied(l.value)).filter_map(|l| self.inflation.overlap(&l, 0))
+        };
+        let n: u64 = occupied().map(|(lo, hi)| (0..3).map(|a| (hi[a] - lo[a] + 1) as u64).product::<u64>()).sum();
         let mut out: Vec<[i64; 3]> = Vec::new();
-        for leaf in self.map.leaves().filter(|l| self.map.log_odds.is_occupied(l.value)) {
-            if let Some((lo, hi)) = self.inflation.overlap(&leaf, 0) {
-                out.extend(cells_of(lo, hi).map(lattice));
-            }
+        out.try_reserve_exact(usize::try_from(n).ok()?).ok()?;
+        for (lo, hi) in occupied() {
+            out.extend(cells_of(lo, hi).map(lattice));
         }
         out.sort_unstable_by_key(|k| [k[2], k[1], k[0]]);
-        out
+        Some(out)
     }
 }
 
@@ -325,7 +333,7 @@ mod tests {
         let points: Vec<[f32; 3]> = (0..50).map(|i| [4.05f32, 2.0 + i as f32 * 0.04, 1.5]).collect();
         let u = m.insert(origin, &points, 30.0, false);
         assert!(u.became_occupied > 0 && u.free_updates > 0);
-        let occ = m.occupied_lattice();
+        let occ = m.occupied_lattice().unwrap();
         assert!(occ.iter().all(|k| k[0] == 40));
         // Inflated by 0.3 m: a point 0.25 m in front of the wall is blocked,
         // the sensor's own position is free.
@@ -339,7 +347,7 @@ mod tests {
         for _ in 0..10 {
             m.insert(origin, &through, 30.0, false);
         }
-        assert!(m.occupied_lattice().iter().all(|k| k[0] == 52));
+        assert!(m.occupied_lattice().unwrap().iter().all(|k| k[0] == 52));
         assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
     }
 
@@ -357,7 +365,7 @@ mod tests {
         let mut m = map(Unknown::Free);
         m.insert([1.0, 3.0, 1.5], &[[9.05, 3.05, 1.55]], -1.0, false);
         assert!(m.map().is_occupied(point_key([9.05, 3.05, 1.55], 10.0).unwrap()));
-        assert!(m.occupied_lattice().is_empty());
+        assert!(m.occupied_lattice().unwrap().is_empty());
         assert_eq!(m.grid().occupied_count(), 0);
     }
 

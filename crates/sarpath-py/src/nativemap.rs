@@ -28,7 +28,11 @@ fn log_odds_of(t: Option<LogOddsTuple>) -> LogOdds {
 }
 
 fn unknown_of(occupied: bool) -> Unknown {
-    if occupied { Unknown::Occupied } else { Unknown::Free }
+    if occupied {
+        Unknown::Occupied
+    } else {
+        Unknown::Free
+    }
 }
 
 fn too_large(what: &str) -> PyErr {
@@ -60,8 +64,9 @@ impl SensorMap {
         unknown_occupied: bool,
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
-        let inner = PlanningMap::new(bounds, resolution, radius, log_odds_of(Some(log_odds)), unknown_of(unknown_occupied))
-            .map_err(value_error)?;
+        let inner =
+            PlanningMap::new(bounds, resolution, radius, log_odds_of(Some(log_odds)), unknown_of(unknown_occupied))
+                .map_err(value_error)?;
         Ok(Self { inner })
     }
 

@@ -219,7 +219,8 @@ mod tests {
     fn slots_are_found_again_through_cursor_and_table() {
         let mut t = BrickTable::default();
         let mut c = Cursor::default();
-        let bricks: Vec<u64> = [[0u16, 0, 0], [8, 0, 0], [65528, 65528, 65528], [128, 0, 0], [0, 8, 0]].map(brick_of).to_vec();
+        let bricks: Vec<u64> =
+            [[0u16, 0, 0], [8, 0, 0], [65528, 65528, 65528], [128, 0, 0], [0, 8, 0]].map(brick_of).to_vec();
         for (i, &b) in bricks.iter().enumerate() {
             assert_eq!(c.slot_or_insert_with(&mut t, b, || i), i as u32);
         }

@@ -315,14 +315,21 @@ pub fn parse_tree(bytes: &[u8], log_odds: LogOdds, expected_resolution: Option<f
         return Err(Problem::TooLarge(format!("{} bricks of 8^3 cells", file.brick_nodes)));
     }
     let mut cursor = Cursor::default();
-    file.walk(&mut |key, depth, stored| map.set_leaf(Leaf { key, depth, value: stored.value(&log_odds) }, &mut cursor))?;
+    file.walk(&mut |key, depth, stored| {
+        map.set_leaf(Leaf { key, depth, value: stored.value(&log_odds) }, &mut cursor)
+    })?;
     Ok(map)
 }
 
 /// `parse_tree` of the file at `path`.
-pub fn read_tree(path: &Path, log_odds: LogOdds, expected_resolution: Option<f64>) -> Result<OccupancyMap, MapFileError> {
+pub fn read_tree(
+    path: &Path,
+    log_odds: LogOdds,
+    expected_resolution: Option<f64>,
+) -> Result<OccupancyMap, MapFileError> {
     let bytes = read_file(path)?;
-    parse_tree(&bytes, log_odds, expected_resolution).map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
+    parse_tree(&bytes, log_odds, expected_resolution)
+        .map_err(|problem| MapFileError { path: path.to_path_buf(), problem })
 }
 
 /// The occupied volume of a tree file, for scenes built on it.
@@ -379,8 +386,17 @@ fn parse_occupied_cells(bytes: &[u8]) -> Result<OccupiedCells, Problem> {
             }
         }
     })?;
-    let metric = |k: [i64; 3]| k.map(|k| if leaves == 0 { 0.0 } else { (k - super::key::TREE_MAX_VAL as i64) as f64 * resolution });
-    Ok(OccupiedCells { resolution, cells: out, occupied_leaves, leaves, metric_min: metric(min), metric_max: metric(max) })
+    let metric = |k: [i64; 3]| {
+        k.map(|k| if leaves == 0 { 0.0 } else { (k - super::key::TREE_MAX_VAL as i64) as f64 * resolution })
+    };
+    Ok(OccupiedCells {
+        resolution,
+        cells: out,
+        occupied_leaves,
+        leaves,
+        metric_min: metric(min),
+        metric_max: metric(max),
+    })
 }
 
 /// Interleaves three 13-bit brick indices, x lowest: bricks in the order
@@ -402,7 +418,9 @@ fn morton(brick: u64) -> u64 {
 #[derive(Clone, Copy)]
 enum Part<'a> {
     /// Known throughout and of one state after max likelihood.
-    Uniform { occupied: bool },
+    Uniform {
+        occupied: bool,
+    },
     Cells(&'a [f32; CELLS]),
 }
 
@@ -425,7 +443,6 @@ struct Tree<'a> {
     nodes: u64,
 }
 
-
 impl<'a> Tree<'a> {
     fn new(map: &'a OccupancyMap) -> Self {
         let lo = map.log_odds;
@@ -433,8 +450,10 @@ impl<'a> Tree<'a> {
             .bricks()
             .map(|(b, values)| {
                 let first = values[0];
-                let uniform = !first.is_nan() && values.iter().all(|&v| !v.is_nan() && lo.is_occupied(v) == lo.is_occupied(first));
-                let part = if uniform { Part::Uniform { occupied: lo.is_occupied(first) } } else { Part::Cells(values) };
+                let uniform = !first.is_nan()
+                    && values.iter().all(|&v| !v.is_nan() && lo.is_occupied(v) == lo.is_occupied(first));
+                let part =
+                    if uniform { Part::Uniform { occupied: lo.is_occupied(first) } } else { Part::Cells(values) };
                 Item { start: morton(b), span: 1, part }
             })
             .collect();
@@ -580,7 +599,9 @@ mod tests {
 
     fn scanned(res: f64) -> OccupancyMap {
         let mut m = OccupancyMap::new(res, lo()).unwrap();
-        let wall: Vec<[f32; 3]> = (0..400).map(|i| [3.0 + (i % 3) as f32 * 0.01, -2.0 + (i / 20) as f32 * 0.2, -1.0 + (i % 20) as f32 * 0.1]).collect();
+        let wall: Vec<[f32; 3]> = (0..400)
+            .map(|i| [3.0 + (i % 3) as f32 * 0.01, -2.0 + (i / 20) as f32 * 0.2, -1.0 + (i % 20) as f32 * 0.1])
+            .collect();
         for y in [-0.3f32, 0.0, 0.4] {
             insert(&mut m, [0.0, y, 0.2], &wall, 4.0);
         }
@@ -606,7 +627,8 @@ mod tests {
             // Pruned: some leaves are coarser than a cell.
             let (header, start) = parse_header(&bytes).unwrap();
             let mut coarse = 0;
-            TreeWalk::walk(&bytes[start..], header.format, &mut |_, depth, _| coarse += (depth < TREE_DEPTH) as usize).unwrap();
+            TreeWalk::walk(&bytes[start..], header.format, &mut |_, depth, _| coarse += (depth < TREE_DEPTH) as usize)
+                .unwrap();
             assert!(coarse > 0 && header.nodes > 1);
             assert_eq!(encode_bt(&back), bytes);
         }
@@ -637,7 +659,18 @@ mod tests {
         assert!((cells.metric_max[0] + 3276.4).abs() < 1e-9);
         let m = parse_tree(&bytes, lo(), None).unwrap();
         assert_eq!(m.storage(), (1, 0));
-        assert_eq!(encode_bt(&m), bt(&HEADER.replace("# comment\n", "# (feel free to add / change comments, but leave the first line as it is!)\n#\n").replace("size 2", "size 15"), &chain));
+        assert_eq!(
+            encode_bt(&m),
+            bt(
+                &HEADER
+                    .replace(
+                        "# comment\n",
+                        "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+                    )
+                    .replace("size 2", "size 15"),
+                &chain
+            )
+        );
     }
 
     #[test]
@@ -668,7 +701,10 @@ mod tests {
         assert!(matches!(problem(b"\x89PNG\r\n\x1a\n garbage"), Problem::NotATree));
         assert!(matches!(problem(b"# Octomap OcTree file\nid OcTree\n"), Problem::Header(_)));
         assert!(matches!(problem(b"# Octomap OcTree binary file\nid OcTree\nres 0.1\n"), Problem::Header(_)));
-        assert!(matches!(problem(&bt("# Octomap OcTree binary file\nsize 2\nres 0.1\ndata\n", &[2, 0])), Problem::Header(_)));
+        assert!(matches!(
+            problem(&bt("# Octomap OcTree binary file\nsize 2\nres 0.1\ndata\n", &[2, 0])),
+            Problem::Header(_)
+        ));
         assert!(matches!(problem(&bt(&HEADER.replace("0.1", "-1"), &[2, 0])), Problem::Header(_)));
         assert!(matches!(problem(&bt(&HEADER.replace("0.1", "abc"), &[2, 0])), Problem::Header(_)));
         assert!(matches!(problem(&bt(&HEADER.replace("OcTree\n", "OcTreeStamped\n"), &[2, 0])), Problem::TreeType(_)));

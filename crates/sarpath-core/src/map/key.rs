@@ -121,7 +121,10 @@ pub fn ray_cells(origin: [f32; 3], end: [f32; 3], resolution: f64) -> Option<(Pa
     let [tx, ty, tz] = t_max;
     let [sx, sy, sz] = step;
     let [dx, dy, dz] = t_delta;
-    Some((key, RayCells { key, end: pack(key_end), tx, ty, tz, sx, sy, sz, dx, dy, dz, length: length as f64, done: false }))
+    Some((
+        key,
+        RayCells { key, end: pack(key_end), tx, ty, tz, sx, sy, sz, dx, dy, dz, length: length as f64, done: false },
+    ))
 }
 
 /// The walk of `ray_cells`.
@@ -164,7 +167,8 @@ impl RayCells {
             return 0;
         }
         let (mut key, mut tx, mut ty, mut tz) = (self.key, self.tx, self.ty, self.tz);
-        let (end, sx, sy, sz, dx, dy, dz, length) = (self.end, self.sx, self.sy, self.sz, self.dx, self.dy, self.dz, self.length);
+        let (end, sx, sy, sz, dx, dy, dz, length) =
+            (self.end, self.sx, self.sy, self.sz, self.dx, self.dy, self.dz, self.length);
         let mut n = 0;
         while n < out.len() {
             // OctoMap's choice of axis, ties included (the borders are
@@ -214,7 +218,10 @@ mod tests {
         let rf = 1.0 / res;
         point_key(origin, rf)?;
         point_key(end, rf)?;
-        Some(ray_cells(origin, end, res).map_or(vec![], |(first, rest)| std::iter::once(first).chain(rest).map(unpack).collect()))
+        Some(
+            ray_cells(origin, end, res)
+                .map_or(vec![], |(first, rest)| std::iter::once(first).chain(rest).map(unpack).collect()),
+        )
     }
 
     #[test]
@@ -232,7 +239,8 @@ mod tests {
 
     #[test]
     fn a_ray_crosses_the_cells_to_the_end_without_the_end() {
-        let xs: Vec<i64> = ray([0.05, 0.05, 0.05], [0.95, 0.05, 0.05], 0.1).unwrap().iter().map(|k| lattice(*k)[0]).collect();
+        let xs: Vec<i64> =
+            ray([0.05, 0.05, 0.05], [0.95, 0.05, 0.05], 0.1).unwrap().iter().map(|k| lattice(*k)[0]).collect();
         assert_eq!(xs, (0..9).collect::<Vec<_>>());
         assert_eq!(ray([0.05, 0.05, 0.05], [0.06, 0.05, 0.05], 0.1), Some(vec![]));
         assert_eq!(ray([0.05, 0.05, 0.05], [4000.0, 0.05, 0.05], 0.1), None);

@@ -30,8 +30,12 @@ pub enum MapError {
     BadRadius(f64),
     #[error(transparent)]
     Grid(#[from] GridError),
-    #[error("flight volume {min:?} - {max:?} at {resolution} m leaves OctoMap's key range (+-32768 cells about the origin)")]
+    #[error(
+        "flight volume {min:?} - {max:?} at {resolution} m leaves OctoMap's key range (+-32768 cells about the origin)"
+    )]
     OutsideTree { min: [f64; 3], max: [f64; 3], resolution: f64 },
-    #[error("radius {radius} m at {resolution} m reaches {cells} cells per voxel (at most 65535): use a coarser resolution")]
+    #[error(
+        "radius {radius} m at {resolution} m reaches {cells} cells per voxel (at most 65535): use a coarser resolution"
+    )]
     StencilTooLarge { radius: f64, resolution: f64, cells: u64 },
 }

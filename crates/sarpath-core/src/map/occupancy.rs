@@ -27,7 +27,13 @@ impl LogOdds {
     /// the logarithm in double, stored as float).
     pub fn from_probabilities(hit: f64, miss: f64, clamp_min: f64, clamp_max: f64, occupied: f64) -> Self {
         let lo = |p: f64| (p / (1.0 - p)).ln() as f32;
-        Self { hit: lo(hit), miss: lo(miss), clamp_min: lo(clamp_min), clamp_max: lo(clamp_max), occupied: lo(occupied) }
+        Self {
+            hit: lo(hit),
+            miss: lo(miss),
+            clamp_min: lo(clamp_min),
+            clamp_max: lo(clamp_max),
+            occupied: lo(occupied),
+        }
     }
 
     /// A new `OcTree`'s values (`AbstractOccupancyOcTree`'s constructor).
@@ -201,7 +207,15 @@ impl OccupancyMap {
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(MapError::BadResolution(resolution));
         }
-        Ok(Self { resolution, log_odds, bricks: BrickTable::default(), coarse: CoarseLeaves::default(), touched: Vec::new(), ends: Vec::new(), keys: Vec::new() })
+        Ok(Self {
+            resolution,
+            log_odds,
+            bricks: BrickTable::default(),
+            coarse: CoarseLeaves::default(),
+            touched: Vec::new(),
+            ends: Vec::new(),
+            keys: Vec::new(),
+        })
     }
 
     pub fn resolution(&self) -> f64 {
@@ -230,7 +244,7 @@ impl OccupancyMap {
     }
 
     /// Every known node: full-depth cells and, in maps read from files,
-    /// pruned leaves of up to a brick or more.
+    /// the pruned leaves of a brick or more, kept whole.
     pub fn leaves(&self) -> impl Iterator<Item = Leaf> + '_ {
         let cells = self.bricks.iter().flat_map(|(b, brick)| {
             let origin = bricks::brick_origin(b);
@@ -264,7 +278,7 @@ impl OccupancyMap {
         Some((keys, values))
     }
 
-    /// Bricks as `(brick index, 512 log-odds)`, x fastest.
+    /// Bricks as `(brick index, 512 log-odds)`, cells in Morton order.
     pub(crate) fn bricks(&self) -> impl Iterator<Item = (u64, &[f32; CELLS])> {
         self.bricks.iter().map(|(b, brick)| (b, &brick.values))
     }
@@ -298,7 +312,11 @@ impl OccupancyMap {
     fn scan_brick(&mut self, key: Packed, cursor: &mut Cursor) -> &mut CellBrick {
         let coarse = &mut self.coarse;
         let slot = cursor.slot_or_insert_with(&mut self.bricks, brick_in(key), || {
-            CellBrick::filled(if coarse.is_empty() { f32::NAN } else { coarse.split_to_brick(unpack(key)).unwrap_or(f32::NAN) })
+            CellBrick::filled(if coarse.is_empty() {
+                f32::NAN
+            } else {
+                coarse.split_to_brick(unpack(key)).unwrap_or(f32::NAN)
+            })
         });
         if self.bricks.get(slot).updated.iter().all(|&w| w == 0) {
             self.touched.push(slot);
@@ -308,7 +326,14 @@ impl OccupancyMap {
 
     /// Each cell's update of the current scan, unless the scan updated it
     /// already. Returns how many were applied.
-    fn update_cells(&mut self, keys: &[Packed], delta: f32, cursor: &mut Cursor, track_known: bool, changes: &mut Vec<CellChange>) -> usize {
+    fn update_cells(
+        &mut self,
+        keys: &[Packed],
+        delta: f32,
+        cursor: &mut Cursor,
+        track_known: bool,
+        changes: &mut Vec<CellChange>,
+    ) -> usize {
         let lo = self.log_odds;
         let mut applied = 0;
         let mut current = u64::MAX;
@@ -370,8 +395,8 @@ impl OccupancyMap {
         let mut out = ScanUpdate::default();
         let (hit, miss) = (self.log_odds.hit, self.log_odds.miss);
         let mut cursor = Cursor::default();
-        // Keys are gathered first, then applied: the walk's floats stay in
-        // registers, apart from the map's calls.
+        // A beam's keys are gathered first, then applied: the walk's floats
+        // stay in registers, away from the map's calls.
         let mut keys = std::mem::take(&mut self.keys);
         keys.clear();
         // Occupied end cells first, so that no beam clears them.
@@ -387,8 +412,8 @@ impl OccupancyMap {
         let resolution = self.resolution;
         for &end in &ends {
             if let Some((first, mut rest)) = ray_cells(origin, end, resolution) {
-                // Room for the walk first: a call in its loop (to grow a
-                // vector) would move its floats out of registers.
+                // The walk fills a slice sized to its bound (a second round
+                // only if the bound fell short).
                 let bound = rest.bound();
                 if keys.len() < bound {
                     keys.resize(bound, 0);
@@ -419,7 +444,6 @@ impl OccupancyMap {
         }
         out
     }
-
 }
 
 #[cfg(test)]
@@ -544,7 +568,10 @@ pub(crate) mod tests {
         }
         assert_eq!(changes, vec![]);
         m.insert_scan([0.05, 0.05, 0.05], &[[0.55, 0.05, 0.05]], -1.0, false, false, &mut changes);
-        assert_eq!(changes, vec![CellChange { key: [32771, 32768, 32768], was_known: true, was_occupied: true, occupied: false }]);
+        assert_eq!(
+            changes,
+            vec![CellChange { key: [32771, 32768, 32768], was_known: true, was_occupied: true, occupied: false }]
+        );
     }
 
     #[test]

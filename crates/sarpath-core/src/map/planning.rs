@@ -222,7 +222,13 @@ pub struct PlanningMap {
 impl PlanningMap {
     /// An empty map and an all-free (or, with `Unknown::Occupied`, all
     /// blocked) grid over `bounds`, on the map's lattice.
-    pub fn new(bounds: Aabb, resolution: f64, radius: f64, log_odds: LogOdds, unknown: Unknown) -> Result<Self, MapError> {
+    pub fn new(
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+        log_odds: LogOdds,
+        unknown: Unknown,
+    ) -> Result<Self, MapError> {
         Self::from_map(OccupancyMap::new(resolution, log_odds)?, bounds, radius, unknown)
     }
 
@@ -385,7 +391,8 @@ mod tests {
         // 160 x 250 x 32 m at 0.2 m: 160 M voxels, 20 MB of grid bits.
         let b = Aabb::new(Vec3::ZERO, Vec3::new(160.0, 250.0, 32.0));
         let mut m = PlanningMap::new(b, 0.2, 0.5, LogOdds::octomap_default(), Unknown::Free).unwrap();
-        let points: Vec<[f32; 3]> = (0..1000).map(|i| [20.0 + (i % 40) as f32 * 0.2, 30.0, 1.0 + (i / 40) as f32 * 0.2]).collect();
+        let points: Vec<[f32; 3]> =
+            (0..1000).map(|i| [20.0 + (i % 40) as f32 * 0.2, 30.0, 1.0 + (i / 40) as f32 * 0.2]).collect();
         m.insert([24.0, 20.0, 3.0], &points, -1.0, false);
         assert!(m.inflation.counts.len() < 200, "{} count bricks", m.inflation.counts.len());
     }
@@ -399,7 +406,8 @@ mod tests {
         let lattice0 = (g.origin / g.resolution).round();
         let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
         let near = occupied.iter().any(|o| {
-            let gap = Vec3::new((o[0] - c[0]) as f64, (o[1] - c[1]) as f64, (o[2] - c[2]) as f64).abs() - Vec3::splat(0.5);
+            let gap =
+                Vec3::new((o[0] - c[0]) as f64, (o[1] - c[1]) as f64, (o[2] - c[2]) as f64).abs() - Vec3::splat(0.5);
             gap.max(Vec3::ZERO).length() * g.resolution <= reach
         });
         let own = c.map(|a| (a + TREE_MAX_VAL as i64) as u16);

@@ -80,8 +80,8 @@ impl Inflation {
             let [nx, ny, nz] = grid.dims;
             for z in 0..nz {
                 for y in 0..ny {
-                    for x in 0..nx {
-                        grid.set_occupied([x, y, z], true);
+                    for x in (0..nx).step_by(SIDE) {
+                        grid.set_occupied_mask([x, y, z], (1 << (nx - x).min(SIDE)) - 1, true);
                     }
                 }
             }
@@ -114,8 +114,8 @@ impl Inflation {
         [0, 1, 2].map(|a| (v[a] as i32 + self.key_lo[a]) as u16)
     }
 
-    /// Brings voxel `key` (inside the grid) up to date with its count and,
-    /// when unknown space blocks, its own cell's knownness.
+    /// Brings the voxel of cell `key` (if in the grid) up to date with its
+    /// count and, when unknown space blocks, the cell's knownness.
     fn refresh(&mut self, key: Key, map: &OccupancyMap) {
         if let Some(v) = self.voxel(key.map(|a| a as i32)) {
             let blocked = self.count(v) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));

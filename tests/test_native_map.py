@@ -190,6 +190,8 @@ REAL_MAPS = {
     "freiburg-octomap/fr_079.bt": (1_476_170, 372_904),
     "freiburg-octomap/fr_campus.bt": (4_464_904, 1_087_015),
     "freiburg-octomap/new_college.bt": (2_114_049, 518_090),
+    "freiburg-octomap/fr_078_tidyup.bt": (1_163_901, 234_303),
+    "grid_map/freiburg1_360.bt": (1_276_881, 563_449),  # id ColorOcTree
 }
 
 

@@ -229,8 +229,8 @@ def test_report_from_the_database_alone(bench_db, tmp_path):
     assert "## demo (ground_truth map" in text
     assert "| Success | 3/3 (100 %) | 3/3 (100 %) |" in text
     assert "Collisions (exact check) | 0 | 0 |" in text
-    for fig in ("demo_ground_truth_paths.png", "demo_ground_truth_planning_time.png",
-                "demo_ground_truth_boxplots.png"):
+    for fig in ("demo_ground-truth_paths.png", "demo_ground-truth_planning_time.png",
+                "demo_ground-truth_boxplots.png"):
         assert (tmp_path / "figures" / fig).stat().st_size > 10_000
         assert f"(figures/{fig})" in text
     # same database, same report

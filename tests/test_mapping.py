@@ -5,7 +5,7 @@ import octomap
 import pytest
 
 from sarpath import fly
-from sarpath.mapping import OctoMapper
+from sarpath.mapping import FlightMap
 from sarpath.perception import Scanner
 from sarpath.sim import GroundTruth
 
@@ -46,7 +46,7 @@ FAST = {"radius": 0.5, "speed": 4.0}
                                     {"type": "hokuyo", "beams": 271, "mount": {"spin": {"rate_hz": 1.0}}}])
 def test_derived_grid_equals_octomap_after_a_flight(sensor):
     scene = wall_scene(sensor={**sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
-                       mapping={"max_range": 8.0}, vehicle=FAST)
+                       mapping={"max_range": 8.0, "backend": "octomap"}, vehicle=FAST)
     r = fly(scene, "prm", seed=4, map_mode="sensor")
     assert r.scans > 10
     m = r.mapper
@@ -57,20 +57,21 @@ def test_derived_grid_equals_octomap_after_a_flight(sensor):
     assert as_set(ours) == as_set(theirs)
 
 
-def test_map_file_reads_back_with_octomap(tmp_path):
-    scene = wall_scene()
+@pytest.mark.parametrize("backend", ["native", "octomap"])
+def test_map_file_reads_back_with_octomap(tmp_path, backend):
+    scene = wall_scene(mapping={"backend": backend})
     truth = GroundTruth.of(scene)
-    mapper = OctoMapper(scene)
+    mapper = FlightMap(scene)
     scanner = Scanner(truth, scene.sensor, seed=1)
     for y in (3.0, 3.5, 4.0):
         mapper.insert(scanner.scan([2.0, y, 2.0], 0.0))
     lo, hi = grid_window(mapper)
     ours = as_set(mapper.grid.occupied_lattice())
     path = mapper.save(tmp_path / "map.bt")
-    leaves = mapper.tree.getNumLeafNodes()  # as written: OctoMap prunes the tree it saves
     back = octomap.OcTree(str(path).encode())
     assert back.getResolution() == pytest.approx(0.1)
-    assert back.getNumLeafNodes() == leaves
+    if backend == "octomap":
+        assert back.getNumLeafNodes() == mapper.tree.getNumLeafNodes()  # as written: OctoMap prunes what it saves
     assert as_set(octomap_occupied_lattice(back, 0.1, lo, hi)) == ours
     # The wall at x = 9.8..10.2 is what the laser saw.
     xs = np.array(sorted(ours))[:, 0]
@@ -78,8 +79,8 @@ def test_map_file_reads_back_with_octomap(tmp_path):
 
 
 def test_unknown_space_setting():
-    free = OctoMapper(wall_scene())
-    blocked = OctoMapper(wall_scene(mapping={"unknown": "occupied"}))
+    free = FlightMap(wall_scene())
+    blocked = FlightMap(wall_scene(mapping={"unknown": "occupied"}))
     p = np.array([[5.0, 3.0, 2.0]])
     assert free.grid.points_free(p)[0] and not blocked.grid.points_free(p)[0]
     scan = Scanner(GroundTruth.of(wall_scene()), "hokuyo", seed=0).scan([2.0, 3.0, 2.0], 0.0)
@@ -126,7 +127,7 @@ def test_cluster_grid_blocks_the_seen_wall():
     from sarpath.mapping import cluster_grid
 
     scene = wall_scene()
-    mapper = OctoMapper(scene)
+    mapper = FlightMap(scene)
     scanner = Scanner(GroundTruth.of(scene), scene.sensor, seed=0)
     for y in (2.0, 3.0, 4.0):
         mapper.insert(scanner.scan([2.0, y, 2.0], 0.0))
@@ -145,7 +146,7 @@ def test_clusters_need_a_map_built_in_flight():
 
 def window_map(scene):
     """The reduced window's wall as the Hokuyo sees it climbing in front of it."""
-    mapper = OctoMapper(scene)
+    mapper = FlightMap(scene)
     scanner = Scanner(GroundTruth.of(scene), scene.sensor, seed=0)
     for z in np.arange(1.55, 4.2, 0.1):  # one scan per voxel layer
         mapper.insert(scanner.scan([3.5, 3.0, z], 90.0))

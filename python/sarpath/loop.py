@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from sarpath.mapping import OctoMapper, cluster_grid, ground_truth_grid
+from sarpath.mapping import FlightMap, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
 from sarpath.planners import ParameterError, PlannerParams, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
@@ -113,7 +113,7 @@ class FlightResult:
     #: the wall-clock guard stopped the run: it is no result
     guard_tripped: bool = False
     #: the map built in flight (sensor mode), for saving and figures
-    mapper: OctoMapper | None = field(default=None, repr=False, compare=False)
+    mapper: FlightMap | None = field(default=None, repr=False, compare=False)
 
     @property
     def planning_failures(self) -> int:
@@ -269,7 +269,7 @@ class _SensedMap:
     def __init__(self, scene, truth, seed, params: PlannerParams):
         self.scene = scene
         self.scanner = Scanner(truth, scene.sensor, seed=seed)
-        self.mapper = OctoMapper(scene)
+        self.mapper = FlightMap(scene)
         self.world = self.mapper.grid
         self.params = params
         # Distance flown between two scans.

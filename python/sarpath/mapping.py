@@ -1,6 +1,6 @@
 """Maps the planners plan on: the scene's obstacles rasterised into the
-inflated voxel grid (ground truth), or the map built in flight with OctoMap
-from the simulated laser."""
+inflated voxel grid (ground truth), or the map built in flight from the
+simulated laser with OctoMap's update rule."""
 
 from __future__ import annotations
 
@@ -30,65 +30,45 @@ def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
     )
 
 
-class OctoMapper:
-    """The map built in flight: the real OctoMap tree, and beside it the
-    planners' inflated grid kept in step scan by scan (`_core.SensorMap`
-    applies OctoMap's own update rule, so its occupied voxels equal the
-    tree's occupied leaves; extracting the tree instead would take seconds
-    per iteration)."""
+class FlightMap:
+    """The map built in flight: a sparse occupancy map with OctoMap's update
+    rule and, kept in step with it in the same pass, the planners' inflated
+    grid (`_core.SensorMap`, in the Rust core). With `mapping.backend:
+    octomap` the real OctoMap tree takes every scan too (the reference the
+    native map equals, tested leaf by leaf)."""
 
     def __init__(self, scene: Scene):
-        import octomap
-
         m = scene.mapping
         self.max_range = m.max_range
         self.resolution = scene.grid.resolution
-        tree = octomap.OcTree(self.resolution)
-        tree.setProbHit(m.prob_hit)
-        tree.setProbMiss(m.prob_miss)
-        tree.setClampingThresMin(m.clamp_min)
-        tree.setClampingThresMax(m.clamp_max)
-        tree.setOccupancyThres(m.occupancy_threshold)
-        log_odds = (
-            tree.getProbHitLog(),
-            tree.getProbMissLog(),
-            tree.getClampingThresMinLog(),
-            tree.getClampingThresMaxLog(),
-            tree.getOccupancyThresLog(),
-        )
-        self._tree = tree
-        # Scans are inserted with lazy_eval (leaves only, as OctoMap allows
-        # for batches); the inner nodes are brought up to date when the tree
-        # is read.
-        self._inner_stale = False
+        self.backend = m.backend
+        # OctoMap keeps its constants as float32 log-odds (`logodds()`).
+        log_odds = tuple(float(np.float32(np.log(p / (1.0 - p))))
+                         for p in (m.prob_hit, m.prob_miss, m.clamp_min, m.clamp_max, m.occupancy_threshold))
         self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
                                     scene.vehicle.radius, log_odds, m.unknown == "occupied")
+        self._octomap = _OctoMapTree(scene) if m.backend == "octomap" else None
         self.scans = 0
-        # OctoMap's insert holds the GIL, the grid's releases it: run on a
-        # second thread, OctoMap overlaps the grid update.
-        self._octomap_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="octomap-insert")
 
     @property
     def tree(self):
-        """The OctoMap tree, inner nodes up to date."""
-        if self._inner_stale:
-            self._tree.updateInnerOccupancy()
-            self._inner_stale = False
-        return self._tree
+        """The OctoMap tree (backend `octomap`), inner nodes up to date."""
+        if self._octomap is None:
+            raise ValueError("the native map keeps no OctoMap tree: use mapping: {backend: octomap}")
+        return self._octomap.tree
 
     def insert(self, scan: Scan) -> dict:
-        """Insert one scan into OctoMap and the planning grid (the two at
-        once). Beams with no return are pushed past the sensor's range so
-        that OctoMap clears free space along them without marking their end."""
+        """Insert one scan. Beams with no return are pushed past the
+        sensor's range so that they clear free space without marking their
+        end, as OctoMap's `maxrange` does."""
         points = np.where(scan.hit[:, None], scan.points,
                           scan.origin + (scan.points - scan.origin) * _PAST_RANGE)[scan.valid]
         origin = np.asarray(scan.origin, dtype=np.float64)
         max_range = scan.max_range if self.max_range is None else min(scan.max_range, self.max_range)
-        octomap_done = self._octomap_thread.submit(self._tree.insertPointCloud, points, origin,
-                                                   maxrange=max_range, lazy_eval=True)
+        tree_done = self._octomap.insert(points, origin, max_range) if self._octomap is not None else None
         update = self.grid.insert(points, origin, max_range)
-        octomap_done.result()
-        self._inner_stale = True
+        if tree_done is not None:
+            tree_done.result()
         self.scans += 1
         return update
 
@@ -96,7 +76,10 @@ class OctoMapper:
         """Write the map in OctoMap's binary format (octovis, octomap_server)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        self.tree.writeBinary(str(path).encode())
+        if self._octomap is not None:
+            self.tree.writeBinary(str(path).encode())
+        else:
+            self.grid.write_bt(str(path))
         return path
 
     def occupied_centres(self) -> np.ndarray:
@@ -107,16 +90,50 @@ class OctoMapper:
 # ---- the scene's survey flight, the map its clustering is scored on -------------
 
 
+class _OctoMapTree:
+    """The real OctoMap tree beside the native map (backend `octomap`)."""
+
+    def __init__(self, scene: Scene):
+        import octomap
+
+        m = scene.mapping
+        tree = octomap.OcTree(scene.grid.resolution)
+        tree.setProbHit(m.prob_hit)
+        tree.setProbMiss(m.prob_miss)
+        tree.setClampingThresMin(m.clamp_min)
+        tree.setClampingThresMax(m.clamp_max)
+        tree.setOccupancyThres(m.occupancy_threshold)
+        self._tree = tree
+        # Scans are inserted with lazy_eval (leaves only, as OctoMap allows
+        # for batches); the inner nodes are brought up to date when the tree
+        # is read.
+        self._inner_stale = False
+        # OctoMap's insert holds the GIL, the native map's releases it: on a
+        # second thread, OctoMap overlaps the native update.
+        self._thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="octomap-insert")
+
+    @property
+    def tree(self):
+        if self._inner_stale:
+            self._tree.updateInnerOccupancy()
+            self._inner_stale = False
+        return self._tree
+
+    def insert(self, points: np.ndarray, origin: np.ndarray, max_range: float):
+        self._inner_stale = True
+        return self._thread.submit(self._tree.insertPointCloud, points, origin, maxrange=max_range, lazy_eval=True)
+
+
 def survey_map(scene, step: float = 0.25, seed: int = 0) -> np.ndarray:
     """Occupied voxel centres after flying ``scene.survey`` with the scene's
     laser (Hokuyo by default), heading along the path, one scan every
-    ``step`` metres, every scan into OctoMap (:class:`OctoMapper`)."""
+    ``step`` metres, every scan into the map (:class:`FlightMap`)."""
     if not scene.survey:
         raise ValueError(f"scene {scene.name!r} has no survey path")
     truth = GroundTruth.of(scene)
     sensor = getattr(scene, "sensor", None)
     scanner = Scanner(truth, sensor, seed=seed)
-    mapper = OctoMapper(scene)
+    mapper = FlightMap(scene)
     way = np.asarray(scene.survey, dtype=np.float64)
     for a, b in zip(way[:-1], way[1:]):
         seg = b - a

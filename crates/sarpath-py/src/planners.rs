@@ -7,7 +7,7 @@ use sarpath_core::grid::CollisionWorld;
 use sarpath_core::planner::{self, Planner as CorePlanner, REGISTRY};
 
 use crate::convert::{json_to_py, points_out, value_error, vec3};
-use crate::mapping::SensorMap;
+use crate::nativemap::SensorMap;
 use crate::world::VoxelGrid;
 
 /// A stateful native planner; one instance per flight.
@@ -48,7 +48,7 @@ impl Planner {
         let sensed = world.cast::<SensorMap>().ok().map(|m| m.borrow());
         let world: &dyn CollisionWorld = match (&fixed, &sensed) {
             (Some(g), _) => g.as_ref(),
-            (None, Some(m)) => &m.inner,
+            (None, Some(m)) => m.inner.grid(),
             _ => return Err(value_error("plan() needs a VoxelGrid or a SensorMap")),
         };
         let planner = &mut self.inner;

@@ -376,7 +376,10 @@ class OctoMapSettings(BaseModel):
     ``grid.resolution``, so map voxels and planning voxels coincide.
     ``unknown`` is how the planners see unobserved space: ``free`` (the
     thesis' optimism) or ``occupied`` (the vehicle centre stays in observed
-    free space)."""
+    free space). ``backend`` is what keeps the map: sarpath's own sparse
+    map with OctoMap's update rule (``native``, several times faster) or,
+    beside it, the real OctoMap tree (``octomap``: the reference the native
+    map is tested against)."""
 
     model_config = _CONFIG
     prob_hit: Probability = 0.7
@@ -385,6 +388,7 @@ class OctoMapSettings(BaseModel):
     clamp_max: Probability = 0.971
     occupancy_threshold: Probability = 0.5
     unknown: Literal["free", "occupied"] = "free"
+    backend: Literal["native", "octomap"] = "native"
     #: longest beam inserted, m (OctoMap's maxrange); none = the sensor's range
     max_range: Annotated[float | None, BeforeValidator(_optional_positive)] = None
 

@@ -1,0 +1,452 @@
+//! The planners' inflated grid over the flight volume, updated in the same
+//! pass as the map, only where a cell's occupancy flipped.
+//!
+//! Each planning voxel counts the occupied map cells within `radius + half
+//! diagonal` of its centre (the grid's own marking rule, through a
+//! precomputed Euclidean stencil); a voxel changes only when its count
+//! leaves or reaches zero. Counts are kept in hashed bricks aligned with
+//! the grid's own, so only the inflated surroundings of occupied cells cost
+//! memory, and a stencil row within a brick is one run of counts and one
+//! word of the grid's bits.
+
+use crate::geometry::{Aabb, Vec3};
+use crate::grid::{CollisionWorld, VoxelGrid};
+
+use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
+use super::key::{lattice, Key, TREE_MAX_VAL};
+use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
+use super::MapError;
+
+/// How the planners see space no scan has reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unknown {
+    /// The thesis' optimism.
+    Free,
+    /// Conservative: the vehicle centre stays in observed free space.
+    Occupied,
+}
+
+/// The inflated grid and the counts behind it.
+#[derive(Clone, Debug)]
+struct Inflation {
+    grid: VoxelGrid,
+    counts: BrickTable<[u16; CELLS]>,
+    /// The last brick of counts used: flips are near each other.
+    cursor: Cursor,
+    /// Half width along x of the stencil row at `(dy, dz)`, `-1` where the
+    /// row is empty; `(2 margin + 1)^2` rows, dy fastest.
+    half_widths: Vec<i32>,
+    margin: i32,
+    /// Map keys of planning voxel (0, 0, 0) and one past the last.
+    key_lo: [i32; 3],
+    key_hi: [i32; 3],
+    unknown: Unknown,
+}
+
+impl Inflation {
+    fn new(bounds: Aabb, resolution: f64, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(MapError::BadRadius(radius));
+        }
+        let mut grid = VoxelGrid::aligned(bounds, resolution)?;
+        let reach = radius + grid.half_diagonal() + 1e-9;
+        let margin = (reach / resolution + 0.5).ceil() as i32;
+        let side = 2 * margin + 1;
+        let mut half_widths = vec![-1; (side * side) as usize];
+        let mut stencil_cells = 0u64;
+        let within = |x: i32, y: i32, z: i32| {
+            let gap = Vec3::new(x as f64, y as f64, z as f64).abs() - Vec3::splat(0.5);
+            gap.max(Vec3::ZERO).length() * resolution <= reach
+        };
+        for dz in -margin..=margin {
+            for dy in -margin..=margin {
+                // The gap grows with |dx|: the row is one run about dx = 0.
+                let w = (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w);
+                half_widths[((dz + margin) * side + dy + margin) as usize] = w;
+                stencil_cells += (2 * w + 1).max(0) as u64;
+            }
+        }
+        // A count never exceeds the stencil's size.
+        if stencil_cells > u16::MAX as u64 {
+            return Err(MapError::StencilTooLarge { radius, resolution, cells: stencil_cells });
+        }
+        let lattice = (grid.origin / resolution).round();
+        let key_lo = [lattice.x, lattice.y, lattice.z].map(|l| l as i64 + TREE_MAX_VAL as i64);
+        let key_hi = [0, 1, 2].map(|a| key_lo[a] + grid.dims[a] as i64);
+        if key_lo.iter().chain(&key_hi).any(|&k| !(0..=2 * TREE_MAX_VAL as i64).contains(&k)) {
+            return Err(MapError::OutsideTree { min: bounds.min.to_array(), max: bounds.max.to_array(), resolution });
+        }
+        if unknown == Unknown::Occupied {
+            let [nx, ny, nz] = grid.dims;
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in (0..nx).step_by(SIDE) {
+                        grid.set_occupied_mask([x, y, z], (1 << (nx - x).min(SIDE)) - 1, true);
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            grid,
+            counts: BrickTable::default(),
+            cursor: Cursor::default(),
+            half_widths,
+            margin,
+            key_lo: key_lo.map(|k| k as i32),
+            key_hi: key_hi.map(|k| k as i32),
+            unknown,
+        })
+    }
+
+    #[inline]
+    fn voxel(&self, key: [i32; 3]) -> Option<[usize; 3]> {
+        (0..3)
+            .all(|a| key[a] >= self.key_lo[a] && key[a] < self.key_hi[a])
+            .then(|| [0, 1, 2].map(|a| (key[a] - self.key_lo[a]) as usize))
+    }
+
+    fn count(&self, v: [usize; 3]) -> u16 {
+        self.counts.slot(count_brick(v)).map_or(0, |s| self.counts.get(s)[count_cell(v)])
+    }
+
+    /// The map cell of voxel `v`.
+    fn key_of(&self, v: [usize; 3]) -> Key {
+        [0, 1, 2].map(|a| (v[a] as i32 + self.key_lo[a]) as u16)
+    }
+
+    /// Brings the voxel of cell `key` (if in the grid) up to date with its
+    /// count and, when unknown space blocks, the cell's knownness.
+    fn refresh(&mut self, key: Key, map: &OccupancyMap) {
+        if let Some(v) = self.voxel(key.map(|a| a as i32)) {
+            let blocked = self.count(v) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));
+            self.grid.set_occupied(v, blocked);
+        }
+    }
+
+    /// Adds (`occupied`) or removes the occupied cell `key` from the counts
+    /// of the voxels within reach, brick by brick of counts, row by row.
+    fn apply(&mut self, key: Key, occupied: bool, map: &OccupancyMap) {
+        let m = self.margin;
+        // The cell in voxel coordinates (it may lie outside the grid).
+        let c = [0, 1, 2].map(|a| key[a] as i32 - self.key_lo[a]);
+        let dims = self.grid.dims.map(|d| d as i32);
+        let lo = [0, 1, 2].map(|a| (c[a] - m).max(0));
+        let hi = [0, 1, 2].map(|a| (c[a] + m).min(dims[a] - 1));
+        if (0..3).any(|a| lo[a] > hi[a]) {
+            return;
+        }
+        let side = 2 * m + 1;
+        let b = SIDE as i32;
+        for bz in (lo[2] / b)..=(hi[2] / b) {
+            for by in (lo[1] / b)..=(hi[1] / b) {
+                for bx in (lo[0] / b)..=(hi[0] / b) {
+                    let brick = count_brick([bx, by, bz].map(|i| (i * b) as usize));
+                    let slot = self.cursor.slot_or_insert_with(&mut self.counts, brick, || [0; CELLS]);
+                    let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
+                    for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
+                        for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
+                            let w = self.half_widths[((z - c[2] + m) * side + y - c[1] + m) as usize];
+                            let (x0, x1) = (x_lo.max(c[0] - w), x_hi.min(c[0] + w));
+                            if x0 > x1 {
+                                continue;
+                            }
+                            let v = [x0 as usize, y as usize, z as usize];
+                            let first = count_cell(v);
+                            let row = &mut self.counts.get_mut(slot)[first..=first + (x1 - x0) as usize];
+                            if occupied {
+                                row.iter_mut().for_each(|n| *n += 1);
+                                self.grid.set_occupied_mask(v, (1 << row.len()) - 1, true);
+                                continue;
+                            }
+                            let mut emptied = 0u64;
+                            for (i, n) in row.iter_mut().enumerate() {
+                                *n -= 1;
+                                emptied |= ((*n == 0) as u64) << i;
+                            }
+                            if emptied == 0 {
+                                continue;
+                            }
+                            let mut unknown = 0u64;
+                            if self.unknown == Unknown::Occupied {
+                                for i in (0..row.len()).filter(|i| emptied >> i & 1 == 1) {
+                                    let own = self.key_of([v[0] + i, v[1], v[2]]);
+                                    unknown |= (!map.is_known(own) as u64) << i;
+                                }
+                            }
+                            self.grid.set_occupied_mask(v, emptied & !unknown, false);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The part of `leaf` within the grid grown by `grow` cells, as
+    /// inclusive key ranges.
+    fn overlap(&self, leaf: &Leaf, grow: i32) -> Option<([i32; 3], [i32; 3])> {
+        let side = leaf.side() as i32;
+        let lo = [0, 1, 2].map(|a| (leaf.key[a] as i32).max(self.key_lo[a] - grow));
+        let hi = [0, 1, 2].map(|a| (leaf.key[a] as i32 + side - 1).min(self.key_hi[a] - 1 + grow));
+        (0..3).all(|a| lo[a] <= hi[a]).then_some((lo, hi))
+    }
+}
+
+/// The brick of counts holding voxel `v`.
+#[inline]
+fn count_brick(v: [usize; 3]) -> u64 {
+    brick_of(v.map(|c| c as u16))
+}
+
+/// A voxel's place in its brick of counts, x fastest: a run along x is a
+/// run of counts, as it is a run of bits in one word of the grid.
+#[inline]
+fn count_cell(v: [usize; 3]) -> usize {
+    (v[0] & 7) | (v[1] & 7) << 3 | (v[2] & 7) << 6
+}
+
+/// Every cell of an inclusive key box, x fastest.
+fn cells_of(lo: [i32; 3], hi: [i32; 3]) -> impl Iterator<Item = Key> {
+    (lo[2]..=hi[2]).flat_map(move |z| {
+        (lo[1]..=hi[1]).flat_map(move |y| (lo[0]..=hi[0]).map(move |x| [x as u16, y as u16, z as u16]))
+    })
+}
+
+/// The map of record and the planners' inflated grid, kept in step.
+#[derive(Clone, Debug)]
+pub struct PlanningMap {
+    map: OccupancyMap,
+    inflation: Inflation,
+    changes: Vec<CellChange>,
+}
+
+impl PlanningMap {
+    /// An empty map and an all-free (or, with `Unknown::Occupied`, all
+    /// blocked) grid over `bounds`, on the map's lattice.
+    pub fn new(
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+        log_odds: LogOdds,
+        unknown: Unknown,
+    ) -> Result<Self, MapError> {
+        Self::from_map(OccupancyMap::new(resolution, log_odds)?, bounds, radius, unknown)
+    }
+
+    /// The grid over `bounds` for a map that already holds cells (read
+    /// from a file).
+    pub fn from_map(map: OccupancyMap, bounds: Aabb, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
+        let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown)?;
+        let margin = inflation.margin;
+        for leaf in map.leaves().filter(|l| map.log_odds.is_occupied(l.value)) {
+            if let Some((lo, hi)) = inflation.overlap(&leaf, margin) {
+                for cell in cells_of(lo, hi) {
+                    inflation.apply(cell, true, &map);
+                }
+            }
+        }
+        if unknown == Unknown::Occupied {
+            for leaf in map.leaves() {
+                if let Some((lo, hi)) = inflation.overlap(&leaf, 0) {
+                    for cell in cells_of(lo, hi) {
+                        inflation.refresh(cell, &map);
+                    }
+                }
+            }
+        }
+        Ok(Self { map, inflation, changes: Vec::new() })
+    }
+
+    pub fn map(&self) -> &OccupancyMap {
+        &self.map
+    }
+
+    pub fn grid(&self) -> &VoxelGrid {
+        &self.inflation.grid
+    }
+
+    pub fn unknown(&self) -> Unknown {
+        self.inflation.unknown
+    }
+
+    /// Insert one scan (world frame, float points, as OctoMap receives it)
+    /// into the map and the grid.
+    pub fn insert(&mut self, origin: [f32; 3], points: &[[f32; 3]], max_range: f64, discretize: bool) -> ScanUpdate {
+        let track_known = self.inflation.unknown == Unknown::Occupied;
+        let mut changes = std::mem::take(&mut self.changes);
+        let update = self.map.insert_scan(origin, points, max_range, discretize, track_known, &mut changes);
+        for c in &changes {
+            if c.was_occupied != c.occupied {
+                self.inflation.apply(c.key, c.occupied, &self.map);
+            }
+            if track_known && !c.was_known {
+                self.inflation.refresh(c.key, &self.map);
+            }
+        }
+        self.changes = changes;
+        update
+    }
+
+    /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
+    /// inside the planning grid, z slowest then y then x.
+    /// `None` when the allocator refuses the room (a map read from a file
+    /// can hold occupied leaves far larger than the grid's surface).
+    pub fn occupied_lattice(&self) -> Option<Vec<[i64; 3]>> {
+        let occupied = || {
+            let lo = &self.map.log_odds;
+            self.map.leaves().filter(|l| lo.is_occupied(l.value)).filter_map(|l| self.inflation.overlap(&l, 0))
+        };
+        let n: u64 = occupied().map(|(lo, hi)| (0..3).map(|a| (hi[a] - lo[a] + 1) as u64).product::<u64>()).sum();
+        let mut out: Vec<[i64; 3]> = Vec::new();
+        out.try_reserve_exact(usize::try_from(n).ok()?).ok()?;
+        for (lo, hi) in occupied() {
+            out.extend(cells_of(lo, hi).map(lattice));
+        }
+        out.sort_unstable_by_key(|k| [k[2], k[1], k[0]]);
+        Some(out)
+    }
+}
+
+impl CollisionWorld for PlanningMap {
+    fn bounds(&self) -> Aabb {
+        self.inflation.grid.bounds()
+    }
+    fn point_free(&self, p: Vec3) -> bool {
+        self.inflation.grid.point_free(p)
+    }
+    fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
+        self.inflation.grid.segment_free(a, b)
+    }
+    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
+        self.inflation.grid.segment_free_within(a, b, area)
+    }
+    fn voxels(&self) -> &VoxelGrid {
+        &self.inflation.grid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::key::point_key;
+    use proptest::prelude::*;
+
+    fn map(unknown: Unknown) -> PlanningMap {
+        let b = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(6.0, 6.0, 3.0));
+        PlanningMap::new(b, 0.1, 0.3, LogOdds::octomap_default(), unknown).unwrap()
+    }
+
+    #[test]
+    fn a_wall_scan_marks_the_wall_and_inflates_it() {
+        let mut m = map(Unknown::Free);
+        let origin = [1.0f32, 3.0, 1.5];
+        let points: Vec<[f32; 3]> = (0..50).map(|i| [4.05f32, 2.0 + i as f32 * 0.04, 1.5]).collect();
+        let u = m.insert(origin, &points, 30.0, false);
+        assert!(u.became_occupied > 0 && u.free_updates > 0);
+        let occ = m.occupied_lattice().unwrap();
+        assert!(occ.iter().all(|k| k[0] == 40));
+        // Inflated by 0.3 m: a point 0.25 m in front of the wall is blocked,
+        // the sensor's own position is free.
+        assert!(!m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+        assert!(m.point_free(Vec3::new(1.0, 3.0, 1.5)));
+        // Beams along the same directions ending beyond the wall clear it.
+        let through: Vec<[f32; 3]> = points
+            .iter()
+            .map(|p| [origin[0] + (p[0] - origin[0]) * 1.4, origin[1] + (p[1] - origin[1]) * 1.4, p[2]])
+            .collect();
+        for _ in 0..10 {
+            m.insert(origin, &through, 30.0, false);
+        }
+        assert!(m.occupied_lattice().unwrap().iter().all(|k| k[0] == 52));
+        assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+    }
+
+    #[test]
+    fn unknown_space_can_block_the_vehicle_centre() {
+        let mut m = map(Unknown::Occupied);
+        assert!(!m.point_free(Vec3::new(2.0, 3.0, 1.5)));
+        m.insert([1.0, 3.0, 1.5], &[[3.0, 3.0, 1.5]], 30.0, false);
+        assert!(m.point_free(Vec3::new(2.0, 3.0, 1.55)));
+        assert!(!m.point_free(Vec3::new(2.0, 3.5, 1.55)));
+    }
+
+    #[test]
+    fn cells_outside_the_flight_volume_are_mapped_but_not_planned_on() {
+        let mut m = map(Unknown::Free);
+        m.insert([1.0, 3.0, 1.5], &[[9.05, 3.05, 1.55]], -1.0, false);
+        assert!(m.map().is_occupied(point_key([9.05, 3.05, 1.55], 10.0).unwrap()));
+        assert!(m.occupied_lattice().unwrap().is_empty());
+        assert_eq!(m.grid().occupied_count(), 0);
+    }
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let b = Aabb::new(Vec3::ZERO, Vec3::splat(2.0));
+        let lo = LogOdds::octomap_default();
+        assert!(matches!(PlanningMap::new(b, 0.0, 0.3, lo, Unknown::Free), Err(MapError::BadResolution(_))));
+        assert!(matches!(PlanningMap::new(b, 0.1, -1.0, lo, Unknown::Free), Err(MapError::BadRadius(_))));
+        assert!(matches!(PlanningMap::new(b, 0.01, 1.0, lo, Unknown::Free), Err(MapError::StencilTooLarge { .. })));
+        let far = Aabb::new(Vec3::new(3270.0, 0.0, 0.0), Vec3::new(3280.0, 1.0, 1.0));
+        assert!(matches!(PlanningMap::new(far, 0.1, 0.3, lo, Unknown::Free), Err(MapError::OutsideTree { .. })));
+    }
+
+    #[test]
+    fn a_large_volume_costs_memory_only_where_it_is_observed() {
+        // 160 x 250 x 32 m at 0.2 m: 160 M voxels, 20 MB of grid bits.
+        let b = Aabb::new(Vec3::ZERO, Vec3::new(160.0, 250.0, 32.0));
+        let mut m = PlanningMap::new(b, 0.2, 0.5, LogOdds::octomap_default(), Unknown::Free).unwrap();
+        let points: Vec<[f32; 3]> =
+            (0..1000).map(|i| [20.0 + (i % 40) as f32 * 0.2, 30.0, 1.0 + (i / 40) as f32 * 0.2]).collect();
+        m.insert([24.0, 20.0, 3.0], &points, -1.0, false);
+        assert!(m.inflation.counts.len() < 200, "{} count bricks", m.inflation.counts.len());
+    }
+
+    /// Whether planning voxel `v` is blocked, straight from the rule: an
+    /// occupied cell within `radius + half diagonal` of its centre (or its
+    /// own cell unknown, when unknown blocks).
+    fn blocked_by_rule(m: &PlanningMap, radius: f64, v: [usize; 3], occupied: &[[i64; 3]]) -> bool {
+        let g = m.grid();
+        let reach = radius + g.half_diagonal() + 1e-9;
+        let lattice0 = (g.origin / g.resolution).round();
+        let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
+        let near = occupied.iter().any(|o| {
+            let gap =
+                Vec3::new((o[0] - c[0]) as f64, (o[1] - c[1]) as f64, (o[2] - c[2]) as f64).abs() - Vec3::splat(0.5);
+            gap.max(Vec3::ZERO).length() * g.resolution <= reach
+        });
+        let own = c.map(|a| (a + TREE_MAX_VAL as i64) as u16);
+        near || (m.unknown() == Unknown::Occupied && !m.map().is_known(own))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn the_grid_follows_the_map_through_flips(
+            scans in prop::collection::vec(
+                (prop::array::uniform3(0.5f32..2.5), prop::collection::vec(prop::array::uniform3(-0.5f32..3.5), 1..30)),
+                1..8),
+            radius in 0.0f64..0.35,
+            unknown_blocks in any::<bool>(),
+        ) {
+            let b = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 2.0));
+            let unknown = if unknown_blocks { Unknown::Occupied } else { Unknown::Free };
+            let mut m = PlanningMap::new(b, 0.1, radius, LogOdds::octomap_default(), unknown).unwrap();
+            for (origin, points) in &scans {
+                m.insert(*origin, points, 2.0, false);
+                // Then the same beams cut short, so cells flip back to free.
+                let short: Vec<[f32; 3]> = points.iter().map(|p| [0, 1, 2].map(|a| origin[a] + (p[a] - origin[a]) * 0.5)).collect();
+                m.insert(*origin, &short, 2.0, false);
+            }
+            let occupied: Vec<[i64; 3]> = m.map().leaves().filter(|l| m.map().log_odds.is_occupied(l.value)).map(|l| lattice(l.key)).collect();
+            let [nx, ny, nz] = m.grid().dims;
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        prop_assert_eq!(m.grid().occupied([x, y, z]), blocked_by_rule(&m, radius, [x, y, z], &occupied), "voxel {:?}", [x, y, z]);
+                    }
+                }
+            }
+            let rebuilt = PlanningMap::from_map(m.map().clone(), b, radius, unknown).unwrap();
+            prop_assert_eq!(rebuilt.grid().occupancy_xyz(), m.grid().occupancy_xyz());
+        }
+    }
+}

@@ -265,6 +265,35 @@ impl VoxelGrid {
         true
     }
 
+    /// The occupancy bits as stored, one word per 8 x 8 voxel layer of a
+    /// brick: two states of one grid compare word by word, 64 voxels a step.
+    pub fn occupancy_words(&self) -> &[u64] {
+        &self.cells
+    }
+
+    /// Calls `f(voxel, occupied now)` for every voxel whose occupancy differs
+    /// from `previous`, an earlier `occupancy_words()` of a grid of the same
+    /// dims.
+    pub fn for_each_change(&self, previous: &[u64], mut f: impl FnMut([usize; 3], bool)) {
+        for (w, (&now, &before)) in self.cells.iter().zip(previous).enumerate() {
+            let mut diff = now ^ before;
+            if diff == 0 {
+                continue;
+            }
+            let brick = w / BRICK;
+            let base = [
+                BRICK * (brick % self.bricks[0]),
+                BRICK * ((brick / self.bricks[0]) % self.bricks[1]),
+                BRICK * (brick / (self.bricks[0] * self.bricks[1])) + w % BRICK,
+            ];
+            while diff != 0 {
+                let b = diff.trailing_zeros() as usize;
+                diff &= diff - 1;
+                f([base[0] + b % BRICK, base[1] + b / BRICK, base[2]], now & (1u64 << b) != 0);
+            }
+        }
+    }
+
     /// Occupancy as a flat array, x fastest then y then z, for inspection
     /// and figures.
     pub fn occupancy_xyz(&self) -> Vec<u8> {
@@ -352,6 +381,37 @@ mod tests {
         assert!(g.segment_free_within(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0), &area));
         let area = Aabb::new(Vec3::ZERO, Vec3::new(6.0, 10.0, 4.0));
         assert!(!g.segment_free_within(Vec3::new(1.0, 5.0, 2.0), Vec3::new(9.0, 5.0, 2.0), &area));
+    }
+
+    proptest! {
+        #[test]
+        fn changes_are_found_word_by_word(
+            before in prop::collection::vec(prop::array::uniform3(0usize..19), 0..60),
+            after in prop::collection::vec(prop::array::uniform3(0usize..19), 0..60),
+        ) {
+            let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::new(1.9, 1.7, 1.1)), 0.1).unwrap();
+            let inside = |v: &&[usize; 3]| v[1] < 17 && v[2] < 11;
+            for v in before.iter().filter(inside) {
+                g.set_occupied(*v, true);
+            }
+            let old = g.occupancy_words().to_vec();
+            let mut want = std::collections::BTreeMap::new();
+            for v in before.iter().filter(inside) {
+                g.set_occupied(*v, false);
+            }
+            for v in after.iter().filter(inside) {
+                g.set_occupied(*v, true);
+            }
+            for v in before.iter().chain(&after).filter(inside) {
+                let was = before.contains(v);
+                if was != g.occupied(*v) {
+                    want.insert(*v, g.occupied(*v));
+                }
+            }
+            let mut got = std::collections::BTreeMap::new();
+            g.for_each_change(&old, |v, occ| { got.insert(v, occ); });
+            prop_assert_eq!(got, want);
+        }
     }
 
     proptest! {

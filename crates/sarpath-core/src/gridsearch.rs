@@ -13,6 +13,12 @@
 //!   (flood fill with a bitset, no costs, no heap).
 //! * [`plan`]: start and goal points to a shortened path.
 //!
+//! What the native grid planners (`planner::{dijkstra, astar, theta_star,
+//! ...}`) build on: `Lattice` (the free voxels as a graph, read straight
+//! from the grid's bitset), `SearchNodes` (per-voxel search state kept
+//! between searches, reset by stamps), and `best_first` (the A* / Dijkstra
+//! loop) are crate-internal; [`astar`] is that loop with a fresh state.
+//!
 //! Why a hand-written A* rather than the `pathfinding` crate's `astar`:
 //! the crate keeps parents and costs in an `IndexMap` keyed by node, which
 //! on grids of 10^7 voxels is no faster (measured on a 10.8 M voxel grid,
@@ -37,47 +43,22 @@ const SQRT3: f64 = 1.732_050_807_568_877_2;
 /// One of the 26 moves with its cost (in voxels) and the linear offsets of
 /// the voxels that must be free besides the target.
 #[derive(Clone, Debug)]
-#[cfg_attr(not(test), allow(dead_code))] // `d` and `mixed` serve the tests' oracle
-struct Move {
-    d: [i64; 3],
-    offset: i64,
-    cost: f64,
+#[cfg_attr(not(test), allow(dead_code))] // `mixed` serves the tests' oracle
+pub(crate) struct Move {
+    pub(crate) d: [i64; 3],
+    pub(crate) offset: i64,
+    pub(crate) cost: f64,
     /// Offsets of the mixed voxels (0, 2 or 6 of them).
     mixed: Vec<i64>,
     /// Bits (see `bit`) of the target and the mixed voxels: the move is
     /// allowed when all are set in the node's neighbourhood mask.
-    need: u32,
+    pub(crate) need: u32,
 }
 
 /// Bit of offset `d` in a 3 x 3 x 3 neighbourhood mask.
 #[inline]
 fn bit(d: [i64; 3]) -> u32 {
     1 << ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1))
-}
-
-/// Free voxels among the 26 neighbours of `v` (index `i`) as a mask (bits
-/// by `bit`); outside the grid counts as blocked.
-#[inline]
-fn neighbourhood(cells: &[u8], dims: [usize; 3], v: [usize; 3], i: usize) -> u32 {
-    let (sx, sy) = (dims[0] as i64, (dims[0] * dims[1]) as i64);
-    let interior = (0..3).all(|a| v[a] >= 1 && v[a] + 1 < dims[a]);
-    let mut m = 0u32;
-    let mut k = 0;
-    for dz in -1i64..=1 {
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let inside = interior || {
-                    let c = [v[0] as i64 + dx, v[1] as i64 + dy, v[2] as i64 + dz];
-                    (0..3).all(|a| c[a] >= 0 && c[a] < dims[a] as i64)
-                };
-                if inside && cells[(i as i64 + dx + sx * dy + sy * dz) as usize] == 0 {
-                    m |= 1 << k;
-                }
-                k += 1;
-            }
-        }
-    }
-    m
 }
 
 fn moves(dims: [usize; 3]) -> Vec<Move> {
@@ -122,6 +103,12 @@ pub fn octile(a: [usize; 3], b: [usize; 3]) -> f64 {
     (SQRT3 - SQRT2) * lo + (SQRT2 - 1.0) * mid + hi
 }
 
+/// Straight-line distance between voxel centres, in voxels.
+pub fn euclidean(a: [usize; 3], b: [usize; 3]) -> f64 {
+    let d = [0, 1, 2].map(|i| a[i].abs_diff(b[i]) as f64);
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridPath {
     /// Voxels from start to goal, both included.
@@ -136,6 +123,8 @@ pub struct GridPath {
 pub enum SearchError {
     #[error("{what} voxel {voxel:?} is outside the grid of {dims:?} voxels")]
     OutsideGrid { what: &'static str, voxel: [i64; 3], dims: [usize; 3] },
+    #[error("the centre of the {what} voxel {voxel:?} lies outside the flight volume")]
+    CentreOutside { what: &'static str, voxel: [usize; 3] },
     #[error("{what} {point:?} lies in an occupied voxel {voxel:?}")]
     Occupied { what: &'static str, point: [f64; 3], voxel: [usize; 3] },
     #[error("no path: the goal voxel cannot be reached from the start voxel")]
@@ -144,11 +133,11 @@ pub enum SearchError {
     TooLarge(usize),
 }
 
-struct Open {
-    f: f64,
-    h: f64,
-    g: f64,
-    idx: u32,
+pub(crate) struct Open {
+    pub(crate) f: f64,
+    pub(crate) h: f64,
+    pub(crate) g: f64,
+    pub(crate) idx: u32,
 }
 
 impl PartialEq for Open {
@@ -177,6 +166,232 @@ fn coords(i: usize, dims: [usize; 3]) -> [usize; 3] {
     [x, r % dims[1], r / dims[1]]
 }
 
+#[inline]
+fn index(v: [usize; 3], dims: [usize; 3]) -> usize {
+    v[0] + dims[0] * (v[1] + dims[1] * v[2])
+}
+
+/// The free voxels of a grid as a graph: 26-connected moves of the Moving
+/// AI model, linear indices x fastest. Voxels whose centre lies outside the
+/// flight volume count as blocked: `segment_free` refuses points outside it,
+/// so a path through them could not be flown.
+pub struct Lattice<'g> {
+    pub(crate) grid: &'g VoxelGrid,
+    pub(crate) dims: [usize; 3],
+    /// Per axis, the voxels `lo..hi` have their centre in the volume.
+    lo: [usize; 3],
+    hi: [usize; 3],
+    pub(crate) moves: Vec<Move>,
+}
+
+impl<'g> Lattice<'g> {
+    pub fn new(grid: &'g VoxelGrid) -> Result<Self, SearchError> {
+        let n = grid.dims.iter().product::<usize>();
+        if n >= u32::MAX as usize {
+            return Err(SearchError::TooLarge(n));
+        }
+        let (mut lo, mut hi) = ([0; 3], [0; 3]);
+        for a in 0..3 {
+            let centre = |c: usize| grid.origin[a] + (c as f64 + 0.5) * grid.resolution;
+            let inside = |c: usize| (grid.bounds.min[a]..=grid.bounds.max[a]).contains(&centre(c));
+            lo[a] = (0..grid.dims[a]).find(|&c| inside(c)).unwrap_or(grid.dims[a]);
+            hi[a] = (lo[a]..grid.dims[a]).rev().find(|&c| inside(c)).map_or(lo[a], |c| c + 1);
+        }
+        Ok(Self { grid, dims: grid.dims, lo, hi, moves: moves(grid.dims) })
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    #[inline]
+    pub(crate) fn index(&self, v: [usize; 3]) -> usize {
+        index(v, self.dims)
+    }
+
+    #[inline]
+    pub(crate) fn coords(&self, i: usize) -> [usize; 3] {
+        coords(i, self.dims)
+    }
+
+    #[inline]
+    fn inside(&self, c: [i64; 3]) -> bool {
+        (0..3).all(|a| c[a] >= self.lo[a] as i64 && c[a] < self.hi[a] as i64)
+    }
+
+    /// Whether voxel `v` is a node of the graph (in the volume and free).
+    #[inline]
+    pub(crate) fn free(&self, v: [usize; 3]) -> bool {
+        self.inside(v.map(|c| c as i64)) && !self.grid.occupied(v)
+    }
+
+    /// Linear index of voxel `v`, checked to be a node: the endpoints of a
+    /// search, `what` naming which.
+    pub(crate) fn check(&self, v: [usize; 3], what: &'static str) -> Result<usize, SearchError> {
+        if (0..3).any(|a| v[a] >= self.dims[a]) {
+            let voxel = v.map(|c| c as i64);
+            return Err(SearchError::OutsideGrid { what, voxel, dims: self.dims });
+        }
+        if self.grid.occupied(v) {
+            return Err(SearchError::Occupied { what, point: self.grid.center(v).to_array(), voxel: v });
+        }
+        if !self.inside(v.map(|c| c as i64)) {
+            return Err(SearchError::CentreOutside { what, voxel: v });
+        }
+        Ok(self.index(v))
+    }
+
+    /// Free voxels among the 26 neighbours of `v` as a mask (bits by `bit`).
+    #[inline]
+    pub(crate) fn free_neighbours(&self, v: [usize; 3]) -> u32 {
+        let interior = (0..3).all(|a| v[a] > self.lo[a] && v[a] + 1 < self.hi[a]);
+        let mut m = 0u32;
+        let mut k = 0;
+        for dz in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let c = [v[0] as i64 + dx, v[1] as i64 + dy, v[2] as i64 + dz];
+                    if (interior || self.inside(c)) && !self.grid.occupied(c.map(|x| x as usize)) {
+                        m |= 1 << k;
+                    }
+                    k += 1;
+                }
+            }
+        }
+        m
+    }
+
+    /// The moves out of `v` (index `i`): `(target index, cost in voxels)`.
+    #[inline]
+    pub(crate) fn successors(&self, v: [usize; 3], i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let free = self.free_neighbours(v);
+        self.moves
+            .iter()
+            .filter(move |m| free & m.need == m.need)
+            .map(move |m| ((i as i64 + m.offset) as usize, m.cost))
+    }
+}
+
+/// One node of a search: cost from the start, parent, and the stamp of the
+/// search that last wrote it.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+    stamp: u32,
+}
+
+/// Per-voxel search state kept from one search to the next: the arrays are
+/// sized to the grid once, and a stamp per node tells whether the current
+/// search wrote it, so a search costs what it touches rather than a pass
+/// over the whole grid (10^6-10^7 voxels) to clear it.
+pub struct SearchNodes {
+    node: Vec<Node>,
+    /// Nodes stamped `open` belong to the current search; `open + 1` marks
+    /// them closed (taken off the open list).
+    open: u32,
+}
+
+impl Default for SearchNodes {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SearchNodes {
+    pub fn new() -> Self {
+        Self { node: Vec::new(), open: 0 }
+    }
+
+    /// Start a search on a lattice of `n` voxels.
+    pub(crate) fn begin(&mut self, n: usize) {
+        if self.node.len() != n || self.open >= u32::MAX - 2 {
+            self.node = vec![Node { g: f64::INFINITY, parent: u32::MAX, stamp: 0 }; n];
+            self.open = 0;
+        }
+        self.open += 2;
+    }
+
+    #[inline]
+    pub(crate) fn g(&self, i: usize) -> f64 {
+        let n = self.node[i];
+        if n.stamp >= self.open { n.g } else { f64::INFINITY }
+    }
+
+    #[inline]
+    pub(crate) fn parent(&self, i: usize) -> usize {
+        self.node[i].parent as usize
+    }
+
+    #[inline]
+    pub(crate) fn closed(&self, i: usize) -> bool {
+        self.node[i].stamp == self.open + 1
+    }
+
+    #[inline]
+    pub(crate) fn set(&mut self, i: usize, g: f64, parent: usize) {
+        self.node[i] = Node { g, parent: parent as u32, stamp: self.open };
+    }
+
+    #[inline]
+    pub(crate) fn close(&mut self, i: usize) {
+        self.node[i].stamp = self.open + 1;
+    }
+
+    /// The voxels from the search's start to `t`, following parents.
+    pub(crate) fn trace(&self, lattice: &Lattice, s: usize, t: usize) -> Vec<[usize; 3]> {
+        let mut voxels = vec![lattice.coords(t)];
+        let mut c = t;
+        while c != s {
+            c = self.parent(c);
+            voxels.push(lattice.coords(c));
+        }
+        voxels.reverse();
+        voxels
+    }
+}
+
+/// Best-first search from `s` to `t` over the lattice's moves, restricted to
+/// the nodes `passable` admits, ordered by g + `h`: A* with a consistent
+/// heuristic, Dijkstra with `h = 0`.
+pub(crate) fn best_first(
+    lattice: &Lattice,
+    s: usize,
+    t: usize,
+    h: impl Fn([usize; 3]) -> f64,
+    passable: impl Fn(usize) -> bool,
+    nodes: &mut SearchNodes,
+) -> Result<GridPath, SearchError> {
+    nodes.begin(lattice.len());
+    nodes.set(s, 0.0, s);
+    let mut open = BinaryHeap::new();
+    let h0 = h(lattice.coords(s));
+    open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
+    let mut expanded = 0usize;
+    while let Some(Open { g: gn, idx, .. }) = open.pop() {
+        let i = idx as usize;
+        if gn > nodes.g(i) {
+            continue; // stale entry
+        }
+        expanded += 1;
+        if i == t {
+            let voxels = nodes.trace(lattice, s, t);
+            return Ok(GridPath { voxels, cost: gn * lattice.grid.resolution, expanded });
+        }
+        for (j, cost) in lattice.successors(lattice.coords(i), i) {
+            let gj = gn + cost;
+            // Strictly better only: with a consistent heuristic a closed node
+            // is never improved, except by rounding, which this tolerates.
+            if gj < nodes.g(j) && passable(j) {
+                nodes.set(j, gj, i);
+                let hj = h(lattice.coords(j));
+                open.push(Open { f: gj + hj, h: hj, g: gj, idx: j as u32 });
+            }
+        }
+    }
+    Err(SearchError::NoPath)
+}
+
 /// Whether the move `m` from voxel `v` (linear index `i`) stays in the grid
 /// and sweeps only free voxels: the plain form of the mask test, kept for
 /// the tests' independent oracle.
@@ -199,109 +414,28 @@ fn can_move(cells: &[u8], dims: [usize; 3], v: [usize; 3], i: usize, m: &Move) -
     Some(t)
 }
 
-fn check_voxel(grid: &VoxelGrid, v: [usize; 3], what: &'static str) -> Result<usize, SearchError> {
-    if (0..3).any(|a| v[a] >= grid.dims[a]) {
-        return Err(SearchError::OutsideGrid {
-            what,
-            voxel: [v[0] as i64, v[1] as i64, v[2] as i64],
-            dims: grid.dims,
-        });
-    }
-    if grid.occupied(v) {
-        return Err(SearchError::Occupied { what, point: grid.center(v).to_array(), voxel: v });
-    }
-    Ok(index(v, grid.dims))
-}
-
-/// Occupancy copied into a dense array, x fastest, indexed by the search's
-/// own linear index (independent of how the grid stores its cells).
-fn dense(grid: &VoxelGrid) -> Vec<u8> {
-    grid.occupancy_xyz()
-}
-
-#[inline]
-fn index(v: [usize; 3], dims: [usize; 3]) -> usize {
-    v[0] + dims[0] * (v[1] + dims[1] * v[2])
-}
-
-fn check_size(grid: &VoxelGrid) -> Result<(), SearchError> {
-    let n = grid.dims.iter().product::<usize>();
-    if n >= u32::MAX as usize {
-        return Err(SearchError::TooLarge(n));
-    }
-    Ok(())
-}
-
 /// Optimal 26-connected path between two free voxels (see the module docs).
 pub fn astar(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<GridPath, SearchError> {
-    check_size(grid)?;
-    let s = check_voxel(grid, start, "start")?;
-    let t = check_voxel(grid, goal, "goal")?;
-    let dims = grid.dims;
-    let dense = dense(grid);
-    let cells = &dense[..];
-    let mv = moves(dims);
-    // g cost and parent side by side: one cache line per node touched.
-    let mut node = vec![(f64::INFINITY, u32::MAX); cells.len()];
-    let mut open = BinaryHeap::new();
-    node[s].0 = 0.0;
-    let h0 = octile(start, goal);
-    open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
-    let mut expanded = 0usize;
-    while let Some(Open { g: gn, idx, .. }) = open.pop() {
-        let i = idx as usize;
-        if gn > node[i].0 {
-            continue; // stale entry
-        }
-        expanded += 1;
-        if i == t {
-            let mut voxels = vec![goal];
-            let mut c = i;
-            while c != s {
-                c = node[c].1 as usize;
-                voxels.push(coords(c, dims));
-            }
-            voxels.reverse();
-            return Ok(GridPath { voxels, cost: gn * grid.resolution, expanded });
-        }
-        let v = coords(i, dims);
-        let free = neighbourhood(cells, dims, v, i);
-        for m in &mv {
-            if free & m.need != m.need {
-                continue;
-            }
-            let j = (i as i64 + m.offset) as usize;
-            let gj = gn + m.cost;
-            // Strictly better only: with a consistent heuristic a closed node
-            // is never improved, except by rounding, which this tolerates.
-            if gj < node[j].0 {
-                node[j] = (gj, idx);
-                let h = octile(coords(j, dims), goal);
-                open.push(Open { f: gj + h, h, g: gj, idx: j as u32 });
-            }
-        }
-    }
-    Err(SearchError::NoPath)
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(start, "start")?;
+    let t = lattice.check(goal, "goal")?;
+    best_first(&lattice, s, t, |v| octile(v, goal), |_| true, &mut SearchNodes::new())
 }
 
 /// Whether `goal` can be reached from `start` by 26-connected moves without
 /// corner cutting (the A* model). A flood fill with a bitset of visited
 /// voxels and an explicit stack: linear in the free voxels reached.
 pub fn connected(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<bool, SearchError> {
-    check_size(grid)?;
-    let s = check_voxel(grid, start, "start")?;
-    let t = check_voxel(grid, goal, "goal")?;
-    Ok(flood(grid, s, Some(t)).0)
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(start, "start")?;
+    let t = lattice.check(goal, "goal")?;
+    Ok(flood(&lattice, s, Some(t)).0)
 }
 
 /// Flood fill from `s`; stops early at `target`. Returns (target reached,
 /// voxels visited).
-fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
-    let dims = grid.dims;
-    let dense = dense(grid);
-    let cells = &dense[..];
-    let mv = moves(dims);
-    let mut seen = vec![0u64; cells.len().div_ceil(64)];
+fn flood(lattice: &Lattice, s: usize, target: Option<usize>) -> (bool, usize) {
+    let mut seen = vec![0u64; lattice.len().div_ceil(64)];
     let mark = |seen: &mut [u64], i: usize| -> bool {
         let (w, b) = (i >> 6, 1u64 << (i & 63));
         let new = seen[w] & b == 0;
@@ -316,18 +450,13 @@ fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
         if Some(i) == target {
             return (true, visited);
         }
-        let v = coords(i, dims);
-        let free = neighbourhood(cells, dims, v, i);
-        for m in &mv {
-            if free & m.need == m.need {
-                let j = (i as i64 + m.offset) as usize;
-                if mark(&mut seen, j) {
-                    if Some(j) == target {
-                        return (true, visited + 1);
-                    }
-                    visited += 1;
-                    stack.push(j as u32);
+        for (j, _) in lattice.successors(lattice.coords(i), i) {
+            if mark(&mut seen, j) {
+                if Some(j) == target {
+                    return (true, visited + 1);
                 }
+                visited += 1;
+                stack.push(j as u32);
             }
         }
     }
@@ -336,9 +465,9 @@ fn flood(grid: &VoxelGrid, s: usize, target: Option<usize>) -> (bool, usize) {
 
 /// Number of free voxels reachable from `start` (its connected component).
 pub fn component_size(grid: &VoxelGrid, start: [usize; 3]) -> Result<usize, SearchError> {
-    check_size(grid)?;
-    let s = check_voxel(grid, start, "start")?;
-    Ok(flood(grid, s, None).1)
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(start, "start")?;
+    Ok(flood(&lattice, s, None).1)
 }
 
 pub fn polyline_length(p: &[Vec3]) -> f64 {
@@ -537,7 +666,7 @@ mod tests {
     fn oracle(g: &VoxelGrid, s: [usize; 3], t: [usize; 3]) -> Option<f64> {
         let mv = moves(g.dims);
         let dims = g.dims;
-        let cells = dense(g);
+        let cells = g.occupancy_xyz();
         pathfinding::directed::dijkstra::dijkstra(
             &index(s, dims),
             |&i| successors(&cells, dims, &mv, i),

@@ -13,10 +13,20 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
+use crate::gridsearch::polyline_length;
 
+pub mod astar;
+pub mod dijkstra;
+#[cfg(test)]
+mod testing;
+pub mod dstar_lite;
 pub mod gprm;
+pub mod gridplan;
+pub mod lazy_theta_star;
 pub mod pprm;
 pub mod prm;
+pub mod theta_star;
+pub mod wavefront;
 
 pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
@@ -104,6 +114,12 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("prm", build_as::<Prm>),
     ("gprm", build_as::<Gprm>),
     ("pprm", build_as::<Pprm>),
+    ("dijkstra", build_as::<dijkstra::Dijkstra>),
+    ("astar", build_as::<astar::Astar>),
+    ("theta_star", build_as::<theta_star::ThetaStar>),
+    ("lazy_theta_star", build_as::<lazy_theta_star::LazyThetaStar>),
+    ("dstar_lite", build_as::<dstar_lite::DstarLite>),
+    ("wavefront", build_as::<wavefront::Wavefront>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.
@@ -124,6 +140,18 @@ pub(crate) fn null_is_infinite<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D
 /// and goal, grown by `margin` and clipped to the flight volume.
 pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> Aabb {
     Aabb::spanned_by(start, goal).grown(margin).intersection(bounds)
+}
+
+/// The plan of `path`, or a failure when one of its legs is blocked: every
+/// planner passes its path through here, so none returns a path its own
+/// world calls blocked, whatever its search assumed along the way.
+pub(crate) fn checked(world: &dyn CollisionWorld, path: Vec<Vec3>, mut stats: PlanStats, started: Instant) -> PlanOutcome {
+    stats.total_s = secs(started);
+    if let Some(k) = path.windows(2).position(|w| !world.segment_free(w[0], w[1])) {
+        let reason = format!("leg {k} of the path ({:?} -> {:?}) is blocked", path[k].to_array(), path[k + 1].to_array());
+        return Err(PlanFailure { reason, stats });
+    }
+    Ok(Plan { length: polyline_length(&path), path, stats })
 }
 
 /// Seconds since `t`, for phase timings.

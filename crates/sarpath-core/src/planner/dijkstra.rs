@@ -1,0 +1,46 @@
+//! Dijkstra's algorithm (E. W. Dijkstra, "A note on two problems in
+//! connexion with graphs", Numerische Mathematik 1, 269-271, 1959) on the
+//! 26-connected voxel lattice of the inflated grid, with the Moving AI
+//! movement model of `gridsearch` (no corner cutting). The thesis names it
+//! as its roadmaps' `Shortestpath`; here it searches the voxels directly.
+//!
+//! The paper's steps: every node starts at distance infinity but the source
+//! at 0; repeatedly the unsettled node of least tentative distance is
+//! settled (taken off the open list) and its neighbours relaxed; the search
+//! stops when the goal is settled, its distance then being optimal.
+
+use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::gridsearch::{best_first, GridPath, Lattice, SearchError, SearchNodes};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct DijkstraSearch;
+
+impl VoxelSearch for DijkstraSearch {
+    const SHORTEN: bool = true;
+
+    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+        // Settling in order of distance alone is best-first with h = 0.
+        best_first(lattice, s, t, |_| 0.0, |_| true, nodes)
+    }
+}
+
+pub type Dijkstra = GridPlanner<DijkstraSearch>;
+
+#[cfg(test)]
+mod tests {
+    use crate::planner::testing::{movingai_costs, named, random_worlds};
+
+    #[test]
+    fn equals_the_movingai_optimum() {
+        for map in ["Simple.3dmap", "Complex.3dmap"] {
+            for (best, cost) in movingai_costs(named("dijkstra"), map, 4) {
+                assert!((cost - best).abs() < 1e-6, "{map}: {cost} vs {best}");
+            }
+        }
+    }
+
+    #[test]
+    fn random_worlds_give_checked_paths() {
+        random_worlds(named("dijkstra"), true, 64);
+    }
+}

@@ -1,0 +1,125 @@
+//! What the planners on the voxel lattice share: start and goal points to
+//! their voxels (with the reason when a point cannot be planned from), and a
+//! voxel path back to a flyable path of points, start point first and goal
+//! point last, each joined to the centre of its own voxel as
+//! `gridsearch::plan` does (a segment inside one free voxel is free).
+
+use std::marker::PhantomData;
+use std::time::Instant;
+
+use serde::Deserialize;
+
+use super::{checked, secs, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::geometry::Vec3;
+use crate::grid::CollisionWorld;
+use crate::gridsearch::{shorten, voxel_at, GridPath, Lattice, SearchError, SearchNodes};
+
+/// The lattice of `world` and the linear indices of the start and goal
+/// voxels, or the failure that says why there is no search to run.
+pub(crate) fn endpoints<'w>(
+    world: &'w dyn CollisionWorld,
+    start: Vec3,
+    goal: Vec3,
+) -> Result<(Lattice<'w>, usize, usize), SearchError> {
+    let grid = world.voxels();
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(voxel_at(grid, start, "start")?, "start")?;
+    let t = lattice.check(voxel_at(grid, goal, "goal")?, "goal")?;
+    Ok((lattice, s, t))
+}
+
+pub(crate) fn failure(e: impl ToString, mut stats: PlanStats, started: Instant) -> PlanFailure {
+    stats.total_s = secs(started);
+    PlanFailure { reason: e.to_string(), stats }
+}
+
+/// The start point, the centres of `voxels`, the goal point; string-pulled
+/// by `gridsearch::shorten` when `pull` (then `P(2)` is the first corner
+/// rather than the next voxel); checked leg by leg.
+pub(crate) fn voxel_plan(
+    world: &dyn CollisionWorld,
+    start: Vec3,
+    goal: Vec3,
+    voxels: &[[usize; 3]],
+    pull: bool,
+    stats: PlanStats,
+    started: Instant,
+) -> PlanOutcome {
+    let grid = world.voxels();
+    let mut path = Vec::with_capacity(voxels.len() + 2);
+    path.push(start);
+    path.extend(voxels.iter().map(|&v| grid.center(v)));
+    path.push(goal);
+    // A start or goal at its voxel's centre would make a zero-length leg.
+    path.dedup();
+    if path.len() == 1 {
+        path.push(goal);
+    }
+    let path = if pull { shorten(world, &path) } else { path };
+    checked(world, path, stats, started)
+}
+
+/// One search from scratch per plan on the lattice, the algorithm of a grid
+/// planner: Dijkstra, A*, Theta*, Lazy Theta*, wavefront.
+pub trait VoxelSearch: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+    /// Whether the path is string-pulled unless the parameters say otherwise.
+    const SHORTEN: bool;
+
+    /// The voxels from `s` to `t` (linear indices of `lattice`) and the
+    /// path's cost between their centres.
+    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError>;
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields, bound = "K: VoxelSearch")]
+pub struct GridParams<K> {
+    /// String-pull the voxel path before it is returned (`gridsearch::shorten`).
+    pub shorten: bool,
+    #[serde(skip)]
+    kind: PhantomData<K>,
+}
+
+impl<K: VoxelSearch> Default for GridParams<K> {
+    fn default() -> Self {
+        Self { shorten: K::SHORTEN, kind: PhantomData }
+    }
+}
+
+/// A grid planner: the search of `K`, the per-voxel arrays it reuses from
+/// one plan to the next, and the cost of its last path.
+pub struct GridPlanner<K> {
+    pub params: GridParams<K>,
+    nodes: SearchNodes,
+    /// Cost (m) of the last search's path between the voxel centres.
+    last_cost: Option<f64>,
+}
+
+impl<K: VoxelSearch> FromParams for GridPlanner<K> {
+    type Params = GridParams<K>;
+
+    fn new(params: GridParams<K>, _seed: u64) -> Result<Self, ParamError> {
+        Ok(Self { params, nodes: SearchNodes::new(), last_cost: None })
+    }
+}
+
+impl<K: VoxelSearch> Planner for GridPlanner<K> {
+    fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let started = Instant::now();
+        self.last_cost = None;
+        let mut stats = PlanStats::default();
+        let found = endpoints(world, start, goal).and_then(|(lattice, s, t)| K::search(&lattice, s, t, &mut self.nodes));
+        stats.search_s = secs(started);
+        match found {
+            Ok(p) => {
+                stats.expanded = p.expanded;
+                self.last_cost = Some(p.cost);
+                voxel_plan(world, start, goal, &p.voxels, self.params.shorten, stats, started)
+            }
+            Err(e) => Err(failure(e, stats, started)),
+        }
+    }
+
+    fn details(&self) -> Option<serde_json::Value> {
+        self.last_cost.map(|c| serde_json::json!({ "grid_cost_m": c }))
+    }
+}

@@ -1,0 +1,88 @@
+//! Wavefront planning, as the thesis describes it (sec. 3.1.5, after its
+//! refs. [43], [44]; the method of J. Barraquand, B. Langlois, J.-C.
+//! Latombe, "Numerical potential field techniques for robot path planning",
+//! IEEE Trans. SMC 22(2), 1992, its "NF1" navigation function): on the
+//! grid the vehicle's map gives, a wave spreads from the goal cell, each
+//! free cell adjacent to the wave's cells getting their value plus one,
+//! until the wave reaches the start cell; the path then descends the values
+//! from the start, always to the adjacent cell of least value, whichever
+//! its direction, down to the goal.
+//!
+//! Cells are the voxels of the inflated grid and "adjacent" the 26 moves of
+//! the Moving AI model; the goal's value is 0 (the thesis writes 2, its 0
+//! and 1 marking free and occupied cells). The path has the fewest moves,
+//! not the least length.
+
+use std::collections::VecDeque;
+
+use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::gridsearch::{GridPath, Lattice, SearchError, SearchNodes};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct WavefrontSearch;
+
+impl VoxelSearch for WavefrontSearch {
+    const SHORTEN: bool = true;
+
+    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+        // The wave: breadth first from the goal; a node's g is its value.
+        nodes.begin(lattice.len());
+        nodes.set(t, 0.0, t);
+        let mut wave = VecDeque::from([t as u32]);
+        let mut expanded = 0usize;
+        'spread: while let Some(idx) = wave.pop_front() {
+            let i = idx as usize;
+            expanded += 1;
+            if i == s {
+                break;
+            }
+            let next = nodes.g(i) + 1.0;
+            for (j, _) in lattice.successors(lattice.coords(i), i) {
+                if nodes.g(j).is_infinite() {
+                    nodes.set(j, next, i);
+                    if j == s {
+                        break 'spread;
+                    }
+                    wave.push_back(j as u32);
+                }
+            }
+        }
+        if nodes.g(s).is_infinite() {
+            return Err(SearchError::NoPath);
+        }
+        // The descent: the first neighbour of least value; one exists one
+        // below each cell (the cell that gave it its value).
+        let mut voxels = vec![lattice.coords(s)];
+        let (mut i, mut cost) = (s, 0.0);
+        while i != t {
+            let v = lattice.coords(i);
+            let (j, step) = lattice
+                .successors(v, i)
+                .min_by(|a, b| nodes.g(a.0).total_cmp(&nodes.g(b.0)))
+                .ok_or(SearchError::NoPath)?;
+            cost += step;
+            i = j;
+            voxels.push(lattice.coords(i));
+        }
+        Ok(GridPath { voxels, cost: cost * lattice.grid.resolution, expanded })
+    }
+}
+
+pub type Wavefront = GridPlanner<WavefrontSearch>;
+
+#[cfg(test)]
+mod tests {
+    use crate::planner::testing::{movingai_costs, named, random_worlds};
+
+    #[test]
+    fn reaches_the_goal_on_movingai_no_shorter_than_the_optimum() {
+        for (best, cost) in movingai_costs(named("wavefront"), "Simple.3dmap", 4) {
+            assert!(cost >= best - 1e-6, "{cost} vs {best}");
+        }
+    }
+
+    #[test]
+    fn random_worlds_give_checked_paths() {
+        random_worlds(named("wavefront"), true, 128);
+    }
+}

@@ -392,6 +392,40 @@ pub(crate) fn best_first(
     Err(SearchError::NoPath)
 }
 
+/// Breadth-first search from `from` over the lattice's moves until a node
+/// `found` accepts: that node, or `None` when none is reachable, and the
+/// nodes taken off the queue. A node's g in `nodes` is its number of moves
+/// from `from`, its parent the node it was reached from.
+pub(crate) fn breadth_first(
+    lattice: &Lattice,
+    from: usize,
+    found: impl Fn(usize) -> bool,
+    nodes: &mut SearchNodes,
+) -> (Option<usize>, usize) {
+    nodes.begin(lattice.len());
+    nodes.set(from, 0.0, from);
+    if found(from) {
+        return (Some(from), 0);
+    }
+    let mut queue = std::collections::VecDeque::from([from as u32]);
+    let mut expanded = 0usize;
+    while let Some(idx) = queue.pop_front() {
+        let i = idx as usize;
+        expanded += 1;
+        let next = nodes.g(i) + 1.0;
+        for (j, _) in lattice.successors(lattice.coords(i), i) {
+            if nodes.g(j).is_infinite() {
+                nodes.set(j, next, i);
+                if found(j) {
+                    return (Some(j), expanded);
+                }
+                queue.push_back(j as u32);
+            }
+        }
+    }
+    (None, expanded)
+}
+
 /// Whether the move `m` from voxel `v` (linear index `i`) stays in the grid
 /// and sweeps only free voxels: the plain form of the mask test, kept for
 /// the tests' independent oracle.

@@ -7,6 +7,7 @@
 
 pub mod clusterboxes;
 pub mod clustering;
+pub mod edt;
 pub mod exact;
 pub mod geometry;
 pub mod grid;

@@ -31,9 +31,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::gridplan::{endpoints, failure, voxel_plan};
+use super::gridplan::{endpoints, failure, voxel_plan, Shape};
 use super::{secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
-use crate::geometry::{Aabb, Vec3};
+use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{octile, Lattice, SearchError};
 
@@ -97,22 +97,6 @@ impl Ord for Entry {
     /// Max-heap order: the lexicographically smallest key first.
     fn cmp(&self, o: &Self) -> Ordering {
         o.key.0.total_cmp(&self.key.0).then_with(|| o.key.1.total_cmp(&self.key.1)).then_with(|| o.idx.cmp(&self.idx))
-    }
-}
-
-/// The lattice a search was built on: a search carries over only to the same.
-#[derive(Clone, PartialEq)]
-struct Shape {
-    dims: [usize; 3],
-    origin: Vec3,
-    resolution: f64,
-    bounds: Aabb,
-}
-
-impl Shape {
-    fn of(lattice: &Lattice) -> Self {
-        let g = lattice.grid;
-        Self { dims: g.dims, origin: g.origin, resolution: g.resolution, bounds: g.bounds }
     }
 }
 

@@ -10,7 +10,7 @@ use std::time::Instant;
 use serde::Deserialize;
 
 use super::{checked, secs, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
-use crate::geometry::Vec3;
+use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{shorten, voxel_at, GridPath, Lattice, SearchError, SearchNodes};
 
@@ -121,5 +121,48 @@ impl<K: VoxelSearch> Planner for GridPlanner<K> {
 
     fn details(&self) -> Option<serde_json::Value> {
         self.last_cost.map(|c| serde_json::json!({ "grid_cost_m": c }))
+    }
+}
+
+/// The lattice a kept state was built on: state carries over only to the same.
+#[derive(Clone, PartialEq)]
+pub(crate) struct Shape {
+    dims: [usize; 3],
+    origin: Vec3,
+    resolution: f64,
+    bounds: Aabb,
+}
+
+impl Shape {
+    pub(crate) fn of(lattice: &Lattice) -> Self {
+        let g = lattice.grid;
+        Self { dims: g.dims, origin: g.origin, resolution: g.resolution, bounds: g.bounds }
+    }
+}
+
+/// A value made from a lattice (a distance field), kept until the lattice's
+/// shape or occupancy changes: on a known map it is made once per flight.
+pub(crate) struct PerMap<T> {
+    made_for: Option<(Shape, Vec<u64>)>,
+    value: Option<T>,
+}
+
+impl<T> Default for PerMap<T> {
+    fn default() -> Self {
+        Self { made_for: None, value: None }
+    }
+}
+
+impl<T> PerMap<T> {
+    /// The value for `lattice`, and whether it was made now.
+    pub(crate) fn get(&mut self, lattice: &Lattice, make: impl FnOnce(&Lattice) -> T) -> (&T, bool) {
+        let words = lattice.grid.occupancy_words();
+        let shape = Shape::of(lattice);
+        let same = matches!(&self.made_for, Some((s, w)) if *s == shape && w[..] == words[..]);
+        if !same {
+            self.value = None;
+            self.made_for = Some((shape, words.to_vec()));
+        }
+        (self.value.get_or_insert_with(|| make(lattice)), !same)
     }
 }

@@ -18,14 +18,16 @@ use crate::gridsearch::polyline_length;
 pub mod astar;
 pub mod dijkstra;
 #[cfg(test)]
-mod testing;
+pub(crate) mod testing;
 pub mod dstar_lite;
 pub mod gprm;
 pub mod gridplan;
 pub mod lazy_theta_star;
+pub mod potential_field;
 pub mod pprm;
 pub mod prm;
 pub mod theta_star;
+pub mod voronoi;
 pub mod wavefront;
 
 pub use gprm::{Gprm, GprmParams};
@@ -120,6 +122,8 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("lazy_theta_star", build_as::<lazy_theta_star::LazyThetaStar>),
     ("dstar_lite", build_as::<dstar_lite::DstarLite>),
     ("wavefront", build_as::<wavefront::Wavefront>),
+    ("potential_field", build_as::<potential_field::PotentialField>),
+    ("voronoi", build_as::<voronoi::Voronoi>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.

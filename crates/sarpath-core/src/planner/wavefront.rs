@@ -13,10 +13,8 @@
 //! and 1 marking free and occupied cells). The path has the fewest moves,
 //! not the least length.
 
-use std::collections::VecDeque;
-
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{GridPath, Lattice, SearchError, SearchNodes};
+use crate::gridsearch::{breadth_first, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct WavefrontSearch;
@@ -26,28 +24,8 @@ impl VoxelSearch for WavefrontSearch {
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         // The wave: breadth first from the goal; a node's g is its value.
-        nodes.begin(lattice.len());
-        nodes.set(t, 0.0, t);
-        let mut wave = VecDeque::from([t as u32]);
-        let mut expanded = 0usize;
-        'spread: while let Some(idx) = wave.pop_front() {
-            let i = idx as usize;
-            expanded += 1;
-            if i == s {
-                break;
-            }
-            let next = nodes.g(i) + 1.0;
-            for (j, _) in lattice.successors(lattice.coords(i), i) {
-                if nodes.g(j).is_infinite() {
-                    nodes.set(j, next, i);
-                    if j == s {
-                        break 'spread;
-                    }
-                    wave.push_back(j as u32);
-                }
-            }
-        }
-        if nodes.g(s).is_infinite() {
+        let (reached, expanded) = breadth_first(lattice, t, |i| i == s, nodes);
+        if reached.is_none() {
             return Err(SearchError::NoPath);
         }
         // The descent: the first neighbour of least value; one exists one

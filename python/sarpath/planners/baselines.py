@@ -127,6 +127,47 @@ class VoronoiParams(_GridSearch):
                                               "neighbouring voxels for them to straddle the diagram")
 
 
+class _Tree(_Baseline):
+    """A tree grown from the vehicle by random samples: `max_samples` decides when a plan stops (a flight is
+    reproducible from its seed), `budget_ms` only guards against a slow world."""
+
+    step_size: float = Field(1.0, gt=0, le=100, allow_inf_nan=False, description="longest extension of the tree, in m")
+    goal_bias: float = Field(0.05, ge=0, le=1, allow_inf_nan=False, description="probability of sampling the goal")
+    budget_ms: float = Field(1000.0, gt=0, le=600_000, allow_inf_nan=False,
+                             description="wall-time guard per plan, in ms (the sample count decides first)")
+    shorten: bool = Field(True, description="string-pull the tree's path before it is returned")
+
+
+class RrtParams(_Tree):
+    """RRT (LaValle 1998) with goal bias."""
+
+    name: ClassVar[str] = "rrt"
+    title: ClassVar[str] = "RRT"
+    summary: ClassVar[str] = ("a tree extended by steps towards random samples (goal-biased) from its nearest "
+                              "node until it sees the goal (LaValle 1998)")
+    table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("Step (m)", "step_size"), ("Goal bias", "goal_bias"), ("Max samples", "max_samples"), ("Shorten", "shorten"))
+
+    max_samples: int = Field(5000, ge=1, le=1_000_000, description="samples drawn per plan at most")
+
+
+class RrtStarParams(_Tree):
+    """RRT* (Karaman & Frazzoli 2011), our own; OMPL's is `ompl:RRTstar`."""
+
+    name: ClassVar[str] = "rrt_star"
+    title: ClassVar[str] = "RRT*"
+    summary: ClassVar[str] = ("RRT whose new nodes connect along the cheapest near node and rewire their "
+                              "neighbours, radius gamma (log n / n)^(1/3) (Karaman & Frazzoli 2011)")
+    table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("Step (m)", "step_size"), ("Goal bias", "goal_bias"), ("Gamma factor", "gamma_factor"),
+        ("Max samples", "max_samples"), ("Shorten", "shorten"))
+
+    gamma_factor: float = Field(1.1, ge=1, le=100, allow_inf_nan=False,
+                                description="gamma / gamma*, the paper's rewiring constant over its lower bound "
+                                            "(2 (1 + 1/d))^(1/d) (mu(X_free) / zeta_d)^(1/d)")
+    max_samples: int = Field(3000, ge=1, le=1_000_000, description="iterations per plan")
+
+
 #: registered through the `sarpath.planners` entry point `baselines`
 PLANNERS = [DijkstraParams, AstarParams, ThetaStarParams, LazyThetaStarParams, DstarLiteParams, WavefrontParams,
-            PotentialFieldParams, VoronoiParams]
+            RrtParams, RrtStarParams, PotentialFieldParams, VoronoiParams]

@@ -26,6 +26,8 @@ pub mod lazy_theta_star;
 pub mod potential_field;
 pub mod pprm;
 pub mod prm;
+pub mod rrt;
+pub mod rrt_star;
 pub mod theta_star;
 pub mod voronoi;
 pub mod wavefront;
@@ -124,6 +126,8 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("wavefront", build_as::<wavefront::Wavefront>),
     ("potential_field", build_as::<potential_field::PotentialField>),
     ("voronoi", build_as::<voronoi::Voronoi>),
+    ("rrt", build_as::<rrt::Rrt>),
+    ("rrt_star", build_as::<rrt_star::RrtStar>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.

@@ -168,6 +168,18 @@ class RrtStarParams(_Tree):
     max_samples: int = Field(3000, ge=1, le=1_000_000, description="iterations per plan")
 
 
+class TrapezoidalParams(_Baseline):
+    """Trapezoidal cell decomposition in the slice at the vehicle's altitude (thesis sec. 3.1.3)."""
+
+    name: ClassVar[str] = "trapezoidal"
+    title: ClassVar[str] = "Trapezoidal"
+    summary: ClassVar[str] = ("cells of the horizontal slice at the vehicle's altitude swept along x, BFS over their "
+                              "adjacency, path through cell and boundary midpoints (thesis sec. 3.1.3)")
+    table_rows: ClassVar[tuple[tuple[str, str], ...]] = (("Shorten", "shorten"),)
+
+    shorten: bool = Field(False, description="string-pull the path through the midpoints before it is returned")
+
+
 #: registered through the `sarpath.planners` entry point `baselines`
 PLANNERS = [DijkstraParams, AstarParams, ThetaStarParams, LazyThetaStarParams, DstarLiteParams, WavefrontParams,
-            RrtParams, RrtStarParams, PotentialFieldParams, VoronoiParams]
+            RrtParams, RrtStarParams, PotentialFieldParams, VoronoiParams, TrapezoidalParams]

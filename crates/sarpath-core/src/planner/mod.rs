@@ -29,6 +29,7 @@ pub mod prm;
 pub mod rrt;
 pub mod rrt_star;
 pub mod theta_star;
+pub mod trapezoidal;
 pub mod voronoi;
 pub mod wavefront;
 
@@ -128,6 +129,7 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("voronoi", build_as::<voronoi::Voronoi>),
     ("rrt", build_as::<rrt::Rrt>),
     ("rrt_star", build_as::<rrt_star::RrtStar>),
+    ("trapezoidal", build_as::<trapezoidal::Trapezoidal>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.

@@ -262,7 +262,10 @@ impl Planner for Trapezoidal {
         nodes.reverse();
         self.last.cells_crossed = 1 + nodes.iter().filter(|&&n| n >= bound_of).count();
         let mut path: Vec<Vec3> = nodes.iter().map(|&n| points[n]).collect();
-        if above != goal {
+        // A vehicle standing on a boundary midpoint is that node too: a
+        // zero-length first leg would make P(2) the vehicle's own position.
+        path.dedup();
+        if above != goal || path.len() == 1 {
             path.push(goal);
         }
         let path = if self.params.shorten { shorten(world, &path) } else { path };

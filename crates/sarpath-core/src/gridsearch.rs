@@ -30,8 +30,6 @@
 //! serves the tests as an independent oracle. The flood fill (bitset of
 //! visited voxels, explicit stack) covers a 8.4 M voxel component in 0.5 s.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use crate::geometry::Vec3;
@@ -133,29 +131,82 @@ pub enum SearchError {
     TooLarge(usize),
 }
 
+/// An open-list entry, 16 bytes so that a node's four children in the heap
+/// share a cache line. `h` only breaks ties, so single precision serves.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Open {
     pub(crate) f: f64,
-    pub(crate) h: f64,
-    pub(crate) g: f64,
+    pub(crate) h: f32,
     pub(crate) idx: u32,
 }
 
-impl PartialEq for Open {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
+impl Open {
+    pub(crate) fn new(g: f64, h: f64, idx: usize) -> Self {
+        Self { f: g + h, h: h as f32, idx: idx as u32 }
+    }
+
+    /// The smallest f first; ties go to the node nearest the goal (smallest
+    /// h), which keeps A* from fanning out on plateaus, then to the index.
+    #[inline]
+    fn before(&self, o: &Self) -> bool {
+        self.f < o.f || (self.f == o.f && (self.h < o.h || (self.h == o.h && self.idx < o.idx)))
     }
 }
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
+
+/// The open list: a 4-ary min-heap. The searches' lists reach 10^6 entries,
+/// beyond the caches; a pop then costs a cache miss per level, and four
+/// children per level halve the levels of a binary heap. Stale entries are
+/// left in and skipped when popped (the node is closed by then).
+pub(crate) struct OpenList {
+    items: Vec<Open>,
 }
-impl Ord for Open {
-    /// Max-heap order: the smallest f first; ties go to the node nearest the
-    /// goal (smallest h), which keeps A* from fanning out on plateaus.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f).then_with(|| o.h.total_cmp(&self.h)).then_with(|| o.idx.cmp(&self.idx))
+
+impl OpenList {
+    pub(crate) fn new(first: Open) -> Self {
+        Self { items: vec![first] }
+    }
+
+    pub(crate) fn push(&mut self, e: Open) {
+        let mut i = self.items.len();
+        self.items.push(e);
+        while i > 0 {
+            let p = (i - 1) / 4;
+            if !e.before(&self.items[p]) {
+                break;
+            }
+            self.items[i] = self.items[p];
+            i = p;
+        }
+        self.items[i] = e;
+    }
+
+    pub(crate) fn pop(&mut self) -> Option<Open> {
+        let last = self.items.pop()?;
+        let n = self.items.len();
+        if n == 0 {
+            return Some(last);
+        }
+        let top = self.items[0];
+        let mut i = 0;
+        loop {
+            let first = 4 * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut c = first;
+            for k in first + 1..(first + 4).min(n) {
+                if self.items[k].before(&self.items[c]) {
+                    c = k;
+                }
+            }
+            if !self.items[c].before(&last) {
+                break;
+            }
+            self.items[i] = self.items[c];
+            i = c;
+        }
+        self.items[i] = last;
+        Some(top)
     }
 }
 
@@ -364,28 +415,27 @@ pub(crate) fn best_first(
 ) -> Result<GridPath, SearchError> {
     nodes.begin(lattice.len());
     nodes.set(s, 0.0, s);
-    let mut open = BinaryHeap::new();
-    let h0 = h(lattice.coords(s));
-    open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
+    let mut open = OpenList::new(Open::new(0.0, h(lattice.coords(s)), s));
     let mut expanded = 0usize;
-    while let Some(Open { g: gn, idx, .. }) = open.pop() {
+    while let Some(Open { idx, .. }) = open.pop() {
         let i = idx as usize;
-        if gn > nodes.g(i) {
-            continue; // stale entry
+        // With a consistent heuristic a node's first entry off the list has
+        // its least g: later ones are stale.
+        if nodes.closed(i) {
+            continue;
         }
+        nodes.close(i);
         expanded += 1;
+        let gn = nodes.g(i);
         if i == t {
             let voxels = nodes.trace(lattice, s, t);
             return Ok(GridPath { voxels, cost: gn * lattice.grid.resolution, expanded });
         }
         for (j, cost) in lattice.successors(lattice.coords(i), i) {
             let gj = gn + cost;
-            // Strictly better only: with a consistent heuristic a closed node
-            // is never improved, except by rounding, which this tolerates.
-            if gj < nodes.g(j) && passable(j) {
+            if gj < nodes.g(j) && !nodes.closed(j) && passable(j) {
                 nodes.set(j, gj, i);
-                let hj = h(lattice.coords(j));
-                open.push(Open { f: gj + hj, h: hj, g: gj, idx: j as u32 });
+                open.push(Open::new(gj, h(lattice.coords(j)), j));
             }
         }
     }

@@ -14,11 +14,9 @@
 //! expansion instead of one per successor. Line of sight and costs as in
 //! `theta_star`.
 
-use std::collections::BinaryHeap;
-
 use super::gridplan::{GridPlanner, VoxelSearch};
 use super::theta_star::{line_of_sight, reached};
-use crate::gridsearch::{euclidean, GridPath, Lattice, Open, SearchError, SearchNodes};
+use crate::gridsearch::{euclidean, GridPath, Lattice, Open, OpenList, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct LazyThetaStarSearch;
@@ -30,13 +28,11 @@ impl VoxelSearch for LazyThetaStarSearch {
         let goal = lattice.coords(t);
         nodes.begin(lattice.len());
         nodes.set(s, 0.0, s);
-        let mut open = BinaryHeap::new();
-        let h0 = euclidean(lattice.coords(s), goal);
-        open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
+        let mut open = OpenList::new(Open::new(0.0, euclidean(lattice.coords(s), goal), s));
         let mut expanded = 0usize;
-        while let Some(Open { g: gn, idx, .. }) = open.pop() {
+        while let Some(Open { idx, .. }) = open.pop() {
             let i = idx as usize;
-            if nodes.closed(i) || gn > nodes.g(i) {
+            if nodes.closed(i) {
                 continue; // stale entry
             }
             let v = lattice.coords(i);
@@ -69,8 +65,7 @@ impl VoxelSearch for LazyThetaStarSearch {
                 let gj = gp + euclidean(vp, vj);
                 if gj < nodes.g(j) {
                     nodes.set(j, gj, p);
-                    let hj = euclidean(vj, goal);
-                    open.push(Open { f: gj + hj, h: hj, g: gj, idx: j as u32 });
+                    open.push(Open::new(gj, euclidean(vj, goal), j));
                 }
             }
         }

@@ -16,10 +16,8 @@
 //! consistent with the grid edges, so the goal is reached at a cost no
 //! greater than A*'s on the same lattice.
 
-use std::collections::BinaryHeap;
-
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{euclidean, GridPath, Lattice, Open, SearchError, SearchNodes};
+use crate::gridsearch::{euclidean, GridPath, Lattice, Open, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`
 /// is free on the lattice's grid.
@@ -44,13 +42,11 @@ impl VoxelSearch for ThetaStarSearch {
         let goal = lattice.coords(t);
         nodes.begin(lattice.len());
         nodes.set(s, 0.0, s);
-        let mut open = BinaryHeap::new();
-        let h0 = euclidean(lattice.coords(s), goal);
-        open.push(Open { f: h0, h: h0, g: 0.0, idx: s as u32 });
+        let mut open = OpenList::new(Open::new(0.0, euclidean(lattice.coords(s), goal), s));
         let mut expanded = 0usize;
-        while let Some(Open { g: gn, idx, .. }) = open.pop() {
+        while let Some(Open { idx, .. }) = open.pop() {
             let i = idx as usize;
-            if nodes.closed(i) || gn > nodes.g(i) {
+            if nodes.closed(i) {
                 continue; // stale entry
             }
             expanded += 1;
@@ -59,7 +55,7 @@ impl VoxelSearch for ThetaStarSearch {
             }
             nodes.close(i);
             let v = lattice.coords(i);
-            let p = nodes.parent(i);
+            let (gn, p) = (nodes.g(i), nodes.parent(i));
             let (vp, gp) = (lattice.coords(p), nodes.g(p));
             for (j, step) in lattice.successors(v, i) {
                 if nodes.closed(j) {
@@ -78,8 +74,7 @@ impl VoxelSearch for ThetaStarSearch {
                 };
                 if gj < nodes.g(j) {
                     nodes.set(j, gj, parent);
-                    let hj = euclidean(vj, goal);
-                    open.push(Open { f: gj + hj, h: hj, g: gj, idx: j as u32 });
+                    open.push(Open::new(gj, euclidean(vj, goal), j));
                 }
             }
         }

@@ -74,6 +74,11 @@ impl Key {
     fn less(self, o: Key) -> bool {
         self.0 < o.0 || (self.0 == o.0 && self.1 < o.1)
     }
+
+    /// Whether the first component exceeds `o`'s by more than rounding.
+    fn beyond(self, o: Key) -> bool {
+        self.0 > o.0 + 1e-9 * (1.0 + o.0.abs())
+    }
 }
 
 struct Entry {
@@ -241,11 +246,15 @@ impl Search {
         (changed.len(), updated)
     }
 
-    /// `ComputeShortestPath()`; returns the vertices made consistent.
-    fn compute_shortest_path(&mut self, lattice: &Lattice, start: usize) -> usize {
+    /// `ComputeShortestPath()`; returns the vertices made consistent. With
+    /// `past_ties`, it goes on through every key whose first component
+    /// equals the start's within rounding (see `plan`).
+    fn compute_shortest_path(&mut self, lattice: &Lattice, start: usize, past_ties: bool) -> usize {
         let mut expanded = 0;
         while let Some((k_old, u)) = self.top() {
-            if !(k_old.less(self.key(lattice, start, start)) || self.rhs[start] > self.g[start]) {
+            let k_start = self.key(lattice, start, start);
+            let more = if past_ties { !k_old.beyond(k_start) } else { k_old.less(k_start) };
+            if !(more || self.rhs[start] > self.g[start]) {
                 break;
             }
             if k_old.less(self.key(lattice, start, u)) {
@@ -316,23 +325,22 @@ impl Search {
         }
         let mut voxels = vec![lattice.coords(start)];
         let (mut u, mut cost) = (start, 0.0);
-        // A simple path has fewer steps than the lattice has voxels.
-        for _ in 0..lattice.len() {
-            if u == self.goal {
-                return Ok((voxels, cost * lattice.grid.resolution));
-            }
+        // g falls by at least a move's cost at each step, so the walk ends.
+        let mut bound = self.rhs[start];
+        while u != self.goal {
             let v = lattice.coords(u);
             let step = lattice.successors(v, u).min_by(|a, b| (a.1 + self.g[a.0]).total_cmp(&(b.1 + self.g[b.0])));
             match step {
-                Some((j, c)) if self.g[j].is_finite() => {
+                Some((j, c)) if self.g[j] < bound => {
                     cost += c;
                     u = j;
+                    bound = self.g[j];
                     voxels.push(lattice.coords(u));
                 }
-                _ => break,
+                _ => return Err(SearchError::NoPath),
             }
         }
-        Err(SearchError::NoPath)
+        Ok((voxels, cost * lattice.grid.resolution))
     }
 }
 
@@ -378,8 +386,18 @@ impl Planner for DstarLite {
             search.last_start = s;
         }
         let (changed, updated) = search.apply_changes(&lattice, s);
-        let expanded = search.compute_shortest_path(&lattice, s);
-        let found = search.path(&lattice, s);
+        let mut expanded = search.compute_shortest_path(&lattice, s, false);
+        // Keys are float sums: a vertex of the start's shortest path has
+        // g + h equal to the start's key in exact arithmetic, and when the
+        // sum lands an ulp above it the search can stop with that vertex
+        // stale. The path then is not the one rhs(start) promises (or there
+        // is none); the search goes on through the tied keys and tries again.
+        let promised = search.rhs[s] * lattice.grid.resolution;
+        let mut found = search.path(&lattice, s);
+        if !matches!(&found, Ok((_, c)) if (c - promised).abs() <= 1e-9 * (1.0 + promised)) {
+            expanded += search.compute_shortest_path(&lattice, s, true);
+            found = search.path(&lattice, s);
+        }
         let queued = search.live;
         stats.expanded = expanded;
         stats.search_s = secs(started);
@@ -458,7 +476,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(96))]
+        #![proptest_config(ProptestConfig::with_cases(256))]
         #[test]
         fn equals_a_fresh_astar_after_every_change(
             initial in boxes(),

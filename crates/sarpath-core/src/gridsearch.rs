@@ -153,38 +153,56 @@ impl Open {
     }
 }
 
-/// The open list: a 4-ary min-heap. The searches' lists reach 10^6 entries,
-/// beyond the caches; a pop then costs a cache miss per level, and four
-/// children per level halve the levels of a binary heap. Stale entries are
-/// left in and skipped when popped (the node is closed by then).
+/// The open list: a 4-ary min-heap holding each node once, moved up when
+/// its g falls (the searches' lists reach 10^5-10^6 entries, beyond the
+/// caches, where a pop costs a cache miss per level: four children per
+/// level halve a binary heap's levels, and no stale duplicates are popped).
+/// A node's place in the heap is kept in `SearchNodes`.
 pub(crate) struct OpenList {
     items: Vec<Open>,
 }
 
 impl OpenList {
-    pub(crate) fn new(first: Open) -> Self {
-        Self { items: vec![first] }
+    /// The list of a search begun on `nodes`, holding its start `s`.
+    pub(crate) fn start(s: usize, h: f64, nodes: &mut SearchNodes) -> Self {
+        nodes.set(s, 0.0, s);
+        nodes.pos[s] = 0;
+        Self { items: vec![Open::new(0.0, h, s)] }
     }
 
-    pub(crate) fn push(&mut self, e: Open) {
-        let mut i = self.items.len();
-        self.items.push(e);
+    /// Node `j` reached at cost `g` from `parent`, `h` its heuristic: queued,
+    /// or moved up if it already is (its g only falls while it is open).
+    pub(crate) fn reach(&mut self, nodes: &mut SearchNodes, j: usize, g: f64, parent: usize, h: f64) {
+        let k = if nodes.seen(j) {
+            nodes.pos[j] as usize
+        } else {
+            self.items.push(Open::new(g, h, j));
+            self.items.len() - 1
+        };
+        nodes.set(j, g, parent);
+        self.sift_up(k, Open::new(g, h, j), nodes);
+    }
+
+    fn sift_up(&mut self, mut i: usize, e: Open, nodes: &mut SearchNodes) {
         while i > 0 {
             let p = (i - 1) / 4;
             if !e.before(&self.items[p]) {
                 break;
             }
             self.items[i] = self.items[p];
+            nodes.pos[self.items[i].idx as usize] = i as u32;
             i = p;
         }
         self.items[i] = e;
+        nodes.pos[e.idx as usize] = i as u32;
     }
 
-    pub(crate) fn pop(&mut self) -> Option<Open> {
+    /// The node of least f, off the list (still to be closed by the caller).
+    pub(crate) fn pop(&mut self, nodes: &mut SearchNodes) -> Option<usize> {
         let last = self.items.pop()?;
         let n = self.items.len();
         if n == 0 {
-            return Some(last);
+            return Some(last.idx as usize);
         }
         let top = self.items[0];
         let mut i = 0;
@@ -203,10 +221,12 @@ impl OpenList {
                 break;
             }
             self.items[i] = self.items[c];
+            nodes.pos[self.items[i].idx as usize] = i as u32;
             i = c;
         }
         self.items[i] = last;
-        Some(top)
+        nodes.pos[last.idx as usize] = i as u32;
+        Some(top.idx as usize)
     }
 }
 
@@ -338,6 +358,8 @@ struct Node {
 /// over the whole grid (10^6-10^7 voxels) to clear it.
 pub struct SearchNodes {
     node: Vec<Node>,
+    /// Place in the open list of the nodes the current search has seen.
+    pos: Vec<u32>,
     /// Nodes stamped `open` belong to the current search; `open + 1` marks
     /// them closed (taken off the open list).
     open: u32,
@@ -351,13 +373,14 @@ impl Default for SearchNodes {
 
 impl SearchNodes {
     pub fn new() -> Self {
-        Self { node: Vec::new(), open: 0 }
+        Self { node: Vec::new(), pos: Vec::new(), open: 0 }
     }
 
     /// Start a search on a lattice of `n` voxels.
     pub(crate) fn begin(&mut self, n: usize) {
         if self.node.len() != n || self.open >= u32::MAX - 2 {
             self.node = vec![Node { g: f64::INFINITY, parent: u32::MAX, stamp: 0 }; n];
+            self.pos = vec![0; n];
             self.open = 0;
         }
         self.open += 2;
@@ -372,6 +395,12 @@ impl SearchNodes {
     #[inline]
     pub(crate) fn parent(&self, i: usize) -> usize {
         self.node[i].parent as usize
+    }
+
+    /// Reached by the current search and not closed: on its open list.
+    #[inline]
+    fn seen(&self, i: usize) -> bool {
+        self.node[i].stamp == self.open
     }
 
     #[inline]
@@ -414,16 +443,9 @@ pub(crate) fn best_first(
     nodes: &mut SearchNodes,
 ) -> Result<GridPath, SearchError> {
     nodes.begin(lattice.len());
-    nodes.set(s, 0.0, s);
-    let mut open = OpenList::new(Open::new(0.0, h(lattice.coords(s)), s));
+    let mut open = OpenList::start(s, h(lattice.coords(s)), nodes);
     let mut expanded = 0usize;
-    while let Some(Open { idx, .. }) = open.pop() {
-        let i = idx as usize;
-        // With a consistent heuristic a node's first entry off the list has
-        // its least g: later ones are stale.
-        if nodes.closed(i) {
-            continue;
-        }
+    while let Some(i) = open.pop(nodes) {
         nodes.close(i);
         expanded += 1;
         let gn = nodes.g(i);
@@ -433,9 +455,9 @@ pub(crate) fn best_first(
         }
         for (j, cost) in lattice.successors(lattice.coords(i), i) {
             let gj = gn + cost;
+            // With a consistent heuristic a closed node has its least g.
             if gj < nodes.g(j) && !nodes.closed(j) && passable(j) {
-                nodes.set(j, gj, i);
-                open.push(Open::new(gj, h(lattice.coords(j)), j));
+                open.reach(nodes, j, gj, i, h(lattice.coords(j)));
             }
         }
     }

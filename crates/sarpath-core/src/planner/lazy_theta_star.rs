@@ -16,7 +16,7 @@
 
 use super::gridplan::{GridPlanner, VoxelSearch};
 use super::theta_star::{line_of_sight, reached};
-use crate::gridsearch::{euclidean, GridPath, Lattice, Open, OpenList, SearchError, SearchNodes};
+use crate::gridsearch::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct LazyThetaStarSearch;
@@ -27,14 +27,9 @@ impl VoxelSearch for LazyThetaStarSearch {
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         let goal = lattice.coords(t);
         nodes.begin(lattice.len());
-        nodes.set(s, 0.0, s);
-        let mut open = OpenList::new(Open::new(0.0, euclidean(lattice.coords(s), goal), s));
+        let mut open = OpenList::start(s, euclidean(lattice.coords(s), goal), nodes);
         let mut expanded = 0usize;
-        while let Some(Open { idx, .. }) = open.pop() {
-            let i = idx as usize;
-            if nodes.closed(i) {
-                continue; // stale entry
-            }
+        while let Some(i) = open.pop(nodes) {
             let v = lattice.coords(i);
             // SetVertex(s).
             let p = nodes.parent(i);
@@ -64,8 +59,7 @@ impl VoxelSearch for LazyThetaStarSearch {
                 let vj = lattice.coords(j);
                 let gj = gp + euclidean(vp, vj);
                 if gj < nodes.g(j) {
-                    nodes.set(j, gj, p);
-                    open.push(Open::new(gj, euclidean(vj, goal), j));
+                    open.reach(nodes, j, gj, p, euclidean(vj, goal));
                 }
             }
         }

@@ -17,7 +17,7 @@
 //! greater than A*'s on the same lattice.
 
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{euclidean, GridPath, Lattice, Open, OpenList, SearchError, SearchNodes};
+use crate::gridsearch::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`
 /// is free on the lattice's grid.
@@ -41,14 +41,9 @@ impl VoxelSearch for ThetaStarSearch {
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         let goal = lattice.coords(t);
         nodes.begin(lattice.len());
-        nodes.set(s, 0.0, s);
-        let mut open = OpenList::new(Open::new(0.0, euclidean(lattice.coords(s), goal), s));
+        let mut open = OpenList::start(s, euclidean(lattice.coords(s), goal), nodes);
         let mut expanded = 0usize;
-        while let Some(Open { idx, .. }) = open.pop() {
-            let i = idx as usize;
-            if nodes.closed(i) {
-                continue; // stale entry
-            }
+        while let Some(i) = open.pop(nodes) {
             expanded += 1;
             if i == t {
                 return Ok(reached(lattice, nodes, s, t, expanded));
@@ -73,8 +68,7 @@ impl VoxelSearch for ThetaStarSearch {
                     (gn + step, i) // path 1
                 };
                 if gj < nodes.g(j) {
-                    nodes.set(j, gj, parent);
-                    open.push(Open::new(gj, euclidean(vj, goal), j));
+                    open.reach(nodes, j, gj, parent, euclidean(vj, goal));
                 }
             }
         }

@@ -61,3 +61,26 @@ def caged_goal_scene():
         ]
     ]
     return wall_scene(obstacles=cage, goal=[15, 5, 2])
+
+
+def small_maze_scene(**changes):
+    """A 12 x 12 x 3 m maze of full-height walls: three walls across the
+    volume with their gaps at alternate ends, so the way zigzags."""
+    walls = [
+        {"type": "box", "center": c, "size": s}
+        for c, s in [
+            ([4.0, 4.0, 1.5], [0.3, 8.0, 3.0]),    # x = 4, gap at y 8-12
+            ([8.0, 8.0, 1.5], [0.3, 8.0, 3.0]),    # x = 8, gap at y 0-4
+        ]
+    ]
+    data = {
+        "name": "small-maze",
+        "bounds": {"min": [0, 0, 0.5], "max": [12, 12, 2.5]},
+        "vehicle": {"radius": 0.4},
+        "start": [1.5, 1.5, 1.5],
+        "goal": [10.5, 10.5, 1.5],
+        "grid": {"resolution": 0.1},
+        "obstacles": walls,
+    }
+    data.update(changes)
+    return parse_scene(data, label="small-maze")

@@ -32,7 +32,7 @@ def test_bad_input_exits_2_with_a_message():
     assert r.exit_code == 2 and "prm.k_neighbours" in r.output
     r = runner.invoke(app, ["run", "nowhere"])
     assert r.exit_code == 2 and "unknown scene 'nowhere'" in r.output
-    r = runner.invoke(app, ["run", "demo", "--planner", "astar"])
+    r = runner.invoke(app, ["run", "demo", "--planner", "no_such_planner"])
     assert r.exit_code == 2 and "unknown planner" in r.output
 
 

@@ -82,7 +82,7 @@ def test_bad_parameters_name_field_and_value(overrides, message):
 def test_presets_then_overrides():
     p = planner_params("prm", {"n_samples": 400, "k_neighbours": 15}, parse_assignments(["k_neighbours=5"]))
     assert (p.n_samples, p.k_neighbours, p.radius) == (400, 5, None)
-    with pytest.raises(ParameterError, match="unknown planner 'rrt'"):
-        planner_params("rrt")
+    with pytest.raises(ParameterError, match="unknown planner 'no_such_planner'"):
+        planner_params("no_such_planner")
     with pytest.raises(ParameterError, match="key=value"):
         parse_assignments(["k_neighbours"])

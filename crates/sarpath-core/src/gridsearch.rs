@@ -695,6 +695,7 @@ pub fn grid_from_voxels(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::testing::{box_world, boxes};
     use proptest::prelude::*;
 
     fn grid(dims: [usize; 3], occ: &[[usize; 3]]) -> VoxelGrid {
@@ -781,32 +782,17 @@ mod tests {
         .map(|(_, c)| c as f64 / 1e9)
     }
 
-    fn random_grid(dims: [usize; 3], boxes: &[([usize; 3], [usize; 3])]) -> VoxelGrid {
-        let mut occ = Vec::new();
-        for &(lo, sz) in boxes {
-            for z in lo[2]..(lo[2] + sz[2]).min(dims[2]) {
-                for y in lo[1]..(lo[1] + sz[1]).min(dims[1]) {
-                    for x in lo[0]..(lo[0] + sz[0]).min(dims[0]) {
-                        occ.push([x, y, z]);
-                    }
-                }
-            }
-        }
-        grid(dims, &occ)
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(150))]
         #[test]
         fn astar_optimal_shortening_safe(
-            boxes in prop::collection::vec((prop::array::uniform3(0usize..16), prop::array::uniform3(1usize..6)), 0..14),
+            b in boxes(),
             s in prop::array::uniform3(0usize..16),
             t in prop::array::uniform3(0usize..16),
             frac in prop::array::uniform3(0.01f64..0.99),
         ) {
-            let dims = [16, 16, 8];
             let (s, t) = ([s[0], s[1], s[2] % 8], [t[0], t[1], t[2] % 8]);
-            let g = random_grid(dims, &boxes);
+            let g = box_world(&b);
             let free = |v: [usize; 3]| !g.occupied(v);
             prop_assume!(free(s) && free(t));
             let found = astar(&g, s, t);

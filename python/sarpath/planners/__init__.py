@@ -5,7 +5,8 @@ OMPL's planners as peers, and any planner a package registers.
   the :class:`Planner` protocol;
 * :mod:`~sarpath.planners.registry`: planners by name (entry points);
 * :mod:`~sarpath.planners.native`: planners of the Rust core;
-* :mod:`~sarpath.planners.thesis`, :mod:`~sarpath.planners.ompl`: the planners.
+* :mod:`~sarpath.planners.thesis`, :mod:`~sarpath.planners.baselines`,
+  :mod:`~sarpath.planners.ompl`: the planners.
 """
 
 from sarpath.planners.base import KINDS, ParameterError, Planner, PlannerParams, PlanResult, PlanStats

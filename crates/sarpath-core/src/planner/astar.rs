@@ -27,39 +27,3 @@ impl VoxelSearch for AstarSearch {
 }
 
 pub type Astar = GridPlanner<AstarSearch>;
-
-#[cfg(test)]
-mod tests {
-    use crate::planner::testing::{movingai_costs, named, random_worlds};
-
-    #[test]
-    fn equals_the_movingai_optimum() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            for (best, cost) in movingai_costs(named("astar"), map, 6) {
-                assert!((cost - best).abs() < 1e-6, "{map}: {cost} vs {best}");
-            }
-        }
-    }
-
-    #[test]
-    #[ignore = "a few minutes: 200 queries per map"]
-    fn equals_the_movingai_optimum_on_many_queries() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            for name in ["astar", "dijkstra", "dstar_lite"] {
-                for (best, cost) in movingai_costs(named(name), map, 200) {
-                    assert!((cost - best).abs() < 1e-6, "{name} {map}: {cost} vs {best}");
-                }
-            }
-            for name in ["theta_star", "lazy_theta_star"] {
-                for (best, cost) in movingai_costs(named(name), map, 200) {
-                    assert!(cost <= best + 1e-6, "{name} {map}: {cost} vs {best}");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("astar"), true, 128);
-    }
-}

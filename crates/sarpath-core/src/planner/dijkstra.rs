@@ -25,22 +25,3 @@ impl VoxelSearch for DijkstraSearch {
 }
 
 pub type Dijkstra = GridPlanner<DijkstraSearch>;
-
-#[cfg(test)]
-mod tests {
-    use crate::planner::testing::{movingai_costs, named, random_worlds};
-
-    #[test]
-    fn equals_the_movingai_optimum() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            for (best, cost) in movingai_costs(named("dijkstra"), map, 4) {
-                assert!((cost - best).abs() < 1e-6, "{map}: {cost} vs {best}");
-            }
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("dijkstra"), true, 64);
-    }
-}

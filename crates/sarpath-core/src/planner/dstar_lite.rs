@@ -425,24 +425,10 @@ mod tests {
 
     use super::*;
     use crate::gridsearch::astar;
-    use crate::planner::testing::{box_world, boxes, check_outcome, movingai_costs, named, random_worlds};
+    use crate::planner::testing::{box_world, boxes, check_outcome};
 
     fn cost(p: &DstarLite) -> Option<f64> {
         p.last.grid_cost_m
-    }
-
-    #[test]
-    fn equals_the_movingai_optimum() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            for (best, cost) in movingai_costs(named("dstar_lite"), map, 4) {
-                assert!((cost - best).abs() < 1e-6, "{map}: {cost} vs {best}");
-            }
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("dstar_lite"), true, 128);
     }
 
     #[test]

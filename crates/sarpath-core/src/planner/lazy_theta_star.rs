@@ -15,8 +15,8 @@
 //! `theta_star`.
 
 use super::gridplan::{GridPlanner, VoxelSearch};
-use super::theta_star::{line_of_sight, reached};
-use crate::gridsearch::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
+use super::theta_star::{any_angle, line_of_sight};
+use crate::gridsearch::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct LazyThetaStarSearch;
@@ -25,14 +25,9 @@ impl VoxelSearch for LazyThetaStarSearch {
     const SHORTEN: bool = false;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
-        let goal = lattice.coords(t);
-        nodes.begin(lattice.len());
-        let mut open = OpenList::start(s, euclidean(lattice.coords(s), goal), nodes);
-        let mut expanded = 0usize;
-        while let Some(i) = open.pop(nodes) {
-            let v = lattice.coords(i);
-            // SetVertex(s).
-            let p = nodes.parent(i);
+        // SetVertex(s).
+        let set = |lattice: &Lattice, nodes: &mut SearchNodes, i: usize| {
+            let (v, p) = (lattice.coords(i), nodes.parent(i));
             if p != i && !line_of_sight(lattice, lattice.coords(p), v) {
                 let best = lattice
                     .successors(v, i)
@@ -44,48 +39,15 @@ impl VoxelSearch for LazyThetaStarSearch {
                     nodes.set(i, g, q);
                 }
             }
-            expanded += 1;
-            if i == t {
-                return Ok(reached(lattice, nodes, s, t, expanded));
-            }
-            nodes.close(i);
+        };
+        // UpdateVertex(s, s'), path 2 assumed.
+        let update = |lattice: &Lattice, nodes: &SearchNodes, i: usize, j: usize, _step: f64| {
             let p = nodes.parent(i);
-            let (vp, gp) = (lattice.coords(p), nodes.g(p));
-            for (j, _) in lattice.successors(v, i) {
-                if nodes.closed(j) {
-                    continue;
-                }
-                // UpdateVertex(s, s'), path 2 assumed.
-                let vj = lattice.coords(j);
-                let gj = gp + euclidean(vp, vj);
-                if gj < nodes.g(j) {
-                    open.reach(nodes, j, gj, p, euclidean(vj, goal));
-                }
-            }
-        }
-        Err(SearchError::NoPath)
+            let g = nodes.g(p) + euclidean(lattice.coords(p), lattice.coords(j));
+            Some((g, p)).filter(|&(g, _)| g < nodes.g(j))
+        };
+        any_angle(lattice, s, t, nodes, set, update)
     }
 }
 
 pub type LazyThetaStar = GridPlanner<LazyThetaStarSearch>;
-
-#[cfg(test)]
-mod tests {
-    use crate::planner::testing::{movingai_costs, named, random_worlds};
-
-    #[test]
-    fn no_longer_than_astar_on_movingai() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            let costs = movingai_costs(named("lazy_theta_star"), map, 6);
-            for &(best, cost) in &costs {
-                assert!(cost <= best + 1e-6, "{map}: {cost} vs {best}");
-            }
-            assert!(costs.is_empty() || costs.iter().any(|&(b, c)| c < b - 1e-3));
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("lazy_theta_star"), true, 128);
-    }
-}

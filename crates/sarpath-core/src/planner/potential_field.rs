@@ -132,12 +132,7 @@ impl Planner for PotentialField {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::testing::{box_world, named, random_worlds};
-
-    #[test]
-    fn random_worlds_give_checked_paths_or_clean_failures() {
-        random_worlds(named("potential_field"), false, 128);
-    }
+    use crate::planner::testing::box_world;
 
     #[test]
     fn open_space_goes_straight_a_cup_traps_it() {

@@ -201,12 +201,7 @@ impl Planner for Rrt {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::testing::{box_world, named, random_worlds};
-
-    #[test]
-    fn random_worlds_give_checked_paths_or_clean_failures() {
-        random_worlds(named("rrt"), false, 64);
-    }
+    use crate::planner::testing::box_world;
 
     #[test]
     fn through_a_gap_and_reproducible() {

@@ -237,12 +237,7 @@ impl Planner for RrtStar {
 mod tests {
     use super::*;
     use crate::planner::rrt::{Rrt, RrtParams};
-    use crate::planner::testing::{box_world, named, random_worlds};
-
-    #[test]
-    fn random_worlds_give_checked_paths_or_clean_failures() {
-        random_worlds(named("rrt_star"), false, 48);
-    }
+    use crate::planner::testing::box_world;
 
     #[test]
     fn more_samples_shorter_paths_and_shorter_than_rrt() {

@@ -164,3 +164,60 @@ pub(crate) fn movingai_costs(make: impl Fn() -> Box<dyn Planner>, map: &'static 
 pub(crate) fn named(name: &str) -> impl Fn() -> Box<dyn Planner> + '_ {
     move || super::build(name, "{}", 0).unwrap()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The searches that find the 26-connected optimum.
+    const OPTIMAL: [&str; 3] = ["dijkstra", "astar", "dstar_lite"];
+    /// Any-angle searches: never longer than the optimum on the lattice.
+    const ANY_ANGLE: [&str; 2] = ["theta_star", "lazy_theta_star"];
+
+    fn on_movingai(queries: usize) {
+        for map in ["Simple.3dmap", "Complex.3dmap"] {
+            for name in OPTIMAL {
+                for (best, cost) in movingai_costs(named(name), map, queries) {
+                    assert!((cost - best).abs() < 1e-6, "{name} {map}: {cost} vs {best}");
+                }
+            }
+            for name in ANY_ANGLE {
+                let costs = movingai_costs(named(name), map, queries);
+                for &(best, cost) in &costs {
+                    assert!(cost <= best + 1e-6, "{name} {map}: {cost} vs {best}");
+                }
+                assert!(costs.is_empty() || costs.iter().any(|&(b, c)| c < b - 1e-3), "{name} {map}: never shorter");
+            }
+            // Fewest moves, so never below the least cost.
+            for (best, cost) in movingai_costs(named("wavefront"), map, queries) {
+                assert!(cost >= best - 1e-6, "wavefront {map}: {cost} vs {best}");
+            }
+        }
+    }
+
+    #[test]
+    fn grid_searches_on_the_movingai_benchmark() {
+        on_movingai(5);
+    }
+
+    #[test]
+    #[ignore = "minutes: 200 queries per map"]
+    fn grid_searches_on_many_movingai_queries() {
+        on_movingai(200);
+    }
+
+    /// Every native baseline on random worlds: checked paths or failures
+    /// with a reason; the complete ones find a path exactly when the flood
+    /// fill joins start and goal.
+    #[test]
+    fn every_baseline_on_random_worlds() {
+        let complete = ["dijkstra", "astar", "theta_star", "lazy_theta_star", "dstar_lite", "wavefront"];
+        let others = ["potential_field", "voronoi", "trapezoidal", "rrt", "rrt_star"];
+        for name in complete {
+            random_worlds(named(name), true, 128);
+        }
+        for name in others {
+            random_worlds(named(name), false, 64);
+        }
+    }
+}

@@ -27,9 +27,41 @@ pub(crate) fn line_of_sight(lattice: &Lattice, a: [usize; 3], b: [usize; 3]) -> 
     grid.segment_free(grid.center(a), grid.center(b))
 }
 
-/// The path from the search's start to `t` once it is expanded.
-pub(crate) fn reached(lattice: &Lattice, nodes: &SearchNodes, s: usize, t: usize, expanded: usize) -> GridPath {
-    GridPath { voxels: nodes.trace(lattice, s, t), cost: nodes.g(t) * lattice.grid.resolution, expanded }
+/// The main loop Theta* and Lazy Theta* share (Nash, Koenig, Tovey 2010,
+/// fig. 1): A*'s with the straight-line heuristic, `set_vertex` applied to
+/// each node as it leaves the open list, and `update_vertex` to each of its
+/// successors not yet closed, giving the successor's new cost and parent
+/// when it improves.
+pub(crate) fn any_angle(
+    lattice: &Lattice,
+    s: usize,
+    t: usize,
+    nodes: &mut SearchNodes,
+    set_vertex: impl Fn(&Lattice, &mut SearchNodes, usize),
+    update_vertex: impl Fn(&Lattice, &SearchNodes, usize, usize, f64) -> Option<(f64, usize)>,
+) -> Result<GridPath, SearchError> {
+    let goal = lattice.coords(t);
+    nodes.begin(lattice.len());
+    let mut open = OpenList::start(s, euclidean(lattice.coords(s), goal), nodes);
+    let mut expanded = 0usize;
+    while let Some(i) = open.pop(nodes) {
+        set_vertex(lattice, nodes, i);
+        expanded += 1;
+        if i == t {
+            let voxels = nodes.trace(lattice, s, t);
+            return Ok(GridPath { voxels, cost: nodes.g(t) * lattice.grid.resolution, expanded });
+        }
+        nodes.close(i);
+        for (j, step) in lattice.successors(lattice.coords(i), i) {
+            if nodes.closed(j) {
+                continue;
+            }
+            if let Some((gj, parent)) = update_vertex(lattice, nodes, i, j, step) {
+                open.reach(nodes, j, gj, parent, euclidean(lattice.coords(j), goal));
+            }
+        }
+    }
+    Err(SearchError::NoPath)
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -39,63 +71,22 @@ impl VoxelSearch for ThetaStarSearch {
     const SHORTEN: bool = false;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
-        let goal = lattice.coords(t);
-        nodes.begin(lattice.len());
-        let mut open = OpenList::start(s, euclidean(lattice.coords(s), goal), nodes);
-        let mut expanded = 0usize;
-        while let Some(i) = open.pop(nodes) {
-            expanded += 1;
-            if i == t {
-                return Ok(reached(lattice, nodes, s, t, expanded));
+        // UpdateVertex(s, s').
+        let update = |lattice: &Lattice, nodes: &SearchNodes, i: usize, j: usize, step: f64| {
+            let p = nodes.parent(i);
+            let (vp, vj) = (lattice.coords(p), lattice.coords(j));
+            let via_parent = nodes.g(p) + euclidean(vp, vj);
+            if via_parent >= nodes.g(j) {
+                return None; // neither path improves s'
             }
-            nodes.close(i);
-            let v = lattice.coords(i);
-            let (gn, p) = (nodes.g(i), nodes.parent(i));
-            let (vp, gp) = (lattice.coords(p), nodes.g(p));
-            for (j, step) in lattice.successors(v, i) {
-                if nodes.closed(j) {
-                    continue;
-                }
-                let vj = lattice.coords(j);
-                // UpdateVertex(s, s').
-                let via_parent = gp + euclidean(vp, vj);
-                if via_parent >= nodes.g(j) {
-                    continue; // neither path improves s'
-                }
-                let (gj, parent) = if p != i && line_of_sight(lattice, vp, vj) {
-                    (via_parent, p) // path 2
-                } else {
-                    (gn + step, i) // path 1
-                };
-                if gj < nodes.g(j) {
-                    open.reach(nodes, j, gj, parent, euclidean(vj, goal));
-                }
+            if p != i && line_of_sight(lattice, vp, vj) {
+                Some((via_parent, p)) // path 2
+            } else {
+                Some((nodes.g(i) + step, i)).filter(|&(g, _)| g < nodes.g(j)) // path 1
             }
-        }
-        Err(SearchError::NoPath)
+        };
+        any_angle(lattice, s, t, nodes, |_, _, _| {}, update)
     }
 }
 
 pub type ThetaStar = GridPlanner<ThetaStarSearch>;
-
-#[cfg(test)]
-mod tests {
-    use crate::planner::testing::{movingai_costs, named, random_worlds};
-
-    #[test]
-    fn no_longer_than_astar_on_movingai() {
-        for map in ["Simple.3dmap", "Complex.3dmap"] {
-            let costs = movingai_costs(named("theta_star"), map, 6);
-            for &(best, cost) in &costs {
-                assert!(cost <= best + 1e-6, "{map}: {cost} vs {best}");
-            }
-            // Any-angle: strictly shorter somewhere.
-            assert!(costs.is_empty() || costs.iter().any(|&(b, c)| c < b - 1e-3));
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("theta_star"), true, 128);
-    }
-}

@@ -280,12 +280,7 @@ impl Planner for Trapezoidal {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::testing::{box_world, named, random_worlds};
-
-    #[test]
-    fn random_worlds_give_checked_paths_or_clean_failures() {
-        random_worlds(named("trapezoidal"), false, 128);
-    }
+    use crate::planner::testing::box_world;
 
     #[test]
     fn a_box_in_the_open_makes_four_cells() {

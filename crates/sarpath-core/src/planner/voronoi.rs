@@ -183,12 +183,7 @@ impl Planner for Voronoi {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::testing::{box_world, named, random_worlds};
-
-    #[test]
-    fn random_worlds_give_checked_paths_or_clean_failures() {
-        random_worlds(named("voronoi"), false, 128);
-    }
+    use crate::planner::testing::box_world;
 
     #[test]
     fn the_diagram_keeps_clear_of_the_walls() {

@@ -47,20 +47,3 @@ impl VoxelSearch for WavefrontSearch {
 }
 
 pub type Wavefront = GridPlanner<WavefrontSearch>;
-
-#[cfg(test)]
-mod tests {
-    use crate::planner::testing::{movingai_costs, named, random_worlds};
-
-    #[test]
-    fn reaches_the_goal_on_movingai_no_shorter_than_the_optimum() {
-        for (best, cost) in movingai_costs(named("wavefront"), "Simple.3dmap", 4) {
-            assert!(cost >= best - 1e-6, "{cost} vs {best}");
-        }
-    }
-
-    #[test]
-    fn random_worlds_give_checked_paths() {
-        random_worlds(named("wavefront"), true, 128);
-    }
-}

@@ -31,6 +31,7 @@ import os
 # One core, as the targets are stated; must be set before the core loads.
 os.environ.setdefault("RAYON_NUM_THREADS", "1")
 
+import re  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -136,7 +137,9 @@ def flights() -> None:
             if r.success:
                 cells.append(f"{r.distance_m:.1f} m, {r.iterations} it., {r.mean_planning_time_s * 1e3:.0f} ms")
             else:
-                cells.append("fails: " + r.reason.split("(")[-1].split(" at ")[0].rstrip(")"))
+                # The planner's own reason, without coordinates.
+                why = next(it.reason for it in reversed(r.log) if it.reason) if r.log else r.reason
+                cells.append("fails: " + re.sub(r" at \(.*?\)", "", why))
         print(f"| `{cls.name}` | " + " | ".join(cells) + " |")
 
 

@@ -131,18 +131,18 @@ pub enum SearchError {
     TooLarge(usize),
 }
 
-/// An open-list entry, 16 bytes so that a node's four children in the heap
-/// share a cache line. `h` only breaks ties, so single precision serves.
+/// An open-list entry. `h` breaks ties in full precision, so that the
+/// reference paths (`plan`) stay the paths stored scene lengths came from.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Open {
     pub(crate) f: f64,
-    pub(crate) h: f32,
+    pub(crate) h: f64,
     pub(crate) idx: u32,
 }
 
 impl Open {
     pub(crate) fn new(g: f64, h: f64, idx: usize) -> Self {
-        Self { f: g + h, h: h as f32, idx: idx as u32 }
+        Self { f: g + h, h, idx: idx as u32 }
     }
 
     /// The smallest f first; ties go to the node nearest the goal (smallest
@@ -170,8 +170,9 @@ impl OpenList {
         Self { items: vec![Open::new(0.0, h, s)] }
     }
 
-    /// Node `j` reached at cost `g` from `parent`, `h` its heuristic: queued,
-    /// or moved up if it already is (its g only falls while it is open).
+    /// Node `j` reached at cost `g` from `parent`, `h` its heuristic: queued
+    /// (again, if it was closed), or moved up if it is queued (its g only
+    /// falls while it is open).
     pub(crate) fn reach(&mut self, nodes: &mut SearchNodes, j: usize, g: f64, parent: usize, h: f64) {
         let k = if nodes.seen(j) {
             nodes.pos[j] as usize
@@ -455,8 +456,11 @@ pub(crate) fn best_first(
         }
         for (j, cost) in lattice.successors(lattice.coords(i), i) {
             let gj = gn + cost;
-            // With a consistent heuristic a closed node has its least g.
-            if gj < nodes.g(j) && !nodes.closed(j) && passable(j) {
+            // Strictly better only: with a consistent heuristic a closed node
+            // is never improved, except by rounding (equal-cost paths summed
+            // in another order), which reopens it as before the open list
+            // held each node once, so the reference paths stay the same.
+            if gj < nodes.g(j) && passable(j) {
                 open.reach(nodes, j, gj, i, h(lattice.coords(j)));
             }
         }

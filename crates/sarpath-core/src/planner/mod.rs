@@ -13,14 +13,29 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
+use crate::gridsearch::polyline_length;
 
+pub mod astar;
+pub mod dijkstra;
+#[cfg(test)]
+pub(crate) mod testing;
+pub mod dstar_lite;
 pub mod gprm;
 pub mod gprm_route;
+pub mod gridplan;
+pub mod lazy_theta_star;
+pub mod potential_field;
 pub mod pprm;
 pub mod pprm_carry;
 pub mod prm;
 pub mod prm_grow;
 pub mod prm_star;
+pub mod rrt;
+pub mod rrt_star;
+pub mod theta_star;
+pub mod trapezoidal;
+pub mod voronoi;
+pub mod wavefront;
 
 pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
@@ -112,6 +127,17 @@ pub const REGISTRY: &[(&str, Builder)] = &[
     ("gprm_route", build_as::<gprm_route::GprmRoute>),
     ("prm_star", build_as::<prm_star::PrmStar>),
     ("pprm_carry", build_as::<pprm_carry::PprmCarry>),
+    ("dijkstra", build_as::<dijkstra::Dijkstra>),
+    ("astar", build_as::<astar::Astar>),
+    ("theta_star", build_as::<theta_star::ThetaStar>),
+    ("lazy_theta_star", build_as::<lazy_theta_star::LazyThetaStar>),
+    ("dstar_lite", build_as::<dstar_lite::DstarLite>),
+    ("wavefront", build_as::<wavefront::Wavefront>),
+    ("potential_field", build_as::<potential_field::PotentialField>),
+    ("voronoi", build_as::<voronoi::Voronoi>),
+    ("rrt", build_as::<rrt::Rrt>),
+    ("rrt_star", build_as::<rrt_star::RrtStar>),
+    ("trapezoidal", build_as::<trapezoidal::Trapezoidal>),
 ];
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.
@@ -144,6 +170,18 @@ pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortc
         }
         plan
     })
+}
+
+/// The plan of `path`, or a failure when one of its legs is blocked: every
+/// planner passes its path through here, so none returns a path its own
+/// world calls blocked, whatever its search assumed along the way.
+pub(crate) fn checked(world: &dyn CollisionWorld, path: Vec<Vec3>, mut stats: PlanStats, started: Instant) -> PlanOutcome {
+    stats.total_s = secs(started);
+    if let Some(k) = path.windows(2).position(|w| !world.segment_free(w[0], w[1])) {
+        let reason = format!("leg {k} of the path ({:?} -> {:?}) is blocked", path[k].to_array(), path[k + 1].to_array());
+        return Err(PlanFailure { reason, stats });
+    }
+    Ok(Plan { length: polyline_length(&path), path, stats })
 }
 
 /// Seconds since `t`, for phase timings.

@@ -1,0 +1,29 @@
+//! A* (P. E. Hart, N. J. Nilsson, B. Raphael, "A formal basis for the
+//! heuristic determination of minimum cost paths", IEEE Trans. Systems
+//! Science and Cybernetics 4(2), 100-107, 1968) on the 26-connected voxel
+//! lattice of the inflated grid, with the Moving AI movement model of
+//! `gridsearch` (no corner cutting).
+//!
+//! The paper's steps: open nodes are ordered by `f = g + h`, `g` the cost
+//! from the start and `h` an estimate of the cost to the goal; the node of
+//! least `f` is expanded and its successors' `g` relaxed; with `h` the 3-D
+//! octile distance (the exact cost in free space, hence admissible and
+//! consistent) no node is expanded twice and the goal's `g` is optimal when
+//! it is taken off the open list.
+
+use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::gridsearch::{best_first, octile, GridPath, Lattice, SearchError, SearchNodes};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct AstarSearch;
+
+impl VoxelSearch for AstarSearch {
+    const SHORTEN: bool = true;
+
+    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+        let goal = lattice.coords(t);
+        best_first(lattice, s, t, |v| octile(v, goal), |_| true, nodes)
+    }
+}
+
+pub type Astar = GridPlanner<AstarSearch>;

@@ -818,7 +818,7 @@ mod tests {
             let reach = connected(&g, s, t).unwrap();
             let best = oracle(&g, s, t);
             prop_assert_eq!(found.is_ok(), reach);
-            prop_assert_eq!(component(&g, s).unwrap()[index(t, dims)], reach);
+            prop_assert_eq!(component(&g, s).unwrap()[index(t, g.dims)], reach);
             prop_assert_eq!(best.is_some(), reach);
             if let Ok(p) = found {
                 prop_assert!((p.cost - best.unwrap()).abs() < 1e-6, "{} vs {:?}", p.cost, best);

@@ -168,3 +168,16 @@ def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations(
     assert a.iterations == 0 and len(a.log) == 4  # four failed plans, none flew
     b = fly(wall_scene(), seed=3, loop="thesis")
     assert b.success and b.iterations == sum(i.planned for i in b.log)
+
+
+def test_where_unknown_space_blocks_the_vehicle_explores_towards_the_goal():
+    """With `unknown: occupied` no plan reaches a goal nobody has seen; the
+    loop flies to the frontier nearest it, and the goal comes into view."""
+    scene = wall_scene(map="sensor", mapping={"max_range": 6.0, "unknown": "occupied"},
+                       sensor={"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}}, vehicle={"speed": 2.0})
+    stuck = fly(scene, "gprm_route", seed=0, loop={"subgoal": False}, limits=LoopLimits(max_consecutive_failures=5))
+    assert not stuck.success and stuck.distance_m < 1e-9
+    r = fly(scene, "gprm_route", seed=0)
+    assert r.success, r.reason
+    assert sum(i.subgoal for i in r.log) >= 1
+    assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()

@@ -81,6 +81,8 @@ class Iteration:
     guarded: bool = False
     #: not a plan: the map had closed in on the vehicle and it moved out
     recovered: bool = False
+    #: planned to a frontier nearer the goal, the goal being out of reach
+    subgoal: bool = False
     #: simulated time at the end of the iteration (s)
     sim_time_s: float = 0.0
 
@@ -416,6 +418,13 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                 continue
         t = time.perf_counter()
         plan = core_planner.plan(position.tolist(), goal.tolist(), planning_world)
+        subgoal = None
+        if not plan.ok and options.subgoal and hasattr(planning_world, "frontier_toward"):
+            subgoal = planning_world.frontier_toward(position.tolist(), goal.tolist())
+            if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
+                toward = core_planner.plan(position.tolist(), list(subgoal), planning_world)
+                plan = toward if toward.ok else plan
+            subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
         times.append(dt)
         waypoint, guarded = (plan.path[1], False) if plan.ok else (None, False)
@@ -444,7 +453,8 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         it = Iteration(position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
                        details=plan.details, sensing_s=sensing_s + flown.sensing_s,
                        mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
-                       scans=flown.scans + sensed, stopped_short=flown.stopped_short, guarded=guarded)
+                       scans=flown.scans + sensed, stopped_short=flown.stopped_short, guarded=guarded,
+                       subgoal=subgoal is not None)
         log.append(it)
         if not advance(reached, it):
             break

@@ -7,6 +7,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
+use sarpath_core::Vec3;
 use pyo3::types::PyDict;
 
 use sarpath_core::map::{self, LogOdds, PlanningMap, Unknown};
@@ -206,6 +207,16 @@ impl SensorMap {
     /// See `VoxelGrid.nearest_free`.
     fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
         world::nearest_free(self.inner.grid(), p, max_distance)
+    }
+
+    /// Where unknown space blocks: the reachable free voxel bordering it
+    /// nearest to `goal`, or None.
+    fn frontier_toward(&self, py: Python<'_>, start: [f64; 3], goal: [f64; 3]) -> Option<[f64; 3]> {
+        if !start.iter().chain(&goal).all(|v| v.is_finite()) {
+            return None;
+        }
+        let map = &self.inner;
+        py.detach(|| map.frontier_toward(Vec3::from_array(start), Vec3::from_array(goal)).map(|q| q.to_array()))
     }
 }
 

@@ -87,5 +87,6 @@ def run_campaign(specs: list[RunSpec], store: Store, executor_name: str = "local
             stopped_by = "SIGTERM"
     store.add_session(started, done, len(specs) - len(todo), jobs, executor_name, machine(), " ".join(sys.argv))
     if stopped_by is not None:
-        raise Interrupted(done, stopped_by)
+        # counted in the store: the signal may land between a run's commit and `done += 1`
+        raise Interrupted(len(store.done_keys() & {s.key for s in specs}), stopped_by)
     return SessionResult(done, len(specs) - len(todo), failed, time.time() - started, no_result)

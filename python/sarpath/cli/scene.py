@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from sarpath.cli.common import console, fail
-from sarpath.scenario import Scene, SceneError
+from sarpath.scenario import Scene, SceneError, data_path
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Make scene files: generated sites, crops of the Moving AI 3D maps, real OctoMaps, "
@@ -70,7 +70,8 @@ def scene_new(
 
 @app.command("from-movingai")
 def scene_from_movingai(
-    map_file: Path = typer.Argument(..., metavar="MAP.3dmap", help="a Moving AI 3D voxel map"),
+    map_file: str = typer.Argument(..., metavar="MAP.3dmap", help="a Moving AI 3D voxel map (data:... is relative "
+                                   "to the data root, $SARPATH_DATA)"),
     scen: Optional[Path] = typer.Option(None, "--scen", help="its queries (default: MAP.3dmap.3dscen beside it)"),
     query: int = typer.Option(..., "--query", help="the query: 0 is the first line after the map name"),
     margin: Optional[int] = typer.Option(None, "--margin", help="voxels kept around start and goal on every axis "
@@ -82,7 +83,7 @@ def scene_from_movingai(
     reference A* reproduces the benchmark's optimal cost."""
     from sarpath.scenegen.movingai import crop_scene
 
-    crop, path = _write(lambda: crop_scene(map_file, scen, query, margin, voxel), output, lambda c: c.scene)
+    crop, path = _write(lambda: crop_scene(data_path(map_file), scen, query, margin, voxel), output, lambda c: c.scene)
     same = "=" if abs(crop.astar_cost - crop.optimal_cost) <= 1e-6 else "!="
     console.print(f"wrote {path} ({crop.scene.name}: {len(crop.scene.obstacles)} boxes, crop {list(crop.lo)} to "
                   f"{list(crop.hi)}; A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels, "
@@ -91,7 +92,8 @@ def scene_from_movingai(
 
 @app.command("from-octomap")
 def scene_from_octomap(
-    map_file: Path = typer.Argument(..., metavar="MAP.bt", help="an OctoMap file (binary .bt)"),
+    map_file: str = typer.Argument(..., metavar="MAP.bt", help="an OctoMap file (binary .bt; data:... is relative "
+                                   "to the data root, $SARPATH_DATA)"),
     bounds: Optional[str] = typer.Option(None, "--bounds", help="flight volume x0,y0,z0,x1,y1,z1 in metres "
                                          "(default: the box of the map's known free space, a radius inside)"),
     seed: int = typer.Option(0, "--seed", help="random seed of the start and goal; the same seed gives the same file"),
@@ -104,7 +106,7 @@ def scene_from_octomap(
     far apart, out of each other's sight and joined through free space."""
     from sarpath.scenegen.octomap_site import octomap_site, parse_bounds
 
-    scene, path = _write(lambda: octomap_site(map_file, parse_bounds(bounds) if bounds is not None else None, seed,
+    scene, path = _write(lambda: octomap_site(data_path(map_file), parse_bounds(bounds) if bounds is not None else None, seed,
                                               radius, resolution), output)
     console.print(f"wrote {path} ({scene.name}: start {list(scene.start)}, goal {list(scene.goal)}, reference "
                   f"length {scene.reference_length:.2f} m)", highlight=False)

@@ -21,9 +21,8 @@ not import the compiled core (``sarpath._core``).
 
 from sarpath.scenario.errors import SceneError
 from sarpath.scenario.load import SCENE_SUFFIXES, builtin_scenes, load_scene
-from sarpath.scenario.paths import builtin_dir, data_root
+from sarpath.scenario.paths import DATA_PREFIX, builtin_dir, data_path, data_root
 from sarpath.scenario.schema import (
-    DATA_PREFIX,
     MAP_MODES,
     OBSTACLE_TYPES,
     BoxObstacle,
@@ -72,6 +71,7 @@ __all__ = [
     "Vehicle",
     "builtin_dir",
     "builtin_scenes",
+    "data_path",
     "data_root",
     "dump_yaml",
     "load_scene",

@@ -18,3 +18,14 @@ def data_root() -> Path:
         return Path(os.path.abspath(Path(env).expanduser()))
     repo = Path(builtin_dir()).resolve().parent
     return repo.parent / "shared" / "data"
+
+
+#: prefix of a path relative to :func:`data_root`, e.g. ``data:octomap/geb079.bt``
+DATA_PREFIX = "data:"
+
+
+def data_path(spec: str | Path) -> Path:
+    """``spec`` as a path: ``data:...`` is relative to :func:`data_root`, anything else is taken as written."""
+    if isinstance(spec, str) and spec.startswith(DATA_PREFIX):
+        return data_root() / spec[len(DATA_PREFIX):].lstrip("/")
+    return Path(spec).expanduser()

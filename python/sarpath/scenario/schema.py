@@ -47,7 +47,7 @@ from sarpath.scenario.fields import (
     vec3,
     within,
 )
-from sarpath.scenario.paths import data_root
+from sarpath.scenario.paths import DATA_PREFIX, data_path, data_root
 from sarpath.scenario.sensors import SENSOR_TYPES, SensorSpec
 from sarpath.scenario.yaml_io import dump_yaml
 
@@ -179,6 +179,9 @@ class LoopOptions(BaseModel):
     #: when the map closes in on the vehicle (its own voxel blocked),
     #: retrace the flown path, or move to the nearest free voxel, and replan
     recover: bool = True
+    #: on a map that blocks unknown space, when no plan reaches the goal,
+    #: plan to the reachable frontier nearest the goal and look from there
+    subgoal: bool = True
 
     @model_validator(mode="before")
     @classmethod
@@ -196,9 +199,9 @@ class LoopOptions(BaseModel):
 #: the options each profile sets
 LOOP_PROFILES: dict[str, dict[str, Any]] = {
     "default": {"stop_short": True, "turn_on_failure": True, "count_failed_iterations": True,
-                "guard_segment": True, "recover": True},
+                "guard_segment": True, "recover": True, "subgoal": True},
     "thesis": {"stop_short": False, "turn_on_failure": False, "count_failed_iterations": False,
-               "guard_segment": True, "recover": False},
+               "guard_segment": True, "recover": False, "subgoal": False},
 }
 
 
@@ -403,7 +406,6 @@ class OctoMapSettings(BaseModel):
         return self
 
 MAP_MODES = ("ground_truth", "sensor")
-DATA_PREFIX = "data:"
 
 
 def _map_from_text(v: Any) -> Any:
@@ -626,12 +628,9 @@ class Scene(BaseModel):
         spec = self.map.octomap
         if spec is None:
             return None
-        if spec.startswith(DATA_PREFIX):
-            path = data_root() / spec[len(DATA_PREFIX):].lstrip("/")
-        else:
-            path = Path(spec).expanduser()
-            if not path.is_absolute():
-                path = self.base_dir / path
+        path = data_path(spec)
+        if not path.is_absolute():
+            path = self.base_dir / path
         path = Path(os.path.abspath(path))
         if not path.is_file():
             label = self._source.name if self._source is not None else self.name

@@ -10,6 +10,7 @@
 //! word of the grid's bits.
 
 use crate::geometry::{Aabb, Vec3};
+use crate::gridsearch;
 use crate::grid::{CollisionWorld, VoxelGrid};
 
 use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
@@ -286,6 +287,42 @@ impl PlanningMap {
         update
     }
 
+    /// On a grid where unknown space blocks: the free voxel reachable from
+    /// `start` that borders unknown space (a frontier) and lies nearest to
+    /// `goal`, as a point. Flying there shows more of the way to a goal no
+    /// path reaches yet. `None` without one (or where unknown space is free).
+    pub fn frontier_toward(&self, start: Vec3, goal: Vec3) -> Option<Vec3> {
+        if self.inflation.unknown != Unknown::Occupied {
+            return None;
+        }
+        let grid = self.grid();
+        let s = gridsearch::voxel_at(grid, start, "start").ok()?;
+        let reached = gridsearch::component(grid, s).ok()?;
+        let [nx, ny, _] = grid.dims;
+        let unseen = |v: [usize; 3]| {
+            grid.occupied(v) && self.inflation.count(v) == 0 && !self.map.is_known(self.inflation.key_of(v))
+        };
+        let mut best: Option<(f64, Vec3)> = None;
+        for (i, _) in reached.iter().enumerate().filter(|(_, &r)| r) {
+            let v = [i % nx, (i / nx) % ny, i / (nx * ny)];
+            let borders = (0..3).any(|a| {
+                [-1i64, 1].iter().any(|&d| {
+                    let mut n = v.map(|c| c as i64);
+                    n[a] += d;
+                    grid.in_grid(n) && unseen(n.map(|c| c as usize))
+                })
+            });
+            if borders {
+                let q = grid.center(v);
+                let d = q.distance(goal);
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, q));
+                }
+            }
+        }
+        best.map(|(_, q)| q)
+    }
+
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
     /// inside the planning grid, z slowest then y then x.
     /// `None` when the allocator refuses the room (a map read from a file
@@ -358,6 +395,19 @@ mod tests {
         }
         assert!(m.occupied_lattice().unwrap().iter().all(|k| k[0] == 52));
         assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+    }
+
+    #[test]
+    fn the_frontier_toward_the_goal_borders_unknown_space() {
+        let mut m = map(Unknown::Occupied);
+        // One beam along +x from (1, 3, 1.5): a free corridor of observed cells.
+        m.insert([1.0, 3.0, 1.5], &[[5.0, 3.0, 1.5]], 30.0, false);
+        let goal = Vec3::new(5.5, 5.5, 1.5);
+        let q = m.frontier_toward(Vec3::new(1.05, 3.05, 1.55), goal).expect("a frontier");
+        assert!(m.point_free(q));
+        // the reachable voxel nearest the goal along the observed beam, next to unseen space
+        assert!(q.x > 3.5 && (q.y - 3.0).abs() < 0.3, "{q:?}");
+        assert_eq!(map(Unknown::Free).frontier_toward(Vec3::new(1.0, 3.0, 1.5), goal), None);
     }
 
     #[test]

@@ -122,7 +122,8 @@ def _mutate_data(rnd: random.Random, data: Any, folder: Path) -> Any:
         if rnd.random() < 0.5 and isinstance(data, dict):
             data["map"] = {"octomap": str(bad) if bad.suffix == ".bt" else "data:nowhere.bt", "mode": "ground_truth"}
         elif isinstance(data, dict):
-            data.setdefault("obstacles", []).append({"type": "mesh", "file": str(bad)})
+            obstacles = data.get("obstacles")
+            data["obstacles"] = (obstacles if isinstance(obstacles, list) else []) + [{"type": "mesh", "file": str(bad)}]
         return data
     # a subtree moved somewhere else
     other = rnd.choice(paths)
@@ -288,6 +289,7 @@ def campaign(cases: int, workers: int, seed: int, problems_file: Path | None = N
     counts: Counter = Counter()
     problems: list[tuple[Case, dict]] = []
     lock = threading.Lock()
+    broken: list[BaseException] = []  # a fuzzer bug stops the run instead of shrinking it silently
     next_case = iter(range(cases) if only is None else [only])
 
     def work() -> None:
@@ -295,7 +297,7 @@ def campaign(cases: int, workers: int, seed: int, problems_file: Path | None = N
         try:
             while True:
                 with lock:
-                    i = next(next_case, None)
+                    i = next(next_case, None) if not broken else None
                 if i is None:
                     return
                 case = make_case(random.Random(seed * 1_000_003 + i), root)
@@ -312,6 +314,9 @@ def campaign(cases: int, workers: int, seed: int, problems_file: Path | None = N
                     if done % 250 == 0 or done == cases:
                         print(f"{done}/{cases}: " + ", ".join(f"{k} {counts[k]}" for k in OUTCOMES), flush=True)
                 shutil.rmtree(case.folder, ignore_errors=True)
+        except BaseException as e:
+            broken.append(e)
+            raise
         finally:
             server.close()
 
@@ -324,6 +329,8 @@ def campaign(cases: int, workers: int, seed: int, problems_file: Path | None = N
         print(f"\n--- {answer['outcome']}: {case.scene}, {case.planner}, {case.map_mode}\n{answer['detail']}\n"
               f"{case.text[:300]}")
     shutil.rmtree(root, ignore_errors=True)
+    if broken:
+        raise RuntimeError(f"the fuzzer itself failed after {sum(counts.values())} cases") from broken[0]
     return counts
 
 

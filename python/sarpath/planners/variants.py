@@ -96,12 +96,16 @@ class PprmCarryParams(_Variant):
     name: ClassVar[str] = "pprm_carry"
     title: ClassVar[str] = "PPRM (carry)"
     summary: ClassVar[str] = ("PPRM resampling as a particle filter: the next particles drawn along the accepted "
-                              "paths by weight, roughened, with a uniform share; shortcut")
+                              "paths by weight, roughened, with a uniform share; uniform particles doubled while "
+                              "they find no path; shortcut")
     table_rows: ClassVar[tuple[tuple[str, str], ...]] = (
-        ("Samples", "initial_samples"), ("Carried", "carried"), ("Paths", "n_paths"),
+        ("Samples", "initial_samples"), ("Samples at most", "max_particles"), ("Carried", "carried"),
+        ("Paths", "n_paths"),
         ("Accept probability", "accept_probability"), ("Spread (m)", "spread"), ("Explore", "explore"))
 
     initial_samples: int = Field(100, ge=1, le=100_000, description="uniform particles when (re)sampling")
+    max_particles: int = Field(1600, ge=1, le=100_000, description="uniform particles at most when they find no "
+                               "path (growth by doubling)")
     carried: int = Field(100, ge=1, le=100_000, description="particles handed to the next iteration")
     k_neighbours: int = Field(10, ge=1, le=1000, description="nearest neighbours tried per node")
     n_paths: int = Field(3, ge=1, le=100, description="k shortest loopless paths (Yen)")
@@ -115,8 +119,10 @@ class PprmCarryParams(_Variant):
 
     @model_validator(mode="after")
     def _fits(self) -> "PprmCarryParams":
-        roadmap_fits(max(self.initial_samples, self.carried), self.k_neighbours,
-                     f"{max(self.initial_samples, self.carried)} particles")
+        if self.max_particles < self.initial_samples:
+            raise ValueError(f"max_particles {self.max_particles} is below initial_samples {self.initial_samples}")
+        roadmap_fits(max(self.max_particles, self.carried), self.k_neighbours,
+                     f"{max(self.max_particles, self.carried)} particles")
         return self
 
 

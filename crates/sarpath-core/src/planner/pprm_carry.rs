@@ -9,7 +9,10 @@
 //! Gaussian of `spread` metres, plus a share `explore` of uniform particles
 //! so the filter keeps looking elsewhere. Fresh uniform particles
 //! (`initial_samples`) are drawn on the first iteration and when the carried
-//! ones find no path. The path is shortcut on the map.
+//! ones find no path; while those find none either, more uniform particles
+//! join them, doubling their number up to `max_particles` (as `prm_grow`
+//! grows its roadmap: a maze's corridors need more states than open space).
+//! The path is shortcut on the map.
 
 use std::time::Instant;
 
@@ -29,6 +32,8 @@ use crate::sampling::{seeded, uniform_in, PlannerRng};
 #[serde(default, deny_unknown_fields)]
 pub struct PprmCarryParams {
     pub initial_samples: usize,
+    /// Uniform particles at most when they alone find no path (growth by doubling).
+    pub max_particles: usize,
     /// Particles handed to the next iteration.
     pub carried: usize,
     pub k_neighbours: usize,
@@ -49,6 +54,7 @@ impl Default for PprmCarryParams {
     fn default() -> Self {
         Self {
             initial_samples: 100,
+            max_particles: 1600,
             carried: 100,
             k_neighbours: 10,
             n_paths: 3,
@@ -85,6 +91,7 @@ impl FromParams for PprmCarry {
     fn new(params: PprmCarryParams, seed: u64) -> Result<Self, ParamError> {
         let p = &params;
         require(p.initial_samples > 0, "initial_samples", p.initial_samples, "must be at least 1")?;
+        require(p.max_particles >= p.initial_samples, "max_particles", p.max_particles, "must be at least initial_samples")?;
         require(p.carried > 0, "carried", p.carried, "must be at least 1")?;
         require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
         require(p.n_paths > 0 && p.n_paths <= 100, "n_paths", p.n_paths, "must be in 1..=100")?;
@@ -141,20 +148,28 @@ impl Planner for PprmCarry {
         let mut info = CarryStats::default();
         let mut resample = self.particles.is_empty();
         let mut found = None;
-        for _ in 0..2 {
+        let mut nodes = vec![start, goal];
+        let mut uniform = 0; // uniform particles among `nodes`
+        loop {
             let t = Instant::now();
-            let particles =
-                if resample { uniform_in(&mut self.rng, &area, p.initial_samples) } else { std::mem::take(&mut self.particles) };
+            // the carried particles alone; else uniform ones, added until their number doubled
+            let particles = if resample {
+                let target = if uniform == 0 { p.initial_samples } else { 2 * uniform };
+                let more = uniform_in(&mut self.rng, &area, target.min(p.max_particles) - uniform);
+                uniform += more.len();
+                more
+            } else {
+                std::mem::take(&mut self.particles)
+            };
             stats.samples_drawn += particles.len();
             info.resampled |= resample;
-            let mut nodes = vec![start, goal];
             nodes.extend(particles.into_iter().filter(|&q| area.contains(q) && world.point_free(q)));
             stats.samples_kept = nodes.len() - 2;
             stats.nodes = nodes.len();
             info.particles_used = stats.samples_kept;
             stats.sampling_s += secs(t);
             let t = Instant::now();
-            let roadmap = Roadmap::connect(nodes, p.k_neighbours, p.radius, |a, b| world.segment_free(a, b));
+            let roadmap = Roadmap::connect(nodes.clone(), p.k_neighbours, p.radius, |a, b| world.segment_free(a, b));
             stats.edges_tried += roadmap.edges_tried;
             stats.edges_kept += roadmap.edges_kept;
             stats.roadmap_s += secs(t);
@@ -165,10 +180,13 @@ impl Planner for PprmCarry {
                 found = Some((roadmap, paths));
                 break;
             }
-            if resample {
+            if resample && uniform >= p.max_particles {
                 break;
             }
-            resample = true;
+            if !resample {
+                nodes.truncate(2);
+                resample = true;
+            }
         }
         let outcome = match found {
             None => {
@@ -208,6 +226,23 @@ mod tests {
     use super::*;
     use crate::grid::VoxelGrid;
     use crate::obstacles::ObstacleSet;
+    use crate::planner::tests::narrow_passage;
+
+    #[test]
+    fn uniform_particles_double_until_the_narrow_passage_is_found() {
+        let (world, s, g) = narrow_passage();
+        let params = PprmCarryParams { initial_samples: 4, max_particles: 1024, ..Default::default() };
+        let mut p = PprmCarry::new(params, 1).unwrap();
+        let plan = p.plan(s, g, &world).unwrap();
+        assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+        // four particles are not enough: the uniform ones doubled, 4, 8, 16, ...
+        assert!(plan.stats.samples_drawn > 4 && plan.stats.samples_drawn.is_power_of_two());
+        let walled = Vec3::new(9.5, 9.5, 2.0); // inside a closed box of the fixture
+        let mut q = PprmCarry::new(PprmCarryParams { initial_samples: 10, max_particles: 40, ..Default::default() }, 1).unwrap();
+        let e = q.plan(s, walled, &world).unwrap_err();
+        assert_eq!(e.stats.samples_drawn, 40, "gives up at max_particles");
+        assert!(PprmCarry::new(PprmCarryParams { initial_samples: 10, max_particles: 5, ..Default::default() }, 1).is_err());
+    }
 
     #[test]
     fn carried_particles_follow_the_route_and_are_reused() {

@@ -22,9 +22,8 @@
 //!
 //! Why a hand-written A* rather than the `pathfinding` crate's `astar`:
 //! the crate keeps parents and costs in an `IndexMap` keyed by node, which
-//! on grids of 10^7 voxels is no faster (measured on a 10.8 M voxel grid,
-//! `tests::pathfinding_crate_agrees`, run with `--ignored --nocapture`:
-//! 0.59 s vs 0.43 s at 2.8e5 expansions, 8.2 s vs 8.8 s at 3.4e6 expansions
+//! on grids of 10^7 voxels is no faster (measured once on a 10.8 M voxel
+//! grid: 0.59 s vs 0.43 s at 2.8e5 expansions, 8.2 s vs 8.8 s at 3.4e6 expansions
 //! with `SARPATH_BENCH_WALL=1`; both are bound by the binary heap), while
 //! ours needs no hashing, gives the expansion count, and shares the
 //! neighbourhood-mask move test with the flood fill. The crate's `dijkstra`

@@ -313,7 +313,7 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
     lines += [
         "- Each cell is the mean across seeds ± the half-width of its 95 % confidence interval (Student t);"
         " iterations and distances are over the runs that reached the goal. Planning time is the planner's own"
-        " time per iteration; sensing (ray casting) and mapping (OctoMap insert plus the planning grid's update)"
+        " time per iteration; sensing (ray casting) and mapping (the scan's update of the map, by OctoMap's rule, and of the planning grid)"
         " are separate rows.",
         "- Every flown segment is judged by the exact checker against the true obstacles; a run that touches one"
         " is a failure (row *Collisions*).",

@@ -6,7 +6,8 @@ Hokuyo on its spinning mount; `--sensor hokuyo` for the level one).
 
 1. One mapping update (OctoMap insert plus the derived planning grid)
    divided by OctoMap's bare insert of the same scan: target ratio <= 1.3.
-2. Whole Rescue flights with GPRM on the map built in flight: wall time and,
+2. Whole Rescue flights with GPRM on the map built in flight: wall time, the
+   process CPU time per second of simulated flight (target <= 0.1) and,
    per iteration, sensing + mapping + planning: target < 25 ms (one Hokuyo
    period at 40 Hz). The process CPU time per scan (all threads) is printed
    too: on a shared machine it is the steadier figure.
@@ -71,13 +72,14 @@ def insert_times(scene, scans) -> tuple[np.ndarray, np.ndarray]:
 
 
 def flights(scene, seeds: int) -> None:
-    per_iteration, walls, cpu_per_scan, ok = [], [], [], 0
+    per_iteration, walls, cpu_per_scan, cpu_per_flight_s, ok = [], [], [], [], 0
     sensing, mapping, planning = [], [], []
     for seed in range(seeds):
         t, cpu = time.perf_counter(), time.process_time()
         r = fly(scene, "gprm", seed=seed, map_mode="sensor")
         walls.append(time.perf_counter() - t)
         cpu_per_scan.append((time.process_time() - cpu) / r.scans)
+        cpu_per_flight_s.append((time.process_time() - cpu) / r.sim_time_s)
         ok += r.success
         for it in r.log:
             # The iteration's own scan: the first of its scans.
@@ -88,8 +90,9 @@ def flights(scene, seeds: int) -> None:
             planning.append(it.planning_time_s)
         print(f"  seed {seed}: {'reached' if r.success else 'FAILED: ' + r.reason}, {r.iterations} iterations, "
               f"{r.scans} scans, {r.distance_m:.1f} m, wall {walls[-1]:.1f} s, "
-              f"process CPU {1e3 * cpu_per_scan[-1]:.2f} ms per scan")
-    print(f"Rescue, GPRM, sensor map: {ok}/{seeds} reached, median wall time {np.median(walls):.1f} s")
+              f"process CPU {1e3 * cpu_per_scan[-1]:.2f} ms per scan, {cpu_per_flight_s[-1]:.3f} s per second flown")
+    print(f"Rescue, GPRM, sensor map: {ok}/{seeds} reached, median wall time {np.median(walls):.1f} s, "
+          f"process CPU per second of simulated flight {np.median(cpu_per_flight_s):.3f} (target <= 0.1)")
     print(f"per iteration sensing + mapping + planning: median {1e3 * np.median(per_iteration):.2f} ms, "
           f"p95 {1e3 * np.percentile(per_iteration, 95):.2f} ms (target < 25 ms)")
     print(f"  medians: sensing {1e3 * np.median(sensing):.2f} ms, mapping {1e3 * np.median(mapping):.2f} ms per scan, "

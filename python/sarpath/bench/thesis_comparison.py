@@ -192,6 +192,8 @@ def _compare(a: Runs, b: Runs, key: str, reached: bool) -> tuple[float, float, f
 
 def _lower(main, setup: str, scene: str, planner: str, others: tuple[str, ...], key: str, reached: bool,
            what: str, text: str) -> Claim:
+    # times are stored in seconds and read in milliseconds
+    scale, unit = (1e3, " ms") if key.endswith("_s") else (1.0, " m")
     parts, holds = [], True
     for other in others:
         a, b = main[(setup, scene, planner)], main[(setup, scene, other)]
@@ -200,7 +202,8 @@ def _lower(main, setup: str, scene: str, planner: str, others: tuple[str, ...], 
         d, lo, hi, p = _compare(a, b, key, reached)
         if math.isnan(d):
             return Claim(text, scene, f"no {what} to compare", None)
-        parts.append(f"{planner.upper()} - {other.upper()}: median {d:+.3g} [{lo:+.3g}, {hi:+.3g}], p = {p:.3g}")
+        parts.append(f"{planner.upper()} - {other.upper()}: median {scale * d:+.3g}{unit} [{scale * lo:+.3g}, "
+                     f"{scale * hi:+.3g}], p = {p:.3g}")
         holds &= bool(hi < 0 and p < SIGNIFICANCE)
     return Claim(text, scene, "; ".join(parts), holds)
 
@@ -288,9 +291,9 @@ def _sweeps(store: Store, figures: Path, out_dir: Path) -> list[str]:
         cells = []
         for v in order:
             rs = Runs(groups[v])
-            cells.append(f"{v}: {rs.success}, {np.median(rs.values('distance_m')) if len(rs.values('distance_m')) else float('nan'):.1f}, "
-                         f"{np.median(rs.values('iterations')) if len(rs.values('iterations')) else float('nan'):.0f}, "
-                         f"{1e3 * np.median(rs.values('plan_mean_s', False)):.2f}")
+            cells.append(f"{v}: {rs.success}, {_median(rs.values('distance_m'), '.1f')}, "
+                         f"{_median(rs.values('iterations'), '.0f')}, "
+                         f"{_median(1e3 * rs.values('plan_mean_s', False), '.2f')}")
         dist = kruskal_wallis([Runs(groups[v]).values("distance_m") for v in order])
         its = kruskal_wallis([Runs(groups[v]).values("iterations") for v in order])
         sensitive = (dist.p < SIGNIFICANCE) or (its.p < SIGNIFICANCE)
@@ -305,6 +308,11 @@ def _sweeps(store: Store, figures: Path, out_dir: Path) -> list[str]:
     return lines
 
 
+def _median(v: np.ndarray, spec: str) -> str:
+    """The median as `spec` writes it, `-` when no run gives a value."""
+    return format(float(np.median(v)), spec) if len(v) else "-"
+
+
 def _cell_size_claim(by) -> list[str]:
     """Sec. 6.3.1: a bigger GPRM cell means fewer iterations and less time."""
     lines = ["Sec. 6.3.1 (a bigger GPRM cell, fewer iterations and less total planning time):", ""]
@@ -313,6 +321,11 @@ def _cell_size_claim(by) -> list[str]:
         if not groups or "0.5" not in groups or "2" not in groups:
             continue
         small, big = Runs(groups["0.5"]), Runs(groups["2"])
+        if not len(small.values("iterations")) or not len(big.values("iterations")):
+            lines.append(f"- {scene}: no run reached the goal with "
+                         f"{'0.5 m' if not len(small.values('iterations')) else '2 m'} cells, so their iterations "
+                         f"cannot be compared: n/a")
+            continue
         d_it, lo_it, hi_it, p_it = _compare(big, small, "iterations", True)
         d_t, lo_t, hi_t, p_t = _compare(big, small, "plan_total_s", False)
         holds = hi_it < 0 and p_it < SIGNIFICANCE and hi_t < 0 and p_t < SIGNIFICANCE

@@ -4,10 +4,10 @@
 //! algorithms for optimal motion planning", IJRR 2011), and checks edges
 //! lazily (Bohlin & Kavraki, "Path planning using lazy PRM", ICRA 2000):
 //! Dijkstra runs on the unchecked roadmap, the edges of the path found are
-//! checked in order, a blocked one is removed, and the search repeats until
+//! checked, the blocked ones are removed, and the search repeats until
 //! the path is free or none is left. Most edges are never checked. The
-//! roadmap grows as in `prm_grow` when there is no path, and the path is
-//! shortcut on the planner's map.
+//! roadmap grows as in `prm_grow` when there is no path, keeping what its
+//! edge checks found, and the path is shortcut on the planner's map.
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -67,33 +67,46 @@ impl FromParams for PrmStar {
     }
 }
 
-/// Dijkstra on the unchecked roadmap, checking the path's edges and
-/// removing the blocked ones until a free path or none is left.
-fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, stats: &mut PlanStats) -> Option<(Vec<u32>, f64)> {
-    let mut free: HashSet<(u32, u32)> = HashSet::new();
+/// The edges checked so far in one plan, by node ids: the growth keeps the
+/// ids of the nodes it had, so a larger roadmap need not check them again.
+#[derive(Default)]
+struct Checked {
+    free: HashSet<(u32, u32)>,
+    blocked: HashSet<(u32, u32)>,
+}
+
+/// Dijkstra on the unchecked roadmap, checking every edge of the path
+/// found and removing the blocked ones (all of them, not only the first:
+/// each search then removes as many as it can) until a free path or none
+/// is left.
+fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, checked: &mut Checked,
+               stats: &mut PlanStats) -> Option<(Vec<u32>, f64)> {
+    for &(i, j) in &checked.blocked {
+        roadmap.remove_edge(i, j);
+    }
     loop {
         let t = Instant::now();
         let (ids, length) = roadmap.shortest_path(0, 1)?;
         stats.search_s += secs(t);
         let t = Instant::now();
-        let blocked = ids.windows(2).map(|w| (w[0].min(w[1]), w[0].max(w[1]))).find(|&(i, j)| {
-            if free.contains(&(i, j)) {
-                return false;
+        let mut clear = true;
+        for edge in ids.windows(2).map(|w| (w[0].min(w[1]), w[0].max(w[1]))) {
+            if checked.free.contains(&edge) {
+                continue;
             }
             stats.edges_tried += 1;
-            let ok = world.segment_free(roadmap.nodes[i as usize], roadmap.nodes[j as usize]);
-            if ok {
-                free.insert((i, j));
+            if world.segment_free(roadmap.nodes[edge.0 as usize], roadmap.nodes[edge.1 as usize]) {
+                checked.free.insert(edge);
+            } else {
+                checked.blocked.insert(edge);
+                roadmap.remove_edge(edge.0, edge.1);
+                clear = false;
             }
-            !ok
-        });
+        }
         stats.roadmap_s += secs(t);
-        match blocked {
-            None => {
-                stats.edges_kept = free.len();
-                return Some((ids, length));
-            }
-            Some((i, j)) => roadmap.remove_edge(i, j),
+        if clear {
+            stats.edges_kept = checked.free.len();
+            return Some((ids, length));
         }
     }
 }
@@ -103,12 +116,13 @@ impl Planner for PrmStar {
         let p = self.params.clone();
         let area = environment_area(start, goal, p.area_margin, &world.bounds());
         let growth = Growth { first: p.n_samples, max: p.max_samples };
+        let mut checked = Checked::default();
         let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, mut stats, started| {
             let t = Instant::now();
             stats.nodes = nodes.len();
             let roadmap = Roadmap::connect(nodes, k_star(stats.nodes, p.k_factor), p.radius, |_, _| true);
             stats.roadmap_s += secs(t);
-            let found = lazy_search(roadmap.clone(), world, &mut stats);
+            let found = lazy_search(roadmap.clone(), world, &mut checked, &mut stats);
             stats.total_s = secs(started);
             match found {
                 Some((ids, length)) => Ok(Plan { path: roadmap.points(&ids), length, stats }),
@@ -138,5 +152,25 @@ mod tests {
         let nodes = plan.stats.nodes;
         // Far fewer edges checked than the roadmap holds (n k / 2 at least).
         assert!(plan.stats.edges_tried * 4 < nodes * k_star(nodes, 1.0), "{:?}", plan.stats);
+    }
+
+    #[test]
+    fn lazy_search_finds_the_shortest_free_path_of_the_checked_roadmap() {
+        let (world, s, g) = narrow_passage();
+        let mut rng = seeded(4);
+        let area = world.bounds();
+        for n in [50, 200, 800] {
+            let mut nodes = vec![s, g];
+            nodes.extend(crate::sampling::uniform_in(&mut rng, &area, n).into_iter().filter(|&q| world.point_free(q)));
+            let k = k_star(nodes.len(), 1.0);
+            let checked = Roadmap::connect(nodes.clone(), k, f64::INFINITY, |a, b| world.segment_free(a, b));
+            let lazy = Roadmap::connect(nodes, k, f64::INFINITY, |_, _| true);
+            let found = lazy_search(lazy, &world, &mut Checked::default(), &mut PlanStats::default());
+            match (found, checked.shortest_path(0, 1)) {
+                (Some((_, a)), Some((_, b))) => assert!((a - b).abs() < 1e-9, "{a} vs {b}"),
+                (None, None) => {}
+                (a, b) => panic!("lazy {:?} against checked {:?}", a.map(|x| x.1), b.map(|x| x.1)),
+            }
+        }
     }
 }

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import subprocess
 import sys
 import time
@@ -137,38 +138,15 @@ def print_native(label: str, n_beams: int, t: dict[str, np.ndarray]) -> None:
           f"   wall {med['native_wall'] / med['octomap_wall']:.3f}")
 
 
-LOAD_CAMPUS = """
-import json, sys, time
-from sarpath import _core
-
-
-def rss_mb(field):
-    # VmHWM: this process's peak (getrusage's maxrss carries the parent's peak over exec)
-    with open("/proc/self/status") as f:
-        return next(int(line.split()[1]) for line in f if line.startswith(field)) / 1024
-
-
-path, lo, hi, radius = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3]), float(sys.argv[4])
-before = rss_mb("VmRSS")
-wall, cpu = time.perf_counter(), time.process_time()
-m = _core.SensorMap.from_bt(path, lo, hi, radius, resolution=0.2)
-wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-print(json.dumps({"wall_s": wall, "cpu_s": cpu, "rss_before_mb": before, "peak_rss_mb": rss_mb("VmHWM"),
-                  "dims": m.dims, "occupied_in_volume": len(m.occupied_lattice())}))
-"""
-
-
-def campus_load(radius: float) -> None:
+def campus_load() -> None:
     path = data_root() / "freiburg-octomap" / "fr_campus.bt"
     if not path.is_file():
         print(f"fr_campus.bt: skipped ({path} not found)")
         return
-    extent = _core.bt_occupied_cells(path)
-    lo, hi = list(extent["metric_min"]), list(extent["metric_max"])
-    out = subprocess.run([sys.executable, "-c", LOAD_CAMPUS, str(path), json.dumps(lo), json.dumps(hi), str(radius)],
+    out = subprocess.run([sys.executable, str(Path(__file__).with_name("load_map.py")), str(path), "0.2"],
                          check=True, capture_output=True, text=True)
     r = json.loads(out.stdout)
-    print(f"fr_campus.bt into map + planning grid over the whole map ({r['dims']} voxels at 0.2 m, radius {radius} m):")
+    print(f"fr_campus.bt into map + planning grid over the whole map ({r['dims']} voxels at 0.2 m, radius 0.5 m):")
     print(f"  load wall {r['wall_s']:.2f} s, CPU {r['cpu_s']:.2f} s (target <= 5 s); peak RSS {r['peak_rss_mb']:.0f} MB "
           f"(target <= 1 GB; {r['rss_before_mb']:.0f} MB before the load); {r['occupied_in_volume']} occupied cells")
 
@@ -200,7 +178,7 @@ def main() -> None:
     lidar = scans_along(scene, args.lidar_scans, LIDAR3D)
     for r in (float(v) for v in args.lidar_ranges.split(",")):
         print_native(f"lidar3d, {r:g} m", len(octomap_beams(lidar[0])[0]), native_against_octomap(scene, lidar, r))
-    campus_load(scene.vehicle.radius)
+    campus_load()
 
 
 if __name__ == "__main__":

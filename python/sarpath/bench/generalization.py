@@ -154,8 +154,7 @@ def write_generalization_report(store: Store, out: Path, recommended: str) -> Pa
             mark = "**" if row.planner == recommended else ""
             lines.append(
                 f"| {row.kind} | {mark}{row.planner}{mark} | {len(row.runs)} | {100 * row.success:.0f} % | "
-                f"{row.collisions} | {row.stranded} | {_q(ratios, 50)}, {_q(ratios, 95)}, "
-                f"{ratios.max() if len(ratios) else float('nan'):.2f} | "
+                f"{row.collisions} | {row.stranded} | {_q(ratios, 50)}, {_q(ratios, 95)}, {_q(ratios, 100)} | "
                 f"{_q(best, 50) if mode != 'ground_truth' else '-'} | {_q(plan, 50)}, {_q(plan, 95)} |")
         lines.append("")
     lines += _failures(all_rows)

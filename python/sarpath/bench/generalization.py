@@ -129,6 +129,17 @@ def _q(a: np.ndarray, q: float) -> str:
     return f"{np.percentile(a, q):.2f}" if len(a) else "-"
 
 
+def _flown(store: Store) -> str:
+    """How many flights the report rests on, and their seeds per map (a
+    campaign stopped early resumes seed by seed)."""
+    seeds: dict[str, set[int]] = defaultdict(set)
+    runs = store.runs()
+    for r in runs:
+        seeds[map_label(r)].add(r["seed"])
+    return (f"{len(runs):,} flights stored; seeds " +
+            "; ".join(f"{mode}: {', '.join(map(str, sorted(v)))}" for mode, v in sorted(seeds.items())) + ".")
+
+
 def write_generalization_report(store: Store, out: Path, recommended: str) -> Path:
     all_rows = rows(store)
     peers = _peer_ratios(store)
@@ -140,7 +151,7 @@ def write_generalization_report(store: Store, out: Path, recommended: str) -> Pa
              "goal, against the scene's near-optimal length (26-connected A* on the true grid, shortened); on "
              "the map built in flight, *distance / best* is against the shortest flight any planner made of the "
              "same scene and seed. *Stranded* counts failed runs that never left the start.", "",
-             f"Recommended planner for an unknown site: **{recommended}**.", ""]
+             f"Recommended planner for an unknown site: **{recommended}**.", "", _flown(store), ""]
     lines += _targets(all_rows, peers, recommended)
     for mode in dict.fromkeys(r.mode for r in all_rows):
         lines += [f"## {mode} map", "",

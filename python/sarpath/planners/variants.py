@@ -18,6 +18,7 @@ class _Variant(NativeParams):
     kind: ClassVar[str] = "variant"
 
     shortcut: bool = Field(True, description="shortcut the path found on the planner's map")
+    tighten: bool = Field(True, description="then pull it taut: bends slide to the corners they turn around")
 
 
 class PrmGrowParams(_Variant):

@@ -42,6 +42,8 @@ pub struct GprmRouteParams {
     /// Side of a voxel of the coarse map the route is found on (m).
     pub coarse: f64,
     pub shortcut: bool,
+    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
+    pub tighten: bool,
     /// Keep the last plan while the map is unchanged and the vehicle flew
     /// to its `P(2)`.
     pub reuse: bool,
@@ -50,7 +52,7 @@ pub struct GprmRouteParams {
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, reuse: true }
+               shortcut: true, tighten: true, reuse: true }
     }
 }
 
@@ -169,7 +171,7 @@ impl GprmRoute {
             stats.expanded += expanded;
             stats.search_s += secs(t);
             match self.along(&route, anchors, start, goal, world, &mut stats, started) {
-                Ok(plan) => return shortened(Ok(plan), world, p.shortcut),
+                Ok(plan) => return shortened(Ok(plan), world, p.shortcut, p.tighten),
                 Err(f) if factor == 1 => {
                     return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
                 }

@@ -161,11 +161,16 @@ pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> 
 }
 
 /// The plan with its path shortcut on `world` when `shortcut` (greedy
-/// string pulling: never longer, every leg still free).
-pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortcut: bool) -> PlanOutcome {
+/// string pulling: never longer, every leg still free), and pulled taut
+/// after that when `tighten` (`gridsearch::tighten`).
+pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortcut: bool, tighten: bool) -> PlanOutcome {
     outcome.map(|mut plan| {
-        if shortcut {
-            plan.path = crate::gridsearch::shorten(world, &plan.path);
+        if shortcut || tighten {
+            plan.path = if tighten {
+                crate::gridsearch::tighten(world, &plan.path)
+            } else {
+                crate::gridsearch::shorten(world, &plan.path)
+            };
             plan.length = crate::gridsearch::polyline_length(&plan.path);
         }
         plan

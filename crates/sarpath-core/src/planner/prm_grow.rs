@@ -37,6 +37,8 @@ pub struct PrmGrowParams {
     pub area_margin: f64,
     /// Shortcut the path found on the planner's map.
     pub shortcut: bool,
+    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
+    pub tighten: bool,
 }
 
 impl Default for PrmGrowParams {
@@ -47,7 +49,7 @@ impl Default for PrmGrowParams {
             max_samples: 1600,
             radius: f64::INFINITY,
             area_margin: f64::INFINITY,
-            shortcut: true,
+            shortcut: true, tighten: true,
         }
     }
 }
@@ -78,7 +80,7 @@ impl Planner for PrmGrow {
         let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, stats, started| {
             connect_and_search(nodes, p.k_neighbours, p.radius, |a, b| world.segment_free(a, b), stats, started).1
         });
-        shortened(outcome, world, p.shortcut)
+        shortened(outcome, world, p.shortcut, p.tighten)
     }
 }
 
@@ -138,7 +140,7 @@ mod tests {
         // Four states are not enough; the roadmap grew by doubling.
         assert!(plan.stats.samples_kept > 4 && plan.stats.samples_kept.is_power_of_two());
         // The same roadmap, not shortcut: longer, with more waypoints.
-        let raw = PrmGrow::new(PrmGrowParams { shortcut: false, ..params }, 1).unwrap().plan(s, g, &world).unwrap();
+        let raw = PrmGrow::new(PrmGrowParams { shortcut: false, tighten: false, ..params }, 1).unwrap().plan(s, g, &world).unwrap();
         assert!(plan.length <= raw.length && plan.path.len() <= raw.path.len());
         assert!((plan.length - crate::gridsearch::polyline_length(&plan.path)).abs() < 1e-9);
     }

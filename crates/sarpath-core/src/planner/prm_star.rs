@@ -34,12 +34,14 @@ pub struct PrmStarParams {
     #[serde(deserialize_with = "null_is_infinite")]
     pub area_margin: f64,
     pub shortcut: bool,
+    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
+    pub tighten: bool,
 }
 
 impl Default for PrmStarParams {
     fn default() -> Self {
         Self { n_samples: 100, max_samples: 3200, k_factor: 1.0, radius: f64::INFINITY, area_margin: f64::INFINITY,
-               shortcut: true }
+               shortcut: true, tighten: true }
     }
 }
 
@@ -129,7 +131,7 @@ impl Planner for PrmStar {
                 None => Err(PlanFailure { reason: "no path in the roadmap".into(), stats }),
             }
         });
-        shortened(outcome, world, p.shortcut)
+        shortened(outcome, world, p.shortcut, p.tighten)
     }
 }
 

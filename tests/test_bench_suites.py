@@ -68,6 +68,24 @@ def _record(scene, planner, seed, distance, plan_s, iterations=10, success=1, pr
             "iterations": []}
 
 
+def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
+    blind = {"mapping": {"unknown": "occupied"}}
+    with Store(tmp_path / "g.db") as store:
+        for seed in range(4):
+            # Ours reaches every goal; BIT* only the first, there 2 % longer;
+            # RRTConnect every goal, each 5 % shorter than ours.
+            store.add(_record("maze-narrow-s0", "gprm_route", seed, 50.0 + seed, 0.01, profile="default", changes=blind))
+            store.add(_record("maze-narrow-s0", "ompl:BITstar", seed, 51.0 if seed == 0 else None, 0.1,
+                              success=int(seed == 0), profile="default", changes=blind))
+            store.add(_record("maze-narrow-s0", "ompl:RRTConnect", seed, (50.0 + seed) / 1.05, 0.1, profile="default",
+                              changes=blind))
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("| maze | sensor, unknown occupied | 100 %"))
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[3].endswith("(1.050)") and cells[4].startswith("25 %") and cells[4].endswith("(0.980)")
+    assert cells[5] == "**no**"  # as often as RRTConnect, but longer on the same flights
+
+
 def test_claims_hold_when_the_runs_say_so_and_not_otherwise(tmp_path):
     rng = np.random.default_rng(0)
     with Store(tmp_path / "t.db") as store:

@@ -214,13 +214,17 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
 
 def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
     """Per kind and map: the recommended planner's success and median
-    distance ratio beside OMPL's, measured in the same campaign."""
+    distance ratio beside OMPL's, measured in the same campaign; ahead when
+    it reaches the goal at least as often and, on the flights both reached
+    (same scene, seed and map), flies no further in the median."""
     peers = [p for p in ("ompl:RRTConnect", "ompl:BITstar") if any(r.planner == p for r in all_rows)]
     if not peers:
         return []
     table = {(r.kind, r.mode, r.planner): r for r in all_rows}
-    out = ["Ahead of OMPL's planners (success, median distance / reference; on the map built in flight the "
-           "distance is the mean of the same seeds' flights):", "",
+    out = ["Ahead of OMPL's planners. Each cell: success, median distance / reference over the flights the "
+           "planner reached, and in brackets the median of "
+           f"{recommended}'s distance over the peer's on the flights both reached (below 1: {recommended} "
+           "flew less). Ahead means at least the peer's success and a bracket of at most 1.", "",
            f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
     for kind, mode in sorted({(r.kind, r.mode) for r in all_rows}):
         ours = table.get((kind, mode, recommended))
@@ -232,10 +236,20 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
             if other is None:
                 cells.append("-")
                 continue
-            cells.append(_short(other))
-            ahead &= ours.success >= other.success and _median(ours) <= _median(other) + 1e-9
+            paired = _paired_ratio(ours, other)
+            cells.append(_short(other) + (f" ({paired:.3f})" if math.isfinite(paired) else ""))
+            ahead &= ours.success >= other.success and not paired > 1 + 1e-9
         out.append(f"| {kind} | {mode} | {_short(ours)} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
     return out
+
+
+def _paired_ratio(ours: Row, other: Row) -> float:
+    """Median of `ours`' distance over `other`'s on the flights of the same
+    scene and seed both reached the goal (nan when there are none)."""
+    reached = {(r["scene"], r["seed"]): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
+    ratios = [r["distance_m"] / reached[(r["scene"], r["seed"])] for r in ours.runs
+              if r["success"] and r["distance_m"] and (r["scene"], r["seed"]) in reached]
+    return float(np.median(ratios)) if ratios else math.nan
 
 
 def _median(row: Row) -> float:

@@ -591,6 +591,42 @@ pub fn component(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<bool>, Searc
     Ok((0..n).map(|i| seen[i >> 6] >> (i & 63) & 1 == 1).collect())
 }
 
+/// Travel cost from `start` to every free voxel it reaches, in tenths of a
+/// voxel (`u32::MAX` where it does not reach): Dijkstra over the lattice's
+/// moves with their costs rounded to 10, 14 and 17 (1, sqrt 2, sqrt 3; at
+/// most 2 % short), so that a circular queue of 18 buckets (Dial 1969)
+/// replaces the heap and the whole component costs about a flood fill.
+pub fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, SearchError> {
+    const BUCKETS: usize = 18;
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(start, "start")?;
+    let mut dist = vec![u32::MAX; lattice.len()];
+    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); BUCKETS];
+    dist[s] = 0;
+    buckets[0].push(s as u32);
+    let (mut queued, mut cost) = (1usize, 0u32);
+    while queued > 0 {
+        let bucket = std::mem::take(&mut buckets[cost as usize % BUCKETS]);
+        queued -= bucket.len();
+        for &idx in &bucket {
+            let i = idx as usize;
+            if dist[i] != cost {
+                continue; // reached more cheaply since it was queued
+            }
+            for (j, step) in lattice.successors(lattice.coords(i), i) {
+                let d = cost + [0, 10, 14, 17][(step * step).round() as usize];
+                if d < dist[j] {
+                    dist[j] = d;
+                    buckets[d as usize % BUCKETS].push(j as u32);
+                    queued += 1;
+                }
+            }
+        }
+        cost += 1;
+    }
+    Ok(dist)
+}
+
 pub fn polyline_length(p: &[Vec3]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).length()).sum()
 }
@@ -913,6 +949,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn distances_follow_the_walls_within_two_percent() {
+        let occ: Vec<_> = (0..5).flat_map(|z| (0..15).map(move |y| [10, y, z])).collect();
+        let g = grid([20, 20, 5], &occ);
+        let d = distances(&g, [2, 2, 2]).unwrap();
+        for t in [[17, 2, 2], [9, 0, 0], [19, 19, 4], [2, 2, 2]] {
+            let exact = astar(&g, [2, 2, 2], t).unwrap().cost;
+            let got = d[index(t, g.dims)] as f64 / 10.0;
+            assert!(got <= exact * 1.0 + 1e-9 && got >= exact * 0.98, "{t:?}: {got} vs {exact}");
+        }
+        assert_eq!(d[index([10, 0, 0], g.dims)], u32::MAX);
     }
 
     #[test]

@@ -288,22 +288,28 @@ impl PlanningMap {
     }
 
     /// On a grid where unknown space blocks: the free voxel reachable from
-    /// `start` that borders unknown space (a frontier) and lies nearest to
-    /// `goal`, as a point. Flying there shows more of the way to a goal no
-    /// path reaches yet. `None` without one (or where unknown space is free).
+    /// `start` that borders unknown space (a frontier) with the least
+    /// straight-line distance to `goal` plus half the way there from
+    /// `start`, as a point: flying there shows more of the way to a goal no
+    /// path reaches yet. Counting the way there keeps the vehicle on the
+    /// frontier it is exploring instead of crossing the site to one a little
+    /// nearer the goal each time the map grows; counting it in full would
+    /// make the frontier nearest the vehicle win whenever it lies towards
+    /// the goal (way plus distance left is least at the start itself).
+    /// `None` without one (or where unknown space is free).
     pub fn frontier_toward(&self, start: Vec3, goal: Vec3) -> Option<Vec3> {
         if self.inflation.unknown != Unknown::Occupied {
             return None;
         }
         let grid = self.grid();
         let s = gridsearch::voxel_at(grid, start, "start").ok()?;
-        let reached = gridsearch::component(grid, s).ok()?;
+        let way = gridsearch::distances(grid, s).ok()?;
         let [nx, ny, _] = grid.dims;
         let unseen = |v: [usize; 3]| {
             grid.occupied(v) && self.inflation.count(v) == 0 && !self.map.is_known(self.inflation.key_of(v))
         };
         let mut best: Option<(f64, Vec3)> = None;
-        for (i, _) in reached.iter().enumerate().filter(|(_, &r)| r) {
+        for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
             let v = [i % nx, (i / nx) % ny, i / (nx * ny)];
             let borders = (0..3).any(|a| {
                 [-1i64, 1].iter().any(|&d| {
@@ -314,7 +320,7 @@ impl PlanningMap {
             });
             if borders {
                 let q = grid.center(v);
-                let d = q.distance(goal);
+                let d = 0.5 * (w as f64 * 0.1 * grid.resolution) + q.distance(goal);
                 if best.is_none_or(|(b, _)| d < b) {
                     best = Some((d, q));
                 }

@@ -97,8 +97,8 @@ impl GprmRoute {
         let s = voxel_at(coarse, start, "start").ok()?;
         let g = voxel_at(coarse, goal, "goal").ok()?;
         let found = astar(coarse, s, g).ok()?;
-        let n = found.voxels.len();
-        let inner = &found.voxels[1..n.saturating_sub(1)];
+        // Start and goal in one coarse voxel: a route without inner cells.
+        let inner = found.voxels.get(1..found.voxels.len().saturating_sub(1)).unwrap_or_default();
         let mut points = vec![start];
         points.extend(inner.iter().map(|&v| coarse.center(v)));
         points.push(goal);
@@ -245,6 +245,15 @@ mod tests {
         // Elsewhere it plans anew.
         p.plan(s, g, &world).unwrap();
         assert_eq!(p.details().unwrap()["reused"], false);
+    }
+
+    #[test]
+    fn a_goal_in_the_start_s_coarse_voxel_is_planned() {
+        // A frontier sub-goal can lie within a coarse voxel of the vehicle.
+        let (world, s, _) = narrow_passage();
+        let g = s + Vec3::new(0.1, 0.05, 0.0);
+        let plan = GprmRoute::new(GprmRouteParams::default(), 3).unwrap().plan(s, g, &world).unwrap();
+        assert_eq!((plan.path[0], *plan.path.last().unwrap()), (s, g));
     }
 
     #[test]

@@ -404,6 +404,11 @@ impl VoxelGrid {
     /// none. A vehicle the map has closed in (its own voxel blocked) moves
     /// there to plan again.
     pub fn nearest_free(&self, p: Vec3, max_distance: f64) -> Option<Vec3> {
+        self.nearest_free_where(p, max_distance, |_| true)
+    }
+
+    /// [`Self::nearest_free`] among the free voxels `accept` takes.
+    pub fn nearest_free_where(&self, p: Vec3, max_distance: f64, accept: impl Fn([usize; 3]) -> bool) -> Option<Vec3> {
         let c = self.voxel_of(p);
         let reach = (max_distance / self.resolution).ceil().max(0.0) as i64;
         let mut best: Option<(f64, Vec3)> = None;
@@ -422,9 +427,10 @@ impl VoxelGrid {
                         if !self.in_grid(v) || self.occupied_voxel(v) {
                             continue;
                         }
-                        let q = self.center([v[0] as usize, v[1] as usize, v[2] as usize]);
+                        let u = [v[0] as usize, v[1] as usize, v[2] as usize];
+                        let q = self.center(u);
                         let d = q.distance(p);
-                        if d <= max_distance && self.bounds.contains(q) && best.is_none_or(|(b, _)| d < b) {
+                        if d <= max_distance && self.bounds.contains(q) && best.is_none_or(|(b, _)| d < b) && accept(u) {
                             best = Some((d, q));
                         }
                     }

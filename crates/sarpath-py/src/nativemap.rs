@@ -204,9 +204,13 @@ impl SensorMap {
         world::per_segment(py, a, b, |a, b| grid.free_reach(a, b))
     }
 
-    /// See `VoxelGrid.nearest_free`.
+    /// See `VoxelGrid.nearest_free`; here only among voxels seen free.
     fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
-        world::nearest_free(self.inner.grid(), p, max_distance)
+        if !p.iter().all(|v| v.is_finite()) || !max_distance.is_finite() {
+            return None;
+        }
+        let cap = 1000.0 * self.inner.grid().resolution;
+        self.inner.nearest_seen_free(Vec3::from_array(p), max_distance.min(cap)).map(|q| q.to_array())
     }
 
     /// Where unknown space blocks: the reachable free voxel bordering it

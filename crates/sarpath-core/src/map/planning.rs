@@ -287,6 +287,15 @@ impl PlanningMap {
         update
     }
 
+    /// The centre of the nearest voxel within `max_distance` (m) that is free
+    /// and was seen free, for a vehicle the map has closed in: where unknown
+    /// space counts as free, the nearest free voxel may be one no beam has
+    /// crossed, and an obstacle for all the map knows.
+    pub fn nearest_seen_free(&self, p: Vec3, max_distance: f64) -> Option<Vec3> {
+        let grid = self.grid();
+        grid.nearest_free_where(p, max_distance, |v| self.map.is_known(self.inflation.key_of(v)))
+    }
+
     /// On a grid where unknown space blocks: the free voxel reachable from
     /// `start` that borders unknown space (a frontier) with the least
     /// straight-line distance to `goal` plus half the way there from
@@ -414,6 +423,19 @@ mod tests {
         // the reachable voxel nearest the goal along the observed beam, next to unseen space
         assert!(q.x > 3.5 && (q.y - 3.0).abs() < 0.3, "{q:?}");
         assert_eq!(map(Unknown::Free).frontier_toward(Vec3::new(1.0, 3.0, 1.5), goal), None);
+    }
+
+    #[test]
+    fn a_closed_in_vehicle_is_sent_to_space_seen_free() {
+        let mut m = map(Unknown::Free);
+        m.insert([1.0, 3.0, 1.5], &[[5.0, 3.0, 1.5]], 30.0, false);
+        let p = Vec3::new(2.05, 3.45, 1.55);
+        // Unknown space counts as free: the vehicle's own voxel is nearest...
+        assert!((m.grid().nearest_free(p, 1.0).unwrap() - p).length() < 0.1);
+        // ...but only the beam's voxels were seen free.
+        let q = m.nearest_seen_free(p, 1.0).expect("the beam is within reach");
+        assert!((q.y - 3.0).abs() < 0.1 && m.point_free(q), "{q:?}");
+        assert_eq!(m.nearest_seen_free(Vec3::new(2.05, 5.0, 1.55), 1.0), None);
     }
 
     #[test]

@@ -719,7 +719,11 @@ fn taut_move(world: &dyn CollisionWorld, a: Vec3, b: Vec3, c: Vec3) -> Option<Ve
     // round into the corner the leg grazes. Half-way keeps vertices apart.
     let towards_a = halved((a - b) * 0.5).find(|&m| free(m));
     let towards_c = halved((c - b) * 0.5).find(|&m| free(m));
-    [towards_a, towards_c].into_iter().flatten().filter(|&m| length(m) < length(b) - 1e-12).min_by(|p, q| length(*p).total_cmp(&length(*q)))
+    [towards_a, towards_c]
+        .into_iter()
+        .flatten()
+        .filter(|&m| length(m) < length(b) - 1e-12)
+        .min_by(|p, q| length(*p).total_cmp(&length(*q)))
 }
 
 /// `path` with points added along each leg, at most `spacing` apart.
@@ -959,7 +963,7 @@ mod tests {
         for t in [[17, 2, 2], [9, 0, 0], [19, 19, 4], [2, 2, 2]] {
             let exact = astar(&g, [2, 2, 2], t).unwrap().cost;
             let got = d[index(t, g.dims)] as f64 / 10.0;
-            assert!(got <= exact * 1.0 + 1e-9 && got >= exact * 0.98, "{t:?}: {got} vs {exact}");
+            assert!(got <= exact + 1e-9 && got >= exact * 0.98, "{t:?}: {got} vs {exact}");
         }
         assert_eq!(d[index([10, 0, 0], g.dims)], u32::MAX);
     }

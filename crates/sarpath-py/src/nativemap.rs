@@ -206,11 +206,8 @@ impl SensorMap {
 
     /// See `VoxelGrid.nearest_free`; here only among voxels seen free.
     fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
-        if !p.iter().all(|v| v.is_finite()) || !max_distance.is_finite() {
-            return None;
-        }
-        let cap = 1000.0 * self.inner.grid().resolution;
-        self.inner.nearest_seen_free(Vec3::from_array(p), max_distance.min(cap)).map(|q| q.to_array())
+        let map = &self.inner;
+        world::nearest_by(p, max_distance, map.grid().resolution, |p, d| map.nearest_seen_free(p, d))
     }
 
     /// Where unknown space blocks: the reachable free voxel bordering it

@@ -236,10 +236,17 @@ pub fn segments_free<'py>(
 }
 
 pub fn nearest_free(grid: &CoreGrid, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
+    nearest_by(p, max_distance, grid.resolution, |p, d| grid.nearest_free(p, d))
+}
+
+/// `find(p, max_distance)` for a point and distance from Python: `None` for
+/// non-finite input, the distance capped at 1000 voxels of `resolution`.
+pub fn nearest_by(p: [f64; 3], max_distance: f64, resolution: f64,
+                  find: impl FnOnce(Vec3, f64) -> Option<Vec3>) -> Option<[f64; 3]> {
     if !(p.iter().all(|v| v.is_finite()) && max_distance.is_finite()) {
         return None;
     }
-    grid.nearest_free(Vec3::from_array(p), max_distance.min(1000.0 * grid.resolution)).map(|q| q.to_array())
+    find(Vec3::from_array(p), max_distance.min(1000.0 * resolution)).map(|q| q.to_array())
 }
 
 /// `f` of every segment from a row of `a` to the same row of `b`, in

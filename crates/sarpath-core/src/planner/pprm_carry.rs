@@ -65,7 +65,8 @@ impl Default for PprmCarryParams {
             explore: 0.2,
             radius: f64::INFINITY,
             area_margin: f64::INFINITY,
-            shortcut: true, tighten: true,
+            shortcut: true,
+            tighten: true,
         }
     }
 }
@@ -256,7 +257,8 @@ mod tests {
         let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
         // Only the best path carries, unshortcut, no uniform share: every
         // particle is drawn along the path the vehicle follows.
-        let params = PprmCarryParams { accept_probability: 1.0, explore: 0.0, shortcut: false, tighten: false, ..Default::default() };
+        let params =
+            PprmCarryParams { accept_probability: 1.0, explore: 0.0, shortcut: false, tighten: false, ..Default::default() };
         let mut p = PprmCarry::new(params, 5).unwrap();
         let first = p.plan(s, g, &world).unwrap();
         assert!(p.last.resampled && p.last.particles_carried == 100);

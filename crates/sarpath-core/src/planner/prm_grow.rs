@@ -49,7 +49,8 @@ impl Default for PrmGrowParams {
             max_samples: 1600,
             radius: f64::INFINITY,
             area_margin: f64::INFINITY,
-            shortcut: true, tighten: true,
+            shortcut: true,
+            tighten: true,
         }
     }
 }

@@ -4,6 +4,7 @@ what the runs say (small real campaigns and hand-made records)."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -55,6 +56,21 @@ def test_generalization_report_of_a_small_campaign(tmp_path):
     assert "| maze | **gprm_route** | 2 | 100 % | 0 |" in text
     assert "success >= 99 % of flights (true map) | 100.0 % of 4 | yes" in text
     assert "## ground_truth map" in text
+
+
+def test_moving_ai_crops_fly_the_true_map_as_voxels_and_blind_as_solid_cubes(tmp_path):
+    from sarpath.scenegen.suite import SUITE, MovingAICrop
+
+    crops = [e for e in SUITE if isinstance(e, MovingAICrop)]
+    assert {(e.query, e.map) for e in crops if e.solid} == {(e.query, e.map) for e in crops if not e.solid}
+    names = ["movingai-simple-q2", "movingai-simple-q2-solid", "rooms-s0", "mine"]
+    files = [str(wall_scene(name=n).dump(tmp_path / f"{n}.yaml")) for n in names]
+    specs = suite_specs(files, [0], ground_truth=("gprm",), sensor=("gprm",))
+    flown = sorted((Path(s.scene).stem, s.map_mode, s.changes.get("mapping", {}).get("unknown")) for s in specs)
+    assert flown == sorted([("movingai-simple-q2", "ground_truth", None),
+                            *[("movingai-simple-q2-solid", "sensor", u) for u in ("free", "occupied")],
+                            *[(n, m, u) for n in ("rooms-s0", "mine") for m, u in
+                              (("ground_truth", None), ("sensor", "free"), ("sensor", "occupied"))]])
 
 
 def _record(scene, planner, seed, distance, plan_s, iterations=10, success=1, profile="thesis", mode="sensor",

@@ -116,6 +116,55 @@ def test_crop_scales_and_narrow_margins_cut_paths_off(tmp_path):
         crop_scene(DATA / "Complex.3dmap", query=544, margin=1)
 
 
+def test_a_solid_crop_is_the_blocked_voxels_a_laser_sees():
+    """Solid crop: blocked voxels are solid and shut against each other,
+    free voxels keep their middle free on the grid, and a laser's hits in
+    flight mark only cells of blocked voxels."""
+    from sarpath.mapping import FlightMap, ground_truth_grid
+    from sarpath.perception import Scanner
+    from sarpath.scenegen.movingai import SET_BACK, SOLID_CELLS, crop_scene
+    from sarpath.sim import GroundTruth
+
+    crop = crop_scene(DATA / "Complex.3dmap", query=544, solid=True)
+    s = crop.scene
+    assert s.name == "complex-q544-solid" and s.grid.resolution == 1.0 / SOLID_CELLS and "solid" in s.description
+    truth = GroundTruth.of(s)
+    dims, blocked = read_3dmap(DATA / "Complex.3dmap")
+    lo, hi = np.asarray(crop.lo), np.asarray(crop.hi)
+    shape = tuple(hi - lo)
+    is_blocked = np.zeros(shape, dtype=bool)
+    inside = blocked[np.all((blocked >= lo) & (blocked < hi), axis=1)] - lo
+    is_blocked[tuple(inside.T)] = True
+    voxels = np.argwhere(np.ones(shape, dtype=bool))
+    centres = lo + voxels + 0.5
+
+    def distance(points):
+        return truth.segments_distance(points, points)
+
+    d = distance(centres)
+    b = is_blocked[tuple(voxels.T)]
+    assert np.all(d[b] == 0.0) and np.all(d[~b] >= 0.5 + SET_BACK - 1e-9)
+    # shut: the face between two blocked neighbours is inside the solid
+    for a in range(3):
+        step = np.eye(3, dtype=np.int64)[a]
+        pairs = inside[np.all(inside + step < shape, axis=1)]
+        pairs = pairs[is_blocked[tuple((pairs + step).T)]]
+        assert len(pairs) and np.all(distance(lo + pairs + 0.5 + step / 2.0) == 0.0)
+    # the true grid: every cell of a blocked voxel occupied, the middle 2 x 2 x 2 of a free one free
+    occ = ground_truth_grid(truth).occupancy().astype(bool).transpose(2, 1, 0)  # [x, y, z]
+    cells = occ.reshape(shape[0], SOLID_CELLS, shape[1], SOLID_CELLS, shape[2], SOLID_CELLS)
+    assert np.all(cells.all(axis=(1, 3, 5))[is_blocked])
+    assert not np.any(cells[:, 1:3, :, 1:3, :, 1:3].any(axis=(1, 3, 5))[~is_blocked])
+    # a laser sees the walls: every hit cell lies in a blocked voxel
+    mapper = FlightMap(s)
+    scanner = Scanner(truth, s.sensor, seed=3)
+    for _ in range(40):
+        mapper.insert(scanner.scan(list(s.start), 0.0))
+    hit = mapper.grid.occupied_lattice() - np.round(np.asarray(lo) * SOLID_CELLS).astype(np.int64)
+    assert len(hit) > 200
+    assert np.all(is_blocked[tuple((hit // SOLID_CELLS).T)])
+
+
 def test_bad_files_and_queries_are_named(tmp_path):
     from sarpath.scenegen.movingai import crop_scene
 

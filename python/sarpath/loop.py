@@ -423,7 +423,8 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
             subgoal = planning_world.frontier_toward(position.tolist(), goal.tolist())
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
                 toward = core_planner.plan(position.tolist(), list(subgoal), planning_world)
-                plan = toward if toward.ok else plan
+                plan = toward if toward.ok else replace(plan, reason=f"{plan.reason}; to the frontier nearest "
+                                                                      f"the goal: {toward.reason}")
             subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
         times.append(dt)

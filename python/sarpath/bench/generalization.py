@@ -50,12 +50,19 @@ def suite_scenes(folder: Path, names: list[str] | None = None,
 def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth: tuple[str, ...] = GROUND_TRUTH_PLANNERS,
                 sensor: tuple[str, ...] = SENSOR_PLANNERS) -> list[RunSpec]:
     """The suite's runs: `ground_truth` planners on the true map, `sensor`
-    planners blind with unknown space free and occupied."""
+    planners blind with unknown space free and occupied, each scene on the
+    maps its entry names (a file not in the suite on both)."""
+    from sarpath.scenegen.suite import BOTH_MAPS, entries
+
+    maps = {e.name: e.maps for e in entries()}
+    flown_on = {m: [s for s in scenes if m in maps.get(Path(s).stem, BOTH_MAPS)] for m in BOTH_MAPS}
     gt_seeds = seeds if seeds is not None else list(range(GROUND_TRUTH_SEEDS))
     blind_seeds = seeds if seeds is not None else list(range(SENSOR_SEEDS))
-    specs = expand(scenes, list(ground_truth), [], gt_seeds, "ground_truth") if ground_truth else []
-    if sensor:
-        specs += expand(scenes, list(sensor), [], blind_seeds, "sensor", unknown=["free", "occupied"])
+    specs = []
+    if ground_truth and flown_on["ground_truth"]:
+        specs += expand(flown_on["ground_truth"], list(ground_truth), [], gt_seeds, "ground_truth")
+    if sensor and flown_on["sensor"]:
+        specs += expand(flown_on["sensor"], list(sensor), [], blind_seeds, "sensor", unknown=["free", "occupied"])
     return specs
 
 

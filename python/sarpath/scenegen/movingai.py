@@ -33,6 +33,18 @@ reproduces the benchmark's optimal cost:
 
 A smaller ``margin`` may cut the optimal paths off: the crop's cost is
 then larger.
+
+The cores are for the true map: a laser hardly ever hits a 0.1-voxel cube,
+and rays through a blocked voxel past its core mark it free, so a map built
+in flight would not see the benchmark's walls. ``solid=True`` makes the crop
+a laser sees: the blocked voxels as solid cubes, shut against each other,
+set back :data:`SET_BACK` voxel on every axis from every free voxel, so that
+a scan's hits (laser noise 0.01 m) land in a blocked voxel and never in the
+free one beside it, even in a notch between two walls. Its grid has :data:`SOLID_CELLS`
+cells per voxel on each axis: a free voxel between two walls keeps two free
+cells across (the ring beside a wall is within the vehicle's reach, as on
+the map built in flight, which inflates a hit cell by one ring). Its
+reference is its own shortest path, not the benchmark's cost.
 """
 
 from __future__ import annotations
@@ -51,6 +63,12 @@ from sarpath.scenegen.common import site_data, with_reference
 CORE = 0.05
 #: the vehicle radius, in voxels (CORE + RADIUS + half a voxel diagonal < 1)
 RADIUS = 0.05
+#: how far (voxels, on every axis) a solid crop keeps from the free voxels:
+#: beyond the laser noise, and within the reach of the grid's first ring of cells beside it
+#: (half a cell + SET_BACK <= RADIUS + half a cell diagonal)
+SET_BACK = 0.1
+#: a solid crop's grid cells per voxel, on each axis
+SOLID_CELLS = 4
 
 _INT = r"[-+]?\d+"
 _FLOAT = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -137,7 +155,7 @@ class Crop:
     #: the benchmark's optimal cost, in voxels
     optimal_cost: float
     #: the cost of the A* on the scene's grid, in voxels (equal to the
-    #: optimal cost when the crop holds the optimal paths)
+    #: optimal cost when the crop holds the optimal paths and is not solid)
     astar_cost: float
     #: crop corners, voxels (max exclusive)
     lo: tuple[int, int, int]
@@ -145,11 +163,12 @@ class Crop:
 
 
 def crop_scene(map_path: str | Path, scen_path: str | Path | None = None, query: int = 0,
-               margin: int | None = None, voxel: float = 1.0) -> Crop:
+               margin: int | None = None, voxel: float = 1.0, solid: bool = False) -> Crop:
     """The scene of line ``query`` of ``scen_path`` (default: the map's
     ``.3dscen`` beside it) on the map ``map_path``: see the module docs.
     ``margin`` (voxels, every axis) defaults to the one that holds every
-    optimal path; ``voxel`` is the voxel size in metres."""
+    optimal path; ``voxel`` is the voxel size in metres; ``solid`` makes
+    the crop a laser sees (module docs)."""
     map_path = Path(map_path)
     scen_path = Path(scen_path) if scen_path is not None else map_path.with_name(map_path.name + ".3dscen")
     if isinstance(voxel, bool) or not isinstance(voxel, (int, float)) or not math.isfinite(voxel) or voxel <= 0:
@@ -173,15 +192,19 @@ def crop_scene(map_path: str | Path, scen_path: str | Path | None = None, query:
     lo = np.maximum(np.minimum(start, goal) - grow, 0)
     hi = np.minimum(np.maximum(start, goal) + grow + 1, dims)
     inside = blocked[np.all((blocked >= lo) & (blocked < hi), axis=1)]
-    obstacles = _core_boxes(inside, voxel)
+    if not isinstance(solid, bool):
+        raise ValueError(f"solid must be true or false, got {solid!r}")
+    obstacles = _solid_boxes(inside - lo, hi - lo, voxel, lo) if solid else _core_boxes(inside, voxel)
     label = re.sub(r"[^a-z0-9_-]+", "-", map_path.name.removesuffix(".3dmap").lower())
     made = (f"Moving AI 3D benchmark {map_path.name} (Brewer & Sturtevant, SoCS 2018), query {query}: voxel "
             f"{start.tolist()} to {goal.tolist()}, optimal cost {cost:.8g}; crop {lo.tolist()} to {hi.tolist()} "
             f"({'margin ' + str(margin) if margin is not None else 'margin holding every optimal path'}), "
-            f"{voxel:g} m voxels, blocked voxels as boxes")
-    data = site_data(f"{label}-q{query}", made, (lo * voxel).tolist(), (hi * voxel).tolist(), (start + 0.5) * voxel,
-                     (goal + 0.5) * voxel, obstacles, {"prm": {"n_samples": 400, "k_neighbours": 15}},
-                     radius=RADIUS * voxel, resolution=voxel, digits=4)
+            f"{voxel:g} m voxels, " + ("blocked voxels as solid boxes a laser sees" if solid else
+                                        "blocked voxels as boxes"))
+    data = site_data(f"{label}-q{query}" + ("-solid" if solid else ""), made, (lo * voxel).tolist(),
+                     (hi * voxel).tolist(), (start + 0.5) * voxel, (goal + 0.5) * voxel, obstacles,
+                     {"prm": {"n_samples": 400, "k_neighbours": 15}}, radius=RADIUS * voxel,
+                     resolution=voxel / SOLID_CELLS if solid else voxel, digits=4)
     scene = parse_scene(data, label=scen_path.name)
     from sarpath.reference import reference_path
 
@@ -204,6 +227,49 @@ def _core_boxes(blocked: np.ndarray, voxel: float) -> list[dict]:
         return []
     a, b = _core.merge_voxel_cells(np.ascontiguousarray(blocked, dtype=np.int64))
     lo, hi = (a + 0.5 - CORE) * voxel, (b - 0.5 + CORE) * voxel
+    centers = np.round((lo + hi) / 2.0, 4).tolist()
+    sizes = np.round(hi - lo, 4).tolist()
+    return [{"type": "box", "center": c, "size": s} for c, s in zip(centers, sizes)]
+
+
+def _solid_boxes(blocked: np.ndarray, dims: np.ndarray, voxel: float, offset: np.ndarray) -> list[dict]:
+    """The blocked voxels (crop indices in a crop of ``dims`` voxels,
+    outside it blocked, as in the benchmark) as solid boxes that keep
+    :data:`SET_BACK` voxel (on every axis) from every free voxel, merged, in
+    metres of the map (``offset`` is the crop's corner voxel).
+
+    Each voxel is split into three slabs per axis: a set-back band at
+    either side and the middle. A piece of a blocked voxel is solid when
+    every voxel it touches is blocked: on each axis the voxel itself, and
+    the neighbour on that side for a band."""
+    from sarpath import _core
+
+    if len(blocked) == 0:
+        return []
+    dims = tuple(int(d) for d in dims)
+    padded = np.ones(tuple(d + 2 for d in dims), dtype=bool)  # [x, y, z], outside blocked
+    padded[tuple(slice(1, d + 1) for d in dims)] = False
+    padded[tuple((blocked + 1).T)] = True
+
+    def shifted(o) -> np.ndarray:
+        return padded[tuple(slice(1 + o[a], 1 + o[a] + dims[a]) for a in range(3))]
+
+    touched = ((-1, 0), (0,), (0, 1))  # per slab: the neighbours it touches along its axis
+    solid = np.zeros(dims + (3, 3, 3), dtype=bool)  # [x, y, z, slab x, slab y, slab z]
+    for i, j, k in np.ndindex(3, 3, 3):
+        piece = np.ones(dims, dtype=bool)
+        for o in [(a, b, c) for a in touched[i] for b in touched[j] for c in touched[k]]:
+            piece &= shifted(o)
+        solid[..., i, j, k] = piece
+    cells = np.argwhere(solid)
+    fine = cells[:, :3] * 3 + cells[:, 3:]
+    a, b = _core.merge_voxel_cells(np.ascontiguousarray(fine, dtype=np.int64))
+    edge = np.array([0.0, SET_BACK, 1.0 - SET_BACK])
+
+    def metres(r: np.ndarray) -> np.ndarray:
+        return (offset + r // 3 + edge[r % 3]) * voxel
+
+    lo, hi = metres(a), metres(b)
     centers = np.round((lo + hi) / 2.0, 4).tolist()
     sizes = np.round(hi - lo, 4).tolist()
     return [{"type": "box", "center": c, "size": s} for c, s in zip(centers, sizes)]

@@ -19,11 +19,13 @@ import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, ClassVar, Iterable
 
 from sarpath.scenario import Scene, data_root
 
 MANIFEST = "suite.json"
+#: the maps a scene is flown on: the true map and the map built in flight
+BOTH_MAPS = ("ground_truth", "sensor")
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,7 @@ class Generated:
     seed: int
     size: tuple[float, float, float]
     options: dict[str, Any] = field(default_factory=dict)
+    maps: ClassVar[tuple[str, ...]] = BOTH_MAPS
 
     def make(self) -> Scene:
         from sarpath.scenegen.kinds import generate
@@ -44,17 +47,24 @@ class Generated:
 
 @dataclass(frozen=True)
 class MovingAICrop:
-    """A crop of a Moving AI 3D map around one query (:func:`sarpath.scenegen.movingai.crop_scene`)."""
+    """A crop of a Moving AI 3D map around one query (:func:`sarpath.scenegen.movingai.crop_scene`):
+    flown on the true map, where it reproduces the benchmark's cost, or,
+    ``solid``, blind, where the laser must see its walls."""
 
     name: str
     #: the map, relative to the data root
     map: str
     query: int
+    solid: bool = False
+
+    @property
+    def maps(self) -> tuple[str, ...]:
+        return ("sensor",) if self.solid else ("ground_truth",)
 
     def make(self) -> Scene:
         from sarpath.scenegen.movingai import crop_scene
 
-        return crop_scene(data_root() / self.map, query=self.query).scene
+        return crop_scene(data_root() / self.map, query=self.query, solid=self.solid).scene
 
 
 @dataclass(frozen=True)
@@ -68,6 +78,7 @@ class OctoMapSite:
     bounds: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     radius: float = 0.3
     resolution: float | None = None
+    maps: ClassVar[tuple[str, ...]] = BOTH_MAPS
 
     def make(self) -> Scene:
         from sarpath.scenegen.octomap_site import octomap_site
@@ -82,9 +93,16 @@ def _seeds(name: str, kind: str, size, seeds: Iterable[int], **options) -> list[
     return [Generated(f"{name}-s{seed}", kind, seed, size, options) for seed in seeds]
 
 
+def _crops(*queries: tuple[str, str, int]) -> list[MovingAICrop]:
+    """Each query's crop for the true map, and its solid twin for blind flights."""
+    return [MovingAICrop(name + suffix, path, query, solid) for name, path, query in queries
+            for suffix, solid in (("", False), ("-solid", True))]
+
+
 #: The suite, in a fixed order. Moving AI queries: the first ones of each
 #: file whose optimal path the obstacles deflect (cost ratio >= 1.1) with a
-#: cost of 20 to 50 voxels (crops of 20-45 voxels a side), and one more.
+#: cost of 20 to 50 voxels (crops of 20-45 voxels a side), and one more;
+#: each flown on the true map as the benchmark's voxels and blind as solid cubes.
 SUITE: tuple[Entry, ...] = (
     *_seeds("maze-narrow", "maze", (20.0, 20.0, 3.0), (0, 1, 2), corridor=1.6),
     *_seeds("maze-wide", "maze", (20.0, 20.0, 3.0), (0, 1), corridor=2.4),
@@ -104,14 +122,14 @@ SUITE: tuple[Entry, ...] = (
     *_seeds("rubble-large", "rubble", (40.0, 40.0, 6.0), (0,)),
     *_seeds("rooms", "rooms", (18.0, 30.0, 4.0), (0, 1)),
     *_seeds("rooms-large", "rooms", (36.0, 36.0, 4.0), (0,)),
-    MovingAICrop("movingai-simple-q2", "movingai-3d/Simple.3dmap", 2),
-    MovingAICrop("movingai-simple-q11", "movingai-3d/Simple.3dmap", 11),
-    MovingAICrop("movingai-complex-q9", "movingai-3d/Complex.3dmap", 9),
-    MovingAICrop("movingai-complex-q12", "movingai-3d/Complex.3dmap", 12),
-    MovingAICrop("movingai-complex-q544", "movingai-3d/Complex.3dmap", 544),
-    MovingAICrop("movingai-da1-q48", "movingai-3d/DA1.3dmap", 48),
-    MovingAICrop("movingai-a1-q82", "movingai-3d/A1.3dmap", 82),
-    MovingAICrop("movingai-bc1-q57", "movingai-3d/BC1.3dmap", 57),
+    *_crops(("movingai-simple-q2", "movingai-3d/Simple.3dmap", 2),
+            ("movingai-simple-q11", "movingai-3d/Simple.3dmap", 11),
+            ("movingai-complex-q9", "movingai-3d/Complex.3dmap", 9),
+            ("movingai-complex-q12", "movingai-3d/Complex.3dmap", 12),
+            ("movingai-complex-q544", "movingai-3d/Complex.3dmap", 544),
+            ("movingai-da1-q48", "movingai-3d/DA1.3dmap", 48),
+            ("movingai-a1-q82", "movingai-3d/A1.3dmap", 82),
+            ("movingai-bc1-q57", "movingai-3d/BC1.3dmap", 57)),
     # the corridor of building 079 and the rooms beside it, above the floor, on the
     # built-in fr079's 0.05 m grid (on the map's 0.08 m voxels the fire door closes)
     OctoMapSite("octomap-geb079-s0", "octomap/geb079.bt", 0, ((-6.4, -6.8, 0.4), (27.6, 6.8, 2.0)),

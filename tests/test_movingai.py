@@ -208,6 +208,10 @@ def test_cli_from_movingai(tmp_path):
     assert "A* cost 22.388905 = optimal 22.388905 voxels" in " ".join(r.output.split())
     s = load_scene(out)
     assert s.name == "complex-q544" and s.sensor.params.mount.spin is not None and s.reference_length > 0
+    r = CliRunner().invoke(app, ["scene", "from-movingai", str(DATA / "Complex.3dmap"), "--query", "544", "--solid",
+                                 "-o", str(tmp_path / "solid.yaml")])
+    assert r.exit_code == 0 and "optimal 22.388905 voxels on the benchmark's grid" in " ".join(r.output.split())
+    assert load_scene(tmp_path / "solid.yaml").name == "complex-q544-solid"
     r = CliRunner().invoke(app, ["scene", "from-movingai", str(DATA / "Complex.3dmap"), "--query", "-1",
                                  "-o", str(tmp_path / "x.yaml")])
     assert r.exit_code == 2 and "query -1 is out of range" in r.output and not (tmp_path / "x.yaml").exists()

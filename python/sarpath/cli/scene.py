@@ -77,17 +77,24 @@ def scene_from_movingai(
     margin: Optional[int] = typer.Option(None, "--margin", help="voxels kept around start and goal on every axis "
                                          "(default: per axis, as many as an optimal path can use)"),
     voxel: float = typer.Option(1.0, "--voxel", help="voxel size in metres"),
+    solid: bool = typer.Option(False, "--solid", help="blocked voxels as solid cubes a laser sees, for flying blind "
+                               "(default: the benchmark's voxels exactly, for the true map)"),
     output: Path = typer.Option(..., "-o", "--output", help="scene file to write (.yaml)"),
 ) -> None:
     """A scene cropped from a Moving AI 3D map around one query, whose
-    reference A* reproduces the benchmark's optimal cost."""
+    reference A* reproduces the benchmark's optimal cost (or, --solid, a
+    crop to fly blind)."""
     from sarpath.scenegen.movingai import crop_scene
 
-    crop, path = _write(lambda: crop_scene(data_path(map_file), scen, query, margin, voxel), output, lambda c: c.scene)
-    same = "=" if abs(crop.astar_cost - crop.optimal_cost) <= 1e-6 else "!="
+    crop, path = _write(lambda: crop_scene(data_path(map_file), scen, query, margin, voxel, solid), output,
+                        lambda c: c.scene)
+    if solid:
+        cost = f"optimal {crop.optimal_cost:.6f} voxels on the benchmark's grid"
+    else:
+        same = "=" if abs(crop.astar_cost - crop.optimal_cost) <= 1e-6 else "!="
+        cost = f"A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels"
     console.print(f"wrote {path} ({crop.scene.name}: {len(crop.scene.obstacles)} boxes, crop {list(crop.lo)} to "
-                  f"{list(crop.hi)}; A* cost {crop.astar_cost:.6f} {same} optimal {crop.optimal_cost:.6f} voxels, "
-                  f"reference length {crop.scene.reference_length:.2f} m)", highlight=False)
+                  f"{list(crop.hi)}; {cost}, reference length {crop.scene.reference_length:.2f} m)", highlight=False)
 
 
 @app.command("from-octomap")

@@ -306,21 +306,46 @@ impl VoxelGrid {
         true
     }
 
+    /// Per axis, the voxels `lo..hi` whose centre lies in the flight
+    /// volume: the ones a search may enter.
+    pub fn enterable(&self) -> ([usize; 3], [usize; 3]) {
+        let (mut lo, mut hi) = ([0; 3], [0; 3]);
+        for a in 0..3 {
+            let centre = |c: usize| self.origin[a] + (c as f64 + 0.5) * self.resolution;
+            let inside = |c: usize| (self.bounds.min[a]..=self.bounds.max[a]).contains(&centre(c));
+            lo[a] = (0..self.dims[a]).find(|&c| inside(c)).unwrap_or(self.dims[a]);
+            hi[a] = (lo[a]..self.dims[a]).rev().find(|&c| inside(c)).map_or(lo[a], |c| c + 1);
+        }
+        (lo, hi)
+    }
+
     /// This grid coarsened by `factor` voxels per side, optimistically: a
-    /// coarse voxel is blocked only when every voxel of this grid inside it
-    /// is. A route on it is a guide that never closes a real passage; a
-    /// blocked band as thick as the vehicle (any inflated obstacle) stays
-    /// blocked as long as a coarse voxel is at most a vehicle radius wide.
+    /// coarse voxel is blocked only when every enterable voxel of this grid
+    /// inside it is. A route on it is a guide that never closes a real
+    /// passage; a blocked band as thick as the vehicle (any inflated
+    /// obstacle) stays blocked as long as a coarse voxel is at most a
+    /// vehicle radius wide. Its volume is grown to the centres of the coarse
+    /// voxels that hold an enterable voxel, so that a coarse voxel jutting
+    /// out of the flight volume (a thin volume, an edge) can be entered.
     pub fn coarsened(&self, factor: usize) -> VoxelGrid {
         let factor = factor.max(1);
         let res = self.resolution * factor as f64;
         let dims = self.dims.map(|d| d.div_ceil(factor));
         let bricks = dims.map(|d| d.div_ceil(BRICK));
+        let (lo, hi) = self.enterable();
+        let centre = |c: [usize; 3]| self.origin + (Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) + 0.5) * res;
+        let bounds = if (0..3).all(|a| lo[a] < hi[a]) {
+            let first = centre(lo.map(|c| c / factor));
+            let last = centre(hi.map(|c| (c - 1) / factor));
+            Aabb::new(self.bounds.min.min(first), self.bounds.max.max(last))
+        } else {
+            self.bounds
+        };
         let mut coarse = VoxelGrid {
             origin: self.origin,
             resolution: res,
             dims,
-            bounds: self.bounds,
+            bounds,
             cells: vec![0; bricks.iter().product::<usize>() * BRICK],
             bricks,
             stamp: new_stamp(),
@@ -328,13 +353,14 @@ impl VoxelGrid {
         for cz in 0..dims[2] {
             for cy in 0..dims[1] {
                 for cx in 0..dims[0] {
-                    let lo = [cx * factor, cy * factor, cz * factor];
-                    let hi = [0, 1, 2].map(|a| (lo[a] + factor).min(self.dims[a]));
-                    let any_free = (lo[2]..hi[2]).any(|z| {
-                        (lo[1]..hi[1]).any(|y| (lo[0]..hi[0]).any(|x| !self.occupied([x, y, z])))
+                    let c = [cx, cy, cz];
+                    let from = [0, 1, 2].map(|a| (c[a] * factor).max(lo[a]));
+                    let to = [0, 1, 2].map(|a| ((c[a] + 1) * factor).min(hi[a]));
+                    let any_free = (from[2]..to[2]).any(|z| {
+                        (from[1]..to[1]).any(|y| (from[0]..to[0]).any(|x| !self.occupied([x, y, z])))
                     });
                     if !any_free {
-                        coarse.set_occupied([cx, cy, cz], true);
+                        coarse.set_occupied(c, true);
                     }
                 }
             }
@@ -591,6 +617,29 @@ mod tests {
         let gap = (0..20).filter(|&y| c.point_free(Vec3::new(5.05, y as f64 * 0.5 + 0.25, 2.0))).count();
         assert!(gap >= 1, "{gap}");
         assert!(crate::gridsearch::connected(&c, [2, 2, 4], [18, 2, 4]).unwrap());
+    }
+
+    #[test]
+    fn a_coarse_voxel_jutting_out_of_a_thin_volume_can_be_entered() {
+        // 1.6 m high at 0.05 m: the top coarse layer of 0.5 m (1.5-2.0 m) has its centre
+        // above the volume, yet holds the top 0.1 m of free voxels.
+        let b = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(4.0, 2.0, 1.6));
+        let mut g = VoxelGrid::from_obstacles(&ObstacleSet::new(), b, 0.05, 0.0).unwrap();
+        // A slab below the top 0.1 m: the way from one end to the other is over it.
+        for x in 30..50 {
+            for y in 0..g.dims[1] {
+                for z in 0..30 {
+                    g.set_occupied([x, y, z], true);
+                }
+            }
+        }
+        let (s, t) = ([5, 20, 31], [75, 20, 31]);
+        assert!(crate::gridsearch::connected(&g, s, t).unwrap());
+        let c = g.coarsened(10);
+        let (cs, ct) = (s.map(|v| v / 10), t.map(|v| v / 10));
+        assert_eq!((cs[2], c.dims[2]), (3, 4));
+        assert!(crate::gridsearch::voxel_at(&c, g.center(s), "start").is_ok());
+        assert!(crate::gridsearch::connected(&c, cs, ct).unwrap());
     }
 
     #[test]

@@ -262,13 +262,7 @@ impl<'g> Lattice<'g> {
         if n >= u32::MAX as usize {
             return Err(SearchError::TooLarge(n));
         }
-        let (mut lo, mut hi) = ([0; 3], [0; 3]);
-        for a in 0..3 {
-            let centre = |c: usize| grid.origin[a] + (c as f64 + 0.5) * grid.resolution;
-            let inside = |c: usize| (grid.bounds.min[a]..=grid.bounds.max[a]).contains(&centre(c));
-            lo[a] = (0..grid.dims[a]).find(|&c| inside(c)).unwrap_or(grid.dims[a]);
-            hi[a] = (lo[a]..grid.dims[a]).rev().find(|&c| inside(c)).map_or(lo[a], |c| c + 1);
-        }
+        let (lo, hi) = grid.enterable();
         Ok(Self { grid, dims: grid.dims, lo, hi, moves: moves(grid.dims) })
     }
 

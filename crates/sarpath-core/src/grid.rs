@@ -211,6 +211,7 @@ impl VoxelGrid {
     #[inline]
     pub(crate) fn set_occupied_mask(&mut self, v: [usize; 3], mask: u64, occupied: bool) {
         debug_assert!(mask < 1 << (BRICK - v[0] % BRICK));
+        self.stamp.1 += 1;
         let (w, first) = self.slot(v);
         let bits = mask * first;
         if occupied {

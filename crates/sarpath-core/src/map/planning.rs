@@ -413,6 +413,31 @@ mod tests {
     }
 
     #[test]
+    fn the_grid_s_stamp_changes_with_every_scan_that_changes_it() {
+        // Planners keep what they derived from the grid (a coarse map, the
+        // last plan) while its stamp holds: a scan that blocks or clears
+        // voxels must change it, one that changes nothing need not.
+        let mut m = map(Unknown::Free);
+        let origin = [1.0f32, 3.0, 1.5];
+        let wall: Vec<[f32; 3]> = (0..50).map(|i| [4.05f32, 2.0 + i as f32 * 0.04, 1.5]).collect();
+        let before = m.grid().stamp();
+        m.insert(origin, &wall, 30.0, false);
+        let marked = m.grid().stamp();
+        assert_ne!(before, marked);
+        let through: Vec<[f32; 3]> = wall.iter().map(|p| [p[0] + 2.0 * (p[0] - origin[0]) / 3.05, p[1], p[2]]).collect();
+        let mut cleared = marked;
+        for _ in 0..10 {
+            m.insert(origin, &through, 30.0, false);
+            if m.point_free(Vec3::new(3.8, 3.0, 1.55)) {
+                cleared = m.grid().stamp();
+                break;
+            }
+        }
+        assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+        assert_ne!(cleared, marked);
+    }
+
+    #[test]
     fn the_frontier_toward_the_goal_borders_unknown_space() {
         let mut m = map(Unknown::Occupied);
         // One beam along +x from (1, 3, 1.5): a free corridor of observed cells.

@@ -24,11 +24,10 @@ GROUND_TRUTH_PLANNERS = ("prm", "gprm", "pprm", "prm_grow", "prm_star", "gprm_ro
 #: the planners flown blind, where each flight costs seconds of sensing
 SENSOR_PLANNERS = ("gprm", "gprm_route", "pprm_carry", "ompl:RRTConnect", "ompl:BITstar")
 GROUND_TRUTH_SEEDS = 5
-#: one seed of each of the 42 scenes x 2 unknown-space policies: the suite's
-#: breadth is in its scenes, and the whole campaign (2,310 flights) then
-#: fits about 1.5 h on two cores, where the blind flights (16 s each on
-#: average, OMPL's spending their 0.1 s per plan) made two seeds run 3 h
-SENSOR_SEEDS = 1
+#: two seeds of each of the 42 scenes x 2 unknown-space policies: the suite's
+#: breadth is in its scenes; a second seed makes "ahead of the peers" rest on
+#: two flights per scene (840 blind flights, about 8 s each on two cores)
+SENSOR_SEEDS = 2
 #: the targets of the recommended planner (issue "Fly any site")
 TARGETS = {"success_ground_truth": 0.99, "ratio_median": 1.15, "ratio_p95": 1.4, "plan_ms_median": 10.0,
            "success_sensor": 0.97}

@@ -98,7 +98,7 @@ def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     line = next(x for x in text.splitlines() if x.startswith("| maze | sensor, unknown occupied | 100 %"))
     cells = [c.strip() for c in line.split("|")[1:-1]]
-    assert cells[3].endswith("(1.050)") and cells[4].startswith("25 %") and cells[4].endswith("(0.980)")
+    assert cells[3].endswith("(1.050 over 4)") and cells[4].startswith("25 %") and cells[4].endswith("(0.980 over 1)")
     assert cells[5] == "**no**"  # as often as RRTConnect, but longer on the same flights
 
 

@@ -234,7 +234,8 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
     out = ["Ahead of OMPL's planners. Each cell: success, median distance / reference over the flights the "
            "planner reached, and in brackets the median of "
            f"{recommended}'s distance over the peer's on the flights both reached (below 1: {recommended} "
-           "flew less). Ahead means at least the peer's success and a bracket of at most 1.", "",
+           "flew less), and how many flights that is. Ahead means at least the peer's success and a bracket "
+           "of at most 1.", "",
            f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
     for kind, mode in sorted({(r.kind, r.mode) for r in all_rows}):
         ours = table.get((kind, mode, recommended))
@@ -246,20 +247,21 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
             if other is None:
                 cells.append("-")
                 continue
-            paired = _paired_ratio(ours, other)
-            cells.append(_short(other) + (f" ({paired:.3f})" if math.isfinite(paired) else ""))
+            paired, pairs = _paired_ratio(ours, other)
+            cells.append(_short(other) + (f" ({paired:.3f} over {pairs})" if pairs else ""))
             ahead &= ours.success >= other.success and not paired > 1 + 1e-9
         out.append(f"| {kind} | {mode} | {_short(ours)} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
     return out
 
 
-def _paired_ratio(ours: Row, other: Row) -> float:
+def _paired_ratio(ours: Row, other: Row) -> tuple[float, int]:
     """Median of `ours`' distance over `other`'s on the flights of the same
-    scene and seed both reached the goal (nan when there are none)."""
+    scene and seed both reached the goal (nan when there are none), and
+    how many there are."""
     reached = {(r["scene"], r["seed"]): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
     ratios = [r["distance_m"] / reached[(r["scene"], r["seed"])] for r in ours.runs
               if r["success"] and r["distance_m"] and (r["scene"], r["seed"]) in reached]
-    return float(np.median(ratios)) if ratios else math.nan
+    return (float(np.median(ratios)) if ratios else math.nan), len(ratios)
 
 
 def _median(row: Row) -> float:

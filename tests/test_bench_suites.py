@@ -100,6 +100,9 @@ def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
     cells = [c.strip() for c in line.split("|")[1:-1]]
     assert cells[3].endswith("(1.050 over 4)") and cells[4].startswith("25 %") and cells[4].endswith("(0.980 over 1)")
     assert cells[5] == "**no**"  # as often as RRTConnect, but longer on the same flights
+    pooled = next(x for x in text.splitlines() if x.startswith("| sensor, unknown occupied | 4/4"))
+    assert [c.strip() for c in pooled.split("|")[2:-1]] == ["4/4 vs 4/4; 1.050 [1.050, 1.050] over 4",
+                                                            "4/4 vs 1/4; 0.980 [0.980, 0.980] over 1"]
 
 
 def test_claims_hold_when_the_runs_say_so_and_not_otherwise(tmp_path):

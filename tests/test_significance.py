@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney
+from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney, median_ci
 
 
 def test_mann_whitney_exact_small_samples():
@@ -45,6 +45,16 @@ def test_bootstrap_interval_holds_the_difference_and_repeats():
     assert lo < d < hi and lo > 0.5
     assert bootstrap_ci(a, b) == (d, lo, hi)
     assert all(math.isnan(x) for x in bootstrap_ci([], b))
+
+
+def test_median_interval_narrows_with_more_pairs_and_repeats():
+    rng = np.random.default_rng(3)
+    few, many = rng.normal(1.0, 0.1, 4), rng.normal(1.0, 0.1, 400)
+    m, lo, hi = median_ci(many)
+    assert lo <= m <= hi and hi - lo < 0.05 and median_ci(many) == (m, lo, hi)
+    m4, lo4, hi4 = median_ci(few)
+    assert lo4 <= m4 <= hi4 and hi4 - lo4 > hi - lo
+    assert all(math.isnan(x) for x in median_ci([]))
 
 
 def test_kruskal_wallis_sees_a_shift_and_not_noise():

@@ -16,6 +16,7 @@ import numpy as np
 
 from sarpath.bench.campaign import RunSpec, expand
 from sarpath.bench.report import map_label
+from sarpath.bench.significance import median_ci
 from sarpath.bench.store import Store
 
 #: the planners flown on the true map: the thesis', the variants and the peers
@@ -247,21 +248,45 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
             if other is None:
                 cells.append("-")
                 continue
-            paired, pairs = _paired_ratio(ours, other)
-            cells.append(_short(other) + (f" ({paired:.3f} over {pairs})" if pairs else ""))
-            ahead &= ours.success >= other.success and not paired > 1 + 1e-9
+            ratios = _paired_ratios(ours, other)
+            cells.append(_short(other) + (f" ({np.median(ratios):.3f} over {len(ratios)})" if ratios else ""))
+            ahead &= ours.success >= other.success and not (ratios and np.median(ratios) > 1 + 1e-9)
         out.append(f"| {kind} | {mode} | {_short(ours)} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
+    out += ["", "Over every kind, per map: the flights each planner reached, and the median of "
+            f"{recommended}'s distance over the peer's on the flights both reached with its 95 % bootstrap "
+            "interval (seeded), which says how far a row's few paired flights can be trusted.", "",
+            "| map | " + " | ".join(f"{recommended} vs {p}: reached; paired ratio [95 % interval] over flights"
+                                   for p in peers) + " |", "|---|" + "---|" * len(peers)]
+    for mode in sorted({r.mode for r in all_rows}):
+        mine = _pooled(all_rows, mode, recommended)
+        if mine is None:
+            continue
+        cells = []
+        for p in peers:
+            other = _pooled(all_rows, mode, p)
+            if other is None:
+                cells.append("-")
+                continue
+            ratios = _paired_ratios(mine, other)
+            m, lo, hi = median_ci(ratios)
+            reached = " vs ".join(f"{sum(r['success'] for r in x.runs)}/{len(x.runs)}" for x in (mine, other))
+            cells.append(f"{reached}; {m:.3f} [{lo:.3f}, {hi:.3f}] over {len(ratios)}" if ratios else reached)
+        out.append(f"| {mode} | " + " | ".join(cells) + " |")
     return out
 
 
-def _paired_ratio(ours: Row, other: Row) -> tuple[float, int]:
-    """Median of `ours`' distance over `other`'s on the flights of the same
-    scene and seed both reached the goal (nan when there are none), and
-    how many there are."""
+def _pooled(all_rows: list[Row], mode: str, planner: str) -> Row | None:
+    """The runs of every kind on one map, as one row."""
+    rows = [r for r in all_rows if r.mode == mode and r.planner == planner]
+    return Row("all", planner, mode, [x for r in rows for x in r.runs], []) if rows else None
+
+
+def _paired_ratios(ours: Row, other: Row) -> list[float]:
+    """`ours`' distance over `other`'s on each flight of the same scene
+    and seed both reached the goal."""
     reached = {(r["scene"], r["seed"]): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
-    ratios = [r["distance_m"] / reached[(r["scene"], r["seed"])] for r in ours.runs
-              if r["success"] and r["distance_m"] and (r["scene"], r["seed"]) in reached]
-    return (float(np.median(ratios)) if ratios else math.nan), len(ratios)
+    return [r["distance_m"] / reached[(r["scene"], r["seed"])] for r in ours.runs
+            if r["success"] and r["distance_m"] and (r["scene"], r["seed"]) in reached]
 
 
 def _median(row: Row) -> float:

@@ -24,12 +24,12 @@ def _bench(out: Path, **kw) -> subprocess.Popen:
                             text=True, **kw)
 
 
-def _stored(out: Path) -> list[tuple]:
+def _stored(out: Path, wait_s: float = 5) -> list[tuple]:
     db = out / "bench.db"
     if not db.exists():
         return []
     try:
-        with sqlite3.connect(db, timeout=5) as c:
+        with sqlite3.connect(db, timeout=wait_s) as c:
             return c.execute("SELECT run_key, success, distance_m, iterations FROM runs ORDER BY run_key").fetchall()
     except sqlite3.OperationalError:
         return []
@@ -81,10 +81,13 @@ def uninterrupted(tmp_path_factory) -> list[tuple]:
 def test_interrupted_campaign_resumes_to_the_same_runs(sig, tmp_path, uninterrupted):
     p = _bench(tmp_path)
     deadline = time.time() + 120
-    while len(_stored(tmp_path)) < 2 and time.time() < deadline and p.poll() is None:
+    # polled without waiting on the campaign's write lock: a reader kept waiting
+    # on a loaded machine saw the whole short campaign end before its signal
+    while len(_stored(tmp_path, wait_s=0)) < 2 and time.time() < deadline and p.poll() is None:
         time.sleep(0.05)
     workers = _children(p.pid)
     assert workers, "the pool has workers"
+    assert p.poll() is None, "the campaign was still flying when signalled"
     p.send_signal(sig)
     _, err = p.communicate(timeout=60)
     stored = _stored(tmp_path)

@@ -175,6 +175,8 @@ def crop_scene(map_path: str | Path, scen_path: str | Path | None = None, query:
         raise ValueError(f"voxel must be a positive size in metres, got {voxel!r}")
     if margin is not None and (isinstance(margin, bool) or not isinstance(margin, (int, np.integer)) or margin < 0):
         raise ValueError(f"margin must be a whole number of voxels >= 0, got {margin!r}")
+    if not isinstance(solid, bool):
+        raise ValueError(f"solid must be true or false, got {solid!r}")
     dims, blocked = read_3dmap(map_path)
     name, rows = read_3dscen(scen_path)
     if name != map_path.name:
@@ -192,8 +194,6 @@ def crop_scene(map_path: str | Path, scen_path: str | Path | None = None, query:
     lo = np.maximum(np.minimum(start, goal) - grow, 0)
     hi = np.minimum(np.maximum(start, goal) + grow + 1, dims)
     inside = blocked[np.all((blocked >= lo) & (blocked < hi), axis=1)]
-    if not isinstance(solid, bool):
-        raise ValueError(f"solid must be true or false, got {solid!r}")
     obstacles = _solid_boxes(inside - lo, hi - lo, voxel, lo) if solid else _core_boxes(inside, voxel)
     label = re.sub(r"[^a-z0-9_-]+", "-", map_path.name.removesuffix(".3dmap").lower())
     made = (f"Moving AI 3D benchmark {map_path.name} (Brewer & Sturtevant, SoCS 2018), query {query}: voxel "
@@ -226,10 +226,7 @@ def _core_boxes(blocked: np.ndarray, voxel: float) -> list[dict]:
     if len(blocked) == 0:
         return []
     a, b = _core.merge_voxel_cells(np.ascontiguousarray(blocked, dtype=np.int64))
-    lo, hi = (a + 0.5 - CORE) * voxel, (b - 0.5 + CORE) * voxel
-    centers = np.round((lo + hi) / 2.0, 4).tolist()
-    sizes = np.round(hi - lo, 4).tolist()
-    return [{"type": "box", "center": c, "size": s} for c, s in zip(centers, sizes)]
+    return _boxes((a + 0.5 - CORE) * voxel, (b - 0.5 + CORE) * voxel)
 
 
 def _solid_boxes(blocked: np.ndarray, dims: np.ndarray, voxel: float, offset: np.ndarray) -> list[dict]:
@@ -269,7 +266,11 @@ def _solid_boxes(blocked: np.ndarray, dims: np.ndarray, voxel: float, offset: np
     def metres(r: np.ndarray) -> np.ndarray:
         return (offset + r // 3 + edge[r % 3]) * voxel
 
-    lo, hi = metres(a), metres(b)
+    return _boxes(metres(a), metres(b))
+
+
+def _boxes(lo: np.ndarray, hi: np.ndarray) -> list[dict]:
+    """Scene-file boxes from their corners (metres, one row per box)."""
     centers = np.round((lo + hi) / 2.0, 4).tolist()
     sizes = np.round(hi - lo, 4).tolist()
     return [{"type": "box", "center": c, "size": s} for c, s in zip(centers, sizes)]

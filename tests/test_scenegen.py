@@ -183,6 +183,18 @@ def test_kinds_without_options_say_so(tmp_path):
     assert r.exit_code == 2 and "--option expects key=value, got 'doors'" in r.output
 
 
+def test_scene_options_can_be_spelt_as_run_spells_parameters(tmp_path):
+    # `sarpath run` takes --set key=value; a user typing it on `scene new` gets the option set.
+    files = {}
+    for flag in ("--option", "--set"):
+        files[flag] = tmp_path / f"maze{flag}.yaml"
+        r = runner.invoke(app, ["scene", "new", "--kind", "maze", "--seed", "4", "--size", "10x10x2.5", flag,
+                                "cells=3x3", "-o", str(files[flag])])
+        assert r.exit_code == 0, r.output
+    assert "cells=3x3" in files["--set"].read_text()
+    assert files["--set"].read_text() == files["--option"].read_text()
+
+
 # ---- the newer kinds ------------------------------------------------------------
 
 

@@ -1,6 +1,8 @@
 """The variants beyond the thesis pass a generated maze that the thesis'
 PRM with 50 samples cannot (issue "Fly any site")."""
 
+import json
+
 import pytest
 
 from sarpath import fly
@@ -31,3 +33,32 @@ def test_each_variant_reaches_the_goal_on_free_segments(maze, planner):
     r = fly(maze, planner, seed=0)
     assert r.success, r.reason
     assert GroundTruth.of(maze).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
+def _expanded(world, unseen_cost, start, goal):
+    from sarpath import _core
+
+    planner = _core.Planner("gprm_route", json.dumps({"unseen_cost": unseen_cost}), 0)
+    plan = planner.plan(start, goal, world)
+    assert plan["ok"], plan["reason"]
+    return plan["stats"]["expanded"]
+
+
+def test_gprm_route_weighs_the_space_a_map_built_in_flight_has_not_seen(maze):
+    # Nothing seen yet, unknown space free: every coarse move is a gamble, so
+    # weighing them up leaves A*'s length-only heuristic short and it expands
+    # more; on the true map nothing is unseen and the search is the same.
+    from sarpath import _core
+    from sarpath.mapping import ground_truth_grid
+
+    lo, hi = list(maze.bounds.min), list(maze.bounds.max)
+    blind = _core.SensorMap(lo, hi, 0.1, maze.vehicle.radius, (0.85, -0.4, -2.0, 3.5, 0.0), False)
+    start, goal = list(maze.start), list(maze.goal)
+    assert _expanded(blind, 4.0, start, goal) > _expanded(blind, 1.0, start, goal)
+    truth = ground_truth_grid(GroundTruth.of(maze))
+    assert _expanded(truth, 4.0, start, goal) == _expanded(truth, 1.0, start, goal)
+
+
+def test_unseen_cost_below_one_is_refused_naming_it():
+    with pytest.raises(ValueError, match="unseen_cost"):
+        planners()["gprm_route"](unseen_cost=0.5)

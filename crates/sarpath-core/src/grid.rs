@@ -30,6 +30,13 @@ pub trait CollisionWorld: Sync {
     fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool;
     /// The voxel lattice behind the answers, for planners that search it.
     fn voxels(&self) -> &VoxelGrid;
+    /// Whether voxel `v` of `voxels()` counts free only because no scan
+    /// has reached it (a map built in flight that takes unknown space as
+    /// free): a route through it is a gamble. A world known everywhere, or
+    /// one where unknown space blocks, never says so.
+    fn unseen(&self, _v: [usize; 3]) -> bool {
+        false
+    }
 }
 
 #[derive(Debug)]

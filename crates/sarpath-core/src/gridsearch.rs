@@ -426,15 +426,17 @@ impl SearchNodes {
     }
 }
 
-/// Best-first search from `s` to `t` over the lattice's moves, restricted to
-/// the nodes `passable` admits, ordered by g + `h`: A* with a consistent
-/// heuristic, Dijkstra with `h = 0`.
+/// Best-first search from `s` to `t` over the lattice's moves, a move into
+/// node `j` costing its length times `weight(j)` (1 for a plain search,
+/// infinite where the node may not be entered), ordered by g + `h`: A* with
+/// a heuristic consistent for unit weights (it stays so for weights >= 1),
+/// Dijkstra with `h = 0`.
 pub(crate) fn best_first(
     lattice: &Lattice,
     s: usize,
     t: usize,
     h: impl Fn([usize; 3]) -> f64,
-    passable: impl Fn(usize) -> bool,
+    weight: impl Fn(usize) -> f64,
     nodes: &mut SearchNodes,
 ) -> Result<GridPath, SearchError> {
     nodes.begin(lattice.len());
@@ -449,12 +451,12 @@ pub(crate) fn best_first(
             return Ok(GridPath { voxels, cost: gn * lattice.grid.resolution, expanded });
         }
         for (j, cost) in lattice.successors(lattice.coords(i), i) {
-            let gj = gn + cost;
+            let gj = gn + cost * weight(j);
             // Strictly better only: with a consistent heuristic a closed node
             // is never improved, except by rounding (equal-cost paths summed
             // in another order), which reopens it as before the open list
             // held each node once, so the reference paths stay the same.
-            if gj < nodes.g(j) && passable(j) {
+            if gj < nodes.g(j) {
                 open.reach(nodes, j, gj, i, h(lattice.coords(j)));
             }
         }
@@ -520,10 +522,20 @@ fn can_move(cells: &[u8], dims: [usize; 3], v: [usize; 3], i: usize, m: &Move) -
 
 /// Optimal 26-connected path between two free voxels (see the module docs).
 pub fn astar(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<GridPath, SearchError> {
+    astar_weighted(grid, start, goal, |_| 1.0)
+}
+
+/// A* where a move into voxel `v` costs its length times `weight(v)`, at
+/// least 1 everywhere: the cheapest path by that measure, which detours
+/// around the voxels weighed up while the detour costs less than their
+/// weight. `cost` is the weighted cost.
+pub fn astar_weighted(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3], weight: impl Fn([usize; 3]) -> f64)
+                      -> Result<GridPath, SearchError> {
     let lattice = Lattice::new(grid)?;
     let s = lattice.check(start, "start")?;
     let t = lattice.check(goal, "goal")?;
-    best_first(&lattice, s, t, |v| octile(v, goal), |_| true, &mut SearchNodes::new())
+    let w = |j: usize| weight(lattice.coords(j));
+    best_first(&lattice, s, t, |v| octile(v, goal), w, &mut SearchNodes::new())
 }
 
 /// Whether `goal` can be reached from `start` by 26-connected moves without

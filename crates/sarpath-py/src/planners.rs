@@ -48,7 +48,7 @@ impl Planner {
         let sensed = world.cast::<SensorMap>().ok().map(|m| m.borrow());
         let world: &dyn CollisionWorld = match (&fixed, &sensed) {
             (Some(g), _) => g.as_ref(),
-            (None, Some(m)) => m.inner.grid(),
+            (None, Some(m)) => &m.inner,
             _ => return Err(value_error("plan() needs a VoxelGrid or a SensorMap")),
         };
         let planner = &mut self.inner;

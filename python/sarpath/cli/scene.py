@@ -50,8 +50,9 @@ def scene_new(
     seed: int = typer.Option(0, "--seed", help="random seed; the same seed gives the same file"),
     size: Optional[str] = typer.Option(None, "--size", help="site size XxYxZ in metres, e.g. 40x20x6 "
                                        "(default per kind)"),
-    option: list[str] = typer.Option([], "--option", help="an option of the kind, key=value (repeatable), "
-                                     "e.g. --option corridor=2 --option cells=8x8"),
+    option: list[str] = typer.Option([], "--option", "--set", help="an option of the kind, key=value "
+                                     "(repeatable), e.g. --option corridor=2 --option cells=8x8; --set, as "
+                                     "`sarpath run` spells it, says the same"),
     output: Path = typer.Option(..., "-o", "--output", help="scene file to write (.yaml)"),
 ) -> None:
     """Generate a random, solvable scene and write it as a scene file (with

@@ -374,6 +374,9 @@ impl CollisionWorld for PlanningMap {
     fn voxels(&self) -> &VoxelGrid {
         &self.inflation.grid
     }
+    fn unseen(&self, v: [usize; 3]) -> bool {
+        self.inflation.unknown == Unknown::Free && !self.map.is_known(self.inflation.key_of(v))
+    }
 }
 
 #[cfg(test)]
@@ -410,6 +413,19 @@ mod tests {
         }
         assert!(m.occupied_lattice().unwrap().iter().all(|k| k[0] == 52));
         assert!(m.point_free(Vec3::new(3.8, 3.0, 1.55)));
+    }
+
+    #[test]
+    fn only_a_map_that_takes_unknown_space_free_calls_a_voxel_unseen() {
+        let voxel = |m: &PlanningMap, p: Vec3| m.grid().voxel_of(p).map(|c| c as usize);
+        for unknown in [Unknown::Free, Unknown::Occupied] {
+            let mut m = map(unknown);
+            let (on_the_beam, far) = (voxel(&m, Vec3::new(2.05, 3.05, 1.55)), voxel(&m, Vec3::new(5.5, 5.5, 2.5)));
+            let before = m.unseen(on_the_beam);
+            m.insert([1.0, 3.0, 1.5], &[[4.05, 3.0, 1.5]], 30.0, false);
+            let expected = unknown == Unknown::Free;
+            assert_eq!((before, m.unseen(on_the_beam), m.unseen(far)), (expected, false, expected), "{unknown:?}");
+        }
     }
 
     #[test]

@@ -22,7 +22,7 @@ impl VoxelSearch for AstarSearch {
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         let goal = lattice.coords(t);
-        best_first(lattice, s, t, |v| octile(v, goal), |_| true, nodes)
+        best_first(lattice, s, t, |v| octile(v, goal), |_| 1.0, nodes)
     }
 }
 

@@ -20,7 +20,7 @@ impl VoxelSearch for DijkstraSearch {
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         // Settling in order of distance alone is best-first with h = 0.
-        best_first(lattice, s, t, |_| 0.0, |_| true, nodes)
+        best_first(lattice, s, t, |_| 0.0, |_| 1.0, nodes)
     }
 }
 

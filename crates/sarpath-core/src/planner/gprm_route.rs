@@ -16,6 +16,13 @@
 //! the map. The coarse map is kept until the map changes, and so is the
 //! plan: on an unchanged map, from the plan's own `P(2)`, the rest of the
 //! last plan is the plan (`reuse`), so a known site is planned once.
+//!
+//! On a map built in flight that takes unknown space as free, a coarse
+//! route through space no scan has reached is a gamble: the wall behind it
+//! turns the vehicle back. `unseen_cost` > 1 weighs each move into a coarse
+//! voxel whose centre is unseen by that factor, so the route keeps to space
+//! seen free unless the detour is longer than the gamble (1, the default,
+//! routes by length alone).
 
 use std::collections::BTreeSet;
 use std::time::Instant;
@@ -26,7 +33,7 @@ use super::prm::connect_and_search;
 use super::{require, secs, shortened, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::{CollisionWorld, VoxelGrid};
-use crate::gridsearch::{astar, polyline_length, voxel_at};
+use crate::gridsearch::{astar, astar_weighted, polyline_length, voxel_at};
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
 
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -47,12 +54,14 @@ pub struct GprmRouteParams {
     /// Keep the last plan while the map is unchanged and the vehicle flew
     /// to its `P(2)`.
     pub reuse: bool,
+    /// Cost factor of a coarse move into space no scan has reached.
+    pub unseen_cost: f64,
 }
 
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true }
+               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0 }
     }
 }
 
@@ -77,6 +86,7 @@ impl FromParams for GprmRoute {
         require(p.corridor <= 10, "corridor", p.corridor, "must be at most 10 cells")?;
         require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
         require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
+        require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
         Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false })
     }
 }
@@ -96,7 +106,14 @@ impl GprmRoute {
         let coarse = &self.coarse.as_ref().expect("just made").2;
         let s = voxel_at(coarse, start, "start").ok()?;
         let g = voxel_at(coarse, goal, "goal").ok()?;
-        let found = astar(coarse, s, g).ok()?;
+        let found = if self.params.unseen_cost > 1.0 {
+            // The fine voxel at the coarse voxel's centre stands for it.
+            let centre = |c: [usize; 3]| [0, 1, 2].map(|a| (c[a] * factor + factor / 2).min(fine.dims[a] - 1));
+            let cost = self.params.unseen_cost;
+            astar_weighted(coarse, s, g, |c| if world.unseen(centre(c)) { cost } else { 1.0 }).ok()?
+        } else {
+            astar(coarse, s, g).ok()?
+        };
         // Start and goal in one coarse voxel: a route without inner cells.
         let inner = found.voxels.get(1..found.voxels.len().saturating_sub(1)).unwrap_or_default();
         let mut points = vec![start];
@@ -254,6 +271,67 @@ mod tests {
         let g = s + Vec3::new(0.1, 0.05, 0.0);
         let plan = GprmRoute::new(GprmRouteParams::default(), 3).unwrap().plan(s, g, &world).unwrap();
         assert_eq!((plan.path[0], *plan.path.last().unwrap()), (s, g));
+    }
+
+    /// A grid whose voxels in `unseen` no scan has reached, as a map built
+    /// in flight with unknown space free says.
+    struct PartlySeen {
+        grid: VoxelGrid,
+        unseen: Aabb,
+    }
+
+    impl CollisionWorld for PartlySeen {
+        fn bounds(&self) -> Aabb {
+            self.grid.bounds()
+        }
+        fn point_free(&self, p: Vec3) -> bool {
+            self.grid.point_free(p)
+        }
+        fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
+            self.grid.segment_free(a, b)
+        }
+        fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
+            self.grid.segment_free_within(a, b, area)
+        }
+        fn voxels(&self) -> &VoxelGrid {
+            &self.grid
+        }
+        fn unseen(&self, v: [usize; 3]) -> bool {
+            self.unseen.contains(self.grid.center(v))
+        }
+    }
+
+    #[test]
+    fn an_unseen_gap_is_taken_only_while_the_detour_costs_more() {
+        // A wall at x = 10 with a gap at y < 4 (the short way from start to
+        // goal, ~14 m) and one at y > 16 (~40 m round); the 4 m of the
+        // short way through the wall's band were never seen.
+        const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut set = crate::obstacles::ObstacleSet::new();
+        set.add_box(Vec3::new(10.0, 10.0, 2.0), Vec3::new(0.2, 6.0, 2.0), I).unwrap();
+        let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
+        let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.5).unwrap();
+        let unseen = Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0));
+        let world = PartlySeen { grid, unseen };
+        let (s, g) = (Vec3::new(3.0, 3.0, 2.0), Vec3::new(17.0, 3.0, 2.0));
+        let highest = |unseen_cost: f64| {
+            let params = GprmRouteParams { unseen_cost, ..GprmRouteParams::default() };
+            let plan = GprmRoute::new(params, 3).unwrap().plan(s, g, &world).unwrap();
+            assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+            plan.path.iter().map(|q| q.y).fold(f64::MIN, f64::max)
+        };
+        // By length alone, and at a cost of 3 (4 m of gamble cost 8 m more,
+        // less than the 26 m detour): the short way.
+        assert!(highest(1.0) < 4.5);
+        assert!(highest(3.0) < 4.5);
+        // At 10 the gamble costs 36 m more: round by the seen gap.
+        assert!(highest(10.0) > 16.0);
+    }
+
+    #[test]
+    fn unseen_cost_below_one_is_refused() {
+        let e = GprmRoute::new(GprmRouteParams { unseen_cost: 0.5, ..GprmRouteParams::default() }, 0).err().unwrap();
+        assert_eq!(e.to_string(), "unseen_cost: must be at least 1, got 0.5");
     }
 
     #[test]

@@ -163,7 +163,7 @@ impl Planner for Voronoi {
         self.last.start_access = onto_from_start.len() - 1;
         self.last.goal_access = onto_from_goal.len() - 1;
         // Step 3.
-        let along = match best_first(&lattice, a, b, |_| 0.0, |j| diagram.on(j), nodes) {
+        let along = match best_first(&lattice, a, b, |_| 0.0, |j| if diagram.on(j) { 1.0 } else { f64::INFINITY }, nodes) {
             Ok(p) => p,
             Err(_) => return Err(failure("start and goal join the Voronoi diagram in pieces it does not connect", stats, started)),
         };

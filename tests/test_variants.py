@@ -5,7 +5,8 @@ import json
 
 import pytest
 
-from sarpath import fly
+from sarpath import _core, fly
+from sarpath.mapping import FlightMap, ground_truth_grid
 from sarpath.planners import planners
 from sarpath.scenegen import generate
 from sarpath.sim import GroundTruth
@@ -36,8 +37,6 @@ def test_each_variant_reaches_the_goal_on_free_segments(maze, planner):
 
 
 def _expanded(world, unseen_cost, start, goal):
-    from sarpath import _core
-
     planner = _core.Planner("gprm_route", json.dumps({"unseen_cost": unseen_cost}), 0)
     plan = planner.plan(start, goal, world)
     assert plan["ok"], plan["reason"]
@@ -48,11 +47,8 @@ def test_gprm_route_weighs_the_space_a_map_built_in_flight_has_not_seen(maze):
     # Nothing seen yet, unknown space free: every coarse move is a gamble, so
     # weighing them up leaves A*'s length-only heuristic short and it expands
     # more; on the true map nothing is unseen and the search is the same.
-    from sarpath import _core
-    from sarpath.mapping import ground_truth_grid
-
-    lo, hi = list(maze.bounds.min), list(maze.bounds.max)
-    blind = _core.SensorMap(lo, hi, 0.1, maze.vehicle.radius, (0.85, -0.4, -2.0, 3.5, 0.0), False)
+    assert maze.mapping.unknown == "free"
+    blind = FlightMap(maze).grid
     start, goal = list(maze.start), list(maze.goal)
     assert _expanded(blind, 4.0, start, goal) > _expanded(blind, 1.0, start, goal)
     truth = ground_truth_grid(GroundTruth.of(maze))

@@ -7,6 +7,7 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use ordered_float::OrderedFloat;
 
 use crate::geometry::Vec3;
+use crate::gridsearch::{OpenList, SearchNodes};
 
 type Cost = OrderedFloat<f64>;
 
@@ -87,6 +88,42 @@ impl Roadmap {
         .map(|(p, c)| (p, c.0))
     }
 
+    /// The shortest path, by A* with the straight line to the goal as
+    /// heuristic (consistent: an edge costs its straight-line length), on
+    /// the lattice searches' open list and search state (`nodes`, kept by
+    /// the caller from one search to the next): the path `shortest_path`
+    /// finds wherever the shortest is unique, for a search repeated hundreds
+    /// of times on one roadmap (lazy PRM*), where Dijkstra's hashed search
+    /// state cost more than the search.
+    pub(crate) fn shortest_path_in(&self, start: u32, goal: u32, nodes: &mut SearchNodes) -> Option<(Vec<u32>, f64)> {
+        let (s, t) = (start as usize, goal as usize);
+        let target = self.nodes[t];
+        let h = |i: usize| self.nodes[i].distance(target);
+        nodes.begin(self.nodes.len());
+        let mut open = OpenList::start(s, h(s), nodes);
+        while let Some(i) = open.pop(nodes) {
+            nodes.close(i);
+            let gi = nodes.g(i);
+            if i == t {
+                let mut path = vec![goal];
+                let mut c = t;
+                while c != s {
+                    c = nodes.parent(c);
+                    path.push(c as u32);
+                }
+                path.reverse();
+                return Some((path, gi));
+            }
+            for &(j, w) in &self.adjacency[i] {
+                let (j, gj) = (j as usize, gi + w);
+                if gj < nodes.g(j) {
+                    open.reach(nodes, j, gj, i, h(j));
+                }
+            }
+        }
+        None
+    }
+
     /// The `k` shortest loopless paths (Yen), in non-decreasing length.
     pub fn k_shortest_paths(&self, start: u32, goal: u32, k: usize) -> Vec<(Vec<u32>, f64)> {
         pathfinding::directed::yen::yen(&start, |&i| self.successors(i), |&i| i == goal, k)
@@ -109,6 +146,7 @@ impl Roadmap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn line(n: usize) -> Vec<Vec3> {
         (0..n).map(|i| Vec3::new(i as f64, 0.0, 0.0)).collect()
@@ -137,6 +175,37 @@ mod tests {
         let (p, len) = r.shortest_path(0, 1).unwrap();
         assert_eq!(p, vec![0, 2, 1]);
         assert!((len - 2.0 * 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// On random roadmaps with edges blocked at random, and again after
+        /// edges of the path are removed (as lazy PRM* does, on the same
+        /// search state), A* finds the path Dijkstra finds, to the last bit
+        /// of its length.
+        #[test]
+        fn the_search_on_kept_state_finds_dijkstra_s_path(
+            points in prop::collection::vec((0.0..20.0f64, 0.0..20.0f64, 0.0..4.0f64), 2..300),
+            k in 1usize..20,
+            blocked in 0u64..4,
+        ) {
+            let nodes: Vec<Vec3> = points.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
+            // A wall-like rule: some edges crossing x = 10 are blocked.
+            let free = |a: Vec3, b: Vec3| (a.x - 10.0) * (b.x - 10.0) > 0.0 || ((a.y + b.y) as u64) % 4 >= blocked;
+            let mut r = Roadmap::connect(nodes, k, f64::INFINITY, free);
+            let goal = r.nodes.len() as u32 - 1;
+            let mut state = SearchNodes::new();
+            for _ in 0..3 {
+                let found = r.shortest_path_in(0, goal, &mut state);
+                prop_assert_eq!(&found, &r.shortest_path(0, goal));
+                let Some((path, _)) = found else { break };
+                if path.len() < 2 {
+                    break;
+                }
+                r.remove_edge(path[0], path[1]);
+            }
+        }
     }
 
     #[test]

@@ -3,9 +3,10 @@
 //! is asymptotically optimal (Karaman & Frazzoli, "Sampling-based
 //! algorithms for optimal motion planning", IJRR 2011), and checks edges
 //! lazily (Bohlin & Kavraki, "Path planning using lazy PRM", ICRA 2000):
-//! Dijkstra runs on the unchecked roadmap, the edges of the path found are
-//! checked, the blocked ones are removed, and the search repeats until
-//! the path is free or none is left. Most edges are never checked. The
+//! the shortest path on the unchecked roadmap is found (A* on search state
+//! kept between searches, `Roadmap::shortest_path_in`: the path Dijkstra
+//! finds), the edges of the path found are checked, the blocked ones are
+//! removed, and the search repeats until the path is free or none is left. Most edges are never checked. The
 //! roadmap grows as in `prm_grow` when there is no path, keeping what its
 //! edge checks found, and the path is shortcut on the planner's map.
 
@@ -19,6 +20,7 @@ use super::{environment_area, null_is_infinite, require, secs, shortened, FromPa
             PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
+use crate::gridsearch::SearchNodes;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, PlannerRng};
 
@@ -77,7 +79,7 @@ struct Checked {
     blocked: HashSet<(u32, u32)>,
 }
 
-/// Dijkstra on the unchecked roadmap, checking every edge of the path
+/// The shortest path on the unchecked roadmap, checking every edge of the path
 /// found and removing the blocked ones (all of them, not only the first:
 /// each search then removes as many as it can) until a free path or none
 /// is left.
@@ -86,9 +88,10 @@ fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, checked: &mut C
     for &(i, j) in &checked.blocked {
         roadmap.remove_edge(i, j);
     }
+    let mut state = SearchNodes::new();
     loop {
         let t = Instant::now();
-        let (ids, length) = roadmap.shortest_path(0, 1)?;
+        let (ids, length) = roadmap.shortest_path_in(0, 1, &mut state)?;
         stats.search_s += secs(t);
         let t = Instant::now();
         let mut clear = true;

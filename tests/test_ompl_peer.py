@@ -132,3 +132,26 @@ def test_cli_runs_an_ompl_planner():
     assert "OMPL RRTConnect" in r.output and "goal reached" in r.output and "Time per plan (s)" in r.output
     r = runner.invoke(app, ["run", "demo", "--planner", "ompl:FMT"])
     assert r.exit_code == 2 and "unknown planner 'ompl:FMT'" in r.output
+
+
+def test_a_budget_of_checks_stops_an_optimising_planner_at_the_same_place_every_time(wall):
+    # BIT* improving its path (no first_solution) would run to its clock,
+    # wherever the machine's load lets it get; a budget of checks stops it at
+    # the same state every time, the time limit out of reach.
+    scene, truth, grid = wall
+    params = planner_params("ompl:BIT*", overrides={"max_checks": 3000, "time_limit": 60})
+    plans = [params.build(seed=5).plan(list(scene.start), list(scene.goal), grid) for _ in range(2)]
+    assert all(p.ok for p in plans), plans[0].reason
+    assert np.array_equal(plans[0].path, plans[1].path)
+    checks = plans[0].stats.samples_drawn + plans[0].stats.edges_tried
+    assert 3000 <= checks < 3300 and plans[0].stats.roadmap_s < 30
+    assert truth.segments_free(plans[0].path[:-1], plans[0].path[1:]).all()
+
+
+def test_a_budget_of_checks_is_named_when_no_path_is_found():
+    scene = caged_goal_scene()
+    grid = ground_truth_grid(GroundTruth.of(scene))
+    plan = planner_params("ompl:RRTConnect", overrides={"max_checks": 500}).build(0).plan(
+        list(scene.start), list(scene.goal), grid)
+    assert not plan.ok and "no exact solution in 0.1 s or 500 checks" in plan.reason
+    assert 500 <= plan.stats.samples_drawn + plan.stats.edges_tried < 1000

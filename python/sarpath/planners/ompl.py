@@ -70,6 +70,10 @@ class OmplParams(PlannerParams):
                                                     "RRTConnect always stop there)")
     simplify: bool = Field(True, description="shorten the path with OMPL's PathSimplifier; false = the "
                                              "planner's raw path, whose first waypoint is wherever the tree grew")
+    max_checks: int | None = Field(None, ge=1, le=100_000_000,
+                                   description="also stop a plan after this many state and motion checks: with a "
+                                               "time_limit out of its reach, a run is the same on any machine "
+                                               "under any load; none = time_limit only")
 
     @model_validator(mode="after")
     def _range_applies(self) -> "OmplParams":
@@ -115,8 +119,9 @@ class OmplPlanner:
         # the edges of OMPL's graph (directed)
         details = {"graph_edges": graph[1]}
         if points is None:
+            budget = "" if self.params.max_checks is None else f" or {self.params.max_checks} checks"
             return PlanResult.failed(f"OMPL {self.params.ompl_planner}: no exact solution in "
-                                     f"{self.params.time_limit:g} s ({failure})", stats, details)
+                                     f"{self.params.time_limit:g} s{budget} ({failure})", stats, details)
         return PlanResult.found(points, stats, details)
 
     def _solve(self, start, goal, checks: _Checks):
@@ -146,7 +151,7 @@ class OmplPlanner:
             planner.setProblemDefinition(pdef)
             planner.setup()
             t = time.perf_counter()
-            status = planner.solve(ob.timedPlannerTerminationCondition(self.params.time_limit))
+            status = planner.solve(self._termination(ob, checks))
             solve_s = time.perf_counter() - t
             graph = self._graph(ob, si, planner, checks)
             # An approximate solution ends short of the goal: a failure here.
@@ -157,6 +162,17 @@ class OmplPlanner:
             if self.params.simplify:
                 _shorten(og.PathSimplifier(si), path)
             return np.array([[s[0], s[1], s[2]] for s in path.getStates()]), solve_s, graph, ""
+
+    def _termination(self, ob, checks: _Checks):
+        """`time_limit`, or whichever of it and `max_checks` comes first: a
+        wall-clock limit stops OMPL wherever the machine's load lets it get
+        to, a count of checks at the same place every time."""
+        timed = ob.timedPlannerTerminationCondition(self.params.time_limit)
+        budget = self.params.max_checks
+        if budget is None:
+            return timed
+        spent = ob.PlannerTerminationCondition(lambda: checks.states + checks.motions >= budget)
+        return ob.plannerOrTerminationCondition(timed, spent)
 
     def _graph(self, ob, si, planner, checks: _Checks) -> tuple[int, int]:
         """(vertices, edges) of the planner's graph. BIT*'s planner data

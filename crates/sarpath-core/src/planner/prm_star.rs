@@ -6,9 +6,10 @@
 //! the shortest path on the unchecked roadmap is found (A* on search state
 //! kept between searches, `Roadmap::shortest_path_in`: the path Dijkstra
 //! finds), the edges of the path found are checked, the blocked ones are
-//! removed, and the search repeats until the path is free or none is left. Most edges are never checked. The
-//! roadmap grows as in `prm_grow` when there is no path, keeping what its
-//! edge checks found, and the path is shortcut on the planner's map.
+//! removed, and the search repeats until the path is free or none is left.
+//! Most edges are never checked. The roadmap grows as in `prm_grow` when
+//! there is no path, keeping what its edge checks found, and the path is
+//! shortcut on the planner's map.
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -79,8 +80,8 @@ struct Checked {
     blocked: HashSet<(u32, u32)>,
 }
 
-/// The shortest path on the unchecked roadmap, checking every edge of the path
-/// found and removing the blocked ones (all of them, not only the first:
+/// The shortest path on the unchecked roadmap, checking every edge of the
+/// path found and removing the blocked ones (all of them, not only the first:
 /// each search then removes as many as it can) until a free path or none
 /// is left.
 fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, checked: &mut Checked,

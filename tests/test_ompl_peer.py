@@ -155,3 +155,12 @@ def test_a_budget_of_checks_is_named_when_no_path_is_found():
         list(scene.start), list(scene.goal), grid)
     assert not plan.ok and "no exact solution in 0.1 s or 500 checks" in plan.reason
     assert 500 <= plan.stats.samples_drawn + plan.stats.edges_tried < 1000
+
+
+def test_a_blocked_goal_fails_at_once_instead_of_waiting_for_the_clock(wall):
+    # OMPL would wait for a valid goal until its time limit, checking nothing.
+    scene, truth, grid = wall
+    params = planner_params("ompl:BIT*", overrides={"max_checks": 2000, "time_limit": 30})
+    plan = params.build(seed=0).plan(list(scene.start), [10.0, 3.0, 2.0], grid)
+    assert not plan.ok and plan.reason == "OMPL BITstar: the goal is blocked on the planner's map"
+    assert plan.stats.total_s < 5

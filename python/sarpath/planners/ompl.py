@@ -101,6 +101,17 @@ class OmplPlanner:
 
     def plan(self, start, goal, world) -> PlanResult:
         started = time.perf_counter()
+        # OMPL waits for a valid goal until its termination condition, doing
+        # no checks: a goal in unknown space, which the loop asks for first
+        # where unknown space blocks, would spin to the clock, or past a
+        # budget of checks to the clock. Blocked ends fail here, at once.
+        blocked = [what for what, p in (("start", start), ("goal", goal))
+                   if not world.points_free(np.asarray([p], dtype=np.float64))[0]]
+        if blocked:
+            self.plans += 1
+            return PlanResult.failed(f"OMPL {self.params.ompl_planner}: the {' and '.join(blocked)} "
+                                     f"{'is' if len(blocked) == 1 else 'are'} blocked on the planner's map",
+                                     PlanStats(total_s=time.perf_counter() - started))
         checks = _Checks(world)
         try:
             points, solve_s, graph, failure = self._solve(start, goal, checks)

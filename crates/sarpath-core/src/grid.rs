@@ -376,6 +376,56 @@ impl VoxelGrid {
         coarse
     }
 
+    /// This grid with every gap of at most `k` voxels that `unseen` calls
+    /// unseen, between two occupied voxels on one of the 13 lattice lines
+    /// (axes, face and body diagonals), marked occupied: a seen surface
+    /// with unseen stripes (the gaps between a spinning laser's scan
+    /// planes) is closed, while an opening wider than `k`, or one a ray
+    /// has crossed, stays open.
+    pub fn sealed(&self, k: usize, unseen: impl Fn([usize; 3]) -> bool) -> VoxelGrid {
+        const LINES: [[i64; 3]; 13] = [
+            [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1],
+            [1, 1, 1], [1, 1, -1], [1, -1, 1], [1, -1, -1],
+        ];
+        let mut out = self.clone();
+        if k == 0 {
+            return out;
+        }
+        let [nx, ny, nz] = self.dims;
+        let mut gap = Vec::with_capacity(k);
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let v = [x as i64, y as i64, z as i64];
+                    if !self.occupied([x, y, z]) {
+                        continue;
+                    }
+                    for d in LINES {
+                        gap.clear();
+                        for s in 1..=k as i64 + 1 {
+                            let n = [v[0] + s * d[0], v[1] + s * d[1], v[2] + s * d[2]];
+                            if !self.in_grid(n) {
+                                break;
+                            }
+                            let n = n.map(|c| c as usize);
+                            if self.occupied(n) {
+                                for &g in &gap {
+                                    out.set_occupied(g, true);
+                                }
+                                break;
+                            }
+                            if s as usize > k || !unseen(n) {
+                                break;
+                            }
+                            gap.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// How far the vehicle centre can go from `a` towards `b` on this grid:
     /// the largest fraction `t` in [0, 1] found such that `a -> a + t (b - a)`
     /// is `segment_free` (0 when `a` itself is blocked). The walk stops at the

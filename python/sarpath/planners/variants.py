@@ -88,6 +88,9 @@ class GprmRouteParams(_Variant):
     unseen_cost: float = Field(1.0, ge=1, le=1000, allow_inf_nan=False,
                                description="cost factor of a coarse move into space no scan has reached, on a map "
                                            "built in flight that takes unknown space as free (1: route by length)")
+    seal: float = Field(0.0, ge=0, le=10, allow_inf_nan=False,
+                        description="unseen gaps up to this wide (m) between blocked voxels are planned closed, "
+                                    "unless that closes every way (0: off)")
 
     @model_validator(mode="after")
     def _fits(self) -> "GprmRouteParams":

@@ -56,12 +56,15 @@ pub struct GprmRouteParams {
     pub reuse: bool,
     /// Cost factor of a coarse move into space no scan has reached.
     pub unseen_cost: f64,
+    /// Unseen gaps up to this wide (m) between blocked voxels are planned
+    /// closed (`VoxelGrid::sealed`), unless that closes every way.
+    pub seal: f64,
 }
 
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0 }
+               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0, seal: 0.0 }
     }
 }
 
@@ -87,6 +90,7 @@ impl FromParams for GprmRoute {
         require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
         require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
         require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
+        require(p.seal >= 0.0 && p.seal.is_finite(), "seal", p.seal, "must be zero or positive")?;
         Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false })
     }
 }
@@ -160,7 +164,7 @@ impl Planner for GprmRoute {
                 let rest = path[1..].to_vec();
                 Ok(Plan { length: polyline_length(&rest), path: rest, stats: PlanStats::default() })
             }
-            None => self.plan_anew(start, goal, world),
+            None => self.plan_sealed(start, goal, world),
         };
         if let Ok(plan) = &outcome {
             self.last = Some((stamp, plan.path.clone()));
@@ -173,7 +177,44 @@ impl Planner for GprmRoute {
     }
 }
 
+/// A world with its unseen gaps closed (`GprmRouteParams::seal`).
+struct Sealed<'a> {
+    grid: VoxelGrid,
+    map: &'a dyn CollisionWorld,
+}
+
+impl CollisionWorld for Sealed<'_> {
+    fn bounds(&self) -> Aabb {
+        self.grid.bounds()
+    }
+    fn point_free(&self, p: Vec3) -> bool {
+        self.grid.point_free(p)
+    }
+    fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
+        self.grid.segment_free(a, b)
+    }
+    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
+        self.grid.segment_free_within(a, b, area)
+    }
+    fn voxels(&self) -> &VoxelGrid {
+        &self.grid
+    }
+    fn unseen(&self, v: [usize; 3]) -> bool {
+        !self.grid.occupied(v) && self.map.unseen(v)
+    }
+}
+
 impl GprmRoute {
+    fn plan_sealed(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+        let fine = world.voxels();
+        let k = (self.params.seal / fine.resolution + 1e-9).floor() as usize;
+        if k == 0 {
+            return self.plan_anew(start, goal, world);
+        }
+        let sealed = Sealed { grid: fine.sealed(k, |v| world.unseen(v)), map: world };
+        self.plan_anew(start, goal, &sealed).or_else(|_| self.plan_anew(start, goal, world))
+    }
+
     fn plan_anew(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();

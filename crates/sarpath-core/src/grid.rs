@@ -37,6 +37,10 @@ pub trait CollisionWorld: Sync {
     fn unseen(&self, _v: [usize; 3]) -> bool {
         false
     }
+    /// Whether `unseen` may say so anywhere: false spares a caller the walk.
+    fn has_unseen(&self) -> bool {
+        false
+    }
 }
 
 #[derive(Debug)]
@@ -381,8 +385,10 @@ impl VoxelGrid {
     /// (axes, face and body diagonals), marked occupied: a seen surface
     /// with unseen stripes (the gaps between a spinning laser's scan
     /// planes) is closed, while an opening wider than `k`, or one a ray
-    /// has crossed, stays open.
-    pub fn sealed(&self, k: usize, unseen: impl Fn([usize; 3]) -> bool) -> VoxelGrid {
+    /// has crossed, stays open. With `regions` (inclusive voxel ranges),
+    /// only the gaps that start at an occupied voxel inside one are sealed.
+    pub fn sealed(&self, k: usize, regions: Option<&[([usize; 3], [usize; 3])]>,
+                  unseen: impl Fn([usize; 3]) -> bool) -> VoxelGrid {
         const LINES: [[i64; 3]; 13] = [
             [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1],
             [1, 1, 1], [1, 1, -1], [1, -1, 1], [1, -1, -1],
@@ -391,34 +397,68 @@ impl VoxelGrid {
         if k == 0 {
             return out;
         }
-        let [nx, ny, nz] = self.dims;
+        // Free voxels are asked about by up to 26 occupied neighbours: ask
+        // `unseen` once each (bit sets: asked, and the answer).
+        let n = self.dims.iter().product::<usize>();
+        let (mut asked, mut answer) = (vec![0u64; n.div_ceil(64)], vec![0u64; n.div_ceil(64)]);
+        let mut is_unseen = |v: [usize; 3]| {
+            let i = v[0] + self.dims[0] * (v[1] + self.dims[1] * v[2]);
+            let (w, bit) = (i / 64, 1u64 << (i % 64));
+            if asked[w] & bit == 0 {
+                asked[w] |= bit;
+                if unseen(v) {
+                    answer[w] |= bit;
+                }
+            }
+            answer[w] & bit != 0
+        };
         let mut gap = Vec::with_capacity(k);
-        for z in 0..nz {
-            for y in 0..ny {
-                for x in 0..nx {
-                    let v = [x as i64, y as i64, z as i64];
-                    if !self.occupied([x, y, z]) {
-                        continue;
+        let mut seal_from = |v: [usize; 3], out: &mut VoxelGrid| {
+            let v = v.map(|c| c as i64);
+            for d in LINES {
+                gap.clear();
+                for s in 1..=k as i64 + 1 {
+                    let n = [v[0] + s * d[0], v[1] + s * d[1], v[2] + s * d[2]];
+                    if !self.in_grid(n) {
+                        break;
                     }
-                    for d in LINES {
-                        gap.clear();
-                        for s in 1..=k as i64 + 1 {
-                            let n = [v[0] + s * d[0], v[1] + s * d[1], v[2] + s * d[2]];
-                            if !self.in_grid(n) {
-                                break;
-                            }
-                            let n = n.map(|c| c as usize);
-                            if self.occupied(n) {
-                                for &g in &gap {
-                                    out.set_occupied(g, true);
-                                }
-                                break;
-                            }
-                            if s as usize > k || !unseen(n) {
-                                break;
-                            }
-                            gap.push(n);
+                    let n = n.map(|c| c as usize);
+                    if self.occupied(n) {
+                        for &g in &gap {
+                            out.set_occupied(g, true);
                         }
+                        break;
+                    }
+                    if s as usize > k || !is_unseen(n) {
+                        break;
+                    }
+                    gap.push(n);
+                }
+            }
+        };
+        match regions {
+            Some(regions) => {
+                for &(lo, hi) in regions {
+                    for z in lo[2]..=hi[2] {
+                        for y in lo[1]..=hi[1] {
+                            for x in (lo[0]..=hi[0]).filter(|&x| self.occupied([x, y, z])) {
+                                seal_from([x, y, z], &mut out);
+                            }
+                        }
+                    }
+                }
+            }
+            None => {
+                // Word by word: most of a grid is free.
+                for (w, &word) in self.cells.iter().enumerate() {
+                    let (brick, z) = (w / BRICK, w % BRICK);
+                    let b = [brick % self.bricks[0], (brick / self.bricks[0]) % self.bricks[1],
+                             brick / (self.bricks[0] * self.bricks[1])];
+                    let mut bits = word;
+                    while bits != 0 {
+                        let i = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        seal_from([b[0] * BRICK + i % BRICK, b[1] * BRICK + i / BRICK, b[2] * BRICK + z], &mut out);
                     }
                 }
             }
@@ -700,6 +740,40 @@ mod tests {
         assert!(crate::gridsearch::connected(&c, cs, ct).unwrap());
     }
 
+    /// A 4 m cube at 0.25 m with a wall of voxels at x = 8 holding a slot
+    /// of `width` voxels (y = 6..6 + width), and the slot's voxels.
+    fn slotted_wall(width: usize) -> (VoxelGrid, Vec<[usize; 3]>) {
+        let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::splat(4.0)), 0.25).unwrap();
+        let mut slot = vec![];
+        for z in 0..16 {
+            for y in 0..16 {
+                if (6..6 + width).contains(&y) {
+                    slot.push([8, y, z]);
+                } else {
+                    g.set_occupied([8, y, z], true);
+                }
+            }
+        }
+        (g, slot)
+    }
+
+    #[test]
+    fn an_unseen_slot_in_a_seen_wall_is_sealed_up_to_its_width() {
+        // Unseen: the slab x = 6..11 around the wall (the laser saw the wall's face only).
+        let unseen = |v: [usize; 3]| (6..11).contains(&v[0]);
+        let (g, slot) = slotted_wall(2);
+        assert!(slot.iter().all(|&v| g.sealed(2, None, unseen).occupied(v)));
+        // One voxel of seal leaves a slot of two open, and so does a slot a ray crossed.
+        assert!(slot.iter().all(|&v| !g.sealed(1, None, unseen).occupied(v)));
+        assert!(slot.iter().all(|&v| !g.sealed(2, None, |v| unseen(v) && v[0] != 8).occupied(v)));
+        // A slot wider than the seal stays open, and free space off the wall is left alone.
+        let (g, slot) = slotted_wall(4);
+        let s = g.sealed(3, None, unseen);
+        assert!(slot.iter().all(|&v| !s.occupied(v)));
+        assert_eq!(s.occupied_count(), g.occupied_count());
+        assert_eq!(g.sealed(0, None, unseen).occupied_count(), g.occupied_count());
+    }
+
     #[test]
     fn nearest_free_leaves_the_inflated_wall_by_the_short_way() {
         let mut set = ObstacleSet::new();
@@ -710,6 +784,33 @@ mod tests {
         assert_eq!(g.nearest_free(Vec3::new(5.0, 5.0, 2.0), 0.2), None);
         let here = Vec3::new(1.05, 1.05, 1.05);
         assert_eq!(g.nearest_free(here, 1.0), Some(here));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        #[test]
+        fn sealing_adds_only_unseen_voxels_and_grows_with_its_width(
+            occupied in prop::collection::vec(prop::array::uniform3(0usize..12), 0..120),
+            unseen_below in 0usize..12,
+            k in 0usize..4,
+        ) {
+            let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::splat(1.2)), 0.1).unwrap();
+            for v in &occupied {
+                g.set_occupied(*v, true);
+            }
+            let unseen = |v: [usize; 3]| v[2] < unseen_below;
+            let (a, b) = (g.sealed(k, None, unseen), g.sealed(k + 1, None, unseen));
+            for z in 0..12 {
+                for y in 0..12 {
+                    for x in 0..12 {
+                        let v = [x, y, z];
+                        prop_assert!(!g.occupied(v) || a.occupied(v));
+                        prop_assert!(!a.occupied(v) || b.occupied(v));
+                        prop_assert!(g.occupied(v) || !b.occupied(v) || unseen(v));
+                    }
+                }
+            }
+        }
     }
 
     proptest! {

@@ -377,6 +377,9 @@ impl CollisionWorld for PlanningMap {
     fn unseen(&self, v: [usize; 3]) -> bool {
         self.inflation.unknown == Unknown::Free && !self.map.is_known(self.inflation.key_of(v))
     }
+    fn has_unseen(&self) -> bool {
+        self.inflation.unknown == Unknown::Free
+    }
 }
 
 #[cfg(test)]

@@ -56,8 +56,9 @@ pub struct GprmRouteParams {
     pub reuse: bool,
     /// Cost factor of a coarse move into space no scan has reached.
     pub unseen_cost: f64,
-    /// Unseen gaps up to this wide (m) between blocked voxels are planned
-    /// closed (`VoxelGrid::sealed`), unless that closes every way.
+    /// Unseen gaps up to this wide (m) between blocked voxels of the coarse
+    /// map are routed as closed (`VoxelGrid::sealed`), unless that closes
+    /// every way.
     pub seal: f64,
 }
 
@@ -71,8 +72,9 @@ impl Default for GprmRouteParams {
 pub struct GprmRoute {
     params: GprmRouteParams,
     rng: PlannerRng,
-    /// The last coarse map: the stamp of the map it came from, its factor.
-    coarse: Option<((u64, u64), usize, VoxelGrid)>,
+    /// The last coarse map: the stamp of the map it came from, its factor,
+    /// the map and the map sealed (`seal`).
+    coarse: Option<((u64, u64), usize, VoxelGrid, Option<VoxelGrid>)>,
     /// The last plan's path and the stamp of the map it was made on.
     last: Option<((u64, u64), Vec<Vec3>)>,
     reused: bool,
@@ -104,19 +106,29 @@ impl GprmRoute {
              -> Option<(Vec<Vec3>, Vec<Vec3>, usize)> {
         let fine = world.voxels();
         let key = (fine.stamp(), factor);
-        if self.coarse.as_ref().is_none_or(|(stamp, f, _)| (*stamp, *f) != key) {
-            self.coarse = Some((key.0, factor, fine.coarsened(factor)));
+        // The fine voxel at the coarse voxel's centre stands for it.
+        let centre = |c: [usize; 3]| [0, 1, 2].map(|a| (c[a] * factor + factor / 2).min(fine.dims[a] - 1));
+        if self.coarse.as_ref().is_none_or(|(stamp, f, _, _)| (*stamp, *f) != key) {
+            let coarse = fine.coarsened(factor);
+            let k = (self.params.seal / coarse.resolution + 1e-9).floor() as usize;
+            let sealed = (k > 0 && world.has_unseen()).then(|| coarse.sealed(k, None, |c| world.unseen(centre(c))));
+            self.coarse = Some((key.0, factor, coarse, sealed));
         }
-        let coarse = &self.coarse.as_ref().expect("just made").2;
-        let s = voxel_at(coarse, start, "start").ok()?;
-        let g = voxel_at(coarse, goal, "goal").ok()?;
-        let found = if self.params.unseen_cost > 1.0 {
-            // The fine voxel at the coarse voxel's centre stands for it.
-            let centre = |c: [usize; 3]| [0, 1, 2].map(|a| (c[a] * factor + factor / 2).min(fine.dims[a] - 1));
-            let cost = self.params.unseen_cost;
-            astar_weighted(coarse, s, g, |c| if world.unseen(centre(c)) { cost } else { 1.0 }).ok()?
-        } else {
-            astar(coarse, s, g).ok()?
+        let (_, _, open, sealed) = self.coarse.as_ref().expect("just made");
+        let search = |coarse: &VoxelGrid| {
+            let s = voxel_at(coarse, start, "start").ok()?;
+            let g = voxel_at(coarse, goal, "goal").ok()?;
+            if self.params.unseen_cost > 1.0 {
+                let cost = self.params.unseen_cost;
+                astar_weighted(coarse, s, g, |c| if world.unseen(centre(c)) { cost } else { 1.0 }).ok()
+            } else {
+                astar(coarse, s, g).ok()
+            }
+        };
+        // Sealed unless that closes every way.
+        let (coarse, found) = match sealed.as_ref().and_then(|c| Some((c, search(c)?))) {
+            Some(hit) => hit,
+            None => (open, search(open)?),
         };
         // Start and goal in one coarse voxel: a route without inner cells.
         let inner = found.voxels.get(1..found.voxels.len().saturating_sub(1)).unwrap_or_default();
@@ -164,7 +176,7 @@ impl Planner for GprmRoute {
                 let rest = path[1..].to_vec();
                 Ok(Plan { length: polyline_length(&rest), path: rest, stats: PlanStats::default() })
             }
-            None => self.plan_sealed(start, goal, world),
+            None => self.plan_anew(start, goal, world),
         };
         if let Ok(plan) = &outcome {
             self.last = Some((stamp, plan.path.clone()));
@@ -177,44 +189,7 @@ impl Planner for GprmRoute {
     }
 }
 
-/// A world with its unseen gaps closed (`GprmRouteParams::seal`).
-struct Sealed<'a> {
-    grid: VoxelGrid,
-    map: &'a dyn CollisionWorld,
-}
-
-impl CollisionWorld for Sealed<'_> {
-    fn bounds(&self) -> Aabb {
-        self.grid.bounds()
-    }
-    fn point_free(&self, p: Vec3) -> bool {
-        self.grid.point_free(p)
-    }
-    fn segment_free(&self, a: Vec3, b: Vec3) -> bool {
-        self.grid.segment_free(a, b)
-    }
-    fn segment_free_within(&self, a: Vec3, b: Vec3, area: &Aabb) -> bool {
-        self.grid.segment_free_within(a, b, area)
-    }
-    fn voxels(&self) -> &VoxelGrid {
-        &self.grid
-    }
-    fn unseen(&self, v: [usize; 3]) -> bool {
-        !self.grid.occupied(v) && self.map.unseen(v)
-    }
-}
-
 impl GprmRoute {
-    fn plan_sealed(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
-        let fine = world.voxels();
-        let k = (self.params.seal / fine.resolution + 1e-9).floor() as usize;
-        if k == 0 {
-            return self.plan_anew(start, goal, world);
-        }
-        let sealed = Sealed { grid: fine.sealed(k, |v| world.unseen(v)), map: world };
-        self.plan_anew(start, goal, &sealed).or_else(|_| self.plan_anew(start, goal, world))
-    }
-
     fn plan_anew(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
@@ -228,7 +203,15 @@ impl GprmRoute {
             };
             stats.expanded += expanded;
             stats.search_s += secs(t);
-            match self.along(&route, anchors, start, goal, world, &mut stats, started) {
+            let areas = self.areas(&route, world.bounds());
+            // The roadmap on the map sealed within its cells, unless that closes every way.
+            if let Some(sealed) = self.sealed(&areas, world) {
+                match self.along(&areas, anchors.clone(), start, goal, &sealed, &mut stats, started) {
+                    Ok(plan) => return shortened(Ok(plan), &sealed, p.shortcut, p.tighten),
+                    Err(f) => stats = f.stats,
+                }
+            }
+            match self.along(&areas, anchors, start, goal, world, &mut stats, started) {
                 Ok(plan) => return shortened(Ok(plan), world, p.shortcut, p.tighten),
                 Err(f) if factor == 1 => {
                     return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
@@ -239,29 +222,45 @@ impl GprmRoute {
         }
     }
 
-    /// GPRM's roadmap over the cells along `route` (and its `anchors`),
-    /// samples per cell doubling until a path is found or `max_per_cell`.
-    #[allow(clippy::too_many_arguments)]
-    fn along(&mut self, route: &[Vec3], anchors: Vec<Vec3>, start: Vec3, goal: Vec3, world: &dyn CollisionWorld,
-             stats: &mut PlanStats, started: Instant) -> PlanOutcome {
-        let p = self.params.clone();
-        let bounds = world.bounds();
-        let areas: Vec<Aabb> = self
-            .cells(route)
+    /// The cells along `route` as boxes within `bounds`.
+    fn areas(&self, route: &[Vec3], bounds: Aabb) -> Vec<Aabb> {
+        let size = self.params.cell_size;
+        self.cells(route)
             .into_iter()
             .map(|c| {
-                let lo = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * p.cell_size;
-                Aabb::new(lo, lo + Vec3::splat(p.cell_size)).intersection(&bounds)
+                let lo = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * size;
+                Aabb::new(lo, lo + Vec3::splat(size)).intersection(&bounds)
             })
             .filter(|a| !a.is_empty())
-            .collect();
+            .collect()
+    }
+
+    /// The fine map sealed (`seal`) within `areas`; None where nothing is
+    /// unseen or the seal is under a voxel.
+    fn sealed(&self, areas: &[Aabb], world: &dyn CollisionWorld) -> Option<VoxelGrid> {
+        let fine = world.voxels();
+        let k = (self.params.seal / fine.resolution + 1e-9).floor() as usize;
+        if k == 0 || !world.has_unseen() {
+            return None;
+        }
+        let regions: Vec<_> = areas.iter().filter_map(|a| fine.voxel_range(a)).collect();
+        Some(fine.sealed(k, Some(&regions), |v| world.unseen(v)))
+    }
+
+    /// GPRM's roadmap over the cells `areas` along the route (and its
+    /// `anchors`), samples per cell doubling until a path is found or
+    /// `max_per_cell`.
+    #[allow(clippy::too_many_arguments)]
+    fn along(&mut self, areas: &[Aabb], anchors: Vec<Vec3>, start: Vec3, goal: Vec3, world: &dyn CollisionWorld,
+             stats: &mut PlanStats, started: Instant) -> PlanOutcome {
+        let p = self.params.clone();
         let mut nodes = vec![start, goal];
         nodes.extend(anchors);
         let mut per_cell = p.samples_per_cell;
         let mut added = 0;
         loop {
             let t = Instant::now();
-            for a in &areas {
+            for a in areas {
                 let (batch, drawn) = free_samples_in(&mut self.rng, a, per_cell - added, 4 * (per_cell - added),
                                                      |q| world.point_free(q));
                 stats.samples_drawn += drawn;
@@ -340,6 +339,9 @@ mod tests {
         fn unseen(&self, v: [usize; 3]) -> bool {
             self.unseen.contains(self.grid.center(v))
         }
+        fn has_unseen(&self) -> bool {
+            true
+        }
     }
 
     #[test]
@@ -370,9 +372,38 @@ mod tests {
     }
 
     #[test]
-    fn unseen_cost_below_one_is_refused() {
+    fn a_sealed_slot_is_no_way_through_unless_it_is_the_only_one() {
+        // A wall at x = 10 with an unseen 1 m slot at y 2-3 (the short way,
+        // 14 m; 0.2 m free for a 0.3 m vehicle centre) and a seen gap at
+        // y > 16 (~31 m round); `closed` also walls the gap off.
+        const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let highest = |seal: f64, closed: bool| {
+            let mut set = crate::obstacles::ObstacleSet::new();
+            set.add_box(Vec3::new(10.0, 1.0, 2.0), Vec3::new(0.2, 1.0, 2.0), I).unwrap();
+            let far = if closed { 20.0 } else { 16.0 };
+            set.add_box(Vec3::new(10.0, 0.5 * (3.0 + far), 2.0), Vec3::new(0.2, 0.5 * (far - 3.0), 2.0), I).unwrap();
+            let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
+            let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.3).unwrap();
+            let world = PartlySeen { grid, unseen: Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0)) };
+            let params = GprmRouteParams { seal, ..GprmRouteParams::default() };
+            let plan = GprmRoute::new(params, 3).unwrap().plan(Vec3::new(3.0, 2.5, 2.0), Vec3::new(17.0, 2.5, 2.0), &world);
+            let plan = plan.unwrap();
+            assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+            plan.path.iter().map(|q| q.y).fold(f64::MIN, f64::max)
+        };
+        // On the coarse map of 0.5 m the slot is two free voxels between blocked ones.
+        assert!(highest(0.0, false) < 4.5);
+        assert!(highest(0.5, false) < 4.5, "a seal narrower than the slot");
+        assert!(highest(1.0, false) > 16.0);
+        assert!(highest(1.0, true) < 4.5, "the slot, the only way");
+    }
+
+    #[test]
+    fn unseen_cost_below_one_and_a_negative_seal_are_refused() {
         let e = GprmRoute::new(GprmRouteParams { unseen_cost: 0.5, ..GprmRouteParams::default() }, 0).err().unwrap();
         assert_eq!(e.to_string(), "unseen_cost: must be at least 1, got 0.5");
+        let e = GprmRoute::new(GprmRouteParams { seal: -1.0, ..GprmRouteParams::default() }, 0).err().unwrap();
+        assert_eq!(e.to_string(), "seal: must be zero or positive, got -1");
     }
 
     #[test]

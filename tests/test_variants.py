@@ -58,3 +58,8 @@ def test_gprm_route_weighs_the_space_a_map_built_in_flight_has_not_seen(maze):
 def test_unseen_cost_below_one_is_refused_naming_it():
     with pytest.raises(ValueError, match="unseen_cost"):
         planners()["gprm_route"](unseen_cost=0.5)
+
+
+def test_a_negative_seal_is_refused_naming_it():
+    with pytest.raises(ValueError, match="seal"):
+        planners()["gprm_route"](seal=-0.5)

@@ -23,6 +23,15 @@
 //! voxel whose centre is unseen by that factor, so the route keeps to space
 //! seen free unless the detour is longer than the gamble (1, the default,
 //! routes by length alone).
+//!
+//! A spinning laser leaves unseen stripes between its scan planes on the
+//! surfaces it sees; where the vehicle is small against the map's voxels,
+//! inflation no longer closes them, and with unknown space free every
+//! stripe is a way through a seen wall that turns the vehicle back when the
+//! next scan fills it. `seal` (m) routes on the coarse map, and builds the
+//! roadmap on the fine map within its cells, with every unseen gap up to
+//! that wide between blocked voxels closed (`VoxelGrid::sealed`); where
+//! that closes every way, the open map is used (0, the default: off).
 
 use std::collections::BTreeSet;
 use std::time::Instant;
@@ -69,15 +78,24 @@ impl Default for GprmRouteParams {
     }
 }
 
+/// The map coarsened by `factor`, as it was at `stamp`, and sealed (`seal`).
+struct Coarse {
+    stamp: (u64, u64),
+    factor: usize,
+    open: VoxelGrid,
+    sealed: Option<VoxelGrid>,
+}
+
 pub struct GprmRoute {
     params: GprmRouteParams,
     rng: PlannerRng,
-    /// The last coarse map: the stamp of the map it came from, its factor,
-    /// the map and the map sealed (`seal`).
-    coarse: Option<((u64, u64), usize, VoxelGrid, Option<VoxelGrid>)>,
+    /// The last coarse map, kept until the map changes.
+    coarse: Option<Coarse>,
     /// The last plan's path and the stamp of the map it was made on.
     last: Option<((u64, u64), Vec<Vec3>)>,
     reused: bool,
+    /// The last plan anew was found on the map sealed (`seal`).
+    sealed: bool,
 }
 
 impl FromParams for GprmRoute {
@@ -93,7 +111,7 @@ impl FromParams for GprmRoute {
         require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
         require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
         require(p.seal >= 0.0 && p.seal.is_finite(), "seal", p.seal, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false })
+        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false })
     }
 }
 
@@ -108,13 +126,13 @@ impl GprmRoute {
         let key = (fine.stamp(), factor);
         // The fine voxel at the coarse voxel's centre stands for it.
         let centre = |c: [usize; 3]| [0, 1, 2].map(|a| (c[a] * factor + factor / 2).min(fine.dims[a] - 1));
-        if self.coarse.as_ref().is_none_or(|(stamp, f, _, _)| (*stamp, *f) != key) {
-            let coarse = fine.coarsened(factor);
-            let k = (self.params.seal / coarse.resolution + 1e-9).floor() as usize;
-            let sealed = (k > 0 && world.has_unseen()).then(|| coarse.sealed(k, None, |c| world.unseen(centre(c))));
-            self.coarse = Some((key.0, factor, coarse, sealed));
+        if self.coarse.as_ref().is_none_or(|c| (c.stamp, c.factor) != key) {
+            let open = fine.coarsened(factor);
+            let k = (self.params.seal / open.resolution + 1e-9).floor() as usize;
+            let sealed = (k > 0 && world.has_unseen()).then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
+            self.coarse = Some(Coarse { stamp: key.0, factor, open, sealed });
         }
-        let (_, _, open, sealed) = self.coarse.as_ref().expect("just made");
+        let Coarse { open, sealed, .. } = self.coarse.as_ref().expect("just made");
         let search = |coarse: &VoxelGrid| {
             let s = voxel_at(coarse, start, "start").ok()?;
             let g = voxel_at(coarse, goal, "goal").ok()?;
@@ -185,7 +203,7 @@ impl Planner for GprmRoute {
     }
 
     fn details(&self) -> Option<serde_json::Value> {
-        Some(serde_json::json!({ "reused": self.reused }))
+        Some(serde_json::json!({ "reused": self.reused, "sealed": self.sealed }))
     }
 }
 
@@ -194,6 +212,7 @@ impl GprmRoute {
         let started = Instant::now();
         let p = self.params.clone();
         let mut stats = PlanStats::default();
+        self.sealed = false;
         let mut factor = (p.coarse / world.voxels().resolution).floor().max(1.0) as usize;
         loop {
             let t = Instant::now();
@@ -207,7 +226,10 @@ impl GprmRoute {
             // The roadmap on the map sealed within its cells, unless that closes every way.
             if let Some(sealed) = self.sealed(&areas, world) {
                 match self.along(&areas, anchors.clone(), start, goal, &sealed, &mut stats, started) {
-                    Ok(plan) => return shortened(Ok(plan), &sealed, p.shortcut, p.tighten),
+                    Ok(plan) => {
+                        self.sealed = true;
+                        return shortened(Ok(plan), &sealed, p.shortcut, p.tighten);
+                    }
                     Err(f) => stats = f.stats,
                 }
             }
@@ -386,16 +408,18 @@ mod tests {
             let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.3).unwrap();
             let world = PartlySeen { grid, unseen: Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0)) };
             let params = GprmRouteParams { seal, ..GprmRouteParams::default() };
-            let plan = GprmRoute::new(params, 3).unwrap().plan(Vec3::new(3.0, 2.5, 2.0), Vec3::new(17.0, 2.5, 2.0), &world);
-            let plan = plan.unwrap();
+            let mut planner = GprmRoute::new(params, 3).unwrap();
+            let plan = planner.plan(Vec3::new(3.0, 2.5, 2.0), Vec3::new(17.0, 2.5, 2.0), &world).unwrap();
             assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
-            plan.path.iter().map(|q| q.y).fold(f64::MIN, f64::max)
+            (plan.path.iter().map(|q| q.y).fold(f64::MIN, f64::max), planner.details().unwrap()["sealed"] == true)
         };
         // On the coarse map of 0.5 m the slot is two free voxels between blocked ones.
-        assert!(highest(0.0, false) < 4.5);
-        assert!(highest(0.5, false) < 4.5, "a seal narrower than the slot");
-        assert!(highest(1.0, false) > 16.0);
-        assert!(highest(1.0, true) < 4.5, "the slot, the only way");
+        assert!(highest(0.0, false).0 < 4.5);
+        assert!(highest(0.5, false).0 < 4.5, "a seal narrower than the slot");
+        let (y, sealed) = highest(1.0, false);
+        assert!(y > 16.0 && sealed);
+        let (y, sealed) = highest(1.0, true);
+        assert!(y < 4.5 && !sealed, "the slot, the only way");
     }
 
     #[test]

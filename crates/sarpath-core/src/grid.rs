@@ -41,6 +41,12 @@ pub trait CollisionWorld: Sync {
     fn has_unseen(&self) -> bool {
         false
     }
+    /// How far (m) the blocked voxels reach beyond the obstacles they stand
+    /// for, where the world knows: a gap between obstacles is this much
+    /// wider on each side than the free voxels between them.
+    fn inflation(&self) -> f64 {
+        0.0
+    }
 }
 
 #[derive(Debug)]

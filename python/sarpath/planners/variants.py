@@ -89,8 +89,9 @@ class GprmRouteParams(_Variant):
                                description="cost factor of a coarse move into space no scan has reached, on a map "
                                            "built in flight that takes unknown space as free (1: route by length)")
     seal: float = Field(0.0, ge=0, le=10, allow_inf_nan=False,
-                        description="unseen gaps up to this wide (m) between blocked voxels are planned closed, "
-                                    "unless that closes every way (0: off)")
+                        description="unseen openings up to this wide (m, between the obstacles) are planned "
+                                    "shut, unless that closes every way; for a vehicle small against the map's "
+                                    "voxels flown blind with unknown space free (0: off)")
 
     @model_validator(mode="after")
     def _fits(self) -> "GprmRouteParams":

@@ -38,6 +38,8 @@ struct Inflation {
     /// row is empty; `(2 margin + 1)^2` rows, dy fastest.
     half_widths: Vec<i32>,
     margin: i32,
+    /// How far (m) from an occupied cell a voxel centre is blocked.
+    reach: f64,
     /// Map keys of planning voxel (0, 0, 0) and one past the last.
     key_lo: [i32; 3],
     key_hi: [i32; 3],
@@ -93,6 +95,7 @@ impl Inflation {
             cursor: Cursor::default(),
             half_widths,
             margin,
+            reach,
             key_lo: key_lo.map(|k| k as i32),
             key_hi: key_hi.map(|k| k as i32),
             unknown,
@@ -380,6 +383,9 @@ impl CollisionWorld for PlanningMap {
     fn has_unseen(&self) -> bool {
         self.inflation.unknown == Unknown::Free
     }
+    fn inflation(&self) -> f64 {
+        self.inflation.reach
+    }
 }
 
 #[cfg(test)]
@@ -391,6 +397,13 @@ mod tests {
     fn map(unknown: Unknown) -> PlanningMap {
         let b = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(6.0, 6.0, 3.0));
         PlanningMap::new(b, 0.1, 0.3, LogOdds::octomap_default(), unknown).unwrap()
+    }
+
+    #[test]
+    fn the_inflation_is_the_radius_and_half_a_voxel_diagonal() {
+        let reach = 0.3 + 0.05 * 3f64.sqrt();
+        assert!((map(Unknown::Free).inflation() - reach).abs() < 1e-6);
+        assert!(map(Unknown::Free).has_unseen() && !map(Unknown::Occupied).has_unseen());
     }
 
     #[test]

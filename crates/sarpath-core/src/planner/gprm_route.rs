@@ -29,8 +29,9 @@
 //! inflation no longer closes them, and with unknown space free every
 //! stripe is a way through a seen wall that turns the vehicle back when the
 //! next scan fills it. `seal` (m) routes on the coarse map, and builds the
-//! roadmap on the fine map within its cells, with every unseen gap up to
-//! that wide between blocked voxels closed (`VoxelGrid::sealed`); where
+//! roadmap on the fine map within its cells, with every unseen opening up
+//! to that wide between the obstacles shut (`VoxelGrid::sealed` on the gaps
+//! between blocked voxels, less the map's inflation on each side); where
 //! that closes every way, the open map is used (0, the default: off).
 
 use std::collections::BTreeSet;
@@ -65,9 +66,9 @@ pub struct GprmRouteParams {
     pub reuse: bool,
     /// Cost factor of a coarse move into space no scan has reached.
     pub unseen_cost: f64,
-    /// Unseen gaps up to this wide (m) between blocked voxels of the coarse
-    /// map are routed as closed (`VoxelGrid::sealed`), unless that closes
-    /// every way.
+    /// Unseen openings up to this wide (m, between the obstacles: the gap
+    /// between blocked voxels plus the map's inflation on each side) are
+    /// planned shut (`VoxelGrid::sealed`), unless that closes every way.
     pub seal: f64,
 }
 
@@ -128,7 +129,7 @@ impl GprmRoute {
         let centre = |c: [usize; 3]| [0, 1, 2].map(|a| (c[a] * factor + factor / 2).min(fine.dims[a] - 1));
         if self.coarse.as_ref().is_none_or(|c| (c.stamp, c.factor) != key) {
             let open = fine.coarsened(factor);
-            let k = (self.params.seal / open.resolution + 1e-9).floor() as usize;
+            let k = self.seal_voxels(world, open.resolution);
             let sealed = (k > 0 && world.has_unseen()).then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
             self.coarse = Some(Coarse { stamp: key.0, factor, open, sealed });
         }
@@ -257,11 +258,17 @@ impl GprmRoute {
             .collect()
     }
 
+    /// The widest gap between blocked voxels that `seal` shuts, in voxels
+    /// of `resolution`.
+    fn seal_voxels(&self, world: &dyn CollisionWorld, resolution: f64) -> usize {
+        ((self.params.seal - 2.0 * world.inflation()).max(0.0) / resolution + 1e-9).floor() as usize
+    }
+
     /// The fine map sealed (`seal`) within `areas`; None where nothing is
     /// unseen or the seal is under a voxel.
     fn sealed(&self, areas: &[Aabb], world: &dyn CollisionWorld) -> Option<VoxelGrid> {
         let fine = world.voxels();
-        let k = (self.params.seal / fine.resolution + 1e-9).floor() as usize;
+        let k = self.seal_voxels(world, fine.resolution);
         if k == 0 || !world.has_unseen() {
             return None;
         }
@@ -340,6 +347,8 @@ mod tests {
     struct PartlySeen {
         grid: VoxelGrid,
         unseen: Aabb,
+        /// The grid's inflation (radius plus half diagonal).
+        reach: f64,
     }
 
     impl CollisionWorld for PartlySeen {
@@ -364,6 +373,9 @@ mod tests {
         fn has_unseen(&self) -> bool {
             true
         }
+        fn inflation(&self) -> f64 {
+            self.reach
+        }
     }
 
     #[test]
@@ -377,7 +389,7 @@ mod tests {
         let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
         let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.5).unwrap();
         let unseen = Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0));
-        let world = PartlySeen { grid, unseen };
+        let world = PartlySeen { grid, unseen, reach: 0.0 };
         let (s, g) = (Vec3::new(3.0, 3.0, 2.0), Vec3::new(17.0, 3.0, 2.0));
         let highest = |unseen_cost: f64| {
             let params = GprmRouteParams { unseen_cost, ..GprmRouteParams::default() };
@@ -396,7 +408,7 @@ mod tests {
     #[test]
     fn a_sealed_slot_is_no_way_through_unless_it_is_the_only_one() {
         // A wall at x = 10 with an unseen 1 m slot at y 2-3 (the short way,
-        // 14 m; 0.2 m free for a 0.3 m vehicle centre) and a seen gap at
+        // 14 m; 0.2 m of free voxels for a 0.3 m vehicle) and a seen gap at
         // y > 16 (~31 m round); `closed` also walls the gap off.
         const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let highest = |seal: f64, closed: bool| {
@@ -406,19 +418,21 @@ mod tests {
             set.add_box(Vec3::new(10.0, 0.5 * (3.0 + far), 2.0), Vec3::new(0.2, 0.5 * (far - 3.0), 2.0), I).unwrap();
             let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
             let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.3).unwrap();
-            let world = PartlySeen { grid, unseen: Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0)) };
+            let unseen = Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0));
+            let world = PartlySeen { reach: 0.3 + grid.half_diagonal(), grid, unseen };
             let params = GprmRouteParams { seal, ..GprmRouteParams::default() };
             let mut planner = GprmRoute::new(params, 3).unwrap();
             let plan = planner.plan(Vec3::new(3.0, 2.5, 2.0), Vec3::new(17.0, 2.5, 2.0), &world).unwrap();
             assert!(plan.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
             (plan.path.iter().map(|q| q.y).fold(f64::MIN, f64::max), planner.details().unwrap()["sealed"] == true)
         };
-        // On the coarse map of 0.5 m the slot is two free voxels between blocked ones.
+        // Less 2 x 0.39 m of inflation, the slot is 0.2 m of free voxels, in
+        // two coarse voxels of 0.5 m: a seal of 1.8 m shuts it on both maps.
         assert!(highest(0.0, false).0 < 4.5);
-        assert!(highest(0.5, false).0 < 4.5, "a seal narrower than the slot");
-        let (y, sealed) = highest(1.0, false);
+        assert!(highest(0.8, false).0 < 4.5, "a seal narrower than the slot");
+        let (y, sealed) = highest(1.8, false);
         assert!(y > 16.0 && sealed);
-        let (y, sealed) = highest(1.0, true);
+        let (y, sealed) = highest(1.8, true);
         assert!(y < 4.5 && !sealed, "the slot, the only way");
     }
 

@@ -63,3 +63,23 @@ def test_unseen_cost_below_one_is_refused_naming_it():
 def test_a_negative_seal_is_refused_naming_it():
     with pytest.raises(ValueError, match="seal"):
         planners()["gprm_route"](seal=-0.5)
+
+
+def test_sealing_the_laser_s_stripes_shortens_a_blind_flight_in_a_moving_ai_crop():
+    # A vehicle of 0.05 m on 0.25 m voxels: inflation leaves the unseen
+    # stripes between the spinning laser's scan planes open, and unsealed
+    # the vehicle tries one after another (docs/planners.md, "Sealing").
+    from sarpath.scenario import data_root
+    from sarpath.scenegen.movingai import crop_scene
+
+    crop = crop_scene(data_root() / "movingai-3d" / "Simple.3dmap", query=2, solid=True).scene
+    crop = crop.replace(mapping={**crop.mapping.model_dump(), "unknown": "free"})
+    truth = GroundTruth.of(crop)
+    flown = {}
+    for seal in (0.0, 1.5):
+        r = fly(crop, "gprm_route", {"seal": seal}, seed=0, map_mode="sensor")
+        assert r.success, r.reason
+        assert truth.segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+        flown[seal] = (r.distance_m, sum(bool(i.details and i.details["sealed"]) for i in r.log if i.planned))
+    assert flown[0.0][1] == 0 and flown[1.5][1] > 0
+    assert flown[1.5][0] < 0.85 * flown[0.0][0], flown

@@ -130,10 +130,7 @@ impl GprmRoute {
         if self.coarse.as_ref().is_none_or(|c| (c.stamp, c.factor) != key) {
             let open = fine.coarsened(factor);
             let k = self.seal_voxels(world, open.resolution);
-            // Not at factor 1, the last resort: the whole fine map sealed costs
-            // up to a second on a 0.1 m map; the roadmap's cells are sealed anyway.
-            let sealed = (k > 0 && factor > 1 && world.has_unseen())
-                .then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
+            let sealed = (k > 0 && world.has_unseen()).then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
             self.coarse = Some(Coarse { stamp: key.0, factor, open, sealed });
         }
         let Coarse { open, sealed, .. } = self.coarse.as_ref().expect("just made");

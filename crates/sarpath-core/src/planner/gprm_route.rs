@@ -130,7 +130,7 @@ impl GprmRoute {
         if self.coarse.as_ref().is_none_or(|c| (c.stamp, c.factor) != key) {
             let open = fine.coarsened(factor);
             let k = self.seal_voxels(world, open.resolution);
-            let sealed = (k > 0 && world.has_unseen()).then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
+            let sealed = (k > 0).then(|| open.sealed(k, None, |c| world.unseen(centre(c))));
             self.coarse = Some(Coarse { stamp: key.0, factor, open, sealed });
         }
         let Coarse { open, sealed, .. } = self.coarse.as_ref().expect("just made");
@@ -225,7 +225,7 @@ impl GprmRoute {
             stats.search_s += secs(t);
             let areas = self.areas(&route, world.bounds());
             // The roadmap on the map sealed within its cells, unless that closes every way.
-            if let Some(sealed) = self.sealed(&areas, world) {
+            if let Some(sealed) = self.sealed_within(&areas, world) {
                 match self.along(&areas, anchors.clone(), start, goal, &sealed, &mut stats, started) {
                     Ok(plan) => {
                         self.sealed = true;
@@ -259,17 +259,20 @@ impl GprmRoute {
     }
 
     /// The widest gap between blocked voxels that `seal` shuts, in voxels
-    /// of `resolution`.
+    /// of `resolution`; 0 where nothing is unseen.
     fn seal_voxels(&self, world: &dyn CollisionWorld, resolution: f64) -> usize {
+        if !world.has_unseen() {
+            return 0;
+        }
         ((self.params.seal - 2.0 * world.inflation()).max(0.0) / resolution + 1e-9).floor() as usize
     }
 
-    /// The fine map sealed (`seal`) within `areas`; None where nothing is
-    /// unseen or the seal is under a voxel.
-    fn sealed(&self, areas: &[Aabb], world: &dyn CollisionWorld) -> Option<VoxelGrid> {
+    /// The fine map sealed (`seal`) within `areas`; None where it shuts
+    /// nothing.
+    fn sealed_within(&self, areas: &[Aabb], world: &dyn CollisionWorld) -> Option<VoxelGrid> {
         let fine = world.voxels();
         let k = self.seal_voxels(world, fine.resolution);
-        if k == 0 || !world.has_unseen() {
+        if k == 0 {
             return None;
         }
         let regions: Vec<_> = areas.iter().filter_map(|a| fine.voxel_range(a)).collect();

@@ -88,7 +88,7 @@ class GprmRouteParams(_Variant):
     unseen_cost: float = Field(1.0, ge=1, le=1000, allow_inf_nan=False,
                                description="cost factor of a coarse move into space no scan has reached, on a map "
                                            "built in flight that takes unknown space as free (1: route by length)")
-    seal: float = Field(0.0, ge=0, le=10, allow_inf_nan=False,
+    seal: float = Field(1.5, ge=0, le=10, allow_inf_nan=False,
                         description="unseen openings up to this wide (m, between the obstacles) are planned "
                                     "shut, unless that closes every way; for a vehicle small against the map's "
                                     "voxels flown blind with unknown space free (0: off)")

@@ -75,7 +75,7 @@ pub struct GprmRouteParams {
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0, seal: 0.0 }
+               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0, seal: 1.5 }
     }
 }
 

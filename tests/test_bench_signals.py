@@ -20,8 +20,10 @@ ARGS = ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "24", "--ma
 
 
 def _bench(out: Path, **kw) -> subprocess.Popen:
+    # A shell's background job (`make test &`) ignores SIGINT, and the bench
+    # would inherit that: give it the default a terminal's user has.
     return subprocess.Popen([SARPATH, *ARGS, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, **kw)
+                            text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL), **kw)
 
 
 def _stored(out: Path, wait_s: float = 5) -> list[tuple]:

@@ -107,6 +107,19 @@ def test_unknown_scene_and_map_mode():
         expand(["demo"], ["prm"], [], [0], "lidar")
 
 
+def test_a_scene_whose_octomap_file_is_missing_stops_the_bench_before_any_flight(tmp_path, monkeypatch):
+    monkeypatch.setenv("SARPATH_DATA", str(tmp_path / "nowhere"))
+    scene = load_scene("demo")
+    site = tmp_path / "site.yaml"
+    scene.replace(map={**scene.map.model_dump(), "octomap": "data:maps/gone.bt"}).dump(site)
+    r = CliRunner().invoke(app, ["bench", "--scenes", str(site), "--planners", "prm", "--seeds", "1",
+                                 "--out", str(tmp_path / "out")])
+    assert r.exit_code == 2, r.output
+    said = " ".join(r.output.split())
+    assert "map.octomap: OctoMap file not found" in said and "SARPATH_DATA" in said
+    assert not (tmp_path / "out" / "bench.db").exists()
+
+
 def test_a_changed_scene_file_is_flown_again_and_reported_alone(tmp_path):
     scene = load_scene("demo")
     a = tmp_path / "a.yaml"

@@ -212,6 +212,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     specs = []
     for ref in scenes:
         scene = load_scene(ref)
+        scene.octomap_path()  # a map file a worker cannot read would fail every run of the scene
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
         flights = []

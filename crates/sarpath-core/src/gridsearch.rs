@@ -620,7 +620,9 @@ pub fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, Search
                 continue; // reached more cheaply since it was queued
             }
             for (j, step) in lattice.successors(lattice.coords(i), i) {
-                let d = cost + [0, 10, 14, 17][(step * step).round() as usize];
+                // step^2 is 1, 2 or 3 within rounding: truncating it plus a half
+                // picks the same entry as rounding, without a libm call per move
+                let d = cost + [0, 10, 14, 17][(step * step + 0.5) as usize];
                 if d < dist[j] {
                     dist[j] = d;
                     buckets[d as usize % BUCKETS].push(j as u32);

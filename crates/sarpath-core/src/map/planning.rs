@@ -323,6 +323,12 @@ impl PlanningMap {
         let mut best: Option<(f64, Vec3)> = None;
         for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
             let v = [i % nx, (i / nx) % ny, i / (nx * ny)];
+            let q = grid.center(v);
+            let d = 0.5 * (w as f64 * 0.1 * grid.resolution) + q.distance(goal);
+            // Whether it borders unseen space is asked only of a voxel that would be the best.
+            if best.is_some_and(|(b, _)| d >= b) {
+                continue;
+            }
             let borders = (0..3).any(|a| {
                 [-1i64, 1].iter().any(|&d| {
                     let mut n = v.map(|c| c as i64);
@@ -331,11 +337,7 @@ impl PlanningMap {
                 })
             });
             if borders {
-                let q = grid.center(v);
-                let d = 0.5 * (w as f64 * 0.1 * grid.resolution) + q.distance(goal);
-                if best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, q));
-                }
+                best = Some((d, q));
             }
         }
         best.map(|(_, q)| q)

@@ -485,6 +485,51 @@ mod tests {
     }
 
     #[test]
+    fn the_frontier_is_the_first_reachable_border_voxel_of_least_score() {
+        // A fan of beams: many free voxels next to unseen space, at many scores.
+        let mut m = map(Unknown::Occupied);
+        let fan: Vec<[f32; 3]> = (0..40).map(|i| {
+            let a = i as f32 * 0.04;
+            [1.0 + 4.0 * a.cos(), 3.0 + 4.0 * a.sin(), 1.5 + 0.5 * (3.0 * a).sin()]
+        }).collect();
+        m.insert([1.0, 3.0, 1.5], &fan, 30.0, false);
+        let start = Vec3::new(1.05, 3.05, 1.55);
+        // Goals round the fan, so that the way's length and the distance to
+        // the goal trade against each other.
+        for goal in (0..12).map(|k| {
+            let a = k as f64 * std::f64::consts::PI / 6.0;
+            Vec3::new(1.0 + 6.0 * a.cos(), 3.0 + 2.5 * a.sin(), 1.5)
+        }) {
+            assert_eq!(m.frontier_toward(start, goal), best_frontier(&m, start, goal), "goal {goal:?}");
+        }
+    }
+
+    /// The rule of `frontier_toward`, scored independently: every reached
+    /// voxel next to an unseen one, the first of least score.
+    fn best_frontier(m: &PlanningMap, start: Vec3, goal: Vec3) -> Option<Vec3> {
+        let grid = m.grid();
+        let way = gridsearch::distances(grid, gridsearch::voxel_at(grid, start, "start").unwrap()).unwrap();
+        let [nx, ny, _] = grid.dims;
+        let mut best: Option<(f64, Vec3)> = None;
+        for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
+            let v = [i % nx, (i / nx) % ny, i / (nx * ny)];
+            let borders = [[1i64, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]].iter().any(|o| {
+                let n = [v[0] as i64 + o[0], v[1] as i64 + o[1], v[2] as i64 + o[2]];
+                grid.in_grid(n) && {
+                    let n = n.map(|c| c as usize);
+                    grid.occupied(n) && m.inflation.count(n) == 0 && !m.map.is_known(m.inflation.key_of(n))
+                }
+            });
+            let q = grid.center(v);
+            let d = 0.5 * (w as f64 * 0.1 * grid.resolution) + q.distance(goal);
+            if borders && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, q));
+            }
+        }
+        best.map(|(_, q)| q)
+    }
+
+    #[test]
     fn a_closed_in_vehicle_is_sent_to_space_seen_free() {
         let mut m = map(Unknown::Free);
         m.insert([1.0, 3.0, 1.5], &[[5.0, 3.0, 1.5]], 30.0, false);

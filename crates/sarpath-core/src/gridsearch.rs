@@ -602,7 +602,9 @@ pub fn component(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<bool>, Searc
 /// moves with their costs rounded to 10, 14 and 17 (1, sqrt 2, sqrt 3; at
 /// most 2 % short), so that a circular queue of 18 buckets (Dial 1969)
 /// replaces the heap and the whole component costs about a flood fill.
-pub fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, SearchError> {
+/// The tests' exhaustive oracle of [`least_score`].
+#[cfg(test)]
+pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, SearchError> {
     const BUCKETS: usize = 18;
     let lattice = Lattice::new(grid)?;
     let s = lattice.check(start, "start")?;
@@ -633,6 +635,67 @@ pub fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, Search
         cost += 1;
     }
     Ok(dist)
+}
+
+/// The reached voxel of least score `weight * travel + |centre - target|`
+/// among those `accept` takes (of equal scores, the one of least index),
+/// `travel` being [`distances`]' cost from `start` in metres: the same
+/// voxel as scoring every entry of `distances`, found without reaching the
+/// whole component. The search is A* with [`distances`]' integer costs and
+/// the integer heuristic `floor(r * |centre - target|)` in tenths of a voxel,
+/// `r` the lesser of 0.9 and `1 / weight`. It is consistent (a move's
+/// rounded cost is at least 0.9 of its length plus the tenth a floor can
+/// lose), so a voxel is taken with its final cost, in order of keys, from
+/// a circular queue of buckets as in `distances`; and a key, in metres and
+/// times `weight`, never exceeds the voxel's score. Once it exceeds the
+/// best score found, nothing left can beat that. `accept` is asked only of
+/// a voxel that would be the best so far.
+pub fn least_score(
+    grid: &VoxelGrid,
+    start: [usize; 3],
+    target: Vec3,
+    weight: f64,
+    mut accept: impl FnMut([usize; 3]) -> bool,
+) -> Result<Option<[usize; 3]>, SearchError> {
+    // A move raises the key by at most 17 plus 0.9 of its 17.3 tenths plus 1.
+    const BUCKETS: usize = 64;
+    let lattice = Lattice::new(grid)?;
+    let s = lattice.check(start, "start")?;
+    let tenth = 0.1 * grid.resolution;
+    let r = 0.9f64.min(1.0 / weight);
+    let heuristic = |v: [usize; 3]| (r * grid.center(v).distance(target) / tenth) as u32;
+    let mut dist = vec![u32::MAX; lattice.len()];
+    let mut buckets: Vec<Vec<(u32, u32)>> = vec![Vec::new(); BUCKETS];
+    dist[s] = 0;
+    let mut key = heuristic(start);
+    buckets[key as usize % BUCKETS].push((s as u32, 0));
+    let mut queued = 1usize;
+    let mut best: Option<(f64, usize)> = None;
+    while queued > 0 && best.is_none_or(|(b, _)| key as f64 * tenth * weight <= b + 1e-9) {
+        while let Some((idx, w)) = buckets[key as usize % BUCKETS].pop() {
+            queued -= 1;
+            let i = idx as usize;
+            if dist[i] != w {
+                continue; // reached more cheaply since it was queued
+            }
+            let v = lattice.coords(i);
+            let score = weight * (w as f64 * 0.1 * grid.resolution) + grid.center(v).distance(target);
+            if best.is_none_or(|(b, bi)| score < b || (score == b && i < bi)) && accept(v) {
+                best = Some((score, i));
+            }
+            for (j, step) in lattice.successors(v, i) {
+                // step^2 is 1, 2 or 3 within rounding (as in `distances`)
+                let d = w + [0, 10, 14, 17][(step * step + 0.5) as usize];
+                if d < dist[j] {
+                    dist[j] = d;
+                    buckets[(d + heuristic(lattice.coords(j))) as usize % BUCKETS].push((j as u32, d));
+                    queued += 1;
+                }
+            }
+        }
+        key += 1;
+    }
+    Ok(best.map(|(_, i)| lattice.coords(i)))
 }
 
 pub fn polyline_length(p: &[Vec3]) -> f64 {
@@ -960,6 +1023,40 @@ mod tests {
                     prop_assert!(g.segment_free(w[0], w[1]));
                 }
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// `least_score` against every reached voxel scored from `distances`,
+        /// in index order, the first of least score kept.
+        #[test]
+        fn the_least_score_is_that_of_the_whole_component(
+            b in boxes(),
+            s in prop::array::uniform3(0usize..16),
+            target in prop::array::uniform3(-4.0f64..20.0),
+            weight in prop::sample::select(vec![0.25f64, 0.5, 1.0, 2.0]),
+            taken in 1u64..u64::MAX,
+        ) {
+            let g = box_world(&b);
+            let s = [s[0], s[1], s[2] % 8];
+            prop_assume!(!g.occupied(s));
+            let target = Vec3::from_array(target);
+            // A scattered set of acceptable voxels, many of them not reached.
+            let accept = |v: [usize; 3]| (taken >> ((v[0] * 7 + v[1] * 3 + v[2] * 5) % 64)) & 1 == 1;
+            let way = distances(&g, s).unwrap();
+            let mut best: Option<(f64, usize)> = None;
+            for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
+                let v = coords(i, g.dims);
+                let score = weight * (w as f64 * 0.1 * g.resolution) + g.center(v).distance(target);
+                if accept(v) && best.is_none_or(|(b, _)| score < b) {
+                    best = Some((score, i));
+                }
+            }
+            let mut asked = 0;
+            let found = least_score(&g, s, target, weight, |v| { asked += 1; accept(v) }).unwrap();
+            prop_assert_eq!(found, best.map(|(_, i)| coords(i, g.dims)));
+            prop_assert!(asked <= way.iter().filter(|&&w| w != u32::MAX).count());
         }
     }
 

@@ -315,32 +315,20 @@ impl PlanningMap {
         }
         let grid = self.grid();
         let s = gridsearch::voxel_at(grid, start, "start").ok()?;
-        let way = gridsearch::distances(grid, s).ok()?;
-        let [nx, ny, _] = grid.dims;
         let unseen = |v: [usize; 3]| {
             grid.occupied(v) && self.inflation.count(v) == 0 && !self.map.is_known(self.inflation.key_of(v))
         };
-        let mut best: Option<(f64, Vec3)> = None;
-        for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
-            let v = [i % nx, (i / nx) % ny, i / (nx * ny)];
-            let q = grid.center(v);
-            let d = 0.5 * (w as f64 * 0.1 * grid.resolution) + q.distance(goal);
-            // Whether it borders unseen space is asked only of a voxel that would be the best.
-            if best.is_some_and(|(b, _)| d >= b) {
-                continue;
-            }
-            let borders = (0..3).any(|a| {
+        let borders = |v: [usize; 3]| {
+            (0..3).any(|a| {
                 [-1i64, 1].iter().any(|&d| {
                     let mut n = v.map(|c| c as i64);
                     n[a] += d;
                     grid.in_grid(n) && unseen(n.map(|c| c as usize))
                 })
-            });
-            if borders {
-                best = Some((d, q));
-            }
-        }
-        best.map(|(_, q)| q)
+            })
+        };
+        let v = gridsearch::least_score(grid, s, goal, 0.5, borders).ok()??;
+        Some(grid.center(v))
     }
 
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells

@@ -333,6 +333,10 @@ def test_cli_bench_report_and_errors(tmp_path):
     bad = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "prm", "--set", "prm.k_neighbours=0",
                               "--out", str(tmp_path)])
     assert bad.exit_code == 2 and "k_neighbours" in bad.output
+    # A planner's own overrides: the comma inside the brackets does not split the list.
+    bad = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "gprm,prm[k_neighbours=5,radius=-1]",
+                              "--out", str(tmp_path)])
+    assert bad.exit_code == 2 and "prm.radius" in bad.output and "expected planner" not in bad.output
     bad = runner.invoke(app, ["bench", "--scenes", "demo", "--jobs", "0", "--out", str(tmp_path)])
     assert bad.exit_code == 2 and "--jobs must be at least 1" in bad.output
     missing = runner.invoke(app, ["report", str(tmp_path / "nowhere")])

@@ -105,6 +105,52 @@ def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
                                                             "4/4 vs 1/4; 0.980 [0.980, 0.980] over 1"]
 
 
+def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path):
+    blind = {"mapping": {"unknown": "free"}}
+    budgeted = "ompl:BITstar[max_checks=2000,time_limit=60]"
+    with Store(tmp_path / "g.db") as store:
+        for seed in range(3):
+            store.add(_record("cave-s0", "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
+            # Under its clock BIT* happened to fly shorter; at its budget it flies longer.
+            store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
+            record = _record("cave-s0", "ompl:BITstar", seed, 52.0, 0.03, profile="default", changes=blind,
+                             params={"max_checks": 2000})
+            record["run"]["config"] = budgeted
+            store.add(record)
+            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 60.0, 0.1, profile="default", changes=blind))
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | 100 %"))
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[4].endswith("(1.020 over 3)") and cells[5].endswith("(0.962 over 3)") and cells[6] == "yes"
+    assert f"against ompl:RRTConnect and {budgeted}; ompl:BITstar is shown" in text
+    assert (f"| ahead of ompl:RRTConnect and {budgeted} on every kind and map, in success and distance "
+            "| 1 of 1 rows | yes |") in text
+    # Without the budgeted twin, the timed BIT* decides.
+    with Store(tmp_path / "h.db") as store:
+        for seed in range(3):
+            store.add(_record("cave-s0", "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
+            store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
+        text = write_generalization_report(store, tmp_path / "h.md", "gprm_route").read_text()
+    assert "| cave | sensor, unknown free | 100 %, 50.00 | 100 %, 49.00 (1.020 over 3) | **no** |" in text
+    assert "| 0 of 1 rows | **no** |" in text
+
+
+def test_the_suite_flies_bitstar_under_its_clock_and_at_a_budget_of_checks(tmp_path):
+    files = [str(wall_scene(name="rooms-s0").dump(tmp_path / "rooms-s0.yaml"))]
+    specs = suite_specs(files, [0])
+    bitstar = sorted({(s.config, s.map_mode) for s in specs if s.planner == "ompl:BITstar"})
+    assert bitstar == [("ompl:BITstar", "ground_truth"), ("ompl:BITstar", "sensor"),
+                       ("ompl:BITstar[max_checks=2000,time_limit=60]", "ground_truth"),
+                       ("ompl:BITstar[max_checks=2000,time_limit=60]", "sensor")]
+    budgeted = next(s for s in specs if s.config.startswith("ompl:BITstar["))
+    assert budgeted.params["max_checks"] == 2000 and budgeted.params["time_limit"] == 60
+    assert len({s.key for s in specs}) == len(specs)
+    with pytest.raises(ParameterError, match="expected key=value, got 'max_checks'"):
+        expand(files, ["ompl:BITstar[max_checks]"], [], [0], "ground_truth")
+    with pytest.raises(ParameterError, match="unknown parameter 'checks'"):
+        expand(files, ["ompl:BITstar[checks=5]"], [], [0], "ground_truth")
+
+
 def test_claims_hold_when_the_runs_say_so_and_not_otherwise(tmp_path):
     rng = np.random.default_rng(0)
     with Store(tmp_path / "t.db") as store:

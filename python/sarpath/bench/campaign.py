@@ -178,6 +178,23 @@ def config_label(planner: str, overrides: dict[str, str]) -> str:
     return f"{planner}[{','.join(f'{k}={v}' for k, v in overrides.items())}]"
 
 
+def parse_config_label(label: str) -> tuple[str, dict[str, str]]:
+    """`planner` or `planner[key=value,...]` (as `config_label` writes it)
+    to the planner and its overrides."""
+    planner, bracket, rest = label.partition("[")
+    if not bracket:
+        return label, {}
+    if not rest.endswith("]"):
+        raise ParameterError(f"planner {label!r}: expected planner[key=value,...]")
+    overrides = {}
+    for item in filter(None, (x.strip() for x in rest[:-1].split(","))):
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise ParameterError(f"planner {label!r}: expected key=value, got {item!r}")
+        overrides[key.strip()] = value.strip()
+    return planner.strip(), overrides
+
+
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
            map_mode: str | list[str] | None = None, profile: str | None = None,
            unknown: list[str] | None = None, sensor: str | None = None) -> list[RunSpec]:
@@ -201,14 +218,17 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
             raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {u!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
-    unknown_scope = {a.planner for a in grid if a.planner is not None} - set(planners)
+    # a planner may come with its own overrides: planner[key=value,...]
+    named = {label: parse_config_label(label) for label in planners}
+    names = [name for name, _ in named.values()]
+    unknown_scope = {a.planner for a in grid if a.planner is not None} - set(names)
     if unknown_scope:
         raise ParameterError(f"--set names planner(s) not in --planners: {', '.join(sorted(unknown_scope))}")
-    configs = {p: _configs(p, grid) for p in planners}
+    configs = {label: [{**fixed, **c} for c in _configs(name, grid)] for label, (name, fixed) in named.items()}
     unused = [a for a in grid if a.planner is None and not any(a.key in type(planner_params(p)).model_fields
-                                                                   for p in planners)]
+                                                                   for p in names)]
     if unused:
-        raise ParameterError(f"--set {unused[0].key}: none of the planners {', '.join(planners)} has this parameter")
+        raise ParameterError(f"--set {unused[0].key}: none of the planners {', '.join(names)} has this parameter")
     specs = []
     for ref in scenes:
         scene = load_scene(ref)
@@ -225,8 +245,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
                 flights.append((mode, changes))
         for mode, changes in flights:
             scene.replace(**apply_changes(scene, changes))  # a bad combination fails here, before any flight
-        for planner in planners:
-            for overrides in configs[planner]:
+        for label, (planner, _) in named.items():
+            for overrides in configs[label]:
                 params = planner_params(planner, scene.preset(planner), overrides)
                 params.check_fits(scene)
                 dumped = json.loads(params.model_dump_json())

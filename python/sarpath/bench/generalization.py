@@ -14,16 +14,25 @@ from typing import Any, Callable
 
 import numpy as np
 
-from sarpath.bench.campaign import RunSpec, expand
+from sarpath.bench.campaign import RunSpec, config_label, expand
 from sarpath.bench.report import map_label
 from sarpath.bench.significance import median_ci
 from sarpath.bench.store import Store
 
+#: BIT* stopped by a budget of state and motion checks instead of its clock:
+#: under a clock its flights change with the machine's load (the same flight
+#: can reach the goal or not), at a budget they are the same anywhere. 2,000
+#: checks cost it 14-52 ms per plan flying the blind suite, inside the 0.1 s
+#: its timed twin gets.
+BUDGETED_BITSTAR = config_label("ompl:BITstar", {"max_checks": "2000", "time_limit": "60"})
+#: the peers beside the recommended planner; "ahead" is judged against
+#: RRTConnect and the budgeted BIT* (the timed one is shown, and decides
+#: only in a store without its budgeted twin)
+PEERS = ("ompl:RRTConnect", "ompl:BITstar", BUDGETED_BITSTAR)
 #: the planners flown on the true map: the thesis', the variants and the peers
-GROUND_TRUTH_PLANNERS = ("prm", "gprm", "pprm", "prm_grow", "prm_star", "gprm_route", "pprm_carry",
-                         "ompl:RRTConnect", "ompl:BITstar")
+GROUND_TRUTH_PLANNERS = ("prm", "gprm", "pprm", "prm_grow", "prm_star", "gprm_route", "pprm_carry", *PEERS)
 #: the planners flown blind, where each flight costs seconds of sensing
-SENSOR_PLANNERS = ("gprm", "gprm_route", "pprm_carry", "ompl:RRTConnect", "ompl:BITstar")
+SENSOR_PLANNERS = ("gprm", "gprm_route", "pprm_carry", *PEERS)
 GROUND_TRUTH_SEEDS = 5
 #: two seeds of each of the 42 scenes x 2 unknown-space policies: the suite's
 #: breadth is in its scenes; a second seed makes "ahead of the peers" rest on
@@ -221,25 +230,30 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
             s >= TARGETS["success_sensor"], f"{100 * s:.1f} % of {len(blind)}")
         stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
+    verdicts = _verdicts(all_rows, recommended)
+    if verdicts and _peers(all_rows)[1]:
+        behind = sum(1 for *_, ahead in verdicts if not ahead)
+        add(f"ahead of {' and '.join(_peers(all_rows)[1])} on every kind and map, in success and distance", behind,
+            behind == 0, f"{len(verdicts) - behind} of {len(verdicts)} rows")
     lines += ["", *_versus_peers(all_rows, recommended), ""]
     return lines
 
 
-def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
-    """Per kind and map: the recommended planner's success and median
-    distance ratio beside OMPL's, measured in the same campaign; ahead when
+def _peers(all_rows: list[Row]) -> tuple[list[str], list[str]]:
+    """The peers in the store, and those that decide "ahead"."""
+    peers = [p for p in PEERS if any(r.planner == p for r in all_rows)]
+    deciding = [p for p in peers if not (p == "ompl:BITstar" and BUDGETED_BITSTAR in peers)]
+    return peers, deciding
+
+
+def _verdicts(all_rows: list[Row], recommended: str) -> list[tuple[str, str, list[str], bool]]:
+    """Per kind and map: each peer's cell, and whether the recommended
+    planner is ahead of the deciding peers, measured in the same campaign:
     it reaches the goal at least as often and, on the flights both reached
     (same scene, seed and map), flies no further in the median."""
-    peers = [p for p in ("ompl:RRTConnect", "ompl:BITstar") if any(r.planner == p for r in all_rows)]
-    if not peers:
-        return []
+    peers, deciding = _peers(all_rows)
     table = {(r.kind, r.mode, r.planner): r for r in all_rows}
-    out = ["Ahead of OMPL's planners. Each cell: success, median distance / reference over the flights the "
-           "planner reached, and in brackets the median of "
-           f"{recommended}'s distance over the peer's on the flights both reached (below 1: {recommended} "
-           "flew less), and how many flights that is. Ahead means at least the peer's success and a bracket "
-           "of at most 1.", "",
-           f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
+    out = []
     for kind, mode in sorted({(r.kind, r.mode) for r in all_rows}):
         ours = table.get((kind, mode, recommended))
         if ours is None:
@@ -252,8 +266,27 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
                 continue
             ratios = _paired_ratios(ours, other)
             cells.append(_short(other) + (f" ({np.median(ratios):.3f} over {len(ratios)})" if ratios else ""))
-            ahead &= ours.success >= other.success and not (ratios and np.median(ratios) > 1 + 1e-9)
-        out.append(f"| {kind} | {mode} | {_short(ours)} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
+            if p in deciding:
+                ahead &= ours.success >= other.success and not (ratios and np.median(ratios) > 1 + 1e-9)
+        out.append((kind, mode, [_short(ours), *cells], ahead))
+    return out
+
+
+def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
+    peers, deciding = _peers(all_rows)
+    if not peers:
+        return []
+    shown_only = [p for p in peers if p not in deciding]
+    out = ["Ahead of OMPL's planners. Each cell: success, median distance / reference over the flights the "
+           "planner reached, and in brackets the median of "
+           f"{recommended}'s distance over the peer's on the flights both reached (below 1: {recommended} "
+           "flew less), and how many flights that is. Ahead means at least the peer's success and a bracket "
+           f"of at most 1, against {' and '.join(deciding)}" +
+           (f"; {', '.join(shown_only)} is shown beside its budgeted twin and does not decide: under its clock "
+            "the same flight can come out differently with the machine's load" if shown_only else "") + ".", "",
+           f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
+    for kind, mode, cells, ahead in _verdicts(all_rows, recommended):
+        out.append(f"| {kind} | {mode} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
     out += ["", "Over every kind, per map: the flights each planner reached, and the median of "
             f"{recommended}'s distance over the peer's on the flights both reached with its 95 % bootstrap "
             "interval (seeded), which says how far a row's few paired flights can be trusted.", "",

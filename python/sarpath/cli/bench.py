@@ -3,6 +3,7 @@ benchmark (:mod:`sarpath.bench`)."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Optional
 
@@ -19,14 +20,18 @@ SUITES = ("generalization", "thesis", "audit")
 
 
 def _split(text: str) -> list[str]:
-    return [x.strip() for x in text.split(",") if x.strip()]
+    """Comma-separated items; a comma inside brackets (a planner's
+    overrides, `ompl:BITstar[max_checks=2000,time_limit=60]`) does not split."""
+    return [x.strip() for x in re.findall(r"(?:[^,\[]|\[[^\]]*\]?)+", text) if x.strip()]
 
 
 def bench(
     scenes: Optional[str] = typer.Option(None, help="comma-separated scene names or files (default: the thesis' "
                                                     "window,maze,rescue; with --suite, the suite's, or those of "
                                                     "its scenes named)"),
-    planners: Optional[str] = typer.Option(None, help="comma-separated planners, e.g. gprm,ompl:RRTConnect "
+    planners: Optional[str] = typer.Option(None, help="comma-separated planners, e.g. gprm,ompl:RRTConnect, one "
+                                                      "with its own parameters as "
+                                                      "ompl:BITstar[max_checks=2000,time_limit=60] "
                                                       "(default: prm,gprm,pprm; with --suite, the suite's)"),
     seeds: Optional[str] = typer.Option(None, help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7) "
                                                    "(default 30; with --suite, its own)"),

@@ -11,7 +11,7 @@ import pytest
 
 from sarpath.bench import Store, expand, run_campaign
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
-from sarpath.bench.generalization import suite_specs, write_generalization_report
+from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
 from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
 from sarpath.planners import ParameterError
 
@@ -107,14 +107,14 @@ def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
 
 def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path):
     blind = {"mapping": {"unknown": "free"}}
-    budgeted = "ompl:BITstar[max_checks=2000,time_limit=60]"
+    budgeted = BUDGETED_BITSTAR
     with Store(tmp_path / "g.db") as store:
         for seed in range(3):
             store.add(_record("cave-s0", "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
             # Under its clock BIT* happened to fly shorter; at its budget it flies longer.
             store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
             record = _record("cave-s0", "ompl:BITstar", seed, 52.0, 0.03, profile="default", changes=blind,
-                             params={"max_checks": 2000})
+                             params={"max_checks": 6000})
             record["run"]["config"] = budgeted
             store.add(record)
             store.add(_record("cave-s0", "ompl:RRTConnect", seed, 60.0, 0.1, profile="default", changes=blind))
@@ -140,10 +140,10 @@ def test_the_suite_flies_bitstar_under_its_clock_and_at_a_budget_of_checks(tmp_p
     specs = suite_specs(files, [0])
     bitstar = sorted({(s.config, s.map_mode) for s in specs if s.planner == "ompl:BITstar"})
     assert bitstar == [("ompl:BITstar", "ground_truth"), ("ompl:BITstar", "sensor"),
-                       ("ompl:BITstar[max_checks=2000,time_limit=60]", "ground_truth"),
-                       ("ompl:BITstar[max_checks=2000,time_limit=60]", "sensor")]
+                       ("ompl:BITstar[max_checks=6000,time_limit=60]", "ground_truth"),
+                       ("ompl:BITstar[max_checks=6000,time_limit=60]", "sensor")]
     budgeted = next(s for s in specs if s.config.startswith("ompl:BITstar["))
-    assert budgeted.params["max_checks"] == 2000 and budgeted.params["time_limit"] == 60
+    assert budgeted.params["max_checks"] == 6000 and budgeted.params["time_limit"] == 60
     assert len({s.key for s in specs}) == len(specs)
     with pytest.raises(ParameterError, match="expected key=value, got 'max_checks'"):
         expand(files, ["ompl:BITstar[max_checks]"], [], [0], "ground_truth")

@@ -21,10 +21,11 @@ from sarpath.bench.store import Store
 
 #: BIT* stopped by a budget of state and motion checks instead of its clock:
 #: under a clock its flights change with the machine's load (the same flight
-#: can reach the goal or not), at a budget they are the same anywhere. 2,000
-#: checks cost it 14-52 ms per plan flying the blind suite, inside the 0.1 s
-#: its timed twin gets.
-BUDGETED_BITSTAR = config_label("ompl:BITstar", {"max_checks": "2000", "time_limit": "60"})
+#: can reach the goal or not), at a budget they are the same anywhere. 6,000
+#: is the median of what it checks in its timed twin's 0.1 s, planning start
+#: to goal on the true maps of one scene of each kind with nothing else
+#: running (3,000-21,000 by scene: a long segment costs more to check).
+BUDGETED_BITSTAR = config_label("ompl:BITstar", {"max_checks": "6000", "time_limit": "60"})
 #: the peers beside the recommended planner; "ahead" is judged against
 #: RRTConnect and the budgeted BIT* (the timed one is shown, and decides
 #: only in a store without its budgeted twin)

@@ -37,8 +37,8 @@ SENSOR_PLANNERS = ("gprm", "gprm_route", "pprm_carry", *PEERS)
 GROUND_TRUTH_SEEDS = 5
 #: two seeds of each of the 42 scenes x 2 unknown-space policies: the suite's
 #: breadth is in its scenes; a second seed makes "ahead of the peers" rest on
-#: two flights per scene (840 blind flights of 15 s each on one worker; the
-#: whole campaign, 2,730 flights, takes about 2.3 h on two cores)
+#: two flights per scene (1,008 blind flights of 20 s each on one worker; the
+#: whole campaign, 3,108 flights, takes about 3.4 h on two cores)
 SENSOR_SEEDS = 2
 #: the targets of the recommended planner (issue "Fly any site")
 TARGETS = {"success_ground_truth": 0.99, "ratio_median": 1.15, "ratio_p95": 1.4, "plan_ms_median": 10.0,

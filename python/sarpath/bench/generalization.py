@@ -231,10 +231,10 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
             s >= TARGETS["success_sensor"], f"{100 * s:.1f} % of {len(blind)}")
         stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
-    verdicts = _verdicts(all_rows, recommended)
-    if verdicts and _peers(all_rows)[1]:
+    verdicts, deciding = _verdicts(all_rows, recommended), _peers(all_rows)[1]
+    if verdicts and deciding:
         behind = sum(1 for *_, ahead in verdicts if not ahead)
-        add(f"ahead of {' and '.join(_peers(all_rows)[1])} on every kind and map, in success and distance", behind,
+        add(f"ahead of {' and '.join(deciding)} on every kind and map, in success and distance", behind,
             behind == 0, f"{len(verdicts) - behind} of {len(verdicts)} rows")
     lines += ["", *_versus_peers(all_rows, recommended), ""]
     return lines

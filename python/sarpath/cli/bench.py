@@ -21,7 +21,7 @@ SUITES = ("generalization", "thesis", "audit")
 
 def _split(text: str) -> list[str]:
     """Comma-separated items; a comma inside brackets (a planner's
-    overrides, `ompl:BITstar[max_checks=2000,time_limit=60]`) does not split."""
+    overrides, `ompl:BITstar[max_checks=6000,time_limit=60]`) does not split."""
     return [x.strip() for x in re.findall(r"(?:[^,\[]|\[[^\]]*\]?)+", text) if x.strip()]
 
 
@@ -31,7 +31,7 @@ def bench(
                                                     "its scenes named)"),
     planners: Optional[str] = typer.Option(None, help="comma-separated planners, e.g. gprm,ompl:RRTConnect, one "
                                                       "with its own parameters as "
-                                                      "ompl:BITstar[max_checks=2000,time_limit=60] "
+                                                      "ompl:BITstar[max_checks=6000,time_limit=60] "
                                                       "(default: prm,gprm,pprm; with --suite, the suite's)"),
     seeds: Optional[str] = typer.Option(None, help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7) "
                                                    "(default 30; with --suite, its own)"),

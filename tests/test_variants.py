@@ -72,7 +72,10 @@ def test_sealing_the_laser_s_stripes_shortens_a_blind_flight_in_a_moving_ai_crop
     from sarpath.scenario import data_root
     from sarpath.scenegen.movingai import crop_scene
 
-    crop = crop_scene(data_root() / "movingai-3d" / "Simple.3dmap", query=2, solid=True).scene
+    path = data_root() / "movingai-3d" / "Simple.3dmap"
+    if not path.is_file():
+        pytest.skip(f"{path} not found (set SARPATH_DATA to the shared data folder)")
+    crop = crop_scene(path, query=2, solid=True).scene
     crop = crop.replace(mapping={**crop.mapping.model_dump(), "unknown": "free"})
     truth = GroundTruth.of(crop)
     flown = {}

@@ -622,9 +622,7 @@ pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>,
                 continue; // reached more cheaply since it was queued
             }
             for (j, step) in lattice.successors(lattice.coords(i), i) {
-                // step^2 is 1, 2 or 3 within rounding: truncating it plus a half
-                // picks the same entry as rounding, without a libm call per move
-                let d = cost + [0, 10, 14, 17][(step * step + 0.5) as usize];
+                let d = cost + tenths(step);
                 if d < dist[j] {
                     dist[j] = d;
                     buckets[d as usize % BUCKETS].push(j as u32);
@@ -635,6 +633,14 @@ pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>,
         cost += 1;
     }
     Ok(dist)
+}
+
+/// A move's cost in tenths of a voxel, rounded: 10, 14 or 17. Its squared
+/// length is 1, 2 or 3 within rounding, so truncating it plus a half picks
+/// the entry rounding would, without a libm call per move.
+#[inline]
+fn tenths(step: f64) -> u32 {
+    [0, 10, 14, 17][(step * step + 0.5) as usize]
 }
 
 /// The reached voxel of least score `weight * travel + |centre - target|`
@@ -684,8 +690,7 @@ pub fn least_score(
                 best = Some((score, i));
             }
             for (j, step) in lattice.successors(v, i) {
-                // step^2 is 1, 2 or 3 within rounding (as in `distances`)
-                let d = w + [0, 10, 14, 17][(step * step + 0.5) as usize];
+                let d = w + tenths(step);
                 if d < dist[j] {
                     dist[j] = d;
                     buckets[(d + heuristic(lattice.coords(j))) as usize % BUCKETS].push((j as u32, d));

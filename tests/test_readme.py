@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from sarpath.scenario.paths import data_path
+
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
 #: targets a skipped block may hold: the tests themselves and campaigns of minutes to hours
@@ -73,6 +75,9 @@ def test_readme_block_runs(index, folder):
     lang, body, skipped = _blocks()[index]
     if skipped:
         pytest.skip("a long make target (see the block's comment)")
+    missing = [p for p in map(data_path, re.findall(r"data:[^\s'\"]+", body)) if not p.exists()]
+    if missing:
+        pytest.skip(f"{missing[0]} not found (set SARPATH_DATA to the shared data folder)")
     if lang == "python":
         r = subprocess.run([sys.executable, "-c", body], cwd=folder, env=_env(), capture_output=True, text=True,
                            timeout=900)

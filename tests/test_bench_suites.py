@@ -133,6 +133,26 @@ def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path)
         text = write_generalization_report(store, tmp_path / "h.md", "gprm_route").read_text()
     assert "| cave | sensor, unknown free | 100 %, 50.00 | 100 %, 49.00 (1.020 over 3) | **no** |" in text
     assert "| 0 of 1 rows | **no** |" in text
+    # The row not ahead, with how far chance explains it: 3 of 3 further is p = 2 / 2^3.
+    assert ("| cave | sensor, unknown free | ompl:BITstar | 3/3 vs 3/3 | 1.020 [1.020, 1.020] | 3 of 3 | 0.25 |"
+            in text)
+
+
+def test_a_row_behind_beyond_chance_and_one_that_trails_in_success(tmp_path):
+    blind = {"mapping": {"unknown": "free"}}
+    with Store(tmp_path / "g.db") as store:
+        for seed in range(6):
+            store.add(_record("cave-s0", "gprm_route", seed, 50.0 + seed, 0.01, profile="default", changes=blind))
+            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 49.0 + seed, 0.1, profile="default",
+                              changes=blind))
+            store.add(_record("rooms-s0", "gprm_route", seed, 30.0, 0.01, success=int(seed > 0), profile="default",
+                              changes=blind))
+            store.add(_record("rooms-s0", "ompl:RRTConnect", seed, 40.0, 0.1, profile="default", changes=blind))
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+    cave = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | ompl:RRTConnect |"))
+    assert cave.endswith("| 6/6 vs 6/6 | 1.019 [1.019, 1.020] | 6 of 6 | 0.03 |"), cave
+    # Shorter on every pair, but it reached one goal fewer.
+    assert "| rooms | sensor, unknown free | ompl:RRTConnect | 5/6 vs 6/6 | 0.750 [0.750, 0.750] | 0 of 5 | 0.06 |" in text
 
 
 def test_the_suite_flies_bitstar_under_its_clock_and_at_a_budget_of_checks(tmp_path):

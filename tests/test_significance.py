@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney, median_ci
+from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney, median_ci, sign_test
 
 
 def test_mann_whitney_exact_small_samples():
@@ -36,6 +36,23 @@ def test_mann_whitney_is_symmetric_and_a_probability(a, b):
     assert 0.0 <= ab.p <= 1.0
     assert ab.p == pytest.approx(ba.p)
     assert ab.statistic + ba.statistic == pytest.approx(len(a) * len(b))
+
+
+def test_sign_test_by_hand():
+    # 5 of 5 above 1: two-sided p = 2 / 2^5; 3 of 5: 2 (10 + 5 + 1) / 32 = 1.
+    r = sign_test([1.1, 1.2, 1.05, 1.3, 1.01])
+    assert r.statistic == 5 and r.p == pytest.approx(0.0625)
+    assert sign_test([1.1, 1.2, 0.9, 1.3, 0.8]).p == pytest.approx(1.0)
+    # 9 of 10 above: 2 (10 + 1) / 1024; ties at 1 are dropped.
+    assert sign_test([1.1] * 9 + [0.9, 1.0]).p == pytest.approx(22 / 1024)
+    assert sign_test([]).p == 1.0 and sign_test([1.0, 1.0]).p == 1.0
+
+
+@given(st.lists(st.floats(0.1, 10), max_size=30))
+def test_sign_test_is_a_probability_and_blind_to_the_direction(ratios):
+    r, flipped = sign_test(ratios), sign_test([1 / x for x in ratios])
+    assert 0.0 < r.p <= 1.0
+    assert r.p == pytest.approx(flipped.p)
 
 
 def test_bootstrap_interval_holds_the_difference_and_repeats():

@@ -16,7 +16,7 @@ import numpy as np
 
 from sarpath.bench.campaign import RunSpec, config_label, expand
 from sarpath.bench.report import map_label
-from sarpath.bench.significance import median_ci
+from sarpath.bench.significance import median_ci, sign_test
 from sarpath.bench.store import Store
 
 #: BIT* stopped by a budget of state and motion checks instead of its clock:
@@ -233,7 +233,7 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
     verdicts, deciding = _verdicts(all_rows, recommended), _peers(all_rows)[1]
     if verdicts and deciding:
-        behind = sum(1 for *_, ahead in verdicts if not ahead)
+        behind = sum(1 for v in verdicts if not v.ahead)
         add(f"ahead of {' and '.join(deciding)} on every kind and map, in success and distance", behind,
             behind == 0, f"{len(verdicts) - behind} of {len(verdicts)} rows")
     lines += ["", *_versus_peers(all_rows, recommended), ""]
@@ -247,11 +247,27 @@ def _peers(all_rows: list[Row]) -> tuple[list[str], list[str]]:
     return peers, deciding
 
 
-def _verdicts(all_rows: list[Row], recommended: str) -> list[tuple[str, str, list[str], bool]]:
-    """Per kind and map: each peer's cell, and whether the recommended
-    planner is ahead of the deciding peers, measured in the same campaign:
-    it reaches the goal at least as often and, on the flights both reached
-    (same scene, seed and map), flies no further in the median."""
+@dataclass
+class Verdict:
+    """One kind and map: the recommended planner's row, its cell and each
+    peer's, and the deciding peers it trails, each with that peer's row and
+    the paired distance ratios."""
+    kind: str
+    mode: str
+    ours: Row
+    cells: list[str]
+    trailed: list[tuple[str, Row, list[float]]]
+
+    @property
+    def ahead(self) -> bool:
+        return not self.trailed
+
+
+def _verdicts(all_rows: list[Row], recommended: str) -> list[Verdict]:
+    """Per kind and map, whether the recommended planner is ahead of the
+    deciding peers, measured in the same campaign: it reaches the goal at
+    least as often and, on the flights both reached (same scene, seed and
+    map), flies no further in the median."""
     peers, deciding = _peers(all_rows)
     table = {(r.kind, r.mode, r.planner): r for r in all_rows}
     out = []
@@ -259,7 +275,7 @@ def _verdicts(all_rows: list[Row], recommended: str) -> list[tuple[str, str, lis
         ours = table.get((kind, mode, recommended))
         if ours is None:
             continue
-        cells, ahead = [], True
+        cells, trailed = [_short(ours)], []
         for p in peers:
             other = table.get((kind, mode, p))
             if other is None:
@@ -267,10 +283,31 @@ def _verdicts(all_rows: list[Row], recommended: str) -> list[tuple[str, str, lis
                 continue
             ratios = _paired_ratios(ours, other)
             cells.append(_short(other) + (f" ({np.median(ratios):.3f} over {len(ratios)})" if ratios else ""))
-            if p in deciding:
-                ahead &= ours.success >= other.success and not (ratios and np.median(ratios) > 1 + 1e-9)
-        out.append((kind, mode, [_short(ours), *cells], ahead))
+            if p in deciding and (ours.success < other.success or (ratios and np.median(ratios) > 1 + 1e-9)):
+                trailed.append((p, other, ratios))
+        out.append(Verdict(kind, mode, ours, cells, trailed))
     return out
+
+
+def _not_ahead(verdicts: list[Verdict], recommended: str) -> list[str]:
+    """The rows not ahead, with how far chance can explain each."""
+    rows = [(v, t) for v in verdicts for t in v.trailed]
+    if not rows:
+        return []
+    out = [f"The rows where {recommended} is not ahead, against each deciding peer it trails: the flights each "
+           "reached, the paired ratio's median with its 95 % bootstrap interval, and how many of the paired "
+           f"flights {recommended} flew further, with the exact two-sided sign test's p: below 0.05, chance "
+           "alone would seldom put it this far behind; above, the row's few pairs cannot tell it from level.",
+           "", "| kind | map | peer | reached | paired ratio [95 % interval] | flew further | sign test p |",
+           "|---|---|---|---|---|---|---|"]
+    for v, (peer, other, ratios) in rows:
+        reached = f"{_reached(v.ours)} vs {_reached(other)}"
+        m, lo, hi = median_ci(ratios)
+        test = sign_test(ratios)
+        interval = f"{m:.3f} [{lo:.3f}, {hi:.3f}]" if ratios else "-"
+        out.append(f"| {v.kind} | {v.mode} | {peer} | {reached} | {interval} | "
+                   f"{int(test.statistic)} of {len(ratios)} | {test.p:.2f} |")
+    return out + [""]
 
 
 def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
@@ -286,9 +323,10 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
            (f"; {', '.join(shown_only)} is shown beside its budgeted twin and does not decide: under its clock "
             "the same flight can come out differently with the machine's load" if shown_only else "") + ".", "",
            f"| kind | map | {recommended} | " + " | ".join(peers) + " | ahead |", "|---|---|---|" + "---|" * len(peers) + "---|"]
-    for kind, mode, cells, ahead in _verdicts(all_rows, recommended):
-        out.append(f"| {kind} | {mode} | " + " | ".join(cells) + f" | {'yes' if ahead else '**no**'} |")
-    out += ["", "Over every kind, per map: the flights each planner reached, and the median of "
+    verdicts = _verdicts(all_rows, recommended)
+    for v in verdicts:
+        out.append(f"| {v.kind} | {v.mode} | " + " | ".join(v.cells) + f" | {'yes' if v.ahead else '**no**'} |")
+    out += ["", *_not_ahead(verdicts, recommended), "Over every kind, per map: the flights each planner reached, and the median of "
             f"{recommended}'s distance over the peer's on the flights both reached with its 95 % bootstrap "
             "interval (seeded), which says how far a row's few paired flights can be trusted.", "",
             "| map | " + " | ".join(f"{recommended} vs {p}: reached; paired ratio [95 % interval] over flights"
@@ -305,7 +343,7 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
                 continue
             ratios = _paired_ratios(mine, other)
             m, lo, hi = median_ci(ratios)
-            reached = " vs ".join(f"{sum(r['success'] for r in x.runs)}/{len(x.runs)}" for x in (mine, other))
+            reached = f"{_reached(mine)} vs {_reached(other)}"
             cells.append(f"{reached}; {m:.3f} [{lo:.3f}, {hi:.3f}] over {len(ratios)}" if ratios else reached)
         out.append(f"| {mode} | " + " | ".join(cells) + " |")
     return out
@@ -315,6 +353,10 @@ def _pooled(all_rows: list[Row], mode: str, planner: str) -> Row | None:
     """The runs of every kind on one map, as one row."""
     rows = [r for r in all_rows if r.mode == mode and r.planner == planner]
     return Row("all", planner, mode, [x for r in rows for x in r.runs], []) if rows else None
+
+
+def _reached(row: Row) -> str:
+    return f"{sum(r['success'] for r in row.runs)}/{len(row.runs)}"
 
 
 def _paired_ratios(ours: Row, other: Row) -> list[float]:

@@ -1,7 +1,8 @@
 """Statistical tests for comparing planners across seeds, without SciPy:
 Mann-Whitney U (exact for small samples without ties, normal otherwise),
-a seeded bootstrap confidence interval of a difference, and a seeded
-permutation Kruskal-Wallis test across several groups."""
+the exact sign test of paired ratios, a seeded bootstrap confidence
+interval of a difference, and a seeded permutation Kruskal-Wallis test
+across several groups."""
 
 from __future__ import annotations
 
@@ -77,6 +78,19 @@ def mann_whitney(a: Sequence[float], b: Sequence[float]) -> TestResult:
     z = (abs(u - m * n / 2.0) - 0.5) / math.sqrt(var)
     p = min(1.0, math.erfc(max(z, 0.0) / math.sqrt(2.0)))
     return TestResult(u, p, "U")
+
+
+def sign_test(ratios: Sequence[float]) -> TestResult:
+    """Exact two-sided sign test that paired ratios lie above 1 as often as
+    below (ties dropped); the statistic is how many lie above. With few
+    pairs it says whether a lead in the median could be chance."""
+    x = np.asarray(ratios, dtype=np.float64)
+    above, below = int((x > 1).sum()), int((x < 1).sum())
+    n = above + below
+    if n == 0:
+        return TestResult(0.0, 1.0, "above 1")
+    tail = sum(math.comb(n, k) for k in range(max(above, below), n + 1)) / 2 ** n
+    return TestResult(float(above), min(1.0, 2.0 * tail), "above 1")
 
 
 def bootstrap_ci(a: Sequence[float], b: Sequence[float], stat: Callable[[np.ndarray], float] = np.median,

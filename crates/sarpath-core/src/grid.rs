@@ -368,22 +368,49 @@ impl VoxelGrid {
             bricks,
             stamp: new_stamp(),
         };
-        for cz in 0..dims[2] {
-            for cy in 0..dims[1] {
-                for cx in 0..dims[0] {
-                    let c = [cx, cy, cz];
-                    let from = [0, 1, 2].map(|a| (c[a] * factor).max(lo[a]));
-                    let to = [0, 1, 2].map(|a| ((c[a] + 1) * factor).min(hi[a]));
-                    let any_free = (from[2]..to[2]).any(|z| {
-                        (from[1]..to[1]).any(|y| (from[0]..to[0]).any(|x| !self.occupied([x, y, z])))
-                    });
-                    if !any_free {
-                        coarse.set_occupied(c, true);
+        // Every coarse voxel starts blocked; each free enterable voxel opens
+        // its own, read a row of 8 voxels (a byte of a brick's word) at a time.
+        coarse.fill();
+        let row_mask = |b: usize| -> u64 {
+            let (from, to) = (lo[0].max(b * BRICK), hi[0].min((b + 1) * BRICK));
+            if from >= to { 0 } else { ((1u64 << (to - from)) - 1) << (from - b * BRICK) }
+        };
+        for z in lo[2]..hi[2] {
+            for by in 0..self.bricks[1] {
+                for bx in 0..self.bricks[0] {
+                    let xs = row_mask(bx);
+                    let free = !self.cells[(bx + self.bricks[0] * (by + self.bricks[1] * (z / BRICK))) * BRICK + z % BRICK];
+                    for y in lo[1].max(by * BRICK)..hi[1].min((by + 1) * BRICK) {
+                        let mut row = (free >> (BRICK * (y % BRICK))) & xs;
+                        while row != 0 {
+                            let x = bx * BRICK + row.trailing_zeros() as usize;
+                            let c = [x / factor, y / factor, z / factor];
+                            coarse.set_occupied(c, false);
+                            // The rest of this coarse voxel's share of the row is decided.
+                            let next = (c[0] + 1) * factor - bx * BRICK;
+                            row = if next >= BRICK { 0 } else { row & !((1u64 << next) - 1) };
+                        }
                     }
                 }
             }
         }
         coarse
+    }
+
+    /// Every voxel of the grid occupied (the bits beyond `dims` in the last
+    /// bricks left free, as everywhere).
+    fn fill(&mut self) {
+        for z in 0..self.dims[2] {
+            for by in 0..self.bricks[1] {
+                let rows = (self.dims[1] - by * BRICK).min(BRICK);
+                for bx in 0..self.bricks[0] {
+                    let xs = (1u64 << (self.dims[0] - bx * BRICK).min(BRICK)) - 1;
+                    let word = (0..rows).fold(0u64, |w, y| w | xs << (BRICK * y));
+                    self.cells[(bx + self.bricks[0] * (by + self.bricks[1] * (z / BRICK))) * BRICK + z % BRICK] = word;
+                }
+            }
+        }
+        self.stamp.1 += 1;
     }
 
     /// This grid with every gap of at most `k` voxels that `unseen` calls
@@ -790,6 +817,69 @@ mod tests {
         assert_eq!(g.nearest_free(Vec3::new(5.0, 5.0, 2.0), 0.2), None);
         let here = Vec3::new(1.05, 1.05, 1.05);
         assert_eq!(g.nearest_free(here, 1.0), Some(here));
+    }
+
+    /// [`VoxelGrid::coarsened`] by its definition, voxel by voxel.
+    fn coarsened_by_definition(g: &VoxelGrid, factor: usize) -> Vec<bool> {
+        let (lo, hi) = g.enterable();
+        let dims = g.dims.map(|d| d.div_ceil(factor));
+        let mut out = vec![];
+        for cz in 0..dims[2] {
+            for cy in 0..dims[1] {
+                for cx in 0..dims[0] {
+                    let c = [cx, cy, cz];
+                    let from = [0, 1, 2].map(|a| (c[a] * factor).max(lo[a]));
+                    let to = [0, 1, 2].map(|a| ((c[a] + 1) * factor).min(hi[a]));
+                    out.push(!(from[2]..to[2]).any(|z| {
+                        (from[1]..to[1]).any(|y| (from[0]..to[0]).any(|x| !g.occupied([x, y, z])))
+                    }));
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn coarsening_word_by_word_is_coarsening_by_definition(
+            extent in prop::array::uniform3(0.15f64..2.7),
+            shift in prop::array::uniform3(-0.09f64..0.09),
+            factor in 1usize..12,
+            blocks in prop::collection::vec((prop::array::uniform3(0usize..27), prop::array::uniform3(1usize..14)), 0..6),
+            free in prop::collection::vec(prop::array::uniform3(0usize..27), 0..40),
+        ) {
+            // A volume off the lattice (its edge voxels' centres may lie outside it), mostly
+            // blocked by boxes of voxels with single free voxels in them, or mostly free.
+            let min = Vec3::from_array(shift);
+            let mut g = VoxelGrid::aligned(Aabb::new(min, min + Vec3::from_array(extent)), 0.1).unwrap();
+            for (at, size) in &blocks {
+                for z in at[2]..(at[2] + size[2]).min(g.dims[2]) {
+                    for y in at[1]..(at[1] + size[1]).min(g.dims[1]) {
+                        for x in at[0]..(at[0] + size[0]).min(g.dims[0]) {
+                            g.set_occupied([x, y, z], true);
+                        }
+                    }
+                }
+            }
+            let dims = g.dims;
+            for v in free.iter().filter(|v| (0..3).all(|a| v[a] < dims[a])) {
+                g.set_occupied(*v, false);
+            }
+            let c = g.coarsened(factor);
+            let want = coarsened_by_definition(&g, factor);
+            let mut got = vec![];
+            for z in 0..c.dims[2] {
+                for y in 0..c.dims[1] {
+                    for x in 0..c.dims[0] {
+                        got.push(c.occupied([x, y, z]));
+                    }
+                }
+            }
+            // No bit beyond the grid's voxels is set.
+            prop_assert_eq!(c.occupied_count(), want.iter().filter(|&&b| b).count());
+            prop_assert_eq!(got, want);
+        }
     }
 
     proptest! {

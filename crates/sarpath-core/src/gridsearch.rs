@@ -608,9 +608,9 @@ pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>,
     const BUCKETS: usize = 18;
     let lattice = Lattice::new(grid)?;
     let s = lattice.check(start, "start")?;
-    let mut dist = vec![u32::MAX; lattice.len()];
+    let mut dist = Costs::new(lattice.len());
     let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); BUCKETS];
-    dist[s] = 0;
+    dist.set(s, 0);
     buckets[0].push(s as u32);
     let (mut queued, mut cost) = (1usize, 0u32);
     while queued > 0 {
@@ -618,13 +618,13 @@ pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>,
         queued -= bucket.len();
         for &idx in &bucket {
             let i = idx as usize;
-            if dist[i] != cost {
+            if dist.get(i) != cost {
                 continue; // reached more cheaply since it was queued
             }
             for (j, step) in lattice.successors(lattice.coords(i), i) {
                 let d = cost + tenths(step);
-                if d < dist[j] {
-                    dist[j] = d;
+                if d < dist.get(j) {
+                    dist.set(j, d);
                     buckets[d as usize % BUCKETS].push(j as u32);
                     queued += 1;
                 }
@@ -632,7 +632,29 @@ pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>,
         }
         cost += 1;
     }
-    Ok(dist)
+    Ok((0..lattice.len()).map(|i| dist.get(i)).collect())
+}
+
+/// A search's least cost so far per voxel (`u32::MAX`: unreached), held
+/// as `u32::MAX - cost` so that the array starts as zeros: the allocator
+/// hands those out as untouched pages, and a search pays for the pages it
+/// reaches, not for writing the whole grid (64 MB at 16 million voxels).
+struct Costs(Vec<u32>);
+
+impl Costs {
+    fn new(n: usize) -> Self {
+        Self(vec![0; n])
+    }
+
+    #[inline]
+    fn get(&self, i: usize) -> u32 {
+        u32::MAX - self.0[i]
+    }
+
+    #[inline]
+    fn set(&mut self, i: usize, cost: u32) {
+        self.0[i] = u32::MAX - cost;
+    }
 }
 
 /// A move's cost in tenths of a voxel, rounded: 10, 14 or 17. Its squared
@@ -670,9 +692,9 @@ pub fn least_score(
     let tenth = 0.1 * grid.resolution;
     let r = 0.9f64.min(1.0 / weight);
     let heuristic = |v: [usize; 3]| (r * grid.center(v).distance(target) / tenth) as u32;
-    let mut dist = vec![u32::MAX; lattice.len()];
+    let mut dist = Costs::new(lattice.len());
     let mut buckets: Vec<Vec<(u32, u32)>> = vec![Vec::new(); BUCKETS];
-    dist[s] = 0;
+    dist.set(s, 0);
     let mut key = heuristic(start);
     buckets[key as usize % BUCKETS].push((s as u32, 0));
     let mut queued = 1usize;
@@ -681,7 +703,7 @@ pub fn least_score(
         while let Some((idx, w)) = buckets[key as usize % BUCKETS].pop() {
             queued -= 1;
             let i = idx as usize;
-            if dist[i] != w {
+            if dist.get(i) != w {
                 continue; // reached more cheaply since it was queued
             }
             let v = lattice.coords(i);
@@ -691,8 +713,8 @@ pub fn least_score(
             }
             for (j, step) in lattice.successors(v, i) {
                 let d = w + tenths(step);
-                if d < dist[j] {
-                    dist[j] = d;
+                if d < dist.get(j) {
+                    dist.set(j, d);
                     buckets[(d + heuristic(lattice.coords(j))) as usize % BUCKETS].push((j as u32, d));
                     queued += 1;
                 }

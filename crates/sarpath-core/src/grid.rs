@@ -207,6 +207,26 @@ impl VoxelGrid {
         self.cells[w] & bit != 0
     }
 
+    /// The occupied voxels of the 3 x 3 x 3 block around `v` as 27 bits,
+    /// x fastest, then y, then z, read as three 3 x 3 squares of three
+    /// words; `None` unless the block lies in the grid and its x and y in
+    /// `v`'s brick.
+    #[inline]
+    pub(crate) fn occupied_around(&self, v: [usize; 3]) -> Option<u32> {
+        let (x, y) = (v[0] % BRICK, v[1] % BRICK);
+        if !(1..BRICK - 1).contains(&x) || !(1..BRICK - 1).contains(&y) || v[2] == 0 || v[2] + 1 >= self.dims[2] {
+            return None;
+        }
+        let shift = x - 1 + BRICK * (y - 1);
+        let mut out = 0;
+        for dz in 0..3 {
+            let square = self.cells[self.slot([v[0], v[1], v[2] + dz - 1]).0] >> shift;
+            let rows = (square & 7) | (square >> (BRICK - 3) & 7 << 3) | (square >> (2 * BRICK - 6) & 7 << 6);
+            out |= (rows as u32) << (9 * dz);
+        }
+        Some(out)
+    }
+
     /// See the `stamp` field.
     pub fn stamp(&self) -> (u64, u64) {
         self.stamp

@@ -307,10 +307,19 @@ impl<'g> Lattice<'g> {
         Ok(self.index(v))
     }
 
-    /// Free voxels among the 26 neighbours of `v` as a mask (bits by `bit`).
+    /// Free voxels among the 26 neighbours of `v` as a mask (bits by `bit`;
+    /// `v`'s own bit too). Most voxels' blocks lie inside one brick's x and
+    /// y, and are read as three words; the rest voxel by voxel.
     #[inline]
     pub(crate) fn free_neighbours(&self, v: [usize; 3]) -> u32 {
         let interior = (0..3).all(|a| v[a] > self.lo[a] && v[a] + 1 < self.hi[a]);
+        match interior.then(|| self.grid.occupied_around(v)).flatten() {
+            Some(occupied) => !occupied & ((1 << 27) - 1),
+            None => self.free_neighbours_one_by_one(v, interior),
+        }
+    }
+
+    fn free_neighbours_one_by_one(&self, v: [usize; 3], interior: bool) -> u32 {
         let mut m = 0u32;
         let mut k = 0;
         for dz in -1i64..=1 {
@@ -1006,6 +1015,37 @@ mod tests {
             |&i| i == index(t, dims),
         )
         .map(|(_, c)| c as f64 / 1e9)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn neighbours_read_by_the_word_are_those_read_one_by_one(
+            extent in prop::array::uniform3(0.3f64..2.6),
+            shift in prop::array::uniform3(-0.09f64..0.09),
+            occupied in prop::collection::vec(prop::array::uniform3(0usize..27), 0..400),
+        ) {
+            // A volume off the lattice, so that some voxels' centres lie outside it.
+            let min = Vec3::from_array(shift);
+            let b = crate::geometry::Aabb::new(min, min + Vec3::from_array(extent));
+            let mut g = VoxelGrid::aligned(b, 0.1).unwrap();
+            let dims = g.dims;
+            for v in occupied.iter().filter(|v| (0..3).all(|a| v[a] < dims[a])) {
+                g.set_occupied(*v, true);
+            }
+            let lattice = Lattice::new(&g).unwrap();
+            for z in 0..dims[2] {
+                for y in 0..dims[1] {
+                    for x in 0..dims[0] {
+                        let v = [x, y, z];
+                        if lattice.free(v) {
+                            let interior = (0..3).all(|a| v[a] > lattice.lo[a] && v[a] + 1 < lattice.hi[a]);
+                            prop_assert_eq!(lattice.free_neighbours(v), lattice.free_neighbours_one_by_one(v, interior));
+                        }
+                    }
+                }
+            }
+        }
     }
 
     proptest! {

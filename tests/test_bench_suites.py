@@ -142,15 +142,15 @@ def test_a_row_behind_beyond_chance_and_one_that_trails_in_success(tmp_path):
     blind = {"mapping": {"unknown": "free"}}
     with Store(tmp_path / "g.db") as store:
         for seed in range(6):
-            store.add(_record("cave-s0", "gprm_route", seed, 50.0 + seed, 0.01, profile="default", changes=blind))
-            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 49.0 + seed, 0.1, profile="default",
-                              changes=blind))
+            # 2 % further on every pair (equal ratios: an interval that no resampling moves).
+            store.add(_record("cave-s0", "gprm_route", seed, 51.0, 0.01, profile="default", changes=blind))
+            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=blind))
             store.add(_record("rooms-s0", "gprm_route", seed, 30.0, 0.01, success=int(seed > 0), profile="default",
                               changes=blind))
             store.add(_record("rooms-s0", "ompl:RRTConnect", seed, 40.0, 0.1, profile="default", changes=blind))
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     cave = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | ompl:RRTConnect |"))
-    assert cave.endswith("| 6/6 vs 6/6 | 1.019 [1.019, 1.020] | 6 of 6 | 0.03 |"), cave
+    assert cave.endswith("| 6/6 vs 6/6 | 1.020 [1.020, 1.020] | 6 of 6 | 0.03 |"), cave
     # Shorter on every pair, but it reached one goal fewer.
     assert "| rooms | sensor, unknown free | ompl:RRTConnect | 5/6 vs 6/6 | 0.750 [0.750, 0.750] | 0 of 5 | 0.06 |" in text
 

@@ -399,7 +399,7 @@ impl VoxelGrid {
             for by in 0..self.bricks[1] {
                 for bx in 0..self.bricks[0] {
                     let xs = row_mask(bx);
-                    let free = !self.cells[(bx + self.bricks[0] * (by + self.bricks[1] * (z / BRICK))) * BRICK + z % BRICK];
+                    let free = !self.cells[self.slot([bx * BRICK, by * BRICK, z]).0];
                     for y in lo[1].max(by * BRICK)..hi[1].min((by + 1) * BRICK) {
                         let mut row = (free >> (BRICK * (y % BRICK))) & xs;
                         while row != 0 {
@@ -426,7 +426,8 @@ impl VoxelGrid {
                 for bx in 0..self.bricks[0] {
                     let xs = (1u64 << (self.dims[0] - bx * BRICK).min(BRICK)) - 1;
                     let word = (0..rows).fold(0u64, |w, y| w | xs << (BRICK * y));
-                    self.cells[(bx + self.bricks[0] * (by + self.bricks[1] * (z / BRICK))) * BRICK + z % BRICK] = word;
+                    let w = self.slot([bx * BRICK, by * BRICK, z]).0;
+                    self.cells[w] = word;
                 }
             }
         }
@@ -697,7 +698,7 @@ impl CollisionWorld for VoxelGrid {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::exact::ExactChecker;
     use proptest::prelude::*;
@@ -839,6 +840,14 @@ mod tests {
         assert_eq!(g.nearest_free(here, 1.0), Some(here));
     }
 
+    /// An empty 0.1 m grid on the world lattice over a volume from `shift`
+    /// (off the lattice: some edge voxels' centres lie outside it) of
+    /// `extent` metres.
+    pub(crate) fn off_lattice(shift: [f64; 3], extent: [f64; 3]) -> VoxelGrid {
+        let min = Vec3::from_array(shift);
+        VoxelGrid::aligned(Aabb::new(min, min + Vec3::from_array(extent)), 0.1).unwrap()
+    }
+
     /// [`VoxelGrid::coarsened`] by its definition, voxel by voxel.
     fn coarsened_by_definition(g: &VoxelGrid, factor: usize) -> Vec<bool> {
         let (lo, hi) = g.enterable();
@@ -869,10 +878,8 @@ mod tests {
             blocks in prop::collection::vec((prop::array::uniform3(0usize..27), prop::array::uniform3(1usize..14)), 0..6),
             free in prop::collection::vec(prop::array::uniform3(0usize..27), 0..40),
         ) {
-            // A volume off the lattice (its edge voxels' centres may lie outside it), mostly
-            // blocked by boxes of voxels with single free voxels in them, or mostly free.
-            let min = Vec3::from_array(shift);
-            let mut g = VoxelGrid::aligned(Aabb::new(min, min + Vec3::from_array(extent)), 0.1).unwrap();
+            // Mostly blocked by boxes of voxels with single free voxels in them, or mostly free.
+            let mut g = off_lattice(shift, extent);
             for (at, size) in &blocks {
                 for z in at[2]..(at[2] + size[2]).min(g.dims[2]) {
                     for y in at[1]..(at[1] + size[1]).min(g.dims[1]) {

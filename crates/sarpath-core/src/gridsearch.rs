@@ -1025,10 +1025,7 @@ mod tests {
             shift in prop::array::uniform3(-0.09f64..0.09),
             occupied in prop::collection::vec(prop::array::uniform3(0usize..27), 0..400),
         ) {
-            // A volume off the lattice, so that some voxels' centres lie outside it.
-            let min = Vec3::from_array(shift);
-            let b = crate::geometry::Aabb::new(min, min + Vec3::from_array(extent));
-            let mut g = VoxelGrid::aligned(b, 0.1).unwrap();
+            let mut g = crate::grid::tests::off_lattice(shift, extent);
             let dims = g.dims;
             for v in occupied.iter().filter(|v| (0..3).all(|a| v[a] < dims[a])) {
                 g.set_occupied(*v, true);

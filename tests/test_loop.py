@@ -3,8 +3,11 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sarpath import LoopLimits, fly
+from sarpath.loop import _way_out
 from sarpath.planners import ParameterError, PlannerParams, PlanResult
 from sarpath.scenario import SceneError, load_scene
 from sarpath.sim import GroundTruth
@@ -160,6 +163,76 @@ def test_recovery_unstrands_a_vehicle_the_map_closed_in():
     assert r.recoveries >= 1 and r.log[0].recovered
     assert r.success, r.reason
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
+class _ClosedAround:
+    """A map that blocks everything within `reach` of `centre`."""
+
+    def __init__(self, centre, reach):
+        self.centre, self.reach = np.asarray(centre, dtype=np.float64), reach
+
+    def points_free(self, points):
+        return np.linalg.norm(points - self.centre, axis=1) > self.reach
+
+    def nearest_free(self, p, max_distance):
+        return None
+
+
+def _on_polyline(q, polyline) -> float:
+    """Distance from point q to the polyline."""
+    a, b = polyline[:-1], polyline[1:]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", q - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + d * t[:, None] - q, axis=1)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-5.0, 5.0)] * 3), min_size=2, max_size=6),
+       st.floats(0.02, 3.0))
+def test_recovery_backs_off_along_the_flown_path_no_further_than_the_map_asks(corners, reach):
+    scene = wall_scene(map="sensor")
+    h = 0.5 * scene.grid.resolution
+    trajectory = [np.asarray(c, dtype=np.float64) for c in corners]
+    here = trajectory[-1]
+    flown = np.asarray(trajectory)
+    moves = _way_out(_ClosedAround(here, reach), trajectory, scene)
+    behind = np.linalg.norm(np.diff(flown, axis=0), axis=1).sum()
+    world = _ClosedAround(here, reach)
+    if moves is None:
+        # Only where no read of the flown path is free: its far end lies within reach.
+        assert not world.points_free(flown).any()
+        return
+    path = np.vstack([here, *moves])
+    # Every move lies on the flown path (free in truth), and retraces it.
+    assert max(_on_polyline(q, flown) for q in path) < 1e-9
+    backed = np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
+    assert backed <= behind + 1e-9
+    # It stops at a free point, at most half a voxel past the first one.
+    assert world.points_free(path[-1:])[0]
+    assert backed <= _first_free_behind(flown, world) + h + 1e-9
+
+
+def _first_free_behind(flown, world) -> float:
+    """How far back along the flown path its first free point lies, read finely."""
+    back = flown[::-1]
+    done = 0.0
+    for a, b in zip(back[:-1], back[1:]):
+        t = np.linspace(0.0, 1.0, 2001)[:, None]
+        free = world.points_free(a + (b - a) * t)
+        if free.any():
+            return done + float(np.argmax(free)) / 2000 * np.linalg.norm(b - a)
+        done += np.linalg.norm(b - a)
+    return done
+
+
+def test_recovery_backs_off_a_few_centimetres_not_to_the_last_corner():
+    """Closed in 5 m after the last corner, by 0.2 m: the vehicle backs off
+    0.2-0.25 m along its last leg, not the 5 m to the corner."""
+    scene = wall_scene(map="sensor")
+    trajectory = [np.array([1.0, 3.0, 2.0]), np.array([2.0, 3.0, 2.0]), np.array([7.0, 3.0, 2.0])]
+    moves = _way_out(_ClosedAround(trajectory[-1], 0.2), trajectory, scene)
+    assert len(moves) == 1
+    assert 0.2 < 7.0 - moves[0][0] <= 0.25 and moves[0][1:].tolist() == [3.0, 2.0]
 
 
 def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations():

@@ -340,14 +340,21 @@ def _collision_point(truth: GroundTruth, scene: Scene, a: np.ndarray, b: np.ndar
 
 def _way_out(world, trajectory: list[np.ndarray], scene: Scene) -> list[np.ndarray] | None:
     """The moves out of a voxel the map has closed: back along the flown
-    path (flown once, so free in truth) to its latest point the map shows
-    free, or, with no such point, straight to the nearest free voxel."""
-    flown = np.asarray(trajectory, dtype=np.float64)
-    free = world.points_free(np.ascontiguousarray(flown[::-1]))
-    if free[1:].any():
-        back = 1 + int(np.argmax(free[1:]))
-        return list(flown[::-1][1:back + 1])
-    q = world.nearest_free(flown[-1].tolist(), 2.0 * scene.vehicle.radius + 1.0)
+    path (flown once, so free in truth) to its nearest point the map shows
+    free, read every half voxel, or, with no such point, straight to the
+    nearest free voxel. Backing off no further than that matters: the map
+    mostly closes a voxel by a voxel's width, and the flown path's last
+    corner can lie metres back."""
+    flown = np.asarray(trajectory, dtype=np.float64)[::-1]
+    behind = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(flown, axis=0), axis=1))])
+    reads = np.arange(0.5 * scene.grid.resolution, behind[-1], 0.5 * scene.grid.resolution)
+    reads = np.append(reads, behind[-1]) if behind[-1] > 0 else reads
+    points = np.column_stack([np.interp(reads, behind, flown[:, a]) for a in range(3)])
+    free = world.points_free(np.ascontiguousarray(points)) if len(points) else np.zeros(0, dtype=bool)
+    if free.any():
+        k = int(np.argmax(free))
+        return [*flown[1:][behind[1:] < reads[k]], points[k]]
+    q = world.nearest_free(flown[0].tolist(), 2.0 * scene.vehicle.radius + 1.0)
     return None if q is None else [np.asarray(q, dtype=np.float64)]
 
 

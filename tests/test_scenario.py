@@ -289,6 +289,26 @@ def test_missing_scene_file(tmp_path):
         load_scene(tmp_path / "nope.yaml")
 
 
+@pytest.mark.parametrize("name, command", [
+    ("site.bt", "sarpath scene from-octomap site.bt"), ("city.3dmap", "sarpath scene from-movingai city.3dmap --query N"),
+    ("city.3dmap.3dscen", "--scen city.3dmap.3dscen --query N"), ("rock.STL", "type: mesh, file: rock.STL"),
+])
+def test_a_map_or_mesh_given_as_a_scene_says_how_to_make_one(tmp_path, name, command):
+    (tmp_path / name).write_bytes(b"\xff\x00 not text")
+    with pytest.raises(SceneError, match="not a scene") as ei:
+        load_scene(tmp_path / name)
+    assert command.replace(name, str(tmp_path / name)) in str(ei.value)
+
+
+def test_a_scene_path_may_start_at_the_data_root(tmp_path, monkeypatch):
+    monkeypatch.setenv("SARPATH_DATA", str(tmp_path))
+    (tmp_path / "sites").mkdir()
+    path = write(tmp_path / "sites", minimal(), "s.yaml")
+    assert load_scene("data:sites/s.yaml").model_dump() == load_scene(path).model_dump()
+    with pytest.raises(SceneError, match=f"scene file not found: {tmp_path / 'sites' / 'none.yaml'}"):
+        load_scene("data:sites/none.yaml")
+
+
 def test_unknown_obstacle_type(tmp_path):
     data = minimal()
     data["obstacles"].append({"type": "sphere", "center": [1, 1, 1]})

@@ -6,11 +6,24 @@ import os
 from pathlib import Path
 
 from sarpath.scenario.errors import SceneError
-from sarpath.scenario.paths import builtin_dir
+from sarpath.scenario.paths import DATA_PREFIX, builtin_dir, data_path
 from sarpath.scenario.schema import Scene, parse_scene
 from sarpath.scenario.yaml_io import MAX_FILE_BYTES, load_yaml
 
 SCENE_SUFFIXES = (".yaml", ".yml")
+
+#: Files people reach for where a scene is asked, and how a scene is made of each.
+NOT_A_SCENE = {
+    ".bt": "an OctoMap map, not a scene: make a scene over it with `sarpath scene from-octomap {file} -o SCENE.yaml`",
+    ".ot": "an OctoMap map, not a scene: save it as binary .bt and make a scene over it with "
+           "`sarpath scene from-octomap MAP.bt -o SCENE.yaml`",
+    ".3dmap": "a Moving AI 3D map, not a scene: make a scene of one of its queries with "
+              "`sarpath scene from-movingai {file} --query N -o SCENE.yaml`",
+    ".3dscen": "a Moving AI query list, not a scene: make a scene of one query with "
+               "`sarpath scene from-movingai MAP.3dmap --scen {file} --query N -o SCENE.yaml`",
+    **{suffix: "a mesh, not a scene: a scene takes it as an obstacle (`- {{type: mesh, file: {file}}}` under "
+               "`obstacles:`, docs/scenes.md)" for suffix in (".stl", ".obj", ".ply", ".off", ".glb", ".gltf")},
+}
 
 # --------------------------------------------------------------------------
 # loading
@@ -47,10 +60,11 @@ def load_scene(source: str | Path) -> Scene:
     Raises :class:`SceneError` with a plain-words message on any problem.
     """
     text = os.fspath(source)
-    p = Path(text).expanduser()
+    p = data_path(text) if text.startswith(DATA_PREFIX) else Path(text).expanduser()
     builtins = _builtin_files()
     looks_like_path = (
         isinstance(source, Path) or p.suffix.lower() in SCENE_SUFFIXES or "/" in text or os.sep in text
+        or p.suffix.lower() in NOT_A_SCENE
     )
     if not looks_like_path:
         if text in builtins:
@@ -65,6 +79,8 @@ def load_scene(source: str | Path) -> Scene:
             )
     else:
         label = text
+    if p.suffix.lower() in NOT_A_SCENE:
+        raise SceneError("this is " + NOT_A_SCENE[p.suffix.lower()].format(file=text), file=label)
     if not p.exists():
         raise SceneError(f"scene file not found: {Path(os.path.abspath(p))}", file=label)
     if p.is_dir():

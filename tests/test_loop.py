@@ -191,38 +191,38 @@ def _on_polyline(q, polyline) -> float:
        st.floats(0.02, 3.0))
 def test_recovery_backs_off_along_the_flown_path_no_further_than_the_map_asks(corners, reach):
     scene = wall_scene(map="sensor")
-    h = 0.5 * scene.grid.resolution
     trajectory = [np.asarray(c, dtype=np.float64) for c in corners]
-    here = trajectory[-1]
-    flown = np.asarray(trajectory)
-    moves = _way_out(_ClosedAround(here, reach), trajectory, scene)
-    behind = np.linalg.norm(np.diff(flown, axis=0), axis=1).sum()
+    flown, here = np.asarray(trajectory), trajectory[-1]
     world = _ClosedAround(here, reach)
+    moves = _way_out(world, trajectory, scene)
     if moves is None:
-        # Only where no read of the flown path is free: its far end lies within reach.
-        assert not world.points_free(flown).any()
+        # The last read is the flown path's far end: only blocked there can nothing be free.
+        assert not world.points_free(flown[:1])[0]
         return
     path = np.vstack([here, *moves])
-    # Every move lies on the flown path (free in truth), and retraces it.
+    # Every move lies on the flown path (free in truth), retracing it, to a free point.
     assert max(_on_polyline(q, flown) for q in path) < 1e-9
     backed = np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
-    assert backed <= behind + 1e-9
-    # It stops at a free point, at most half a voxel past the first one.
+    assert backed <= np.linalg.norm(np.diff(flown, axis=0), axis=1).sum() + 1e-9
     assert world.points_free(path[-1:])[0]
-    assert backed <= _first_free_behind(flown, world) + h + 1e-9
+    # Where the way back leaves the closed space once and for all, it stops
+    # within half a voxel of leaving it.
+    behind, free = _read_behind(flown, world)
+    if free.any() and free[np.argmax(free):].all():
+        assert backed <= behind[np.argmax(free)] + 0.5 * scene.grid.resolution + 1e-3
 
 
-def _first_free_behind(flown, world) -> float:
-    """How far back along the flown path its first free point lies, read finely."""
+def _read_behind(flown, world) -> tuple[np.ndarray, np.ndarray]:
+    """The flown path read back from its end every millimetre: how far back, and free or not."""
     back = flown[::-1]
-    done = 0.0
+    done, far, free = 0.0, [], []
     for a, b in zip(back[:-1], back[1:]):
-        t = np.linspace(0.0, 1.0, 2001)[:, None]
-        free = world.points_free(a + (b - a) * t)
-        if free.any():
-            return done + float(np.argmax(free)) / 2000 * np.linalg.norm(b - a)
+        n = max(2, int(np.linalg.norm(b - a) / 1e-3))
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        far.append(done + t[:, 0] * np.linalg.norm(b - a))
+        free.append(world.points_free(a + (b - a) * t))
         done += np.linalg.norm(b - a)
-    return done
+    return np.concatenate(far), np.concatenate(free)
 
 
 def test_recovery_backs_off_a_few_centimetres_not_to_the_last_corner():

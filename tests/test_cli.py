@@ -58,6 +58,24 @@ def test_run_blind_writes_the_map_and_its_figure(tmp_path):
     assert result["map_mode"] == "sensor" and result["scans"] > 10
 
 
+def test_run_takes_the_unknown_space_policy_and_names_a_bad_one(tmp_path):
+    from helpers import wall_scene
+
+    scene = wall_scene(map="sensor", mapping={"max_range": 6.0}, vehicle={"speed": 2.0},
+                       sensor={"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}})
+    path = scene.dump(tmp_path / "wall.yaml")
+    # Only where unknown space blocks does the loop fly to frontiers: the policy took effect.
+    subgoals = {}
+    for policy in ("free", "occupied"):
+        r = runner.invoke(app, ["run", str(path), "--unknown", policy, "--out", str(tmp_path / policy)])
+        assert r.exit_code == 0, r.output
+        log = json.loads((tmp_path / policy / "result.json").read_text())["log"]
+        subgoals[policy] = sum(bool(i.get("subgoal")) for i in log)
+    assert subgoals["free"] == 0 < subgoals["occupied"]
+    r = runner.invoke(app, ["run", str(path), "--unknown", "sideways"])
+    assert r.exit_code == 2 and "mapping.unknown" in r.output and "sideways" in r.output
+
+
 def test_save_map_needs_a_sensor_map(tmp_path):
     r = runner.invoke(app, ["run", "demo", "--save-map", str(tmp_path / "m.bt")])
     assert r.exit_code == 2 and "--save-map needs a map built in flight" in r.output

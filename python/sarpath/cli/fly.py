@@ -56,6 +56,8 @@ def run(
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
     map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
     sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
+    unknown: Optional[str] = typer.Option(None, help="free | occupied: how the map built in flight takes space no "
+                                                     "scan has reached (default: the scene's mapping.unknown)"),
     save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
     profile: Optional[str] = typer.Option(None, help="loop profile: default | thesis (fly to P(2), no turn, "
                                                      "iterations as the thesis counts them)"),
@@ -70,6 +72,8 @@ def run(
             loaded = loaded.replace(sensor={"type": sensor})
         if profile is not None:
             loaded = loaded.replace(loop=profile)
+        if unknown is not None:
+            loaded = loaded.replace(mapping={**loaded.mapping.model_dump(), "unknown": unknown})
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
             raise ValueError("--save-map needs a map built in flight: use --map sensor")

@@ -123,8 +123,9 @@ def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path)
     cells = [c.strip() for c in line.split("|")[1:-1]]
     assert cells[4].endswith("(1.020 over 3)") and cells[5].endswith("(0.962 over 3)") and cells[6] == "yes"
     assert f"against ompl:RRTConnect and {budgeted}; ompl:BITstar is shown" in text
-    assert (f"| ahead of ompl:RRTConnect and {budgeted} on every kind and map, in success and distance "
-            "| 1 of 1 rows | yes |") in text
+    assert (f"| ahead of ompl:RRTConnect and {budgeted} on every kind (its maps pooled), in success and distance "
+            "| 1 of 1 kinds | yes |") in text
+    assert "| the same on every kind and map (stricter than the target; the rows not ahead are below) | 1 of 1 rows" in text
     # Without the budgeted twin, the timed BIT* decides.
     with Store(tmp_path / "h.db") as store:
         for seed in range(3):
@@ -132,7 +133,7 @@ def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path)
             store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
         text = write_generalization_report(store, tmp_path / "h.md", "gprm_route").read_text()
     assert "| cave | sensor, unknown free | 100 %, 50.00 | 100 %, 49.00 (1.020 over 3) | **no** |" in text
-    assert "| 0 of 1 rows | **no** |" in text
+    assert "| 0 of 1 kinds | **no** |" in text and "| 0 of 1 rows | **no** |" in text
     # The row not ahead, with how far chance explains it: 3 of 3 further is p = 2 / 2^3.
     assert ("| cave | sensor, unknown free | ompl:BITstar | 3/3 vs 3/3 | 1.020 [1.020, 1.020] | 3 of 3 | 0.25 |"
             in text)
@@ -206,3 +207,28 @@ def test_audit_report_counts_collisions(tmp_path):
         store.add(bad)
         text = write_audit_report(store, tmp_path / "a.md").read_text()
     assert "**2 colliding segments** in 1 flights" in text and "audit-maze-0 gprm ground_truth seed 0" in text
+
+
+def test_ahead_on_a_kind_pools_its_maps_and_pairs_flights_within_one_map(tmp_path):
+    free, occupied = {"mapping": {"unknown": "free"}}, {"mapping": {"unknown": "occupied"}}
+    with Store(tmp_path / "g.db") as store:
+        for seed in range(4):
+            # On the true map ours is 10 % shorter, blind with unknown space free 2 % longer: behind on
+            # that row, ahead on the kind. The same scene and seed flown on two maps are two pairs.
+            store.add(_record("cave-s0", "gprm_route", seed, 45.0, 0.01, profile="default", mode="ground_truth"))
+            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", mode="ground_truth"))
+            store.add(_record("cave-s0", "gprm_route", seed, 51.0, 0.01, profile="default", changes=free))
+            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=free))
+            # Blind with unknown space occupied the peer fails twice: ours is ahead there in success.
+            for record in (_record("cave-s0", "gprm_route", seed, 60.0, 0.01, profile="default", changes=occupied),
+                           _record("cave-s0", "ompl:RRTConnect", seed, 60.0 if seed < 2 else None, 0.1,
+                                   success=int(seed < 2), profile="default", changes=occupied)):
+                record["run"]["run_key"] += "-occupied"
+                store.add(record)
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+    assert "on every kind (its maps pooled), in success and distance | 1 of 1 kinds | yes |" in text
+    assert "| the same on every kind and map (stricter than the target; the rows not ahead are below) | 2 of 3 rows" in text
+    # 10 pairs: 4 at 0.9, 4 at 1.02 and 2 at 1.0 (ties, which the sign test drops).
+    kind = next(x for x in text.splitlines() if x.startswith("| cave | 12/12 vs 10/12;"))
+    assert kind.startswith("| cave | 12/12 vs 10/12; 1.000 [") and kind.endswith("; 4 of 10; 1 | yes |"), kind
+    assert "| cave | sensor, unknown free | ompl:RRTConnect | 4/4 vs 4/4 | 1.020 [1.020, 1.020] | 4 of 4 |" in text

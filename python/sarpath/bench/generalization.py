@@ -231,10 +231,14 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
             s >= TARGETS["success_sensor"], f"{100 * s:.1f} % of {len(blind)}")
         stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
-    verdicts, deciding = _verdicts(all_rows, recommended), _peers(all_rows)[1]
+    deciding = _peers(all_rows)[1]
+    kinds, verdicts = _verdicts(_by_kind(all_rows), recommended), _verdicts(all_rows, recommended)
     if verdicts and deciding:
+        behind = sum(1 for v in kinds if not v.ahead)
+        add(f"ahead of {' and '.join(deciding)} on every kind (its maps pooled), in success and distance", behind,
+            behind == 0, f"{len(kinds) - behind} of {len(kinds)} kinds")
         behind = sum(1 for v in verdicts if not v.ahead)
-        add(f"ahead of {' and '.join(deciding)} on every kind and map, in success and distance", behind,
+        add("the same on every kind and map (stricter than the target; the rows not ahead are below)", behind,
             behind == 0, f"{len(verdicts) - behind} of {len(verdicts)} rows")
     lines += ["", *_versus_peers(all_rows, recommended), ""]
     return lines
@@ -326,6 +330,7 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
     verdicts = _verdicts(all_rows, recommended)
     for v in verdicts:
         out.append(f"| {v.kind} | {v.mode} | " + " | ".join(v.cells) + f" | {'yes' if v.ahead else '**no**'} |")
+    out += ["", *_kind_table(all_rows, recommended, deciding)]
     out += ["", *_not_ahead(verdicts, recommended), "Over every kind, per map: the flights each planner reached, and the median of "
             f"{recommended}'s distance over the peer's on the flights both reached with its 95 % bootstrap "
             "interval (seeded), which says how far a row's few paired flights can be trusted.", "",
@@ -349,6 +354,37 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
     return out
 
 
+def _by_kind(all_rows: list[Row]) -> list[Row]:
+    """Each kind's runs of every map as one row per planner (pairs stay
+    within one map: the paired key holds it)."""
+    by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in all_rows:
+        by[(r.kind, r.planner)] += r.runs
+    return [Row(kind, planner, "every map", runs, []) for (kind, planner), runs in sorted(by.items())]
+
+
+def _kind_table(all_rows: list[Row], recommended: str, deciding: list[str]) -> list[str]:
+    """Per kind, its maps pooled: the flights each reached and, against each
+    deciding peer, the paired ratio with its interval and sign test."""
+    out = [f"Per kind, as the target reads (\"on every scene kind\"): the true map and both maps built in flight "
+           f"pooled, the flights each reached and the median of {recommended}'s distance over the peer's on the "
+           "flights both reached (same scene, seed and map) with its 95 % bootstrap interval, how many of those "
+           f"{recommended} flew further, and the sign test's p.", "",
+           f"| kind | " + " | ".join(f"{recommended} vs {p}: reached; paired ratio [95 % interval]; flew further; p"
+                                    for p in deciding) + " | ahead |", "|---|" + "---|" * len(deciding) + "---|"]
+    for v in _verdicts([r for r in _by_kind(all_rows) if r.planner in (recommended, *deciding)], recommended):
+        table = {r.planner: r for r in _by_kind(all_rows) if r.kind == v.kind}
+        cells = []
+        for p in deciding:
+            ratios = _paired_ratios(v.ours, table[p]) if p in table else []
+            m, lo, hi = median_ci(ratios)
+            test = sign_test(ratios)
+            cells.append(f"{_reached(v.ours)} vs {_reached(table[p])}; {m:.3f} [{lo:.3f}, {hi:.3f}]; "
+                         f"{int(test.statistic)} of {len(ratios)}; {test.p:.2g}" if ratios else "-")
+        out.append(f"| {v.kind} | " + " | ".join(cells) + f" | {'yes' if v.ahead else '**no**'} |")
+    return out + [""]
+
+
 def _pooled(all_rows: list[Row], mode: str, planner: str) -> Row | None:
     """The runs of every kind on one map, as one row."""
     rows = [r for r in all_rows if r.mode == mode and r.planner == planner]
@@ -360,11 +396,14 @@ def _reached(row: Row) -> str:
 
 
 def _paired_ratios(ours: Row, other: Row) -> list[float]:
-    """`ours`' distance over `other`'s on each flight of the same scene
-    and seed both reached the goal."""
-    reached = {(r["scene"], r["seed"]): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
-    return [r["distance_m"] / reached[(r["scene"], r["seed"])] for r in ours.runs
-            if r["success"] and r["distance_m"] and (r["scene"], r["seed"]) in reached]
+    """`ours`' distance over `other`'s on each flight of the same scene,
+    seed and map both reached the goal."""
+    def key(r: dict[str, Any]) -> tuple[str, int, str]:
+        return r["scene"], r["seed"], map_label(r)
+
+    reached = {key(r): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
+    return [r["distance_m"] / reached[key(r)] for r in ours.runs
+            if r["success"] and r["distance_m"] and key(r) in reached]
 
 
 def _median(row: Row) -> float:

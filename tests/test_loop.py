@@ -165,6 +165,25 @@ def test_recovery_unstrands_a_vehicle_the_map_closed_in():
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
 
 
+def test_a_goal_the_map_closes_is_reached_at_the_nearest_free_voxel_within_the_tolerance():
+    """The goal 0.65 m behind the wall: the map built in flight marks the
+    voxel in front of the wall's far face, 0.55 m away, and so closes the
+    goal's own voxel; no plan ends there."""
+    scene = wall_scene(goal=[10.85, 3.0, 2.0], map="sensor", mapping={"max_range": 6.0},
+                       sensor={"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}})
+    limits = LoopLimits(max_consecutive_failures=5)
+    for planner in ("prm", "gprm_route"):
+        stuck = fly(scene, planner, seed=0, loop={"recover": False}, limits=limits)
+        assert not stuck.success and "5 consecutive" in stuck.reason, stuck.reason
+        assert not stuck.mapper.grid.points_free(np.array([scene.goal]))[0]
+        r = fly(scene, planner, seed=0, limits=limits)
+        assert r.success, r.reason
+        end = r.trajectory[-1]
+        assert 0 < np.linalg.norm(end - scene.goal) <= scene.goal_tolerance
+        assert r.mapper.grid.points_free(end.reshape(1, 3))[0]
+        assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
 class _ClosedAround:
     """A map that blocks everything within `reach` of `centre`."""
 

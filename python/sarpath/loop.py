@@ -358,6 +358,19 @@ def _way_out(world, trajectory: list[np.ndarray], scene: Scene) -> list[np.ndarr
     return None if q is None else [np.asarray(q, dtype=np.float64)]
 
 
+def _aim(world, goal: np.ndarray, scene: Scene) -> np.ndarray:
+    """Where to plan to: the goal, or, where the map has closed the goal's
+    own voxel (noise and inflation close it as they close the vehicle's),
+    the nearest voxel within the goal tolerance the map shows free, seen
+    free on a map built in flight. A flight that reaches it has reached the
+    goal."""
+    if world.points_free(goal.reshape(1, 3))[0]:
+        return goal
+    # Inside the tolerance by a hair: reaching the aim is reaching the goal.
+    q = world.nearest_free(goal.tolist(), scene.goal_tolerance * (1 - 1e-9))
+    return goal if q is None else np.asarray(q, dtype=np.float64)
+
+
 def _run(scene, truth, world, params, seed, limits) -> FlightResult:
     options: LoopOptions = scene.loop
     core_planner = params.build(seed)
@@ -423,11 +436,12 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                 if not all(advance(m, it) for m in moves):
                     break
                 continue
+        aim = _aim(planning_world, goal, scene) if options.recover else goal
         t = time.perf_counter()
-        plan = core_planner.plan(position.tolist(), goal.tolist(), planning_world)
+        plan = core_planner.plan(position.tolist(), aim.tolist(), planning_world)
         subgoal = None
         if not plan.ok and options.subgoal and hasattr(planning_world, "frontier_toward"):
-            subgoal = planning_world.frontier_toward(position.tolist(), goal.tolist())
+            subgoal = planning_world.frontier_toward(position.tolist(), aim.tolist())
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
                 toward = core_planner.plan(position.tolist(), list(subgoal), planning_world)
                 plan = toward if toward.ok else replace(plan, reason=f"{plan.reason}; to the frontier nearest "

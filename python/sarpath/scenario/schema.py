@@ -177,7 +177,9 @@ class LoopOptions(BaseModel):
     #: outside its grid, never flies into what the map shows)
     guard_segment: bool = True
     #: when the map closes in on the vehicle (its own voxel blocked),
-    #: retrace the flown path, or move to the nearest free voxel, and replan
+    #: retrace the flown path, or move to the nearest free voxel, and replan;
+    #: when it closes the goal's voxel, aim at the nearest free voxel within
+    #: the goal tolerance
     recover: bool = True
     #: on a map that blocks unknown space, when no plan reaches the goal,
     #: plan to the reachable frontier nearest the goal and look from there

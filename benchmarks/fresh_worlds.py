@@ -47,7 +47,7 @@ def scene_files(entries, folder: Path) -> list[str]:
         path = folder / f"{e.name}.yaml"
         if not path.exists():
             print(f"making {e.name}", flush=True)
-            e.make().dump(path)
+            e.make().replace(name=e.name).dump(path)
         files.append(str(path))
     return files
 

@@ -382,7 +382,7 @@ def _kind_table(all_rows: list[Row], recommended: str, deciding: list[str]) -> l
             cells.append(f"{_reached(v.ours)} vs {_reached(table[p])}; {m:.3f} [{lo:.3f}, {hi:.3f}]; "
                          f"{int(test.statistic)} of {len(ratios)}; {test.p:.2g}" if ratios else "-")
         out.append(f"| {v.kind} | " + " | ".join(cells) + f" | {'yes' if v.ahead else '**no**'} |")
-    return out + [""]
+    return out
 
 
 def _pooled(all_rows: list[Row], mode: str, planner: str) -> Row | None:

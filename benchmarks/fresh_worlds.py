@@ -77,7 +77,7 @@ def main() -> None:
     for r in runs:
         by[(kind_of(r["scene"]), map_label(r))].append(r)
     print(f"\n{a.planner}, blind, seeds {a.seeds} of every recipe (scenes in {a.out / 'scenes'})\n")
-    print(f"| kind | map | flights | reached | distance / reference (median) |\n|---|---|---:|---:|---:|")
+    print("| kind | map | flights | reached | distance / reference (median) |\n|---|---|---:|---:|---:|")
     for (kind, mode), rs in sorted(by.items()):
         ratios = [r["distance_ratio"] for r in rs if r["success"] and r["distance_ratio"]]
         median = f"{statistics.median(ratios):.2f}" if ratios else "-"

@@ -370,16 +370,18 @@ def _kind_table(all_rows: list[Row], recommended: str, deciding: list[str]) -> l
            f"pooled, the flights each reached and the median of {recommended}'s distance over the peer's on the "
            "flights both reached (same scene, seed and map) with its 95 % bootstrap interval, how many of those "
            f"{recommended} flew further, and the sign test's p.", "",
-           f"| kind | " + " | ".join(f"{recommended} vs {p}: reached; paired ratio [95 % interval]; flew further; p"
-                                    for p in deciding) + " | ahead |", "|---|" + "---|" * len(deciding) + "---|"]
-    for v in _verdicts([r for r in _by_kind(all_rows) if r.planner in (recommended, *deciding)], recommended):
-        table = {r.planner: r for r in _by_kind(all_rows) if r.kind == v.kind}
+           "| kind | " + " | ".join(f"{recommended} vs {p}: reached; paired ratio [95 % interval]; flew further; p"
+                                   for p in deciding) + " | ahead |", "|---|" + "---|" * len(deciding) + "---|"]
+    kinds = [r for r in _by_kind(all_rows) if r.planner in (recommended, *deciding)]
+    table = {(r.kind, r.planner): r for r in kinds}
+    for v in _verdicts(kinds, recommended):
         cells = []
         for p in deciding:
-            ratios = _paired_ratios(v.ours, table[p]) if p in table else []
+            other = table.get((v.kind, p))
+            ratios = _paired_ratios(v.ours, other) if other is not None else []
             m, lo, hi = median_ci(ratios)
             test = sign_test(ratios)
-            cells.append(f"{_reached(v.ours)} vs {_reached(table[p])}; {m:.3f} [{lo:.3f}, {hi:.3f}]; "
+            cells.append(f"{_reached(v.ours)} vs {_reached(other)}; {m:.3f} [{lo:.3f}, {hi:.3f}]; "
                          f"{int(test.statistic)} of {len(ratios)}; {test.p:.2g}" if ratios else "-")
         out.append(f"| {v.kind} | " + " | ".join(cells) + f" | {'yes' if v.ahead else '**no**'} |")
     return out

@@ -32,6 +32,10 @@ from sarpath.sim import GroundTruth, check_endpoints
 WALL_GUARD = "wall-clock guard"
 #: a segment shorter than this (m) is no progress: the guarded plan failed
 MIN_STEP = 1e-3
+#: how far the vehicle turns after a failed plan (deg): the golden angle, so
+#: that turn after turn never repeats a heading, and a spinning laser's scan
+#: planes, which repeat every turn of its mount, fall between the earlier ones
+TURN_DEG = 180.0 * (3.0 - 5.0 ** 0.5)
 
 
 @dataclass(frozen=True)
@@ -273,6 +277,11 @@ class _SensedMap:
         self.scanner = Scanner(truth, scene.sensor, seed=seed)
         self.mapper = FlightMap(scene)
         self.world = self.mapper.grid
+        if scene.mapping.unknown == "occupied":
+            # The start is checked free of the true obstacles to the
+            # inflation's reach: the vehicle may plan from it before it has
+            # seen all round.
+            self.mapper.seen_free_around(scene.start)
         self.params = params
         # Distance flown between two scans.
         self.spacing = scene.vehicle.speed / self.scanner.rate_hz
@@ -466,7 +475,7 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                 break
             if options.turn_on_failure:
                 # A fixed laser does not see behind it: turn to look around.
-                heading += 90.0
+                heading += TURN_DEG
             continue
         failures_in_a_row = 0
         heading = _heading(position, waypoint, heading)

@@ -72,6 +72,15 @@ class FlightMap:
         self.scans += 1
         return update
 
+    def seen_free_around(self, p) -> int:
+        """Mark the unknown cells within the inflation's reach of `p`'s voxel
+        as seen free, in both backends (`SensorMap.seen_free_around`; OctoMap
+        takes the same free updates). Returns how many were marked."""
+        cells = self.grid.seen_free_around([float(c) for c in p])
+        if self._octomap is not None and len(cells):
+            self._octomap.update_free((cells + 0.5) * self.resolution)
+        return len(cells)
+
     def save(self, path: str | Path) -> Path:
         """Write the map in OctoMap's binary format (octovis, octomap_server)."""
         path = Path(path)
@@ -118,6 +127,10 @@ class _OctoMapTree:
             self._tree.updateInnerOccupancy()
             self._inner_stale = False
         return self._tree
+
+    def update_free(self, centres: np.ndarray) -> None:
+        self._inner_stale = True
+        self._tree.updateNodes(np.ascontiguousarray(centres), False, lazy_eval=True)
 
     def insert(self, points: np.ndarray, origin: np.ndarray, max_range: float):
         self._inner_stale = True

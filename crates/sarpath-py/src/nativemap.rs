@@ -130,6 +130,34 @@ impl SensorMap {
         Ok(d)
     }
 
+    /// Whether each cell (lattice indices, (N, 3) int64) has been observed.
+    fn known<'py>(&self, py: Python<'py>, cells: PyReadonlyArray2<i64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let c = cells.as_array();
+        if c.ncols() != 3 {
+            return Err(value_error(format!("cells must have shape (N, 3), got {:?}", c.shape())));
+        }
+        let map = self.inner.map();
+        let out: Vec<bool> = c
+            .rows()
+            .into_iter()
+            .map(|r| map::key::lattice_key([r[0], r[1], r[2]]).is_some_and(|k| map.is_known(k)))
+            .collect();
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Marks every unknown cell within the inflation's reach of `p`'s voxel
+    /// as seen free (one free update each): the start, checked free of the
+    /// true obstacles to that reach, is where a vehicle may plan from when
+    /// unknown space blocks. Returns the lattice indices of the cells it
+    /// marked, (N, 3) int64.
+    fn seen_free_around<'py>(&mut self, py: Python<'py>, p: [f64; 3]) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        if !p.iter().all(|v| v.is_finite()) {
+            return Err(value_error(format!("the point must be finite, got {p:?}")));
+        }
+        let keys = self.inner.seen_free_around(Vec3::from_array(p));
+        Ok(lattice_array(py, keys.into_iter().map(map::key::lattice).collect()))
+    }
+
     /// Integer lattice indices (OctoMap key minus 32768) of the occupied map
     /// cells inside the flight volume's grid, (M, 3) int64, z slowest.
     fn occupied_lattice<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {

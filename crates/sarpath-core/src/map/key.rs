@@ -41,6 +41,12 @@ pub fn lattice(key: Key) -> [i64; 3] {
     key.map(|k| k as i64 - TREE_MAX_VAL as i64)
 }
 
+/// The key of a lattice index, `None` outside the tree.
+pub fn lattice_key(l: [i64; 3]) -> Option<Key> {
+    let k = l.map(|a| a + TREE_MAX_VAL as i64);
+    k.iter().all(|&a| (0..=u16::MAX as i64).contains(&a)).then(|| k.map(|a| a as u16))
+}
+
 /// `point3d::norm()`.
 #[inline]
 pub fn norm(v: [f32; 3]) -> f64 {

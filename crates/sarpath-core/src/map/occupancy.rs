@@ -362,6 +362,19 @@ impl OccupancyMap {
         applied
     }
 
+    /// One free update per cell, as OctoMap's `updateNode(key, false)`
+    /// for each of `keys` (each once). `changes` receives what
+    /// `insert_scan` would give.
+    pub fn update_free(&mut self, keys: &[Key], track_known: bool, changes: &mut Vec<CellChange>) {
+        changes.clear();
+        let packed: Vec<Packed> = keys.iter().map(|&k| pack(k)).collect();
+        let mut cursor = Cursor::default();
+        self.update_cells(&packed, self.log_odds.miss, &mut cursor, track_known, changes);
+        for slot in self.touched.drain(..) {
+            self.bricks.get_mut(slot).updated = [0; CELLS / 64];
+        }
+    }
+
     /// `insertPointCloud(points, origin, max_range, lazy_eval, discretize)`:
     /// OctoMap's `computeUpdate` (or `computeDiscreteUpdate`) then one
     /// update per cell. `changes` receives the cells whose occupancy

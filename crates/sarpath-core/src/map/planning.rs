@@ -23,21 +23,106 @@ use super::MapError;
 pub enum Unknown {
     /// The thesis' optimism.
     Free,
-    /// Conservative: the vehicle centre stays in observed free space.
+    /// Conservative: the vehicle's whole body stays in space seen free, as
+    /// an unknown cell within reach blocks a voxel as an occupied one does.
     Occupied,
+}
+
+/// Counts of cells within reach of each planning voxel, in hashed bricks.
+type Counts = BrickTable<[u16; CELLS]>;
+
+/// The cells within reach of a voxel centre: for each row `(dy, dz)`, the
+/// half width of its run about `dx = 0`.
+#[derive(Clone, Debug)]
+struct Stencil {
+    /// `-1` where the row is empty; `(2 margin + 1)^2` rows, dy fastest.
+    half_widths: Vec<i32>,
+    margin: i32,
+    /// Cells in the whole stencil.
+    cells: u16,
+}
+
+impl Stencil {
+    fn new(reach: f64, resolution: f64, radius: f64) -> Result<Self, MapError> {
+        let margin = (reach / resolution + 0.5).ceil() as i32;
+        let side = 2 * margin + 1;
+        let mut half_widths = vec![-1; (side * side) as usize];
+        let mut cells = 0u64;
+        let within = |x: i32, y: i32, z: i32| {
+            let gap = Vec3::new(x as f64, y as f64, z as f64).abs() - Vec3::splat(0.5);
+            gap.max(Vec3::ZERO).length() * resolution <= reach
+        };
+        for dz in -margin..=margin {
+            for dy in -margin..=margin {
+                // The gap grows with |dx|: the row is one run about dx = 0.
+                let w = (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w);
+                half_widths[((dz + margin) * side + dy + margin) as usize] = w;
+                cells += (2 * w + 1).max(0) as u64;
+            }
+        }
+        // A count never exceeds the stencil's size.
+        let cells = u16::try_from(cells).map_err(|_| MapError::StencilTooLarge { radius, resolution, cells })?;
+        Ok(Self { half_widths, margin, cells })
+    }
+
+    /// The voxels within reach of cell `c` (voxel coordinates; it may lie
+    /// outside the grid), as runs along x each inside one brick of counts:
+    /// `row(first voxel, length)`.
+    fn rows(&self, c: [i32; 3], dims: [usize; 3], mut row: impl FnMut([usize; 3], usize)) {
+        let m = self.margin;
+        let dims = dims.map(|d| d as i32);
+        let lo = [0, 1, 2].map(|a| (c[a] - m).max(0));
+        let hi = [0, 1, 2].map(|a| (c[a] + m).min(dims[a] - 1));
+        if (0..3).any(|a| lo[a] > hi[a]) {
+            return;
+        }
+        let side = 2 * m + 1;
+        let b = SIDE as i32;
+        // Brick of counts by brick, so that consecutive rows share a brick.
+        for bz in (lo[2] / b)..=(hi[2] / b) {
+            for by in (lo[1] / b)..=(hi[1] / b) {
+                for bx in (lo[0] / b)..=(hi[0] / b) {
+                    let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
+                    for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
+                        for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
+                            let w = self.half_widths[((z - c[2] + m) * side + y - c[1] + m) as usize];
+                            let (x0, x1) = (x_lo.max(c[0] - w), x_hi.min(c[0] + w));
+                            if x0 <= x1 {
+                                row([x0 as usize, y as usize, z as usize], (x1 - x0 + 1) as usize);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The bits `i < len` of a row of counts starting at voxel `v` where
+/// `test(count)` holds (a missing brick counts zero).
+#[inline]
+fn row_mask(counts: &Counts, v: [usize; 3], len: usize, test: impl Fn(u16) -> bool) -> u64 {
+    let first = count_cell(v);
+    match counts.slot(count_brick(v)) {
+        Some(s) => counts.get(s)[first..first + len].iter().enumerate().fold(0, |m, (i, &n)| m | (test(n) as u64) << i),
+        None if test(0) => (1 << len) - 1,
+        None => 0,
+    }
 }
 
 /// The inflated grid and the counts behind it.
 #[derive(Clone, Debug)]
 struct Inflation {
     grid: VoxelGrid,
-    counts: BrickTable<[u16; CELLS]>,
+    /// Occupied cells within reach of each voxel.
+    counts: Counts,
     /// The last brick of counts used: flips are near each other.
     cursor: Cursor,
-    /// Half width along x of the stencil row at `(dy, dz)`, `-1` where the
-    /// row is empty; `(2 margin + 1)^2` rows, dy fastest.
-    half_widths: Vec<i32>,
-    margin: i32,
+    /// With `Unknown::Occupied`: known cells within reach of each voxel; a
+    /// voxel is free only when all of its stencil's cells are known.
+    known: Counts,
+    known_cursor: Cursor,
+    stencil: Stencil,
     /// How far (m) from an occupied cell a voxel centre is blocked.
     reach: f64,
     /// Map keys of planning voxel (0, 0, 0) and one past the last.
@@ -53,26 +138,7 @@ impl Inflation {
         }
         let mut grid = VoxelGrid::aligned(bounds, resolution)?;
         let reach = radius + grid.half_diagonal() + 1e-9;
-        let margin = (reach / resolution + 0.5).ceil() as i32;
-        let side = 2 * margin + 1;
-        let mut half_widths = vec![-1; (side * side) as usize];
-        let mut stencil_cells = 0u64;
-        let within = |x: i32, y: i32, z: i32| {
-            let gap = Vec3::new(x as f64, y as f64, z as f64).abs() - Vec3::splat(0.5);
-            gap.max(Vec3::ZERO).length() * resolution <= reach
-        };
-        for dz in -margin..=margin {
-            for dy in -margin..=margin {
-                // The gap grows with |dx|: the row is one run about dx = 0.
-                let w = (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w);
-                half_widths[((dz + margin) * side + dy + margin) as usize] = w;
-                stencil_cells += (2 * w + 1).max(0) as u64;
-            }
-        }
-        // A count never exceeds the stencil's size.
-        if stencil_cells > u16::MAX as u64 {
-            return Err(MapError::StencilTooLarge { radius, resolution, cells: stencil_cells });
-        }
+        let stencil = Stencil::new(reach, resolution, radius)?;
         let lattice = (grid.origin / resolution).round();
         let key_lo = [lattice.x, lattice.y, lattice.z].map(|l| l as i64 + TREE_MAX_VAL as i64);
         let key_hi = [0, 1, 2].map(|a| key_lo[a] + grid.dims[a] as i64);
@@ -91,10 +157,11 @@ impl Inflation {
         }
         Ok(Self {
             grid,
-            counts: BrickTable::default(),
+            counts: Counts::default(),
             cursor: Cursor::default(),
-            half_widths,
-            margin,
+            known: Counts::default(),
+            known_cursor: Cursor::default(),
+            stencil,
             reach,
             key_lo: key_lo.map(|k| k as i32),
             key_hi: key_hi.map(|k| k as i32),
@@ -102,15 +169,13 @@ impl Inflation {
         })
     }
 
-    #[inline]
-    fn voxel(&self, key: [i32; 3]) -> Option<[usize; 3]> {
-        (0..3)
-            .all(|a| key[a] >= self.key_lo[a] && key[a] < self.key_hi[a])
-            .then(|| [0, 1, 2].map(|a| (key[a] - self.key_lo[a]) as usize))
-    }
-
     fn count(&self, v: [usize; 3]) -> u16 {
         self.counts.slot(count_brick(v)).map_or(0, |s| self.counts.get(s)[count_cell(v)])
+    }
+
+    /// Whether a voxel is blocked only by unknown space within reach.
+    fn unseen(&self, v: [usize; 3]) -> bool {
+        self.unknown == Unknown::Occupied && self.count(v) == 0 && self.grid.occupied(v)
     }
 
     /// The map cell of voxel `v`.
@@ -118,71 +183,60 @@ impl Inflation {
         [0, 1, 2].map(|a| (v[a] as i32 + self.key_lo[a]) as u16)
     }
 
-    /// Brings the voxel of cell `key` (if in the grid) up to date with its
-    /// count and, when unknown space blocks, the cell's knownness.
-    fn refresh(&mut self, key: Key, map: &OccupancyMap) {
-        if let Some(v) = self.voxel(key.map(|a| a as i32)) {
-            let blocked = self.count(v) > 0 || (self.unknown == Unknown::Occupied && !map.is_known(key));
-            self.grid.set_occupied(v, blocked);
-        }
+    /// Map cell `key` in voxel coordinates (it may lie outside the grid).
+    fn cell(&self, key: Key) -> [i32; 3] {
+        [0, 1, 2].map(|a| key[a] as i32 - self.key_lo[a])
     }
 
     /// Adds (`occupied`) or removes the occupied cell `key` from the counts
-    /// of the voxels within reach, brick by brick of counts, row by row.
-    fn apply(&mut self, key: Key, occupied: bool, map: &OccupancyMap) {
-        let m = self.margin;
-        // The cell in voxel coordinates (it may lie outside the grid).
-        let c = [0, 1, 2].map(|a| key[a] as i32 - self.key_lo[a]);
-        let dims = self.grid.dims.map(|d| d as i32);
-        let lo = [0, 1, 2].map(|a| (c[a] - m).max(0));
-        let hi = [0, 1, 2].map(|a| (c[a] + m).min(dims[a] - 1));
-        if (0..3).any(|a| lo[a] > hi[a]) {
-            return;
-        }
-        let side = 2 * m + 1;
-        let b = SIDE as i32;
-        for bz in (lo[2] / b)..=(hi[2] / b) {
-            for by in (lo[1] / b)..=(hi[1] / b) {
-                for bx in (lo[0] / b)..=(hi[0] / b) {
-                    let brick = count_brick([bx, by, bz].map(|i| (i * b) as usize));
-                    let slot = self.cursor.slot_or_insert_with(&mut self.counts, brick, || [0; CELLS]);
-                    let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
-                    for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
-                        for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
-                            let w = self.half_widths[((z - c[2] + m) * side + y - c[1] + m) as usize];
-                            let (x0, x1) = (x_lo.max(c[0] - w), x_hi.min(c[0] + w));
-                            if x0 > x1 {
-                                continue;
-                            }
-                            let v = [x0 as usize, y as usize, z as usize];
-                            let first = count_cell(v);
-                            let row = &mut self.counts.get_mut(slot)[first..=first + (x1 - x0) as usize];
-                            if occupied {
-                                row.iter_mut().for_each(|n| *n += 1);
-                                self.grid.set_occupied_mask(v, (1 << row.len()) - 1, true);
-                                continue;
-                            }
-                            let mut emptied = 0u64;
-                            for (i, n) in row.iter_mut().enumerate() {
-                                *n -= 1;
-                                emptied |= ((*n == 0) as u64) << i;
-                            }
-                            if emptied == 0 {
-                                continue;
-                            }
-                            let mut unknown = 0u64;
-                            if self.unknown == Unknown::Occupied {
-                                for i in (0..row.len()).filter(|i| emptied >> i & 1 == 1) {
-                                    let own = self.key_of([v[0] + i, v[1], v[2]]);
-                                    unknown |= (!map.is_known(own) as u64) << i;
-                                }
-                            }
-                            self.grid.set_occupied_mask(v, emptied & !unknown, false);
-                        }
-                    }
-                }
+    /// of the voxels within reach, row by row: a row is one run of counts
+    /// and one word of the grid's bits.
+    fn apply(&mut self, key: Key, occupied: bool) {
+        let (c, dims) = (self.cell(key), self.grid.dims);
+        let full = self.stencil.cells;
+        let unknown_blocks = self.unknown == Unknown::Occupied;
+        self.stencil.rows(c, dims, |v, len| {
+            let slot = self.cursor.slot_or_insert_with(&mut self.counts, count_brick(v), || [0; CELLS]);
+            let first = count_cell(v);
+            let row = &mut self.counts.get_mut(slot)[first..first + len];
+            if occupied {
+                row.iter_mut().for_each(|n| *n += 1);
+                self.grid.set_occupied_mask(v, (1 << len) - 1, true);
+                return;
             }
-        }
+            let mut emptied = 0u64;
+            for (i, n) in row.iter_mut().enumerate() {
+                *n -= 1;
+                emptied |= ((*n == 0) as u64) << i;
+            }
+            if emptied != 0 && unknown_blocks {
+                emptied &= row_mask(&self.known, v, len, |n| n == full);
+            }
+            if emptied != 0 {
+                self.grid.set_occupied_mask(v, emptied, false);
+            }
+        });
+    }
+
+    /// Counts cell `key`, seen for the first time, as known for the voxels
+    /// within reach; those whose whole stencil is now known and holds no
+    /// occupied cell open.
+    fn see(&mut self, key: Key) {
+        let (c, dims) = (self.cell(key), self.grid.dims);
+        let full = self.stencil.cells;
+        self.stencil.rows(c, dims, |v, len| {
+            let slot = self.known_cursor.slot_or_insert_with(&mut self.known, count_brick(v), || [0; CELLS]);
+            let first = count_cell(v);
+            let mut complete = 0u64;
+            for (i, n) in self.known.get_mut(slot)[first..first + len].iter_mut().enumerate() {
+                *n += 1;
+                complete |= ((*n == full) as u64) << i;
+            }
+            if complete != 0 {
+                complete &= row_mask(&self.counts, v, len, |n| n == 0);
+                self.grid.set_occupied_mask(v, complete, false);
+            }
+        });
     }
 
     /// The part of `leaf` within the grid grown by `grow` cells, as
@@ -240,19 +294,19 @@ impl PlanningMap {
     /// from a file).
     pub fn from_map(map: OccupancyMap, bounds: Aabb, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
         let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown)?;
-        let margin = inflation.margin;
-        for leaf in map.leaves().filter(|l| map.log_odds.is_occupied(l.value)) {
+        let margin = inflation.stencil.margin;
+        for leaf in map.leaves() {
+            let occupied = map.log_odds.is_occupied(leaf.value);
+            if !(occupied || unknown == Unknown::Occupied) {
+                continue;
+            }
             if let Some((lo, hi)) = inflation.overlap(&leaf, margin) {
                 for cell in cells_of(lo, hi) {
-                    inflation.apply(cell, true, &map);
-                }
-            }
-        }
-        if unknown == Unknown::Occupied {
-            for leaf in map.leaves() {
-                if let Some((lo, hi)) = inflation.overlap(&leaf, 0) {
-                    for cell in cells_of(lo, hi) {
-                        inflation.refresh(cell, &map);
+                    if occupied {
+                        inflation.apply(cell, true);
+                    }
+                    if unknown == Unknown::Occupied {
+                        inflation.see(cell);
                     }
                 }
             }
@@ -278,16 +332,56 @@ impl PlanningMap {
         let track_known = self.inflation.unknown == Unknown::Occupied;
         let mut changes = std::mem::take(&mut self.changes);
         let update = self.map.insert_scan(origin, points, max_range, discretize, track_known, &mut changes);
-        for c in &changes {
-            if c.was_occupied != c.occupied {
-                self.inflation.apply(c.key, c.occupied, &self.map);
-            }
-            if track_known && !c.was_known {
-                self.inflation.refresh(c.key, &self.map);
-            }
-        }
+        self.follow(&changes);
         self.changes = changes;
         update
+    }
+
+    /// Brings the grid up to date with the map's changed cells.
+    fn follow(&mut self, changes: &[CellChange]) {
+        for c in changes {
+            if c.was_occupied != c.occupied {
+                self.inflation.apply(c.key, c.occupied);
+            }
+            if !c.was_known && self.inflation.unknown == Unknown::Occupied {
+                self.inflation.see(c.key);
+            }
+        }
+    }
+
+    /// Marks as seen free (one free update each, as OctoMap's
+    /// `updateNode(key, false)`) every unknown cell within reach of the
+    /// centre of `p`'s voxel, so that a vehicle at rest there may plan where
+    /// unknown space blocks. For the start only: the start is checked free
+    /// of every true obstacle to that reach (its voxel is free on the true
+    /// grid), so this claims nothing the scene does not guarantee. Returns
+    /// the cells it marked.
+    pub fn seen_free_around(&mut self, p: Vec3) -> Vec<Key> {
+        let v = self.grid().voxel_of(p);
+        if !self.grid().in_grid(v) {
+            return Vec::new();
+        }
+        let centre = self.inflation.key_of(v.map(|c| c as usize)).map(|k| k as i32);
+        let s = &self.inflation.stencil;
+        let side = 2 * s.margin + 1;
+        let mut keys = Vec::new();
+        for dz in -s.margin..=s.margin {
+            for dy in -s.margin..=s.margin {
+                let w = s.half_widths[((dz + s.margin) * side + dy + s.margin) as usize];
+                for dx in -w..=w {
+                    let k = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
+                    if k.iter().all(|&a| (0..=2 * TREE_MAX_VAL as i32).contains(&a)) {
+                        keys.push(k.map(|a| a as u16));
+                    }
+                }
+            }
+        }
+        keys.retain(|&k| !self.map.is_known(k));
+        let mut changes = std::mem::take(&mut self.changes);
+        self.map.update_free(&keys, self.inflation.unknown == Unknown::Occupied, &mut changes);
+        self.follow(&changes);
+        self.changes = changes;
+        keys
     }
 
     /// The centre of the nearest voxel within `max_distance` (m) that is free
@@ -315,9 +409,7 @@ impl PlanningMap {
         }
         let grid = self.grid();
         let s = gridsearch::voxel_at(grid, start, "start").ok()?;
-        let unseen = |v: [usize; 3]| {
-            grid.occupied(v) && self.inflation.count(v) == 0 && !self.map.is_known(self.inflation.key_of(v))
-        };
+        let unseen = |v: [usize; 3]| self.inflation.unseen(v);
         let borders = |v: [usize; 3]| {
             (0..3).any(|a| {
                 [-1i64, 1].iter().any(|&d| {
@@ -459,30 +551,46 @@ mod tests {
         assert_ne!(cleared, marked);
     }
 
+    /// The room of `map`'s bounds seen from (1, 3, 1.5): beams every 5 cm
+    /// to every wall but the one at y = 6, which leaves a pyramid of space
+    /// unseen.
+    fn room_view(m: &mut PlanningMap) {
+        let face = |n: usize, k: usize, at: &dyn Fn(f32, f32) -> [f32; 3]| {
+            (0..=n).flat_map(|i| (0..=k).map(move |j| (i as f32 * 0.05, j as f32 * 0.05))).map(|(u, w)| at(u, w)).collect::<Vec<_>>()
+        };
+        let mut points = Vec::new();
+        points.extend(face(119, 59, &|u, w| [0.05, u + 0.025, w + 0.025]));
+        points.extend(face(119, 59, &|u, w| [5.95, u + 0.025, w + 0.025]));
+        points.extend(face(119, 59, &|u, w| [u + 0.025, 0.05, w + 0.025]));
+        points.extend(face(119, 119, &|u, w| [u + 0.025, w + 0.025, 0.05]));
+        points.extend(face(119, 119, &|u, w| [u + 0.025, w + 0.025, 2.95]));
+        points.retain(|p| p[1] < 5.99);
+        m.insert([1.0, 3.0, 1.5], &points, 30.0, false);
+    }
+
     #[test]
     fn the_frontier_toward_the_goal_borders_unknown_space() {
         let mut m = map(Unknown::Occupied);
-        // One beam along +x from (1, 3, 1.5): a free corridor of observed cells.
-        m.insert([1.0, 3.0, 1.5], &[[5.0, 3.0, 1.5]], 30.0, false);
+        let start = Vec3::new(1.05, 3.05, 1.55);
+        m.seen_free_around(start);
+        room_view(&mut m);
         let goal = Vec3::new(5.5, 5.5, 1.5);
-        let q = m.frontier_toward(Vec3::new(1.05, 3.05, 1.55), goal).expect("a frontier");
+        let q = m.frontier_toward(start, goal).expect("a frontier");
         assert!(m.point_free(q));
-        // the reachable voxel nearest the goal along the observed beam, next to unseen space
-        assert!(q.x > 3.5 && (q.y - 3.0).abs() < 0.3, "{q:?}");
+        // a voxel on the rim of the unseen pyramid, towards the goal
+        assert!(q.y > 3.5 && q.x > 1.5, "{q:?}");
         assert_eq!(map(Unknown::Free).frontier_toward(Vec3::new(1.0, 3.0, 1.5), goal), None);
     }
 
     #[test]
     fn the_frontier_is_the_first_reachable_border_voxel_of_least_score() {
-        // A fan of beams: many free voxels next to unseen space, at many scores.
+        // The rim of the unseen pyramid: many free voxels next to unseen
+        // space, at many scores.
         let mut m = map(Unknown::Occupied);
-        let fan: Vec<[f32; 3]> = (0..40).map(|i| {
-            let a = i as f32 * 0.04;
-            [1.0 + 4.0 * a.cos(), 3.0 + 4.0 * a.sin(), 1.5 + 0.5 * (3.0 * a).sin()]
-        }).collect();
-        m.insert([1.0, 3.0, 1.5], &fan, 30.0, false);
         let start = Vec3::new(1.05, 3.05, 1.55);
-        // Goals round the fan, so that the way's length and the distance to
+        m.seen_free_around(start);
+        room_view(&mut m);
+        // Goals all round, so that the way's length and the distance to
         // the goal trade against each other.
         for goal in (0..12).map(|k| {
             let a = k as f64 * std::f64::consts::PI / 6.0;
@@ -505,7 +613,7 @@ mod tests {
                 let n = [v[0] as i64 + o[0], v[1] as i64 + o[1], v[2] as i64 + o[2]];
                 grid.in_grid(n) && {
                     let n = n.map(|c| c as usize);
-                    grid.occupied(n) && m.inflation.count(n) == 0 && !m.map.is_known(m.inflation.key_of(n))
+                    blocked_by_unknown(m, n) && !near_occupied(m, n)
                 }
             });
             let q = grid.center(v);
@@ -531,12 +639,35 @@ mod tests {
     }
 
     #[test]
-    fn unknown_space_can_block_the_vehicle_centre() {
+    fn unknown_space_within_the_radius_blocks_the_vehicle() {
         let mut m = map(Unknown::Occupied);
         assert!(!m.point_free(Vec3::new(2.0, 3.0, 1.5)));
+        // One beam makes its own cells known, not the space around them: a
+        // vehicle centred on it would reach into space nobody has seen.
         m.insert([1.0, 3.0, 1.5], &[[3.0, 3.0, 1.5]], 30.0, false);
-        assert!(m.point_free(Vec3::new(2.0, 3.0, 1.55)));
-        assert!(!m.point_free(Vec3::new(2.0, 3.5, 1.55)));
+        assert!(m.map().is_known(point_key([2.05, 3.05, 1.55], 10.0).unwrap()));
+        assert!(!m.point_free(Vec3::new(2.05, 3.05, 1.55)));
+        // Seen all round, it opens; space next to the unseen pyramid stays shut.
+        room_view(&mut m);
+        assert!(m.point_free(Vec3::new(2.05, 3.05, 1.55)));
+        assert!(!m.point_free(Vec3::new(3.05, 5.0, 1.55)));
+    }
+
+    #[test]
+    fn the_start_is_seen_free_to_the_inflation_s_reach_and_no_further() {
+        let mut m = map(Unknown::Occupied);
+        let start = Vec3::new(3.05, 3.05, 1.55);
+        let marked = m.seen_free_around(start).len();
+        assert_eq!(marked, m.inflation.stencil.cells as usize);
+        assert!(m.point_free(start));
+        let [nx, ny, nz] = m.grid().dims;
+        let free = (0..nz).flat_map(|z| (0..ny).flat_map(move |y| (0..nx).map(move |x| [x, y, z])))
+            .filter(|&v| !m.grid().occupied(v))
+            .count();
+        assert_eq!(free, 1, "only the start's own voxel opens");
+        // Cells already known are left as they are.
+        assert!(m.seen_free_around(start).is_empty());
+        assert!(map(Unknown::Free).seen_free_around(Vec3::new(-1.0, 3.0, 1.5)).is_empty());
     }
 
     #[test]
@@ -570,21 +701,42 @@ mod tests {
         assert!(m.inflation.counts.len() < 200, "{} count bricks", m.inflation.counts.len());
     }
 
-    /// Whether planning voxel `v` is blocked, straight from the rule: an
-    /// occupied cell within `radius + half diagonal` of its centre (or its
-    /// own cell unknown, when unknown blocks).
-    fn blocked_by_rule(m: &PlanningMap, radius: f64, v: [usize; 3], occupied: &[[i64; 3]]) -> bool {
+    /// The map cells whose boxes lie within `radius + half diagonal` of the
+    /// centre of voxel `v`, found by brute force.
+    fn cells_within_reach(m: &PlanningMap, v: [usize; 3]) -> Vec<Key> {
         let g = m.grid();
-        let reach = radius + g.half_diagonal() + 1e-9;
+        let reach = m.inflation();
         let lattice0 = (g.origin / g.resolution).round();
         let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
-        let near = occupied.iter().any(|o| {
-            let gap =
-                Vec3::new((o[0] - c[0]) as f64, (o[1] - c[1]) as f64, (o[2] - c[2]) as f64).abs() - Vec3::splat(0.5);
-            gap.max(Vec3::ZERO).length() * g.resolution <= reach
-        });
-        let own = c.map(|a| (a + TREE_MAX_VAL as i64) as u16);
-        near || (m.unknown() == Unknown::Occupied && !m.map().is_known(own))
+        let n = (reach / g.resolution).ceil() as i64 + 1;
+        let mut out = Vec::new();
+        for dz in -n..=n {
+            for dy in -n..=n {
+                for dx in -n..=n {
+                    let gap = (Vec3::new(dx as f64, dy as f64, dz as f64).abs() - Vec3::splat(0.5)).max(Vec3::ZERO);
+                    if gap.length() * g.resolution <= reach {
+                        out.push([c[0] + dx, c[1] + dy, c[2] + dz].map(|a| (a + TREE_MAX_VAL as i64) as u16));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn near_occupied(m: &PlanningMap, v: [usize; 3]) -> bool {
+        cells_within_reach(m, v).iter().any(|&k| m.map().is_occupied(k))
+    }
+
+    fn blocked_by_unknown(m: &PlanningMap, v: [usize; 3]) -> bool {
+        m.unknown() == Unknown::Occupied && cells_within_reach(m, v).iter().any(|&k| !m.map().is_known(k))
+    }
+
+    /// Whether planning voxel `v` is blocked, straight from the rule: an
+    /// occupied cell within `radius + half diagonal` of its centre (or,
+    /// when unknown blocks, an unknown one).
+    fn blocked_by_rule(m: &PlanningMap, v: [usize; 3]) -> bool {
+        let unknown_blocks = m.unknown() == Unknown::Occupied;
+        cells_within_reach(m, v).iter().any(|&k| m.map().is_occupied(k) || (unknown_blocks && !m.map().is_known(k)))
     }
 
     proptest! {
@@ -592,7 +744,7 @@ mod tests {
         #[test]
         fn the_grid_follows_the_map_through_flips(
             scans in prop::collection::vec(
-                (prop::array::uniform3(0.5f32..2.5), prop::collection::vec(prop::array::uniform3(-0.5f32..3.5), 1..30)),
+                (prop::array::uniform3(0.5f32..2.5), prop::collection::vec(prop::array::uniform3(-0.5f32..3.5), 1..300)),
                 1..8),
             radius in 0.0f64..0.35,
             unknown_blocks in any::<bool>(),
@@ -600,18 +752,19 @@ mod tests {
             let b = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 2.0));
             let unknown = if unknown_blocks { Unknown::Occupied } else { Unknown::Free };
             let mut m = PlanningMap::new(b, 0.1, radius, LogOdds::octomap_default(), unknown).unwrap();
+            let o = scans[0].0;
+            m.seen_free_around(Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64));
             for (origin, points) in &scans {
                 m.insert(*origin, points, 2.0, false);
                 // Then the same beams cut short, so cells flip back to free.
                 let short: Vec<[f32; 3]> = points.iter().map(|p| [0, 1, 2].map(|a| origin[a] + (p[a] - origin[a]) * 0.5)).collect();
                 m.insert(*origin, &short, 2.0, false);
             }
-            let occupied: Vec<[i64; 3]> = m.map().leaves().filter(|l| m.map().log_odds.is_occupied(l.value)).map(|l| lattice(l.key)).collect();
             let [nx, ny, nz] = m.grid().dims;
             for z in 0..nz {
                 for y in 0..ny {
                     for x in 0..nx {
-                        prop_assert_eq!(m.grid().occupied([x, y, z]), blocked_by_rule(&m, radius, [x, y, z], &occupied), "voxel {:?}", [x, y, z]);
+                        prop_assert_eq!(m.grid().occupied([x, y, z]), blocked_by_rule(&m, [x, y, z]), "voxel {:?}", [x, y, z]);
                     }
                 }
             }

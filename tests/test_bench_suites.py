@@ -232,3 +232,22 @@ def test_ahead_on_a_kind_pools_its_maps_and_pairs_flights_within_one_map(tmp_pat
     kind = next(x for x in text.splitlines() if x.startswith("| cave | 12/12 vs 10/12;"))
     assert kind.startswith("| cave | 12/12 vs 10/12; 1.000 [") and kind.endswith("; 4 of 10; 1 | yes |"), kind
     assert "| cave | sensor, unknown free | ompl:RRTConnect | 4/4 vs 4/4 | 1.020 [1.020, 1.020] | 4 of 4 |" in text
+
+
+def test_distance_over_best_is_per_kind(tmp_path):
+    """Each kind's row gives that kind's flights' distance over the best,
+    not one number pooled over every kind."""
+    free = {"mapping": {"unknown": "free"}}
+    with Store(tmp_path / "g.db") as store:
+        for seed in range(2):
+            # ours is the best in the maze, 20 % longer than the peer in the cave
+            for scene, ours, peer in (("maze-narrow-s0", 40.0, 44.0), ("cave-s0", 60.0, 50.0)):
+                store.add(_record(scene, "gprm_route", seed, ours, 0.01, profile="default", changes=free))
+                store.add(_record(scene, "ompl:RRTConnect", seed, peer, 0.1, profile="default", changes=free))
+        text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
+
+    def best(kind):
+        line = next(x for x in text.splitlines() if x.startswith(f"| {kind} | **gprm_route** |"))
+        return line.split("|")[8].strip()
+
+    assert (best("maze"), best("cave")) == ("1.00", "1.20")

@@ -87,3 +87,17 @@ def test_run_without_a_planner_flies_the_recommended_one():
     r = runner.invoke(app, ["run", "demo", "--seed", "0"])
     assert r.exit_code == 0, r.output
     assert "goal reached" in r.output and "GPRM (route)" in r.output and RECOMMENDED == "gprm_route"
+
+
+def test_a_failed_write_is_one_line_naming_the_path_and_the_other_outputs_are_kept(tmp_path):
+    from helpers import wall_scene
+
+    path = wall_scene(vehicle={"speed": 4.0}, mapping={"max_range": 6.0}).dump(tmp_path / "wall.yaml")
+    r = runner.invoke(app, ["run", str(path), "--map", "sensor", "--save-map", "/dev/full",
+                            "--out", str(tmp_path / "out")])
+    assert r.exit_code == 2, r.output
+    text = " ".join(r.output.split())
+    assert text.count("error:") == 1
+    assert "error: could not write /dev/full: cannot write it: No space left on device (os error 28)" in text
+    assert "Traceback" not in r.output
+    assert all((tmp_path / "out" / f).stat().st_size > 0 for f in ("result.json", "trajectory.png", "map.png"))

@@ -47,29 +47,29 @@ def test_loop_reaches_the_goal_and_every_segment_is_checked():
 
 
 def test_same_seed_same_flight():
-    a, b, c = (fly(wall_scene(), seed=s) for s in (7, 7, 8))
+    a, b, c = (fly(wall_scene(), "prm", seed=s) for s in (7, 7, 8))
     assert np.array_equal(a.trajectory, b.trajectory)
     assert a.iterations == b.iterations
     assert not np.array_equal(a.trajectory, c.trajectory)
 
 
 def test_unreachable_goal_fails_with_a_reason_and_no_hang():
-    r = fly(caged_goal_scene(), seed=0, limits=LoopLimits(max_consecutive_failures=5))
+    r = fly(caged_goal_scene(), "prm", seed=0, limits=LoopLimits(max_consecutive_failures=5))
     assert not r.success
     assert "no path found in 5 consecutive iterations" in r.reason
     assert r.distance_m == 0.0
 
 
 def test_iteration_scan_and_flight_time_caps_are_deterministic():
-    r = fly(wall_scene(), seed=0, limits=LoopLimits(max_iterations=1))
+    r = fly(wall_scene(), "prm", seed=0, limits=LoopLimits(max_iterations=1))
     assert not r.success and "cap of 1 iterations" in r.reason
-    r = fly(wall_scene(), seed=0, map_mode="sensor", limits=LoopLimits(max_scans=10))
+    r = fly(wall_scene(), "prm", seed=0, map_mode="sensor", limits=LoopLimits(max_scans=10))
     assert not r.success and "cap of 10 scans" in r.reason and r.scans == 10
-    r = fly(wall_scene(), seed=0, limits=LoopLimits(max_flight_time_s=17.0))
+    r = fly(wall_scene(), "prm", seed=0, limits=LoopLimits(max_flight_time_s=17.0))
     assert not r.success and "17 s of simulated flight" in r.reason
     assert 17.0 <= r.sim_time_s < 17.0 + 20.0 and r.sim_time_s == r.log[-1].sim_time_s
     # the simulated time is the distance over the speed plus a sensor period per iteration
-    full = fly(wall_scene(), seed=0)
+    full = fly(wall_scene(), "prm", seed=0)
     assert full.sim_time_s == pytest.approx(full.distance_m / 1.0 + len(full.log) / 40.0)
     for bad in ({"max_wall_time_s": 1.0}, {"wall_guard_s": math.nan}, {"max_scans": 0}):
         with pytest.raises((ValueError, TypeError)):
@@ -78,7 +78,7 @@ def test_iteration_scan_and_flight_time_caps_are_deterministic():
 
 def test_a_flight_too_slow_for_the_time_cap_is_refused_before_it_starts():
     with pytest.raises(ParameterError, match=r"vehicle.speed 0.1 m/s needs at least 155 s"):
-        fly(wall_scene(vehicle={"speed": 0.1}), limits=LoopLimits(max_flight_time_s=100))
+        fly(wall_scene(vehicle={"speed": 0.1}), "prm", limits=LoopLimits(max_flight_time_s=100))
     with pytest.raises(SceneError, match=r"sensor.rate_hz 40.0 at vehicle.speed 0.01 m/s is 4,000 scans per metre"):
         wall_scene(vehicle={"speed": 0.01})
 
@@ -88,27 +88,27 @@ def test_the_wall_guard_marks_the_run_as_no_result(monkeypatch):
 
     clock = iter(range(0, 10**6, 1000))
     monkeypatch.setattr(loop.time, "perf_counter", lambda: float(next(clock)))
-    r = fly(wall_scene(), seed=0, limits=LoopLimits(wall_guard_s=1500.0))
+    r = fly(wall_scene(), "prm", seed=0, limits=LoopLimits(wall_guard_s=1500.0))
     assert not r.success and r.guard_tripped and r.reason.startswith(loop.WALL_GUARD)
 
 
 def test_start_or_goal_in_an_inflated_obstacle_is_refused():
     with pytest.raises(SceneError, match=r"start \[10.0, 3.0, 2.0\] is inside an obstacle"):
-        fly(wall_scene(start=[10.0, 3.0, 2.0]))
+        fly(wall_scene(start=[10.0, 3.0, 2.0]), "prm")
     # 0.3 m from the wall: clear of the box but inside its 0.5 m inflation.
     with pytest.raises(SceneError, match="goal .* inside an obstacle inflated by the vehicle radius 0.5"):
-        fly(wall_scene(goal=[10.5, 3.0, 2.0]))
+        fly(wall_scene(goal=[10.5, 3.0, 2.0]), "prm")
 
 
 def test_bad_seed_and_parameters():
     with pytest.raises(ParameterError, match="seed"):
-        fly(wall_scene(), seed=-1)
+        fly(wall_scene(), "prm", seed=-1)
     with pytest.raises(ParameterError, match="prm.n_samples"):
-        fly(wall_scene(), params={"n_samples": 0})
+        fly(wall_scene(), "prm", params={"n_samples": 0})
 
 
 def test_result_serialises():
-    d = fly(wall_scene(), seed=1).to_dict()
+    d = fly(wall_scene(), "prm", seed=1).to_dict()
     assert d["success"] and d["params"]["n_samples"] == 150
     assert len(d["trajectory"]) == d["iterations"] + 1
     assert d["log"][0]["waypoint"] == d["trajectory"][1]
@@ -157,9 +157,9 @@ def _stranding_scene():
 
 def test_recovery_unstrands_a_vehicle_the_map_closed_in():
     scene = _stranding_scene()
-    stuck = fly(scene, seed=0, loop={"recover": False}, limits=LoopLimits(max_consecutive_failures=5))
+    stuck = fly(scene, "prm", seed=0, loop={"recover": False}, limits=LoopLimits(max_consecutive_failures=5))
     assert not stuck.success and "5 consecutive" in stuck.reason and stuck.distance_m == 0.0
-    r = fly(scene, seed=0, limits=LoopLimits(max_consecutive_failures=5))
+    r = fly(scene, "prm", seed=0, limits=LoopLimits(max_consecutive_failures=5))
     assert r.recoveries >= 1 and r.log[0].recovered
     assert r.success, r.reason
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
@@ -255,10 +255,10 @@ def test_recovery_backs_off_a_few_centimetres_not_to_the_last_corner():
 
 
 def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations():
-    a = fly(caged_goal_scene(), seed=0, loop="thesis", limits=LoopLimits(max_consecutive_failures=4))
+    a = fly(caged_goal_scene(), "prm", seed=0, loop="thesis", limits=LoopLimits(max_consecutive_failures=4))
     assert a.loop["profile"] == "thesis" and not a.loop["stop_short"] and not a.loop["turn_on_failure"]
     assert a.iterations == 0 and len(a.log) == 4  # four failed plans, none flew
-    b = fly(wall_scene(), seed=3, loop="thesis")
+    b = fly(wall_scene(), "prm", seed=3, loop="thesis")
     assert b.success and b.iterations == sum(i.planned for i in b.log)
 
 
@@ -273,3 +273,9 @@ def test_where_unknown_space_blocks_the_vehicle_explores_towards_the_goal():
     assert r.success, r.reason
     assert sum(i.subgoal for i in r.log) >= 1
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
+
+
+def test_fly_defaults_to_the_recommended_planner_as_the_cli_does():
+    from sarpath.planners import RECOMMENDED
+
+    assert fly(wall_scene(), seed=0).planner == RECOMMENDED

@@ -83,11 +83,16 @@ def test_unknown_space_setting():
     blocked = FlightMap(wall_scene(mapping={"unknown": "occupied"}))
     p = np.array([[5.0, 3.0, 2.0]])
     assert free.grid.points_free(p)[0] and not blocked.grid.points_free(p)[0]
-    scan = Scanner(GroundTruth.of(wall_scene()), "hokuyo", seed=0).scan([2.0, 3.0, 2.0], 0.0)
-    blocked.insert(scan)
-    # Observed free space along the beams opens up, unobserved space stays shut.
-    assert blocked.grid.points_free(np.array([[5.0, 3.0, 2.05]]))[0]
-    assert not blocked.grid.points_free(np.array([[5.0, 3.0, 3.0]]))[0]
+    truth = GroundTruth.of(wall_scene())
+    blocked.insert(Scanner(truth, "hokuyo", seed=0).scan([2.0, 3.0, 2.0], 0.0))
+    # A level scan sees a slab one cell thick: the body would reach unseen space above and below it.
+    assert not blocked.grid.points_free(np.array([[5.0, 3.0, 2.05]]))[0]
+    # A laser spun once about the forward axis sees all round the way ahead; the wall's far side stays shut.
+    spinning = Scanner(truth, {"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}}, seed=0)
+    for _ in range(40):
+        blocked.insert(spinning.scan([2.0, 3.0, 2.0], 0.0))
+    assert blocked.grid.points_free(np.array([[4.0, 3.0, 2.05]]))[0]
+    assert not blocked.grid.points_free(np.array([[11.0, 3.0, 2.05]]))[0]
 
 
 def test_sensor_flight_is_checked_and_timed():

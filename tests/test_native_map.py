@@ -266,8 +266,18 @@ def test_a_file_at_another_resolution_is_a_value_error(tmp_path):
 
 
 def test_unknown_space_blocks_in_maps_read_from_files(tmp_path):
-    path = valid_bt(tmp_path)
-    m = _core.SensorMap.from_bt(path, [0, 0, 0], [4, 4, 2], 0.0, unknown_occupied=True)
-    # Along the first beam: observed free; beside it: never observed.
-    assert m.points_free(np.array([[1.5455, 1.1355, 0.7255]]))[0]
-    assert not m.points_free(np.array([[1.55, 3.5, 0.75]]))[0]
+    m = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3, log_odds_of(octomap.OcTree(0.1)), False)
+    # A wall at x = 3.05 seen from (0.5, 2, 1), a beam every 2.5 cm: a pyramid of observed space.
+    y, z = np.meshgrid(np.arange(0.2, 3.8, 0.025), np.arange(0.2, 1.8, 0.025))
+    wall = np.column_stack([np.full(y.size, 3.05), y.ravel(), z.ravel()])
+    m.insert(wall, np.array([0.5, 2.0, 1.0]), -1.0)
+    path = tmp_path / "seen.bt"
+    m.write_bt(path)
+    read = _core.SensorMap.from_bt(path, [0, 0, 0], [4, 4, 2], 0.0, unknown_occupied=True)
+    # Inside the pyramid every cell round the voxel was observed; at its rim they were not.
+    assert read.points_free(np.array([[2.05, 2.05, 1.05]]))[0]
+    assert not read.points_free(np.array([[2.05, 3.45, 1.05]]))[0]
+    assert not read.points_free(np.array([[1.55, 3.5, 0.75]]))[0]
+    # A single beam makes its own cells known, not those round them: its voxels stay shut.
+    beam = _core.SensorMap.from_bt(valid_bt(tmp_path), [0, 0, 0], [4, 4, 2], 0.0, unknown_occupied=True)
+    assert not beam.points_free(np.array([[1.5455, 1.1355, 0.7255]]))[0]

@@ -649,3 +649,17 @@ def test_sensor_and_mapping_fields_name_field_and_value():
         demo.replace(vehicle={"radius": 0.5, "speed": 0})
     with pytest.raises(SceneError, match="unknown"):
         demo.replace(mapping={"unknown": "maybe"})
+
+
+def test_a_file_of_too_many_nodes_is_refused_for_its_size_and_an_alias_bomb_for_its_aliases(tmp_path, monkeypatch):
+    from sarpath.scenario import yaml_io
+
+    monkeypatch.setattr(yaml_io, "MAX_NODES", 1_000)
+    data = minimal()
+    data["obstacles"] = [{"type": "box", "center": [0.5, 0.5, 0.5], "size": [0.1, 0.1, 0.1]} for _ in range(100)]
+    msg = error_of(tmp_path, data)
+    assert "refused: it holds more than 1,000 YAML nodes" in msg and "aliases" not in msg
+    bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n" + "".join(
+        f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n" for p, c in zip("abcdefg", "bcdefgh"))
+    msg = error_of(tmp_path, bomb)
+    assert "its aliases expand to more than 5,000,000 nodes" in msg

@@ -286,3 +286,11 @@ def test_cli_scene_kinds_lists_every_kind_and_option():
     text = " ".join(r.output.split())
     assert r.exit_code == 0 and all(k in text for k in KINDS)
     assert "corridor = 2" in text and "storeys = 2" in text and "voxel = 0.5" in text
+
+
+def test_a_site_past_the_size_limit_is_refused_before_any_work():
+    with pytest.raises(ValueError, match=re.escape("size 1000 x 1000 x 6 m is 6,000,000 m^3, over the limit of "
+                                                   "50,000 m^3 for a generated site (5e+07 planning voxels of 0.1 m)")):
+        generate("forest", 0, (1000, 1000, 6))
+    r = runner.invoke(app, ["scene", "new", "--kind", "forest", "--size", "1000x1000x6", "-o", "/tmp/never.yaml"])
+    assert r.exit_code == 2 and "over the limit of 50,000 m^3" in " ".join(r.output.split())

@@ -24,7 +24,7 @@ import numpy as np
 
 from sarpath.mapping import FlightMap, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
-from sarpath.planners import ParameterError, PlannerParams, PlanStats, planner_params
+from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 
@@ -194,14 +194,15 @@ def check_seed(seed: int) -> int:
 
 def fly(
     scene: Scene | str,
-    planner: str = "prm",
+    planner: str = RECOMMENDED,
     params: PlannerParams | dict[str, Any] | None = None,
     seed: int = 0,
     limits: LoopLimits = LoopLimits(),
     map_mode: str | None = None,
     loop: LoopOptions | dict[str, Any] | str | None = None,
 ) -> FlightResult:
-    """Fly `scene` with `planner`. `params` may be a parameter object, or a
+    """Fly `scene` with `planner` (by default the one `sarpath run` flies,
+    recommended for a site nobody tuned for). `params` may be a parameter object, or a
     dict of overrides on top of the scene's preset. `map_mode` overrides the
     scene's `map.mode`: `ground_truth` plans on the true obstacles, `sensor`
     on the OctoMap the laser builds in flight. `loop` overrides the scene's

@@ -6,6 +6,7 @@ occupied), and the report that sets them side by side per scene kind
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import defaultdict
 from dataclasses import dataclass
@@ -80,11 +81,17 @@ def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth:
 # ---- the report ----------------------------------------------------------------------
 
 
-def _kind(scene: str) -> str:
-    from sarpath.scenegen.suite import Generated, MovingAICrop, entries
+@functools.cache
+def _suite_by_name() -> dict[str, Any]:
+    from sarpath.scenegen.suite import entries
 
-    by_name = {e.name: e for e in entries()}
-    e = by_name.get(scene)
+    return {e.name: e for e in entries()}
+
+
+def _kind(scene: str) -> str:
+    from sarpath.scenegen.suite import Generated, MovingAICrop
+
+    e = _suite_by_name().get(scene)
     if isinstance(e, Generated):
         return e.kind
     if isinstance(e, MovingAICrop):
@@ -132,18 +139,19 @@ def rows(store: Store) -> list[Row]:
     return out
 
 
-def _peer_ratios(store: Store) -> dict[tuple[str, str], dict[str, float]]:
+def _peer_ratios(store: Store) -> dict[tuple[str, str, str], dict[str, float]]:
     """On the map built in flight, each successful run's distance over the
-    shortest distance any planner flew on the same scene, map and seed."""
+    shortest distance any planner flew on the same scene, map and seed, by
+    (kind, planner, map)."""
     best: dict[tuple, float] = {}
     for r in store.runs():
         if r["success"] and r["map_mode"] == "sensor":
             k = (r["scene"], map_label(r), r["seed"])
             best[k] = min(best.get(k, math.inf), r["distance_m"])
-    out: dict[tuple[str, str], dict[str, float]] = defaultdict(dict)
+    out: dict[tuple[str, str, str], dict[str, float]] = defaultdict(dict)
     for r in store.runs():
         if r["success"] and r["map_mode"] == "sensor":
-            out[(r["config"], map_label(r))][r["run_key"]] = r["distance_m"] / best[(r["scene"], map_label(r), r["seed"])]
+            out[(_kind(r["scene"]), r["config"], map_label(r))][r["run_key"]] = r["distance_m"] / best[(r["scene"], map_label(r), r["seed"])]
     return out
 
 
@@ -183,7 +191,7 @@ def write_generalization_report(store: Store, out: Path, recommended: str) -> Pa
                   "|---|---|---:|---:|---:|---:|---|---|---|"]
         for row in (r for r in all_rows if r.mode == mode):
             ratios = row.ratios()
-            best = np.asarray(list(peers.get((row.planner, mode), {}).values()))
+            best = np.asarray(list(peers.get((row.kind, row.planner, mode), {}).values()))
             plan = np.asarray(row.plan_s) * 1e3
             mark = "**" if row.planner == recommended else ""
             lines.append(

@@ -9,7 +9,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import console, fail, writable_folder
+from sarpath.cli.common import console, err_console, fail, writable_folder
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
@@ -45,6 +45,19 @@ def _sensing_rows(result) -> list[tuple[str, str]]:
         ("Sensing per scan (ms)", f"{1e3 * result.sensing_time_s / result.scans:.2f}"),
         ("Mapping per scan (ms)", f"{1e3 * result.mapping_time_s / result.scans:.2f}"),
     ]
+
+
+def _write(path: Path, write) -> bool:
+    """Write one output with `write(path)`: `wrote PATH`, or one plain line
+    naming the path and why it could not be written, the others kept."""
+    try:
+        write(path)
+    except (OSError, ValueError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e).removeprefix(f"{path}: ")
+        err_console.print(f"[red]error:[/red] could not write {path}: {reason}", markup=True, highlight=False)
+        return False
+    console.print(f"wrote {path}")
+    return True
 
 
 def run(
@@ -85,15 +98,18 @@ def run(
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     console.print(summary_table(result, params))
+    written = []
     if out is not None:
-        result.save_json(out / "result.json")
-        plot_trajectory(loaded, result, out / "trajectory.png", title=f"{loaded.name}: {params.title}, seed {seed}")
-        console.print(f"wrote {out / 'result.json'} and {out / 'trajectory.png'}")
+        written += [_write(out / "result.json", result.save_json),
+                    _write(out / "trajectory.png", lambda p: plot_trajectory(
+                        loaded, result, p, title=f"{loaded.name}: {params.title}, seed {seed}"))]
         if result.mapper is not None:
-            plot_map(loaded, result.mapper.occupied_centres(), result.trajectory, out / "map.png")
-            console.print(f"wrote {out / 'map.png'}")
+            written.append(_write(out / "map.png", lambda p: plot_map(
+                loaded, result.mapper.occupied_centres(), result.trajectory, p)))
     if save_map is not None and result.mapper is not None:
-        console.print(f"wrote {result.mapper.save(save_map)}")
+        written.append(_write(save_map, result.mapper.save))
+    if not all(written):
+        raise typer.Exit(2)
     if not result.success:
         raise typer.Exit(1)
 

@@ -8,14 +8,23 @@ from typing import Any
 
 import yaml
 
+try:
+    from yaml.cyaml import CParser as _CParser
+except ImportError:  # PyYAML built without libyaml
+    _CParser = None
+
 from sarpath.scenario.errors import SceneError
 
 #: refused before anything is built: a file larger than this, a document
-#: nested deeper, or one whose aliases expand to more nodes (a few KB of
-#: aliases can stand for billions of nodes)
+#: nested deeper, one of more nodes (counted on the parser's events before
+#: any is built: a box takes 13, so about 75,000 boxes, which PyYAML builds
+#: in some 13 s; a larger map belongs in an OctoMap file), or one whose
+#: aliases expand to more (a few KB of aliases can stand for billions)
 MAX_FILE_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 64
 MAX_NODES = 1_000_000
+MAX_EXPANDED_NODES = 5_000_000
+_NODE_EVENTS = (yaml.ScalarEvent, yaml.MappingStartEvent, yaml.SequenceStartEvent, yaml.AliasEvent)
 
 
 class _Resolver(yaml.resolver.BaseResolver):
@@ -78,8 +87,8 @@ _Constructor.add_constructor("tag:yaml.org,2002:float", _Constructor.construct_y
 _Constructor.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _Constructor.construct_unique_mapping)
 
 
-class _Loader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml.composer.Composer,
-              _Constructor, _Resolver):
+class _PyLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml.composer.Composer,
+                _Constructor, _Resolver):
     def __init__(self, stream):
         yaml.reader.Reader.__init__(self, stream)
         yaml.scanner.Scanner.__init__(self)
@@ -87,6 +96,21 @@ class _Loader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml
         yaml.composer.Composer.__init__(self)
         _Constructor.__init__(self)
         _Resolver.__init__(self)
+
+
+if _CParser is not None:
+    class _CLoader(_CParser, _Constructor, _Resolver):
+        """libyaml's parser (some 20 times faster on large files) with the
+        same constructor and resolver."""
+
+        def __init__(self, stream):
+            _CParser.__init__(self, stream)
+            _Constructor.__init__(self)
+            _Resolver.__init__(self)
+
+    _Loader: type = _CLoader
+else:
+    _Loader = _PyLoader
 
 
 def _check_shape(root: yaml.Node) -> str | None:
@@ -115,8 +139,8 @@ def _check_shape(root: yaml.Node) -> str | None:
             continue
         on_branch.discard(key)
         size[key] = 1 + sum(size.get(id(c), 0) for c in children)
-        if size[key] > MAX_NODES:
-            return f"its aliases expand to more than {MAX_NODES:,} nodes"
+        if size[key] > MAX_EXPANDED_NODES:
+            return f"its aliases expand to more than {MAX_EXPANDED_NODES:,} nodes"
     return None
 
 
@@ -129,6 +153,10 @@ def load_yaml(text: str, label: str) -> Any:
                          file=label)
     loader = None
     try:
+        nodes = _count_nodes(text)
+        if nodes > MAX_NODES:
+            raise SceneError(f"refused: it holds more than {MAX_NODES:,} YAML nodes (a box obstacle takes 13; a "
+                             "map this large belongs in an OctoMap .bt file)", file=label)
         loader = _Loader(text)
         node = loader.get_single_node()
         if node is None:
@@ -137,6 +165,8 @@ def load_yaml(text: str, label: str) -> Any:
         if problem is not None:
             raise SceneError(f"refused: {problem}", file=label)
         return loader.construct_document(node)
+    except SceneError:
+        raise
     except yaml.YAMLError as e:
         raise _yaml_error(e, label) from None
     except RecursionError:
@@ -146,6 +176,21 @@ def load_yaml(text: str, label: str) -> Any:
     finally:
         if loader is not None:
             loader.dispose()
+
+
+def _count_nodes(text: str) -> int:
+    """The document's nodes as the parser meets them, up to one past the
+    limit: cheap next to building them."""
+    loader = _Loader(text)
+    try:
+        n = 0
+        while loader.check_event():
+            n += isinstance(loader.get_event(), _NODE_EVENTS)
+            if n > MAX_NODES:
+                break
+        return n
+    finally:
+        loader.dispose()
 
 
 def _yaml_error(e: yaml.YAMLError, label: str) -> SceneError:

@@ -21,6 +21,10 @@ RESOLUTION = 0.1
 #: free space kept around start and goal beyond the vehicle radius (m)
 CLEAR = 1.0
 MIN_SIZE = (8.0, 8.0, 2.5)
+#: the largest generated site: 5e7 planning voxels of RESOLUTION (the
+#: suite's largest is 20 x 40 x 7 m, 5.6e6), so that making its scene and
+#: its reference path stays a matter of seconds to a minute, not hours
+MAX_VOLUME = 50_000.0
 #: The thesis scenes' laser, so that every generated site can be flown
 #: blind: the Hokuyo on a mount turned once a second about the forward axis
 #: sees low debris and overhangs a rigid level one never sees; beams are
@@ -59,6 +63,11 @@ def check_size(size: Any, kind: str) -> Size:
     if any(v < m for v, m in zip(vals, MIN_SIZE)):
         raise ValueError(f"a {kind} site must be at least {MIN_SIZE[0]:g} x {MIN_SIZE[1]:g} x {MIN_SIZE[2]:g} m, "
                          f"got {vals[0]:g} x {vals[1]:g} x {vals[2]:g}")
+    volume = vals[0] * vals[1] * vals[2]
+    if volume > MAX_VOLUME:
+        raise ValueError(f"size {vals[0]:g} x {vals[1]:g} x {vals[2]:g} m is {volume:,.0f} m^3, over the limit of "
+                         f"{MAX_VOLUME:,.0f} m^3 for a generated site ({MAX_VOLUME / RESOLUTION ** 3:.0e} planning "
+                         f"voxels of {RESOLUTION:g} m)")
     return vals  # type: ignore[return-value]
 
 

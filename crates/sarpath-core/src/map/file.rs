@@ -35,6 +35,8 @@ const FULL_HEADER: &str = "# Octomap OcTree file";
 pub enum Problem {
     #[error("cannot read it: {0}")]
     Io(#[from] std::io::Error),
+    #[error("cannot write it: {0}")]
+    Write(std::io::Error),
     #[error("the file is empty")]
     Empty,
     #[error("not an OctoMap tree: the first line is neither `{BINARY_HEADER}` nor `{FULL_HEADER}`")]
@@ -577,7 +579,7 @@ pub fn encode_bt(map: &OccupancyMap) -> Vec<u8> {
 }
 
 pub fn write_bt(map: &OccupancyMap, path: &Path) -> Result<(), MapFileError> {
-    let err = |e| MapFileError { path: path.to_path_buf(), problem: Problem::Io(e) };
+    let err = |e| MapFileError { path: path.to_path_buf(), problem: Problem::Write(e) };
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
     f.write_all(&encode_bt(map)).and_then(|_| f.flush()).map_err(err)
 }

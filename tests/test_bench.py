@@ -8,6 +8,7 @@ import math
 import sqlite3
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,8 @@ from sarpath.planners import ParameterError
 from sarpath.scenario import load_scene
 
 from helpers import wall_scene
+
+runner = CliRunner()
 from sarpath.sim import GroundTruth
 
 import ompl_grammar
@@ -352,3 +355,55 @@ def test_report_of_sensor_runs_without_a_mapping_range(tmp_path):
     assert r.exit_code == 0, r.output
     text = (tmp_path / "report.md").read_text()
     assert "beams mapped up to 30 m" in text
+
+
+# ---- provenance ------------------------------------------------------------------
+
+
+def test_every_run_stores_the_commit_that_flew_it(bench_db):
+    from sarpath.bench.provenance import code_version
+
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                            cwd=Path(__file__).parent).stdout.strip()
+    assert code_version()[0] == commit and len(commit) == 40
+    with Store(bench_db) as store:
+        assert {(r["code_commit"], r["code_dirty"]) for r in store.runs()} == {(commit, int(code_version()[1]))}
+
+
+def test_a_report_names_its_commit_and_refuses_a_store_of_several_unless_told(bench_db, tmp_path):
+    import shutil
+
+    db = tmp_path / "bench.db"
+    shutil.copy(bench_db, db)
+    r = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "one.md")])
+    assert r.exit_code == 0, r.output
+    commit = Store(db).runs()[0]["code_commit"]
+    assert f"Every run flown at commit {commit[:12]}" in (tmp_path / "one.md").read_text()
+    with Store(db) as store:
+        store.db.execute("UPDATE runs SET code_commit = 'f00dfeed' || substr(code_commit, 9), code_dirty = 1 WHERE seed = 0")
+        store.db.commit()
+    r = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "mixed.md")])
+    text = " ".join(r.output.split())
+    assert r.exit_code == 2 and "no report: the store holds runs of 2 code versions" in text
+    assert "2 at commit f00dfeed" in text and "--allow-mixed" in text and not (tmp_path / "mixed.md").exists()
+    r = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "mixed.md"), "--allow-mixed"])
+    assert r.exit_code == 0, r.output
+    stamp = (tmp_path / "mixed.md").read_text().splitlines()[2]
+    assert stamp.startswith("**Mixed code versions (`--allow-mixed`)**: ") and "2 at commit f00dfeed" in stamp
+
+
+def test_a_campaign_resumed_at_another_commit_says_so_before_flying(bench_db, tmp_path):
+    import shutil
+
+    shutil.copy(bench_db, tmp_path / "bench.db")
+    with Store(tmp_path / "bench.db") as store:
+        store.db.execute("UPDATE runs SET code_commit = 'f00dfeed' || substr(code_commit, 9), code_dirty = 0")
+        store.db.commit()
+        stored = len(store.runs())
+    r = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "4", "--map", "ground_truth",
+                            "--out", str(tmp_path)])
+    text = " ".join(r.output.split())
+    assert "warning: runs stored here were flown at commit f00dfeed" in text
+    assert text.index("warning:") < text.index("flew ")
+    assert r.exit_code == 2 and "no report: the store holds runs of 2 code versions" in text
+    assert len(Store(tmp_path / "bench.db").runs()) == stored + 1

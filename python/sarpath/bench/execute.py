@@ -26,6 +26,7 @@ from typing import Any, Callable, Iterable, Iterator
 import numpy as np
 
 from sarpath.bench.campaign import RunSpec, apply_changes, scene_hash
+from sarpath.bench.provenance import code_version
 from sarpath.bench.stats import summarize
 
 Record = dict[str, Any]
@@ -124,10 +125,12 @@ def _mean(values: Iterable[Any]) -> float | None:
 
 
 def _base_row(spec: RunSpec) -> Record:
+    commit, dirty = code_version()
     return {
         "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
         "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
         "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
+        "code_commit": commit, "code_dirty": int(dirty),
         "loop": json.dumps(spec.loop, sort_keys=True), "profile": spec.loop.get("profile"),
         "changes": json.dumps(spec.changes, sort_keys=True) if spec.changes else None,
         # microseconds: the report orders runs by it (newest scene version wins)

@@ -22,6 +22,8 @@ RUN_COLUMNS = {
     "distance_m": "REAL", "reference_m": "REAL", "distance_ratio": "REAL", "min_clearance_m": "REAL",
     "collisions": "INTEGER", "samples_mean": "REAL", "nodes_mean": "REAL", "edges_mean": "REAL",
     "wall_s": "REAL", "host": "TEXT", "sarpath_version": "TEXT", "finished_at": "TEXT",
+    # the code that flew it (sarpath.bench.provenance): reports refuse a store of several
+    "code_commit": "TEXT", "code_dirty": "INTEGER",
     "error_detail": "TEXT",
     # the loop options flown (profile included), simulated time, what the loop did besides planning
     "loop": "TEXT", "profile": "TEXT", "sim_time_s": "REAL", "planning_failures": "INTEGER",

@@ -19,6 +19,10 @@ from sarpath.scenario import SceneError
 SUITES = ("generalization", "thesis", "audit")
 
 
+ALLOW_MIXED = ("report a store flown by several versions of the code (the report says so); without it such a "
+               "report is refused, as no single commit reproduces it")
+
+
 def _split(text: str) -> list[str]:
     """Comma-separated items; a comma inside brackets (a planner's
     overrides, `ompl:BITstar[max_checks=6000,time_limit=60]`) does not split."""
@@ -56,6 +60,7 @@ def bench(
     figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
+    allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
 ) -> None:
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
     (resumable: stored runs are skipped) and write the report."""
@@ -81,6 +86,7 @@ def bench(
     with lock, Store(out / "bench.db") as store:
         todo = len([s for s in specs if s.key not in store.done_keys()])
         console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
+        _warn_of_mixing(store, todo, allow_mixed)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TextColumn("eta"), TimeRemainingColumn())
         with Progress(*columns, console=console) as progress:
@@ -101,7 +107,20 @@ def bench(
         if session.no_result:
             console.print(f"{session.no_result} runs stopped by the wall-clock guard are not stored: rerun the "
                           f"same command to fly them again", highlight=False)
-        _write_outputs(store, out, report, figures, ompl_log, suite)
+        _write_outputs(store, out, report, figures, ompl_log, suite, allow_mixed)
+
+
+def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:
+    """A resumed campaign whose stored runs another version of the code
+    flew would mix versions: said before flying, not after."""
+    from sarpath.bench.provenance import code_version, label
+
+    now = label(*code_version())
+    stored = {label(r["code_commit"], r["code_dirty"]) for r in store.runs()}
+    if todo and stored - {now} and not allow_mixed:
+        console.print(f"[yellow]warning:[/yellow] runs stored here were flown at {', '.join(sorted(stored - {now}))}; "
+                      f"this code is {now}: the report will refuse the mix (fly into a new --out for one commit, "
+                      "or give --allow-mixed)", highlight=False)
 
 
 def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], seeds: Optional[str], set_: list[str],
@@ -137,6 +156,7 @@ def report(
     figures: Optional[Path] = typer.Option(None, help="folder for the figures (default: beside the report)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     suite: Optional[str] = typer.Option(None, help="generalization: write the suite's report instead"),
+    allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
 ) -> None:
     """Regenerate the report, the CSV files and optionally OMPL logs from a benchmark database alone."""
     from sarpath.bench import Store
@@ -145,12 +165,13 @@ def report(
     if not db.is_file():
         fail(f"no benchmark database at {db}")
     with Store(db) as store:
-        _write_outputs(store, db.parent, out, figures, ompl_log, suite)
+        _write_outputs(store, db.parent, out, figures, ompl_log, suite, allow_mixed)
 
 
 def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optional[Path],
-                   ompl_log: Optional[Path], suite: Optional[str] = None) -> None:
+                   ompl_log: Optional[Path], suite: Optional[str] = None, allow_mixed: bool = False) -> None:
     from sarpath.bench.ompl_log import write_ompl_logs
+    from sarpath.bench.provenance import provenance
     from sarpath.bench.report import write_report
 
     for path in store.export_csv(folder):
@@ -158,25 +179,34 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
     if not store.runs():
         console.print("no runs stored yet: no report", highlight=False)
         return
+    try:
+        made_from = provenance(store.runs(), allow_mixed)
+    except ValueError as e:
+        fail(f"no report: {e}")
     if suite == "generalization":
         from sarpath.bench.generalization import write_generalization_report
         from sarpath.planners import RECOMMENDED
 
         path = write_generalization_report(store, report or folder / "generalization.md", RECOMMENDED)
-        console.print(f"wrote {path}", highlight=False)
-        return
-    if suite == "audit":
+    elif suite == "audit":
         from sarpath.bench.audit import write_audit_report
 
-        console.print(f"wrote {write_audit_report(store, report or folder / 'audit.md')}", highlight=False)
-        return
-    if suite == "thesis":
+        path = write_audit_report(store, report or folder / "audit.md")
+    elif suite == "thesis":
         from sarpath.bench.thesis_comparison import write_thesis_comparison
 
         path = write_thesis_comparison(store, report or folder / "thesis-comparison.md", figures)
-        console.print(f"wrote {path}", highlight=False)
-        return
-    console.print(f"wrote {write_report(store, report or folder / 'report.md', figures)}", highlight=False)
-    if ompl_log is not None:
-        for path in write_ompl_logs(store, ompl_log):
-            console.print(f"wrote {path}", highlight=False)
+    else:
+        path = write_report(store, report or folder / "report.md", figures)
+    _stamp(path, made_from)
+    console.print(f"wrote {path}", highlight=False)
+    if ompl_log is not None and suite is None:
+        for log in write_ompl_logs(store, ompl_log):
+            console.print(f"wrote {log}", highlight=False)
+
+
+def _stamp(report: Path, line: str) -> None:
+    """The line naming the code the runs were flown with, under the
+    report's title, where every report states what it was made from."""
+    title, _, rest = report.read_text().partition("\n")
+    report.write_text(f"{title}\n\n{line}\n{rest}")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from sarpath.bench import Store, expand, run_campaign
+from sarpath.bench.campaign import SENSORS
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
 from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
 from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
@@ -31,8 +32,14 @@ def test_specs_of_several_maps_policies_lasers_and_caps(tmp_path):
     with pytest.raises(ParameterError, match="--sensor must be one of"):
         expand([str(scene)], ["prm"], [], [0], "sensor", sensor="sonar")
     capped = audit_specs([str(scene)], ["prm"], [0])
-    assert all(s.limits == LIMITS for s in capped) and len(capped) == 2
+    # the true map and the map built in flight, then blind with unknown space occupied by each of three lasers
+    assert all(s.limits == LIMITS for s in capped) and len(capped) == 5
+    assert [s.changes.get("sensor", {}).get("fov_deg") for s in capped[2:]] == [None, None, 90.0]
     assert capped[0].key != expand([str(scene)], ["prm"], [], [0], "ground_truth")[0].key
+    whole = [s for s in audit_specs([str(scene)]) if not s.limits]
+    # whole blind flights of the recommended planner, 9 seeds x both policies: 60 scenes make 1,080
+    assert {s.planner for s in whole} == {"gprm_route"} and len(whole) == 18
+    assert {s.changes["mapping"]["unknown"] for s in whole} == {"free", "occupied"}
 
 
 def test_thesis_suite_flies_every_setup_and_sweep():
@@ -205,8 +212,14 @@ def test_audit_report_counts_collisions(tmp_path):
         bad = _record("audit-maze-0", "gprm", 0, 10.0, 0.01, mode="ground_truth")
         bad["run"]["collisions"] = 2
         store.add(bad)
+        narrow = _record("audit-maze-0", "prm", 1, None, 0.01, success=0, profile="default",
+                         changes={"mapping": {"unknown": "occupied"}, "sensor": SENSORS["narrow-hokuyo"]})
+        narrow["run"]["loop_limits"] = json.dumps(LIMITS)
+        store.add(narrow)
         text = write_audit_report(store, tmp_path / "a.md").read_text()
     assert "**2 colliding segments** in 1 flights" in text and "audit-maze-0 gprm ground_truth seed 0" in text
+    assert "(1 short ones of at most 25 iterations and 300 scans, 2 whole ones" in text
+    assert "| short | prm | sensor, unknown occupied, narrow-hokuyo | 1 | 0 | 0 |" in text
 
 
 def test_ahead_on_a_kind_pools_its_maps_and_pairs_flights_within_one_map(tmp_path):

@@ -18,10 +18,13 @@ from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
 UNKNOWN_POLICIES = ("free", "occupied")
-#: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, a 3D lidar
+#: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, one that
+#: sees little (a quarter of the field, a tenth of the beams, 2.5 m), a 3D lidar
 SENSORS: dict[str, dict[str, Any]] = {
     "hokuyo": {"type": "hokuyo"},
     "spinning-hokuyo": {"type": "hokuyo", "mount": {"spin": {"rate_hz": 1.0}}},
+    "narrow-hokuyo": {"type": "hokuyo", "fov_deg": 90.0, "beams": 109, "max_range": 2.5,
+                      "mount": {"spin": {"rate_hz": 1.0}}},
     "lidar3d": {"type": "lidar3d"},
 }
 

@@ -133,6 +133,7 @@ def _base_row(spec: RunSpec) -> Record:
         "code_commit": commit, "code_dirty": int(dirty),
         "loop": json.dumps(spec.loop, sort_keys=True), "profile": spec.loop.get("profile"),
         "changes": json.dumps(spec.changes, sort_keys=True) if spec.changes else None,
+        "loop_limits": json.dumps(spec.limits, sort_keys=True) if spec.limits else None,
         # microseconds: the report orders runs by it (newest scene version wins)
         "finished_at": datetime.now().isoformat(timespec="microseconds"),
     }

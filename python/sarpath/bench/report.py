@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from sarpath.bench.campaign import apply_changes
+from sarpath.bench.campaign import SENSORS, apply_changes
 from sarpath.bench.stats import summarize
 from sarpath.bench.store import Store
 from sarpath.bench.thesis import ThesisRun, thesis_result
@@ -90,7 +90,8 @@ def map_label(run: dict[str, Any]) -> str:
         parts.append(f"unknown {changes['mapping']['unknown']}")
     if "sensor" in changes:
         sensor = changes["sensor"]
-        parts.append(("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"])
+        named = next((name for name, spec in SENSORS.items() if spec == sensor), None)
+        parts.append(named or (("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"]))
     if run.get("profile") not in (None, "default"):
         parts.append(f"{run['profile']} profile")
     return ", ".join(parts)

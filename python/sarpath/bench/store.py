@@ -28,6 +28,8 @@ RUN_COLUMNS = {
     # the loop options flown (profile included), simulated time, what the loop did besides planning
     "loop": "TEXT", "profile": "TEXT", "sim_time_s": "REAL", "planning_failures": "INTEGER",
     "recoveries": "INTEGER", "guarded_segments": "INTEGER", "changes": "TEXT",
+    # the caps the campaign set on the loop, where it set any (JSON)
+    "loop_limits": "TEXT",
 }
 ITERATION_COLUMNS = {
     "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE", "idx": "INTEGER",

@@ -44,7 +44,8 @@ def bench(
     unknown: Optional[str] = typer.Option(None, help="the map built in flight sees unknown space as free, "
                                                      "occupied, or both (free,occupied): one run per policy"),
     sensor: Optional[str] = typer.Option(None, help="replace every scene's laser on the map built in flight: "
-                                                    "hokuyo (the thesis' rigid level one), spinning-hokuyo, lidar3d"),
+                                                    "hokuyo (the thesis' rigid level one), spinning-hokuyo, narrow-hokuyo (one "
+                                                    "that sees little), lidar3d"),
     suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
                                                    "for, every planner, the true map and the map built in flight "
                                                    "(report: OUT/generalization.md); thesis: the thesis' "

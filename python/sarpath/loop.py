@@ -32,10 +32,14 @@ from sarpath.sim import GroundTruth, check_endpoints
 WALL_GUARD = "wall-clock guard"
 #: a segment shorter than this (m) is no progress: the guarded plan failed
 MIN_STEP = 1e-3
-#: how far the vehicle turns after a failed plan (deg): the golden angle, so
-#: that turn after turn never repeats a heading, and a spinning laser's scan
-#: planes, which repeat every turn of its mount, fall between the earlier ones
-TURN_DEG = 180.0 * (3.0 - 5.0 ** 0.5)
+#: how far the vehicle turns after a failed plan (deg)
+TURN_DEG = 90.0
+#: where unknown space blocks, a failed plan lacks space seen round the
+#: vehicle: it hovers this long (s), scanning, turning at LOOK_YAW_RATE
+#: (deg/s, PX4's MPC_YAWRAUTO_MAX), so that a spinning laser's scan planes,
+#: which repeat every turn of its mount, fall between the earlier ones
+LOOK_S = 1.0
+LOOK_YAW_RATE = 45.0
 
 
 @dataclass(frozen=True)
@@ -304,6 +308,20 @@ class _SensedMap:
         self.mapper.insert(scan)
         return t1 - t, time.perf_counter() - t1
 
+    def look_around(self, position, yaw_deg: float, max_scans: int) -> tuple[_Sensing, float]:
+        """Hover at `position` for LOOK_S seconds of scans (at most
+        `max_scans`), turning at LOOK_YAW_RATE; what was sensed, and the
+        heading at the end."""
+        done = _Sensing()
+        step = LOOK_YAW_RATE / self.scanner.rate_hz
+        for _ in range(min(round(LOOK_S * self.scanner.rate_hz), max_scans)):
+            yaw_deg += step
+            sensing, mapping = self.sense(position, yaw_deg)
+            done.scans += 1
+            done.sensing_s += sensing
+            done.mapping_s += mapping
+        return done, yaw_deg
+
     def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
         """Fly to `waypoint`, scanning every `spacing` metres; stop short
         where the map shows the rest blocked (`stop_short`), or where the
@@ -397,6 +415,8 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
     started = time.perf_counter()
     success, reason, collision, guard = False, "", None, False
     scans = lambda: sum(i.scans for i in log)  # noqa: E731
+    # only where unknown space blocks does looking round open space to plan in
+    looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"
 
     def advance(to: np.ndarray, it: Iteration) -> bool:
         """Fly to `to` (judged against the truth); False on a collision."""
@@ -467,14 +487,19 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
             if np.linalg.norm(waypoint - position) < MIN_STEP:
                 plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
         if not plan.ok:
-            log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
-                                 details=plan.details, sensing_s=sensing_s, mapping_s=mapping_s,
-                                 clustering_s=clustering_s, scans=sensed, guarded=guarded, sim_time_s=sim_time))
             failures_in_a_row += 1
+            looked = _Sensing()
+            if (options.look_around and looks and failures_in_a_row < limits.max_consecutive_failures):
+                looked, heading = world.look_around(position, heading, limits.max_scans - scans() - sensed)
+                sim_time += looked.scans * period
+            log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
+                                 details=plan.details, sensing_s=sensing_s + looked.sensing_s,
+                                 mapping_s=mapping_s + looked.mapping_s, clustering_s=clustering_s,
+                                 scans=sensed + looked.scans, guarded=guarded, sim_time_s=sim_time))
             if failures_in_a_row >= limits.max_consecutive_failures:
                 reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan.reason})"
                 break
-            if options.turn_on_failure:
+            if options.turn_on_failure and not looked.scans:
                 # A fixed laser does not see behind it: turn to look around.
                 heading += TURN_DEG
             continue

@@ -184,6 +184,9 @@ class LoopOptions(BaseModel):
     #: on a map that blocks unknown space, when no plan reaches the goal,
     #: plan to the reachable frontier nearest the goal and look from there
     subgoal: bool = True
+    #: on a map that blocks unknown space, after a failed plan, hover for a
+    #: second scanning while turning at 45 deg/s, before planning again
+    look_around: bool = True
 
     @model_validator(mode="before")
     @classmethod
@@ -201,9 +204,9 @@ class LoopOptions(BaseModel):
 #: the options each profile sets
 LOOP_PROFILES: dict[str, dict[str, Any]] = {
     "default": {"stop_short": True, "turn_on_failure": True, "count_failed_iterations": True,
-                "guard_segment": True, "recover": True, "subgoal": True},
+                "guard_segment": True, "recover": True, "subgoal": True, "look_around": True},
     "thesis": {"stop_short": False, "turn_on_failure": False, "count_failed_iterations": False,
-               "guard_segment": True, "recover": False, "subgoal": False},
+               "guard_segment": True, "recover": False, "subgoal": False, "look_around": False},
 }
 
 

@@ -91,6 +91,9 @@ def _record(scene, planner, seed, distance, plan_s, iterations=10, success=1, pr
             "iterations": []}
 
 
+CAVES = ("cave-s0", "cave-s1", "cave-s2", "cave-small-s0", "cave-large-s0")
+
+
 def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
     blind = {"mapping": {"unknown": "occupied"}}
     with Store(tmp_path / "g.db") as store:
@@ -105,62 +108,57 @@ def test_ahead_of_the_peers_is_judged_on_the_flights_both_reached(tmp_path):
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     line = next(x for x in text.splitlines() if x.startswith("| maze | sensor, unknown occupied | 100 %"))
     cells = [c.strip() for c in line.split("|")[1:-1]]
-    assert cells[3].endswith("(1.050 over 4)") and cells[4].startswith("25 %") and cells[4].endswith("(0.980 over 1)")
-    assert cells[5] == "**no**"  # as often as RRTConnect, but longer on the same flights
+    # one scene: its four seeds are one unit
+    assert cells[3].endswith("(1.050 over 1 scene)") and cells[4].startswith("25 %")
+    assert cells[4].endswith("(0.980 over 1 scene)")
+    assert cells[5] == "**no**"  # as often as RRTConnect, but longer, and one scene's interval is that scene
     pooled = next(x for x in text.splitlines() if x.startswith("| sensor, unknown occupied | 4/4"))
-    assert [c.strip() for c in pooled.split("|")[2:-1]] == ["4/4 vs 4/4; 1.050 [1.050, 1.050] over 4",
-                                                            "4/4 vs 1/4; 0.980 [0.980, 0.980] over 1"]
+    assert [c.strip() for c in pooled.split("|")[2:-1]] == ["4/4 vs 4/4; 1.050 [1.050, 1.050] over 1 scene",
+                                                            "4/4 vs 1/4; 0.980 [0.980, 0.980] over 1 scene"]
 
 
-def test_the_budgeted_bitstar_decides_ahead_and_the_timed_one_is_shown(tmp_path):
+def test_the_timed_peers_decide_ahead_and_the_budgeted_bitstar_is_shown(tmp_path):
     blind = {"mapping": {"unknown": "free"}}
     budgeted = BUDGETED_BITSTAR
     with Store(tmp_path / "g.db") as store:
-        for seed in range(3):
-            store.add(_record("cave-s0", "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
-            # Under its clock BIT* happened to fly shorter; at its budget it flies longer.
-            store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
-            record = _record("cave-s0", "ompl:BITstar", seed, 52.0, 0.03, profile="default", changes=blind,
-                             params={"max_checks": 6000})
-            record["run"]["config"] = budgeted
-            store.add(record)
-            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 60.0, 0.1, profile="default", changes=blind))
+        for scene in CAVES[:3]:
+            for seed in range(3):
+                store.add(_record(scene, "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
+                # Under its clock BIT* flies longer; at its budget it happens to fly shorter.
+                store.add(_record(scene, "ompl:BITstar", seed, 52.0, 0.1, profile="default", changes=blind))
+                record = _record(scene, "ompl:BITstar", seed, 49.0, 0.03, profile="default", changes=blind,
+                                 params={"max_checks": 6000})
+                record["run"]["config"] = budgeted
+                store.add(record)
+                store.add(_record(scene, "ompl:RRTConnect", seed, 60.0, 0.1, profile="default", changes=blind))
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     line = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | 100 %"))
     cells = [c.strip() for c in line.split("|")[1:-1]]
-    assert cells[4].endswith("(1.020 over 3)") and cells[5].endswith("(0.962 over 3)") and cells[6] == "yes"
-    assert f"against ompl:RRTConnect and {budgeted}; ompl:BITstar is shown" in text
-    assert (f"| ahead of ompl:RRTConnect and {budgeted} on every kind (its maps pooled), in success and distance "
-            "| 1 of 1 kinds | yes |") in text
-    assert "| the same on every kind and map (stricter than the target; the rows not ahead are below) | 1 of 1 rows" in text
-    # Without the budgeted twin, the timed BIT* decides.
-    with Store(tmp_path / "h.db") as store:
-        for seed in range(3):
-            store.add(_record("cave-s0", "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
-            store.add(_record("cave-s0", "ompl:BITstar", seed, 49.0, 0.1, profile="default", changes=blind))
-        text = write_generalization_report(store, tmp_path / "h.md", "gprm_route").read_text()
-    assert "| cave | sensor, unknown free | 100 %, 50.00 | 100 %, 49.00 (1.020 over 3) | **no** |" in text
-    assert "| 0 of 1 kinds | **no** |" in text and "| 0 of 1 rows | **no** |" in text
-    # The row not ahead, with how far chance explains it: 3 of 3 further is p = 2 / 2^3.
-    assert ("| cave | sensor, unknown free | ompl:BITstar | 3/3 vs 3/3 | 1.020 [1.020, 1.020] | 3 of 3 | 0.25 |"
-            in text)
+    assert cells[4].endswith("(0.962 over 3 scenes)") and cells[5].endswith("(1.020 over 3 scenes)")
+    assert cells[6] == "yes"
+    assert f"against ompl:RRTConnect and ompl:BITstar; {budgeted} is shown beside them" in text
+    assert ("| ahead of ompl:RRTConnect and ompl:BITstar on every kind and map: success at least theirs, distance "
+            "not behind beyond the scene-level 95 % interval (the rows not ahead are below) | 1 of 1 rows | yes |") in text
+    assert "| the same on every kind, its maps pooled (looser than the target) | 1 of 1 kinds | yes |" in text
 
 
-def test_a_row_behind_beyond_chance_and_one_that_trails_in_success(tmp_path):
+def test_a_row_behind_beyond_the_scene_level_interval_and_one_that_trails_in_success(tmp_path):
     blind = {"mapping": {"unknown": "free"}}
     with Store(tmp_path / "g.db") as store:
         for seed in range(6):
-            # 2 % further on every pair (equal ratios: an interval that no resampling moves).
-            store.add(_record("cave-s0", "gprm_route", seed, 51.0, 0.01, profile="default", changes=blind))
-            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=blind))
+            # 2 % further on every flight of five caves (equal ratios: an interval no resampling moves).
+            for scene in CAVES:
+                store.add(_record(scene, "gprm_route", seed, 51.0, 0.01, profile="default", changes=blind))
+                store.add(_record(scene, "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=blind))
             store.add(_record("rooms-s0", "gprm_route", seed, 30.0, 0.01, success=int(seed > 0), profile="default",
                               changes=blind))
             store.add(_record("rooms-s0", "ompl:RRTConnect", seed, 40.0, 0.1, profile="default", changes=blind))
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     cave = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | ompl:RRTConnect |"))
-    assert cave.endswith("| 6/6 vs 6/6 | 1.020 [1.020, 1.020] | 6 of 6 | 0.03 |"), cave
+    # five scenes, each further: p = 2 / 2^5; the six seeds of a scene do not count as six sites
+    assert cave.endswith("| 30/30 vs 30/30 | 1.020 [1.020, 1.020] | 5 of 5 | 0.06 |"), cave
     # Shorter on every pair, but it reached one goal fewer.
-    assert "| rooms | sensor, unknown free | ompl:RRTConnect | 5/6 vs 6/6 | 0.750 [0.750, 0.750] | 0 of 5 | 0.06 |" in text
+    assert "| rooms | sensor, unknown free | ompl:RRTConnect | 5/6 vs 6/6 | 0.750 [0.750, 0.750] | 0 of 1 | 1.00 |" in text
 
 
 def test_the_suite_flies_bitstar_under_its_clock_and_at_a_budget_of_checks(tmp_path):
@@ -225,26 +223,27 @@ def test_audit_report_counts_collisions(tmp_path):
 def test_ahead_on_a_kind_pools_its_maps_and_pairs_flights_within_one_map(tmp_path):
     free, occupied = {"mapping": {"unknown": "free"}}, {"mapping": {"unknown": "occupied"}}
     with Store(tmp_path / "g.db") as store:
-        for seed in range(4):
-            # On the true map ours is 10 % shorter, blind with unknown space free 2 % longer: behind on
-            # that row, ahead on the kind. The same scene and seed flown on two maps are two pairs.
-            store.add(_record("cave-s0", "gprm_route", seed, 45.0, 0.01, profile="default", mode="ground_truth"))
-            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", mode="ground_truth"))
-            store.add(_record("cave-s0", "gprm_route", seed, 51.0, 0.01, profile="default", changes=free))
-            store.add(_record("cave-s0", "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=free))
-            # Blind with unknown space occupied the peer fails twice: ours is ahead there in success.
-            for record in (_record("cave-s0", "gprm_route", seed, 60.0, 0.01, profile="default", changes=occupied),
-                           _record("cave-s0", "ompl:RRTConnect", seed, 60.0 if seed < 2 else None, 0.1,
-                                   success=int(seed < 2), profile="default", changes=occupied)):
-                record["run"]["run_key"] += "-occupied"
-                store.add(record)
+        for scene in CAVES:
+            for seed in range(2):
+                # On the true map ours is 10 % shorter, blind with unknown space free 2 % longer: behind on
+                # that row, ahead on the kind. The same scene and seed flown on two maps are two pairs.
+                store.add(_record(scene, "gprm_route", seed, 45.0, 0.01, profile="default", mode="ground_truth"))
+                store.add(_record(scene, "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", mode="ground_truth"))
+                store.add(_record(scene, "gprm_route", seed, 51.0, 0.01, profile="default", changes=free))
+                store.add(_record(scene, "ompl:RRTConnect", seed, 50.0, 0.1, profile="default", changes=free))
+                # Blind with unknown space occupied the peer fails once: ours is ahead there in success.
+                for record in (_record(scene, "gprm_route", seed, 60.0, 0.01, profile="default", changes=occupied),
+                               _record(scene, "ompl:RRTConnect", seed, 60.0 if seed == 0 else None, 0.1,
+                                       success=int(seed == 0), profile="default", changes=occupied)):
+                    record["run"]["run_key"] += "-occupied"
+                    store.add(record)
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
-    assert "on every kind (its maps pooled), in success and distance | 1 of 1 kinds | yes |" in text
-    assert "| the same on every kind and map (stricter than the target; the rows not ahead are below) | 2 of 3 rows" in text
-    # 10 pairs: 4 at 0.9, 4 at 1.02 and 2 at 1.0 (ties, which the sign test drops).
-    kind = next(x for x in text.splitlines() if x.startswith("| cave | 12/12 vs 10/12;"))
-    assert kind.startswith("| cave | 12/12 vs 10/12; 1.000 [") and kind.endswith("; 4 of 10; 1 | yes |"), kind
-    assert "| cave | sensor, unknown free | ompl:RRTConnect | 4/4 vs 4/4 | 1.020 [1.020, 1.020] | 4 of 4 |" in text
+    assert "| the same on every kind, its maps pooled (looser than the target) | 1 of 1 kinds | yes |" in text
+    assert "the scene-level 95 % interval (the rows not ahead are below) | 2 of 3 rows | **no** |" in text
+    # Each scene: 2 pairs at 0.9, 2 at 1.02 and 1 at 1.0, their geometric mean 0.966; five scenes alike.
+    kind = next(x for x in text.splitlines() if x.startswith("| cave | 30/30 vs 25/30;"))
+    assert kind == "| cave | 30/30 vs 25/30; 0.966 [0.966, 0.966]; 0 of 5; 0.062 | yes |", kind
+    assert "| cave | sensor, unknown free | ompl:RRTConnect | 10/10 vs 10/10 | 1.020 [1.020, 1.020] | 5 of 5 | 0.06 |" in text
 
 
 def test_distance_over_best_is_per_kind(tmp_path):

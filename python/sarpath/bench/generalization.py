@@ -256,7 +256,7 @@ def _targets(all_rows: list[Row], peers, recommended: str) -> list[str]:
 def _peers(all_rows: list[Row]) -> tuple[list[str], list[str]]:
     """The peers in the store, and those that decide "ahead": the peers
     flown the usual way, under OMPL's time limit, as the target was filed
-    (BIT\* at a budget of checks is shown beside them)."""
+    (BIT* at a budget of checks is shown beside them)."""
     peers = [p for p in PEERS if any(r.planner == p for r in all_rows)]
     deciding = [p for p in peers if p != BUDGETED_BITSTAR]
     return peers, deciding

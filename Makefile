@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-micro fuzz audit install clean
+.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
 
 install: $(STAMP)
 
@@ -49,6 +49,10 @@ bench-thesis: $(STAMP)
 bench-generalization: $(STAMP)
 	$(VENV)/bin/sarpath bench --suite generalization --jobs $(JOBS) --out out/generalization \
 		--report docs/generalization.md
+
+# the headline: the recommended planner and the peers on worlds nothing was tuned on -> docs/heldout.md
+bench-heldout: $(STAMP)
+	$(VENV)/bin/sarpath bench --suite heldout --jobs $(JOBS) --out out/heldout --report docs/heldout.md
 
 bench-micro: $(STAMP)
 	$(PY) benchmarks/bench_planners.py

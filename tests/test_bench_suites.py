@@ -11,6 +11,7 @@ import pytest
 
 from sarpath.bench import Store, expand, run_campaign
 from sarpath.bench.campaign import SENSORS
+from sarpath.bench.report import map_label
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
 from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
 from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
@@ -263,3 +264,40 @@ def test_distance_over_best_is_per_kind(tmp_path):
         return line.split("|")[8].strip()
 
     assert (best("maze"), best("cave")) == ("1.00", "1.20")
+
+
+def test_the_held_out_worlds_hold_no_seed_or_query_of_the_suite():
+    from sarpath.scenegen.heldout import HELD_OUT_SEEDS, SolidCrop, held_out_entries
+    from sarpath.scenegen.suite import SUITE, Generated, MovingAICrop, OctoMapSite
+
+    held = held_out_entries()
+    suite_seeds = {e.seed for e in SUITE if isinstance(e, (Generated, OctoMapSite))}
+    assert not suite_seeds & set(HELD_OUT_SEEDS) and len(HELD_OUT_SEEDS) >= 5
+    # every recipe of the suite, the 1.4 m maze and three real maps at 5 seeds each; 2 crops per Moving AI map
+    assert sum(isinstance(e, Generated) for e in held) == 19 * 5
+    octomaps = [e for e in held if isinstance(e, OctoMapSite)]
+    assert len(octomaps) == 15 and all(e.resolution is None for e in octomaps)
+    crops = [e for e in held if isinstance(e, SolidCrop)]
+    suite_queries = {(e.map, e.query) for e in SUITE if isinstance(e, MovingAICrop)}
+    assert len(crops) == 10 and not suite_queries & {(e.map, e.query) for e in crops}
+    assert all(e.solid and e.maps == ("ground_truth", "sensor") for e in crops)
+    tight = [e for e in held if e.name.startswith("heldout-maze-tight-")]
+    assert len(tight) == 5 and all(e.options == {"corridor": 1.4} for e in tight)
+
+
+def test_a_held_out_campaign_flies_the_recommended_planner_and_reports_per_policy(tmp_path):
+    from typer.testing import CliRunner
+
+    from sarpath.cli import app
+
+    r = CliRunner().invoke(app, ["bench", "--suite", "heldout", "--scenes", "heldout-rubble-s10", "--planners",
+                                 "gprm_route", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    text = (tmp_path / "heldout.md").read_text()
+    assert text.startswith("# Held-out worlds: the headline\n\nEvery run flown at commit ")
+    assert "| success >= 97 % (map built in flight, unknown free) |" in text
+    assert "| success >= 97 % (map built in flight, unknown occupied) |" in text
+    assert "| distance / reference: median <= 1.1 |" in text
+    with Store(tmp_path / "bench.db") as store:
+        assert sorted(map_label(r) for r in store.runs()) == [
+            "ground_truth", "sensor, unknown free", "sensor, unknown occupied"]

@@ -16,7 +16,7 @@ from sarpath.scenario import SceneError
 
 
 #: the campaigns `--suite` names
-SUITES = ("generalization", "thesis", "audit")
+SUITES = ("generalization", "heldout", "thesis", "audit")
 
 
 ALLOW_MIXED = ("report a store flown by several versions of the code (the report says so); without it such a "
@@ -48,7 +48,9 @@ def bench(
                                                     "that sees little), lidar3d"),
     suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
                                                    "for, every planner, the true map and the map built in flight "
-                                                   "(report: OUT/generalization.md); thesis: the thesis' "
+                                                   "(report: OUT/generalization.md); heldout: the worlds held "
+                                                   "out for the headline, the recommended planner and the peers "
+                                                   "(report: OUT/heldout.md); thesis: the thesis' "
                                                    "comparison like for like, its claims tested (report: "
                                                    "OUT/thesis-comparison.md); audit: over 10,000 short flights, "
                                                    "every path judged again (report: OUT/audit.md)"),
@@ -145,9 +147,16 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
         if scenes or planners:
             raise ValueError("--suite thesis flies the thesis' scenes and planners: no --scenes or --planners")
         return thesis_specs(parse_seeds(seeds) if seeds else None)
+    held_out = suite == "heldout"
     with console.status("making the suite's scene files (once)..."):
-        files = suite_scenes(out / "scenes", _split(scenes) if scenes else None)
+        files = suite_scenes(out / "scenes", _split(scenes) if scenes else None, held_out=held_out)
     chosen = tuple(_split(planners)) if planners else None
+    if held_out:
+        from sarpath.bench.generalization import HELD_OUT_SEEDS, PEERS
+        from sarpath.planners import RECOMMENDED
+
+        chosen = chosen or (RECOMMENDED, *PEERS)
+        seeds = seeds or str(HELD_OUT_SEEDS)
     return suite_specs(files, parse_seeds(seeds) if seeds else None, *((chosen, chosen) if chosen else ()))
 
 
@@ -184,11 +193,11 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
         made_from = provenance(store.runs(), allow_mixed)
     except ValueError as e:
         fail(f"no report: {e}")
-    if suite == "generalization":
+    if suite in ("generalization", "heldout"):
         from sarpath.bench.generalization import write_generalization_report
         from sarpath.planners import RECOMMENDED
 
-        path = write_generalization_report(store, report or folder / "generalization.md", RECOMMENDED)
+        path = write_generalization_report(store, report or folder / f"{suite}.md", RECOMMENDED, suite)
     elif suite == "audit":
         from sarpath.bench.audit import write_audit_report
 

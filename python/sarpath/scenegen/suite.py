@@ -142,11 +142,13 @@ SUITE: tuple[Entry, ...] = (
 )
 
 
-def entries(names: Iterable[str] | None = None) -> list[Entry]:
-    """The suite's entries, or those named (ValueError for an unknown name)."""
+def entries(names: Iterable[str] | None = None, among: Iterable[Entry] | None = None) -> list[Entry]:
+    """The suite's entries (or those `among`), or those named (ValueError
+    for an unknown name)."""
+    pool = list(SUITE if among is None else among)
     if names is None:
-        return list(SUITE)
-    by_name = {e.name: e for e in SUITE}
+        return pool
+    by_name = {e.name: e for e in pool}
     unknown = [n for n in names if n not in by_name]
     if unknown:
         raise ValueError(f"no scene {unknown[0]!r} in the suite (its scenes: {', '.join(by_name)})")
@@ -176,12 +178,13 @@ class Made:
 
 
 def materialise(folder: str | Path, names: Iterable[str] | None = None, force: bool = False,
-                progress: Callable[[Made], None] | None = None) -> list[Made]:
-    """Write the suite's scene files (or those ``names``) into ``folder`` as
-    ``NAME.yaml``, the scene named NAME; see the module docs. ``force``
-    makes every scene again (files are still written only when their
-    content differs). A scene that cannot be made (a map missing from the
-    data root) is ``failed`` and the others are made."""
+                progress: Callable[[Made], None] | None = None, among: Iterable[Entry] | None = None) -> list[Made]:
+    """Write the suite's scene files (or those ``names``; of the entries
+    ``among``, default the suite's) into ``folder`` as ``NAME.yaml``, the
+    scene named NAME; see the module docs. ``force`` makes every scene again
+    (files are still written only when their content differs). A scene that
+    cannot be made (a map missing from the data root) is ``failed`` and the
+    others are made."""
     from sarpath.scenario import SceneError
 
     folder = Path(folder)
@@ -192,7 +195,7 @@ def materialise(folder: str | Path, names: Iterable[str] | None = None, force: b
     except (OSError, ValueError):
         manifest = {}
     out = []
-    for entry in entries(names):
+    for entry in entries(names, among):
         t0 = time.perf_counter()
         path = folder / f"{entry.name}.yaml"
         want = recipe(entry)

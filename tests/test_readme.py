@@ -22,7 +22,8 @@ from sarpath.scenario.paths import data_path
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
 #: targets a skipped block may hold: the tests themselves and campaigns of minutes to hours
-LONG_TARGETS = {"test", "bench", "bench-thesis", "bench-generalization", "bench-micro", "fuzz", "audit"}
+LONG_TARGETS = {"test", "bench", "bench-thesis", "bench-generalization", "bench-heldout", "bench-micro", "fuzz",
+                "audit"}
 BLOCK = re.compile(r"(?P<before>[^\n]*)\n```(?P<lang>sh|python)\n(?P<body>.*?)\n```", re.S)
 
 

@@ -663,3 +663,14 @@ def test_a_file_of_too_many_nodes_is_refused_for_its_size_and_an_alias_bomb_for_
         f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n" for p, c in zip("abcdefg", "bcdefgh"))
     msg = error_of(tmp_path, bomb)
     assert "its aliases expand to more than 5,000,000 nodes" in msg
+
+
+def test_the_grid_limit_counts_the_memory_a_flight_would_hold(tmp_path):
+    # fr_campus's volume at 0.1 m (1.3e9 voxels, 1.75 GB on the true map) is within the limit...
+    campus = minimal(bounds={"min": [-67.6, -131.8, -7.9], "max": [219.76, 32.42, 18.02]}, start=[1, 1, 1],
+                     goal=[9, 9, 1], grid={"resolution": 0.1})
+    assert load_scene(write(tmp_path, campus)).grid.resolution == 0.1
+    # ...four times its volume is not, and the refusal says what it counts
+    msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0], "max": [1000, 500, 10]}, grid={"resolution": 0.1}))
+    assert "makes 5,000,000,000 voxels, whose flight would hold about 10.2 GB (2.2 bytes a voxel), over the " \
+           "limit of 6 GB" in msg

@@ -128,9 +128,15 @@ class Bounds(BaseModel):
         return tuple(hi - lo for lo, hi in zip(self.min, self.max))  # type: ignore[return-value]
 
 
-#: the largest planning grid a scene may ask for (voxels): its bitset, the
-#: map built in flight and a grid search over it must fit in memory
-MAX_GRID_VOXELS = 200_000_000
+#: what a flight holds per voxel of its flight volume at its peak: the true
+#: grid's and the planning grid's bits, the sparse map and its counts, the
+#: searches' coarse maps (measured with `/usr/bin/time -v`: fr_campus at
+#: 0.1 m, 1.28e9 voxels, peaked at 1.75 GB on the true map and at 2.7 GB
+#: blind after 97 m; 2.2 bytes a voxel is the blind figure, rounded up)
+BYTES_PER_VOXEL = 2.2
+#: the most a scene's flight may be estimated to hold (bytes), a quarter of
+#: the 24 GB machine the project is measured on
+MAX_FLIGHT_BYTES = 6 * 2**30
 #: the vehicle's radius in voxels at most: the inflation stencil grows with
 #: its cube
 MAX_RADIUS_VOXELS = 30
@@ -567,10 +573,11 @@ class Scene(BaseModel):
         before anything is allocated."""
         res = self.grid.resolution
         voxels = math.prod(math.ceil(e / res) for e in self.bounds.extent)
-        if voxels > MAX_GRID_VOXELS:
+        if voxels * BYTES_PER_VOXEL > MAX_FLIGHT_BYTES:
             raise _err(f"grid.resolution {_fmt(res)} m over the flight volume {_fmt(list(self.bounds.extent))} m "
-                       f"makes {voxels:,} voxels, over the limit of {MAX_GRID_VOXELS:,}: use a coarser "
-                       f"grid.resolution or smaller bounds")
+                       f"makes {voxels:,} voxels, whose flight would hold about "
+                       f"{voxels * BYTES_PER_VOXEL / 2**30:,.1f} GB ({BYTES_PER_VOXEL:g} bytes a voxel), over the "
+                       f"limit of {MAX_FLIGHT_BYTES / 2**30:g} GB: use a coarser grid.resolution or smaller bounds")
         if self.vehicle.radius > MAX_RADIUS_VOXELS * res:
             raise _err(f"vehicle.radius {_fmt(self.vehicle.radius)} m is over {MAX_RADIUS_VOXELS} voxels of "
                        f"grid.resolution {_fmt(res)} m: use a coarser grid.resolution")

@@ -6,12 +6,15 @@ replaced by a value of the wrong type, out of range, NaN or infinite, huge
 or nested deep; a key deleted or added; a file that is not there or not
 what it says), then written as YAML text, which may be mutated too (alias
 expansion bombs, recursive aliases, truncation, stray bytes). The child
-loads it, flies it for two iterations with a random thesis planner on a
-random map mode, and reports:
+loads it, flies it for two iterations with a random thesis planner or the
+recommended one on a random map mode, and reports:
 
 * ``flew``: loaded and flew (reaching the goal or not);
 * ``refused``: a :class:`SceneError` or :class:`ParameterError`, i.e. a
-  clean error naming what is wrong;
+  clean error naming what is wrong: it names a field the case mutated (the
+  key, one of its parents, or the file it points to), or the line of a
+  file whose text was mutated;
+* ``vague``: a clean error that names none of them;
 * ``crash``: any other exception (with its traceback);
 * ``hang``: over the CPU-time limit (CPU, not wall time, so that a busy
   machine does not make a slow case a hang), or over a generous wall-time
@@ -48,7 +51,7 @@ from typing import Any
 import yaml
 
 SCENES = ("demo", "window", "maze", "rescue", "cluttered", "polygons", "fr079")
-OUTCOMES = ("flew", "refused", "crash", "hang", "abort")
+OUTCOMES = ("flew", "refused", "vague", "crash", "hang", "abort")
 #: per case: CPU seconds, wall seconds (a safety net) and address space
 CPU_LIMIT_S = 30
 WALL_LIMIT_S = 600
@@ -94,25 +97,33 @@ def _nested(depth: int, leaf: Any) -> Any:
     return leaf
 
 
-def _mutate_data(rnd: random.Random, data: Any, folder: Path) -> Any:
+def _names(path: tuple) -> set[str]:
+    """The words a refusal may name a mutation at `path` by: its keys, and
+    each list index as `[i]` (the document itself: its top level)."""
+    return {f"[{p}]" if isinstance(p, int) else str(p) for p in path} or {"top level"}
+
+
+def _mutate_data(rnd: random.Random, data: Any, folder: Path) -> tuple[Any, set[str]]:
+    """`data` mutated once, and the names a refusal of it may give."""
     paths = _paths(data)
     path = rnd.choice(paths)
     kind = rnd.randrange(9)
     if kind <= 2:  # a bad value
-        return _set(data, path, copy.deepcopy(rnd.choice(_BAD_VALUES)))
+        return _set(data, path, copy.deepcopy(rnd.choice(_BAD_VALUES))), _names(path)
     if kind == 3 and path and isinstance(_get(data, path[:-1]), dict):  # a key removed
         del _get(data, path[:-1])[path[-1]]
-        return data
+        return data, _names(path)
     if kind == 4 and isinstance(_get(data, path), dict):  # an unknown key
-        _get(data, path)[rnd.choice(["extra", "typo", "radius", "type", "mode"])] = rnd.choice(_BAD_VALUES)
-        return data
+        key = rnd.choice(["extra", "typo", "radius", "type", "mode"])
+        _get(data, path)[key] = rnd.choice(_BAD_VALUES)
+        return data, _names(path) | {key}
     if kind == 5:  # nesting (deeper than a writer can write: _mutate_text)
-        return _set(data, path, _nested(rnd.choice([2, 30, 100]), rnd.choice([1, "x", None])))
+        return _set(data, path, _nested(rnd.choice([2, 30, 100]), rnd.choice([1, "x", None]))), _names(path)
     if kind == 6:  # a number scaled by orders of magnitude, or its sign flipped
         v = _get(data, path)
         if isinstance(v, (int, float)) and not isinstance(v, bool):
-            return _set(data, path, v * rnd.choice([-1, 0, 1e-6, 1e3, 1e6, 1e12]))
-        return data
+            return _set(data, path, v * rnd.choice([-1, 0, 1e-6, 1e3, 1e6, 1e12])), _names(path)
+        return data, set()
     if kind == 7:  # a file that is not there, or not what it says
         bad = folder / rnd.choice(["missing.obj", "garbage.obj", "empty.obj", "missing.bt", "garbage.bt", "empty.bt"])
         if "garbage" in bad.name:
@@ -120,14 +131,17 @@ def _mutate_data(rnd: random.Random, data: Any, folder: Path) -> Any:
         elif "empty" in bad.name:
             bad.write_bytes(b"")
         if rnd.random() < 0.5 and isinstance(data, dict):
-            data["map"] = {"octomap": str(bad) if bad.suffix == ".bt" else "data:nowhere.bt", "mode": "ground_truth"}
-        elif isinstance(data, dict):
+            target = str(bad) if bad.suffix == ".bt" else "data:nowhere.bt"
+            data["map"] = {"octomap": target, "mode": "ground_truth"}
+            return data, {"map", "octomap", Path(target).name}
+        if isinstance(data, dict):
             obstacles = data.get("obstacles")
             data["obstacles"] = (obstacles if isinstance(obstacles, list) else []) + [{"type": "mesh", "file": str(bad)}]
-        return data
+            return data, {"obstacles", "file", bad.name}
+        return data, set()
     # a subtree moved somewhere else
     other = rnd.choice(paths)
-    return _set(data, path, copy.deepcopy(_get(data, other)))
+    return _set(data, path, copy.deepcopy(_get(data, other))), _names(path)
 
 
 def _mutate_text(rnd: random.Random, text: str) -> str:
@@ -160,6 +174,9 @@ class Case:
     planner: str
     map_mode: str
     folder: str
+    #: the names a refusal may give (the mutated fields), empty when any refusal will do (the
+    #: text itself was mutated, which a refusal names by its line)
+    fields: tuple[str, ...] = ()
 
     @property
     def file(self) -> Path:
@@ -175,12 +192,15 @@ def make_case(rnd: random.Random, root: Path) -> Case:
     folder = Path(tempfile.mkdtemp(prefix=f"{name}-", dir=root))
     (folder / "meshes").symlink_to(builtin_dir() / "meshes")
     data = yaml.safe_load((builtin_dir() / f"{name}.yaml").read_text())
+    fields: set[str] = set()
     for _ in range(rnd.randint(1, 3)):
-        data = _mutate_data(rnd, data, folder)
+        data, named = _mutate_data(rnd, data, folder)
+        fields |= named
     text = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
     if rnd.random() < 0.3:
-        text = _mutate_text(rnd, text)
-    case = Case(name, text, rnd.choice(["prm", "gprm", "pprm"]), rnd.choice(["ground_truth", "sensor"]), str(folder))
+        text, fields = _mutate_text(rnd, text), set()
+    case = Case(name, text, rnd.choice(["prm", "gprm", "pprm", "gprm_route"]), rnd.choice(["ground_truth", "sensor"]),
+                str(folder), tuple(sorted(fields)))
     case.file.write_text(case.text, encoding="utf-8", errors="surrogateescape")
     return case
 
@@ -188,7 +208,13 @@ def make_case(rnd: random.Random, root: Path) -> Case:
 # ---- the child: load and fly ------------------------------------------------------------
 
 
-def _run_case(path: str, planner: str, map_mode: str) -> dict[str, Any]:
+def _names_one(detail: str, fields: list[str]) -> bool:
+    """Whether a refusal names one of the mutated fields: `start` names
+    `start`, `obstacles[3].size` names `obstacles`, `[3]` and `size`."""
+    return not fields or any(f in detail for f in fields)
+
+
+def _run_case(path: str, planner: str, map_mode: str, fields: list[str]) -> dict[str, Any]:
     from sarpath import LoopLimits, fly, load_scene
     from sarpath.planners import ParameterError
     from sarpath.scenario import SceneError
@@ -199,35 +225,37 @@ def _run_case(path: str, planner: str, map_mode: str) -> dict[str, Any]:
                 limits=LoopLimits(max_iterations=2, max_scans=40, max_consecutive_failures=2))
         return {"outcome": "flew", "detail": r.reason}
     except (SceneError, ParameterError) as e:
-        return {"outcome": "refused", "detail": str(e)[:2000]}
+        detail = str(e)
+        return {"outcome": "refused" if _names_one(detail, fields) else "vague",
+                "detail": detail[:2000] + ("" if _names_one(detail, fields) else f"\n(mutated: {', '.join(fields)})")}
     except BaseException as e:  # noqa: BLE001 - anything else is what the fuzzer looks for
         return {"outcome": "crash", "detail": f"{type(e).__name__}: {e}"[:500] + "\n" + traceback.format_exc()[-3000:]}
 
 
-def _child(path: str, planner: str, map_mode: str, out_fd: int) -> None:
+def _child(path: str, planner: str, map_mode: str, fields: list[str], out_fd: int) -> None:
     import resource
 
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
     resource.setrlimit(resource.RLIMIT_CPU, (CPU_LIMIT_S, CPU_LIMIT_S + 1))
     os.environ["RAYON_NUM_THREADS"] = "1"
-    result = _run_case(path, planner, map_mode)
+    result = _run_case(path, planner, map_mode, fields)
     os.write(out_fd, json.dumps(result).encode())
     os._exit(0)
 
 
 def serve() -> None:
-    """Read `path planner map_mode` lines on stdin; fork a child per case;
-    answer one JSON line per case on stdout."""
+    """Read `path planner map_mode fields` lines on stdin (fields as a JSON
+    list); fork a child per case; answer one JSON line per case on stdout."""
     import sarpath.loop  # noqa: F401 - imported once, before any fork
     import sarpath.planners.thesis  # noqa: F401
 
     for line in sys.stdin:
-        path, planner, map_mode = line.split()
+        path, planner, map_mode, fields = line.rstrip("\n").split(" ", 3)
         r, w = os.pipe()
         pid = os.fork()
         if pid == 0:
             os.close(r)
-            _child(path, planner, map_mode, w)
+            _child(path, planner, map_mode, json.loads(fields), w)
         os.close(w)
         started, chunks, status = time.monotonic(), [], None
         while status is None:
@@ -268,7 +296,7 @@ class Server:
                                      stdout=subprocess.PIPE, text=True, bufsize=1)
 
     def run(self, case: Case) -> dict[str, Any]:
-        self.proc.stdin.write(f"{case.file} {case.planner} {case.map_mode}\n")
+        self.proc.stdin.write(f"{case.file} {case.planner} {case.map_mode} {json.dumps(list(case.fields))}\n")
         self.proc.stdin.flush()
         return json.loads(self.proc.stdout.readline())
 
@@ -350,7 +378,7 @@ def main() -> None:
     counts = campaign(args.cases, args.workers, args.seed, args.problems, args.only)
     print(f"\n{sum(counts.values())} cases in {time.time() - started:.0f} s: "
           + ", ".join(f"{k} {counts[k]}" for k in OUTCOMES))
-    sys.exit(1 if any(counts[k] for k in ("crash", "hang", "abort")) else 0)
+    sys.exit(1 if any(counts[k] for k in ("vague", "crash", "hang", "abort")) else 0)
 
 
 if __name__ == "__main__":

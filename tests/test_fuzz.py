@@ -57,4 +57,9 @@ def test_the_fuzzer_reports_what_it_finds(servers, tmp_path):
     demo = (builtin_dir() / "demo.yaml").read_text()
     assert servers[0].run(case(demo, "ok"))["outcome"] == "flew"
     assert servers[0].run(case(demo.replace("radius: 0.5", "radius: -3"), "neg"))["outcome"] == "refused"
+    # a refusal that names none of the fields the case mutated is vague
+    named = Case("demo", demo.replace("radius: 0.5", "radius: -3"), "gprm_route", "ground_truth",
+                 str(tmp_path / "neg"), ("radius",))
+    unnamed = Case("demo", named.text, "gprm_route", "ground_truth", str(tmp_path / "neg"), ("goal_tolerance",))
+    assert [servers[0].run(c)["outcome"] for c in (named, unnamed)] == ["refused", "vague"]
     assert servers[0].run(case("bounds: !!python/name:os.system", "tag"))["outcome"] == "refused"

@@ -93,10 +93,10 @@ def test_the_wall_guard_marks_the_run_as_no_result(monkeypatch):
 
 
 def test_start_or_goal_in_an_inflated_obstacle_is_refused():
-    with pytest.raises(SceneError, match=r"start \[10.0, 3.0, 2.0\] is inside an obstacle"):
+    with pytest.raises(SceneError, match=r"start \[10.0, 3.0, 2.0\] is inside obstacles\[0\] inflated"):
         fly(wall_scene(start=[10.0, 3.0, 2.0]), "prm")
     # 0.3 m from the wall: clear of the box but inside its 0.5 m inflation.
-    with pytest.raises(SceneError, match="goal .* inside an obstacle inflated by the vehicle radius 0.5"):
+    with pytest.raises(SceneError, match=r"goal .* inside obstacles\[0\] inflated by the vehicle radius 0.5"):
         fly(wall_scene(goal=[10.5, 3.0, 2.0]), "prm")
 
 

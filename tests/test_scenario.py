@@ -673,4 +673,4 @@ def test_the_grid_limit_counts_the_memory_a_flight_would_hold(tmp_path):
     # ...four times its volume is not, and the refusal says what it counts
     msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0], "max": [1000, 500, 10]}, grid={"resolution": 0.1}))
     assert "makes 5,000,000,000 voxels, whose flight would hold about 10.2 GB (2.2 bytes a voxel), over the " \
-           "limit of 6 GB" in msg
+           "limit of 4 GB" in msg

@@ -96,6 +96,22 @@ class GroundTruth:
         return float(self.checker.segments_distance(p, p)[0])
 
 
+def _nearest_obstacle(scene: Scene, p: np.ndarray, distance: float) -> str:
+    """Which obstacle is `distance` from `p`, named as the scene file names
+    it (for an error message: its geometry is read again)."""
+    g = scene_geometry(scene)
+    if g.n_boxes:
+        local = np.einsum("kji,kj->ki", g.box_rotations, p - g.box_centers)
+        gaps = np.linalg.norm(np.maximum(np.abs(local) - g.box_half_extents, 0.0), axis=1)
+        k = int(np.argmin(gaps))
+        if gaps[k] <= distance + 1e-6:
+            i = int(g.box_obstacle_index[k])
+            return f"obstacles[{i}]" if i >= 0 else \
+                f"the map's occupied voxel at {np.round(g.box_centers[k], 3).tolist()}"
+    meshes = [int(i) for i in g.mesh_obstacle_index]
+    return f"obstacles[{meshes[0]}] (a mesh)" if len(meshes) == 1 else "a mesh obstacle"
+
+
 def _rows(a) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64).reshape(-1, 3))
 
@@ -111,8 +127,8 @@ def check_endpoints(truth: GroundTruth, grid: _core.VoxelGrid | None = None) -> 
         d = truth.point_distance(p)
         if d <= r:
             raise SceneError(
-                f"{label}: {name} {p.tolist()} is inside an obstacle inflated by the vehicle "
-                f"radius {r} m (it is {d:.3f} m from the nearest obstacle)"
+                f"{label}: {name} {p.tolist()} is inside {_nearest_obstacle(scene, p, d)} inflated by the vehicle "
+                f"radius {r} m (it is {d:.3f} m from it)"
             )
         if grid is not None and not grid.points_free(p.reshape(1, 3))[0]:
             raise SceneError(

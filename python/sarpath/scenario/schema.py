@@ -134,9 +134,10 @@ class Bounds(BaseModel):
 #: 0.1 m, 1.28e9 voxels, peaked at 1.75 GB on the true map and at 2.7 GB
 #: blind after 97 m; 2.2 bytes a voxel is the blind figure, rounded up)
 BYTES_PER_VOXEL = 2.2
-#: the most a scene's flight may be estimated to hold (bytes), a quarter of
-#: the 24 GB machine the project is measured on
-MAX_FLIGHT_BYTES = 6 * 2**30
+#: the most a scene's flight may be estimated to hold (bytes): a sixth of
+#: the 24 GB machine the project is measured on, and below the core's own
+#: limit of 2e9 voxels a grid
+MAX_FLIGHT_BYTES = 4 * 2**30
 #: the vehicle's radius in voxels at most: the inflation stencil grows with
 #: its cube
 MAX_RADIUS_VOXELS = 30

@@ -118,30 +118,40 @@ def _check_shape(root: yaml.Node) -> str | None:
     are the same node object as their anchor, so sizes are memoised per
     node and a node met again on its own branch is a cycle."""
     size: dict[int, int] = {}
-    # (node, depth, children pushed yet)
-    stack: list[tuple[yaml.Node, int, bool]] = [(root, 1, False)]
+    # (node, the keys leading to it, children pushed yet)
+    stack: list[tuple[yaml.Node, tuple[str, ...], bool]] = [(root, (), False)]
     on_branch: set[int] = set()
     while stack:
-        node, depth, expanded = stack.pop()
+        node, path, expanded = stack.pop()
         key = id(node)
-        if depth > MAX_DEPTH:
-            return f"it is nested more than {MAX_DEPTH} levels deep"
-        children = [c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode) else (
-            node.value if isinstance(node, yaml.SequenceNode) else [])
+        if len(path) >= MAX_DEPTH:
+            return f"{_dotted(path[:8])}...: it is nested more than {MAX_DEPTH} levels deep (line {node.start_mark.line + 1})"
+        if isinstance(node, yaml.MappingNode):
+            children = [(c, path + (k.value if isinstance(k, yaml.ScalarNode) else "?",))
+                        for k, v in node.value for c in (k, v)]
+        elif isinstance(node, yaml.SequenceNode):
+            children = [(c, path + (f"[{i}]",)) for i, c in enumerate(node.value)]
+        else:
+            children = []
         if not expanded:
             if key in size:
                 continue
             if key in on_branch:
-                return "an alias refers to a node that contains it (a recursive structure)"
+                return f"{_dotted(path)}: an alias refers to a node that contains it (a recursive structure)"
             on_branch.add(key)
-            stack.append((node, depth, True))
-            stack.extend((c, depth + 1, False) for c in children if id(c) not in size)
+            stack.append((node, path, True))
+            stack.extend((c, p, False) for c, p in children if id(c) not in size)
             continue
         on_branch.discard(key)
-        size[key] = 1 + sum(size.get(id(c), 0) for c in children)
+        size[key] = 1 + sum(size.get(id(c), 0) for c, _ in children)
         if size[key] > MAX_EXPANDED_NODES:
             return f"its aliases expand to more than {MAX_EXPANDED_NODES:,} nodes"
     return None
+
+
+def _dotted(path: tuple[str, ...]) -> str:
+    """`obstacles[2].center`, as the scene's errors name fields."""
+    return "".join(p if p.startswith("[") or i == 0 else f".{p}" for i, p in enumerate(path)) or "the document"
 
 
 def load_yaml(text: str, label: str) -> Any:

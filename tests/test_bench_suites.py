@@ -199,10 +199,18 @@ def test_thesis_comparison_states_the_differences(tmp_path):
     with Store(tmp_path / "t.db") as store:
         for seed in range(3):
             store.add(_record("window", "gprm", seed, 40.0 + seed, 0.05))
+        for seed in range(3, 6):
+            failed = _record("window", "gprm", seed, None, 0.05, success=0)
+            failed["run"]["reason"] = (f"collision on the segment [{seed}, 1.0, 2.0] -> [3.0, 4.0, 5.0] (clearance "
+                                       f"-0.{seed} m)" if seed < 5 else "no path found in 50 consecutive iterations")
+            store.add(failed)
         text = write_thesis_comparison(store, tmp_path / "c.md").read_text()
     for words in ("## How this compares to the thesis", "rigid level Hokuyo", "iterations that flew",
                   "| GPRM | distance flown (m) | 51.74 |", "## The thesis' conclusions, tested"):
         assert words in text
+    # the failures by cause, the numbers left out so that the two collisions count together
+    assert ("| thesis loop | window | gprm | 3 of 6 | collision on the segment … -> … (clearance N m) (2); no path "
+            "found in N consecutive iterations (1) |") in text
 
 
 def test_audit_report_counts_collisions(tmp_path):

@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections import defaultdict
+from collections import Counter, defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -362,6 +362,26 @@ def _sweep_figure(plots, figures: Path) -> Path:
     return path
 
 
+def _failures(main: dict[tuple[str, str, str], Runs]) -> list[str]:
+    """Each set-up's failed flights by cause: the loop's reason with its
+    numbers taken out, so that equal causes count together."""
+    from sarpath.bench.report import short_reason
+
+    lines = ["## Why flights failed", "",
+             "Per set-up, scene and planner, the failed flights and their causes (the loop's reason, numbers "
+             "left out), most frequent first; a collision is a segment the exact checker found touching a true "
+             "obstacle.", "", "| set-up | scene | planner | failed | causes |", "|---|---|---|---:|---|"]
+    order = [name for name, *_ in SETUPS]
+    for (setup, scene, planner), runs in sorted(main.items(), key=lambda kv: (order.index(kv[0][0]), *kv[0][1:])):
+        failed = [r for r in runs.runs if not r["success"]]
+        if not failed:
+            continue
+        causes = Counter(short_reason(r["reason"]) for r in failed)
+        listed = "; ".join(f"{cause} ({n})" for cause, n in causes.most_common())
+        lines.append(f"| {setup} | {scene} | {planner} | {len(failed)} of {len(runs.runs)} | {listed} |")
+    return lines + [""]
+
+
 def write_thesis_comparison(store: Store, out: Path, figures: Path | None = None) -> Path:
     out = Path(out)
     figures = Path(figures) if figures is not None else out.parent / "figures"
@@ -374,6 +394,7 @@ def write_thesis_comparison(store: Store, out: Path, figures: Path | None = None
              "loop). Every flown segment is judged against the true obstacles.", ""]
     lines += _differences(store)
     lines += _tables(main)
+    lines += _failures(main)
     lines += ["## The thesis' conclusions, tested", "",
               f"On the two set-ups with the thesis' planners on voxels: the thesis' loop, and sarpath's (which "
               f"stops short of what it sees on the way, so more of its flights reach the goal). A claim **holds** "

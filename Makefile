@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
+.PHONY: demo test test-fast test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
 
 install: $(STAMP)
 
@@ -28,6 +28,11 @@ demo: $(STAMP)
 	$(VENV)/bin/sarpath run demo --planner prm --seed 1 --out $(OUT)
 
 test: test-rust test-python
+
+# the tests without the slow ones and the campaigns (time in the README)
+test-fast: $(STAMP)
+	cargo test --release --workspace --exclude sarpath-py
+	$(PY) -m pytest -m "not slow and not campaign"
 
 test-rust:
 	cargo test --release --workspace --exclude sarpath-py

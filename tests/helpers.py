@@ -1,6 +1,36 @@
-"""Small scenes built in memory for the tests."""
+"""Small scenes built in memory for the tests, and the shared data they read."""
+
+import os
+from pathlib import Path
+
+import pytest
 
 from sarpath.scenario import parse_scene
+
+#: set (CI sets it) when the shared data must be there: a test that would skip for
+#: want of it fails instead, so that a missing copy cannot pass as green
+REQUIRE_DATA = bool(os.environ.get("SARPATH_REQUIRE_DATA"))
+
+
+def need_data(*paths: Path) -> None:
+    """Skip the test when a shared data file is missing, or fail it when
+    SARPATH_REQUIRE_DATA is set."""
+    missing = [p for p in paths if not Path(p).exists()]
+    if not missing:
+        return
+    reason = f"{missing[0]} not found (set SARPATH_DATA to the shared data folder)"
+    if REQUIRE_DATA:
+        pytest.fail(f"{reason}, and SARPATH_REQUIRE_DATA says it must be there")
+    pytest.skip(reason)
+
+
+def data_marker(*paths: Path):
+    """A module's `pytestmark` for tests that read shared data: a skip when
+    it is missing, none when SARPATH_REQUIRE_DATA is set (they then fail)."""
+    missing = [p for p in paths if not Path(p).exists()]
+    return pytest.mark.skipif(bool(missing) and not REQUIRE_DATA,
+                              reason=f"{missing[0] if missing else ''} not found (set SARPATH_DATA to the shared "
+                                     f"data folder)")
 
 
 def wall_scene(**changes):

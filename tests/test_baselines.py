@@ -81,6 +81,7 @@ def test_flies_the_demo_and_a_small_maze(scene, name, record_property):
     assert np.array_equal(r.trajectory, again.trajectory)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BASELINES)
 @pytest.mark.parametrize("scene", ["window", "maze", "rescue"])
 def test_thesis_scenes_on_the_known_map(scene, name, record_property):

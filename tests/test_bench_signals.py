@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.campaign
+
 SARPATH = str(Path(sys.executable).with_name("sarpath"))
 ARGS = ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "24", "--map", "ground_truth", "--jobs", "2"]
 

@@ -293,6 +293,7 @@ def test_the_held_out_worlds_hold_no_seed_or_query_of_the_suite():
     assert len(tight) == 5 and all(e.options == {"corridor": 1.4} for e in tight)
 
 
+@pytest.mark.campaign
 def test_a_held_out_campaign_flies_the_recommended_planner_and_reports_per_policy(tmp_path):
     from typer.testing import CliRunner
 

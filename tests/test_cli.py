@@ -1,5 +1,6 @@
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from sarpath.cli import app
@@ -58,6 +59,7 @@ def test_run_blind_writes_the_map_and_its_figure(tmp_path):
     assert result["map_mode"] == "sensor" and result["scans"] > 10
 
 
+@pytest.mark.slow
 def test_run_takes_the_unknown_space_policy_and_names_a_bad_one(tmp_path):
     from helpers import wall_scene
 

@@ -10,10 +10,10 @@ from sarpath.reference import check_solvable, reference_path
 from sarpath.scenario import data_root, load_scene
 from sarpath.sim import GroundTruth
 
+from helpers import data_marker
+
 BT = data_root() / "octomap" / "geb079.bt"
-pytestmark = pytest.mark.skipif(
-    not BT.is_file(), reason=f"OctoMap file {BT} not found (set SARPATH_DATA to the shared data folder)"
-)
+pytestmark = data_marker(BT)
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 
 from fuzz_scenes import Server, make_case
 
+pytestmark = pytest.mark.slow
+
 #: 10 examples of 50 cases: 500 cases, two fork servers at a time
 BATCH = 50
 

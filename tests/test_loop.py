@@ -262,6 +262,7 @@ def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations(
     assert b.success and b.iterations == sum(i.planned for i in b.log)
 
 
+@pytest.mark.slow
 def test_where_unknown_space_blocks_the_vehicle_explores_towards_the_goal():
     """With `unknown: occupied` no plan reaches a goal nobody has seen; the
     loop flies to the frontier nearest it, and the goal comes into view."""

@@ -44,6 +44,7 @@ FAST = {"radius": 0.5, "speed": 4.0}
 
 @pytest.mark.parametrize("sensor", [{"type": "hokuyo"}, {"type": "lidar3d", "azimuth_steps": 360},
                                     {"type": "hokuyo", "beams": 271, "mount": {"spin": {"rate_hz": 1.0}}}])
+@pytest.mark.slow
 def test_derived_grid_equals_octomap_after_a_flight(sensor):
     scene = wall_scene(sensor={**sensor, "noise": 0.02, "pose_noise": {"position": 0.02}},
                        mapping={"max_range": 8.0, "backend": "octomap"}, vehicle=FAST)

@@ -22,6 +22,8 @@ from sarpath import _core
 from sarpath.scenario import data_root
 from sarpath.scenegen.movingai import read_3dmap, read_3dscen
 
+from helpers import data_marker
+
 DATA = data_root() / "movingai-3d"
 
 
@@ -40,10 +42,7 @@ def subset(rows: np.ndarray, n: int) -> np.ndarray:
 
 CASES = [("Simple.3dmap", 20), ("Complex.3dmap", 10)]
 
-pytestmark = pytest.mark.skipif(
-    not all((DATA / m).is_file() and (DATA / f"{m}.3dscen").is_file() for m, _ in CASES),
-    reason=f"Moving AI 3D benchmark files not found in {DATA} (set SARPATH_DATA to the shared data folder)",
-)
+pytestmark = data_marker(*(DATA / f for m, _ in CASES for f in (m, f"{m}.3dscen")))
 
 
 def test_reader_and_grid_agree_with_the_file():

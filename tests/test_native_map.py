@@ -13,6 +13,8 @@ from sarpath.perception import Scanner
 from sarpath.scenario import data_root, load_scene
 from sarpath.sim import GroundTruth
 
+from helpers import need_data
+
 OFFSET = 32768
 #: how far past the maximum range a no-return beam's end is put (as FlightMap does)
 PAST_RANGE = 1.05
@@ -198,8 +200,7 @@ REAL_MAPS = {
 @pytest.mark.parametrize("name", REAL_MAPS)
 def test_real_maps_read_to_octomaps_leaf_counts(name):
     path = DATA / name
-    if not path.is_file():
-        pytest.skip(f"{path} not found (set SARPATH_DATA to the shared data folder)")
+    need_data(path)
     cells = _core.bt_occupied_cells(path)
     assert (cells["leaves"], cells["occupied_leaves"]) == REAL_MAPS[name]
     tree = octomap.OcTree(0.1)
@@ -211,8 +212,7 @@ def test_real_maps_read_to_octomaps_leaf_counts(name):
 
 def test_a_real_map_reads_to_octomaps_cells():
     path = DATA / "octomap" / "geb079.bt"
-    if not path.is_file():
-        pytest.skip(f"{path} not found")
+    need_data(path)
     tree = octomap.OcTree(0.1)
     tree.readBinary(str(path).encode())
     native = _core.SensorMap.from_bt(path, [0.0, -2.0, 0.0], [10.0, 2.0, 2.0], 0.3, resolution=0.08)

@@ -19,10 +19,14 @@ import pytest
 
 from sarpath.scenario.paths import data_path
 
+from helpers import need_data
+
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
 #: targets a skipped block may hold: the tests themselves and campaigns of minutes to hours
-LONG_TARGETS = {"test", "bench", "bench-thesis", "bench-generalization", "bench-heldout", "bench-micro", "fuzz",
+LONG_TARGETS = {"test", "test-fast", "bench", "bench-thesis", "bench-generalization", "bench-heldout", "bench-micro", "fuzz",
                 "audit"}
 BLOCK = re.compile(r"(?P<before>[^\n]*)\n```(?P<lang>sh|python)\n(?P<body>.*?)\n```", re.S)
 
@@ -76,9 +80,7 @@ def test_readme_block_runs(index, folder):
     lang, body, skipped = _blocks()[index]
     if skipped:
         pytest.skip("a long make target (see the block's comment)")
-    missing = [p for p in map(data_path, re.findall(r"data:[^\s'\"]+", body)) if not p.exists()]
-    if missing:
-        pytest.skip(f"{missing[0]} not found (set SARPATH_DATA to the shared data folder)")
+    need_data(*map(data_path, re.findall(r"data:[^\s'\"]+", body)))
     if lang == "python":
         r = subprocess.run([sys.executable, "-c", body], cwd=folder, env=_env(), capture_output=True, text=True,
                            timeout=900)

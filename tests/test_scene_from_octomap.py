@@ -12,10 +12,10 @@ from sarpath.scenario import SceneError, data_root, load_scene
 from sarpath.scenegen.octomap_site import FAR, octomap_site, read_tree
 from sarpath.sim import GroundTruth, check_endpoints
 
+from helpers import data_marker
+
 BT = data_root() / "octomap" / "geb079.bt"
-pytestmark = pytest.mark.skipif(
-    not BT.is_file(), reason=f"OctoMap file {BT} not found (set SARPATH_DATA to the shared data folder)"
-)
+pytestmark = data_marker(BT)
 #: the corridor and the rooms beside it, above the floor (the flight volume of the built-in fr079),
 #: on its 0.05 m grid (on the map's 0.08 m voxels the inflated fire door closes the corridor)
 CORRIDOR = ((-6.4, -6.8, 0.4), (27.6, 6.8, 2.0))

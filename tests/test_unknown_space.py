@@ -93,6 +93,7 @@ def _scene(sensor, gap_y):
         vehicle={"speed": 2.0})
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(sensor=st.sampled_from(sorted(SENSORS)), planner=st.sampled_from(["gprm_route", "prm", "rrt"]),
        gap_y=st.floats(4.5, 7.5), seed=st.integers(0, 3))
@@ -106,6 +107,7 @@ def test_no_move_reaches_into_space_unknown_when_it_was_planned(sensor, planner,
         assert witness.unknown_touched == [], witness.unknown_touched[:3]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sensor", ["spinning hokuyo", "sphere lidar3d"])
 def test_a_sensor_that_sees_all_round_flies_and_is_witnessed(sensor, monkeypatch):
     """The property is not vacuous: with a laser that sees all round, the

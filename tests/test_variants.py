@@ -11,6 +11,8 @@ from sarpath.planners import planners
 from sarpath.scenegen import generate
 from sarpath.sim import GroundTruth
 
+from helpers import need_data
+
 VARIANTS = sorted(name for name, cls in planners().items() if cls.kind == "variant")
 
 
@@ -73,8 +75,7 @@ def test_sealing_the_laser_s_stripes_shortens_a_blind_flight_in_a_moving_ai_crop
     from sarpath.scenegen.movingai import crop_scene
 
     path = data_root() / "movingai-3d" / "Simple.3dmap"
-    if not path.is_file():
-        pytest.skip(f"{path} not found (set SARPATH_DATA to the shared data folder)")
+    need_data(path)
     crop = crop_scene(path, query=2, solid=True).scene
     crop = crop.replace(mapping={**crop.mapping.model_dump(), "unknown": "free"})
     truth = GroundTruth.of(crop)

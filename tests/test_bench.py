@@ -400,10 +400,29 @@ def test_a_campaign_resumed_at_another_commit_says_so_before_flying(bench_db, tm
         store.db.execute("UPDATE runs SET code_commit = 'f00dfeed' || substr(code_commit, 9), code_dirty = 0")
         store.db.commit()
         stored = len(store.runs())
-    r = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "4", "--map", "ground_truth",
+    r = runner.invoke(app, ["bench", "--scenes", "demo", "--planners", "prm", "--seeds", "9-9", "--map", "ground_truth",
                             "--out", str(tmp_path)])
     text = " ".join(r.output.split())
     assert "warning: runs stored here were flown at commit f00dfeed" in text
     assert text.index("warning:") < text.index("flew ")
     assert r.exit_code == 2 and "no report: the store holds runs of 2 code versions" in text
     assert len(Store(tmp_path / "bench.db").runs()) == stored + 1
+
+
+def test_a_checkout_is_dirty_only_where_a_change_can_change_a_flight(tmp_path):
+    from sarpath.bench.provenance import version_of
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    git("init", "-q")
+    for f in ("python/sarpath/loop.py", "docs/benchmark.md"):
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / f).write_text("a\n")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "one")
+    assert version_of(tmp_path / "python")[1] is False
+    (tmp_path / "docs" / "benchmark.md").write_text("a report a campaign rewrote\n")
+    assert version_of(tmp_path / "python")[1] is False
+    (tmp_path / "python" / "sarpath" / "loop.py").write_text("b\n")
+    assert version_of(tmp_path / "python")[1] is True

@@ -13,14 +13,19 @@ from pathlib import Path
 #: the commit of a run flown by code outside a git checkout, or before runs
 #: stored their commit
 UNRECORDED = "unrecorded"
+#: what can change a flight, relative to the checkout's root
+FLIGHT_PATHS = (":/crates", ":/python", ":/scenarios", ":/Cargo.toml", ":/Cargo.lock", ":/pyproject.toml")
 
 
 @functools.cache
 def code_version() -> tuple[str, bool]:
     """(commit, dirty) of the checkout holding this package; (UNRECORDED,
     False) for an installed copy with no checkout around it."""
-    here = Path(__file__).resolve().parent
+    return version_of(Path(__file__).resolve().parent)
 
+
+def version_of(here: Path) -> tuple[str, bool]:
+    """(commit, dirty) of the git checkout holding the folder `here`."""
     def git(*args: str) -> str | None:
         try:
             done = subprocess.run(["git", "-C", str(here), *args], capture_output=True, text=True, timeout=30)
@@ -31,8 +36,9 @@ def code_version() -> tuple[str, bool]:
     commit = git("rev-parse", "HEAD")
     if not commit:
         return UNRECORDED, False
-    # tracked files changed, staged or not; files git does not track are not code that ran
-    status = git("status", "--porcelain", "--untracked-files=no")
+    # tracked files that can change a flight, changed, staged or not (a report a
+    # campaign rewrote into docs/ is not code that ran; files git does not track are not either)
+    status = git("status", "--porcelain", "--untracked-files=no", "--", *FLIGHT_PATHS)
     return commit, bool(status)
 
 

@@ -1,7 +1,5 @@
 """A real map as a scene: the FR-079 corridor from OctoMap's geb079.bt."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -64,9 +62,7 @@ def test_grid_is_never_optimistic_on_the_real_map(scene, truth):
 def test_prm_flies_the_corridor(scene):
     from sarpath.loop import fly
 
-    t0 = time.perf_counter()
     result = fly(scene, "prm", seed=0)
-    assert time.perf_counter() - t0 < 30
     assert result.success, result.reason
     assert result.min_clearance_m > 0
     assert result.distance_m >= scene.reference_length - 0.5  # within the goal tolerance

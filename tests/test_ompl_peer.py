@@ -144,7 +144,7 @@ def test_a_budget_of_checks_stops_an_optimising_planner_at_the_same_place_every_
     assert all(p.ok for p in plans), plans[0].reason
     assert np.array_equal(plans[0].path, plans[1].path)
     checks = plans[0].stats.samples_drawn + plans[0].stats.edges_tried
-    assert 3000 <= checks < 3300 and plans[0].stats.roadmap_s < 30
+    assert 3000 <= checks < 3300  # the budget stopped it, not its 60 s clock
     assert truth.segments_free(plans[0].path[:-1], plans[0].path[1:]).all()
 
 
@@ -163,4 +163,5 @@ def test_a_blocked_goal_fails_at_once_instead_of_waiting_for_the_clock(wall):
     params = planner_params("ompl:BIT*", overrides={"max_checks": 2000, "time_limit": 30})
     plan = params.build(seed=0).plan(list(scene.start), [10.0, 3.0, 2.0], grid)
     assert not plan.ok and plan.reason == "OMPL BITstar: the goal is blocked on the planner's map"
-    assert plan.stats.total_s < 5
+    # refused before OMPL ran: not one of the 2,000 checks its clock would have let it spend
+    assert plan.stats.samples_drawn + plan.stats.edges_tried == 0

@@ -51,9 +51,10 @@ def test_pprm_reports_its_particles(wall):
     assert first["weights"][0] >= first["weights"][1]
     assert sum(first["weights"]) == pytest.approx(1.0)
     # Later iterations reuse what the previous one carried, unless resampled.
-    for prev, cur in zip(r.log, r.log[1:]):
-        if prev.details["particles_carried"] >= 1 and not cur.details["resampled"]:
-            assert cur.stats.samples_drawn <= prev.details["particles_carried"]
+    reused = [(prev, cur) for prev, cur in zip(r.log, r.log[1:])
+              if prev.details["particles_carried"] >= 1 and not cur.details["resampled"]]
+    assert reused, "no iteration reused carried particles: nothing checked"
+    assert all(cur.stats.samples_drawn <= prev.details["particles_carried"] for prev, cur in reused)
 
 
 @pytest.mark.parametrize(

@@ -58,16 +58,41 @@ def test_check_solvable_passes(name):
     check_solvable(load_scene(name))
 
 
-def test_astar_on_a_grid_agrees_with_grid_plan():
-    scene = load_scene("demo")
+def _dijkstra_26(occupied: np.ndarray, s: tuple, g: tuple) -> float:
+    """The least 26-connected cost in voxels (1, sqrt 2, sqrt 3 a move)
+    between free voxels `s` and `g`, by a plain Dijkstra written here."""
+    import heapq
+
+    moves = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1) if (dx, dy, dz) != (0, 0, 0)]
+    best = {s: 0.0}
+    todo = [(0.0, s)]
+    while todo:
+        d, v = heapq.heappop(todo)
+        if v == g:
+            return d
+        if d > best[v]:
+            continue
+        for m in moves:
+            n = (v[0] + m[0], v[1] + m[1], v[2] + m[2])
+            if all(0 <= n[a] < occupied.shape[a] for a in range(3)) and not occupied[n]:
+                nd = d + (m[0] ** 2 + m[1] ** 2 + m[2] ** 2) ** 0.5
+                if nd < best.get(n, np.inf):
+                    best[n] = nd
+                    heapq.heappush(todo, (nd, n))
+    return np.inf
+
+
+def test_astar_on_a_grid_finds_the_least_26_connected_cost():
+    scene = wall_scene(grid={"resolution": 0.25})
     grid = ground_truth_grid(GroundTruth.of(scene))
     out = _core.grid_plan(grid, list(scene.start), list(scene.goal))
     assert out["ok"]
     res, origin = grid.resolution, np.asarray(grid.origin)
-    sv = np.floor((np.asarray(scene.start) - origin) / res).astype(int).tolist()
-    gv = np.floor((np.asarray(scene.goal) - origin) / res).astype(int).tolist()
-    a = _core.grid_astar(grid, sv, gv)
-    assert a["ok"] and a["cost"] == pytest.approx(out["astar_cost"])
+    sv = tuple(np.floor((np.asarray(scene.start) - origin) / res).astype(int).tolist())
+    gv = tuple(np.floor((np.asarray(scene.goal) - origin) / res).astype(int).tolist())
+    least = _dijkstra_26(grid.occupancy().astype(bool).transpose(2, 1, 0), sv, gv)  # [z, y, x] -> [x, y, z]
+    assert np.isfinite(least) and least > np.linalg.norm(np.subtract(gv, sv)) + 1  # the wall makes it turn
+    assert out["astar_cost"] == pytest.approx(least * res, rel=1e-9)
     assert grid.segments_free(out["path"][:-1], out["path"][1:]).all()
     with pytest.raises(ValueError, match="outside the grid"):
         _core.grid_plan(grid, [-5.0, 0.0, 0.0], list(scene.goal))

@@ -55,7 +55,8 @@ fn read(map: &str) -> Option<Benchmark> {
 }
 
 /// The benchmark map `map` ("Simple.3dmap", "Complex.3dmap"), read once;
-/// `None` (the test then says it skipped) when the data is not there.
+/// `None` (the test then says it skipped) when the data is not there, a
+/// panic when `SARPATH_REQUIRE_DATA` says it must be (CI sets it).
 pub(crate) fn movingai(map: &'static str) -> Option<&'static Benchmark> {
     static SIMPLE: OnceLock<Option<Benchmark>> = OnceLock::new();
     static COMPLEX: OnceLock<Option<Benchmark>> = OnceLock::new();
@@ -66,6 +67,9 @@ pub(crate) fn movingai(map: &'static str) -> Option<&'static Benchmark> {
     };
     let found = cell.get_or_init(|| read(map)).as_ref();
     if found.is_none() {
+        let required = std::env::var_os("SARPATH_REQUIRE_DATA").is_some_and(|v| !v.is_empty());
+        assert!(!required, "Moving AI map {map} not found under {}, and SARPATH_REQUIRE_DATA says it must be there",
+                data_root().display());
         eprintln!("skipped: Moving AI map {map} not found under {}", data_root().display());
     }
     found

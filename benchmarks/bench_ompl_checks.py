@@ -44,7 +44,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=4)
     args = ap.parse_args()
     print(machine())
-    files = suite_scenes(Path("out/generalization/scenes"), list(SCENES))
+    files, _ = suite_scenes(Path("out/generalization/scenes"), list(SCENES))
     every = []
     for file in files:
         scene = load_scene(file)

@@ -310,3 +310,12 @@ def test_a_held_out_campaign_flies_the_recommended_planner_and_reports_per_polic
     with Store(tmp_path / "bench.db") as store:
         assert sorted(map_label(r) for r in store.runs()) == [
             "ground_truth", "sensor, unknown free", "sensor, unknown occupied"]
+
+
+def test_a_world_no_scene_can_be_made_of_is_stored_and_counted(tmp_path):
+    with Store(tmp_path / "g.db") as store:
+        store.add(_record("heldout-rooms-s10", "gprm_route", 0, 20.0, 0.01, profile="default", mode="ground_truth"))
+        store.add_unmade("heldout-octomap-geb079-s10", "found no start and goal joined through free space")
+        text = write_generalization_report(store, tmp_path / "h.md", "gprm_route", "heldout").read_text()
+    assert "| every world made into a scene (one that cannot be made flies no flight, below) | 1 of 2 | **no** |" in text
+    assert "- heldout-octomap-geb079-s10: found no start and goal joined through free space" in text

@@ -51,18 +51,19 @@ HELD_OUT_SEEDS = 1
 
 
 def suite_scenes(folder: Path, names: list[str] | None = None,
-                 progress: Callable[[Any], None] | None = None, held_out: bool = False) -> list[str]:
+                 progress: Callable[[Any], None] | None = None, held_out: bool = False) -> tuple[list[str], list[Any]]:
     """The suite's scene files in `folder` (or, `held_out`, the held-out
     worlds'; made once, then kept: each file's reference length is computed
-    when it is made)."""
+    when it is made), and the held-out worlds no scene could be made of (a
+    suite scene that cannot be made is an error: the suite is fixed)."""
     from sarpath.scenegen.heldout import held_out_entries
     from sarpath.scenegen.suite import materialise
 
     made = materialise(folder, names, progress=progress, among=held_out_entries() if held_out else None)
     failed = [m for m in made if m.status == "failed"]
-    if failed:
+    if failed and not held_out:
         raise ValueError("suite scenes could not be made: " + "; ".join(f"{m.name}: {m.reason}" for m in failed))
-    return [str(m.path) for m in made]
+    return [str(m.path) for m in made if m.status != "failed"], failed
 
 
 def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth: tuple[str, ...] = GROUND_TRUTH_PLANNERS,
@@ -210,7 +211,8 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
              "the map built in flight, *distance / best* is against the shortest flight any planner made of the "
              "same scene and seed. *Stranded* counts failed runs that never left the start.", "",
              f"Recommended planner for an unknown site: **{recommended}**.", "", _flown(store), ""]
-    lines += _targets(all_rows, peers, recommended, HELD_OUT_TARGETS if suite == "heldout" else TARGETS)
+    lines += _targets(all_rows, peers, recommended, HELD_OUT_TARGETS if suite == "heldout" else TARGETS,
+                      store.unmade())
     for mode in dict.fromkeys(r.mode for r in all_rows):
         lines += [f"## {mode} map", "",
                   "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "
@@ -232,7 +234,8 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
     return out
 
 
-def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, Any]) -> list[str]:
+def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, Any],
+             unmade: list[dict[str, Any]]) -> list[str]:
     def pooled(mode_prefix: str, planner: str) -> list[dict[str, Any]]:
         return [r for row in all_rows if row.planner == planner and row.mode.startswith(mode_prefix) for r in row.runs]
 
@@ -282,6 +285,11 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
         behind = sum(1 for v in kinds if not v.ahead)
         add("the same on every kind, its maps pooled (looser than the target)", behind, behind == 0,
             f"{len(kinds) - behind} of {len(kinds)} kinds")
+    if unmade:
+        made = len({r["scene"] for row in all_rows for r in row.runs})
+        add("every world made into a scene (one that cannot be made flies no flight, below)", len(unmade), False,
+            f"{made} of {made + len(unmade)}")
+        lines += ["", "Worlds no scene could be made of:", "", *(f"- {u['name']}: {u['reason']}" for u in unmade)]
     lines += ["", *_versus_peers(all_rows, recommended), ""]
     return lines
 

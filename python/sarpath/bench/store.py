@@ -43,6 +43,9 @@ ITERATION_COLUMNS = {
 SCENE_COLUMNS = {
     "scene_hash": "TEXT PRIMARY KEY", "name": "TEXT", "ref": "TEXT", "base_dir": "TEXT", "definition": "TEXT",
 }
+#: the worlds a suite could not make a scene of (a held-out map whose true grid closes every way
+#: between any start and goal), which its report counts
+UNMADE_COLUMNS = {"name": "TEXT PRIMARY KEY", "reason": "TEXT"}
 SESSION_COLUMNS = {
     "id": "INTEGER PRIMARY KEY AUTOINCREMENT", "started_at": "TEXT", "wall_s": "REAL", "runs_done": "INTEGER",
     "runs_skipped": "INTEGER", "jobs": "INTEGER", "executor": "TEXT", "machine": "TEXT", "command": "TEXT",
@@ -105,6 +108,7 @@ class Store:
             self.db.execute(_create("iterations", ITERATION_COLUMNS, ", PRIMARY KEY (run_key, idx)"))
             self.db.execute(_create("sessions", SESSION_COLUMNS))
             self.db.execute(_create("scenes", SCENE_COLUMNS))
+            self.db.execute(_create("unmade", UNMADE_COLUMNS))
             # a database written before a column was added gets it, empty
             for table, columns in (("runs", RUN_COLUMNS), ("iterations", ITERATION_COLUMNS)):
                 have = {r[1] for r in self.db.execute(f"PRAGMA table_info({table})")}
@@ -164,6 +168,13 @@ class Store:
     def iterations(self, run_key: str) -> list[dict[str, Any]]:
         return [dict(r) for r in self.db.execute("SELECT * FROM iterations WHERE run_key = ? ORDER BY idx",
                                                  (run_key,))]
+
+    def add_unmade(self, name: str, reason: str) -> None:
+        with self.db:
+            self.db.execute("INSERT OR REPLACE INTO unmade VALUES (?, ?)", (name, reason))
+
+    def unmade(self) -> list[dict[str, Any]]:
+        return [dict(r) for r in self.db.execute("SELECT * FROM unmade ORDER BY name")]
 
     def sessions(self) -> list[dict[str, Any]]:
         return [dict(r) for r in self.db.execute("SELECT * FROM sessions ORDER BY id")]

@@ -72,8 +72,9 @@ def bench(
     from sarpath.bench.store import FolderLock
 
     try:
+        unmade: list = []
         if suite is not None:
-            specs = _suite_specs(suite, scenes, planners, seeds, set_, out)
+            specs, unmade = _suite_specs(suite, scenes, planners, seeds, set_, out)
         else:
             modes = _split(map_mode) if map_mode else None
             specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"),
@@ -87,6 +88,9 @@ def bench(
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     with lock, Store(out / "bench.db") as store:
+        for m in unmade:
+            console.print(f"[yellow]no scene of {m.name}:[/yellow] {m.reason}", highlight=False)
+            store.add_unmade(m.name, m.reason)
         todo = len([s for s in specs if s.key not in store.done_keys()])
         console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
         _warn_of_mixing(store, todo, allow_mixed)
@@ -140,16 +144,16 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
 
         with console.status("making the audit's scene files (once)..."):
             files = audit_scenes(out / "scenes")
-        return audit_specs(files, _split(planners) if planners else None, parse_seeds(seeds) if seeds else None)
+        return audit_specs(files, _split(planners) if planners else None, parse_seeds(seeds) if seeds else None), []
     if suite == "thesis":
         from sarpath.bench.thesis_comparison import thesis_specs
 
         if scenes or planners:
             raise ValueError("--suite thesis flies the thesis' scenes and planners: no --scenes or --planners")
-        return thesis_specs(parse_seeds(seeds) if seeds else None)
+        return thesis_specs(parse_seeds(seeds) if seeds else None), []
     held_out = suite == "heldout"
     with console.status("making the suite's scene files (once)..."):
-        files = suite_scenes(out / "scenes", _split(scenes) if scenes else None, held_out=held_out)
+        files, unmade = suite_scenes(out / "scenes", _split(scenes) if scenes else None, held_out=held_out)
     chosen = tuple(_split(planners)) if planners else None
     if held_out:
         from sarpath.bench.generalization import HELD_OUT_SEEDS, PEERS
@@ -157,7 +161,7 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
 
         chosen = chosen or (RECOMMENDED, *PEERS)
         seeds = seeds or str(HELD_OUT_SEEDS)
-    return suite_specs(files, parse_seeds(seeds) if seeds else None, *((chosen, chosen) if chosen else ()))
+    return suite_specs(files, parse_seeds(seeds) if seeds else None, *((chosen, chosen) if chosen else ())), unmade
 
 
 def report(

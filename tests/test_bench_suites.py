@@ -307,9 +307,15 @@ def test_a_held_out_campaign_flies_the_recommended_planner_and_reports_per_polic
     assert "| success >= 97 % (map built in flight, unknown free) |" in text
     assert "| success >= 97 % (map built in flight, unknown occupied) |" in text
     assert "| distance / reference: median <= 1.1 |" in text
+    assert "| planning blind, fresh plans: p95 <= 25 ms |" in text
+    assert "planning ms, every iteration: median, p95, max | planning ms, fresh plans: median, p95, max |" in text
     with Store(tmp_path / "bench.db") as store:
         assert sorted(map_label(r) for r in store.runs()) == [
             "ground_truth", "sensor, unknown free", "sensor, unknown occupied"]
+        # gprm_route says of every plan whether it kept the last one: on the true map it plans once
+        kept = {(r["map_mode"], i["reused"]) for r in store.runs() for i in store.iterations(r["run_key"])
+                if not i["recovered"]}
+        assert ("ground_truth", 1) in kept and ("ground_truth", 0) in kept and None not in {k for _, k in kept}
 
 
 def test_a_world_no_scene_can_be_made_of_is_stored_and_counted(tmp_path):

@@ -115,6 +115,7 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
             "edges": it.stats.edges_kept, "scans": it.scans,
             "stopped_short": int(it.stopped_short), "reason": it.reason, "guarded": int(it.guarded),
             "recovered": int(it.recovered), "sim_time_s": it.sim_time_s, "expanded": it.stats.expanded,
+            "reused": int(it.details["reused"]) if it.details and "reused" in it.details else None,
         })
     return {"run": run, "iterations": iterations}
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import functools
 import math
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -45,7 +45,9 @@ SENSOR_SEEDS = 2
 TARGETS = {"success_ground_truth": 0.99, "ratio_median": 1.15, "ratio_p95": 1.4, "plan_ms_median": 10.0,
            "success_sensor": 0.97}
 #: on the held-out worlds (issue "Every figure true at HEAD"): blind success per unknown-space policy
-HELD_OUT_TARGETS = {**TARGETS, "ratio_median": 1.10, "success_sensor_each_policy": True}
+#: and planning blind, fresh plans only (the last plan kept costs nothing): median, p95 and max (ms)
+HELD_OUT_TARGETS = {**TARGETS, "ratio_median": 1.10, "success_sensor_each_policy": True,
+                    "fresh_ms_blind": (5.0, 25.0, 100.0)}
 #: the held-out worlds' flights: the recommended planner and the peers, one seed on each map and policy
 HELD_OUT_SEEDS = 1
 
@@ -120,6 +122,8 @@ class Row:
     mode: str
     runs: list[dict[str, Any]]
     plan_s: list[float]
+    #: planning times of the iterations that planned anew
+    fresh_s: list[float] = field(default_factory=list)
 
     @property
     def success(self) -> float:
@@ -146,10 +150,13 @@ def rows(store: Store) -> list[Row]:
     out = []
     for (kind, planner, mode), runs in sorted(by.items()):
         keys = [r["run_key"] for r in runs]
-        plan_s = [row[0] for row in store.db.execute(
-            f"SELECT planning_s FROM iterations WHERE planning_s IS NOT NULL AND run_key IN "
-            f"({', '.join('?' * len(keys))})", keys)]
-        out.append(Row(kind, planner, mode, runs, plan_s))
+        timed = store.db.execute(
+            f"SELECT planning_s, reused, recovered FROM iterations WHERE planning_s IS NOT NULL AND run_key IN "
+            f"({', '.join('?' * len(keys))})", keys).fetchall()
+        plan_s = [t for t, _, _ in timed]
+        # a fresh plan: not the last one kept, nor a recovery's move (which plans nothing)
+        fresh_s = [t for t, reused, recovered in timed if not reused and not recovered]
+        out.append(Row(kind, planner, mode, runs, plan_s, fresh_s))
     return out
 
 
@@ -216,17 +223,19 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
     for mode in dict.fromkeys(r.mode for r in all_rows):
         lines += [f"## {mode} map", "",
                   "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "
-                  "p95, worst | distance / best | planning ms / iteration: median, p95 |",
-                  "|---|---|---:|---:|---:|---:|---|---|---|"]
+                  "p95, worst | distance / best | planning ms, every iteration: median, p95, max | planning ms, "
+                  "fresh plans: median, p95, max |",
+                  "|---|---|---:|---:|---:|---:|---|---|---|---|"]
         for row in (r for r in all_rows if r.mode == mode):
             ratios = row.ratios()
             best = np.asarray(list(peers.get((row.kind, row.planner, mode), {}).values()))
-            plan = np.asarray(row.plan_s) * 1e3
+            plan, fresh = np.asarray(row.plan_s) * 1e3, np.asarray(row.fresh_s) * 1e3
             mark = "**" if row.planner == recommended else ""
             lines.append(
                 f"| {row.kind} | {mark}{row.planner}{mark} | {len(row.runs)} | {100 * row.success:.0f} % | "
                 f"{row.collisions} | {row.stranded} | {_q(ratios, 50)}, {_q(ratios, 95)}, {_q(ratios, 100)} | "
-                f"{_q(best, 50) if mode != 'ground_truth' else '-'} | {_q(plan, 50)}, {_q(plan, 95)} |")
+                f"{_q(best, 50) if mode != 'ground_truth' else '-'} | {_q(plan, 50)}, {_q(plan, 95)}, "
+                f"{_q(plan, 100)} | {_q(fresh, 50)}, {_q(fresh, 95)}, {_q(fresh, 100)} |")
         lines.append("")
     lines += _failures(all_rows)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -273,6 +282,14 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
                 "map built in flight, unknown free and occupied"
             add(f"success >= {100 * targets['success_sensor']:.0f} % ({what})", s,
                 s >= targets["success_sensor"], f"{100 * s:.1f} % of {len(flown)}")
+        if "fresh_ms_blind" in targets:
+            fresh = np.asarray([t for row in all_rows if row.planner == recommended and row.mode.startswith("sensor")
+                                for t in row.fresh_s]) * 1e3
+            for (what, q), limit in zip((("median", 50), ("p95", 95), ("max", 100)), targets["fresh_ms_blind"]):
+                if len(fresh):
+                    value = float(np.percentile(fresh, q))
+                    add(f"planning blind, fresh plans: {what} <= {limit:g} ms", value, value <= limit,
+                        f"{value:.1f} ms over {len(fresh):,}")
         stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
     deciding = _peers(all_rows)[1]

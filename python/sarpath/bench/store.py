@@ -38,6 +38,9 @@ ITERATION_COLUMNS = {
     "path_length": "REAL", "samples": "INTEGER", "nodes": "INTEGER", "edges": "INTEGER", "scans": "INTEGER",
     "stopped_short": "INTEGER", "reason": "TEXT", "guarded": "INTEGER", "recovered": "INTEGER",
     "sim_time_s": "REAL", "expanded": "INTEGER",
+    # 1 when the planner kept its last plan instead of planning anew, 0 when it planned anew,
+    # empty when it does not say
+    "reused": "INTEGER",
 }
 #: each scene as it was flown, so the report can draw it from the database alone
 SCENE_COLUMNS = {

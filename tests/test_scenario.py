@@ -674,3 +674,9 @@ def test_the_grid_limit_counts_the_memory_a_flight_would_hold(tmp_path):
     msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0], "max": [1000, 500, 10]}, grid={"resolution": 0.1}))
     assert "makes 5,000,000,000 voxels, whose flight would hold about 10.2 GB (2.2 bytes a voxel), over the " \
            "limit of 4 GB" in msg
+
+
+def test_bounds_beyond_octomaps_key_range_are_refused_naming_them(tmp_path):
+    msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0.5], "max": [20, 12000, 4.5]}))
+    assert "bounds [0.0, 0.0, 0.5] - [20.0, 12000.0, 4.5] at grid.resolution 0.1 m reach beyond OctoMap's key " \
+           "range, 32,768 cells about the origin (3276.8 m)" in " ".join(msg.split())

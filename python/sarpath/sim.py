@@ -132,7 +132,7 @@ def check_endpoints(truth: GroundTruth, grid: _core.VoxelGrid | None = None) -> 
             )
         if grid is not None and not grid.points_free(p.reshape(1, 3))[0]:
             raise SceneError(
-                f"{label}: {name} {p.tolist()} is {d:.3f} m from the nearest obstacle, within one "
-                f"voxel ({grid.resolution} m) of the inflated obstacle the planners see; "
+                f"{label}: {name} {p.tolist()} is {d:.3f} m from {_nearest_obstacle(scene, p, d)}, within one "
+                f"voxel ({grid.resolution} m) of it inflated by the vehicle radius {r} m as the planners see it; "
                 "move it further away or use a finer grid.resolution"
             )

@@ -138,6 +138,8 @@ BYTES_PER_VOXEL = 2.2
 #: the 24 GB machine the project is measured on, and below the core's own
 #: limit of 2e9 voxels a grid
 MAX_FLIGHT_BYTES = 4 * 2**30
+#: OctoMap's keys reach this many cells each way from the origin
+OCTOMAP_KEY_HALF_RANGE = 32_768
 #: the vehicle's radius in voxels at most: the inflation stencil grows with
 #: its cube
 MAX_RADIUS_VOXELS = 30
@@ -579,6 +581,11 @@ class Scene(BaseModel):
                        f"makes {voxels:,} voxels, whose flight would hold about "
                        f"{voxels * BYTES_PER_VOXEL / 2**30:,.1f} GB ({BYTES_PER_VOXEL:g} bytes a voxel), over the "
                        f"limit of {MAX_FLIGHT_BYTES / 2**30:g} GB: use a coarser grid.resolution or smaller bounds")
+        reach = OCTOMAP_KEY_HALF_RANGE * res
+        if max(max(abs(v) for v in self.bounds.min), max(abs(v) for v in self.bounds.max)) >= reach:
+            raise _err(f"bounds {_fmt(list(self.bounds.min))} - {_fmt(list(self.bounds.max))} at grid.resolution "
+                       f"{_fmt(res)} m reach beyond OctoMap's key range, {OCTOMAP_KEY_HALF_RANGE:,} cells about the "
+                       f"origin ({_fmt(reach)} m): the map built in flight cannot hold them")
         if self.vehicle.radius > MAX_RADIUS_VOXELS * res:
             raise _err(f"vehicle.radius {_fmt(self.vehicle.radius)} m is over {MAX_RADIUS_VOXELS} voxels of "
                        f"grid.resolution {_fmt(res)} m: use a coarser grid.resolution")

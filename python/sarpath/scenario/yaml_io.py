@@ -150,8 +150,10 @@ def _check_shape(root: yaml.Node) -> str | None:
 
 
 def _dotted(path: tuple[str, ...]) -> str:
-    """`obstacles[2].center`, as the scene's errors name fields."""
-    return "".join(p if p.startswith("[") or i == 0 else f".{p}" for i, p in enumerate(path)) or "the document"
+    """`obstacles[2].center`, as the scene's errors name fields (a list at
+    the top: `the top level[0][1]`)."""
+    dotted = "".join(p if p.startswith("[") or i == 0 else f".{p}" for i, p in enumerate(path))
+    return "the top level" + dotted if not path or path[0].startswith("[") else dotted
 
 
 def load_yaml(text: str, label: str) -> Any:

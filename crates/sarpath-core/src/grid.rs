@@ -9,13 +9,17 @@
 use rayon::prelude::*;
 
 use crate::geometry::{Aabb, Vec3};
-use crate::obstacles::ObstacleSet;
+use crate::obstacles::{Obstacle, ObstacleSet};
 
 /// Side of a brick of voxels stored together.
 const BRICK: usize = 8;
 
 /// Slack against rounding in the marking test and the traversal.
 const EPS: f64 = 1e-9;
+
+/// Slack of `Clearance::Exact`'s test, wider for parry's iterative
+/// distances (oriented boxes, meshes): it only ever blocks more.
+pub(crate) const EXACT_EPS: f64 = 1e-6;
 
 /// What the planners ask of a map. Implemented by the voxel grid and, later,
 /// by other obstacle representations (clusters), so planners stay agnostic.
@@ -47,6 +51,21 @@ pub trait CollisionWorld: Sync {
     fn inflation(&self) -> f64 {
         0.0
     }
+}
+
+/// When an obstacle blocks a voxel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Clearance {
+    /// The voxel's centre lies within `radius + half_diagonal` of it: any
+    /// point of the voxel within `radius` marks it (triangle inequality),
+    /// and so may points up to a whole diagonal further.
+    #[default]
+    Centre,
+    /// Some point of the voxel lies within `radius` of it (the distance
+    /// between the voxel's cube and the obstacle): exactly the voxels a
+    /// segment's walk must avoid, no more, so passages a vehicle fits
+    /// through stay open by up to a voxel more each side.
+    Exact,
 }
 
 #[derive(Debug)]
@@ -148,8 +167,19 @@ impl VoxelGrid {
         resolution: f64,
         radius: f64,
     ) -> Result<Self, GridError> {
+        Self::from_obstacles_with(obstacles, bounds, resolution, radius, Clearance::Centre)
+    }
+
+    /// `from_obstacles` under the rule `clearance`.
+    pub fn from_obstacles_with(
+        obstacles: &ObstacleSet,
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+        clearance: Clearance,
+    ) -> Result<Self, GridError> {
         let grid = Self::empty(bounds, resolution)?;
-        let reach = radius + grid.half_diagonal() + EPS;
+        let reach = grid.reach(radius, clearance);
         Ok(grid.mark_parallel(&obstacles.obstacles, |grid, o| {
             let mut hits = Vec::new();
             let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else {
@@ -158,8 +188,7 @@ impl VoxelGrid {
             for z in lo[2]..=hi[2] {
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
-                        let c = grid.center([x, y, z]);
-                        if o.distance_to_point(c) <= reach {
+                        if grid.blocks(o, [x, y, z], radius, clearance) {
                             hits.push([x, y, z]);
                         }
                     }
@@ -167,6 +196,30 @@ impl VoxelGrid {
             }
             hits
         }))
+    }
+
+    /// How far from an obstacle a voxel centre may be blocked under
+    /// `clearance` (the bound of the voxels to test).
+    pub(crate) fn reach(&self, radius: f64, clearance: Clearance) -> f64 {
+        match clearance {
+            Clearance::Centre => radius + self.half_diagonal() + EPS,
+            Clearance::Exact => radius + self.half_diagonal() + EXACT_EPS,
+        }
+    }
+
+    /// Whether obstacle `o` blocks voxel `v` for a vehicle of `radius`.
+    #[inline]
+    pub(crate) fn blocks(&self, o: &Obstacle, v: [usize; 3], radius: f64, clearance: Clearance) -> bool {
+        match clearance {
+            Clearance::Centre => o.distance_to_point(self.center(v)) <= radius + self.half_diagonal() + EPS,
+            Clearance::Exact => o.distance_to_aabb(&self.voxel_box(v)) <= radius + EXACT_EPS,
+        }
+    }
+
+    /// The cube of voxel `v`.
+    pub fn voxel_box(&self, v: [usize; 3]) -> Aabb {
+        let min = self.origin + Vec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * self.resolution;
+        Aabb::new(min, min + Vec3::splat(self.resolution))
     }
 
     /// The grid with, in addition, every voxel that `hits(grid, part)`

@@ -165,10 +165,45 @@ impl Obstacle {
     }
 }
 
+impl Obstacle {
+    /// Distance from the box `b` to the obstacle: 0 where they meet, or
+    /// where a solid obstacle holds `b`'s centre (parry measures a mesh's
+    /// distance to its surface).
+    pub fn distance_to_aabb(&self, b: &Aabb) -> f64 {
+        if self.is_aabb {
+            return aabb_distance(&self.aabb, b);
+        }
+        let (centre, half) = ((b.min + b.max) * 0.5, b.extent() * 0.5);
+        if self.solid && self.shape.contains_point(&self.pose, centre) {
+            return 0.0;
+        }
+        let cube = Cuboid::new(half);
+        let cube_pose = Pose::from_translation(centre);
+        // parry's cuboid-cuboid distance picks features and overstates it
+        // by millimetres; GJK on the support maps converges to it.
+        if let Some(convex) = self.shape.as_support_map() {
+            let pose12 = self.pose.inv_mul(&cube_pose);
+            return parry3d_f64::query::details::distance_support_map_support_map(&pose12, convex, &cube);
+        }
+        match parry3d_f64::query::distance(&self.pose, &*self.shape, &cube_pose, &cube) {
+            Ok(d) => d.distance,
+            // A pair parry cannot measure: the centre's distance less the
+            // half diagonal, which never overstates it.
+            Err(_) => (self.distance_to_point(centre) - half.length()).max(0.0),
+        }
+    }
+}
+
 /// Distance from `p` to the box `b` (0 inside).
 #[inline]
 pub fn aabb_point_distance(b: &Aabb, p: Vec3) -> f64 {
     (b.min - p).max(p - b.max).max(Vec3::ZERO).length()
+}
+
+/// Distance between two boxes (0 where they meet).
+#[inline]
+pub fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
+    (a.min - b.max).max(b.min - a.max).max(Vec3::ZERO).length()
 }
 
 /// A bounding volume hierarchy over the obstacles' bounding boxes: binary,

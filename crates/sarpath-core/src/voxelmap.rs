@@ -9,11 +9,8 @@
 //! one list of hits per obstacle (which for 10^5 boxes is 10^8 indices).
 
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::{GridError, VoxelGrid};
-use crate::obstacles::ObstacleSet;
-
-/// Same slack as the grid's marking test.
-const EPS: f64 = 1e-9;
+use crate::grid::{Clearance, GridError, VoxelGrid, EXACT_EPS};
+use crate::obstacles::{aabb_distance, ObstacleSet};
 
 /// Merge unit cells (integer coordinates, duplicates allowed) into disjoint
 /// boxes that cover exactly the same cells: runs along x, then equal runs in
@@ -71,8 +68,19 @@ fn box_distance_sq(b: &Aabb, p: Vec3) -> f64 {
 /// axis-aligned boxes (`Obstacle::is_aabb`); other obstacles take the
 /// general path (their exact distance per voxel).
 pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius: f64) -> Result<VoxelGrid, GridError> {
+    rasterise_with(obstacles, bounds, resolution, radius, Clearance::Centre)
+}
+
+/// `rasterise` under the rule `clearance` (`VoxelGrid::from_obstacles_with`).
+pub fn rasterise_with(
+    obstacles: &ObstacleSet,
+    bounds: Aabb,
+    resolution: f64,
+    radius: f64,
+    clearance: Clearance,
+) -> Result<VoxelGrid, GridError> {
     let grid = VoxelGrid::empty(bounds, resolution)?;
-    let reach = radius + grid.half_diagonal() + EPS;
+    let reach = grid.reach(radius, clearance);
     let [nx, ny, nz] = grid.dims;
 
     // Boxes with their clamped voxel ranges.
@@ -92,7 +100,12 @@ pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius:
     let slab = nz.div_ceil(threads * 4).max(1);
     let slabs: Vec<(usize, usize)> = (0..nz).step_by(slab).map(|z0| (z0, (z0 + slab).min(nz))).collect();
     let reach2 = reach * reach;
+    let exact_reach = radius + EXACT_EPS;
     Ok(grid.mark_parallel(&slabs, |g, &(z0, z1)| {
+        let box_blocks = |b: &Aabb, v: [usize; 3]| match clearance {
+            Clearance::Centre => box_distance_sq(b, g.center(v)) <= reach2,
+            Clearance::Exact => aabb_distance(b, &g.voxel_box(v)) <= exact_reach,
+        };
         let mut map = vec![0u8; nx * ny * (z1 - z0)];
         let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
         for (b, lo, hi) in &boxes {
@@ -104,7 +117,7 @@ pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius:
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
                         let i = at(x, y, z);
-                        if map[i] == 0 && box_distance_sq(b, g.center([x, y, z])) <= reach2 {
+                        if map[i] == 0 && box_blocks(b, [x, y, z]) {
                             map[i] = 1;
                         }
                     }
@@ -117,7 +130,7 @@ pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius:
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
                         let i = at(x, y, z);
-                        if map[i] == 0 && o.distance_to_point(g.center([x, y, z])) <= reach {
+                        if map[i] == 0 && g.blocks(o, [x, y, z], radius, clearance) {
                             map[i] = 1;
                         }
                     }
@@ -202,6 +215,32 @@ mod tests {
             prop_assert_eq!(a.dims, b.dims);
             prop_assert_eq!(a.occupancy_xyz(), b.occupancy_xyz());
             prop_assert!(a.point_free(Vec3::new(-0.4, 8.4, 0.21)) == b.point_free(Vec3::new(-0.4, 8.4, 0.21)));
+            let exact = rasterise_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
+            let exact_b = VoxelGrid::from_obstacles_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
+            prop_assert_eq!(exact.occupancy_xyz(), exact_b.occupancy_xyz());
+            let [nx, ny, nz] = exact.dims;
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        let v = [x, y, z];
+                        // The exact rule blocks no more than the centre rule...
+                        prop_assert!(!exact.occupied(v) || a.occupied(v), "voxel {:?}", v);
+                        if exact.occupied(v) {
+                            continue;
+                        }
+                        // ...and every point of a voxel it leaves free is clear
+                        // by the radius (corners, face centres, centre).
+                        let cube = exact.voxel_box(v);
+                        for k in 0..27 {
+                            let f = Vec3::new((k % 3) as f64, ((k / 3) % 3) as f64, (k / 9) as f64) * 0.5;
+                            let p = cube.min + f * res;
+                            for o in &set.obstacles {
+                                prop_assert!(o.distance_to_point(p) >= radius - 1e-9, "voxel {:?} point {:?}", v, p);
+                            }
+                        }
+                    }
+                }
+            }
         }
     }
 }

@@ -14,11 +14,14 @@ pub mod file;
 pub mod key;
 mod occupancy;
 mod planning;
+mod returns;
+mod stencil;
 
 pub use file::{read_tree, write_bt, MapFileError};
 pub use key::{Key, TREE_DEPTH, TREE_MAX_VAL};
 pub use occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 pub use planning::{PlanningMap, Unknown};
+pub use returns::ReturnBound;
 
 use crate::grid::GridError;
 
@@ -38,4 +41,6 @@ pub enum MapError {
         "radius {radius} m at {resolution} m reaches {cells} cells per voxel (at most 65535): use a coarser resolution"
     )]
     StencilTooLarge { radius: f64, resolution: f64, cells: u64 },
+    #[error("a return's noise bound must be finite and >= 0, got {0} m plus {1} m per metre of range")]
+    BadReturnBound(f64, f64),
 }

@@ -11,11 +11,13 @@
 
 use crate::geometry::{Aabb, Vec3};
 use crate::gridsearch;
-use crate::grid::{CollisionWorld, VoxelGrid};
+use crate::grid::{Clearance, CollisionWorld, VoxelGrid};
 
 use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
+use super::returns::{CellBox, ReturnBound, Returns};
+use super::stencil::{exact_radius2, exact_run, for_runs, Stencil};
 use super::MapError;
 
 /// How the planners see space no scan has reached.
@@ -30,73 +32,6 @@ pub enum Unknown {
 
 /// Counts of cells within reach of each planning voxel, in hashed bricks.
 type Counts = BrickTable<[u16; CELLS]>;
-
-/// The cells within reach of a voxel centre: for each row `(dy, dz)`, the
-/// half width of its run about `dx = 0`.
-#[derive(Clone, Debug)]
-struct Stencil {
-    /// `-1` where the row is empty; `(2 margin + 1)^2` rows, dy fastest.
-    half_widths: Vec<i32>,
-    margin: i32,
-    /// Cells in the whole stencil.
-    cells: u16,
-}
-
-impl Stencil {
-    fn new(reach: f64, resolution: f64, radius: f64) -> Result<Self, MapError> {
-        let margin = (reach / resolution + 0.5).ceil() as i32;
-        let side = 2 * margin + 1;
-        let mut half_widths = vec![-1; (side * side) as usize];
-        let mut cells = 0u64;
-        let within = |x: i32, y: i32, z: i32| {
-            let gap = Vec3::new(x as f64, y as f64, z as f64).abs() - Vec3::splat(0.5);
-            gap.max(Vec3::ZERO).length() * resolution <= reach
-        };
-        for dz in -margin..=margin {
-            for dy in -margin..=margin {
-                // The gap grows with |dx|: the row is one run about dx = 0.
-                let w = (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w);
-                half_widths[((dz + margin) * side + dy + margin) as usize] = w;
-                cells += (2 * w + 1).max(0) as u64;
-            }
-        }
-        // A count never exceeds the stencil's size.
-        let cells = u16::try_from(cells).map_err(|_| MapError::StencilTooLarge { radius, resolution, cells })?;
-        Ok(Self { half_widths, margin, cells })
-    }
-
-    /// The voxels within reach of cell `c` (voxel coordinates; it may lie
-    /// outside the grid), as runs along x each inside one brick of counts:
-    /// `row(first voxel, length)`.
-    fn rows(&self, c: [i32; 3], dims: [usize; 3], mut row: impl FnMut([usize; 3], usize)) {
-        let m = self.margin;
-        let dims = dims.map(|d| d as i32);
-        let lo = [0, 1, 2].map(|a| (c[a] - m).max(0));
-        let hi = [0, 1, 2].map(|a| (c[a] + m).min(dims[a] - 1));
-        if (0..3).any(|a| lo[a] > hi[a]) {
-            return;
-        }
-        let side = 2 * m + 1;
-        let b = SIDE as i32;
-        // Brick of counts by brick, so that consecutive rows share a brick.
-        for bz in (lo[2] / b)..=(hi[2] / b) {
-            for by in (lo[1] / b)..=(hi[1] / b) {
-                for bx in (lo[0] / b)..=(hi[0] / b) {
-                    let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
-                    for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
-                        for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
-                            let w = self.half_widths[((z - c[2] + m) * side + y - c[1] + m) as usize];
-                            let (x0, x1) = (x_lo.max(c[0] - w), x_hi.min(c[0] + w));
-                            if x0 <= x1 {
-                                row([x0 as usize, y as usize, z as usize], (x1 - x0 + 1) as usize);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
 
 /// The bits `i < len` of a row of counts starting at voxel `v` where
 /// `test(count)` holds (a missing brick counts zero).
@@ -123,7 +58,10 @@ struct Inflation {
     known: Counts,
     known_cursor: Cursor,
     stencil: Stencil,
-    /// How far (m) from an occupied cell a voxel centre is blocked.
+    /// `Clearance::Exact`: the squared radius in voxels, for boxes inside cells.
+    exact_r2: Option<f64>,
+    /// How far (m) from an occupied cell a voxel centre is blocked (along
+    /// an axis, with `Clearance::Exact`).
     reach: f64,
     /// Map keys of planning voxel (0, 0, 0) and one past the last.
     key_lo: [i32; 3],
@@ -132,13 +70,17 @@ struct Inflation {
 }
 
 impl Inflation {
-    fn new(bounds: Aabb, resolution: f64, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
+    fn new(bounds: Aabb, resolution: f64, radius: f64, unknown: Unknown, clearance: Clearance) -> Result<Self, MapError> {
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(MapError::BadRadius(radius));
         }
         let mut grid = VoxelGrid::aligned(bounds, resolution)?;
-        let reach = radius + grid.half_diagonal() + 1e-9;
-        let stencil = Stencil::new(reach, resolution, radius)?;
+        let centre_reach = radius + grid.half_diagonal() + 1e-9;
+        let stencil = Stencil::new(clearance, centre_reach, resolution, radius)?;
+        let (reach, exact_r2) = match clearance {
+            Clearance::Centre => (centre_reach, None),
+            Clearance::Exact => (radius + 0.5 * resolution, Some(exact_radius2(radius, resolution))),
+        };
         let lattice = (grid.origin / resolution).round();
         let key_lo = [lattice.x, lattice.y, lattice.z].map(|l| l as i64 + TREE_MAX_VAL as i64);
         let key_hi = [0, 1, 2].map(|a| key_lo[a] + grid.dims[a] as i64);
@@ -162,6 +104,7 @@ impl Inflation {
             known: Counts::default(),
             known_cursor: Cursor::default(),
             stencil,
+            exact_r2,
             reach,
             key_lo: key_lo.map(|k| k as i32),
             key_hi: key_hi.map(|k| k as i32),
@@ -190,18 +133,20 @@ impl Inflation {
 
     /// Adds (`occupied`) or removes the occupied cell `key` from the counts
     /// of the voxels within reach, row by row: a row is one run of counts
-    /// and one word of the grid's bits.
-    fn apply(&mut self, key: Key, occupied: bool) {
+    /// and one word of the grid's bits. With `Clearance::Exact`, the cell
+    /// counts as the box `part` of it.
+    fn apply(&mut self, key: Key, occupied: bool, part: CellBox) {
         let (c, dims) = (self.cell(key), self.grid.dims);
         let full = self.stencil.cells;
         let unknown_blocks = self.unknown == Unknown::Occupied;
-        self.stencil.rows(c, dims, |v, len| {
-            let slot = self.cursor.slot_or_insert_with(&mut self.counts, count_brick(v), || [0; CELLS]);
+        let (counts, cursor, grid, known) = (&mut self.counts, &mut self.cursor, &mut self.grid, &self.known);
+        let mut count = |v: [usize; 3], len: usize| {
+            let slot = cursor.slot_or_insert_with(counts, count_brick(v), || [0; CELLS]);
             let first = count_cell(v);
-            let row = &mut self.counts.get_mut(slot)[first..first + len];
+            let row = &mut counts.get_mut(slot)[first..first + len];
             if occupied {
                 row.iter_mut().for_each(|n| *n += 1);
-                self.grid.set_occupied_mask(v, (1 << len) - 1, true);
+                grid.set_occupied_mask(v, (1 << len) - 1, true);
                 return;
             }
             let mut emptied = 0u64;
@@ -210,12 +155,19 @@ impl Inflation {
                 emptied |= ((*n == 0) as u64) << i;
             }
             if emptied != 0 && unknown_blocks {
-                emptied &= row_mask(&self.known, v, len, |n| n == full);
+                emptied &= row_mask(known, v, len, |n| n == full);
             }
             if emptied != 0 {
-                self.grid.set_occupied_mask(v, emptied, false);
+                grid.set_occupied_mask(v, emptied, false);
             }
-        });
+        };
+        match self.exact_r2 {
+            Some(r2) if part != CellBox::WHOLE => {
+                let units = part.units();
+                for_runs(c, self.stencil.margin, dims, |dy, dz| exact_run(units, r2, dy, dz), &mut count);
+            }
+            _ => self.stencil.rows(c, dims, &mut count),
+        }
     }
 
     /// Counts cell `key`, seen for the first time, as known for the voxels
@@ -274,6 +226,8 @@ fn cells_of(lo: [i32; 3], hi: [i32; 3]) -> impl Iterator<Item = Key> {
 pub struct PlanningMap {
     map: OccupancyMap,
     inflation: Inflation,
+    /// With `Clearance::Exact`: the box of the returns in each cell.
+    returns: Option<Returns>,
     changes: Vec<CellChange>,
 }
 
@@ -293,7 +247,25 @@ impl PlanningMap {
     /// The grid over `bounds` for a map that already holds cells (read
     /// from a file).
     pub fn from_map(map: OccupancyMap, bounds: Aabb, radius: f64, unknown: Unknown) -> Result<Self, MapError> {
-        let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown)?;
+        Self::with_clearance(map, bounds, radius, unknown, Clearance::Centre, ReturnBound::default())
+    }
+
+    /// `from_map` with the rule that blocks voxels: with
+    /// `Clearance::Exact`, the cells' boxes of returns are inflated, each
+    /// return taken as the points within `bound` of it (a map read from a
+    /// file has none: its cells are whole).
+    pub fn with_clearance(
+        map: OccupancyMap,
+        bounds: Aabb,
+        radius: f64,
+        unknown: Unknown,
+        clearance: Clearance,
+        bound: ReturnBound,
+    ) -> Result<Self, MapError> {
+        if !bound.valid() {
+            return Err(MapError::BadReturnBound(bound.metres, bound.per_metre));
+        }
+        let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown, clearance)?;
         let margin = inflation.stencil.margin;
         for leaf in map.leaves() {
             let occupied = map.log_odds.is_occupied(leaf.value);
@@ -303,7 +275,7 @@ impl PlanningMap {
             if let Some((lo, hi)) = inflation.overlap(&leaf, margin) {
                 for cell in cells_of(lo, hi) {
                     if occupied {
-                        inflation.apply(cell, true);
+                        inflation.apply(cell, true, CellBox::WHOLE);
                     }
                     if unknown == Unknown::Occupied {
                         inflation.see(cell);
@@ -311,7 +283,8 @@ impl PlanningMap {
                 }
             }
         }
-        Ok(Self { map, inflation, changes: Vec::new() })
+        let returns = (clearance == Clearance::Exact).then(|| Returns::new(bound));
+        Ok(Self { map, inflation, returns, changes: Vec::new() })
     }
 
     pub fn map(&self) -> &OccupancyMap {
@@ -330,10 +303,17 @@ impl PlanningMap {
     /// into the map and the grid.
     pub fn insert(&mut self, origin: [f32; 3], points: &[[f32; 3]], max_range: f64, discretize: bool) -> ScanUpdate {
         let track_known = self.inflation.unknown == Unknown::Occupied;
+        let regrown = self.returns.as_mut().map(|r| r.add_scan(&self.map, origin, points, max_range));
         let mut changes = std::mem::take(&mut self.changes);
         let update = self.map.insert_scan(origin, points, max_range, discretize, track_known, &mut changes);
         self.follow(&changes);
         self.changes = changes;
+        // A return only raises a cell's odds: a cell occupied before the
+        // scan that a return grew is occupied after it.
+        for r in regrown.into_iter().flatten() {
+            self.inflation.apply(r.key, true, r.new);
+            self.inflation.apply(r.key, false, r.old);
+        }
         update
     }
 
@@ -341,7 +321,13 @@ impl PlanningMap {
     fn follow(&mut self, changes: &[CellChange]) {
         for c in changes {
             if c.was_occupied != c.occupied {
-                self.inflation.apply(c.key, c.occupied);
+                let part = self.returns.as_ref().map_or(CellBox::WHOLE, |r| r.of(c.key));
+                self.inflation.apply(c.key, c.occupied, part);
+                if !c.occupied {
+                    if let Some(r) = self.returns.as_mut() {
+                        r.forget(c.key);
+                    }
+                }
             }
             if !c.was_known && self.inflation.unknown == Unknown::Occupied {
                 self.inflation.see(c.key);
@@ -703,9 +689,8 @@ mod tests {
 
     /// The map cells whose boxes lie within `radius + half diagonal` of the
     /// centre of voxel `v`, found by brute force.
-    fn cells_within_reach(m: &PlanningMap, v: [usize; 3]) -> Vec<Key> {
+    fn cells_within_reach(m: &PlanningMap, v: [usize; 3], reach: f64) -> Vec<Key> {
         let g = m.grid();
-        let reach = m.inflation();
         let lattice0 = (g.origin / g.resolution).round();
         let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
         let n = (reach / g.resolution).ceil() as i64 + 1;
@@ -724,19 +709,77 @@ mod tests {
     }
 
     fn near_occupied(m: &PlanningMap, v: [usize; 3]) -> bool {
-        cells_within_reach(m, v).iter().any(|&k| m.map().is_occupied(k))
+        cells_within_reach(m, v, m.inflation()).iter().any(|&k| m.map().is_occupied(k))
     }
 
     fn blocked_by_unknown(m: &PlanningMap, v: [usize; 3]) -> bool {
-        m.unknown() == Unknown::Occupied && cells_within_reach(m, v).iter().any(|&k| !m.map().is_known(k))
+        m.unknown() == Unknown::Occupied && cells_within_reach(m, v, m.inflation()).iter().any(|&k| !m.map().is_known(k))
     }
 
     /// Whether planning voxel `v` is blocked, straight from the rule: an
     /// occupied cell within `radius + half diagonal` of its centre (or,
     /// when unknown blocks, an unknown one).
-    fn blocked_by_rule(m: &PlanningMap, v: [usize; 3]) -> bool {
+    fn blocked_by_rule(m: &PlanningMap, v: [usize; 3], radius: f64) -> bool {
         let unknown_blocks = m.unknown() == Unknown::Occupied;
-        cells_within_reach(m, v).iter().any(|&k| m.map().is_occupied(k) || (unknown_blocks && !m.map().is_known(k)))
+        let reach = radius + m.grid().half_diagonal() + 1e-9;
+        cells_within_reach(m, v, reach).iter().any(|&k| m.map().is_occupied(k) || (unknown_blocks && !m.map().is_known(k)))
+    }
+
+    /// `Clearance::Exact`'s rule, by the distance between boxes: some point
+    /// of voxel `v` lies within `radius` of the box of returns of an
+    /// occupied cell (or, when unknown blocks, of an unknown cell).
+    fn blocked_exactly(m: &PlanningMap, v: [usize; 3], radius: f64) -> bool {
+        let g = m.grid();
+        let res = g.resolution;
+        let lattice0 = (g.origin / res).round();
+        let c = [lattice0.x as i64 + v[0] as i64, lattice0.y as i64 + v[1] as i64, lattice0.z as i64 + v[2] as i64];
+        let n = (radius / res).ceil() as i64 + 2;
+        let returns = m.returns.as_ref().expect("exact");
+        let touches = |b: CellBox, d: [i64; 3]| {
+            // voxel [c, c + 1] against the box [d + lo, d + hi] (cell units)
+            let (lo, hi) = b.units();
+            let gap: f64 = (0..3)
+                .map(|a| ((d[a] as f64 + lo[a]) - 1.0).max(-(d[a] as f64 + hi[a])).max(0.0).powi(2))
+                .sum();
+            gap.sqrt() * res <= radius + 1e-9
+        };
+        (-n..=n).any(|dz| {
+            (-n..=n).any(|dy| {
+                (-n..=n).any(|dx| {
+                    let k = [c[0] + dx, c[1] + dy, c[2] + dz].map(|a| (a + TREE_MAX_VAL as i64) as u16);
+                    (m.map().is_occupied(k) && touches(returns.of(k), [dx, dy, dz]))
+                        || (m.unknown() == Unknown::Occupied && !m.map().is_known(k) && touches(CellBox::WHOLE, [dx, dy, dz]))
+                })
+            })
+        })
+    }
+
+    #[test]
+    fn an_exact_map_keeps_open_a_corridor_the_centre_rule_closes() {
+        // Walls 0.88 m apart, their faces on cell boundaries, seen through
+        // noise that puts each face's returns in two cells: the centre rule
+        // over whole cells leaves no voxel for a 0.3 m vehicle, the exact
+        // rule over the returns' boxes one (the true corridor fits centres
+        // within 0.28 m).
+        let b = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(4.0, 4.0, 2.0));
+        let mut free = Vec::new();
+        for clearance in [Clearance::Centre, Clearance::Exact] {
+            let map = OccupancyMap::new(0.08, LogOdds::octomap_default()).unwrap();
+            let bound = ReturnBound { metres: 0.03, per_metre: 0.0 };
+            let mut m = PlanningMap::with_clearance(map, b, 0.3, Unknown::Free, clearance, bound).unwrap();
+            let points: Vec<[f32; 3]> = (0..200)
+                .flat_map(|i| {
+                    let (y, side) = (1.0 + i as f32 * 0.01, if i % 2 == 0 { -0.005f32 } else { 0.005 });
+                    [[1.6 + side, y, 1.0], [2.48 + side, y, 1.0]]
+                })
+                .collect();
+            m.insert([2.04, 2.0, 1.0], &points, 30.0, false);
+            assert!(m.map().is_occupied(point_key([1.595, 2.0, 1.0], 12.5).unwrap()));
+            assert!(m.map().is_occupied(point_key([1.605, 2.0, 1.0], 12.5).unwrap()));
+            free.push((0..m.grid().dims[0]).filter(|&x| !m.grid().occupied([x, 25, 12])).map(|x| x as f64 * 0.08).collect::<Vec<_>>());
+        }
+        assert!(free[0].iter().all(|&x| !(1.6..2.48).contains(&x)), "whole cells close it: {free:?}");
+        assert_eq!(free[1].iter().filter(|&&x| (1.6..2.48).contains(&x)).count(), 1, "{free:?}");
     }
 
     proptest! {
@@ -748,10 +791,15 @@ mod tests {
                 1..8),
             radius in 0.0f64..0.35,
             unknown_blocks in any::<bool>(),
+            exact in any::<bool>(),
+            noise in 0.0f64..0.05,
         ) {
             let b = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 2.0));
             let unknown = if unknown_blocks { Unknown::Occupied } else { Unknown::Free };
-            let mut m = PlanningMap::new(b, 0.1, radius, LogOdds::octomap_default(), unknown).unwrap();
+            let clearance = if exact { Clearance::Exact } else { Clearance::Centre };
+            let bound = ReturnBound { metres: noise, per_metre: noise / 10.0 };
+            let map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
+            let mut m = PlanningMap::with_clearance(map, b, radius, unknown, clearance, bound).unwrap();
             let o = scans[0].0;
             m.seen_free_around(Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64));
             for (origin, points) in &scans {
@@ -761,15 +809,23 @@ mod tests {
                 m.insert(*origin, &short, 2.0, false);
             }
             let [nx, ny, nz] = m.grid().dims;
+            let rebuilt = PlanningMap::with_clearance(m.map().clone(), b, radius, unknown, clearance, bound).unwrap();
             for z in 0..nz {
                 for y in 0..ny {
                     for x in 0..nx {
-                        prop_assert_eq!(m.grid().occupied([x, y, z]), blocked_by_rule(&m, [x, y, z]), "voxel {:?}", [x, y, z]);
+                        let v = [x, y, z];
+                        let rule = if exact { blocked_exactly(&m, v, radius) } else { blocked_by_rule(&m, v, radius) };
+                        prop_assert_eq!(m.grid().occupied(v), rule, "voxel {:?}", v);
+                        // Whole cells block all their returns' boxes block, and the
+                        // exact rule no more than the centre rule.
+                        prop_assert!(!m.grid().occupied(v) || rebuilt.grid().occupied(v), "voxel {:?}", v);
+                        prop_assert!(!exact || !m.grid().occupied(v) || blocked_by_rule(&m, v, radius), "voxel {:?}", v);
                     }
                 }
             }
-            let rebuilt = PlanningMap::from_map(m.map().clone(), b, radius, unknown).unwrap();
-            prop_assert_eq!(rebuilt.grid().occupancy_xyz(), m.grid().occupancy_xyz());
+            if !exact {
+                prop_assert_eq!(rebuilt.grid().occupancy_xyz(), m.grid().occupancy_xyz());
+            }
         }
     }
 }

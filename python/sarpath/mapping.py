@@ -4,6 +4,7 @@ simulated laser with OctoMap's update rule."""
 
 from __future__ import annotations
 
+import math
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from sarpath import _core
 from sarpath.clustering import cluster, cluster_boxes, cluster_rectangles
 from sarpath.perception import Scan, Scanner
 from sarpath.scenario import Scene
+from sarpath.scenario.sensors import sensor_params
 from sarpath.sim import GroundTruth
 
 
@@ -27,7 +29,23 @@ def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
         list(scene.bounds.max),
         scene.grid.resolution,
         scene.vehicle.radius,
+        clearance=scene.grid.clearance,
     )
+
+
+#: standard deviations a return's error is bounded by (`return_bound`)
+RETURN_SIGMAS = 3.0
+
+
+def return_bound(scene: Scene) -> tuple[float, float, float]:
+    """How far a return may lie from the surface it hit, as the map's exact
+    clearance takes it: metres along its beam (three standard deviations
+    of the range noise), and metres plus metres per metre of range in any
+    direction (three of the pose's position error, its length over three
+    axes, and of its attitude error)."""
+    s = sensor_params(scene.sensor)
+    any_way = RETURN_SIGMAS * math.sqrt(3.0) * s.pose_noise.position
+    return RETURN_SIGMAS * s.noise, any_way, RETURN_SIGMAS * math.radians(s.pose_noise.attitude_deg)
 
 
 class FlightMap:
@@ -46,7 +64,8 @@ class FlightMap:
         log_odds = tuple(float(np.float32(np.log(p / (1.0 - p))))
                          for p in (m.prob_hit, m.prob_miss, m.clamp_min, m.clamp_max, m.occupancy_threshold))
         self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
-                                    scene.vehicle.radius, log_odds, m.unknown == "occupied")
+                                    scene.vehicle.radius, log_odds, m.unknown == "occupied",
+                                    clearance=scene.grid.clearance, return_bound=return_bound(scene))
         self._octomap = _OctoMapTree(scene) if m.backend == "octomap" else None
         self.scans = 0
 
@@ -189,7 +208,7 @@ def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: st
                                 np.ascontiguousarray(rotations), [], [], [])
     # marks the same voxels as VoxelGrid.from_obstacles, faster for axis-aligned boxes
     return _core.rasterise_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
-                                     res, scene.vehicle.radius)
+                                     res, scene.vehicle.radius, clearance=scene.grid.clearance)
 
 
 def _axis_aligned(half_extents: np.ndarray, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -922,6 +922,45 @@ pub(crate) mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig::with_cases(60))]
+        #[test]
+        fn the_coarse_map_never_closes_what_the_fine_map_leaves_open(
+            boxes in prop::collection::vec((prop::array::uniform3(0.0f64..3.0), prop::array::uniform3(0.05f64..1.2)), 1..10),
+            radius in 0.05f64..0.4,
+            exact in any::<bool>(),
+            factor in 2usize..6,
+        ) {
+            // Every fine voxel the flood fill reaches from a free one lies in
+            // a coarse voxel the coarse flood fill reaches from its coarse voxel.
+            let mut set = ObstacleSet::new();
+            for (c, h) in &boxes {
+                let c = Vec3::from_array(*c);
+                set.add_aabb(c, c + Vec3::from_array(*h)).unwrap();
+            }
+            let clearance = if exact { Clearance::Exact } else { Clearance::Centre };
+            let g = VoxelGrid::from_obstacles_with(&set, Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 1.5)), 0.1, radius, clearance).unwrap();
+            let c = g.coarsened(factor);
+            let [nx, ny, nz] = g.dims;
+            let index = |v: [usize; 3], d: [usize; 3]| v[0] + d[0] * (v[1] + d[1] * v[2]);
+            let Some(s) = (0..nx * ny * nz).map(|i| [i % nx, (i / nx) % ny, i / (nx * ny)]).find(|&v| !g.occupied(v)) else {
+                return Ok(());
+            };
+            let fine = crate::gridsearch::component(&g, s).unwrap();
+            let coarse_of = |v: [usize; 3]| c.voxel_of(g.center(v)).map(|a| a as usize);
+            let coarse = crate::gridsearch::component(&c, coarse_of(s)).unwrap();
+            for z in 0..nz {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        if fine[index([x, y, z], g.dims)] {
+                            prop_assert!(coarse[index(coarse_of([x, y, z]), c.dims)], "voxel {:?}", [x, y, z]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
         #[test]
         fn coarsening_word_by_word_is_coarsening_by_definition(

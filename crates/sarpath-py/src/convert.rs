@@ -5,6 +5,7 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use sarpath_core::grid::Clearance;
 use sarpath_core::{Aabb, Vec3};
 
 pub fn value_error(e: impl ToString) -> PyErr {
@@ -28,6 +29,15 @@ pub fn pairs(a: PyReadonlyArray2<f64>, b: PyReadonlyArray2<f64>) -> PyResult<Vec
         return Err(value_error(format!("a and b differ in length: {} and {}", a.len(), b.len())));
     }
     Ok(a.into_iter().zip(b).collect())
+}
+
+/// The grid's marking rule by its name in the scene file (`grid.clearance`).
+pub fn clearance_of(name: &str) -> PyResult<Clearance> {
+    match name {
+        "centre" => Ok(Clearance::Centre),
+        "exact" => Ok(Clearance::Exact),
+        _ => Err(PyValueError::new_err(format!("clearance must be 'centre' or 'exact', got {name:?}"))),
+    }
 }
 
 pub fn aabb(min: [f64; 3], max: [f64; 3]) -> Aabb {

@@ -10,9 +10,9 @@ use pyo3::prelude::*;
 use sarpath_core::Vec3;
 use pyo3::types::PyDict;
 
-use sarpath_core::map::{self, LogOdds, PlanningMap, Unknown};
+use sarpath_core::map::{self, LogOdds, PlanningMap, ReturnBound, Unknown};
 
-use crate::convert::{aabb, value_error};
+use crate::convert::{aabb, clearance_of, value_error};
 use crate::world;
 
 /// (hit, miss, clamp_min, clamp_max, occupied) log-odds, as OctoMap's getters give them.
@@ -54,8 +54,12 @@ pub struct SensorMap {
 impl SensorMap {
     /// An empty map at `resolution` and its planning grid over the bounds;
     /// `log_odds` as OctoMap's getters give them; `unknown_occupied`
-    /// blocks unobserved space.
+    /// blocks unobserved space. `clearance` "exact" inflates the box of the
+    /// returns in each cell, each return grown by `return_bound` (metres
+    /// along its beam; metres, and metres per metre of range, any way).
     #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (bounds_min, bounds_max, resolution, radius, log_odds, unknown_occupied, clearance="centre", return_bound=(0.0, 0.0, 0.0)))]
     fn new(
         bounds_min: [f64; 3],
         bounds_max: [f64; 3],
@@ -63,11 +67,14 @@ impl SensorMap {
         radius: f64,
         log_odds: LogOddsTuple,
         unknown_occupied: bool,
+        clearance: &str,
+        return_bound: (f64, f64, f64),
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
-        let inner =
-            PlanningMap::new(bounds, resolution, radius, log_odds_of(Some(log_odds)), unknown_of(unknown_occupied))
-                .map_err(value_error)?;
+        let bound = ReturnBound { range: return_bound.0, metres: return_bound.1, per_metre: return_bound.2 };
+        let m = map::OccupancyMap::new(resolution, log_odds_of(Some(log_odds))).map_err(value_error)?;
+        let inner = PlanningMap::with_clearance(m, bounds, radius, unknown_of(unknown_occupied), clearance_of(clearance)?, bound)
+            .map_err(value_error)?;
         Ok(Self { inner })
     }
 
@@ -77,7 +84,7 @@ impl SensorMap {
     /// resolution is a ValueError.
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (path, bounds_min, bounds_max, radius, log_odds=None, unknown_occupied=false, resolution=None))]
+    #[pyo3(signature = (path, bounds_min, bounds_max, radius, log_odds=None, unknown_occupied=false, resolution=None, clearance="centre"))]
     fn from_bt(
         py: Python<'_>,
         path: PathBuf,
@@ -87,11 +94,13 @@ impl SensorMap {
         log_odds: Option<LogOddsTuple>,
         unknown_occupied: bool,
         resolution: Option<f64>,
+        clearance: &str,
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
+        let rule = clearance_of(clearance)?;
         let inner = py.detach(|| {
             let m = map::read_tree(&path, log_odds_of(log_odds), resolution).map_err(value_error)?;
-            PlanningMap::from_map(m, bounds, radius, unknown_of(unknown_occupied))
+            PlanningMap::with_clearance(m, bounds, radius, unknown_of(unknown_occupied), rule, ReturnBound::default())
                 .map_err(|e| value_error(format!("{}: {e}", path.display())))
         })?;
         Ok(Self { inner })

@@ -14,7 +14,7 @@ use sarpath_core::grid::VoxelGrid as CoreGrid;
 use sarpath_core::gridsearch::{self, SearchError};
 use sarpath_core::voxelmap;
 
-use crate::convert::{aabb, points_out, value_error, vec3};
+use crate::convert::{aabb, clearance_of, points_out, value_error, vec3};
 use crate::world::{Obstacles, VoxelGrid};
 
 fn voxels_in(a: &PyReadonlyArray2<i64>, what: &str) -> PyResult<Vec<[i64; 3]>> {
@@ -81,6 +81,7 @@ pub fn grid_from_voxels(
 /// Like `VoxelGrid.from_obstacles` (the same voxels are marked), fast for
 /// many axis-aligned boxes (OctoMap leaves).
 #[pyfunction]
+#[pyo3(signature = (obstacles, bounds_min, bounds_max, resolution, radius, clearance="centre"))]
 pub fn rasterise_obstacles(
     py: Python<'_>,
     obstacles: &Obstacles,
@@ -88,8 +89,12 @@ pub fn rasterise_obstacles(
     bounds_max: [f64; 3],
     resolution: f64,
     radius: f64,
+    clearance: &str,
 ) -> PyResult<VoxelGrid> {
-    VoxelGrid::build(py, obstacles, |set| voxelmap::rasterise(set, aabb(bounds_min, bounds_max), resolution, radius))
+    let rule = clearance_of(clearance)?;
+    VoxelGrid::build(py, obstacles, |set| {
+        voxelmap::rasterise_with(set, aabb(bounds_min, bounds_max), resolution, radius, rule)
+    })
 }
 
 /// Optimal 26-connected A* (no corner cutting) between two voxels: a dict

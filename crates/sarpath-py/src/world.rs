@@ -11,7 +11,7 @@ use sarpath_core::grid::{CollisionWorld, GridError, VoxelGrid as CoreGrid};
 use sarpath_core::obstacles::ObstacleSet;
 use sarpath_core::Vec3;
 
-use crate::convert::{aabb, pairs, rows, value_error};
+use crate::convert::{aabb, clearance_of, pairs, rows, value_error};
 
 /// The ground-truth obstacles of a scene.
 #[pyclass(frozen, module = "sarpath._core")]
@@ -131,7 +131,11 @@ impl VoxelGrid {
 
 #[pymethods]
 impl VoxelGrid {
+    /// `clearance`: "centre" marks a voxel whose centre is within
+    /// radius + half diagonal of an obstacle, "exact" one with a point
+    /// within the radius.
     #[staticmethod]
+    #[pyo3(signature = (obstacles, bounds_min, bounds_max, resolution, radius, clearance="centre"))]
     fn from_obstacles(
         py: Python<'_>,
         obstacles: &Obstacles,
@@ -139,8 +143,12 @@ impl VoxelGrid {
         bounds_max: [f64; 3],
         resolution: f64,
         radius: f64,
+        clearance: &str,
     ) -> PyResult<Self> {
-        Self::build(py, obstacles, |set| CoreGrid::from_obstacles(set, aabb(bounds_min, bounds_max), resolution, radius))
+        let rule = clearance_of(clearance)?;
+        Self::build(py, obstacles, |set| {
+            CoreGrid::from_obstacles_with(set, aabb(bounds_min, bounds_max), resolution, radius, rule)
+        })
     }
 
     #[getter]

@@ -81,7 +81,7 @@ class RunSpec:
 
 def scene_hash(scene: Scene) -> str:
     """Content hash of a scene: everything its file says, mesh files included."""
-    h = hashlib.sha256(scene.model_dump_json().encode())
+    h = hashlib.sha256(scene.model_dump_json(exclude=scene.unwritten_defaults()).encode())
     for ob in scene.obstacles:
         path = getattr(ob, "path", None)
         if path is not None:

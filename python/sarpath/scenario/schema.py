@@ -158,10 +158,22 @@ class Vehicle(BaseModel):
 
 
 class Grid(BaseModel):
-    """Collision voxel grid."""
+    """Collision voxel grid. ``clearance`` says when an obstacle blocks a
+    voxel: ``centre`` (the thesis-era rule) when the voxel's centre lies
+    within the vehicle radius plus half a voxel diagonal of it; ``exact``
+    when some point of the voxel lies within the radius, on the map built
+    in flight of the box of the returns that fell in each occupied cell
+    (each return grown by the sensor's noise at three standard deviations),
+    so that narrow passages stay open by up to a voxel more each side."""
 
     model_config = _CONFIG
     resolution: Annotated[float, BeforeValidator(within(0.01, 10.0, "m"))] = 0.1
+    clearance: Literal["centre", "exact"] = "centre"
+
+
+#: fields added after runs were stored: left out of a scene's file and of
+#: its hash while at their default, so that stored runs stay valid
+UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {("grid", "clearance"): "centre"}
 
 
 class LoopOptions(BaseModel):
@@ -683,6 +695,15 @@ class Scene(BaseModel):
         scene._source = self._source
         return scene
 
+    def unwritten_defaults(self) -> dict[str, set[str]]:
+        """The fields of :data:`UNWRITTEN_DEFAULTS` at their default, as
+        pydantic's ``exclude`` takes them."""
+        out: dict[str, set[str]] = {}
+        for (section, f), default in UNWRITTEN_DEFAULTS.items():
+            if getattr(getattr(self, section), f) == default:
+                out.setdefault(section, set()).add(f)
+        return out
+
     def to_yaml_dict(self, relative_to: str | Path | None = None) -> dict[str, Any]:
         """Plain-data form of the scene (what :meth:`dump` writes).
 
@@ -713,6 +734,9 @@ class Scene(BaseModel):
         for key in ("reference_length", "survey", "faces"):
             if data.get(key) is None:
                 data.pop(key, None)
+        for section, fields in self.unwritten_defaults().items():
+            for f in fields:
+                data[section].pop(f)
         # the loop options as the file would say them: the profile and what differs from it
         loop = self.loop.model_dump()
         profile = LOOP_PROFILES[loop["profile"]]

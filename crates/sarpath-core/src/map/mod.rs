@@ -41,6 +41,6 @@ pub enum MapError {
         "radius {radius} m at {resolution} m reaches {cells} cells per voxel (at most 65535): use a coarser resolution"
     )]
     StencilTooLarge { radius: f64, resolution: f64, cells: u64 },
-    #[error("a return's noise bound must be finite and >= 0, got {0} m plus {1} m per metre of range")]
-    BadReturnBound(f64, f64),
+    #[error("a return's noise bound must be finite and >= 0, got {0} m along the beam, {1} m plus {2} m per metre of range any way")]
+    BadReturnBound(f64, f64, f64),
 }

@@ -263,7 +263,7 @@ impl PlanningMap {
         bound: ReturnBound,
     ) -> Result<Self, MapError> {
         if !bound.valid() {
-            return Err(MapError::BadReturnBound(bound.metres, bound.per_metre));
+            return Err(MapError::BadReturnBound(bound.range, bound.metres, bound.per_metre));
         }
         let mut inflation = Inflation::new(bounds, map.resolution(), radius, unknown, clearance)?;
         let margin = inflation.stencil.margin;
@@ -765,7 +765,7 @@ mod tests {
         let mut free = Vec::new();
         for clearance in [Clearance::Centre, Clearance::Exact] {
             let map = OccupancyMap::new(0.08, LogOdds::octomap_default()).unwrap();
-            let bound = ReturnBound { metres: 0.03, per_metre: 0.0 };
+            let bound = ReturnBound { range: 0.03, metres: 0.0, per_metre: 0.0 };
             let mut m = PlanningMap::with_clearance(map, b, 0.3, Unknown::Free, clearance, bound).unwrap();
             let points: Vec<[f32; 3]> = (0..200)
                 .flat_map(|i| {
@@ -797,7 +797,7 @@ mod tests {
             let b = Aabb::new(Vec3::ZERO, Vec3::new(3.0, 3.0, 2.0));
             let unknown = if unknown_blocks { Unknown::Occupied } else { Unknown::Free };
             let clearance = if exact { Clearance::Exact } else { Clearance::Centre };
-            let bound = ReturnBound { metres: noise, per_metre: noise / 10.0 };
+            let bound = ReturnBound { range: noise, metres: noise / 2.0, per_metre: noise / 10.0 };
             let map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
             let mut m = PlanningMap::with_clearance(map, b, radius, unknown, clearance, bound).unwrap();
             let o = scans[0].0;

@@ -4,9 +4,12 @@
 //! whole cell keeps passages open that whole cells would close, such as a
 //! door whose jambs the noise spreads over two cells.
 //!
-//! Each return counts as the box of the points within its noise bound,
-//! clipped to its cell: a surface the noise puts in the next cell is that
-//! cell's to mark, as OctoMap's hit counting already has it. Boxes are kept
+//! Each return counts as the box of the points its noise bound allows:
+//! range noise moves it along its beam only, so a beam grazing a door's
+//! jamb keeps a thin box however noisy its range, while pose errors move it
+//! any way. The box is clipped to the return's cell: a surface the noise
+//! puts in the next cell is that cell's to mark, as OctoMap's hit counting
+//! already has it. Boxes are kept
 //! in sixteenths of a cell, rounded outwards, and only grow until the cell
 //! turns free.
 
@@ -18,18 +21,19 @@ use super::occupancy::OccupancyMap;
 /// Sixteenths of a cell a box bound is kept in.
 const STEPS: f64 = 16.0;
 
-/// How far (m) a return may lie from the surface it hit: `metres` plus
-/// `per_metre` times its range (the range noise and the pose's position
-/// and attitude errors, at three standard deviations).
+/// How far (m) a return may lie from the surface it hit: `range` along
+/// its beam (the range noise), and `metres` plus `per_metre` times its
+/// range in any direction (the pose's position and attitude errors).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ReturnBound {
+    pub range: f64,
     pub metres: f64,
     pub per_metre: f64,
 }
 
 impl ReturnBound {
     pub fn valid(&self) -> bool {
-        self.metres.is_finite() && self.metres >= 0.0 && self.per_metre.is_finite() && self.per_metre >= 0.0
+        [self.range, self.metres, self.per_metre].iter().all(|v| v.is_finite() && *v >= 0.0)
     }
 }
 
@@ -97,7 +101,7 @@ impl Returns {
             if max_range >= 0.0 && range > max_range {
                 continue;
             }
-            let Some((key, b)) = self.box_of(p, range, rf) else { continue };
+            let Some((key, b)) = self.box_of(p, origin, range, rf) else { continue };
             let occupied = map.is_occupied(key);
             let old = match self.boxes.get(&key) {
                 Some(&old) => old,
@@ -124,11 +128,12 @@ impl Returns {
         regrown
     }
 
-    /// The cell of return `p` and the box of the points within the noise
-    /// bound of it, clipped to the cell and rounded outwards; `None`
-    /// outside the tree (as `point_key`).
-    fn box_of(&self, p: [f32; 3], range: f64, rf: f64) -> Option<(Key, CellBox)> {
-        let grow = (self.bound.metres + self.bound.per_metre * range) * rf;
+    /// The cell of return `p` (seen from `origin`, `range` away) and the
+    /// box of the points its noise bound allows, clipped to the cell and
+    /// rounded outwards; `None` outside the tree (as `point_key`).
+    fn box_of(&self, p: [f32; 3], origin: [f32; 3], range: f64, rf: f64) -> Option<(Key, CellBox)> {
+        let any_way = (self.bound.metres + self.bound.per_metre * range) * rf;
+        let along = if range > 0.0 { self.bound.range * rf / range } else { 0.0 };
         let mut key = [0u16; 3];
         let (mut lo, mut hi) = ([0u8; 3], [0u8; 3]);
         for a in 0..3 {
@@ -139,6 +144,8 @@ impl Returns {
             let cell = scaled.floor();
             key[a] = (cell as i32 + TREE_MAX_VAL) as u16;
             let f = scaled - cell;
+            // the beam's share of the range noise on this axis
+            let grow = (p[a] as f64 - origin[a] as f64).abs() * along + any_way;
             lo[a] = ((f - grow) * STEPS).floor().clamp(0.0, STEPS) as u8;
             hi[a] = ((f + grow) * STEPS).ceil().clamp(0.0, STEPS) as u8;
         }
@@ -154,9 +161,9 @@ mod tests {
 
     #[test]
     fn a_return_s_box_is_its_cell_s_part_within_the_noise_bound() {
-        let r = Returns::new(ReturnBound { metres: 0.01, per_metre: 0.0 });
+        let r = Returns::new(ReturnBound { range: 0.0, metres: 0.01, per_metre: 0.0 });
         let p = [4.05f32, 3.0, 1.5];
-        let (key, b) = r.box_of(p, 3.0, 10.0).unwrap();
+        let (key, b) = r.box_of(p, [1.05, 3.0, 1.5], 3.0, 10.0).unwrap();
         assert_eq!(Some(key), point_key(p, 10.0));
         // x = 4.05 is half way through cell 40: 0.4 to 0.6 of it, outwards.
         assert_eq!((b.lo[0], b.hi[0]), (6, 10));
@@ -165,9 +172,20 @@ mod tests {
     }
 
     #[test]
+    fn range_noise_moves_a_return_along_its_beam_only() {
+        // A beam along x grazing a face at y = 3.0: 3 cm of range noise
+        // spreads the box along x, not across the face.
+        let r = Returns::new(ReturnBound { range: 0.03, metres: 0.0, per_metre: 0.0 });
+        let (_, b) = r.box_of([4.05, 3.0, 1.5625], [1.05, 3.0, 1.5625], 3.0, 10.0).unwrap();
+        assert_eq!((b.lo[0], b.hi[0]), (3, 13));
+        assert_eq!((b.lo[1], b.hi[1]), (0, 0));
+        assert_eq!((b.lo[2], b.hi[2]), (10, 10));
+    }
+
+    #[test]
     fn boxes_grow_with_returns_and_never_shrink_a_whole_cell() {
         let mut map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
-        let mut r = Returns::new(ReturnBound { metres: 0.0, per_metre: 0.0 });
+        let mut r = Returns::new(ReturnBound::default());
         let origin = [1.0f32, 3.05, 1.55];
         let first = [[4.01f32, 3.05, 1.55]];
         assert!(r.add_scan(&map, origin, &first, 30.0).is_empty(), "not yet occupied");

@@ -18,6 +18,8 @@ from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
 UNKNOWN_POLICIES = ("free", "occupied")
+#: when an obstacle blocks a voxel (`grid.clearance`)
+CLEARANCES = ("centre", "exact")
 #: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, one that
 #: sees little (a quarter of the field, a tenth of the beams, 2.5 m), a 3D lidar
 SENSORS: dict[str, dict[str, Any]] = {
@@ -30,11 +32,12 @@ SENSORS: dict[str, dict[str, Any]] = {
 
 
 def apply_changes(scene: Scene, changes: dict[str, Any]) -> dict[str, Any]:
-    """`changes` as arguments of `Scene.replace`: mapping fields merged
-    into the scene's, other fields replaced."""
+    """`changes` as arguments of `Scene.replace`: mapping and grid fields
+    merged into the scene's, other fields replaced."""
     out = dict(changes)
-    if "mapping" in changes:
-        out["mapping"] = {**scene.mapping.model_dump(), **changes["mapping"]}
+    for section in ("mapping", "grid"):
+        if section in changes:
+            out[section] = {**getattr(scene, section).model_dump(), **changes[section]}
     return out
 
 
@@ -200,14 +203,16 @@ def parse_config_label(label: str) -> tuple[str, dict[str, str]]:
 
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
            map_mode: str | list[str] | None = None, profile: str | None = None,
-           unknown: list[str] | None = None, sensor: str | None = None) -> list[RunSpec]:
+           unknown: list[str] | None = None, sensor: str | None = None,
+           clearance: list[str] | None = None) -> list[RunSpec]:
     """Every run of the campaign, in a stable order (scene, configuration,
     map mode, seed). All scenes and parameters are validated here, before
     anything flies. `map_mode` is one mode or several; `profile` replaces
     every scene's loop options by a profile's; `unknown` flies the map built
     in flight once per policy for unobserved space (ground-truth runs are
     not repeated); `sensor` replaces every scene's laser (`hokuyo`, the
-    thesis' rigid level one; `spinning-hokuyo`; `lidar3d`)."""
+    thesis' rigid level one; `spinning-hokuyo`; `lidar3d`); `clearance`
+    flies every map once per grid rule (`centre`, `exact`)."""
     if sensor is not None and sensor not in SENSORS:
         raise ParameterError(f"--sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:
@@ -219,6 +224,9 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     for u in unknown or ():
         if u not in UNKNOWN_POLICIES:
             raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {u!r}")
+    for c in clearance or ():
+        if c not in CLEARANCES:
+            raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {c!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
     # a planner may come with its own overrides: planner[key=value,...]
@@ -242,10 +250,13 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         for m in modes:
             mode = m or scene.map.mode
             for u in (unknown if unknown and mode == "sensor" else [None]):
-                changes = {"mapping": {"unknown": u}} if u else {}
-                if sensor is not None and mode == "sensor":
-                    changes["sensor"] = SENSORS[sensor]
-                flights.append((mode, changes))
+                for c in clearance or [None]:
+                    changes: dict[str, Any] = {"mapping": {"unknown": u}} if u else {}
+                    if sensor is not None and mode == "sensor":
+                        changes["sensor"] = SENSORS[sensor]
+                    if c is not None:
+                        changes["grid"] = {"clearance": c}
+                    flights.append((mode, changes))
         for mode, changes in flights:
             scene.replace(**apply_changes(scene, changes))  # a bad combination fails here, before any flight
         for label, (planner, _) in named.items():

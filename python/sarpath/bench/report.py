@@ -92,6 +92,8 @@ def map_label(run: dict[str, Any]) -> str:
         sensor = changes["sensor"]
         named = next((name for name, spec in SENSORS.items() if spec == sensor), None)
         parts.append(named or (("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"]))
+    if "clearance" in changes.get("grid", {}):
+        parts.append(f"{changes['grid']['clearance']} clearance")
     if run.get("profile") not in (None, "default"):
         parts.append(f"{run['profile']} profile")
     return ", ".join(parts)

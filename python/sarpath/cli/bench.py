@@ -43,6 +43,10 @@ def bench(
                                                                "(default: each scene's)"),
     unknown: Optional[str] = typer.Option(None, help="the map built in flight sees unknown space as free, "
                                                      "occupied, or both (free,occupied): one run per policy"),
+    clearance: Optional[str] = typer.Option(None, help="when an obstacle blocks a voxel: centre (its centre "
+                                                       "within radius + half a diagonal), exact (a point of it "
+                                                       "within the radius), or both (centre,exact): one run per "
+                                                       "rule (default: each scene's grid.clearance)"),
     sensor: Optional[str] = typer.Option(None, help="replace every scene's laser on the map built in flight: "
                                                     "hokuyo (the thesis' rigid level one), spinning-hokuyo, narrow-hokuyo (one "
                                                     "that sees little), lidar3d"),
@@ -79,7 +83,7 @@ def bench(
             modes = _split(map_mode) if map_mode else None
             specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"),
                            parse_grid(set_), parse_seeds(seeds or "30"), modes, profile,
-                           _split(unknown) if unknown else None, sensor)
+                           _split(unknown) if unknown else None, sensor, _split(clearance) if clearance else None)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
             if folder is not None:

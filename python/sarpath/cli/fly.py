@@ -71,6 +71,9 @@ def run(
     sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
     unknown: Optional[str] = typer.Option(None, help="free | occupied: how the map built in flight takes space no "
                                                      "scan has reached (default: the scene's mapping.unknown)"),
+    clearance: Optional[str] = typer.Option(None, help="centre | exact: when an obstacle blocks a voxel, its "
+                                                       "centre within radius + half a diagonal or a point of it "
+                                                       "within the radius (default: the scene's grid.clearance)"),
     save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
     profile: Optional[str] = typer.Option(None, help="loop profile: default | thesis (fly to P(2), no turn, "
                                                      "iterations as the thesis counts them)"),
@@ -87,6 +90,8 @@ def run(
             loaded = loaded.replace(loop=profile)
         if unknown is not None:
             loaded = loaded.replace(mapping={**loaded.mapping.model_dump(), "unknown": unknown})
+        if clearance is not None:
+            loaded = loaded.replace(grid={**loaded.grid.model_dump(), "clearance": clearance})
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
             raise ValueError("--save-map needs a map built in flight: use --map sensor")

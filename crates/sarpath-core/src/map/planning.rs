@@ -17,7 +17,7 @@ use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 use super::returns::{CellBox, ReturnBound, Returns};
-use super::stencil::{exact_radius2, exact_run, for_runs, Stencil};
+use super::stencil::{exact_radius2, exact_run, for_runs, grown_runs, Stencil};
 use super::MapError;
 
 /// How the planners see space no scan has reached.
@@ -136,6 +136,17 @@ impl Inflation {
     /// and one word of the grid's bits. With `Clearance::Exact`, the cell
     /// counts as the box `part` of it.
     fn apply(&mut self, key: Key, occupied: bool, part: CellBox) {
+        self.tally(key, occupied, part, None);
+    }
+
+    /// Adds the voxels the grown box `new` of occupied cell `key` reaches
+    /// that its box `old` did not.
+    fn regrow(&mut self, key: Key, old: CellBox, new: CellBox) {
+        self.tally(key, true, new, Some(old));
+    }
+
+    /// `apply`, or with `old` only the runs `part` adds to `old`'s.
+    fn tally(&mut self, key: Key, occupied: bool, part: CellBox, old: Option<CellBox>) {
         let (c, dims) = (self.cell(key), self.grid.dims);
         let full = self.stencil.cells;
         let unknown_blocks = self.unknown == Unknown::Occupied;
@@ -161,10 +172,15 @@ impl Inflation {
                 grid.set_occupied_mask(v, emptied, false);
             }
         };
-        match self.exact_r2 {
-            Some(r2) if part != CellBox::WHOLE => {
+        match (self.exact_r2, old) {
+            (Some(r2), Some(old)) => {
+                let (units, was) = (part.units(), old.units());
+                let run = |dy, dz| grown_runs(exact_run(was, r2, dy, dz), exact_run(units, r2, dy, dz));
+                for_runs(c, self.stencil.margin, dims, run, &mut count);
+            }
+            (Some(r2), None) if part != CellBox::WHOLE => {
                 let units = part.units();
-                for_runs(c, self.stencil.margin, dims, |dy, dz| exact_run(units, r2, dy, dz), &mut count);
+                for_runs(c, self.stencil.margin, dims, |dy, dz| [exact_run(units, r2, dy, dz), None], &mut count);
             }
             _ => self.stencil.rows(c, dims, &mut count),
         }
@@ -311,8 +327,7 @@ impl PlanningMap {
         // A return only raises a cell's odds: a cell occupied before the
         // scan that a return grew is occupied after it.
         for r in regrown.into_iter().flatten() {
-            self.inflation.apply(r.key, true, r.new);
-            self.inflation.apply(r.key, false, r.old);
+            self.inflation.regrow(r.key, r.old, r.new);
         }
         update
     }

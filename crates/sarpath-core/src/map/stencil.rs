@@ -66,7 +66,7 @@ impl Stencil {
         let (m, side) = (self.margin, 2 * self.margin + 1);
         let run = |dy: i32, dz: i32| {
             let w = self.half_widths[((dz + m) * side + dy + m) as usize];
-            (w >= 0).then_some((-w, w))
+            [(w >= 0).then_some((-w, w)), None]
         };
         for_runs(c, m, dims, run, row);
     }
@@ -94,15 +94,25 @@ pub(super) fn exact_run((lo, hi): ([f64; 3], [f64; 3]), r2: f64, dy: i32, dz: i3
     Some(((lo[0] - 1.0 - w).ceil() as i32, (hi[0] + w).floor() as i32))
 }
 
-/// The runs `run(dy, dz)` (x offsets, inclusive) about cell `c` within
-/// `margin` rows of it, clipped to the grid and split at the bricks of
-/// counts: `row(first voxel, length)`, brick by brick, so that consecutive
-/// rows share a brick.
+/// The voxels a box inside a cell blocks that a smaller one `old` in it
+/// does not, row `(dy, dz)`: up to two runs, either side of `old`'s.
+pub(super) fn grown_runs(old: Option<(i32, i32)>, new: Option<(i32, i32)>) -> [Option<(i32, i32)>; 2] {
+    match (old, new) {
+        (_, None) => [None, None],
+        (None, new) => [new, None],
+        (Some((a0, a1)), Some((b0, b1))) => [(b0 < a0).then_some((b0, a0 - 1)), (a1 < b1).then_some((a1 + 1, b1))],
+    }
+}
+
+/// The runs `run(dy, dz)` (x offsets, inclusive; up to two a row) about
+/// cell `c` within `margin` rows of it, clipped to the grid and split at
+/// the bricks of counts: `row(first voxel, length)`, brick by brick, so
+/// that consecutive rows share a brick.
 pub(super) fn for_runs(
     c: [i32; 3],
     margin: i32,
     dims: [usize; 3],
-    run: impl Fn(i32, i32) -> Option<(i32, i32)>,
+    run: impl Fn(i32, i32) -> [Option<(i32, i32)>; 2],
     mut row: impl FnMut([usize; 3], usize),
 ) {
     let dims = dims.map(|d| d as i32);
@@ -118,10 +128,11 @@ pub(super) fn for_runs(
                 let (x_lo, x_hi) = (lo[0].max(bx * b), hi[0].min(bx * b + b - 1));
                 for z in lo[2].max(bz * b)..=hi[2].min(bz * b + b - 1) {
                     for y in lo[1].max(by * b)..=hi[1].min(by * b + b - 1) {
-                        let Some((r0, r1)) = run(y - c[1], z - c[2]) else { continue };
-                        let (x0, x1) = (x_lo.max(c[0] + r0), x_hi.min(c[0] + r1));
-                        if x0 <= x1 {
-                            row([x0 as usize, y as usize, z as usize], (x1 - x0 + 1) as usize);
+                        for (r0, r1) in run(y - c[1], z - c[2]).into_iter().flatten() {
+                            let (x0, x1) = (x_lo.max(c[0] + r0), x_hi.min(c[0] + r1));
+                            if x0 <= x1 {
+                                row([x0 as usize, y as usize, z as usize], (x1 - x0 + 1) as usize);
+                            }
                         }
                     }
                 }

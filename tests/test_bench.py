@@ -421,8 +421,12 @@ def test_a_checkout_is_dirty_only_where_a_change_can_change_a_flight(tmp_path):
         (tmp_path / f).write_text("a\n")
     git("add", ".")
     git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "one")
-    assert version_of(tmp_path / "python")[1] is False
+    code, dirty = version_of(tmp_path / "python")
+    assert dirty is False
     (tmp_path / "docs" / "benchmark.md").write_text("a report a campaign rewrote\n")
-    assert version_of(tmp_path / "python")[1] is False
+    assert version_of(tmp_path / "python") == (code, False)
+    # a commit of the report leaves the code, and the store, one version
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qam", "report")
+    assert version_of(tmp_path / "python") == (code, False)
     (tmp_path / "python" / "sarpath" / "loop.py").write_text("b\n")
     assert version_of(tmp_path / "python")[1] is True

@@ -25,7 +25,9 @@ def code_version() -> tuple[str, bool]:
 
 
 def version_of(here: Path) -> tuple[str, bool]:
-    """(commit, dirty) of the git checkout holding the folder `here`."""
+    """(commit, dirty) of the git checkout holding the folder `here`: the
+    last commit that changed a file of FLIGHT_PATHS, and whether such a file
+    has changes not committed."""
     def git(*args: str) -> str | None:
         try:
             done = subprocess.run(["git", "-C", str(here), *args], capture_output=True, text=True, timeout=30)
@@ -33,7 +35,9 @@ def version_of(here: Path) -> tuple[str, bool]:
             return None
         return done.stdout.strip() if done.returncode == 0 else None
 
-    commit = git("rev-parse", "HEAD")
+    # the last commit that changed what can change a flight: a commit to
+    # docs/ (a campaign's own report) leaves the code, and its store, one version
+    commit = git("log", "-1", "--format=%H", "--", *FLIGHT_PATHS) or git("rev-parse", "HEAD")
     if not commit:
         return UNRECORDED, False
     # tracked files that can change a flight, changed, staged or not (a report a

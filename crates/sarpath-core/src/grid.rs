@@ -521,8 +521,17 @@ impl VoxelGrid {
         };
         let mut gap = Vec::with_capacity(k);
         let mut seal_from = |v: [usize; 3], out: &mut VoxelGrid| {
+            // A line whose first voxel is occupied holds no gap: inside an
+            // inflated obstacle, that is every line (one read of the block).
+            let around = self.occupied_around(v);
+            if around == Some((1 << 27) - 1) {
+                return;
+            }
             let v = v.map(|c| c as i64);
             for d in LINES {
+                if around.is_some_and(|m| m >> ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) & 1 == 1) {
+                    continue;
+                }
                 gap.clear();
                 for s in 1..=k as i64 + 1 {
                     let n = [v[0] + s * d[0], v[1] + s * d[1], v[2] + s * d[2]];
@@ -1025,6 +1034,77 @@ pub(crate) mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// [`VoxelGrid::sealed`] by its definition: from every occupied voxel,
+    /// along each of the 13 lattice lines, a run of at most `k` unseen free
+    /// voxels that ends at an occupied one is marked.
+    fn sealed_by_definition(g: &VoxelGrid, k: usize, unseen: impl Fn([usize; 3]) -> bool) -> Vec<bool> {
+        let mut out = g.occupancy_xyz().iter().map(|&b| b != 0).collect::<Vec<_>>();
+        let [nx, ny, nz] = g.dims;
+        let lines = (0..27).map(|i| [i % 3 - 1, (i / 3) % 3 - 1, i / 9 - 1]).filter(|d: &[i64; 3]| {
+            *d > [0, 0, 0] || (d[0] == 0 && (d[1] > 0 || (d[1] == 0 && d[2] > 0)))
+        });
+        let lines: Vec<[i64; 3]> = lines.collect();
+        assert_eq!(lines.len(), 13);
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in (0..nx).filter(|&x| g.occupied([x, y, z])) {
+                    for d in &lines {
+                        let mut gap = Vec::new();
+                        for s in 1..=k as i64 + 1 {
+                            let n = [x as i64 + s * d[0], y as i64 + s * d[1], z as i64 + s * d[2]];
+                            if !g.in_grid(n) {
+                                break;
+                            }
+                            let n = n.map(|c| c as usize);
+                            if g.occupied(n) {
+                                gap.iter().for_each(|v: &[usize; 3]| out[v[0] + nx * (v[1] + ny * v[2])] = true);
+                                break;
+                            }
+                            if gap.len() == k || !unseen(n) {
+                                break;
+                            }
+                            gap.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        #[test]
+        fn sealing_is_sealing_by_definition(
+            blocks in prop::collection::vec((prop::array::uniform3(0usize..20), prop::array::uniform3(1usize..8)), 0..8),
+            holes in prop::collection::vec(prop::array::uniform3(0usize..20), 0..80),
+            unseen_below in 0usize..20,
+            k in 1usize..5,
+            whole in any::<bool>(),
+        ) {
+            // Blocks with holes: interiors, surfaces and gaps of every width.
+            let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::new(2.0, 1.9, 1.3)), 0.1).unwrap();
+            let dims = g.dims;
+            for (at, size) in &blocks {
+                for z in at[2]..(at[2] + size[2]).min(dims[2]) {
+                    for y in at[1]..(at[1] + size[1]).min(dims[1]) {
+                        for x in at[0]..(at[0] + size[0]).min(dims[0]) {
+                            g.set_occupied([x, y, z], true);
+                        }
+                    }
+                }
+            }
+            for v in holes.iter().filter(|v| (0..3).all(|a| v[a] < dims[a])) {
+                g.set_occupied(*v, false);
+            }
+            let unseen = |v: [usize; 3]| v[0] < unseen_below;
+            let all = [([0, 0, 0], [dims[0] - 1, dims[1] - 1, dims[2] - 1])];
+            let got = g.sealed(k, if whole { None } else { Some(&all[..]) }, unseen);
+            let got: Vec<bool> = got.occupancy_xyz().iter().map(|&b| b != 0).collect();
+            prop_assert_eq!(got, sealed_by_definition(&g, k, unseen));
         }
     }
 

@@ -363,11 +363,19 @@ def test_report_of_sensor_runs_without_a_mapping_range(tmp_path):
 def test_every_run_stores_the_commit_that_flew_it(bench_db):
     from sarpath.bench.provenance import code_version
 
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                            cwd=Path(__file__).parent).stdout.strip()
-    assert code_version()[0] == commit and len(commit) == 40
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", *args], capture_output=True, text=True, cwd=Path(__file__).parent)
+
+    commit, dirty = code_version()
+    # the commit is HEAD's last one that touched the code: it changed a file
+    # under python/, crates/, ... and none has changed between it and HEAD
+    assert len(commit) == 40 and git("merge-base", "--is-ancestor", commit, "HEAD").returncode == 0
+    paths = ["crates", "python", "scenarios", "Cargo.toml", "Cargo.lock", "pyproject.toml"]
+    assert git("show", "--format=", "--name-only", commit, "--", *[f":/{p}" for p in paths]).stdout.strip()
+    assert git("diff", "--quiet", commit, "HEAD", "--", *[f":/{p}" for p in paths]).returncode == 0
+    assert dirty == (git("diff", "--quiet", "HEAD", "--", *[f":/{p}" for p in paths]).returncode != 0)
     with Store(bench_db) as store:
-        assert {(r["code_commit"], r["code_dirty"]) for r in store.runs()} == {(commit, int(code_version()[1]))}
+        assert {(r["code_commit"], r["code_dirty"]) for r in store.runs()} == {(commit, int(dirty))}
 
 
 def test_a_report_names_its_commit_and_refuses_a_store_of_several_unless_told(bench_db, tmp_path):

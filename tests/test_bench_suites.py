@@ -325,3 +325,17 @@ def test_a_world_no_scene_can_be_made_of_is_stored_and_counted(tmp_path):
         text = write_generalization_report(store, tmp_path / "h.md", "gprm_route", "heldout").read_text()
     assert "| every world made into a scene (one that cannot be made flies no flight, below) | 1 of 2 | **no** |" in text
     assert "- heldout-octomap-geb079-s10: found no start and goal joined through free space" in text
+
+
+def test_a_recovery_s_move_is_no_iteration_s_planning_time(tmp_path):
+    from sarpath.bench.generalization import rows
+
+    record = _record("rooms-s0", "gprm_route", 0, 20.0, 0.01, profile="default")
+    key = record["run"]["run_key"]
+    record["iterations"] = [{"run_key": key, "idx": 0, "planning_s": 0.02, "reused": 0, "recovered": 0},
+                            {"run_key": key, "idx": 1, "planning_s": 0.0, "reused": 0, "recovered": 1},
+                            {"run_key": key, "idx": 2, "planning_s": 0.001, "reused": 1, "recovered": 0}]
+    with Store(tmp_path / "g.db") as store:
+        store.add(record)
+        (row,) = rows(store)
+    assert row.plan_s == [0.02, 0.001] and row.fresh_s == [0.02]

@@ -153,8 +153,9 @@ def rows(store: Store) -> list[Row]:
         timed = store.db.execute(
             f"SELECT planning_s, reused, recovered FROM iterations WHERE planning_s IS NOT NULL AND run_key IN "
             f"({', '.join('?' * len(keys))})", keys).fetchall()
-        plan_s = [t for t, _, _ in timed]
-        # a fresh plan: not the last one kept, nor a recovery's move (which plans nothing)
+        # a recovery's move plans nothing, so it is no iteration's planning time;
+        # a fresh plan is also not the last one kept
+        plan_s = [t for t, _, recovered in timed if not recovered]
         fresh_s = [t for t, reused, recovered in timed if not reused and not recovered]
         out.append(Row(kind, planner, mode, runs, plan_s, fresh_s))
     return out

@@ -98,7 +98,18 @@ def test_the_return_bound_is_three_sigmas_of_range_and_pose_noise():
     assert along == pytest.approx(0.03)
     assert any_way == pytest.approx(3 * np.sqrt(3) * 0.02)
     assert per_metre == pytest.approx(3 * np.radians(0.5))
-    assert FlightMap(s).grid is not None
+    # the bound reaches the map: the same returns, repeated until their cells
+    # are occupied, block more voxels when the pose is noisier
+    origin = np.array([1.0, 2.0, 1.5])
+    wall = np.array([[4.03, y, z] for y in np.arange(1.0, 3.0, 0.02) for z in np.arange(1.0, 2.0, 0.02)])
+    blocked = []
+    for position in (0.0, 0.05):
+        sensor = {"type": "hokuyo", "noise": 0.0, "pose_noise": {"position": position}}
+        m = FlightMap(door_scene("exact", obstacles=[], sensor=sensor))
+        for _ in range(3):
+            m.grid.insert(wall, origin, 30.0)
+        blocked.append(int(m.grid.occupancy().sum()))
+    assert 0 < blocked[0] < blocked[1]
 
 
 def test_a_bad_rule_is_refused_by_the_core():

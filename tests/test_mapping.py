@@ -79,6 +79,14 @@ def test_map_file_reads_back_with_octomap(tmp_path, backend):
     assert len(ours) > 50 and np.all((xs >= 97) & (xs <= 102))
 
 
+@pytest.mark.parametrize("backend", ["native", "octomap"])
+def test_a_map_file_that_cannot_be_written_is_an_error(backend):
+    # OctoMap reports a failed write by its return value only; `sarpath run`
+    # names the path of either error in one line
+    with pytest.raises((OSError, ValueError), match="/dev/full"):
+        FlightMap(wall_scene(mapping={"backend": backend})).save("/dev/full")
+
+
 def test_unknown_space_setting():
     free = FlightMap(wall_scene())
     blocked = FlightMap(wall_scene(mapping={"unknown": "occupied"}))

@@ -105,7 +105,9 @@ class FlightMap:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         if self._octomap is not None:
-            self.tree.writeBinary(str(path).encode())
+            # OctoMap says a failed write in its return value and on stderr only
+            if not self.tree.writeBinary(str(path).encode()):
+                raise OSError(f"{path}: OctoMap could not open it for writing")
         else:
             self.grid.write_bt(str(path))
         return path

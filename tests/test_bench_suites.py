@@ -325,6 +325,12 @@ def test_a_world_no_scene_can_be_made_of_is_stored_and_counted(tmp_path):
         text = write_generalization_report(store, tmp_path / "h.md", "gprm_route", "heldout").read_text()
     assert "| every world made into a scene (one that cannot be made flies no flight, below) | 1 of 2 | **no** |" in text
     assert "- heldout-octomap-geb079-s10: found no start and goal joined through free space" in text
+    # made by a later campaign: flown, no longer unmade
+    with Store(tmp_path / "g.db") as store:
+        store.add(_record("heldout-octomap-geb079-s10", "gprm_route", 0, 20.0, 0.01, profile="default",
+                          mode="ground_truth"))
+        text = write_generalization_report(store, tmp_path / "h.md", "gprm_route", "heldout").read_text()
+    assert "every world made into a scene" not in text and "geb079-s10: found no" not in text
 
 
 def test_a_recovery_s_move_is_no_iteration_s_planning_time(tmp_path):

@@ -219,8 +219,10 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
              "the map built in flight, *distance / best* is against the shortest flight any planner made of the "
              "same scene and seed. *Stranded* counts failed runs that never left the start.", "",
              f"Recommended planner for an unknown site: **{recommended}**.", "", _flown(store), ""]
+    # a world stored as unmade that a later campaign made (its data arrived) has runs
+    flown = {r["scene"] for row in all_rows for r in row.runs}
     lines += _targets(all_rows, peers, recommended, HELD_OUT_TARGETS if suite == "heldout" else TARGETS,
-                      store.unmade())
+                      [u for u in store.unmade() if u["name"] not in flown])
     for mode in dict.fromkeys(r.mode for r in all_rows):
         lines += [f"## {mode} map", "",
                   "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "

@@ -113,6 +113,13 @@ pub enum GridError {
     TooLarge(u128),
 }
 
+/// Bit of offset `d` (each coordinate -1, 0 or 1) in a 3 x 3 x 3
+/// neighbourhood mask (`VoxelGrid::occupied_around`).
+#[inline]
+pub(crate) fn bit(d: [i64; 3]) -> u32 {
+    1 << ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1))
+}
+
 impl VoxelGrid {
     /// An all-free grid covering `bounds`, voxel (0, 0, 0) at `bounds.min`.
     pub fn empty(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
@@ -260,7 +267,8 @@ impl VoxelGrid {
         self.cells[w] & bit != 0
     }
 
-    /// The occupied voxels of the 3 x 3 x 3 block around `v` as 27 bits,
+    /// The occupied voxels of the 3 x 3 x 3 block around `v` as 27 bits
+    /// (`bit` of each offset),
     /// x fastest, then y, then z, read as three 3 x 3 squares of three
     /// words; `None` unless the block lies in the grid and its x and y in
     /// `v`'s brick.
@@ -524,12 +532,9 @@ impl VoxelGrid {
             // A line whose first voxel is occupied holds no gap: inside an
             // inflated obstacle, that is every line (one read of the block).
             let around = self.occupied_around(v);
-            if around == Some((1 << 27) - 1) {
-                return;
-            }
             let v = v.map(|c| c as i64);
             for d in LINES {
-                if around.is_some_and(|m| m >> ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) & 1 == 1) {
+                if around.is_some_and(|m| m & bit(d) != 0) {
                     continue;
                 }
                 gap.clear();

@@ -33,7 +33,7 @@
 use std::time::Instant;
 
 use crate::geometry::Vec3;
-use crate::grid::{CollisionWorld, VoxelGrid};
+use crate::grid::{bit, CollisionWorld, VoxelGrid};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const SQRT3: f64 = 1.732_050_807_568_877_2;
@@ -51,12 +51,6 @@ pub(crate) struct Move {
     /// Bits (see `bit`) of the target and the mixed voxels: the move is
     /// allowed when all are set in the node's neighbourhood mask.
     pub(crate) need: u32,
-}
-
-/// Bit of offset `d` in a 3 x 3 x 3 neighbourhood mask.
-#[inline]
-fn bit(d: [i64; 3]) -> u32 {
-    1 << ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1))
 }
 
 fn moves(dims: [usize; 3]) -> Vec<Move> {

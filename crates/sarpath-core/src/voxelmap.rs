@@ -9,8 +9,8 @@
 //! one list of hits per obstacle (which for 10^5 boxes is 10^8 indices).
 
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::{Clearance, GridError, VoxelGrid, EXACT_EPS};
-use crate::obstacles::{aabb_distance, ObstacleSet};
+use crate::grid::{Clearance, GridError, VoxelGrid};
+use crate::obstacles::{Obstacle, ObstacleSet};
 
 /// Merge unit cells (integer coordinates, duplicates allowed) into disjoint
 /// boxes that cover exactly the same cells: runs along x, then equal runs in
@@ -84,12 +84,12 @@ pub fn rasterise_with(
     let [nx, ny, nz] = grid.dims;
 
     // Boxes with their clamped voxel ranges.
-    let mut boxes: Vec<(Aabb, [usize; 3], [usize; 3])> = Vec::new();
+    let mut boxes: Vec<(&Obstacle, [usize; 3], [usize; 3])> = Vec::new();
     let mut others = Vec::new();
     for o in &obstacles.obstacles {
         let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else { continue };
         if o.is_aabb {
-            boxes.push((o.aabb, lo, hi));
+            boxes.push((o, lo, hi));
         } else {
             others.push((o, lo, hi));
         }
@@ -100,15 +100,15 @@ pub fn rasterise_with(
     let slab = nz.div_ceil(threads * 4).max(1);
     let slabs: Vec<(usize, usize)> = (0..nz).step_by(slab).map(|z0| (z0, (z0 + slab).min(nz))).collect();
     let reach2 = reach * reach;
-    let exact_reach = radius + EXACT_EPS;
     Ok(grid.mark_parallel(&slabs, |g, &(z0, z1)| {
-        let box_blocks = |b: &Aabb, v: [usize; 3]| match clearance {
-            Clearance::Centre => box_distance_sq(b, g.center(v)) <= reach2,
-            Clearance::Exact => aabb_distance(b, &g.voxel_box(v)) <= exact_reach,
+        // the centre rule compared in squares (no root per voxel); the exact rule is `blocks`
+        let box_blocks = |o: &Obstacle, v: [usize; 3]| match clearance {
+            Clearance::Centre => box_distance_sq(&o.aabb, g.center(v)) <= reach2,
+            Clearance::Exact => g.blocks(o, v, radius, clearance),
         };
         let mut map = vec![0u8; nx * ny * (z1 - z0)];
         let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
-        for (b, lo, hi) in &boxes {
+        for &(o, lo, hi) in &boxes {
             let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
             if za > zb {
                 continue;
@@ -117,7 +117,7 @@ pub fn rasterise_with(
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
                         let i = at(x, y, z);
-                        if map[i] == 0 && box_blocks(b, [x, y, z]) {
+                        if map[i] == 0 && box_blocks(o, [x, y, z]) {
                             map[i] = 1;
                         }
                     }

@@ -53,6 +53,13 @@ pub fn norm(v: [f32; 3]) -> f64 {
     ((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64).sqrt()
 }
 
+/// `insertPointCloud`'s hit rule: a beam from `origin` to `end` marks its
+/// end cell when `end` lies within `max_range` (negative: no limit).
+#[inline]
+pub fn within_range(origin: [f32; 3], end: [f32; 3], max_range: f64) -> bool {
+    max_range < 0.0 || norm(sub(end, origin)) <= max_range
+}
+
 #[inline]
 pub fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]

@@ -9,7 +9,7 @@
 use hashbrown::{HashMap, HashSet};
 
 use super::bricks::{self, brick_in, brick_of, cell_in, cell_of, BrickTable, Cursor, CELLS};
-use super::key::{self, cut_at_range, norm, pack, point_key, ray_cells, sub, unpack, Key, Packed, TREE_DEPTH};
+use super::key::{self, cut_at_range, pack, point_key, ray_cells, unpack, Key, Packed, TREE_DEPTH};
 use super::MapError;
 
 /// Log-odds constants, as OctoMap's getters report them.
@@ -414,7 +414,7 @@ impl OccupancyMap {
         keys.clear();
         // Occupied end cells first, so that no beam clears them.
         for end in &mut ends {
-            if max_range < 0.0 || norm(sub(*end, origin)) <= max_range {
+            if key::within_range(origin, *end, max_range) {
                 keys.extend(point_key(*end, rf).map(pack));
             } else {
                 *end = cut_at_range(origin, *end, max_range);
@@ -478,7 +478,7 @@ pub(crate) mod tests {
     ) {
         let (mut free, mut occupied) = (BTreeSet::new(), BTreeSet::new());
         for &p in points {
-            let within = max_range < 0.0 || norm(sub(p, origin)) <= max_range;
+            let within = key::within_range(origin, p, max_range);
             let end = if within { p } else { cut_at_range(origin, p, max_range) };
             if let Some((first, rest)) = ray_cells(origin, end, res) {
                 free.extend(std::iter::once(first).chain(rest).map(unpack));

@@ -17,7 +17,7 @@ use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 use super::returns::{CellBox, ReturnBound, Returns};
-use super::stencil::{exact_radius2, exact_run, for_runs, grown_runs, Stencil};
+use super::stencil::{exact_run, for_runs, grown_runs, Stencil};
 use super::MapError;
 
 /// How the planners see space no scan has reached.
@@ -58,8 +58,6 @@ struct Inflation {
     known: Counts,
     known_cursor: Cursor,
     stencil: Stencil,
-    /// `Clearance::Exact`: the squared radius in voxels, for boxes inside cells.
-    exact_r2: Option<f64>,
     /// How far (m) from an occupied cell a voxel centre is blocked (along
     /// an axis, with `Clearance::Exact`).
     reach: f64,
@@ -75,11 +73,11 @@ impl Inflation {
             return Err(MapError::BadRadius(radius));
         }
         let mut grid = VoxelGrid::aligned(bounds, resolution)?;
-        let centre_reach = radius + grid.half_diagonal() + 1e-9;
+        let centre_reach = grid.reach(radius, Clearance::Centre);
         let stencil = Stencil::new(clearance, centre_reach, resolution, radius)?;
-        let (reach, exact_r2) = match clearance {
-            Clearance::Centre => (centre_reach, None),
-            Clearance::Exact => (radius + 0.5 * resolution, Some(exact_radius2(radius, resolution))),
+        let reach = match clearance {
+            Clearance::Centre => centre_reach,
+            Clearance::Exact => radius + 0.5 * resolution,
         };
         let lattice = (grid.origin / resolution).round();
         let key_lo = [lattice.x, lattice.y, lattice.z].map(|l| l as i64 + TREE_MAX_VAL as i64);
@@ -104,7 +102,6 @@ impl Inflation {
             known: Counts::default(),
             known_cursor: Cursor::default(),
             stencil,
-            exact_r2,
             reach,
             key_lo: key_lo.map(|k| k as i32),
             key_hi: key_hi.map(|k| k as i32),
@@ -172,7 +169,7 @@ impl Inflation {
                 grid.set_occupied_mask(v, emptied, false);
             }
         };
-        match (self.exact_r2, old) {
+        match (self.stencil.exact_r2, old) {
             (Some(r2), Some(old)) => {
                 let (units, was) = (part.units(), old.units());
                 let run = |dy, dz| grown_runs(exact_run(was, r2, dy, dz), exact_run(units, r2, dy, dz));
@@ -319,7 +316,7 @@ impl PlanningMap {
     /// into the map and the grid.
     pub fn insert(&mut self, origin: [f32; 3], points: &[[f32; 3]], max_range: f64, discretize: bool) -> ScanUpdate {
         let track_known = self.inflation.unknown == Unknown::Occupied;
-        let regrown = self.returns.as_mut().map(|r| r.add_scan(&self.map, origin, points, max_range));
+        let regrown = self.returns.as_mut().map(|r| r.add_scan(&self.map, origin, points, max_range, discretize));
         let mut changes = std::mem::take(&mut self.changes);
         let update = self.map.insert_scan(origin, points, max_range, discretize, track_known, &mut changes);
         self.follow(&changes);

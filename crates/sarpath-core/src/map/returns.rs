@@ -15,7 +15,7 @@
 
 use hashbrown::HashMap;
 
-use super::key::{norm, Key, TREE_MAX_VAL};
+use super::key::{axis_centre, lattice, norm, point_key, within_range, Key};
 use super::occupancy::OccupancyMap;
 
 /// Sixteenths of a cell a box bound is kept in.
@@ -89,19 +89,22 @@ impl Returns {
         self.boxes.remove(&key);
     }
 
-    /// Adds a scan's returns (those within `max_range` of `origin`, which
-    /// the map counts as hits) to their cells' boxes, before the map takes
-    /// the scan. Returns the cells already occupied whose box grew. A cell
-    /// occupied whole keeps its whole box.
-    pub fn add_scan(&mut self, map: &OccupancyMap, origin: [f32; 3], points: &[[f32; 3]], max_range: f64) -> Vec<Regrown> {
+    /// Adds a scan's returns (those the map counts as hits: within
+    /// `max_range` of `origin`, measured to the cell centre when the scan is
+    /// `discretize`d, as `insert_scan` measures it) to their cells' boxes,
+    /// before the map takes the scan. Returns the cells already occupied
+    /// whose box grew. A cell occupied whole keeps its whole box.
+    pub fn add_scan(&mut self, map: &OccupancyMap, origin: [f32; 3], points: &[[f32; 3]], max_range: f64,
+                    discretize: bool) -> Vec<Regrown> {
         let rf = 1.0 / map.resolution();
         let mut regrown: Vec<Regrown> = Vec::new();
         for &p in points {
-            let range = norm([p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]]);
-            if max_range >= 0.0 && range > max_range {
+            let Some(key) = point_key(p, rf) else { continue };
+            let end = if discretize { key.map(|a| axis_centre(a, map.resolution()) as f32) } else { p };
+            if !within_range(origin, end, max_range) {
                 continue;
             }
-            let Some((key, b)) = self.box_of(p, origin, range, rf) else { continue };
+            let b = self.box_of(key, p, origin, rf);
             let occupied = map.is_occupied(key);
             let old = match self.boxes.get(&key) {
                 Some(&old) => old,
@@ -128,28 +131,23 @@ impl Returns {
         regrown
     }
 
-    /// The cell of return `p` (seen from `origin`, `range` away) and the
-    /// box of the points its noise bound allows, clipped to the cell and
-    /// rounded outwards; `None` outside the tree (as `point_key`).
-    fn box_of(&self, p: [f32; 3], origin: [f32; 3], range: f64, rf: f64) -> Option<(Key, CellBox)> {
+    /// The box of the points the noise bound allows of return `p` (seen
+    /// from `origin`) in its cell `key`, clipped to the cell and rounded
+    /// outwards.
+    fn box_of(&self, key: Key, p: [f32; 3], origin: [f32; 3], rf: f64) -> CellBox {
+        let range = norm([p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]]);
         let any_way = (self.bound.metres + self.bound.per_metre * range) * rf;
         let along = if range > 0.0 { self.bound.range * rf / range } else { 0.0 };
-        let mut key = [0u16; 3];
+        let cell = lattice(key);
         let (mut lo, mut hi) = ([0u8; 3], [0u8; 3]);
         for a in 0..3 {
-            let scaled = rf * p[a] as f64;
-            if !(scaled >= -(TREE_MAX_VAL as f64) && scaled < TREE_MAX_VAL as f64) {
-                return None;
-            }
-            let cell = scaled.floor();
-            key[a] = (cell as i32 + TREE_MAX_VAL) as u16;
-            let f = scaled - cell;
+            let f = rf * p[a] as f64 - cell[a] as f64;
             // the beam's share of the range noise on this axis
             let grow = (p[a] as f64 - origin[a] as f64).abs() * along + any_way;
             lo[a] = ((f - grow) * STEPS).floor().clamp(0.0, STEPS) as u8;
             hi[a] = ((f + grow) * STEPS).ceil().clamp(0.0, STEPS) as u8;
         }
-        Some((key, CellBox { lo, hi }))
+        CellBox { lo, hi }
     }
 }
 
@@ -163,8 +161,7 @@ mod tests {
     fn a_return_s_box_is_its_cell_s_part_within_the_noise_bound() {
         let r = Returns::new(ReturnBound { range: 0.0, metres: 0.01, per_metre: 0.0 });
         let p = [4.05f32, 3.0, 1.5];
-        let (key, b) = r.box_of(p, [1.05, 3.0, 1.5], 3.0, 10.0).unwrap();
-        assert_eq!(Some(key), point_key(p, 10.0));
+        let b = r.box_of(point_key(p, 10.0).unwrap(), p, [1.05, 3.0, 1.5], 10.0);
         // x = 4.05 is half way through cell 40: 0.4 to 0.6 of it, outwards.
         assert_eq!((b.lo[0], b.hi[0]), (6, 10));
         // y = 3.0 is the cell's minimum corner: the bound's part below it is the next cell's.
@@ -176,7 +173,8 @@ mod tests {
         // A beam along x grazing a face at y = 3.0: 3 cm of range noise
         // spreads the box along x, not across the face.
         let r = Returns::new(ReturnBound { range: 0.03, metres: 0.0, per_metre: 0.0 });
-        let (_, b) = r.box_of([4.05, 3.0, 1.5625], [1.05, 3.0, 1.5625], 3.0, 10.0).unwrap();
+        let p = [4.05f32, 3.0, 1.5625];
+        let b = r.box_of(point_key(p, 10.0).unwrap(), p, [1.05, 3.0, 1.5625], 10.0);
         assert_eq!((b.lo[0], b.hi[0]), (3, 13));
         assert_eq!((b.lo[1], b.hi[1]), (0, 0));
         assert_eq!((b.lo[2], b.hi[2]), (10, 10));
@@ -188,19 +186,35 @@ mod tests {
         let mut r = Returns::new(ReturnBound::default());
         let origin = [1.0f32, 3.05, 1.55];
         let first = [[4.01f32, 3.05, 1.55]];
-        assert!(r.add_scan(&map, origin, &first, 30.0).is_empty(), "not yet occupied");
+        assert!(r.add_scan(&map, origin, &first, 30.0, false).is_empty(), "not yet occupied");
         let key = point_key(first[0], 10.0).unwrap();
         map.insert_scan(origin, &first, 30.0, false, false, &mut Vec::new());
         assert!(map.is_occupied(key));
-        let grown = r.add_scan(&map, origin, &[[4.09f32, 3.05, 1.55]], 30.0);
+        let grown = r.add_scan(&map, origin, &[[4.09f32, 3.05, 1.55]], 30.0, false);
         assert_eq!(grown.len(), 1);
         assert_eq!((grown[0].old.hi[0], grown[0].new.hi[0]), (2, 15));
-        assert!(r.add_scan(&map, origin, &[[4.05f32, 3.05, 1.55]], 30.0).is_empty(), "inside the box");
+        assert!(r.add_scan(&map, origin, &[[4.05f32, 3.05, 1.55]], 30.0, false).is_empty(), "inside the box");
         // Beyond the range: no hit, no box.
-        assert!(r.add_scan(&map, origin, &[[4.099f32, 3.05, 1.55]], 1.0).is_empty());
+        assert!(r.add_scan(&map, origin, &[[4.099f32, 3.05, 1.55]], 1.0, false).is_empty());
         r.forget(key);
         assert_eq!(r.of(key), CellBox::WHOLE);
-        assert!(r.add_scan(&map, origin, &first, 30.0).is_empty(), "occupied whole stays whole");
+        assert!(r.add_scan(&map, origin, &first, 30.0, false).is_empty(), "occupied whole stays whole");
         assert_eq!(r.of(key), CellBox::WHOLE);
+    }
+
+    #[test]
+    fn a_return_is_a_hit_where_the_map_counts_one() {
+        // A discretized scan measures the range to the end cell's centre: a
+        // return past `max_range` in a cell whose centre is within it is a
+        // hit, and grows its cell's box.
+        let mut map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
+        let mut r = Returns::new(ReturnBound::default());
+        let origin = [1.0f32, 3.05, 1.55];
+        let first = [[4.01f32, 3.05, 1.55]];
+        r.add_scan(&map, origin, &first, 30.0, false);
+        map.insert_scan(origin, &first, 30.0, false, false, &mut Vec::new());
+        let past = [[4.09f32, 3.05, 1.55]]; // 3.09 m away, its cell's centre 3.05 m
+        assert!(r.add_scan(&map, origin, &past, 3.07, false).is_empty());
+        assert_eq!(r.add_scan(&map, origin, &past, 3.07, true).len(), 1);
     }
 }

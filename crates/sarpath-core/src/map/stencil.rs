@@ -23,6 +23,9 @@ pub(super) struct Stencil {
     pub margin: i32,
     /// Cells in the whole stencil.
     pub cells: u16,
+    /// `Clearance::Exact`: the squared radius in voxels (`exact_radius2`),
+    /// for the runs of boxes inside cells.
+    pub exact_r2: Option<f64>,
 }
 
 impl Stencil {
@@ -30,7 +33,7 @@ impl Stencil {
     /// `Clearance::Exact`: the cells within `radius` of some point of the
     /// voxel (the runs `exact_run` gives a whole cell).
     pub fn new(clearance: Clearance, reach: f64, resolution: f64, radius: f64) -> Result<Self, MapError> {
-        let r2 = exact_radius2(radius, resolution);
+        let exact_r2 = (clearance == Clearance::Exact).then(|| exact_radius2(radius, resolution));
         let margin = match clearance {
             Clearance::Centre => (reach / resolution + 0.5).ceil() as i32,
             Clearance::Exact => (radius / resolution).ceil() as i32 + 1,
@@ -48,7 +51,7 @@ impl Stencil {
                     // The gap grows with |dx|: the row is one run about dx = 0.
                     Clearance::Centre => (0..=margin).take_while(|&dx| within(dx, dy, dz)).last().map_or(-1, |w| w),
                     // A whole cell's run is symmetric: ceil(-1 - w) = -floor(1 + w).
-                    Clearance::Exact => exact_run(WHOLE, r2, dy, dz).map_or(-1, |(_, hi)| hi),
+                    Clearance::Exact => exact_run(WHOLE, exact_r2.unwrap_or_default(), dy, dz).map_or(-1, |(_, hi)| hi),
                 };
                 half_widths[((dz + margin) * side + dy + margin) as usize] = w;
                 cells += (2 * w + 1).max(0) as u64;
@@ -56,7 +59,7 @@ impl Stencil {
         }
         // A count never exceeds the stencil's size.
         let cells = u16::try_from(cells).map_err(|_| MapError::StencilTooLarge { radius, resolution, cells })?;
-        Ok(Self { half_widths, margin, cells })
+        Ok(Self { half_widths, margin, cells, exact_r2 })
     }
 
     /// The voxels within reach of cell `c` (voxel coordinates; it may lie
@@ -76,7 +79,7 @@ impl Stencil {
 pub(super) const WHOLE: ([f64; 3], [f64; 3]) = ([0.0; 3], [1.0; 3]);
 
 /// `(radius / resolution)^2` with the exact test's slack.
-pub(super) fn exact_radius2(radius: f64, resolution: f64) -> f64 {
+fn exact_radius2(radius: f64, resolution: f64) -> f64 {
     (radius / resolution).powi(2) + EPS
 }
 

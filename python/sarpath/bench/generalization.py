@@ -508,16 +508,13 @@ def _short(row: Row) -> str:
 
 
 def _failures(all_rows: list[Row]) -> list[str]:
-    from sarpath.bench.report import short_reason
+    from sarpath.bench.report import causes
 
     lines = ["## Why flights failed", ""]
     for row in all_rows:
         failed = [r for r in row.runs if not r["success"]]
         if not failed:
             continue
-        reasons: dict[str, int] = defaultdict(int)
-        for r in failed:
-            reasons[short_reason(r["reason"])] += 1
-        top = "; ".join(f"{k} ({n})" for k, n in sorted(reasons.items(), key=lambda x: -x[1])[:3])
-        lines.append(f"- {row.kind}, {row.planner}, {row.mode}: {len(failed)} of {len(row.runs)}: {top}")
+        lines.append(f"- {row.kind}, {row.planner}, {row.mode}: {len(failed)} of {len(row.runs)}: "
+                     f"{causes(failed, top=3)}")
     return lines + [""]

@@ -127,6 +127,13 @@ def short_reason(reason: str) -> str:
     return re.sub(r"-?\d+(\.\d+)?", "N", text)
 
 
+def causes(failed: list[dict], top: int | None = None) -> str:
+    """The failed runs' causes (`short_reason`), most frequent first, as
+    "cause (count); ...", the `top` ones when given."""
+    counts = Counter(short_reason(r["reason"]) for r in failed)
+    return "; ".join(f"{cause} ({n})" for cause, n in counts.most_common(top))
+
+
 def _setup(scene, mode: str) -> str:
     """One line on how the scene was flown: the laser and the map."""
     if not mode.startswith("sensor"):
@@ -203,10 +210,8 @@ def _failures(groups: list[Group]) -> list[str]:
     for g in groups:
         failed = [r for r in g.runs if not r["success"]]
         if failed:
-            counts = Counter(short_reason(r["reason"]) for r in failed)
             seeds = ", ".join(str(r["seed"]) for r in failed)
-            lines.append(f"- **{g.config}** failed {len(failed)} of {len(g.runs)} (seeds {seeds}): "
-                         + "; ".join(f"{reason} ({n})" for reason, n in counts.most_common()))
+            lines.append(f"- **{g.config}** failed {len(failed)} of {len(g.runs)} (seeds {seeds}): {causes(failed)}")
     return lines
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections import Counter, defaultdict
+from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -365,7 +365,7 @@ def _sweep_figure(plots, figures: Path) -> Path:
 def _failures(main: dict[tuple[str, str, str], Runs]) -> list[str]:
     """Each set-up's failed flights by cause: the loop's reason with its
     numbers taken out, so that equal causes count together."""
-    from sarpath.bench.report import short_reason
+    from sarpath.bench.report import causes
 
     lines = ["## Why flights failed", "",
              "Per set-up, scene and planner, the failed flights and their causes (the loop's reason, numbers "
@@ -376,9 +376,7 @@ def _failures(main: dict[tuple[str, str, str], Runs]) -> list[str]:
         failed = [r for r in runs.runs if not r["success"]]
         if not failed:
             continue
-        causes = Counter(short_reason(r["reason"]) for r in failed)
-        listed = "; ".join(f"{cause} ({n})" for cause, n in causes.most_common())
-        lines.append(f"| {setup} | {scene} | {planner} | {len(failed)} of {len(runs.runs)} | {listed} |")
+        lines.append(f"| {setup} | {scene} | {planner} | {len(failed)} of {len(runs.runs)} | {causes(failed)} |")
     return lines + [""]
 
 

@@ -11,15 +11,16 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 from sarpath.planners import ParameterError, planner_params
-from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Scene, load_scene
+from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Grid, Scene, load_scene
+from sarpath.scenario.schema import OctoMapSettings
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
-UNKNOWN_POLICIES = ("free", "occupied")
+UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unknown"].annotation)
 #: when an obstacle blocks a voxel (`grid.clearance`)
-CLEARANCES = ("centre", "exact")
+CLEARANCES: tuple[str, ...] = get_args(Grid.model_fields["clearance"].annotation)
 #: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, one that
 #: sees little (a quarter of the field, a tenth of the beams, 2.5 m), a 3D lidar
 SENSORS: dict[str, dict[str, Any]] = {

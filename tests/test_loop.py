@@ -280,3 +280,24 @@ def test_fly_defaults_to_the_recommended_planner_as_the_cli_does():
     from sarpath.planners import RECOMMENDED
 
     assert fly(wall_scene(), seed=0).planner == RECOMMENDED
+
+
+
+def test_a_failed_plan_blind_with_unknown_space_occupied_is_followed_by_a_look_round():
+    from sarpath.loop import LOOK_S
+
+    # A rigid level laser never sees round the vehicle's body: past the
+    # start's own sphere (seen free) every plan fails.
+    scene = wall_scene(sensor={"type": "hokuyo"}, mapping={"unknown": "occupied"})
+    limits = LoopLimits(max_consecutive_failures=3)
+
+    def failures(look_around: bool):
+        r = fly(scene, seed=0, map_mode="sensor", limits=limits, loop={"look_around": look_around})
+        assert not r.success and r.reason.startswith("no path found in 3 consecutive iterations")
+        return [it.scans for it in r.log if not it.planned]
+
+    looked, still = failures(True), failures(False)
+    # the first two failures each hover LOOK_S of scans; the last gives up
+    rate = scene.sensor.params.rate_hz
+    assert len(looked) == len(still) == 3
+    assert [a - b for a, b in zip(looked, still)] == [round(LOOK_S * rate)] * 2 + [0]

@@ -450,22 +450,34 @@ impl VoxelGrid {
             stamp: new_stamp(),
         };
         // Every coarse voxel starts blocked; each free enterable voxel opens
-        // its own, read a row of 8 voxels (a byte of a brick's word) at a time.
+        // its own. The free bits of a coarse voxel's layers are OR-ed word by
+        // word (a word is an 8 x 8 layer of a brick), then read a row of 8
+        // voxels (a byte) at a time.
         coarse.fill();
+        if (0..3).any(|a| lo[a] >= hi[a]) {
+            return coarse;
+        }
         let row_mask = |b: usize| -> u64 {
             let (from, to) = (lo[0].max(b * BRICK), hi[0].min((b + 1) * BRICK));
             if from >= to { 0 } else { ((1u64 << (to - from)) - 1) << (from - b * BRICK) }
         };
-        for z in lo[2]..hi[2] {
+        let rows = |b: usize| lo[1].max(b * BRICK)..hi[1].min((b + 1) * BRICK);
+        for cz in lo[2] / factor..=(hi[2] - 1) / factor {
+            let layers = lo[2].max(cz * factor)..hi[2].min((cz + 1) * factor);
             for by in 0..self.bricks[1] {
+                let ys = rows(by).fold(0u64, |m, y| m | 0xFF << (BRICK * (y % BRICK)));
                 for bx in 0..self.bricks[0] {
-                    let xs = row_mask(bx);
-                    let free = !self.cells[self.slot([bx * BRICK, by * BRICK, z]).0];
-                    for y in lo[1].max(by * BRICK)..hi[1].min((by + 1) * BRICK) {
-                        let mut row = (free >> (BRICK * (y % BRICK))) & xs;
+                    let enterable = (row_mask(bx) * 0x0101_0101_0101_0101) & ys;
+                    let free = layers.clone().fold(0u64, |f, z| f | !self.cells[self.slot([bx * BRICK, by * BRICK, z]).0])
+                        & enterable;
+                    if free == 0 {
+                        continue;
+                    }
+                    for y in rows(by) {
+                        let mut row = (free >> (BRICK * (y % BRICK))) & 0xFF;
                         while row != 0 {
                             let x = bx * BRICK + row.trailing_zeros() as usize;
-                            let c = [x / factor, y / factor, z / factor];
+                            let c = [x / factor, y / factor, cz];
                             coarse.set_occupied(c, false);
                             // The rest of this coarse voxel's share of the row is decided.
                             let next = (c[0] + 1) * factor - bx * BRICK;

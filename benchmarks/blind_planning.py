@@ -3,7 +3,7 @@ planner planned anew) and every iteration, median, p95 and max, with the
 flight's CPU time beside its wall time.
 
     .venv/bin/python benchmarks/blind_planning.py SCENE [SCENE ...] [--seeds 0,1]
-        [--unknown free|occupied] [--planner gprm_route]
+        [--unknown free|occupied] [--planner gprm_route] [--set key=value ...]
 
 Run it from two checkouts in turn, one after the other and twice each, to
 compare a change as a same-run ratio (docs/performance.md quotes it so).
@@ -18,6 +18,7 @@ import numpy as np
 
 from common import machine
 from sarpath.loop import fly
+from sarpath.planners import parse_assignments
 from sarpath.scenario import load_scene
 
 
@@ -41,14 +42,16 @@ def main() -> None:
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--unknown", default="free", choices=("free", "occupied"))
     ap.add_argument("--planner", default="gprm_route")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a planner parameter")
     args = ap.parse_args()
+    overrides = parse_assignments(args.set)
     print(machine())
     for path in args.scenes:
         scene = load_scene(path)
         scene = scene.replace(mapping={**scene.mapping.model_dump(), "unknown": args.unknown})
         for seed in (int(s) for s in args.seeds.split(",")):
             wall, cpu = time.perf_counter(), time.process_time()
-            result = fly(scene, args.planner, seed=seed, map_mode="sensor")
+            result = fly(scene, args.planner, overrides, seed=seed, map_mode="sensor")
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             fresh, every = times_ms(result)
             print(f"{scene.name} seed {seed}: {'reached' if result.success else result.reason}, "

@@ -516,13 +516,22 @@ impl VoxelGrid {
     /// only the gaps that start at an occupied voxel inside one are sealed.
     pub fn sealed(&self, k: usize, regions: Option<&[([usize; 3], [usize; 3])]>,
                   unseen: impl Fn([usize; 3]) -> bool) -> VoxelGrid {
+        let mut out = self.clone();
+        self.seal_gaps(k, regions, unseen, |_, v| out.set_occupied(v, true));
+        out
+    }
+
+    /// The voxels [`Self::sealed`] marks, each passed to `mark` with the
+    /// index of the region its gap starts in (0 without regions), once per
+    /// gap that holds it: a caller can keep each region's seals apart.
+    pub fn seal_gaps(&self, k: usize, regions: Option<&[([usize; 3], [usize; 3])]>,
+                     unseen: impl Fn([usize; 3]) -> bool, mut mark: impl FnMut(usize, [usize; 3])) {
         const LINES: [[i64; 3]; 13] = [
             [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1],
             [1, 1, 1], [1, 1, -1], [1, -1, 1], [1, -1, -1],
         ];
-        let mut out = self.clone();
         if k == 0 {
-            return out;
+            return;
         }
         // Free voxels are asked about by up to 26 occupied neighbours: ask
         // `unseen` once each (bit sets: asked, and the answer).
@@ -540,7 +549,7 @@ impl VoxelGrid {
             answer[w] & bit != 0
         };
         let mut gap = Vec::with_capacity(k);
-        let mut seal_from = |v: [usize; 3], out: &mut VoxelGrid| {
+        let mut seal_from = |v: [usize; 3], region: usize| {
             // A line whose first voxel is occupied holds no gap: inside an
             // inflated obstacle, that is every line (one read of the block).
             let around = self.occupied_around(v);
@@ -558,7 +567,7 @@ impl VoxelGrid {
                     let n = n.map(|c| c as usize);
                     if self.occupied(n) {
                         for &g in &gap {
-                            out.set_occupied(g, true);
+                            mark(region, g);
                         }
                         break;
                     }
@@ -571,11 +580,11 @@ impl VoxelGrid {
         };
         match regions {
             Some(regions) => {
-                for &(lo, hi) in regions {
+                for (i, &(lo, hi)) in regions.iter().enumerate() {
                     for z in lo[2]..=hi[2] {
                         for y in lo[1]..=hi[1] {
                             for x in (lo[0]..=hi[0]).filter(|&x| self.occupied([x, y, z])) {
-                                seal_from([x, y, z], &mut out);
+                                seal_from([x, y, z], i);
                             }
                         }
                     }
@@ -591,12 +600,11 @@ impl VoxelGrid {
                     while bits != 0 {
                         let i = bits.trailing_zeros() as usize;
                         bits &= bits - 1;
-                        seal_from([b[0] * BRICK + i % BRICK, b[1] * BRICK + i / BRICK, b[2] * BRICK + z], &mut out);
+                        seal_from([b[0] * BRICK + i % BRICK, b[1] * BRICK + i / BRICK, b[2] * BRICK + z], 0);
                     }
                 }
             }
         }
-        out
     }
 
     /// How far the vehicle centre can go from `a` towards `b` on this grid:
@@ -1100,7 +1108,8 @@ pub(crate) mod tests {
             holes in prop::collection::vec(prop::array::uniform3(0usize..20), 0..80),
             unseen_below in 0usize..20,
             k in 1usize..5,
-            whole in any::<bool>(),
+            how in 0u8..3,
+            split in 0usize..20,
         ) {
             // Blocks with holes: interiors, surfaces and gaps of every width.
             let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::new(2.0, 1.9, 1.3)), 0.1).unwrap();
@@ -1119,7 +1128,24 @@ pub(crate) mod tests {
             }
             let unseen = |v: [usize; 3]| v[0] < unseen_below;
             let all = [([0, 0, 0], [dims[0] - 1, dims[1] - 1, dims[2] - 1])];
-            let got = g.sealed(k, if whole { None } else { Some(&all[..]) }, unseen);
+            let got = match how {
+                0 => g.sealed(k, None, unseen),
+                1 => g.sealed(k, Some(&all[..]), unseen),
+                // Seal by seal in two regions that meet at x = split, each
+                // region's seals kept apart: the first region's alone are
+                // that region sealed, and both are the whole grid sealed.
+                _ => {
+                    let (s, top) = (split.min(dims[0] - 1), [dims[0] - 1, dims[1] - 1, dims[2] - 1]);
+                    let regions = [([0, 0, 0], [s, top[1], top[2]]), ([s, 0, 0], top)];
+                    let mut each = [vec![], vec![]];
+                    g.seal_gaps(k, Some(&regions), unseen, |i, v| each[i].push(v));
+                    let mut out = g.clone();
+                    each[0].iter().for_each(|&v| out.set_occupied(v, true));
+                    prop_assert_eq!(out.occupancy_xyz(), g.sealed(k, Some(&regions[..1]), unseen).occupancy_xyz());
+                    each[1].iter().for_each(|&v| out.set_occupied(v, true));
+                    out
+                }
+            };
             let got: Vec<bool> = got.occupancy_xyz().iter().map(|&b| b != 0).collect();
             prop_assert_eq!(got, sealed_by_definition(&g, k, unseen));
         }

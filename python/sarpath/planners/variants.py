@@ -85,6 +85,9 @@ class GprmRouteParams(_Variant):
                                       "radius keeps every wall closed; refined when the route's roadmap fails)")
     reuse: bool = Field(True, description="keep the last plan while the map is unchanged and the vehicle flew to "
                                           "its P(2)")
+    keep: bool = Field(False, description="keep the rest of the last plan on a changed map too, while every leg of "
+                                          "it is still free there (a plan checked, not made, at most iterations "
+                                          "of a flight that maps as it goes)")
     unseen_cost: float = Field(1.0, ge=1, le=1000, allow_inf_nan=False,
                                description="cost factor of a coarse move into space no scan has reached, on a map "
                                            "built in flight that takes unknown space as free (1: route by length)")

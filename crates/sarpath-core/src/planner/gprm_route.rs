@@ -15,7 +15,13 @@
 //! join two sides of a wall thinner than itself. The path is shortcut on
 //! the map. The coarse map is kept until the map changes, and so is the
 //! plan: on an unchanged map, from the plan's own `P(2)`, the rest of the
-//! last plan is the plan (`reuse`), so a known site is planned once.
+//! last plan is the plan (`reuse`), so a known site is planned once. With
+//! `keep`, the rest of the last plan is kept on a changed map too, as long
+//! as every leg of it is still free there: a map built in flight changes at
+//! every scan, and a plan made anew costs tens of milliseconds on a large
+//! one, while checking the old one costs a few segment checks. The plan is
+//! made anew when a leg is blocked, the goal moved or the vehicle stopped
+//! short of `P(2)`.
 //!
 //! On a map built in flight that takes unknown space as free, a coarse
 //! route through space no scan has reached is a gamble: the wall behind it
@@ -34,7 +40,7 @@
 //! between blocked voxels, less the map's inflation on each side); where
 //! that closes every way, the open map is used (0, the default: off).
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
 
 use serde::Deserialize;
@@ -64,6 +70,9 @@ pub struct GprmRouteParams {
     /// Keep the last plan while the map is unchanged and the vehicle flew
     /// to its `P(2)`.
     pub reuse: bool,
+    /// Keep the rest of the last plan on a changed map while its legs are
+    /// free there.
+    pub keep: bool,
     /// Cost factor of a coarse move into space no scan has reached.
     pub unseen_cost: f64,
     /// Unseen openings up to this wide (m, between the obstacles: the gap
@@ -75,9 +84,12 @@ pub struct GprmRouteParams {
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true, unseen_cost: 1.0, seal: 1.5 }
+               shortcut: true, tighten: true, reuse: true, keep: false, unseen_cost: 1.0, seal: 1.5 }
     }
 }
+
+/// The voxels the gaps that start in each lattice cell seal (`seal`).
+type Seals = BTreeMap<[i64; 3], Vec<[usize; 3]>>;
 
 /// The map coarsened by `factor`, as it was at `stamp`, and sealed (`seal`).
 struct Coarse {
@@ -187,7 +199,9 @@ impl Planner for GprmRoute {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let stamp = world.voxels().stamp();
         let kept = self.last.take().filter(|(s, path)| {
-            self.params.reuse && *s == stamp && path.len() > 2 && path[1] == start && path.last() == Some(&goal)
+            let unchanged = self.params.reuse && *s == stamp;
+            let free = || self.params.keep && path[1..].windows(2).all(|w| world.segment_free(w[0], w[1]));
+            path.len() > 2 && path[1] == start && path.last() == Some(&goal) && (unchanged || free())
         });
         self.reused = kept.is_some();
         let outcome = match kept {
@@ -215,6 +229,7 @@ impl GprmRoute {
         let mut stats = PlanStats::default();
         self.sealed = false;
         let mut factor = (p.coarse / world.voxels().resolution).floor().max(1.0) as usize;
+        let mut seals = Seals::new();
         loop {
             let t = Instant::now();
             let Some((route, anchors, expanded)) = self.route(start, goal, world, factor) else {
@@ -223,9 +238,10 @@ impl GprmRoute {
             };
             stats.expanded += expanded;
             stats.search_s += secs(t);
-            let areas = self.areas(&route, world.bounds());
+            let cells = self.cells(&route);
+            let areas = self.areas(&cells, world.bounds());
             // The roadmap on the map sealed within its cells, unless that closes every way.
-            if let Some(sealed) = self.sealed_within(&areas, world) {
+            if let Some(sealed) = self.sealed_within(&cells, world, &mut seals) {
                 match self.along(&areas, anchors.clone(), start, goal, &sealed, &mut stats, started) {
                     Ok(plan) => {
                         self.sealed = true;
@@ -245,10 +261,10 @@ impl GprmRoute {
         }
     }
 
-    /// The cells along `route` as boxes within `bounds`.
-    fn areas(&self, route: &[Vec3], bounds: Aabb) -> Vec<Aabb> {
+    /// The lattice `cells` as boxes within `bounds`.
+    fn areas<'a>(&self, cells: impl IntoIterator<Item = &'a [i64; 3]>, bounds: Aabb) -> Vec<Aabb> {
         let size = self.params.cell_size;
-        self.cells(route)
+        cells
             .into_iter()
             .map(|c| {
                 let lo = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * size;
@@ -267,16 +283,34 @@ impl GprmRoute {
         ((self.params.seal - 2.0 * world.inflation()).max(0.0) / resolution + 1e-9).floor() as usize
     }
 
-    /// The fine map sealed (`seal`) within `areas`; None where it shuts
-    /// nothing.
-    fn sealed_within(&self, areas: &[Aabb], world: &dyn CollisionWorld) -> Option<VoxelGrid> {
+    /// The fine map sealed (`seal`) within `cells`; None where it shuts
+    /// nothing. `seals` holds the voxels each cell's gaps seal, found once
+    /// per plan: a refined route runs through most of the cells before it.
+    fn sealed_within(&self, cells: &BTreeSet<[i64; 3]>, world: &dyn CollisionWorld, seals: &mut Seals)
+                     -> Option<VoxelGrid> {
         let fine = world.voxels();
         let k = self.seal_voxels(world, fine.resolution);
         if k == 0 {
             return None;
         }
-        let regions: Vec<_> = areas.iter().filter_map(|a| fine.voxel_range(a)).collect();
-        Some(fine.sealed(k, Some(&regions), |v| world.unseen(v)))
+        let new: Vec<_> = cells.iter().filter(|c| !seals.contains_key(*c)).collect();
+        let mut regions = Vec::with_capacity(new.len());
+        let mut owners = Vec::with_capacity(new.len());
+        for &c in &new {
+            seals.insert(*c, Vec::new());
+            if let Some(r) = self.areas([c], world.bounds()).first().and_then(|a| fine.voxel_range(a)) {
+                regions.push(r);
+                owners.push(*c);
+            }
+        }
+        fine.seal_gaps(k, Some(&regions), |v| world.unseen(v), |i, v| {
+            seals.get_mut(&owners[i]).expect("inserted above").push(v)
+        });
+        let mut out = fine.clone();
+        for v in cells.iter().flat_map(|c| &seals[c]) {
+            out.set_occupied(*v, true);
+        }
+        Some(out)
     }
 
     /// GPRM's roadmap over the cells `areas` along the route (and its
@@ -334,6 +368,30 @@ mod tests {
         // Elsewhere it plans anew.
         p.plan(s, g, &world).unwrap();
         assert_eq!(p.details().unwrap()["reused"], false);
+    }
+
+    #[test]
+    fn keep_holds_the_last_plan_on_a_changed_map_while_its_legs_are_free() {
+        let (mut world, s, g) = narrow_passage();
+        let planner = |keep| GprmRoute::new(GprmRouteParams { keep, ..GprmRouteParams::default() }, 3).unwrap();
+        let (mut kept, mut anew) = (planner(true), planner(false));
+        let first = kept.plan(s, g, &world).unwrap();
+        assert_eq!(anew.plan(s, g, &world).unwrap().path, first.path);
+        // A voxel far from the path changes the map.
+        world.set_occupied([1, 190, 5], true);
+        let next = kept.plan(first.path[1], g, &world).unwrap();
+        assert_eq!(next.path, first.path[1..].to_vec());
+        assert_eq!(kept.details().unwrap()["reused"], true);
+        anew.plan(first.path[1], g, &world).unwrap();
+        assert_eq!(anew.details().unwrap()["reused"], false);
+        // A leg of what is left blocked: planned anew, round it.
+        assert!(next.path.len() > 2, "{:?}", next.path);
+        let (a, b) = (next.path[1], next.path[2]);
+        let v = world.voxel_of((a + b) * 0.5).map(|c| c as usize);
+        world.set_occupied(v, true);
+        let again = kept.plan(a, g, &world).unwrap();
+        assert_eq!(kept.details().unwrap()["reused"], false);
+        assert!(again.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
     }
 
     #[test]

@@ -341,21 +341,18 @@ impl<'g> Lattice<'g> {
     }
 }
 
-/// One node of a search: cost from the start, parent, and the stamp of the
-/// search that last wrote it.
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-    stamp: u32,
-}
-
 /// Per-voxel search state kept from one search to the next: the arrays are
 /// sized to the grid once, and a stamp per node tells whether the current
 /// search wrote it, so a search costs what it touches rather than a pass
 /// over the whole grid (10^6-10^7 voxels) to clear it.
+///
+/// A node is (cost from the start, parent, stamp of the search that last
+/// wrote it). All zeros is a node no search has written (stamps start at
+/// 2), so the arrays start as zeros: the allocator hands those out as
+/// untouched pages, and a search on a large map holds the pages of the
+/// voxels it reaches, not 20 bytes for every voxel (3.2 GB at 1.6e8).
 pub struct SearchNodes {
-    node: Vec<Node>,
+    node: Vec<(f64, u32, u32)>,
     /// Place in the open list of the nodes the current search has seen.
     pos: Vec<u32>,
     /// Nodes stamped `open` belong to the current search; `open + 1` marks
@@ -377,7 +374,7 @@ impl SearchNodes {
     /// Start a search on a lattice of `n` voxels.
     pub(crate) fn begin(&mut self, n: usize) {
         if self.node.len() != n || self.open >= u32::MAX - 2 {
-            self.node = vec![Node { g: f64::INFINITY, parent: u32::MAX, stamp: 0 }; n];
+            self.node = vec![(0.0, 0, 0); n];
             self.pos = vec![0; n];
             self.open = 0;
         }
@@ -386,34 +383,34 @@ impl SearchNodes {
 
     #[inline]
     pub(crate) fn g(&self, i: usize) -> f64 {
-        let n = self.node[i];
-        if n.stamp >= self.open { n.g } else { f64::INFINITY }
+        let (g, _, stamp) = self.node[i];
+        if stamp >= self.open { g } else { f64::INFINITY }
     }
 
     #[inline]
     pub(crate) fn parent(&self, i: usize) -> usize {
-        self.node[i].parent as usize
+        self.node[i].1 as usize
     }
 
     /// Reached by the current search and not closed: on its open list.
     #[inline]
     fn seen(&self, i: usize) -> bool {
-        self.node[i].stamp == self.open
+        self.node[i].2 == self.open
     }
 
     #[inline]
     pub(crate) fn closed(&self, i: usize) -> bool {
-        self.node[i].stamp == self.open + 1
+        self.node[i].2 == self.open + 1
     }
 
     #[inline]
     pub(crate) fn set(&mut self, i: usize, g: f64, parent: usize) {
-        self.node[i] = Node { g, parent: parent as u32, stamp: self.open };
+        self.node[i] = (g, parent as u32, self.open);
     }
 
     #[inline]
     pub(crate) fn close(&mut self, i: usize) {
-        self.node[i].stamp = self.open + 1;
+        self.node[i].2 = self.open + 1;
     }
 
     /// The voxels from the search's start to `t`, following parents.

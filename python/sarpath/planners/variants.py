@@ -88,6 +88,9 @@ class GprmRouteParams(_Variant):
     keep: bool = Field(False, description="keep the rest of the last plan on a changed map too, while every leg of "
                                           "it is still free there (a plan checked, not made, at most iterations "
                                           "of a flight that maps as it goes)")
+    hold: bool = Field(False, description="when a plan anew fails at the first coarse size, fly on along the rest "
+                                          "of the last plan while its legs are free, whatever its goal, instead of "
+                                          "refining the coarse map (refinement only with nothing to fly)")
     unseen_cost: float = Field(1.0, ge=1, le=1000, allow_inf_nan=False,
                                description="cost factor of a coarse move into space no scan has reached, on a map "
                                            "built in flight that takes unknown space as free (1: route by length)")

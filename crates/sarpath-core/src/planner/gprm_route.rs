@@ -21,7 +21,11 @@
 //! every scan, and a plan made anew costs tens of milliseconds on a large
 //! one, while checking the old one costs a few segment checks. The plan is
 //! made anew when a leg is blocked, the goal moved or the vehicle stopped
-//! short of `P(2)`.
+//! short of `P(2)`. With `hold`, a plan made anew whose first coarse size
+//! fails is not refined while the rest of the last plan is still free
+//! (whatever its goal): the vehicle flies on along it, and refinement, which
+//! costs several plans' time on a large map, is left to an iteration with
+//! nothing to fly.
 //!
 //! On a map built in flight that takes unknown space as free, a coarse
 //! route through space no scan has reached is a gamble: the wall behind it
@@ -73,6 +77,9 @@ pub struct GprmRouteParams {
     /// Keep the rest of the last plan on a changed map while its legs are
     /// free there.
     pub keep: bool,
+    /// Fly on along the rest of the last plan, while its legs are free,
+    /// rather than refine the coarse map.
+    pub hold: bool,
     /// Cost factor of a coarse move into space no scan has reached.
     pub unseen_cost: f64,
     /// Unseen openings up to this wide (m, between the obstacles: the gap
@@ -84,7 +91,7 @@ pub struct GprmRouteParams {
 impl Default for GprmRouteParams {
     fn default() -> Self {
         Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true, keep: false, unseen_cost: 1.0, seal: 1.5 }
+               shortcut: true, tighten: true, reuse: true, keep: false, hold: false, unseen_cost: 1.0, seal: 1.5 }
     }
 }
 
@@ -109,6 +116,11 @@ pub struct GprmRoute {
     reused: bool,
     /// The last plan anew was found on the map sealed (`seal`).
     sealed: bool,
+    /// The last plan was the rest of the one before, flown on for want of
+    /// a plan at the first coarse size (`hold`).
+    held: bool,
+    /// Coarse sizes the last plan anew tried.
+    rounds: usize,
 }
 
 impl FromParams for GprmRoute {
@@ -124,7 +136,8 @@ impl FromParams for GprmRoute {
         require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
         require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
         require(p.seal >= 0.0 && p.seal.is_finite(), "seal", p.seal, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false })
+        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
+                rounds: 0 })
     }
 }
 
@@ -198,18 +211,28 @@ impl GprmRoute {
 impl Planner for GprmRoute {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let stamp = world.voxels().stamp();
-        let kept = self.last.take().filter(|(s, path)| {
-            let unchanged = self.params.reuse && *s == stamp;
-            let free = || self.params.keep && path[1..].windows(2).all(|w| world.segment_free(w[0], w[1]));
-            path.len() > 2 && path[1] == start && path.last() == Some(&goal) && (unchanged || free())
+        let GprmRouteParams { reuse, keep, hold, .. } = self.params;
+        // The rest of the last plan, where the vehicle flew to its P(2) and
+        // the plan is still free: on the map it was made on, or its legs
+        // checked where an option would use it.
+        let rest = self.last.take().filter(|(_, path)| path.len() > 2 && path[1] == start).and_then(|(s, path)| {
+            let unchanged = s == stamp;
+            let rest = path[1..].to_vec();
+            let free = unchanged || ((keep || hold) && rest.windows(2).all(|w| world.segment_free(w[0], w[1])));
+            free.then_some((unchanged, rest))
         });
+        let same_goal = rest.as_ref().is_some_and(|(_, path)| path.last() == Some(&goal));
+        let (kept, fallback) = match rest {
+            Some((unchanged, path)) if same_goal && ((reuse && unchanged) || keep) => (Some(path), None),
+            Some((_, path)) => (None, hold.then_some(path)),
+            None => (None, None),
+        };
         self.reused = kept.is_some();
+        self.held = false;
+        self.rounds = 0;
         let outcome = match kept {
-            Some((_, path)) => {
-                let rest = path[1..].to_vec();
-                Ok(Plan { length: polyline_length(&rest), path: rest, stats: PlanStats::default() })
-            }
-            None => self.plan_anew(start, goal, world),
+            Some(path) => Ok(Plan { length: polyline_length(&path), path, stats: PlanStats::default() }),
+            None => self.plan_anew(start, goal, world, fallback),
         };
         if let Ok(plan) = &outcome {
             self.last = Some((stamp, plan.path.clone()));
@@ -218,12 +241,16 @@ impl Planner for GprmRoute {
     }
 
     fn details(&self) -> Option<serde_json::Value> {
-        Some(serde_json::json!({ "reused": self.reused, "sealed": self.sealed }))
+        Some(serde_json::json!({ "reused": self.reused, "sealed": self.sealed, "held": self.held,
+                                 "rounds": self.rounds }))
     }
 }
 
 impl GprmRoute {
-    fn plan_anew(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
+    /// A plan made anew; `fallback`, where given, is flown instead of
+    /// refining the coarse map (`hold`).
+    fn plan_anew(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld, mut fallback: Option<Vec<Vec3>>)
+                 -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
         let mut stats = PlanStats::default();
@@ -231,6 +258,7 @@ impl GprmRoute {
         let mut factor = (p.coarse / world.voxels().resolution).floor().max(1.0) as usize;
         let mut seals = Seals::new();
         loop {
+            self.rounds += 1;
             let t = Instant::now();
             let Some((route, anchors, expanded)) = self.route(start, goal, world, factor) else {
                 stats.total_s = secs(started);
@@ -256,6 +284,11 @@ impl GprmRoute {
                     return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
                 }
                 Err(f) => stats = f.stats,
+            }
+            if let Some(path) = fallback.take() {
+                self.held = true;
+                stats.total_s = secs(started);
+                return Ok(Plan { length: polyline_length(&path), path, stats });
             }
             factor /= 2;
         }
@@ -392,6 +425,45 @@ mod tests {
         let again = kept.plan(a, g, &world).unwrap();
         assert_eq!(kept.details().unwrap()["reused"], false);
         assert!(again.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+    }
+
+    #[test]
+    fn hold_flies_on_along_the_last_plan_rather_than_refine() {
+        // A wall 0.2 m thick at x = 10 with a way round at y > 18: the 0.5 m
+        // coarse map opens it (its voxels there hold free fine ones), so the
+        // first coarse size's roadmap fails and the map is refined.
+        let mut world = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0)), 0.1).unwrap();
+        for x in 100..102 {
+            for y in 0..180 {
+                for z in 0..40 {
+                    world.set_occupied([x, y, z], true);
+                }
+            }
+        }
+        let (s, g) = (Vec3::new(5.0, 10.0, 2.0), Vec3::new(15.0, 10.0, 2.0));
+        // The rest of a plan made on another map: from s along the wall's near side.
+        let last = vec![Vec3::new(3.0, 10.0, 2.0), s, Vec3::new(5.0, 15.0, 2.0), Vec3::new(5.0, 15.0, 3.0)];
+        let planner = |hold, last: &[Vec3]| {
+            let mut p = GprmRoute::new(GprmRouteParams { hold, ..GprmRouteParams::default() }, 3).unwrap();
+            p.last = Some(((u64::MAX, 0), last.to_vec()));
+            p
+        };
+        let mut refined = planner(false, &last);
+        let anew = refined.plan(s, g, &world).unwrap();
+        assert!(refined.details().unwrap()["rounds"].as_u64().unwrap() >= 2);
+        assert_eq!(refined.details().unwrap()["held"], false);
+        assert!(anew.path.windows(2).all(|w| world.segment_free(w[0], w[1])));
+        assert_eq!(*anew.path.last().unwrap(), g);
+        // Held: one round, then the rest of the last plan, whatever its goal.
+        let mut held = planner(true, &last);
+        assert_eq!(held.plan(s, g, &world).unwrap().path, last[1..].to_vec());
+        assert_eq!((held.details().unwrap()["held"].clone(), held.details().unwrap()["rounds"].clone()),
+                   (serde_json::json!(true), serde_json::json!(1)));
+        // A rest with a leg through the wall is no fallback: refined.
+        let through = vec![last[0], s, Vec3::new(12.0, 10.0, 2.0), g];
+        let mut blocked = planner(true, &through);
+        assert_eq!(blocked.plan(s, g, &world).unwrap().path, anew.path);
+        assert_eq!(blocked.details().unwrap()["held"], false);
     }
 
     #[test]

@@ -507,6 +507,31 @@ impl VoxelGrid {
         self.stamp.1 += 1;
     }
 
+    /// Calls `f` with every occupied voxel in the inclusive range `lo..=hi`
+    /// (within the grid), a brick layer's word at a time: a 1 m cell of a
+    /// 0.05 m map is 8,000 voxels, most of them free.
+    fn for_occupied_in(&self, lo: [usize; 3], hi: [usize; 3], mut f: impl FnMut([usize; 3])) {
+        // The bits of x0..=x1 in a brick row.
+        let row = |x0: usize, x1: usize| ((1u64 << (x1 + 1)) - 1) & !((1u64 << x0) - 1);
+        for bz in lo[2] / BRICK..=hi[2] / BRICK {
+            for by in lo[1] / BRICK..=hi[1] / BRICK {
+                let (y0, y1) = (lo[1].max(by * BRICK) - by * BRICK, hi[1].min(by * BRICK + BRICK - 1) - by * BRICK);
+                for bx in lo[0] / BRICK..=hi[0] / BRICK {
+                    let xs = row(lo[0].max(bx * BRICK) - bx * BRICK, hi[0].min(bx * BRICK + BRICK - 1) - bx * BRICK);
+                    let mask = (y0..=y1).fold(0u64, |m, y| m | xs << (BRICK * y));
+                    for z in lo[2].max(bz * BRICK)..=hi[2].min(bz * BRICK + BRICK - 1) {
+                        let mut bits = self.cells[self.slot([bx * BRICK, by * BRICK, z]).0] & mask;
+                        while bits != 0 {
+                            let i = bits.trailing_zeros() as usize;
+                            bits &= bits - 1;
+                            f([bx * BRICK + i % BRICK, by * BRICK + i / BRICK, z]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// This grid with every gap of at most `k` voxels that `unseen` calls
     /// unseen, between two occupied voxels on one of the 13 lattice lines
     /// (axes, face and body diagonals), marked occupied: a seen surface
@@ -581,13 +606,7 @@ impl VoxelGrid {
         match regions {
             Some(regions) => {
                 for (i, &(lo, hi)) in regions.iter().enumerate() {
-                    for z in lo[2]..=hi[2] {
-                        for y in lo[1]..=hi[1] {
-                            for x in (lo[0]..=hi[0]).filter(|&x| self.occupied([x, y, z])) {
-                                seal_from([x, y, z], i);
-                            }
-                        }
-                    }
+                    self.for_occupied_in(lo, hi, |v| seal_from(v, i));
                 }
             }
             None => {
@@ -1098,6 +1117,39 @@ pub(crate) mod tests {
             }
         }
         out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn occupied_in_a_range_word_by_word_is_by_definition(
+            extent in prop::array::uniform3(0.1f64..3.0),
+            occupied in prop::collection::vec(prop::array::uniform3(0usize..30), 0..400),
+            a in prop::array::uniform3(0usize..30),
+            b in prop::array::uniform3(0usize..30),
+        ) {
+            let mut g = VoxelGrid::empty(Aabb::new(Vec3::ZERO, Vec3::from(extent)), 0.1).unwrap();
+            let dims = g.dims;
+            for v in occupied.iter().filter(|v| (0..3).all(|i| v[i] < dims[i])) {
+                g.set_occupied(*v, true);
+            }
+            let lo: [usize; 3] = std::array::from_fn(|i| a[i].min(b[i]).min(dims[i] - 1));
+            let hi: [usize; 3] = std::array::from_fn(|i| a[i].max(b[i]).min(dims[i] - 1));
+            let mut got = vec![];
+            g.for_occupied_in(lo, hi, |v| got.push(v));
+            got.sort();
+            let mut want = vec![];
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        if g.occupied([x, y, z]) {
+                            want.push([x, y, z]);
+                        }
+                    }
+                }
+            }
+            prop_assert_eq!(got, want);
+        }
     }
 
     proptest! {

@@ -121,6 +121,10 @@ pub struct GprmRoute {
     held: bool,
     /// Coarse sizes the last plan anew tried.
     rounds: usize,
+    /// Seconds the last plan anew spent sealing the fine map and shortening
+    /// its path (the coarse map and its search are `stats.search_s`).
+    seal_s: f64,
+    shorten_s: f64,
 }
 
 impl FromParams for GprmRoute {
@@ -137,7 +141,7 @@ impl FromParams for GprmRoute {
         require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
         require(p.seal >= 0.0 && p.seal.is_finite(), "seal", p.seal, "must be zero or positive")?;
         Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
-                rounds: 0 })
+                rounds: 0, seal_s: 0.0, shorten_s: 0.0 })
     }
 }
 
@@ -229,7 +233,7 @@ impl Planner for GprmRoute {
         };
         self.reused = kept.is_some();
         self.held = false;
-        self.rounds = 0;
+        (self.rounds, self.seal_s, self.shorten_s) = (0, 0.0, 0.0);
         let outcome = match kept {
             Some(path) => Ok(Plan { length: polyline_length(&path), path, stats: PlanStats::default() }),
             None => self.plan_anew(start, goal, world, fallback),
@@ -242,7 +246,7 @@ impl Planner for GprmRoute {
 
     fn details(&self) -> Option<serde_json::Value> {
         Some(serde_json::json!({ "reused": self.reused, "sealed": self.sealed, "held": self.held,
-                                 "rounds": self.rounds }))
+                                 "rounds": self.rounds, "seal_s": self.seal_s, "shorten_s": self.shorten_s }))
     }
 }
 
@@ -269,17 +273,20 @@ impl GprmRoute {
             let cells = self.cells(&route);
             let areas = self.areas(&cells, world.bounds());
             // The roadmap on the map sealed within its cells, unless that closes every way.
-            if let Some(sealed) = self.sealed_within(&cells, world, &mut seals) {
+            let t = Instant::now();
+            let sealed = self.sealed_within(&cells, world, &mut seals);
+            self.seal_s += secs(t);
+            if let Some(sealed) = sealed {
                 match self.along(&areas, anchors.clone(), start, goal, &sealed, &mut stats, started) {
                     Ok(plan) => {
                         self.sealed = true;
-                        return shortened(Ok(plan), &sealed, p.shortcut, p.tighten);
+                        return self.shorten(plan, &sealed);
                     }
                     Err(f) => stats = f.stats,
                 }
             }
             match self.along(&areas, anchors, start, goal, world, &mut stats, started) {
-                Ok(plan) => return shortened(Ok(plan), world, p.shortcut, p.tighten),
+                Ok(plan) => return self.shorten(plan, world),
                 Err(f) if factor == 1 => {
                     return Err(PlanFailure { reason: format!("{} along the route", f.reason), stats: f.stats })
                 }
@@ -292,6 +299,14 @@ impl GprmRoute {
             }
             factor /= 2;
         }
+    }
+
+    /// `plan` shortcut and tightened on `world` (`shortcut`, `tighten`).
+    fn shorten(&mut self, plan: Plan, world: &dyn CollisionWorld) -> PlanOutcome {
+        let t = Instant::now();
+        let out = shortened(Ok(plan), world, self.params.shortcut, self.params.tighten);
+        self.shorten_s = secs(t);
+        out
     }
 
     /// The lattice `cells` as boxes within `bounds`.

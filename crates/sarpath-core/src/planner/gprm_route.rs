@@ -351,9 +351,9 @@ impl GprmRoute {
                 owners.push(*c);
             }
         }
-        fine.seal_gaps(k, Some(&regions), |v| world.unseen(v), |i, v| {
-            seals.get_mut(&owners[i]).expect("inserted above").push(v)
-        });
+        let mut found = vec![Vec::new(); regions.len()];
+        fine.seal_gaps(k, Some(&regions), |v| world.unseen(v), |i, v| found[i].push(v));
+        seals.extend(owners.into_iter().zip(found));
         let mut out = fine.clone();
         for v in cells.iter().flat_map(|c| &seals[c]) {
             out.set_occupied(*v, true);

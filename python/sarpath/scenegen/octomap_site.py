@@ -111,15 +111,22 @@ def known_box(tree, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     return np.maximum(free.min(axis=0) - step / 2, lo), np.minimum(free.max(axis=0) + step / 2, hi)
 
 
-def _inner_free(grid: _core.VoxelGrid) -> np.ndarray:
-    """Indices (N, 3) x, y, z of the free voxels whose six neighbours are free too."""
+def _inner_free(grid: _core.VoxelGrid, rng: np.random.Generator, most: int) -> np.ndarray:
+    """Indices (N, 3) x, y, z of the free voxels whose six neighbours are
+    free too, `most` of them drawn by `rng` where there are more. They are
+    drawn by flat index: on a large map (fr_campus at 0.2 m, 1.6e8 voxels)
+    three coordinates of every free voxel would be gigabytes."""
     free = grid.occupancy() == 0  # [z, y, x]
     inner = free[1:-1, 1:-1, 1:-1].copy()
     for axis in range(3):
         for step in (0, 2):
             inner &= free[tuple(slice(step, step + n) if a == axis else slice(1, 1 + n)
                                 for a, n in enumerate(inner.shape))]
-    z, y, x = np.nonzero(inner)
+    del free
+    flat = np.flatnonzero(inner)
+    if len(flat) > most:
+        flat = flat[np.sort(rng.choice(len(flat), most, replace=False))]
+    z, y, x = np.unravel_index(flat, inner.shape)
     return np.stack([x, y, z], axis=1) + 1
 
 
@@ -157,9 +164,7 @@ def octomap_site(path: str | Path, bounds=None, seed: int = 0, radius: float = R
     truth = GroundTruth.of(draft)
     grid = ground_truth_grid(truth)
     rng = np.random.default_rng(int(seed))
-    cells = _inner_free(grid)
-    if len(cells) > CANDIDATES:
-        cells = cells[np.sort(rng.choice(len(cells), CANDIDATES, replace=False))]
+    cells = _inner_free(grid, rng, CANDIDATES)
     points = np.asarray(grid.origin) + (cells + 0.5) * res
     points = points[known_free(tree, points)] if len(points) else points
     if len(points) < 2:

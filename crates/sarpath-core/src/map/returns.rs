@@ -180,15 +180,23 @@ mod tests {
         assert_eq!((b.lo[2], b.hi[2]), (10, 10));
     }
 
-    #[test]
-    fn boxes_grow_with_returns_and_never_shrink_a_whole_cell() {
+    /// A 0.1 m map that took one return 3.01 m along x from `origin`, and
+    /// the boxes that saw it first (while its cell was not yet occupied:
+    /// nothing grew).
+    fn one_return() -> (OccupancyMap, Returns, [f32; 3], [[f32; 3]; 1]) {
         let mut map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
         let mut r = Returns::new(ReturnBound::default());
         let origin = [1.0f32, 3.05, 1.55];
         let first = [[4.01f32, 3.05, 1.55]];
         assert!(r.add_scan(&map, origin, &first, 30.0, false).is_empty(), "not yet occupied");
-        let key = point_key(first[0], 10.0).unwrap();
         map.insert_scan(origin, &first, 30.0, false, false, &mut Vec::new());
+        (map, r, origin, first)
+    }
+
+    #[test]
+    fn boxes_grow_with_returns_and_never_shrink_a_whole_cell() {
+        let (map, mut r, origin, first) = one_return();
+        let key = point_key(first[0], 10.0).unwrap();
         assert!(map.is_occupied(key));
         let grown = r.add_scan(&map, origin, &[[4.09f32, 3.05, 1.55]], 30.0, false);
         assert_eq!(grown.len(), 1);
@@ -207,12 +215,7 @@ mod tests {
         // A discretized scan measures the range to the end cell's centre: a
         // return past `max_range` in a cell whose centre is within it is a
         // hit, and grows its cell's box.
-        let mut map = OccupancyMap::new(0.1, LogOdds::octomap_default()).unwrap();
-        let mut r = Returns::new(ReturnBound::default());
-        let origin = [1.0f32, 3.05, 1.55];
-        let first = [[4.01f32, 3.05, 1.55]];
-        r.add_scan(&map, origin, &first, 30.0, false);
-        map.insert_scan(origin, &first, 30.0, false, false, &mut Vec::new());
+        let (map, mut r, origin, _) = one_return();
         let past = [[4.09f32, 3.05, 1.55]]; // 3.09 m away, its cell's centre 3.05 m
         assert!(r.add_scan(&map, origin, &past, 3.07, false).is_empty());
         assert_eq!(r.add_scan(&map, origin, &past, 3.07, true).len(), 1);

@@ -127,10 +127,10 @@ def rrt_star_vs_ompl(scene, grid, seeds: int, limits: list[float]) -> None:
 
 def flights() -> None:
     from sarpath import fly
-    from sarpath.planners.baselines import PLANNERS
+    from sarpath.planners.native import native_planners
 
     print("| planner | Window | Maze | Rescue |\n|---|---|---|---|")
-    for cls in PLANNERS:
+    for cls in (c for c in native_planners() if c.kind == "baseline"):
         cells = []
         for name in ("window", "maze", "rescue"):
             r = fly(name, planner=cls.name, seed=1, map_mode="ground_truth")

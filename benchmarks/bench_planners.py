@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from common import describe, machine, timings, yardstick  # noqa: E402
 from sarpath import fly  # noqa: E402
 from sarpath.mapping import ground_truth_grid  # noqa: E402
-from sarpath.planners.thesis import GprmParams, PprmParams, PrmParams  # noqa: E402
+from sarpath.planners.native import GprmParams, PprmParams, PrmParams  # noqa: E402
 from sarpath.scenario import load_scene  # noqa: E402
 from sarpath.sim import GroundTruth  # noqa: E402
 

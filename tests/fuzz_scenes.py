@@ -247,7 +247,9 @@ def serve() -> None:
     """Read `path planner map_mode fields` lines on stdin (fields as a JSON
     list); fork a child per case; answer one JSON line per case on stdout."""
     import sarpath.loop  # noqa: F401 - imported once, before any fork
-    import sarpath.planners.thesis  # noqa: F401
+    from sarpath.planners.native import native_planners
+
+    native_planners()  # the core's schema read once, before any fork
 
     for line in sys.stdin:
         path, planner, map_mode, fields = line.rstrip("\n").split(" ", 3)

@@ -14,12 +14,12 @@ import sarpath
 from sarpath import _core
 from sarpath.mapping import ground_truth_grid
 from sarpath.planners import ParameterError, PlannerParams, planner_class, planner_params, planners
-from sarpath.planners.baselines import PLANNERS
+from sarpath.planners.native import native_planners
 from sarpath.sim import GroundTruth
 
 from helpers import small_maze_scene
 
-BASELINES = [cls.name for cls in PLANNERS]
+BASELINES = [cls.name for cls in native_planners() if cls.kind == "baseline"]
 
 #: (scene, planner) -> what the failure's reason says: the methods' own
 #: limits, not errors. Potential fields stop in the local minimum before a
@@ -59,16 +59,19 @@ def check_flight(scene, name, result, record_property):
 
 def test_every_baseline_is_registered_with_a_summary_and_described_fields():
     known = planners()
-    for cls in PLANNERS:
+    for cls in native_planners():
+        if cls.kind != "baseline":
+            continue
         assert known[cls.name] is cls and planner_class(cls.name) is cls
         assert cls.kind == "baseline" and cls.summary and "\n" not in cls.summary
         own = set(cls.model_fields) - set(PlannerParams.model_fields)
         assert own, cls.name
         for field in own:
             assert cls.model_fields[field].description, f"{cls.name}.{field}"
-    native_baselines = {name for name, cls in known.items() if cls.kind == "baseline"}
-    assert set(BASELINES) == native_baselines
-    assert native_baselines <= set(_core.Planner.names())
+    registered = {name for name, cls in known.items() if cls.kind == "baseline"}
+    assert set(BASELINES) == registered
+    assert {"dijkstra", "astar", "theta_star", "rrt", "potential_field", "voronoi", "trapezoidal"} <= registered
+    assert registered <= set(_core.Planner.names())
 
 
 @pytest.mark.parametrize("name", BASELINES)

@@ -6,7 +6,7 @@ import pytest
 from sarpath import fly
 from sarpath.mapping import ground_truth_grid
 from sarpath.planners import ParameterError, planner_params
-from sarpath.planners.thesis import GprmParams, PprmParams
+from sarpath.planners.native import GprmParams, PprmParams
 from sarpath.sim import GroundTruth
 
 from helpers import wall_scene

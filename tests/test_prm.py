@@ -3,7 +3,7 @@ import pytest
 
 from sarpath.mapping import ground_truth_grid
 from sarpath.planners import ParameterError, parse_assignments, planner_params
-from sarpath.planners.thesis import PrmParams
+from sarpath.planners.native import PrmParams
 from sarpath.sim import GroundTruth
 
 from helpers import wall_scene

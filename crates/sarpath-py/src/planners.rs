@@ -28,7 +28,30 @@ impl Planner {
     /// The names of the native planners.
     #[staticmethod]
     fn names() -> Vec<&'static str> {
-        REGISTRY.iter().map(|(n, _)| *n).collect()
+        REGISTRY.iter().map(|e| e.name).collect()
+    }
+
+    /// Every native planner as JSON: a list of objects with `name`, `title`,
+    /// `kind`, `summary`, `table` (row label, parameter) and `params` (each
+    /// with `name`, `type`, its range, `unlimited`, `unit`, `about` and
+    /// `default`).
+    #[staticmethod]
+    fn schemas() -> String {
+        serde_json::Value::Array(REGISTRY.iter().map(|e| e.describe()).collect()).to_string()
+    }
+
+    /// Raise ValueError unless `params` (a JSON object) are planner `name`'s,
+    /// each in its range and all fitting together.
+    #[staticmethod]
+    fn check(name: &str, params: &str) -> PyResult<()> {
+        (planner::entry_of(name).map_err(value_error)?.check)(params).map_err(value_error)
+    }
+
+    /// Raise ValueError unless planner `name`'s `params` fit a flight
+    /// volume of `extent` (m) for a vehicle of `radius` (m).
+    #[staticmethod]
+    fn check_fit(name: &str, params: &str, extent: [f64; 3], radius: f64) -> PyResult<()> {
+        (planner::entry_of(name).map_err(value_error)?.fit)(params, extent, radius).map_err(value_error)
     }
 
     /// Plan from `start` to `goal` on a `VoxelGrid` or a `SensorMap`: a dict

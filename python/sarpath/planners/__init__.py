@@ -5,8 +5,7 @@ OMPL's planners as peers, and any planner a package registers.
   the :class:`Planner` protocol;
 * :mod:`~sarpath.planners.registry`: planners by name (entry points);
 * :mod:`~sarpath.planners.native`: planners of the Rust core;
-* :mod:`~sarpath.planners.thesis`, :mod:`~sarpath.planners.baselines`,
-  :mod:`~sarpath.planners.ompl`: the planners.
+* :mod:`~sarpath.planners.ompl`: OMPL's planners as peers.
 """
 
 from sarpath.planners.base import KINDS, ParameterError, Planner, PlannerParams, PlanResult, PlanStats

@@ -112,6 +112,9 @@ def planner_params(name: str, preset: dict[str, Any] | None = None,
             field = ".".join(str(x) for x in err["loc"]) or "?"
             if err["type"] == "extra_forbidden":
                 lines.append(f"{cls.name}: unknown parameter {field!r} (known: {', '.join(cls.model_fields)})")
+            elif field == "?" and err["type"] == "value_error":
+                # a check joining parameters, whose message names them
+                lines.append(f"{cls.name}.{err['msg'].removeprefix('Value error, ')}")
             else:
                 lines.append(f"{cls.name}.{field}: {err['msg'].lower()}, got {err.get('input')!r}")
         raise ParameterError("\n".join(lines)) from None

@@ -18,6 +18,9 @@ use crate::gridsearch::{best_first, octile, GridPath, Lattice, SearchError, Sear
 pub struct AstarSearch;
 
 impl VoxelSearch for AstarSearch {
+    const NAME: &'static str = "astar";
+    const TITLE: &'static str = "A*";
+    const SUMMARY: &'static str = "A* on the 26-connected voxel lattice with the octile heuristic (Hart et al. 1968)";
     const SHORTEN: bool = true;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {

@@ -16,6 +16,9 @@ use crate::gridsearch::{best_first, GridPath, Lattice, SearchError, SearchNodes}
 pub struct DijkstraSearch;
 
 impl VoxelSearch for DijkstraSearch {
+    const NAME: &'static str = "dijkstra";
+    const TITLE: &'static str = "Dijkstra";
+    const SUMMARY: &'static str = "least-cost search of the 26-connected voxel lattice, settling nodes by distance (Dijkstra 1959)";
     const SHORTEN: bool = true;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {

@@ -29,24 +29,18 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::gridplan::{endpoints, failure, voxel_plan, Shape};
-use super::{secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
+use super::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
+use super::params::flag;
+use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{octile, Lattice, SearchError};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DstarLiteParams {
-    /// String-pull the voxel path before it is returned.
-    pub shorten: bool,
-}
-
-impl Default for DstarLiteParams {
-    fn default() -> Self {
-        Self { shorten: true }
+crate::parameters! {
+    pub struct DstarLiteParams {
+        shorten: bool = true => flag().about(VOXEL_PATH_SHORTEN),
     }
 }
 
@@ -353,8 +347,15 @@ pub struct DstarLite {
 impl FromParams for DstarLite {
     type Params = DstarLiteParams;
 
-    fn new(params: DstarLiteParams, _seed: u64) -> Result<Self, ParamError> {
-        Ok(Self { params, search: None, last: DstarLiteStats::default() })
+    const NAME: &'static str = "dstar_lite";
+    const TITLE: &'static str = "D* Lite";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "backward incremental search kept across iterations: only the vertices the map's \
+                                   changes reach are repaired (Koenig & Likhachev 2002)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[("Shorten", "shorten")];
+
+    fn with(params: DstarLiteParams, _seed: u64) -> Self {
+        Self { params, search: None, last: DstarLiteStats::default() }
     }
 }
 

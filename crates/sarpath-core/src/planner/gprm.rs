@@ -5,57 +5,44 @@
 
 use std::time::Instant;
 
-use serde::Deserialize;
-
 use super::prm::connect_and_search;
-use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
+use super::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
+use super::{environment_area, require, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GprmParams {
-    /// Cells along X and along Y (the thesis' `numG = (n, m)`).
-    pub grid_cells: (usize, usize),
-    /// Side of a cell in metres (`sizeG`).
-    pub cell_size: f64,
-    pub samples_per_cell: usize,
-    pub k_neighbours: usize,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-    /// Keep the grid inside the flight area `eA`: shifted into it (clipped
-    /// where it is wider), so every cell's samples can be valid. The
-    /// thesis' reading (off) centres it on the vehicle whatever the area.
-    pub clip_to_area: bool,
-}
-
-impl Default for GprmParams {
-    fn default() -> Self {
-        Self {
-            grid_cells: (12, 24),
-            cell_size: 1.0,
-            samples_per_cell: 1,
-            k_neighbours: 15,
-            radius: f64::INFINITY,
-            area_margin: f64::INFINITY,
-            clip_to_area: false,
-        }
+crate::parameters! {
+    pub struct GprmParams {
+        /// Cells along X and along Y (the thesis' `numG = (n, m)`).
+        grid_cells: (usize, usize) = (12, 24) => cells(100_000).about("cells along X and Y, e.g. 12x24"),
+        /// Side of a cell (`sizeG`).
+        cell_size: f64 = 1.0 => above(0.0, 1000.0).unit("m").about("side of a cell in m"),
+        samples_per_cell: usize = 1 => count(1, 1000).about("samples drawn in each cell"),
+        k_neighbours: usize = 15 => NEIGHBOURS,
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
+        /// Keep the grid inside the flight area `eA`: shifted into it (clipped
+        /// where it is wider), so every cell's samples can be valid. The
+        /// thesis' reading (off) centres it on the vehicle whatever the area.
+        clip_to_area: bool = false => flag().about(
+            "keep the grid inside the flight area eA (shifted into it, clipped where wider); the thesis' reading \
+             centres it on the vehicle whatever the area"),
     }
-}
-
-impl GprmParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let (n, m) = self.grid_cells;
-        require(n > 0 && m > 0, "grid_cells", format!("{n}x{m}"), "needs at least one cell along X and Y")?;
-        require(n * m <= 1_000_000, "grid_cells", format!("{n}x{m}"), "at most 1e6 cells")?;
-        require(self.cell_size > 0.0 && self.cell_size.is_finite(), "cell_size", self.cell_size, "must be positive")?;
-        require(self.samples_per_cell > 0, "samples_per_cell", self.samples_per_cell, "must be at least 1")?;
-        require(self.k_neighbours > 0, "k_neighbours", self.k_neighbours, "must be at least 1")?;
-        require(self.radius > 0.0, "radius", self.radius, "must be positive")?;
-        require(self.area_margin >= 0.0, "area_margin", self.area_margin, "must be zero or positive")
+    joint |p| {
+        let (n, m) = p.grid_cells;
+        roadmap_fits(n * m * p.samples_per_cell, p.k_neighbours, "grid_cells", format!("{n}x{m} cells x samples_per_cell {}", p.samples_per_cell))
+    }
+    fit |p, extent, radius| {
+        let (n, m) = p.grid_cells;
+        let size = p.cell_size;
+        let cells = format!("{n}x{m} of {size} m");
+        let width = n.min(m) as f64 * size;
+        require(width >= 2.0 * radius, "grid_cells", &cells, &format!(
+            "is {width} m across, narrower than the vehicle ({} m): the grid does not fit the vehicle", 2.0 * radius))?;
+        let (x, y) = (n as f64 * size, m as f64 * size);
+        require(x <= 10.0 * extent[0] && y <= 10.0 * extent[1], "grid_cells", &cells, &format!(
+            "spans {x} x {y} m, over ten times the flight volume ({} x {} m)", extent[0], extent[1]))
     }
 }
 
@@ -67,9 +54,20 @@ pub struct Gprm {
 impl FromParams for Gprm {
     type Params = GprmParams;
 
-    fn new(params: GprmParams, seed: u64) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, rng: seeded(seed) })
+    const NAME: &'static str = "gprm";
+    const TITLE: &'static str = "GPRM";
+    const KIND: Kind = Kind::Thesis;
+    const SUMMARY: &'static str =
+        "samples per cell of an n x m grid centred on the vehicle, obstacles counted inside the grid only (thesis alg. 5-6)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Samples per cell", "samples_per_cell"),
+        ("Neighbours", "k_neighbours"),
+        ("Grid (X*Y cells)", "grid_cells"),
+        ("Cell size (m)", "cell_size"),
+    ];
+
+    fn with(params: GprmParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed) }
     }
 }
 
@@ -106,7 +104,7 @@ impl Planner for Gprm {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
-        let ea = environment_area(start, goal, p.area_margin, &world.bounds());
+        let ea = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let eg = self.grid_area(start, &ea);
         let (n, m) = p.grid_cells;
         let mut nodes = Vec::with_capacity(n * m * p.samples_per_cell + 2);
@@ -131,7 +129,7 @@ impl Planner for Gprm {
             ..PlanStats::default()
         };
         let edge_free = |a, b| world.segment_free_within(a, b, &eg);
-        connect_and_search(nodes, p.k_neighbours, p.radius, edge_free, stats, started).1
+        connect_and_search(nodes, p.k_neighbours, p.reach.radius, edge_free, stats, started).1
     }
 }
 
@@ -208,6 +206,6 @@ mod tests {
     #[test]
     fn bad_grid_names_the_field() {
         let e = Gprm::new(GprmParams { grid_cells: (0, 3), ..GprmParams::default() }, 0).err().unwrap();
-        assert!(e.to_string().starts_with("grid_cells: needs at least one cell"));
+        assert!(e.to_string().starts_with("grid_cells: needs [n, m] cells"), "{e}");
     }
 }

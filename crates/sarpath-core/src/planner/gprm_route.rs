@@ -47,51 +47,56 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
 
-use serde::Deserialize;
-
 use super::prm::connect_and_search;
-use super::{require, secs, shortened, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
+use super::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::{CollisionWorld, VoxelGrid};
 use crate::gridsearch::{astar, astar_weighted, polyline_length, voxel_at};
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GprmRouteParams {
-    /// Side of a cell (m), as GPRM's `sizeG`.
-    pub cell_size: f64,
-    pub samples_per_cell: usize,
-    pub max_per_cell: usize,
-    /// Cells on each side of the route.
-    pub corridor: usize,
-    pub k_neighbours: usize,
-    /// Side of a voxel of the coarse map the route is found on (m).
-    pub coarse: f64,
-    pub shortcut: bool,
-    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
-    pub tighten: bool,
-    /// Keep the last plan while the map is unchanged and the vehicle flew
-    /// to its `P(2)`.
-    pub reuse: bool,
-    /// Keep the rest of the last plan on a changed map while its legs are
-    /// free there.
-    pub keep: bool,
-    /// Fly on along the rest of the last plan, while its legs are free,
-    /// rather than refine the coarse map.
-    pub hold: bool,
-    /// Cost factor of a coarse move into space no scan has reached.
-    pub unseen_cost: f64,
-    /// Unseen openings up to this wide (m, between the obstacles: the gap
-    /// between blocked voxels plus the map's inflation on each side) are
-    /// planned shut (`VoxelGrid::sealed`), unless that closes every way.
-    pub seal: f64,
-}
-
-impl Default for GprmRouteParams {
-    fn default() -> Self {
-        Self { cell_size: 1.0, samples_per_cell: 1, max_per_cell: 8, corridor: 1, k_neighbours: 15, coarse: 0.5,
-               shortcut: true, tighten: true, reuse: true, keep: false, hold: false, unseen_cost: 1.0, seal: 1.5 }
+crate::parameters! {
+    pub struct GprmRouteParams {
+        /// Side of a cell, as GPRM's `sizeG`.
+        cell_size: f64 = 1.0 => above(0.0, 100.0).unit("m").about("side of a cell in m (sizeG)"),
+        samples_per_cell: usize = 1 => count(1, 100).about("valid samples drawn in each cell"),
+        max_per_cell: usize = 8 => count(1, 100).about("samples per cell at most (doubling while no path)"),
+        /// Cells on each side of the route.
+        corridor: usize = 1 => count(0, 10).about("cells on each side of the route, in 3D"),
+        k_neighbours: usize = 15 => NEIGHBOURS,
+        /// Side of a voxel of the coarse map the route is found on.
+        coarse: f64 = 0.5 => above(0.0, 10.0).unit("m").about(
+            "voxel of the coarse map the route is found on (m; at most the vehicle radius keeps every wall closed; \
+             refined when the route's roadmap fails)"),
+        /// Keep the last plan while the map is unchanged and the vehicle flew
+        /// to its `P(2)`.
+        reuse: bool = true => flag().about("keep the last plan while the map is unchanged and the vehicle flew to its P(2)"),
+        /// Keep the rest of the last plan on a changed map while its legs are
+        /// free there.
+        keep: bool = false => flag().about(
+            "keep the rest of the last plan on a changed map too, while every leg of it is still free there (a plan \
+             checked, not made, at most iterations of a flight that maps as it goes)"),
+        /// Fly on along the rest of the last plan, while its legs are free,
+        /// rather than refine the coarse map.
+        hold: bool = false => flag().about(
+            "when a plan anew fails at the first coarse size, fly on along the rest of the last plan while its legs \
+             are free, whatever its goal, instead of refining the coarse map (refinement only with nothing to fly)"),
+        /// Cost factor of a coarse move into space no scan has reached.
+        unseen_cost: f64 = 1.0 => real(1.0, 1000.0).about(
+            "cost factor of a coarse move into space no scan has reached, on a map built in flight that takes \
+             unknown space as free (1: route by length)"),
+        /// Unseen openings up to this wide (m, between the obstacles: the gap
+        /// between blocked voxels plus the map's inflation on each side) are
+        /// planned shut (`VoxelGrid::sealed`), unless that closes every way.
+        seal: f64 = 1.5 => real(0.0, 10.0).unit("m").about(
+            "unseen openings up to this wide (m, between the obstacles) are planned shut, unless that closes every \
+             way; for a vehicle small against the map's voxels flown blind with unknown space free (0: off)"),
+        #[serde(flatten)]
+        shortening: Shortening = Shortening::default() => block::<Shortening>(),
+    }
+    joint |p| {
+        require(p.max_per_cell >= p.samples_per_cell, "max_per_cell", p.max_per_cell,
+                &format!("must be at least samples_per_cell {}", p.samples_per_cell))
     }
 }
 
@@ -130,18 +135,22 @@ pub struct GprmRoute {
 impl FromParams for GprmRoute {
     type Params = GprmRouteParams;
 
-    fn new(params: GprmRouteParams, seed: u64) -> Result<Self, ParamError> {
-        let p = &params;
-        require(p.cell_size > 0.0 && p.cell_size.is_finite(), "cell_size", p.cell_size, "must be positive")?;
-        require(p.samples_per_cell > 0, "samples_per_cell", p.samples_per_cell, "must be at least 1")?;
-        require(p.max_per_cell >= p.samples_per_cell, "max_per_cell", p.max_per_cell, "must be at least samples_per_cell")?;
-        require(p.corridor <= 10, "corridor", p.corridor, "must be at most 10 cells")?;
-        require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
-        require(p.coarse > 0.0 && p.coarse.is_finite(), "coarse", p.coarse, "must be positive")?;
-        require(p.unseen_cost >= 1.0 && p.unseen_cost.is_finite(), "unseen_cost", p.unseen_cost, "must be at least 1")?;
-        require(p.seal >= 0.0 && p.seal.is_finite(), "seal", p.seal, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
-                rounds: 0, seal_s: 0.0, shorten_s: 0.0 })
+    const NAME: &'static str = "gprm_route";
+    const TITLE: &'static str = "GPRM (route)";
+    const KIND: Kind = Kind::Variant;
+    const SUMMARY: &'static str = "GPRM's cells laid along a coarse A* route to the goal on the current map instead of \
+                                   around the vehicle only; edges checked in full, shortcut";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Cell size (m)", "cell_size"),
+        ("Samples per cell", "samples_per_cell"),
+        ("Corridor (cells)", "corridor"),
+        ("Neighbours", "k_neighbours"),
+        ("Coarse map (m)", "coarse"),
+    ];
+
+    fn with(params: GprmRouteParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
+               rounds: 0, seal_s: 0.0, shorten_s: 0.0 }
     }
 }
 
@@ -304,7 +313,7 @@ impl GprmRoute {
     /// `plan` shortcut and tightened on `world` (`shortcut`, `tighten`).
     fn shorten(&mut self, plan: Plan, world: &dyn CollisionWorld) -> PlanOutcome {
         let t = Instant::now();
-        let out = shortened(Ok(plan), world, self.params.shortcut, self.params.tighten);
+        let out = shortened(Ok(plan), world, &self.params.shortening);
         self.shorten_s = secs(t);
         out
     }
@@ -587,9 +596,9 @@ mod tests {
     #[test]
     fn unseen_cost_below_one_and_a_negative_seal_are_refused() {
         let e = GprmRoute::new(GprmRouteParams { unseen_cost: 0.5, ..GprmRouteParams::default() }, 0).err().unwrap();
-        assert_eq!(e.to_string(), "unseen_cost: must be at least 1, got 0.5");
+        assert_eq!(e.to_string(), "unseen_cost: must be a finite number in [1, 1000], got 0.5");
         let e = GprmRoute::new(GprmRouteParams { seal: -1.0, ..GprmRouteParams::default() }, 0).err().unwrap();
-        assert_eq!(e.to_string(), "seal: must be zero or positive, got -1");
+        assert_eq!(e.to_string(), "seal: must be a finite number in [0, 10], got -1.0");
     }
 
     #[test]

@@ -7,9 +7,10 @@
 use std::marker::PhantomData;
 use std::time::Instant;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
-use super::{checked, secs, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{flag, Param, Parameters};
+use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{shorten, voxel_at, GridPath, Lattice, SearchError, SearchNodes};
@@ -62,16 +63,28 @@ pub(crate) fn voxel_plan(
 /// One search from scratch per plan on the lattice, the algorithm of a grid
 /// planner: Dijkstra, A*, Theta*, Lazy Theta*, wavefront.
 pub trait VoxelSearch: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+    /// The planner's name, title and summary, as [`FromParams`] has them.
+    const NAME: &'static str;
+    const TITLE: &'static str;
+    const SUMMARY: &'static str;
     /// Whether the path is string-pulled unless the parameters say otherwise.
     const SHORTEN: bool;
+    /// What string-pulling does to this search's path.
+    const SHORTEN_ABOUT: &'static str = VOXEL_PATH_SHORTEN;
 
     /// The voxels from `s` to `t` (linear indices of `lattice`) and the
     /// path's cost between their centres.
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError>;
 }
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields, bound = "K: VoxelSearch")]
+/// `shorten` of a search that steps from voxel to voxel.
+pub const VOXEL_PATH_SHORTEN: &str =
+    "string-pull the voxel path before it is returned, so that P(2) is the first corner rather than the next voxel";
+/// `shorten` of an any-angle search.
+pub const ANY_ANGLE_SHORTEN: &str = "string-pull the any-angle path before it is returned";
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(default, bound = "K: VoxelSearch")]
 pub struct GridParams<K> {
     /// String-pull the voxel path before it is returned (`gridsearch::shorten`).
     pub shorten: bool,
@@ -82,6 +95,12 @@ pub struct GridParams<K> {
 impl<K: VoxelSearch> Default for GridParams<K> {
     fn default() -> Self {
         Self { shorten: K::SHORTEN, kind: PhantomData }
+    }
+}
+
+impl<K: VoxelSearch> Parameters for GridParams<K> {
+    fn declared() -> Vec<Param> {
+        vec![Param { name: "shorten", ..flag().about(K::SHORTEN_ABOUT) }]
     }
 }
 
@@ -97,8 +116,14 @@ pub struct GridPlanner<K> {
 impl<K: VoxelSearch> FromParams for GridPlanner<K> {
     type Params = GridParams<K>;
 
-    fn new(params: GridParams<K>, _seed: u64) -> Result<Self, ParamError> {
-        Ok(Self { params, nodes: SearchNodes::new(), last_cost: None })
+    const NAME: &'static str = K::NAME;
+    const TITLE: &'static str = K::TITLE;
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = K::SUMMARY;
+    const TABLE: &'static [(&'static str, &'static str)] = &[("Shorten", "shorten")];
+
+    fn with(params: GridParams<K>, _seed: u64) -> Self {
+        Self { params, nodes: SearchNodes::new(), last_cost: None }
     }
 }
 

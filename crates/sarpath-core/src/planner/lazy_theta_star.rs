@@ -14,7 +14,7 @@
 //! expansion instead of one per successor. Line of sight and costs as in
 //! `theta_star`.
 
-use super::gridplan::{GridPlanner, VoxelSearch};
+use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
 use super::theta_star::{any_angle, line_of_sight};
 use crate::gridsearch::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
 
@@ -22,7 +22,11 @@ use crate::gridsearch::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
 pub struct LazyThetaStarSearch;
 
 impl VoxelSearch for LazyThetaStarSearch {
+    const NAME: &'static str = "lazy_theta_star";
+    const TITLE: &'static str = "Lazy Theta*";
+    const SUMMARY: &'static str = "Theta* checking line of sight once per expansion, when a node leaves the open list (Nash, Koenig, Tovey 2010; Faria et al. 2019 on OctoMap)";
     const SHORTEN: bool = false;
+    const SHORTEN_ABOUT: &'static str = ANY_ANGLE_SHORTEN;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         // SetVertex(s).

@@ -3,12 +3,13 @@
 //! owns its random stream, so one flight is reproducible from its seed.
 //!
 //! Every native planner is built by name from its parameters in JSON
-//! ([`build`]): its parameter struct is declared once, with serde, and the
-//! planner is one line of [`REGISTRY`].
+//! ([`build`]): its parameters are declared once ([`params::parameters!`]),
+//! with their defaults, ranges and descriptions, and the planner is one line
+//! of [`REGISTRY`]. Python builds its parameter classes from the same
+//! declarations ([`Entry::schema`]).
 
 use std::time::Instant;
 
-use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
@@ -19,11 +20,17 @@ pub mod astar;
 pub mod dijkstra;
 #[cfg(test)]
 pub(crate) mod testing;
+/// `docs/planners.md`, whose worked example of a new planner `cargo test
+/// --doc` compiles and runs.
+#[cfg(doctest)]
+#[doc = include_str!("../../../../docs/planners.md")]
+pub struct NewPlannerExample;
 pub mod dstar_lite;
 pub mod gprm;
 pub mod gprm_route;
 pub mod gridplan;
 pub mod lazy_theta_star;
+pub mod params;
 pub mod potential_field;
 pub mod pprm;
 pub mod pprm_carry;
@@ -39,6 +46,7 @@ pub mod wavefront;
 
 pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
+pub use params::{Parameters, Reach, Shortening};
 pub use prm::{Prm, PrmParams};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -82,13 +90,38 @@ pub trait Planner: Send + Sync {
     }
 }
 
+/// What a planner is, for `sarpath planners` and the reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// As the thesis defines it.
+    Thesis,
+    /// A method the thesis names as the state of the art.
+    Baseline,
+    /// The thesis' idea with one weakness addressed.
+    Variant,
+}
+
 /// A planner the registry builds from its parameters.
 pub trait FromParams: Planner + Sized + 'static {
-    /// Deserialised with unknown fields refused and missing ones at their
-    /// defaults, then validated by `new`.
-    type Params: DeserializeOwned;
+    type Params: Parameters;
+    /// The name scene files and the command line use.
+    const NAME: &'static str;
+    /// Its title in tables, thesis-style.
+    const TITLE: &'static str;
+    const KIND: Kind;
+    /// One line: the idea, and where it comes from.
+    const SUMMARY: &'static str;
+    /// (row label, parameter) of the run summary, in the thesis' order.
+    const TABLE: &'static [(&'static str, &'static str)] = &[];
 
-    fn new(params: Self::Params, seed: u64) -> Result<Self, ParamError>;
+    /// The planner of parameters already checked.
+    fn with(params: Self::Params, seed: u64) -> Self;
+
+    /// The planner of `params` once they are checked.
+    fn new(params: Self::Params, seed: u64) -> Result<Self, ParamError> {
+        Ok(Self::with(params.validated()?, seed))
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -107,46 +140,101 @@ pub(crate) fn require(ok: bool, field: &str, value: impl ToString, reason: &str)
     }
 }
 
-type Builder = fn(&str, u64) -> Result<Box<dyn Planner>, ParamError>;
-
-fn build_as<P: FromParams>(params: &str, seed: u64) -> Result<Box<dyn Planner>, ParamError> {
-    let parsed: P::Params = serde_json::from_str(params).map_err(|e| ParamError {
-        field: "parameters".into(),
-        value: params.into(),
-        reason: e.to_string(),
-    })?;
-    Ok(Box::new(P::new(parsed, seed)?))
+/// One native planner as the registry knows it.
+pub struct Entry {
+    pub name: &'static str,
+    pub title: &'static str,
+    pub kind: Kind,
+    pub summary: &'static str,
+    pub table: &'static [(&'static str, &'static str)],
+    /// The planner from its parameters (a JSON object) and seed.
+    pub build: fn(&str, u64) -> Result<Box<dyn Planner>, ParamError>,
+    /// Its parameters, each with its default ([`Parameters::schema`]).
+    pub schema: fn() -> serde_json::Value,
+    /// Whether its parameters (a JSON object) are all in range and fit
+    /// together.
+    pub check: fn(&str) -> Result<(), ParamError>,
+    /// Whether its parameters fit a flight volume of this extent (m) for a
+    /// vehicle of this radius (m).
+    pub fit: fn(&str, [f64; 3], f64) -> Result<(), ParamError>,
 }
 
-/// Every native planner, by the name scene files and the command line use.
-pub const REGISTRY: &[(&str, Builder)] = &[
-    ("prm", build_as::<Prm>),
-    ("gprm", build_as::<Gprm>),
-    ("pprm", build_as::<Pprm>),
-    ("prm_grow", build_as::<prm_grow::PrmGrow>),
-    ("gprm_route", build_as::<gprm_route::GprmRoute>),
-    ("prm_star", build_as::<prm_star::PrmStar>),
-    ("pprm_carry", build_as::<pprm_carry::PprmCarry>),
-    ("dijkstra", build_as::<dijkstra::Dijkstra>),
-    ("astar", build_as::<astar::Astar>),
-    ("theta_star", build_as::<theta_star::ThetaStar>),
-    ("lazy_theta_star", build_as::<lazy_theta_star::LazyThetaStar>),
-    ("dstar_lite", build_as::<dstar_lite::DstarLite>),
-    ("wavefront", build_as::<wavefront::Wavefront>),
-    ("potential_field", build_as::<potential_field::PotentialField>),
-    ("voronoi", build_as::<voronoi::Voronoi>),
-    ("rrt", build_as::<rrt::Rrt>),
-    ("rrt_star", build_as::<rrt_star::RrtStar>),
-    ("trapezoidal", build_as::<trapezoidal::Trapezoidal>),
+/// The registry's line of planner `P`.
+pub const fn entry<P: FromParams>() -> Entry {
+    Entry {
+        name: P::NAME,
+        title: P::TITLE,
+        kind: P::KIND,
+        summary: P::SUMMARY,
+        table: P::TABLE,
+        build: build_as::<P>,
+        schema: P::Params::schema,
+        check: check_as::<P>,
+        fit: fit_as::<P>,
+    }
+}
+
+fn build_as<P: FromParams>(json: &str, seed: u64) -> Result<Box<dyn Planner>, ParamError> {
+    Ok(Box::new(P::with(P::Params::parse(json)?, seed)))
+}
+
+fn check_as<P: FromParams>(json: &str) -> Result<(), ParamError> {
+    P::Params::parse(json).map(drop)
+}
+
+fn fit_as<P: FromParams>(json: &str, extent: [f64; 3], radius: f64) -> Result<(), ParamError> {
+    P::Params::parse(json)?.fit(extent, radius)
+}
+
+/// Every native planner: the thesis' first, then the baselines and the
+/// variants, each in the order `sarpath planners` lists them.
+pub const REGISTRY: &[Entry] = &[
+    entry::<Prm>(),
+    entry::<Gprm>(),
+    entry::<Pprm>(),
+    entry::<dijkstra::Dijkstra>(),
+    entry::<astar::Astar>(),
+    entry::<theta_star::ThetaStar>(),
+    entry::<lazy_theta_star::LazyThetaStar>(),
+    entry::<dstar_lite::DstarLite>(),
+    entry::<wavefront::Wavefront>(),
+    entry::<rrt::Rrt>(),
+    entry::<rrt_star::RrtStar>(),
+    entry::<potential_field::PotentialField>(),
+    entry::<voronoi::Voronoi>(),
+    entry::<trapezoidal::Trapezoidal>(),
+    entry::<prm_grow::PrmGrow>(),
+    entry::<prm_star::PrmStar>(),
+    entry::<gprm_route::GprmRoute>(),
+    entry::<pprm_carry::PprmCarry>(),
 ];
+
+impl Entry {
+    /// What Python builds the planner's parameter class from: its name,
+    /// title, kind, summary, summary rows and parameters.
+    pub fn describe(&self) -> serde_json::Value {
+        serde_json::json!({
+            "name": self.name,
+            "title": self.title,
+            "kind": self.kind,
+            "summary": self.summary,
+            "table": self.table,
+            "params": (self.schema)(),
+        })
+    }
+}
+
+/// The registry's line of planner `name`, or an error listing the known ones.
+pub fn entry_of(name: &str) -> Result<&'static Entry, ParamError> {
+    REGISTRY.iter().find(|e| e.name == name).ok_or_else(|| {
+        let known: Vec<&str> = REGISTRY.iter().map(|e| e.name).collect();
+        ParamError { field: "planner".into(), value: name.into(), reason: format!("unknown; known: {}", known.join(", ")) }
+    })
+}
 
 /// The planner `name` with parameters `params` (a JSON object) and `seed`.
 pub fn build(name: &str, params: &str, seed: u64) -> Result<Box<dyn Planner>, ParamError> {
-    let Some((_, make)) = REGISTRY.iter().find(|(n, _)| *n == name) else {
-        let known: Vec<&str> = REGISTRY.iter().map(|(n, _)| *n).collect();
-        return Err(ParamError { field: "planner".into(), value: name.into(), reason: format!("unknown; known: {}", known.join(", ")) });
-    };
-    make(params, seed)
+    (entry_of(name)?.build)(params, seed)
 }
 
 /// `null` in the parameters means no limit: infinity.
@@ -163,7 +251,8 @@ pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> 
 /// The plan with its path shortcut on `world` when `shortcut` (greedy
 /// string pulling: never longer, every leg still free), and pulled taut
 /// after that when `tighten` (`gridsearch::tighten`).
-pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortcut: bool, tighten: bool) -> PlanOutcome {
+pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, how: &Shortening) -> PlanOutcome {
+    let (shortcut, tighten) = (how.shortcut, how.tighten);
     outcome.map(|mut plan| {
         if shortcut || tighten {
             plan.path = if tighten {
@@ -180,7 +269,7 @@ pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, shortc
 /// The plan of `path`, or a failure when one of its legs is blocked: every
 /// planner passes its path through here, so none returns a path its own
 /// world calls blocked, whatever its search assumed along the way.
-pub(crate) fn checked(world: &dyn CollisionWorld, path: Vec<Vec3>, mut stats: PlanStats, started: Instant) -> PlanOutcome {
+pub fn checked(world: &dyn CollisionWorld, path: Vec<Vec3>, mut stats: PlanStats, started: Instant) -> PlanOutcome {
     stats.total_s = secs(started);
     if let Some(k) = path.windows(2).position(|w| !world.segment_free(w[0], w[1])) {
         let reason = format!("leg {k} of the path ({:?} -> {:?}) is blocked", path[k].to_array(), path[k + 1].to_array());
@@ -222,9 +311,9 @@ pub(crate) mod tests {
         assert!(build("prm", "{}", 0).is_ok());
         assert!(build("gprm", r#"{"grid_cells": [6, 8], "radius": null}"#, 0).is_ok());
         let e = build("prm", r#"{"n_sample": 5}"#, 0).err().unwrap().to_string();
-        assert!(e.contains("unknown field `n_sample`"), "{e}");
+        assert!(e.starts_with("n_sample: unknown parameter; known: n_samples, k_neighbours, radius, area_margin"), "{e}");
         let e = build("prm", r#"{"k_neighbours": 0}"#, 0).err().unwrap().to_string();
-        assert_eq!(e, "k_neighbours: must be at least 1, got 0");
+        assert_eq!(e, "k_neighbours: must be a whole number in 1..=1000, got 0");
         let e = build("nope", "{}", 0).err().unwrap().to_string();
         assert!(e.starts_with("planner: unknown; known: prm, gprm, pprm"), "{e}");
     }

@@ -17,39 +17,23 @@
 
 use std::time::Instant;
 
-use serde::Deserialize;
-
-use super::gridplan::{endpoints, failure, voxel_plan, PerMap};
-use super::{require, secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
+use super::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
+use super::params::{above, count, flag, real};
+use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PotentialFieldParams {
-    /// Weight of `dist(q, goal)^2` (per square metre).
-    pub attraction: f64,
-    /// Weight of `dist(q, obstacles)^-1` (metres).
-    pub repulsion: f64,
-    /// Most descent steps in one plan.
-    pub max_steps: usize,
-    /// String-pull the descent before it is returned.
-    pub shorten: bool,
-}
-
-impl Default for PotentialFieldParams {
-    fn default() -> Self {
-        Self { attraction: 1.0, repulsion: 1.0, max_steps: 100_000, shorten: true }
-    }
-}
-
-impl PotentialFieldParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let finite = |v: f64| v.is_finite() && v >= 0.0;
-        require(finite(self.attraction) && self.attraction > 0.0, "attraction", self.attraction, "must be positive and finite")?;
-        require(finite(self.repulsion), "repulsion", self.repulsion, "must be zero or positive and finite")?;
-        require((1..=10_000_000).contains(&self.max_steps), "max_steps", self.max_steps, "must be in 1..=10000000")
+crate::parameters! {
+    pub struct PotentialFieldParams {
+        /// Weight of `dist(q, goal)^2`.
+        attraction: f64 = 1.0
+            => above(0.0, 1e6).unit("1/m2").about("weight of the squared distance to the goal (eq. 3.1), per m^2"),
+        /// Weight of `dist(q, obstacles)^-1`.
+        repulsion: f64 = 1.0
+            => real(0.0, 1e6).unit("m").about("weight of the inverse distance to the nearest obstacle (eq. 3.2), in m"),
+        max_steps: usize = 100_000 => count(1, 10_000_000).about("most descent steps (voxels) per iteration"),
+        shorten: bool = true => flag().about(VOXEL_PATH_SHORTEN),
     }
 }
 
@@ -63,9 +47,20 @@ pub struct PotentialField {
 impl FromParams for PotentialField {
     type Params = PotentialFieldParams;
 
-    fn new(params: PotentialFieldParams, _seed: u64) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, field: PerMap::default(), steps: 0 })
+    const NAME: &'static str = "potential_field";
+    const TITLE: &'static str = "Potential field";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "steepest descent of attraction * dist(q, goal)^2 + repulsion / dist(q, obstacles) on \
+                                   the grid's distance field; a local minimum is a failure (thesis eqs. 3.1-3.3)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Attraction (1/m2)", "attraction"),
+        ("Repulsion (m)", "repulsion"),
+        ("Max steps", "max_steps"),
+        ("Shorten", "shorten"),
+    ];
+
+    fn with(params: PotentialFieldParams, _seed: u64) -> Self {
+        Self { params, field: PerMap::default(), steps: 0 }
     }
 }
 
@@ -149,7 +144,7 @@ mod tests {
     #[test]
     fn bad_weights_name_the_field() {
         let e = PotentialField::new(PotentialFieldParams { attraction: 0.0, ..Default::default() }, 0).err().unwrap();
-        assert!(e.to_string().starts_with("attraction: must be positive"), "{e}");
+        assert!(e.to_string().starts_with("attraction: must be a finite number in (0, "), "{e}");
         let e = PotentialField::new(PotentialFieldParams { repulsion: f64::NAN, ..Default::default() }, 0).err().unwrap();
         assert!(e.to_string().starts_with("repulsion:"), "{e}");
     }

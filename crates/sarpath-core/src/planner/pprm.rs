@@ -13,75 +13,44 @@ use serde::{Deserialize, Serialize};
 
 use rand_distr::{Distribution, Normal};
 
-use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
+use super::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PprmParams {
-    /// `nS_init`: uniform particles on the first iteration and on resampling.
-    pub initial_samples: usize,
-    pub k_neighbours: usize,
-    pub n_paths: usize,
-    /// `prob_accept`: paths weighted above it pass their waypoints on.
-    pub accept_probability: f64,
-    /// Resample when fewer particles than this were carried (the thesis: 1).
-    pub min_particles: usize,
-    /// Standard deviation (m) of a Gaussian jitter of carried particles;
-    /// 0 keeps them as they are (the thesis).
-    pub jitter: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-    /// What the accepted paths hand on: their waypoints, kept as they are
-    /// (the digest's reading of the text and fig. 6.2), or only their count
-    /// `nS_P`, drawn anew uniformly (algorithm 7 as written:
-    /// `S <- Sampling(nS, eA)`).
-    pub particles: Particles,
+crate::parameters! {
+    pub struct PprmParams {
+        /// `nS_init`: uniform particles on the first iteration and on resampling.
+        initial_samples: usize = 50 => count(1, 100_000).about("uniform particles when (re)sampling"),
+        n_paths: usize = 2 => count(1, 100).about("k shortest loopless paths (Yen)"),
+        /// `prob_accept`: paths weighted above it pass their waypoints on.
+        accept_probability: f64 = 0.5 => real(0.0, 1.0).about("paths weighted above it pass their waypoints on"),
+        /// Resample when fewer particles than this were carried (the thesis: 1).
+        min_particles: usize = 1 => count(0, 100_000).about("resample below this many carried particles"),
+        /// Standard deviation of a Gaussian jitter of carried particles; 0
+        /// keeps them as they are (the thesis).
+        jitter: f64 = 0.0 => real(0.0, 100.0).unit("m").about("std of carried-particle jitter (m)"),
+        /// What the accepted paths hand on: their waypoints, kept as they are
+        /// (the digest's reading of the text and fig. 6.2), or only their count
+        /// `nS_P`, drawn anew uniformly (algorithm 7 as written:
+        /// `S <- Sampling(nS, eA)`).
+        particles: Particles = Particles::Waypoints => choice(&["waypoints", "count"]).about(
+            "what accepted paths hand on: their waypoints (the text and fig. 6.2) or their count nS_P, drawn \
+             anew (algorithm 7 as written)"),
+        k_neighbours: usize = 10 => NEIGHBOURS,
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
+    }
+    joint |p| { roadmap_fits(p.initial_samples, p.k_neighbours, "initial_samples", p.initial_samples) }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Particles {
     Waypoints,
     Count,
-}
-
-impl Default for PprmParams {
-    fn default() -> Self {
-        Self {
-            initial_samples: 50,
-            k_neighbours: 10,
-            n_paths: 2,
-            accept_probability: 0.5,
-            min_particles: 1,
-            jitter: 0.0,
-            radius: f64::INFINITY,
-            area_margin: f64::INFINITY,
-            particles: Particles::Waypoints,
-        }
-    }
-}
-
-impl PprmParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        require(self.initial_samples > 0, "initial_samples", self.initial_samples, "must be at least 1")?;
-        require(self.k_neighbours > 0, "k_neighbours", self.k_neighbours, "must be at least 1")?;
-        require(self.n_paths > 0 && self.n_paths <= 1000, "n_paths", self.n_paths, "must be in 1..=1000")?;
-        require(
-            (0.0..=1.0).contains(&self.accept_probability),
-            "accept_probability",
-            self.accept_probability,
-            "must be in [0, 1]",
-        )?;
-        require(self.jitter >= 0.0 && self.jitter.is_finite(), "jitter", self.jitter, "must be zero or positive")?;
-        require(self.radius > 0.0, "radius", self.radius, "must be positive")?;
-        require(self.area_margin >= 0.0, "area_margin", self.area_margin, "must be zero or positive")
-    }
 }
 
 /// What one PPRM iteration did, beyond the common statistics.
@@ -122,9 +91,22 @@ pub struct Pprm {
 impl FromParams for Pprm {
     type Params = PprmParams;
 
-    fn new(params: PprmParams, seed: u64) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default() })
+    const NAME: &'static str = "pprm";
+    const TITLE: &'static str = "PPRM";
+    const KIND: Kind = Kind::Thesis;
+    const SUMMARY: &'static str = "PRM whose n shortest paths are weighted (eq. 6.1) and whose accepted waypoints are the \
+                                   next iteration's particles (thesis alg. 7)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Samples", "initial_samples"),
+        ("Neighbours", "k_neighbours"),
+        ("Paths", "n_paths"),
+        ("Accept probability", "accept_probability"),
+        ("Min particles", "min_particles"),
+        ("Jitter (m)", "jitter"),
+    ];
+
+    fn with(params: PprmParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default() }
     }
 }
 
@@ -164,7 +146,7 @@ impl Pprm {
         stats.nodes = nodes.len();
         stats.sampling_s += secs(t);
         let t = Instant::now();
-        let roadmap = Roadmap::connect(nodes, self.params.k_neighbours, self.params.radius, |a, b| {
+        let roadmap = Roadmap::connect(nodes, self.params.k_neighbours, self.params.reach.radius, |a, b| {
             world.segment_free(a, b)
         });
         stats.edges_tried += roadmap.edges_tried;
@@ -181,7 +163,7 @@ impl Planner for Pprm {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
-        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let mut stats = PlanStats::default();
         let mut info = PprmStats::default();
         let reused = match p.particles {
@@ -343,6 +325,6 @@ mod tests {
     #[test]
     fn bad_probability_names_the_field() {
         let e = Pprm::new(PprmParams { accept_probability: 1.5, ..PprmParams::default() }, 0).err().unwrap();
-        assert_eq!(e.to_string(), "accept_probability: must be in [0, 1], got 1.5");
+        assert_eq!(e.to_string(), "accept_probability: must be a finite number in [0, 1], got 1.5");
     }
 }

@@ -18,56 +18,42 @@ use std::time::Instant;
 
 use rand::RngExt;
 use rand_distr::{Distribution, Normal};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::pprm::path_weights;
-use super::{environment_area, null_is_infinite, require, secs, shortened, FromParams, ParamError, Plan, PlanFailure,
-            PlanOutcome, PlanStats, Planner};
+use super::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
+use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+            Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PprmCarryParams {
-    pub initial_samples: usize,
-    /// Uniform particles at most when they alone find no path (growth by doubling).
-    pub max_particles: usize,
-    /// Particles handed to the next iteration.
-    pub carried: usize,
-    pub k_neighbours: usize,
-    pub n_paths: usize,
-    pub accept_probability: f64,
-    /// Standard deviation (m) of the roughening of carried particles.
-    pub spread: f64,
-    /// Share of the carried particles drawn uniformly instead.
-    pub explore: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-    pub shortcut: bool,
-    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
-    pub tighten: bool,
-}
-
-impl Default for PprmCarryParams {
-    fn default() -> Self {
-        Self {
-            initial_samples: 100,
-            max_particles: 1600,
-            carried: 100,
-            k_neighbours: 10,
-            n_paths: 3,
-            accept_probability: 0.3,
-            spread: 0.5,
-            explore: 0.2,
-            radius: f64::INFINITY,
-            area_margin: f64::INFINITY,
-            shortcut: true,
-            tighten: true,
-        }
+crate::parameters! {
+    pub struct PprmCarryParams {
+        initial_samples: usize = 100 => count(1, 100_000).about("uniform particles when (re)sampling"),
+        /// Uniform particles at most when they alone find no path (growth by doubling).
+        max_particles: usize = 1600
+            => count(1, 100_000).about("uniform particles at most when they find no path (growth by doubling)"),
+        /// Particles handed to the next iteration.
+        carried: usize = 100 => count(1, 100_000).about("particles handed to the next iteration"),
+        k_neighbours: usize = 10 => NEIGHBOURS,
+        n_paths: usize = 3 => count(1, 100).about("k shortest loopless paths (Yen)"),
+        accept_probability: f64 = 0.3 => real(0.0, 1.0).about("paths weighted above it (and the best) carry particles"),
+        /// Standard deviation of the roughening of carried particles.
+        spread: f64 = 0.5 => real(0.0, 100.0).unit("m").about("std of the roughening (m)"),
+        /// Share of the carried particles drawn uniformly instead.
+        explore: f64 = 0.2 => real(0.0, 1.0).about("share of uniform carried particles"),
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
+        #[serde(flatten)]
+        shortening: Shortening = Shortening::default() => block::<Shortening>(),
+    }
+    joint |p| {
+        require(p.max_particles >= p.initial_samples, "max_particles", p.max_particles,
+                &format!("must be at least initial_samples {}", p.initial_samples))?;
+        let most = p.max_particles.max(p.carried);
+        roadmap_fits(most, p.k_neighbours, "max_particles", format!("{most} particles"))
     }
 }
 
@@ -91,19 +77,24 @@ pub struct PprmCarry {
 impl FromParams for PprmCarry {
     type Params = PprmCarryParams;
 
-    fn new(params: PprmCarryParams, seed: u64) -> Result<Self, ParamError> {
-        let p = &params;
-        require(p.initial_samples > 0, "initial_samples", p.initial_samples, "must be at least 1")?;
-        require(p.max_particles >= p.initial_samples, "max_particles", p.max_particles, "must be at least initial_samples")?;
-        require(p.carried > 0, "carried", p.carried, "must be at least 1")?;
-        require(p.k_neighbours > 0, "k_neighbours", p.k_neighbours, "must be at least 1")?;
-        require(p.n_paths > 0 && p.n_paths <= 100, "n_paths", p.n_paths, "must be in 1..=100")?;
-        require((0.0..=1.0).contains(&p.accept_probability), "accept_probability", p.accept_probability, "must be in [0, 1]")?;
-        require(p.spread >= 0.0 && p.spread.is_finite(), "spread", p.spread, "must be zero or positive")?;
-        require((0.0..=1.0).contains(&p.explore), "explore", p.explore, "must be in [0, 1]")?;
-        require(p.radius > 0.0, "radius", p.radius, "must be positive")?;
-        require(p.area_margin >= 0.0, "area_margin", p.area_margin, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default() })
+    const NAME: &'static str = "pprm_carry";
+    const TITLE: &'static str = "PPRM (carry)";
+    const KIND: Kind = Kind::Variant;
+    const SUMMARY: &'static str = "PPRM resampling as a particle filter: the next particles drawn along the accepted paths \
+                                   by weight, roughened, with a uniform share; uniform particles doubled while they find \
+                                   no path; shortcut";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Samples", "initial_samples"),
+        ("Samples at most", "max_particles"),
+        ("Carried", "carried"),
+        ("Paths", "n_paths"),
+        ("Accept probability", "accept_probability"),
+        ("Spread (m)", "spread"),
+        ("Explore", "explore"),
+    ];
+
+    fn with(params: PprmCarryParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default() }
     }
 }
 
@@ -146,7 +137,7 @@ impl Planner for PprmCarry {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = self.params.clone();
-        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let mut stats = PlanStats::default();
         let mut info = CarryStats::default();
         let mut resample = self.particles.is_empty();
@@ -172,7 +163,7 @@ impl Planner for PprmCarry {
             info.particles_used = stats.samples_kept;
             stats.sampling_s += secs(t);
             let t = Instant::now();
-            let roadmap = Roadmap::connect(nodes.clone(), p.k_neighbours, p.radius, |a, b| world.segment_free(a, b));
+            let roadmap = Roadmap::connect(nodes.clone(), p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b));
             stats.edges_tried += roadmap.edges_tried;
             stats.edges_kept += roadmap.edges_kept;
             stats.roadmap_s += secs(t);
@@ -216,7 +207,7 @@ impl Planner for PprmCarry {
             }
         };
         self.last = info;
-        shortened(outcome, world, p.shortcut, p.tighten)
+        shortened(outcome, world, &p.shortening)
     }
 
     fn details(&self) -> Option<serde_json::Value> {
@@ -258,7 +249,7 @@ mod tests {
         // Only the best path carries, unshortcut, no uniform share: every
         // particle is drawn along the path the vehicle follows.
         let params =
-            PprmCarryParams { accept_probability: 1.0, explore: 0.0, shortcut: false, tighten: false, ..Default::default() };
+            PprmCarryParams { accept_probability: 1.0, explore: 0.0, shortening: Shortening { shortcut: false, tighten: false }, ..Default::default() };
         let mut p = PprmCarry::new(params, 5).unwrap();
         let first = p.plan(s, g, &world).unwrap();
         assert!(p.last.resampled && p.last.particles_carried == 100);

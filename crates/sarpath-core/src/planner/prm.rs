@@ -4,40 +4,21 @@
 
 use std::time::Instant;
 
-use serde::Deserialize;
-
-use super::{environment_area, null_is_infinite, require, secs, FromParams, ParamError, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
+use super::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PrmParams {
-    pub n_samples: usize,
-    pub k_neighbours: usize,
-    /// Longest edge considered; `f64::INFINITY` for none.
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    /// Growth of the start-goal box; `f64::INFINITY` covers the volume.
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-}
-
-impl Default for PrmParams {
-    fn default() -> Self {
-        Self { n_samples: 50, k_neighbours: 10, radius: f64::INFINITY, area_margin: f64::INFINITY }
+crate::parameters! {
+    pub struct PrmParams {
+        n_samples: usize = 50 => count(1, 100_000).about("uniform samples per iteration"),
+        k_neighbours: usize = 10 => NEIGHBOURS,
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
     }
-}
-
-impl PrmParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        require(self.n_samples > 0, "n_samples", self.n_samples, "must be at least 1")?;
-        require(self.k_neighbours > 0, "k_neighbours", self.k_neighbours, "must be at least 1")?;
-        require(self.radius > 0.0, "radius", self.radius, "must be positive")?;
-        require(self.area_margin >= 0.0, "area_margin", self.area_margin, "must be zero or positive")
-    }
+    joint |p| { roadmap_fits(p.n_samples, p.k_neighbours, "n_samples", p.n_samples) }
 }
 
 pub struct Prm {
@@ -47,10 +28,16 @@ pub struct Prm {
 
 impl FromParams for Prm {
     type Params = PrmParams;
+    const NAME: &'static str = "prm";
+    const TITLE: &'static str = "PRM";
+    const KIND: Kind = Kind::Thesis;
+    const SUMMARY: &'static str =
+        "uniform samples in the start-goal area, those in obstacles deleted, k nearest neighbours, Dijkstra (thesis alg. 4)";
+    const TABLE: &'static [(&'static str, &'static str)] =
+        &[("Samples", "n_samples"), ("Neighbours", "k_neighbours"), ("Radius (m)", "radius"), ("Area margin (m)", "area_margin")];
 
-    fn new(params: PrmParams, seed: u64) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, rng: seeded(seed) })
+    fn with(params: PrmParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed) }
     }
 }
 
@@ -85,7 +72,7 @@ impl Planner for Prm {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
         let p = &self.params;
-        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let samples = uniform_in(&mut self.rng, &area, p.n_samples);
         let mut nodes = Vec::with_capacity(samples.len() + 2);
         nodes.push(start);
@@ -97,7 +84,7 @@ impl Planner for Prm {
             sampling_s: secs(started),
             ..PlanStats::default()
         };
-        connect_and_search(nodes, p.k_neighbours, p.radius, |a, b| world.segment_free(a, b), stats, started).1
+        connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started).1
     }
 }
 
@@ -135,6 +122,6 @@ mod tests {
     #[test]
     fn bad_parameters_name_the_field() {
         let e = Prm::new(PrmParams { k_neighbours: 0, ..PrmParams::default() }, 0).err().unwrap();
-        assert_eq!(e.to_string(), "k_neighbours: must be at least 1, got 0");
+        assert_eq!(e.to_string(), "k_neighbours: must be a whole number in 1..=1000, got 0");
     }
 }

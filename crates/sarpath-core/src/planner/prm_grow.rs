@@ -11,11 +11,9 @@
 
 use std::time::Instant;
 
-use serde::Deserialize;
-
 use super::prm::connect_and_search;
-use super::{environment_area, null_is_infinite, require, secs, shortened, FromParams, ParamError, PlanFailure,
-            PlanOutcome, PlanStats, Planner};
+use super::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
+use super::{environment_area, require, secs, shortened, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
@@ -23,35 +21,19 @@ use crate::sampling::{free_samples_in, seeded, PlannerRng};
 /// Draws allowed per valid state wanted, before an area counts as blocked.
 pub(crate) const DRAWS_PER_SAMPLE: usize = 20;
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PrmGrowParams {
-    /// Valid states of the first roadmap.
-    pub n_samples: usize,
-    pub k_neighbours: usize,
-    /// Valid states at most, growing by doubling.
-    pub max_samples: usize,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-    /// Shortcut the path found on the planner's map.
-    pub shortcut: bool,
-    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
-    pub tighten: bool,
-}
-
-impl Default for PrmGrowParams {
-    fn default() -> Self {
-        Self {
-            n_samples: 50,
-            k_neighbours: 10,
-            max_samples: 1600,
-            radius: f64::INFINITY,
-            area_margin: f64::INFINITY,
-            shortcut: true,
-            tighten: true,
-        }
+crate::parameters! {
+    pub struct PrmGrowParams {
+        n_samples: usize = 50 => count(1, 100_000).about("valid states of the first roadmap"),
+        max_samples: usize = 1600 => count(1, 100_000).about("valid states at most (growth by doubling)"),
+        k_neighbours: usize = 10 => NEIGHBOURS,
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
+        #[serde(flatten)]
+        shortening: Shortening = Shortening::default() => block::<Shortening>(),
+    }
+    joint |p| {
+        require(p.max_samples >= p.n_samples, "max_samples", p.max_samples, &format!("must be at least n_samples {}", p.n_samples))?;
+        roadmap_fits(p.max_samples, p.k_neighbours, "max_samples", p.max_samples)
     }
 }
 
@@ -63,25 +45,28 @@ pub struct PrmGrow {
 impl FromParams for PrmGrow {
     type Params = PrmGrowParams;
 
-    fn new(params: PrmGrowParams, seed: u64) -> Result<Self, ParamError> {
-        require(params.n_samples > 0, "n_samples", params.n_samples, "must be at least 1")?;
-        require(params.k_neighbours > 0, "k_neighbours", params.k_neighbours, "must be at least 1")?;
-        require(params.max_samples >= params.n_samples, "max_samples", params.max_samples, "must be at least n_samples")?;
-        require(params.radius > 0.0, "radius", params.radius, "must be positive")?;
-        require(params.area_margin >= 0.0, "area_margin", params.area_margin, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed) })
+    const NAME: &'static str = "prm_grow";
+    const TITLE: &'static str = "PRM (grow)";
+    const KIND: Kind = Kind::Variant;
+    const SUMMARY: &'static str = "PRM that keeps drawing until it holds n_samples valid states and doubles them until a \
+                                   path is found, then shortcuts it";
+    const TABLE: &'static [(&'static str, &'static str)] =
+        &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("Neighbours", "k_neighbours")];
+
+    fn with(params: PrmGrowParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed) }
     }
 }
 
 impl Planner for PrmGrow {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let p = self.params.clone();
-        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let growth = Growth { first: p.n_samples, max: p.max_samples };
         let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, stats, started| {
-            connect_and_search(nodes, p.k_neighbours, p.radius, |a, b| world.segment_free(a, b), stats, started).1
+            connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started).1
         });
-        shortened(outcome, world, p.shortcut, p.tighten)
+        shortened(outcome, world, &p.shortening)
     }
 }
 
@@ -141,7 +126,7 @@ mod tests {
         // Four states are not enough; the roadmap grew by doubling.
         assert!(plan.stats.samples_kept > 4 && plan.stats.samples_kept.is_power_of_two());
         // The same roadmap, not shortcut: longer, with more waypoints.
-        let raw = PrmGrow::new(PrmGrowParams { shortcut: false, tighten: false, ..params }, 1).unwrap().plan(s, g, &world).unwrap();
+        let raw = PrmGrow::new(PrmGrowParams { shortening: Shortening { shortcut: false, tighten: false }, ..params }, 1).unwrap().plan(s, g, &world).unwrap();
         assert!(plan.length <= raw.length && plan.path.len() <= raw.path.len());
         assert!((plan.length - crate::gridsearch::polyline_length(&plan.path)).abs() < 1e-9);
     }

@@ -14,38 +14,28 @@
 use std::collections::HashSet;
 use std::time::Instant;
 
-use serde::Deserialize;
-
 use super::prm_grow::Growth;
-use super::{environment_area, null_is_infinite, require, secs, shortened, FromParams, ParamError, Plan, PlanFailure,
-            PlanOutcome, PlanStats, Planner};
+use super::params::{above, block, count, Reach, Shortening};
+use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+            Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::gridsearch::SearchNodes;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PrmStarParams {
-    pub n_samples: usize,
-    pub max_samples: usize,
-    /// Multiplies PRM*'s `e (1 + 1/d)`: 1 is the paper's rule.
-    pub k_factor: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub radius: f64,
-    #[serde(deserialize_with = "null_is_infinite")]
-    pub area_margin: f64,
-    pub shortcut: bool,
-    /// Pull the path taut after shortcutting it (`gridsearch::tighten`).
-    pub tighten: bool,
-}
-
-impl Default for PrmStarParams {
-    fn default() -> Self {
-        Self { n_samples: 100, max_samples: 3200, k_factor: 1.0, radius: f64::INFINITY, area_margin: f64::INFINITY,
-               shortcut: true, tighten: true }
+crate::parameters! {
+    pub struct PrmStarParams {
+        n_samples: usize = 100 => count(1, 100_000).about("valid states of the first roadmap"),
+        max_samples: usize = 3200 => count(1, 100_000).about("valid states at most (growth by doubling)"),
+        /// Multiplies PRM*'s `e (1 + 1/d)`: 1 is the paper's rule.
+        k_factor: f64 = 1.0 => above(0.0, 10.0).about("multiplies PRM*'s e (1 + 1/d)"),
+        #[serde(flatten)]
+        reach: Reach = Reach::default() => block::<Reach>(),
+        #[serde(flatten)]
+        shortening: Shortening = Shortening::default() => block::<Shortening>(),
     }
+    joint |p| { require(p.max_samples >= p.n_samples, "max_samples", p.max_samples, &format!("must be at least n_samples {}", p.n_samples)) }
 }
 
 /// PRM*'s neighbour count for `n` nodes in 3 dimensions.
@@ -62,13 +52,16 @@ pub struct PrmStar {
 impl FromParams for PrmStar {
     type Params = PrmStarParams;
 
-    fn new(params: PrmStarParams, seed: u64) -> Result<Self, ParamError> {
-        require(params.n_samples > 0, "n_samples", params.n_samples, "must be at least 1")?;
-        require(params.max_samples >= params.n_samples, "max_samples", params.max_samples, "must be at least n_samples")?;
-        require(params.k_factor > 0.0 && params.k_factor <= 10.0, "k_factor", params.k_factor, "must be in (0, 10]")?;
-        require(params.radius > 0.0, "radius", params.radius, "must be positive")?;
-        require(params.area_margin >= 0.0, "area_margin", params.area_margin, "must be zero or positive")?;
-        Ok(Self { params, rng: seeded(seed) })
+    const NAME: &'static str = "prm_star";
+    const TITLE: &'static str = "Lazy PRM*";
+    const KIND: Kind = Kind::Variant;
+    const SUMMARY: &'static str = "PRM* neighbour rule k = e(1+1/d) ln n (Karaman & Frazzoli 2011) with lazy edge checks \
+                                   (Bohlin & Kavraki 2000), growing, shortcut";
+    const TABLE: &'static [(&'static str, &'static str)] =
+        &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("k factor", "k_factor")];
+
+    fn with(params: PrmStarParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed) }
     }
 }
 
@@ -120,13 +113,13 @@ fn lazy_search(mut roadmap: Roadmap, world: &dyn CollisionWorld, checked: &mut C
 impl Planner for PrmStar {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let p = self.params.clone();
-        let area = environment_area(start, goal, p.area_margin, &world.bounds());
+        let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let growth = Growth { first: p.n_samples, max: p.max_samples };
         let mut checked = Checked::default();
         let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, mut stats, started| {
             let t = Instant::now();
             stats.nodes = nodes.len();
-            let roadmap = Roadmap::connect(nodes, k_star(stats.nodes, p.k_factor), p.radius, |_, _| true);
+            let roadmap = Roadmap::connect(nodes, k_star(stats.nodes, p.k_factor), p.reach.radius, |_, _| true);
             stats.roadmap_s += secs(t);
             let found = lazy_search(roadmap.clone(), world, &mut checked, &mut stats);
             stats.total_s = secs(started);
@@ -135,7 +128,7 @@ impl Planner for PrmStar {
                 None => Err(PlanFailure { reason: "no path in the roadmap".into(), stats }),
             }
         });
-        shortened(outcome, world, p.shortcut, p.tighten)
+        shortened(outcome, world, &p.shortening)
     }
 }
 

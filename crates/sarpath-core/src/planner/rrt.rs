@@ -18,41 +18,31 @@ use std::time::Instant;
 
 use kiddo::{MutableKdTree, SquaredEuclidean};
 use rand::RngExt;
-use serde::Deserialize;
 
-use super::{checked, require, secs, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{above, count, flag, real, Param};
+use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
 use crate::gridsearch::shorten;
 use crate::sampling::{seeded, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RrtParams {
-    /// Longest extension (m), the paper's incremental distance.
-    pub step_size: f64,
-    /// Probability of sampling the goal.
-    pub goal_bias: f64,
-    /// Samples drawn per plan at most.
-    pub max_samples: usize,
-    /// Wall-time guard per plan (ms).
-    pub budget_ms: f64,
-    /// String-pull the tree's path before it is returned.
-    pub shorten: bool,
-}
+/// Longest extension (m), the paper's incremental distance.
+pub(crate) const STEP_SIZE: Param = above(0.0, 100.0).unit("m").about("longest extension of the tree, in m");
+pub(crate) const GOAL_BIAS: Param = real(0.0, 1.0).about("probability of sampling the goal");
+/// Only a guard against a slow world: the sample count decides first, so a
+/// flight is reproducible from its seed.
+pub(crate) const BUDGET_MS: Param =
+    above(0.0, 600_000.0).unit("ms").about("wall-time guard per plan, in ms (the sample count decides first)");
+pub(crate) const SHORTEN: Param = flag().about("string-pull the tree's path before it is returned");
 
-impl Default for RrtParams {
-    fn default() -> Self {
-        Self { step_size: 1.0, goal_bias: 0.05, max_samples: 5000, budget_ms: 1000.0, shorten: true }
+crate::parameters! {
+    pub struct RrtParams {
+        step_size: f64 = 1.0 => STEP_SIZE,
+        goal_bias: f64 = 0.05 => GOAL_BIAS,
+        max_samples: usize = 5000 => count(1, 1_000_000).about("samples drawn per plan at most"),
+        budget_ms: f64 = 1000.0 => BUDGET_MS,
+        shorten: bool = true => SHORTEN,
     }
-}
-
-/// The limits RRT and RRT* share, checked alike.
-pub(crate) fn validate_growth(step_size: f64, goal_bias: f64, max_samples: usize, budget_ms: f64) -> Result<(), ParamError> {
-    require(step_size > 0.0 && step_size.is_finite(), "step_size", step_size, "must be positive and finite")?;
-    require((0.0..=1.0).contains(&goal_bias), "goal_bias", goal_bias, "must be in [0, 1]")?;
-    require((1..=1_000_000).contains(&max_samples), "max_samples", max_samples, "must be in 1..=1000000")?;
-    require(budget_ms > 0.0 && budget_ms <= 600_000.0, "budget_ms", budget_ms, "must be in (0, 600000]")
 }
 
 /// A tree of points rooted at the start, with a k-d tree for its nearest
@@ -146,9 +136,16 @@ pub struct Rrt {
 impl FromParams for Rrt {
     type Params = RrtParams;
 
-    fn new(params: RrtParams, seed: u64) -> Result<Self, ParamError> {
-        validate_growth(params.step_size, params.goal_bias, params.max_samples, params.budget_ms)?;
-        Ok(Self { params, rng: seeded(seed) })
+    const NAME: &'static str = "rrt";
+    const TITLE: &'static str = "RRT";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "a tree extended by steps towards random samples (goal-biased) from its nearest node \
+                                   until it sees the goal (LaValle 1998)";
+    const TABLE: &'static [(&'static str, &'static str)] =
+        &[("Step (m)", "step_size"), ("Goal bias", "goal_bias"), ("Max samples", "max_samples"), ("Shorten", "shorten")];
+
+    fn with(params: RrtParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed) }
     }
 }
 

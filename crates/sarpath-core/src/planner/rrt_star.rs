@@ -25,34 +25,27 @@
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::rrt::{blocked_endpoint, finish, sample, steer, validate_growth, Tree};
-use super::{require, secs, FromParams, ParamError, PlanFailure, PlanOutcome, PlanStats, Planner};
+use super::params::{count, real};
+use super::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
+use super::{secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::sampling::{seeded, PlannerRng};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RrtStarParams {
-    /// Longest extension (m), the paper's `eta`.
-    pub step_size: f64,
-    /// Probability of sampling the goal.
-    pub goal_bias: f64,
-    /// `gamma / gamma*`, above 1 for asymptotic optimality.
-    pub gamma_factor: f64,
-    /// Iterations per plan.
-    pub max_samples: usize,
-    /// Wall-time guard per plan (ms).
-    pub budget_ms: f64,
-    /// String-pull the tree's path before it is returned.
-    pub shorten: bool,
-}
-
-impl Default for RrtStarParams {
-    fn default() -> Self {
-        Self { step_size: 1.0, goal_bias: 0.05, gamma_factor: 1.1, max_samples: 3000, budget_ms: 1000.0, shorten: true }
+crate::parameters! {
+    pub struct RrtStarParams {
+        /// The paper's `eta`.
+        step_size: f64 = 1.0 => STEP_SIZE,
+        goal_bias: f64 = 0.05 => GOAL_BIAS,
+        /// `gamma / gamma*`, above 1 for asymptotic optimality.
+        gamma_factor: f64 = 1.1 => real(1.0, 100.0).about(
+            "gamma / gamma*, the paper's rewiring constant over its lower bound (2 (1 + 1/d))^(1/d) \
+             (mu(X_free) / zeta_d)^(1/d)"),
+        max_samples: usize = 3000 => count(1, 1_000_000).about("iterations per plan"),
+        budget_ms: f64 = 1000.0 => BUDGET_MS,
+        shorten: bool = true => SHORTEN,
     }
 }
 
@@ -84,11 +77,21 @@ pub struct RrtStar {
 impl FromParams for RrtStar {
     type Params = RrtStarParams;
 
-    fn new(params: RrtStarParams, seed: u64) -> Result<Self, ParamError> {
-        validate_growth(params.step_size, params.goal_bias, params.max_samples, params.budget_ms)?;
-        let g = params.gamma_factor;
-        require(g.is_finite() && (1.0..=100.0).contains(&g), "gamma_factor", g, "must be in [1, 100]")?;
-        Ok(Self { params, rng: seeded(seed), last: RrtStarStats::default() })
+    const NAME: &'static str = "rrt_star";
+    const TITLE: &'static str = "RRT*";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "RRT whose new nodes connect along the cheapest near node and rewire their neighbours, \
+                                   radius gamma (log n / n)^(1/3) (Karaman & Frazzoli 2011)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[
+        ("Step (m)", "step_size"),
+        ("Goal bias", "goal_bias"),
+        ("Gamma factor", "gamma_factor"),
+        ("Max samples", "max_samples"),
+        ("Shorten", "shorten"),
+    ];
+
+    fn with(params: RrtStarParams, seed: u64) -> Self {
+        Self { params, rng: seeded(seed), last: RrtStarStats::default() }
     }
 }
 

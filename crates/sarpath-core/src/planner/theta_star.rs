@@ -16,7 +16,7 @@
 //! consistent with the grid edges, so the goal is reached at a cost no
 //! greater than A*'s on the same lattice.
 
-use super::gridplan::{GridPlanner, VoxelSearch};
+use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
 use crate::gridsearch::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`
@@ -68,7 +68,11 @@ pub(crate) fn any_angle(
 pub struct ThetaStarSearch;
 
 impl VoxelSearch for ThetaStarSearch {
+    const NAME: &'static str = "theta_star";
+    const TITLE: &'static str = "Theta*";
+    const SUMMARY: &'static str = "any-angle A*: a successor takes its parent's parent when in line of sight (Nash et al. 2007)";
     const SHORTEN: bool = false;
+    const SHORTEN_ABOUT: &'static str = ANY_ANGLE_SHORTEN;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
         // UpdateVertex(s, s').

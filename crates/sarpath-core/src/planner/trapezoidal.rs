@@ -25,24 +25,18 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::gridplan::{endpoints, failure};
-use super::{checked, secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
+use super::params::flag;
+use super::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{shorten, Lattice};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct TrapezoidalParams {
-    /// String-pull the path through the midpoints before it is returned.
-    pub shorten: bool,
-}
-
-impl Default for TrapezoidalParams {
-    fn default() -> Self {
-        Self { shorten: false }
+crate::parameters! {
+    pub struct TrapezoidalParams {
+        shorten: bool = false => flag().about("string-pull the path through the midpoints before it is returned"),
     }
 }
 
@@ -172,8 +166,15 @@ pub struct Trapezoidal {
 impl FromParams for Trapezoidal {
     type Params = TrapezoidalParams;
 
-    fn new(params: TrapezoidalParams, _seed: u64) -> Result<Self, ParamError> {
-        Ok(Self { params, last: TrapezoidalStats::default() })
+    const NAME: &'static str = "trapezoidal";
+    const TITLE: &'static str = "Trapezoidal";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "cells of the horizontal slice at the vehicle's altitude swept along x, BFS over their \
+                                   adjacency, path through cell and boundary midpoints (thesis sec. 3.1.3)";
+    const TABLE: &'static [(&'static str, &'static str)] = &[("Shorten", "shorten")];
+
+    fn with(params: TrapezoidalParams, _seed: u64) -> Self {
+        Self { params, last: TrapezoidalStats::default() }
     }
 }
 

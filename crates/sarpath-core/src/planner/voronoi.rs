@@ -24,35 +24,24 @@
 
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::gridplan::{endpoints, failure, voxel_plan, PerMap};
-use super::{require, secs, FromParams, ParamError, PlanOutcome, PlanStats, Planner};
+use super::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
+use super::params::{flag, real};
+use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
 use crate::gridsearch::{best_first, breadth_first, Lattice, SearchNodes};
 
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct VoronoiParams {
-    /// Least distance (voxels) between the nearest obstacle voxels of two
-    /// neighbouring voxels for them to straddle the diagram.
-    pub min_separation: f64,
-    /// String-pull the path before it is returned.
-    pub shorten: bool,
-}
-
-impl Default for VoronoiParams {
-    fn default() -> Self {
-        Self { min_separation: 3.0, shorten: true }
-    }
-}
-
-impl VoronoiParams {
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let ok = self.min_separation.is_finite() && (1.0..=1000.0).contains(&self.min_separation);
-        require(ok, "min_separation", self.min_separation, "must be in [1, 1000] voxels")
+crate::parameters! {
+    pub struct VoronoiParams {
+        /// Least distance (voxels) between the nearest obstacle voxels of two
+        /// neighbouring voxels for them to straddle the diagram.
+        min_separation: f64 = 3.0 => real(1.0, 1000.0).unit("voxels").about(
+            "least distance, in voxels, between the nearest obstacle voxels of two neighbouring voxels for them to \
+             straddle the diagram"),
+        shorten: bool = true => flag().about(VOXEL_PATH_SHORTEN),
     }
 }
 
@@ -123,9 +112,16 @@ pub struct Voronoi {
 impl FromParams for Voronoi {
     type Params = VoronoiParams;
 
-    fn new(params: VoronoiParams, _seed: u64) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Self { params, diagram: PerMap::default(), nodes: SearchNodes::new(), last: VoronoiStats::default() })
+    const NAME: &'static str = "voronoi";
+    const TITLE: &'static str = "Voronoi";
+    const KIND: Kind = Kind::Baseline;
+    const SUMMARY: &'static str = "Dijkstra on the ridge voxels of the grid's distance field (the generalised Voronoi \
+                                   diagram), start and goal joined by their fewest moves onto it (thesis sec. 3.1.4)";
+    const TABLE: &'static [(&'static str, &'static str)] =
+        &[("Min separation (voxels)", "min_separation"), ("Shorten", "shorten")];
+
+    fn with(params: VoronoiParams, _seed: u64) -> Self {
+        Self { params, diagram: PerMap::default(), nodes: SearchNodes::new(), last: VoronoiStats::default() }
     }
 }
 

@@ -20,6 +20,9 @@ use crate::gridsearch::{breadth_first, GridPath, Lattice, SearchError, SearchNod
 pub struct WavefrontSearch;
 
 impl VoxelSearch for WavefrontSearch {
+    const NAME: &'static str = "wavefront";
+    const TITLE: &'static str = "Wavefront";
+    const SUMMARY: &'static str = "a breadth-first wave of values from the goal to the start, then descent to the least neighbour (thesis sec. 3.1.5)";
     const SHORTEN: bool = true;
 
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {

@@ -680,3 +680,30 @@ def test_bounds_beyond_octomaps_key_range_are_refused_naming_them(tmp_path):
     msg = error_of(tmp_path, minimal(bounds={"min": [0, 0, 0.5], "max": [20, 12000, 4.5]}))
     assert "bounds [0.0, 0.0, 0.5] - [20.0, 12000.0, 4.5] at grid.resolution 0.1 m reach beyond OctoMap's key " \
            "range, 32,768 cells about the origin (3276.8 m)" in " ".join(msg.split())
+
+
+def test_an_end_inside_one_of_several_meshes_names_that_mesh(tmp_path):
+    import trimesh
+
+    from sarpath.sim import GroundTruth, check_endpoints
+
+    trimesh.creation.box(extents=(1, 1, 1)).export(tmp_path / "cube.obj")
+    cubes = [{"type": "mesh", "file": "cube.obj", "translation": t} for t in ([3, 3, 1], [7, 7, 1], [3, 7, 1])]
+    scene = load_scene(write(tmp_path, minimal(obstacles=cubes, goal=[7, 7.2, 1])))
+    with pytest.raises(SceneError, match=r"goal \[7.0, 7.2, 1.0\] is inside obstacles\[1\] \(a mesh\) inflated"):
+        check_endpoints(GroundTruth.of(scene))
+
+
+def test_an_end_the_grid_blocks_at_the_volume_s_edge_names_the_bound(tmp_path):
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.sim import GroundTruth, check_endpoints
+
+    # the planners' grid blocks the goal (a box there) where the true world
+    # is clear of it: the refusal names the face of the volume beside it
+    goal = [9, 9, 4.8]
+    clear = load_scene(write(tmp_path, minimal(goal=goal), "clear.yaml"))
+    boxed = minimal(goal=[5, 9, 1], obstacles=[{"type": "box", "center": goal, "size": [0.2, 0.2, 0.2]}])
+    grid = ground_truth_grid(GroundTruth.of(load_scene(write(tmp_path, boxed, "boxed.yaml"))))
+    with pytest.raises(SceneError, match=r"goal \[9.0, 9.0, 4.8\] is 0.200 m from the flight volume's edge "
+                                         r"\(bounds.max\[2\]\).*widen bounds"):
+        check_endpoints(GroundTruth.of(clear), grid)

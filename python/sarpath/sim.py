@@ -109,7 +109,25 @@ def _nearest_obstacle(scene: Scene, p: np.ndarray, distance: float) -> str:
             return f"obstacles[{i}]" if i >= 0 else \
                 f"the map's occupied voxel at {np.round(g.box_centers[k], 3).tolist()}"
     meshes = [int(i) for i in g.mesh_obstacle_index]
-    return f"obstacles[{meshes[0]}] (a mesh)" if len(meshes) == 1 else "a mesh obstacle"
+    if len(meshes) == 1:
+        return f"obstacles[{meshes[0]}] (a mesh)"
+    # several meshes: the one at that distance, each measured on its own
+    none = np.zeros((0, 3))
+    for i, v, t in zip(meshes, g.mesh_vertices, g.mesh_triangles):
+        one = core_obstacles(ObstacleGeometry(none, none, np.zeros((0, 3, 3)), [v], [t]))
+        checker = _core.ExactChecker(one, list(scene.bounds.min), list(scene.bounds.max), 0.0)
+        if checker.segments_distance(_rows(p), _rows(p))[0] <= distance + 1e-6:
+            return f"obstacles[{i}] (a mesh)"
+    return "a mesh obstacle"
+
+
+def _nearest_face(scene: Scene, p: np.ndarray) -> tuple[str, float] | None:
+    """The face of the flight volume nearest `p`, as the scene file names
+    it (`bounds.max[2]`), and its distance."""
+    lo, hi = np.asarray(scene.bounds.min, dtype=float), np.asarray(scene.bounds.max, dtype=float)
+    gaps = np.concatenate([p - lo, hi - p])
+    k = int(np.argmin(gaps))
+    return f"bounds.{'min' if k < 3 else 'max'}[{k % 3}]", float(gaps[k])
 
 
 def _rows(a) -> np.ndarray:
@@ -131,6 +149,14 @@ def check_endpoints(truth: GroundTruth, grid: _core.VoxelGrid | None = None) -> 
                 f"radius {r} m (it is {d:.3f} m from it)"
             )
         if grid is not None and not grid.points_free(p.reshape(1, 3))[0]:
+            edge = _nearest_face(scene, p)
+            if edge is not None and edge[1] <= r + grid.resolution:
+                field, gap = edge
+                raise SceneError(
+                    f"{label}: {name} {p.tolist()} is {gap:.3f} m from the flight volume's edge ({field}), within "
+                    f"the vehicle radius {r} m and one voxel ({grid.resolution} m), where the planners' grid ends; "
+                    f"move it inward or widen {field.split('[')[0]}"
+                )
             raise SceneError(
                 f"{label}: {name} {p.tolist()} is {d:.3f} m from {_nearest_obstacle(scene, p, d)}, within one "
                 f"voxel ({grid.resolution} m) of it inflated by the vehicle radius {r} m as the planners see it; "

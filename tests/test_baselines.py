@@ -1,8 +1,9 @@
 """The native baselines (declared in their Rust files,
-`crates/sarpath-core/src/planner/`) in the receding-horizon loop: registered like any planner, flying the built-in demo scene and a
-small maze to the goal with every flown segment judged by the exact checker
-on the ground truth, and the thesis' three scenes on the known map, where a
-method that cannot get through fails cleanly with its reason."""
+`crates/sarpath-core/src/planner/`) in the receding-horizon loop: registered
+like any planner, flying the built-in demo scene and a small maze to the
+goal with every flown segment judged by the exact checker on the ground
+truth, and the thesis' three scenes on the known map, where a method that
+cannot get through fails cleanly with its reason."""
 
 import re
 from pathlib import Path

@@ -124,14 +124,6 @@ def native_planners() -> tuple[type[NativeParams], ...]:
     return tuple(parameter_class(e) for e in json.loads(_core.Planner.schemas()))
 
 
-def native_class(name: str) -> type[NativeParams]:
-    """The parameter class of the core's planner `name`."""
-    for cls in native_planners():
-        if cls.name == name:
-            return cls
-    raise ParameterError(f"the core has no planner {name!r}")
-
-
 def __getattr__(attr: str) -> Any:
     # `from sarpath.planners.native import GprmParams`: the classes by name
     for cls in native_planners():

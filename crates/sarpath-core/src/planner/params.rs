@@ -193,8 +193,8 @@ fn within(declared: &[Param], written: &Value) -> Result<(), ParamError> {
     declared.iter().try_for_each(|p| p.check(&written[p.name]))
 }
 
-/// A parameter the struct takes from a block of several (`roadmap`,
-/// `shortening`), flattened into its own: the block's parameters are its.
+/// The parameters of a block a struct flattens into its own (`reach`,
+/// `shortening`): the block's parameters are the struct's.
 pub fn block<B: Parameters>() -> Vec<Param> {
     B::declared()
 }

@@ -495,17 +495,6 @@ def test_dump_roundtrip_property(tmp_path_factory, boxes, description):
     assert load_scene(out).model_dump() == s.model_dump()
 
 
-# ------------------------------------------------------------------- hygiene
-
-
-@pytest.mark.parametrize("module", ["sarpath.scenario", "sarpath.viz"])
-def test_no_core_import(module):
-    """Reading and drawing scenes does not load the compiled core."""
-    code = f"import sys, {module}; print(sorted(m for m in sys.modules if m.startswith('sarpath._core')))"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"
-
-
 # ------------------------------------------------- map, reference length, survey, faces
 
 
@@ -641,7 +630,7 @@ def test_sensor_and_mapping_fields_name_field_and_value():
     demo = load_scene("demo")
     assert demo.sensor.type == "hokuyo" and demo.mapping.unknown == "free"
     assert demo.replace(sensor="lidar3d", mapping={"max_range": 8}).mapping.max_range == 8.0
-    with pytest.raises(SceneError, match=r"sensor\.noise: noise must be between 0 and 10, got -1"):
+    with pytest.raises(SceneError, match=r"sensor\.noise: noise must be in \[0, 10\] m, got -1"):
         demo.replace(sensor={"type": "hokuyo", "noise": -1})
     with pytest.raises(SceneError, match=r"mapping\.prob_hit: .* got 1\.5"):
         demo.replace(mapping={"prob_hit": 1.5})

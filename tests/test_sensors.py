@@ -374,11 +374,13 @@ def test_spec_type_and_unknown_keys():
 
 def test_core_sensor_validates_too():
     with pytest.raises(ValueError, match="beams"):
-        _core.Sensor.hokuyo(beams=0)
+        _core.Sensor("hokuyo", '{"beams": 0}')
     with pytest.raises(ValueError, match="max_range"):
-        _core.Sensor.lidar3d(min_range=5.0, max_range=1.0)
+        _core.Sensor("lidar3d", '{"min_range": 5.0, "max_range": 1.0}')
     with pytest.raises(ValueError, match="fov_deg"):
-        _core.Sensor.hokuyo(fov_deg=361.0)
+        _core.Sensor("hokuyo", '{"fov_deg": 361.0}')
+    with pytest.raises(ValueError, match="mount.spin.rate_hz: is required"):
+        _core.Sensor("hokuyo", '{"mount": {"spin": {"axis": [0, 1, 0]}}}')
     assert make_sensor({"type": "lidar3d", "channels": 4}).shape == (4, 1800)
     with pytest.raises(ValueError, match="position"):
         Scanner(room(), "hokuyo").scan([0.0, float("nan"), 1.0])

@@ -7,7 +7,7 @@ Quick start::
     print(result.success, result.distance_m, result.mean_planning_time_s)
 
 The names below are loaded on first use, so that importing one layer (say
-``sarpath.scenario``) does not load the others or the compiled core.
+``sarpath.scenario``) does not load the others.
 """
 
 from importlib import import_module

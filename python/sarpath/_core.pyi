@@ -107,20 +107,14 @@ class RayScene:
     def cast(self, origins: F64, directions: F64, max_range: float, threads: int | None = None) -> F64: ...
 
 class Sensor:
-    """A laser model: beam directions, ranges, noise, mount (rigid or spinning)."""
+    """A laser model (`kind` hokuyo or lidar3d, its parameters in JSON): beam directions, ranges, noise,
+    mount (rigid or spinning)."""
 
+    def __init__(self, kind: str, params: str) -> None: ...
     @staticmethod
-    def hokuyo(*, fov_deg: float = 270.0, beams: int = 1081, min_range: float = 0.1, max_range: float = 30.0,
-               rate_hz: float = 40.0, noise: float = 0.01, mount_translation: list[float] = ...,
-               mount_rpy_deg: list[float] = ..., spin_axis: list[float] = ..., spin_rate_hz: float = 0.0,
-               position_sigma: float = 0.0, attitude_sigma_deg: float = 0.0) -> Sensor: ...
+    def schemas() -> str: ...
     @staticmethod
-    def lidar3d(*, channels: int = 16, elevation_min_deg: float = -15.0, elevation_max_deg: float = 15.0,
-                azimuth_steps: int = 1800, fov_deg: float = 360.0, min_range: float = 0.5,
-                max_range: float = 100.0, rate_hz: float = 10.0, noise: float = 0.01,
-                mount_translation: list[float] = ..., mount_rpy_deg: list[float] = ...,
-                spin_axis: list[float] = ..., spin_rate_hz: float = 0.0, position_sigma: float = 0.0,
-                attitude_sigma_deg: float = 0.0) -> Sensor: ...
+    def check(kind: str, params: str) -> None: ...
     @property
     def beam_count(self) -> int: ...
     @property

@@ -29,7 +29,7 @@ import numpy as np
 from sarpath import _core
 from sarpath.scenario import Scene
 from sarpath.scenario.fields import fmt as _fmt, is_number as _is_number
-from sarpath.scenario.sensors import HokuyoParams, SensorParams, SensorSpec, sensor_params
+from sarpath.scenario.sensors import SensorParams, SensorSpec, sensor_params
 from sarpath.sim import GroundTruth, core_obstacles, scene_geometry
 
 __all__ = ["Pose", "Scan", "Scanner", "make_sensor", "ray_scene"]
@@ -39,28 +39,7 @@ def make_sensor(spec: SensorSpec | SensorParams | dict | str) -> _core.Sensor:
     """The core sensor for a spec (a :class:`SensorSpec`, a parameter model,
     or the raw mapping of a scene file)."""
     p = sensor_params(spec)
-    common = dict(
-        fov_deg=p.fov_deg,
-        min_range=p.min_range,
-        max_range=p.max_range,
-        rate_hz=p.rate_hz,
-        noise=p.noise,
-        mount_translation=list(p.mount.translation),
-        mount_rpy_deg=list(p.mount.rpy),
-        spin_axis=list(p.mount.spin.axis) if p.mount.spin else [1.0, 0.0, 0.0],
-        spin_rate_hz=p.mount.spin.rate_hz if p.mount.spin else 0.0,
-        position_sigma=p.pose_noise.position,
-        attitude_sigma_deg=p.pose_noise.attitude_deg,
-    )
-    if isinstance(p, HokuyoParams):
-        return _core.Sensor.hokuyo(beams=p.beams, **common)
-    return _core.Sensor.lidar3d(
-        channels=p.channels,
-        elevation_min_deg=p.elevation_min_deg,
-        elevation_max_deg=p.elevation_max_deg,
-        azimuth_steps=p.azimuth_steps,
-        **common,
-    )
+    return _core.Sensor(p.type, p.model_dump_json(exclude={"type"}))
 
 
 def ray_scene(world: Any) -> _core.RayScene:

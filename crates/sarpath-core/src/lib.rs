@@ -14,6 +14,7 @@ pub mod grid;
 pub mod gridsearch;
 pub mod map;
 pub mod obstacles;
+pub mod params;
 pub mod planner;
 pub mod roadmap;
 pub mod sampling;

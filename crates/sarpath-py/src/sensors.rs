@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use sarpath_core::sampling::{stream_rng, Consumer};
-use sarpath_core::sensors::{Mount, PoseNoise, RangeSensor, RangeSensorParams, RayScene as CoreRayScene, Spin};
+use sarpath_core::sensors::{RangeSensor, RayScene as CoreRayScene, SensorParams};
 
 use crate::convert::{points_out, rows, value_error, vec3};
 use crate::world::Obstacles;
@@ -86,103 +86,34 @@ impl RayScene {
     }
 }
 
-/// A scanning range sensor (build with `Sensor.hokuyo(...)` or
-/// `Sensor.lidar3d(...)`).
+/// A scanning range sensor: `Sensor(type, params)` with `type` hokuyo or
+/// lidar3d and `params` a JSON object of its parameters (the core's
+/// declaration, `Sensor.schemas()`; left out ones take their defaults).
 #[pyclass(frozen, module = "sarpath._core")]
 pub struct Sensor {
     pub inner: Arc<RangeSensor>,
 }
 
-/// The mount (`spin`: axis and turns per second, 0 = rigid) and the
-/// pose-estimate noise from `hokuyo`'s and `lidar3d`'s keywords.
-fn placement(
-    translation: [f64; 3],
-    rpy_deg: [f64; 3],
-    spin: ([f64; 3], f64),
-    position_sigma: f64,
-    attitude_sigma_deg: f64,
-) -> (Mount, PoseNoise) {
-    let spin = Spin { axis: spin.0, rate_hz: spin.1 };
-    (Mount { translation, rpy_deg, spin }, PoseNoise { position: position_sigma, attitude_deg: attitude_sigma_deg })
-}
-
-impl Sensor {
-    fn from_params(p: RangeSensorParams) -> PyResult<Self> {
-        Ok(Self { inner: Arc::new(RangeSensor::new(p).map_err(value_error)?) })
-    }
-}
-
 #[pymethods]
 impl Sensor {
-    /// Hokuyo UTM-30LX: one scan line of `beams` over `fov_deg` in the laser
-    /// x-y plane.
-    #[staticmethod]
-    #[pyo3(signature = (*, fov_deg = 270.0, beams = 1081, min_range = 0.1, max_range = 30.0, rate_hz = 40.0,
-                        noise = 0.01, mount_translation = [0.0, 0.0, 0.0], mount_rpy_deg = [0.0, 0.0, 0.0],
-                        spin_axis = [1.0, 0.0, 0.0], spin_rate_hz = 0.0, position_sigma = 0.0, attitude_sigma_deg = 0.0))]
-    #[allow(clippy::too_many_arguments)]
-    fn hokuyo(
-        fov_deg: f64,
-        beams: usize,
-        min_range: f64,
-        max_range: f64,
-        rate_hz: f64,
-        noise: f64,
-        mount_translation: [f64; 3],
-        mount_rpy_deg: [f64; 3],
-        spin_axis: [f64; 3],
-        spin_rate_hz: f64,
-        position_sigma: f64,
-        attitude_sigma_deg: f64,
-    ) -> PyResult<Self> {
-        let (mount, pose_noise) =
-            placement(mount_translation, mount_rpy_deg, (spin_axis, spin_rate_hz), position_sigma, attitude_sigma_deg);
-        let line = RangeSensorParams::hokuyo(); // one level scan line: the preset's channel and elevations
-        Self::from_params(RangeSensorParams { fov_deg, beams, min_range, max_range, rate_hz, noise, mount, pose_noise, ..line })
+    #[new]
+    fn new(kind: &str, params: &str) -> PyResult<Self> {
+        let p = SensorParams::parse(kind, params).map_err(value_error)?;
+        Ok(Self { inner: Arc::new(RangeSensor::new(p).map_err(value_error)?) })
     }
 
-    /// A VLP-16-like lidar: `channels` elevations evenly from
-    /// `elevation_min_deg` to `elevation_max_deg`, `azimuth_steps` over
-    /// `fov_deg`.
+    /// Each sensor type's parameters (name, range, unit, description,
+    /// default; a nested block's own under `params`), as JSON.
     #[staticmethod]
-    #[pyo3(signature = (*, channels = 16, elevation_min_deg = -15.0, elevation_max_deg = 15.0,
-                        azimuth_steps = 1800, fov_deg = 360.0, min_range = 0.5, max_range = 100.0,
-                        rate_hz = 10.0, noise = 0.01, mount_translation = [0.0, 0.0, 0.0],
-                        mount_rpy_deg = [0.0, 0.0, 0.0], spin_axis = [1.0, 0.0, 0.0], spin_rate_hz = 0.0,
-                        position_sigma = 0.0, attitude_sigma_deg = 0.0))]
-    #[allow(clippy::too_many_arguments)]
-    fn lidar3d(
-        channels: usize,
-        elevation_min_deg: f64,
-        elevation_max_deg: f64,
-        azimuth_steps: usize,
-        fov_deg: f64,
-        min_range: f64,
-        max_range: f64,
-        rate_hz: f64,
-        noise: f64,
-        mount_translation: [f64; 3],
-        mount_rpy_deg: [f64; 3],
-        spin_axis: [f64; 3],
-        spin_rate_hz: f64,
-        position_sigma: f64,
-        attitude_sigma_deg: f64,
-    ) -> PyResult<Self> {
-        let (mount, pose_noise) =
-            placement(mount_translation, mount_rpy_deg, (spin_axis, spin_rate_hz), position_sigma, attitude_sigma_deg);
-        Self::from_params(RangeSensorParams {
-            fov_deg,
-            beams: azimuth_steps,
-            channels,
-            elevation_min_deg,
-            elevation_max_deg,
-            min_range,
-            max_range,
-            rate_hz,
-            noise,
-            mount,
-            pose_noise,
-        })
+    fn schemas() -> String {
+        SensorParams::schemas().to_string()
+    }
+
+    /// Whether `params` (JSON) are a valid `kind` sensor: the error names
+    /// the parameter and its value.
+    #[staticmethod]
+    fn check(kind: &str, params: &str) -> PyResult<()> {
+        SensorParams::parse(kind, params).map(|_| ()).map_err(value_error)
     }
 
     #[getter]
@@ -193,27 +124,27 @@ impl Sensor {
     /// (channels, azimuth beams): the scan's points reshape to this.
     #[getter]
     fn shape(&self) -> (usize, usize) {
-        (self.inner.params.channels, self.inner.params.beams)
+        self.inner.params.shape()
     }
 
     #[getter]
     fn rate_hz(&self) -> f64 {
-        self.inner.params.rate_hz
+        self.inner.params.ranging().rate_hz
     }
 
     #[getter]
     fn min_range(&self) -> f64 {
-        self.inner.params.min_range
+        self.inner.params.ranging().min_range
     }
 
     #[getter]
     fn max_range(&self) -> f64 {
-        self.inner.params.max_range
+        self.inner.params.ranging().max_range
     }
 
     #[getter]
     fn noise(&self) -> f64 {
-        self.inner.params.noise
+        self.inner.params.ranging().noise
     }
 
     /// Beam azimuths in degrees (one per azimuth step).

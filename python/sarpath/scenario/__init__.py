@@ -15,8 +15,8 @@ Typical use::
     geo = scene.obstacle_geometry()              # numpy arrays for the core
 
 Every problem with a scene file is reported as a :class:`SceneError` whose
-message names the file, the field and the offending value. The package does
-not import the compiled core (``sarpath._core``).
+message names the file, the field and the offending value. Of the compiled
+core (``sarpath._core``) it uses only the sensors' declared parameters.
 """
 
 from sarpath.scenario.errors import SceneError

@@ -4,8 +4,7 @@ on (``map``, with an OctoMap file), the sensor and mapping settings, a
 reference path length, a survey flight and ground-truth faces; validated
 with messages that name the field and the offending value.
 
-This module does not import the compiled core (``sarpath._core``); checks
-that need exact collision tests (start or goal inside an inflated obstacle)
+Checks that need exact collision tests (start or goal inside an inflated obstacle)
 are done in :mod:`sarpath.sim`.
 """
 

@@ -9,12 +9,17 @@
 
       sensor: {type: hokuyo, noise: 0.01, mount: {rpy: [90, 0, 0]}}
 
-The scanner that casts these beams is :class:`sarpath.perception.Scanner`;
-this module is schema only and does not load the compiled core.
+The parameters are not written here: the core declares each one once
+(default, range, unit, description; `crates/sarpath-core/src/sensors/params.rs`)
+and the models are built from that declaration, so the scene file and the
+sensor that casts its beams (:class:`sarpath.perception.Scanner`) cannot
+disagree on a default or a limit. Each field's own check is made here, with
+the scene file's wording; the checks that join fields are the core's, asked.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import numbers
 from typing import Annotated, Any, Literal, Union
@@ -22,12 +27,12 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, RootModel, ValidationInfo, model_validator
 
+from sarpath import _core
 from sarpath.scenario.fields import (
-    within,
+    as_float,
     err as _err,
     field_name as _name,
     fmt as _fmt,
-    non_negative as _non_negative,
     none_to,
     number as _number,
     vec3,
@@ -45,132 +50,102 @@ __all__ = [
     "sensor_params",
 ]
 
-#: the most beams one scan may cast, and per second of flight: beyond them
-#: sensing alone takes longer than the flight it simulates
-MAX_BEAMS = 200_000
-MAX_BEAMS_PER_SECOND = 5_000_000
+_CONFIG = ConfigDict(extra="forbid", frozen=True)
+
+#: each sensor type's declared parameters, as the core gives them
+SCHEMAS: dict[str, list[dict[str, Any]]] = json.loads(_core.Sensor.schemas())
 
 # --------------------------------------------------------------------------
-# field validators: every message names the field and the offending value
-# (the general ones are in sarpath.scenario.fields)
+# one field check per declared range: every message names the field and the
+# offending value (the general checks are in sarpath.scenario.fields)
 # --------------------------------------------------------------------------
 
 
-def _count(v: Any, info: ValidationInfo) -> int:
-    if isinstance(v, (bool, np.bool_)) or not (
-        isinstance(v, numbers.Integral) or (isinstance(v, float) and v.is_integer())
-    ):
-        raise _err(f"{_name(info)} must be a whole number, got {_fmt(v)}")
-    n = int(v)
-    if n < 1:
-        raise _err(f"{_name(info)} must be at least 1, got {_fmt(v)}")
-    return n
+def _count(most: int):
+    def check(v: Any, info: ValidationInfo) -> int:
+        # a whole number written as a float (3.0) is refused, as the core does
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
+            raise _err(f"{_name(info)} must be a whole number, got {_fmt(v)}")
+        if not 1 <= int(v) <= most:
+            raise _err(f"{_name(info)} must be a whole number from 1 to {most:,}, got {_fmt(v)}")
+        return int(v)
+
+    return check
 
 
-def _fov(v: Any, info: ValidationInfo) -> float:
-    f = _number(v, info)
-    if not 0 < f <= 360:
-        raise _err(f"{_name(info)} must be in (0, 360] degrees, got {_fmt(v)}")
-    return f
+def _real(p: dict[str, Any]):
+    low, high = p["min"], math.inf if p["max"] is None else p["max"]
+    unit = f" {p['unit']}" if p["unit"] else ""
+    interval = f"{'(' if p['above_min'] else '['}{low:g}, {high:g}{')' if p['below_max'] else ']'}"
 
+    def check(v: Any, info: ValidationInfo) -> float:
+        f = _number(v, info)
+        if (f <= low if p["above_min"] else f < low) or (f >= high if p["below_max"] else f > high):
+            raise _err(f"{_name(info)} must be in {interval}{unit}, got {_fmt(v)}")
+        return f
 
-def _elevation(v: Any, info: ValidationInfo) -> float:
-    f = _number(v, info)
-    if abs(f) > 90:
-        raise _err(f"{_name(info)} must be in [-90, 90] degrees, got {_fmt(v)}")
-    return f
+    return check
 
 
 def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
     return vec3(v, _name(info))
 
 
-Vec3 = Annotated[tuple[float, float, float], BeforeValidator(_vec3)]
-Rate = Annotated[float, BeforeValidator(within(0.01, 200.0, "Hz"))]
-Range = Annotated[float, BeforeValidator(within(0.001, 1000.0, "m"))]
-Noise = Annotated[float, BeforeValidator(within(0.0, 10.0))]
-NonNegativeFloat = Annotated[float, BeforeValidator(_non_negative)]
-Count = Annotated[int, BeforeValidator(_count)]
-Fov = Annotated[float, BeforeValidator(_fov)]
-Elevation = Annotated[float, BeforeValidator(_elevation)]
-
-_CONFIG = ConfigDict(extra="forbid", frozen=True)
-
-# --------------------------------------------------------------------------
-# parameter models
-# --------------------------------------------------------------------------
+_BLOCKS: dict[str, type[BaseModel]] = {}
 
 
-class Spin(BaseModel):
-    """A rotating mount: the laser turns ``rate_hz`` times a second about
-    ``axis`` (body frame, right hand; default the forward axis x) through
-    its origin, starting from the static mount at the first scan. A 2D laser
-    spun about an axis in its scan plane sweeps 3D space over time (a Hokuyo
-    on a rotating mount, as on search-and-rescue multirotors)."""
-
-    model_config = _CONFIG
-    axis: Vec3 = (1.0, 0.0, 0.0)
-    rate_hz: Rate
-
-    @model_validator(mode="after")
-    def _check_axis(self) -> "Spin":
-        if math.hypot(*self.axis) < 1e-12:
-            raise _err(f"axis must be a non-zero vector, got {_fmt(list(self.axis))}")
-        return self
+def _block(p: dict[str, Any]) -> type[BaseModel]:
+    """The model of a nested block (``mount``, ``spin``, ``pose_noise``):
+    one class per block name, shared by every sensor that has it."""
+    name = "".join(part.capitalize() for part in p["name"].split("_"))
+    if name not in _BLOCKS:
+        _BLOCKS[name] = _model(name, p["params"], f"{p['about'][0].upper()}{p['about'][1:]}.")
+    return _BLOCKS[name]
 
 
-class Mount(BaseModel):
-    """Mount of the laser on the body: ``translation`` (m) and ``rpy``
-    (roll, pitch, yaw in degrees) of the laser frame in the body frame,
-    rigid unless ``spin`` turns it. The default is level and forward, at
-    the body origin."""
+def _field(p: dict[str, Any]) -> tuple[Any, Any]:
+    """The annotation and default of one declared parameter."""
+    kind, default = p["type"], p["default"]
+    if kind == "group":
+        block = _block(p)
+        if p["optional"]:
+            return block | None, None if default is None else block(**default)
+        return Annotated[block, BeforeValidator(none_to(dict))], block(**default)
+    check = {"count": lambda: _count(p["max"]), "real": lambda: _real(p), "vector": lambda: _vec3}[kind]()
+    annotation = Annotated[int if kind == "count" else tuple[float, float, float] if kind == "vector" else float,
+                           BeforeValidator(check), Field(description=p["about"])]
+    if p["required"]:
+        return annotation, ...
+    return annotation, tuple(default) if kind == "vector" else default
 
-    model_config = _CONFIG
-    translation: Vec3 = (0.0, 0.0, 0.0)
-    rpy: Vec3 = (0.0, 0.0, 0.0)
-    spin: Spin | None = None
 
-
-class PoseNoise(BaseModel):
-    """Errors of the pose estimate the mapper uses (GPS/IMU): standard
-    deviations of the position (m, per axis) and of each attitude angle
-    (degrees). Zero means the true pose."""
-
-    model_config = _CONFIG
-    position: Noise = 0.0
-    attitude_deg: Noise = 0.0
+def _model(name: str, params: list[dict[str, Any]], doc: str, base: type[BaseModel] = BaseModel,
+           extra: dict[str, Any] | None = None) -> type[BaseModel]:
+    annotations: dict[str, Any] = {}
+    namespace: dict[str, Any] = {"__module__": __name__, "__doc__": doc, "__annotations__": annotations,
+                                 "model_config": _CONFIG}
+    for p in params:
+        annotations[p["name"]], namespace[p["name"]] = _field(p)
+        if p["name"] == "pose_noise" and extra:
+            # the type tag after the common block, where scene files (and the
+            # scene hashes of stored runs) have always had it
+            for k, (annotation, default) in extra.items():
+                annotations[k], namespace[k] = annotation, default
+    return type(base)(name, (base,), namespace)
 
 
 class _RangeSensor(BaseModel):
     model_config = _CONFIG
 
-    min_range: NonNegativeFloat
-    max_range: Range
-    rate_hz: Rate
-    #: standard deviation of the range noise (m)
-    noise: Noise = 0.01
-    mount: Annotated[Mount, BeforeValidator(none_to(dict))] = Mount()
-    pose_noise: Annotated[PoseNoise, BeforeValidator(none_to(dict))] = PoseNoise()
-
     @model_validator(mode="after")
-    def _check_ranges(self) -> "_RangeSensor":
-        if not self.max_range > self.min_range:
-            raise _err(
-                f"max_range must be greater than min_range, got max_range {_fmt(self.max_range)} "
-                f"and min_range {_fmt(self.min_range)}"
-            )
-        if self.beam_count > MAX_BEAMS:
-            raise _err(f"a scan may have at most {MAX_BEAMS:,} beams, got {self.beam_count:,}")
-        if self.beam_count * self.rate_hz > MAX_BEAMS_PER_SECOND:
-            raise _err(f"{self.beam_count:,} beams at rate_hz {_fmt(self.rate_hz)} are "
-                       f"{self.beam_count * self.rate_hz:,.0f} beams per second, over the limit of "
-                       f"{MAX_BEAMS_PER_SECOND:,}")
+    def _core_accepts(self) -> "_RangeSensor":
+        # the checks that join fields (max_range > min_range, the elevations'
+        # order, the beam budget, a spin axis of some length) are the core's
+        try:
+            _core.Sensor.check(self.type, self.model_dump_json(exclude={"type"}))
+        except ValueError as e:
+            raise _err(str(e)) from None
         return self
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """(channels, beams per channel)."""
-        raise NotImplementedError
 
     @property
     def beam_count(self) -> int:
@@ -178,51 +153,25 @@ class _RangeSensor(BaseModel):
         return c * b
 
 
-class HokuyoParams(_RangeSensor):
-    """Hokuyo UTM-30LX: ``beams`` over ``fov_deg`` (both ends included) in
-    the laser x-y plane, centred on the laser x axis."""
-
-    type: Literal["hokuyo"] = "hokuyo"
-    fov_deg: Fov = 270.0
-    beams: Count = 1081
-    min_range: NonNegativeFloat = 0.1
-    max_range: Range = 30.0
-    rate_hz: Rate = 40.0
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        return (1, self.beams)
+def _sensor(kind: str, cls_name: str, doc: str, shape) -> type[_RangeSensor]:
+    tag = {"type": (Literal[kind], kind)}
+    cls = _model(cls_name, SCHEMAS[kind], doc, _RangeSensor, tag)
+    cls.shape = property(shape, doc="(channels, beams per channel).")
+    return cls
 
 
-class Lidar3dParams(_RangeSensor):
-    """A VLP-16-like 3D lidar: ``channels`` elevations evenly from
-    ``elevation_min_deg`` to ``elevation_max_deg`` (one channel: their
-    midpoint), ``azimuth_steps`` over ``fov_deg`` (a full turn does not
-    repeat its first beam)."""
-
-    type: Literal["lidar3d"] = "lidar3d"
-    channels: Count = 16
-    elevation_min_deg: Elevation = -15.0
-    elevation_max_deg: Elevation = 15.0
-    azimuth_steps: Count = 1800
-    fov_deg: Fov = 360.0
-    min_range: NonNegativeFloat = 0.5
-    max_range: Range = 100.0
-    rate_hz: Rate = 10.0
-
-    @model_validator(mode="after")
-    def _check_elevations(self) -> "Lidar3dParams":
-        if self.elevation_min_deg > self.elevation_max_deg:
-            raise _err(
-                f"elevation_max_deg must not be below elevation_min_deg, got elevation_min_deg "
-                f"{_fmt(self.elevation_min_deg)} and elevation_max_deg {_fmt(self.elevation_max_deg)}"
-            )
-        return self
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        return (self.channels, self.azimuth_steps)
-
+HokuyoParams = _sensor(
+    "hokuyo", "HokuyoParams",
+    "Hokuyo UTM-30LX: ``beams`` over ``fov_deg`` (both ends included) in the laser x-y plane, centred on "
+    "the laser x axis.",
+    lambda self: (1, self.beams))
+Lidar3dParams = _sensor(
+    "lidar3d", "Lidar3dParams",
+    "A VLP-16-like 3D lidar: ``channels`` elevations evenly from ``elevation_min_deg`` to "
+    "``elevation_max_deg`` (one channel: their midpoint), ``azimuth_steps`` over ``fov_deg`` (a full turn "
+    "does not repeat its first beam).",
+    lambda self: (self.channels, self.azimuth_steps))
+Mount, Spin, PoseNoise = _BLOCKS["Mount"], _BLOCKS["Spin"], _BLOCKS["PoseNoise"]
 
 SensorParams = Union[HokuyoParams, Lidar3dParams]
 SENSOR_TYPES: dict[str, type[_RangeSensor]] = {"hokuyo": HokuyoParams, "lidar3d": Lidar3dParams}

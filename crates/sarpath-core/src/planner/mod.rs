@@ -47,6 +47,8 @@ pub mod wavefront;
 pub use gprm::{Gprm, GprmParams};
 pub use pprm::{Pprm, PprmParams, PprmStats};
 pub use params::{Parameters, Reach, Shortening};
+pub use crate::params::ParamError;
+pub(crate) use crate::params::require;
 pub use prm::{Prm, PrmParams};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -121,22 +123,6 @@ pub trait FromParams: Planner + Sized + 'static {
     /// The planner of `params` once they are checked.
     fn new(params: Self::Params, seed: u64) -> Result<Self, ParamError> {
         Ok(Self::with(params.validated()?, seed))
-    }
-}
-
-#[derive(Debug, thiserror::Error)]
-#[error("{field}: {reason}, got {value}")]
-pub struct ParamError {
-    pub field: String,
-    pub value: String,
-    pub reason: String,
-}
-
-pub(crate) fn require(ok: bool, field: &str, value: impl ToString, reason: &str) -> Result<(), ParamError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ParamError { field: field.into(), value: value.to_string(), reason: reason.into() })
     }
 }
 

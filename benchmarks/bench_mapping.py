@@ -111,10 +111,8 @@ def native_against_octomap(scene, scans, max_range: float) -> dict[str, np.ndarr
     """Per scan CPU and wall time of OctoMap's bare insert and of the native
     map + planning grid, the same scans one after the other."""
     tree = octomap.OcTree(scene.grid.resolution)
-    log_odds = (tree.getProbHitLog(), tree.getProbMissLog(), tree.getClampingThresMinLog(),
-                tree.getClampingThresMaxLog(), tree.getOccupancyThresLog())
     native = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), scene.grid.resolution,
-                             scene.vehicle.radius, log_odds, False)
+                             scene.vehicle.radius)  # OctoMap's defaults, as the tree's
     t = {k: [] for k in ("octomap_cpu", "octomap_wall", "native_cpu", "native_wall")}
     for scan in scans:
         points, origin = octomap_beams(scan)

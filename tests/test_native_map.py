@@ -4,6 +4,8 @@ ways, real maps read to OctoMap's leaf counts, bad files are ValueErrors."""
 
 import re
 
+import json
+
 import numpy as np
 import octomap
 import pytest
@@ -51,9 +53,18 @@ def sorted_by_key(keys, *columns):
     return (keys[order], *(c[order] for c in columns))
 
 
-def log_odds_of(tree):
-    return (tree.getProbHitLog(), tree.getProbMissLog(), tree.getClampingThresMinLog(),
-            tree.getClampingThresMaxLog(), tree.getOccupancyThresLog())
+def test_the_log_odds_are_octomap_s_for_any_sensor_model():
+    # OctoMap's setters convert each probability to float32 log-odds; the
+    # native map, given the same mapping options, holds the same values
+    options = {"prob_hit": 0.8, "prob_miss": 0.3, "clamp_min": 0.05, "clamp_max": 0.99, "occupancy_threshold": 0.6}
+    tree = octomap.OcTree(0.1)
+    tree.setProbHit(0.8), tree.setProbMiss(0.3), tree.setClampingThresMin(0.05), tree.setClampingThresMax(0.99)
+    tree.setOccupancyThres(0.6)
+    native = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3, json.dumps(options))
+    assert native.log_odds == (tree.getProbHitLog(), tree.getProbMissLog(), tree.getClampingThresMinLog(),
+                               tree.getClampingThresMaxLog(), tree.getOccupancyThresLog())
+    with pytest.raises(ValueError, match="prob_hit"):
+        _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3, '{"prob_hit": 0.4}')
 
 
 def beams(scan):
@@ -73,7 +84,7 @@ def flight_scans(scene, sensor, n):
 def both_maps(scene, scans, discretize=False):
     tree = octomap.OcTree(scene.grid.resolution)
     native = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), scene.grid.resolution,
-                             scene.vehicle.radius, log_odds_of(tree), False)
+                             scene.vehicle.radius)  # OctoMap's defaults, as the tree's
     for scan in scans:
         points, origin = beams(scan)
         max_range = min(scan.max_range, scene.mapping.max_range or scan.max_range)
@@ -229,7 +240,7 @@ def write(tmp_path, name, data):
 
 
 def valid_bt(tmp_path):
-    m = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3, log_odds_of(octomap.OcTree(0.1)), False)
+    m = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3)
     m.insert(np.array([[3.05, 2.05, 1.05], [3.05, 1.05, 0.55]]), np.array([0.5, 0.5, 0.5]), -1.0)
     p = tmp_path / "ok.bt"
     m.write_bt(p)
@@ -266,18 +277,18 @@ def test_a_file_at_another_resolution_is_a_value_error(tmp_path):
 
 
 def test_unknown_space_blocks_in_maps_read_from_files(tmp_path):
-    m = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3, log_odds_of(octomap.OcTree(0.1)), False)
+    m = _core.SensorMap([0, 0, 0], [4, 4, 2], 0.1, 0.3)
     # A wall at x = 3.05 seen from (0.5, 2, 1), a beam every 2.5 cm: a pyramid of observed space.
     y, z = np.meshgrid(np.arange(0.2, 3.8, 0.025), np.arange(0.2, 1.8, 0.025))
     wall = np.column_stack([np.full(y.size, 3.05), y.ravel(), z.ravel()])
     m.insert(wall, np.array([0.5, 2.0, 1.0]), -1.0)
     path = tmp_path / "seen.bt"
     m.write_bt(path)
-    read = _core.SensorMap.from_bt(path, [0, 0, 0], [4, 4, 2], 0.0, unknown_occupied=True)
+    read = _core.SensorMap.from_bt(path, [0, 0, 0], [4, 4, 2], 0.0, mapping='{"unknown": "occupied"}')
     # Inside the pyramid every cell round the voxel was observed; at its rim they were not.
     assert read.points_free(np.array([[2.05, 2.05, 1.05]]))[0]
     assert not read.points_free(np.array([[2.05, 3.45, 1.05]]))[0]
     assert not read.points_free(np.array([[1.55, 3.5, 0.75]]))[0]
     # A single beam makes its own cells known, not those round them: its voxels stay shut.
-    beam = _core.SensorMap.from_bt(valid_bt(tmp_path), [0, 0, 0], [4, 4, 2], 0.0, unknown_occupied=True)
+    beam = _core.SensorMap.from_bt(valid_bt(tmp_path), [0, 0, 0], [4, 4, 2], 0.0, mapping='{"unknown": "occupied"}')
     assert not beam.points_free(np.array([[1.5455, 1.1355, 0.7255]]))[0]

@@ -258,6 +258,9 @@ class _KnownMap:
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         return 0.0, 0.0
 
+    def frontier_toward(self, planning_world, start, goal):
+        return None  # everything is known
+
     def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
         return waypoint, _Sensing()
 
@@ -300,6 +303,12 @@ class _SensedMap:
         grid = cluster_grid(self.scene, self.mapper.occupied_centres(), p.cluster_fit, p.cluster_small, p.cluster_pad,
                             p.cluster_order)
         return grid, time.perf_counter() - t
+
+    def frontier_toward(self, planning_world, start, goal):
+        """Where unknown space blocks, the reachable free voxel bordering it
+        nearest to `goal`, on the map built in flight; None when planning on
+        cluster boxes, which keep no unknown space."""
+        return self.world.frontier_toward(start, goal) if planning_world is self.world else None
 
     def sense(self, position, yaw_deg) -> tuple[float, float]:
         t = time.perf_counter()
@@ -470,8 +479,8 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
         t = time.perf_counter()
         plan = core_planner.plan(position.tolist(), aim.tolist(), planning_world)
         subgoal = None
-        if not plan.ok and options.subgoal and hasattr(planning_world, "frontier_toward"):
-            subgoal = planning_world.frontier_toward(position.tolist(), aim.tolist())
+        if not plan.ok and options.subgoal:
+            subgoal = world.frontier_toward(planning_world, position.tolist(), aim.tolist())
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
                 toward = core_planner.plan(position.tolist(), list(subgoal), planning_world)
                 plan = toward if toward.ok else replace(plan, reason=f"{plan.reason}; to the frontier nearest "

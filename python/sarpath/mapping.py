@@ -60,12 +60,9 @@ class FlightMap:
         self.max_range = m.max_range
         self.resolution = scene.grid.resolution
         self.backend = m.backend
-        # OctoMap keeps its constants as float32 log-odds (`logodds()`).
-        log_odds = tuple(float(np.float32(np.log(p / (1.0 - p))))
-                         for p in (m.prob_hit, m.prob_miss, m.clamp_min, m.clamp_max, m.occupancy_threshold))
         self.grid = _core.SensorMap(list(scene.bounds.min), list(scene.bounds.max), self.resolution,
-                                    scene.vehicle.radius, log_odds, m.unknown == "occupied",
-                                    clearance=scene.grid.clearance, return_bound=return_bound(scene))
+                                    scene.vehicle.radius, m.model_dump_json(), clearance=scene.grid.clearance,
+                                    return_bound=return_bound(scene))
         self._octomap = _OctoMapTree(scene) if m.backend == "octomap" else None
         self.scans = 0
 

@@ -10,30 +10,16 @@ use pyo3::prelude::*;
 use sarpath_core::Vec3;
 use pyo3::types::PyDict;
 
-use sarpath_core::map::{self, LogOdds, PlanningMap, ReturnBound, Unknown};
+use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound};
+use sarpath_core::params::Parameters;
 
 use crate::convert::{aabb, clearance_of, value_error};
 use crate::world;
 
-/// (hit, miss, clamp_min, clamp_max, occupied) log-odds, as OctoMap's getters give them.
-type LogOddsTuple = (f32, f32, f32, f32, f32);
-
-fn log_odds_of(t: Option<LogOddsTuple>) -> LogOdds {
-    t.map_or_else(LogOdds::octomap_default, |(hit, miss, clamp_min, clamp_max, occupied)| LogOdds {
-        hit,
-        miss,
-        clamp_min,
-        clamp_max,
-        occupied,
-    })
-}
-
-fn unknown_of(occupied: bool) -> Unknown {
-    if occupied {
-        Unknown::Occupied
-    } else {
-        Unknown::Free
-    }
+/// The mapping options of the JSON object `json` (the scene's `mapping`
+/// entry; left out ones take OctoMap's defaults).
+fn mapping_of(json: &str) -> PyResult<Mapping> {
+    Mapping::parse(json).map_err(value_error)
 }
 
 fn too_large(what: &str) -> PyErr {
@@ -52,55 +38,67 @@ pub struct SensorMap {
 
 #[pymethods]
 impl SensorMap {
-    /// An empty map at `resolution` and its planning grid over the bounds;
-    /// `log_odds` as OctoMap's getters give them; `unknown_occupied`
-    /// blocks unobserved space. `clearance` "exact" inflates the box of the
-    /// returns in each cell, each return grown by `return_bound` (metres
-    /// along its beam; metres, and metres per metre of range, any way).
+    /// An empty map at `resolution` and its planning grid over the bounds,
+    /// built as `mapping` (JSON: OctoMap's sensor model and how unknown
+    /// space is seen, `SensorMap.options()`) says. `clearance` "exact"
+    /// inflates the box of the returns in each cell, each return grown by
+    /// `return_bound` (metres along its beam; metres, and metres per metre
+    /// of range, any way).
     #[new]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (bounds_min, bounds_max, resolution, radius, log_odds, unknown_occupied, clearance="centre", return_bound=(0.0, 0.0, 0.0)))]
+    #[pyo3(signature = (bounds_min, bounds_max, resolution, radius, mapping="{}", clearance="centre", return_bound=(0.0, 0.0, 0.0)))]
     fn new(
         bounds_min: [f64; 3],
         bounds_max: [f64; 3],
         resolution: f64,
         radius: f64,
-        log_odds: LogOddsTuple,
-        unknown_occupied: bool,
+        mapping: &str,
         clearance: &str,
         return_bound: (f64, f64, f64),
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
+        let options = mapping_of(mapping)?;
         let bound = ReturnBound { range: return_bound.0, metres: return_bound.1, per_metre: return_bound.2 };
-        let m = map::OccupancyMap::new(resolution, log_odds_of(Some(log_odds))).map_err(value_error)?;
-        let inner = PlanningMap::with_clearance(m, bounds, radius, unknown_of(unknown_occupied), clearance_of(clearance)?, bound)
+        let m = map::OccupancyMap::new(resolution, options.log_odds()).map_err(value_error)?;
+        let inner = PlanningMap::with_clearance(m, bounds, radius, options.unknown, clearance_of(clearance)?, bound)
             .map_err(value_error)?;
         Ok(Self { inner })
     }
 
+    /// The mapping options' declaration (name, range, description,
+    /// default), as JSON.
+    #[staticmethod]
+    fn options() -> String {
+        Mapping::schema().to_string()
+    }
+
+    /// Whether `mapping` (JSON) are valid mapping options: the error names
+    /// the option and its value.
+    #[staticmethod]
+    fn check_options(mapping: &str) -> PyResult<()> {
+        mapping_of(mapping).map(|_| ())
+    }
+
     /// The map of a `.bt` file (occupied leaves at `clamp_max`, free at
-    /// `clamp_min`; OctoMap's defaults without `log_odds`) and its planning
-    /// grid over the bounds. With `resolution`, a file at another
-    /// resolution is a ValueError.
+    /// `clamp_min`, of `mapping`) and its planning grid over the bounds.
+    /// With `resolution`, a file at another resolution is a ValueError.
     #[staticmethod]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (path, bounds_min, bounds_max, radius, log_odds=None, unknown_occupied=false, resolution=None, clearance="centre"))]
+    #[pyo3(signature = (path, bounds_min, bounds_max, radius, mapping="{}", resolution=None, clearance="centre"))]
     fn from_bt(
         py: Python<'_>,
         path: PathBuf,
         bounds_min: [f64; 3],
         bounds_max: [f64; 3],
         radius: f64,
-        log_odds: Option<LogOddsTuple>,
-        unknown_occupied: bool,
+        mapping: &str,
         resolution: Option<f64>,
         clearance: &str,
     ) -> PyResult<Self> {
         let bounds = aabb(bounds_min, bounds_max);
-        let rule = clearance_of(clearance)?;
+        let (options, rule) = (mapping_of(mapping)?, clearance_of(clearance)?);
         let inner = py.detach(|| {
-            let m = map::read_tree(&path, log_odds_of(log_odds), resolution).map_err(value_error)?;
-            PlanningMap::with_clearance(m, bounds, radius, unknown_of(unknown_occupied), rule, ReturnBound::default())
+            let m = map::read_tree(&path, options.log_odds(), resolution).map_err(value_error)?;
+            PlanningMap::with_clearance(m, bounds, radius, options.unknown, rule, ReturnBound::default())
                 .map_err(|e| value_error(format!("{}: {e}", path.display())))
         })?;
         Ok(Self { inner })
@@ -190,9 +188,10 @@ impl SensorMap {
         py.detach(|| map::write_bt(m, &path)).map_err(value_error)
     }
 
-    /// (hit, miss, clamp_min, clamp_max, occupied) log-odds.
+    /// (hit, miss, clamp_min, clamp_max, occupied) log-odds, as OctoMap's
+    /// getters give them.
     #[getter]
-    fn log_odds(&self) -> LogOddsTuple {
+    fn log_odds(&self) -> (f32, f32, f32, f32, f32) {
         let l = self.inner.map().log_odds;
         (l.hit, l.miss, l.clamp_min, l.clamp_max, l.occupied)
     }

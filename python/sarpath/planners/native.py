@@ -3,7 +3,7 @@ JSON, planning with the GIL released, answering with a :class:`PlanResult`.
 
 Their parameter classes are not written here: the core declares each
 parameter once (default, range, unit, description; see
-`crates/sarpath-core/src/planner/params.rs`) and :func:`parameter_class`
+`crates/sarpath-core/src/params.rs`) and :func:`parameter_class`
 builds the pydantic class from that declaration, so a native planner is its
 Rust file and one line of the core's registry, and the two languages cannot
 disagree on a default or a limit.
@@ -79,7 +79,7 @@ def _field(p: dict[str, Any]) -> tuple[Any, Any]:
     if kind == "real":
         bounds = {"gt" if p["above_min"] else "ge": p["min"]}
         if p["max"] is not None:
-            bounds["le"] = p["max"]
+            bounds["lt" if p["below_max"] else "le"] = p["max"]
         annotation: Any = float | None if p["unlimited"] else float
         return annotation, Field(default, allow_inf_nan=False, description=about, **bounds)
     if kind == "flag":

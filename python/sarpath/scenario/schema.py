@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import difflib
 import functools
+import json
 import math
 import numbers
 import os
@@ -34,6 +35,8 @@ from pydantic import (
     model_validator,
 )
 
+from sarpath import _core
+from sarpath.scenario import declared
 from sarpath.scenario.errors import SceneError
 from sarpath.scenario.fields import (
     err as _err,
@@ -388,47 +391,30 @@ def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
     return None if v is None else _positive_float(v, info)
 
 
-def _probability(v: Any, info: ValidationInfo) -> float:
-    name = _field_name(info)
-    if not _is_number(v) or not 0.0 < _number(v, info) < 1.0:
-        raise _err(f"{name} must be a probability strictly between 0 and 1, got {_fmt(v)}")
-    return float(v)
+class _Mapping(BaseModel):
+    @model_validator(mode="after")
+    def _core_accepts(self) -> "_Mapping":
+        # the checks that join options (prob_miss < 0.5 < prob_hit, the
+        # clamping around the threshold) are the core's
+        try:
+            _core.SensorMap.check_options(self.model_dump_json())
+        except ValueError as e:
+            raise _err(str(e)) from None
+        return self
 
 
-Probability = Annotated[float, BeforeValidator(_probability)]
-
-
-class OctoMapSettings(BaseModel):
+OctoMapSettings = declared.model(
+    "OctoMapSettings", json.loads(_core.SensorMap.options()),
     """OctoMap's sensor model for maps built in flight. Defaults are
     OctoMap's own (its clamping is 0.1192 / 0.971); the map's resolution is
     ``grid.resolution``, so map voxels and planning voxels coincide.
     ``unknown`` is how the planners see unobserved space: ``free`` (the
-    thesis' optimism) or ``occupied`` (the vehicle centre stays in observed
-    free space). ``backend`` is what keeps the map: sarpath's own sparse
-    map with OctoMap's update rule (``native``, several times faster) or,
-    beside it, the real OctoMap tree (``octomap``: the reference the native
-    map is tested against)."""
-
-    model_config = _CONFIG
-    prob_hit: Probability = 0.7
-    prob_miss: Probability = 0.4
-    clamp_min: Probability = 0.1192
-    clamp_max: Probability = 0.971
-    occupancy_threshold: Probability = 0.5
-    unknown: Literal["free", "occupied"] = "free"
-    backend: Literal["native", "octomap"] = "native"
-    #: longest beam inserted, m (OctoMap's maxrange); none = the sensor's range
-    max_range: Annotated[float | None, BeforeValidator(_optional_positive)] = None
-
-    @model_validator(mode="after")
-    def _check_order(self) -> "OctoMapSettings":
-        if not self.prob_miss < 0.5 < self.prob_hit:
-            raise _err(f"mapping needs prob_miss < 0.5 < prob_hit, got prob_miss {self.prob_miss}, "
-                       f"prob_hit {self.prob_hit}")
-        if not self.clamp_min < self.occupancy_threshold < self.clamp_max:
-            raise _err(f"mapping needs clamp_min < occupancy_threshold < clamp_max, got {self.clamp_min}, "
-                       f"{self.occupancy_threshold}, {self.clamp_max}")
-        return self
+    thesis' optimism) or ``occupied`` (the vehicle's whole body stays in
+    observed free space). ``backend`` is what keeps the map: sarpath's own
+    sparse map with OctoMap's update rule (``native``, several times faster)
+    or, beside it, the real OctoMap tree (``octomap``: the reference the
+    native map is tested against). The options are declared once, in the
+    core (`crates/sarpath-core/src/map/options.rs`).""", _Mapping)
 
 MAP_MODES = ("ground_truth", "sensor")
 

@@ -20,23 +20,13 @@ the scene file's wording; the checks that join fields are the core's, asked.
 from __future__ import annotations
 
 import json
-import math
-import numbers
 from typing import Annotated, Any, Literal, Union
 
-import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, RootModel, ValidationInfo, model_validator
+from pydantic import BaseModel, ConfigDict, Field, RootModel, model_validator
 
 from sarpath import _core
-from sarpath.scenario.fields import (
-    as_float,
-    err as _err,
-    field_name as _name,
-    fmt as _fmt,
-    none_to,
-    number as _number,
-    vec3,
-)
+from sarpath.scenario import declared
+from sarpath.scenario.fields import err as _err, fmt as _fmt
 
 __all__ = [
     "Spin",
@@ -50,93 +40,12 @@ __all__ = [
     "sensor_params",
 ]
 
-_CONFIG = ConfigDict(extra="forbid", frozen=True)
-
 #: each sensor type's declared parameters, as the core gives them
 SCHEMAS: dict[str, list[dict[str, Any]]] = json.loads(_core.Sensor.schemas())
-
-# --------------------------------------------------------------------------
-# one field check per declared range: every message names the field and the
-# offending value (the general checks are in sarpath.scenario.fields)
-# --------------------------------------------------------------------------
-
-
-def _count(most: int):
-    def check(v: Any, info: ValidationInfo) -> int:
-        # a whole number written as a float (3.0) is refused, as the core does
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
-            raise _err(f"{_name(info)} must be a whole number, got {_fmt(v)}")
-        if not 1 <= int(v) <= most:
-            raise _err(f"{_name(info)} must be a whole number from 1 to {most:,}, got {_fmt(v)}")
-        return int(v)
-
-    return check
-
-
-def _real(p: dict[str, Any]):
-    low, high = p["min"], math.inf if p["max"] is None else p["max"]
-    unit = f" {p['unit']}" if p["unit"] else ""
-    interval = f"{'(' if p['above_min'] else '['}{low:g}, {high:g}{')' if p['below_max'] else ']'}"
-
-    def check(v: Any, info: ValidationInfo) -> float:
-        f = _number(v, info)
-        if (f <= low if p["above_min"] else f < low) or (f >= high if p["below_max"] else f > high):
-            raise _err(f"{_name(info)} must be in {interval}{unit}, got {_fmt(v)}")
-        return f
-
-    return check
-
-
-def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
-    return vec3(v, _name(info))
-
-
 _BLOCKS: dict[str, type[BaseModel]] = {}
 
 
-def _block(p: dict[str, Any]) -> type[BaseModel]:
-    """The model of a nested block (``mount``, ``spin``, ``pose_noise``):
-    one class per block name, shared by every sensor that has it."""
-    name = "".join(part.capitalize() for part in p["name"].split("_"))
-    if name not in _BLOCKS:
-        _BLOCKS[name] = _model(name, p["params"], f"{p['about'][0].upper()}{p['about'][1:]}.")
-    return _BLOCKS[name]
-
-
-def _field(p: dict[str, Any]) -> tuple[Any, Any]:
-    """The annotation and default of one declared parameter."""
-    kind, default = p["type"], p["default"]
-    if kind == "group":
-        block = _block(p)
-        if p["optional"]:
-            return block | None, None if default is None else block(**default)
-        return Annotated[block, BeforeValidator(none_to(dict))], block(**default)
-    check = {"count": lambda: _count(p["max"]), "real": lambda: _real(p), "vector": lambda: _vec3}[kind]()
-    annotation = Annotated[int if kind == "count" else tuple[float, float, float] if kind == "vector" else float,
-                           BeforeValidator(check), Field(description=p["about"])]
-    if p["required"]:
-        return annotation, ...
-    return annotation, tuple(default) if kind == "vector" else default
-
-
-def _model(name: str, params: list[dict[str, Any]], doc: str, base: type[BaseModel] = BaseModel,
-           extra: dict[str, Any] | None = None) -> type[BaseModel]:
-    annotations: dict[str, Any] = {}
-    namespace: dict[str, Any] = {"__module__": __name__, "__doc__": doc, "__annotations__": annotations,
-                                 "model_config": _CONFIG}
-    for p in params:
-        annotations[p["name"]], namespace[p["name"]] = _field(p)
-        if p["name"] == "pose_noise" and extra:
-            # the type tag after the common block, where scene files (and the
-            # scene hashes of stored runs) have always had it
-            for k, (annotation, default) in extra.items():
-                annotations[k], namespace[k] = annotation, default
-    return type(base)(name, (base,), namespace)
-
-
 class _RangeSensor(BaseModel):
-    model_config = _CONFIG
-
     @model_validator(mode="after")
     def _core_accepts(self) -> "_RangeSensor":
         # the checks that join fields (max_range > min_range, the elevations'
@@ -154,8 +63,10 @@ class _RangeSensor(BaseModel):
 
 
 def _sensor(kind: str, cls_name: str, doc: str, shape) -> type[_RangeSensor]:
-    tag = {"type": (Literal[kind], kind)}
-    cls = _model(cls_name, SCHEMAS[kind], doc, _RangeSensor, tag)
+    # the type tag after the common block, where scene files (and the scene
+    # hashes of stored runs) have always had it
+    cls = declared.model(cls_name, SCHEMAS[kind], doc, _RangeSensor, after="pose_noise",
+                         extra={"type": (Literal[kind], kind)}, blocks=_BLOCKS)
     cls.shape = property(shape, doc="(channels, beams per channel).")
     return cls
 

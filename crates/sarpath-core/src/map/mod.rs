@@ -13,6 +13,7 @@ mod bricks;
 pub mod file;
 pub mod key;
 mod occupancy;
+pub mod options;
 mod planning;
 mod returns;
 mod stencil;
@@ -20,7 +21,8 @@ mod stencil;
 pub use file::{read_tree, write_bt, MapFileError};
 pub use key::{Key, TREE_DEPTH, TREE_MAX_VAL};
 pub use occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
-pub use planning::{PlanningMap, Unknown};
+pub use options::{Backend, Mapping, Unknown};
+pub use planning::PlanningMap;
 pub use returns::ReturnBound;
 
 use crate::grid::GridError;

@@ -18,17 +18,7 @@ use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 use super::returns::{CellBox, ReturnBound, Returns};
 use super::stencil::{exact_run, for_runs, grown_runs, Stencil};
-use super::MapError;
-
-/// How the planners see space no scan has reached.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Unknown {
-    /// The thesis' optimism.
-    Free,
-    /// Conservative: the vehicle's whole body stays in space seen free, as
-    /// an unknown cell within reach blocks a voxel as an occupied one does.
-    Occupied,
-}
+use super::{MapError, Unknown};
 
 /// Counts of cells within reach of each planning voxel, in hashed bricks.
 type Counts = BrickTable<[u16; CELLS]>;

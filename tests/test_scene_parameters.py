@@ -1,8 +1,8 @@
-"""The sensors' parameters are declared once, in the core
-(`crates/sarpath-core/src/sensors/params.rs`); the scene file's models are
-built from that declaration. These tests hold the two languages to one
-answer: same fields, same defaults, same limits, same refusals, nested
-blocks (`mount.spin`) included."""
+"""The sensors' parameters and the mapping options are declared once, in
+the core (`crates/sarpath-core/src/sensors/params.rs`, `map/options.rs`);
+the scene file's models are built from those declarations. These tests hold
+the two languages to one answer: same fields, same defaults, same limits,
+same refusals, nested blocks (`mount.spin`) included."""
 
 from __future__ import annotations
 
@@ -14,9 +14,11 @@ from hypothesis import strategies as st
 from pydantic import BaseModel, ValidationError
 
 from sarpath import _core
+from sarpath.scenario import OctoMapSettings
 from sarpath.scenario.sensors import SENSOR_TYPES, SensorSpec
 
 SCHEMAS = json.loads(_core.Sensor.schemas())
+MAPPING = json.loads(_core.SensorMap.options())
 
 
 def _leaves(params: list[dict], path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], dict]]:
@@ -66,7 +68,9 @@ def test_the_models_have_the_declared_fields_defaults_and_descriptions():
                 value = getattr(default, p["name"]) if default is not None else None
                 compare(inner, p["params"], value, f"{where}.{p['name']}")
                 continue
-            assert field.description == p["about"] and p["about"], f"{where}.{p['name']}"
+            assert p["about"], f"{where}.{p['name']}"
+            if p["type"] != "choice":
+                assert field.description == p["about"], f"{where}.{p['name']}"
             if p["required"]:
                 assert field.is_required(), f"{where}.{p['name']}"
             elif default is not None:
@@ -75,6 +79,7 @@ def test_the_models_have_the_declared_fields_defaults_and_descriptions():
 
     for kind, cls in SENSOR_TYPES.items():
         compare(cls, SCHEMAS[kind], cls(), kind)
+    compare(OctoMapSettings, MAPPING, OctoMapSettings(), "mapping")
 
 
 def _values(p: dict) -> st.SearchStrategy:
@@ -85,6 +90,7 @@ def _values(p: dict) -> st.SearchStrategy:
                          st.integers(lo - 10, min(hi + 10, 10**7)))
     if p["type"] == "real":
         lo, hi = p["min"], p["max"]
+        hi = 1e6 if hi is None else hi  # serde writes infinity as null
         near = [lo, math.nextafter(lo, -math.inf), math.nextafter(lo, math.inf), lo - 1.0,
                 hi, math.nextafter(hi, math.inf), math.nextafter(hi, -math.inf), hi * 2 + 1, "1", None]
         return st.one_of(st.sampled_from(near), st.floats(lo - 10, hi + 10, allow_nan=False))
@@ -92,6 +98,8 @@ def _values(p: dict) -> st.SearchStrategy:
         number = st.floats(-1e3, 1e3, allow_nan=False)
         return st.one_of(st.lists(number, min_size=3, max_size=3), st.lists(number, max_size=4),
                          st.sampled_from([[0, 0, 0], [1, 0, 0], "x"]))
+    if p["type"] == "choice":
+        return st.sampled_from([*p["options"], "neither", None])
     raise AssertionError(f"no strategy for {p['type']}")
 
 
@@ -109,3 +117,27 @@ def test_the_checks_that_join_fields_agree(kind, rate_hz, beams, channels):
     shape = {"beams": beams} if kind == "hokuyo" else {"azimuth_steps": beams, "channels": channels}
     params = {"rate_hz": rate_hz, **shape}
     assert python_accepts(kind, params) == core_accepts(kind, params), (kind, params)
+
+
+def mapping_core_accepts(options: dict) -> bool:
+    try:
+        _core.SensorMap.check_options(json.dumps(options, allow_nan=False))
+    except ValueError:
+        return False
+    return True
+
+
+def mapping_python_accepts(options: dict) -> bool:
+    try:
+        OctoMapSettings.model_validate(options)
+    except ValidationError:
+        return False
+    return True
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.sampled_from(MAPPING).flatmap(lambda p: st.tuples(st.just(p["name"]), _values(p))),
+                min_size=1, max_size=3))
+def test_python_and_the_core_accept_and_refuse_the_same_mapping_options(items):
+    options = dict(items)
+    assert mapping_python_accepts(options) == mapping_core_accepts(options), options

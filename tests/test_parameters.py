@@ -56,7 +56,7 @@ def _values(p: dict) -> st.SearchStrategy:
     """Values of a parameter's own type, crowded at and around its limits."""
     if p["type"] == "count":
         lo, hi = p["min"], p["max"]
-        edges = st.sampled_from([lo - 1, lo, lo + 1, hi - 1, hi, hi + 1])
+        edges = st.sampled_from([lo - 1, lo, lo + 1, hi - 1, hi, hi + 1, True, float(lo)])
         return st.one_of(edges, st.integers(lo - 10, min(hi + 10, 10**7)))
     if p["type"] == "real":
         lo, hi = p["min"], p["max"]

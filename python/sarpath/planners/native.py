@@ -71,11 +71,19 @@ def _cells(v: Any) -> Any:
     return v
 
 
+def _whole(v: Any) -> Any:
+    """A count as the core reads it: neither true/false nor a float (3.0);
+    text (`--set k_neighbours=7`) is read as a number by pydantic."""
+    if isinstance(v, (bool, np.bool_, float, np.floating)):
+        raise ValueError(f"must be a whole number, got {v!r}")
+    return v
+
+
 def _field(p: dict[str, Any]) -> tuple[Any, Any]:
     """The annotation and pydantic Field of one declared parameter."""
     kind, about, default = p["type"], p["about"], p["default"]
     if kind == "count":
-        return int, Field(default, ge=p["min"], le=p["max"], description=about)
+        return Annotated[int, BeforeValidator(_whole)], Field(default, ge=p["min"], le=p["max"], description=about)
     if kind == "real":
         bounds = {"gt" if p["above_min"] else "ge": p["min"]}
         if p["max"] is not None:

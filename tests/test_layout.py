@@ -86,7 +86,7 @@ def test_core_stub_names_what_the_module_has():
     stub = {}
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
-            stub[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and n.name != "__init__"}
+            stub[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and n.name not in ("__init__", "__new__")}
         elif isinstance(node, ast.FunctionDef):
             stub[node.name] = None
     real = {}

@@ -15,7 +15,7 @@
 //! nearest site along the pass, and following it into the previous pass's
 //! features gives the nearest site in 3-D.
 
-use crate::gridsearch::Lattice;
+use crate::search::Lattice;
 
 /// Distances (and optionally features) of every voxel of a lattice.
 pub struct DistanceField {

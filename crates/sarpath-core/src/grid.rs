@@ -874,7 +874,7 @@ pub(crate) mod tests {
         // ... the gap stays open.
         let gap = (0..20).filter(|&y| c.point_free(Vec3::new(5.05, y as f64 * 0.5 + 0.25, 2.0))).count();
         assert!(gap >= 1, "{gap}");
-        assert!(crate::gridsearch::connected(&c, [2, 2, 4], [18, 2, 4]).unwrap());
+        assert!(crate::search::connected(&c, [2, 2, 4], [18, 2, 4]).unwrap());
     }
 
     #[test]
@@ -892,12 +892,12 @@ pub(crate) mod tests {
             }
         }
         let (s, t) = ([5, 20, 31], [75, 20, 31]);
-        assert!(crate::gridsearch::connected(&g, s, t).unwrap());
+        assert!(crate::search::connected(&g, s, t).unwrap());
         let c = g.coarsened(10);
         let (cs, ct) = (s.map(|v| v / 10), t.map(|v| v / 10));
         assert_eq!((cs[2], c.dims[2]), (3, 4));
-        assert!(crate::gridsearch::voxel_at(&c, g.center(s), "start").is_ok());
-        assert!(crate::gridsearch::connected(&c, cs, ct).unwrap());
+        assert!(crate::search::voxel_at(&c, g.center(s), "start").is_ok());
+        assert!(crate::search::connected(&c, cs, ct).unwrap());
     }
 
     /// A 4 m cube at 0.25 m with a wall of voxels at x = 8 holding a slot
@@ -998,9 +998,9 @@ pub(crate) mod tests {
             let Some(s) = (0..nx * ny * nz).map(|i| [i % nx, (i / nx) % ny, i / (nx * ny)]).find(|&v| !g.occupied(v)) else {
                 return Ok(());
             };
-            let fine = crate::gridsearch::component(&g, s).unwrap();
+            let fine = crate::search::component(&g, s).unwrap();
             let coarse_of = |v: [usize; 3]| c.voxel_of(g.center(v)).map(|a| a as usize);
-            let coarse = crate::gridsearch::component(&c, coarse_of(s)).unwrap();
+            let coarse = crate::search::component(&c, coarse_of(s)).unwrap();
             for z in 0..nz {
                 for y in 0..ny {
                     for x in 0..nx {

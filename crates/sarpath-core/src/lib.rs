@@ -11,13 +11,14 @@ pub mod edt;
 pub mod exact;
 pub mod geometry;
 pub mod grid;
-pub mod gridsearch;
 pub mod map;
 pub mod obstacles;
 pub mod params;
+pub mod path;
 pub mod planner;
 pub mod roadmap;
 pub mod sampling;
+pub mod search;
 pub mod sensors;
 pub mod voxelmap;
 

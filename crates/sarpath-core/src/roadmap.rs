@@ -7,7 +7,7 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use ordered_float::OrderedFloat;
 
 use crate::geometry::Vec3;
-use crate::gridsearch::{OpenList, SearchNodes};
+use crate::search::{OpenList, SearchNodes};
 
 type Cost = OrderedFloat<f64>;
 

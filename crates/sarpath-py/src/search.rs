@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use sarpath_core::grid::VoxelGrid as CoreGrid;
-use sarpath_core::gridsearch::{self, SearchError};
+use sarpath_core::search::{self, SearchError};
 use sarpath_core::voxelmap;
 
 use crate::convert::{aabb, clearance_of, points_out, value_error, vec3};
@@ -73,7 +73,7 @@ pub fn grid_from_voxels(
     let v = voxels_in(&voxels, "voxels")?;
     let v: Vec<[usize; 3]> = v.into_iter().map(|c| unsigned(c, "occupied")).collect::<PyResult<_>>()?;
     let grid = py
-        .detach(|| gridsearch::grid_from_voxels(dims, vec3(origin), resolution, &v))
+        .detach(|| search::grid_from_voxels(dims, vec3(origin), resolution, &v))
         .map_err(value_error)?;
     Ok(VoxelGrid { inner: Arc::new(grid) })
 }
@@ -105,7 +105,7 @@ pub fn rasterise_obstacles(
 pub fn grid_astar<'py>(py: Python<'py>, grid: &VoxelGrid, start: [i64; 3], goal: [i64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let (s, t) = (unsigned(start, "start")?, unsigned(goal, "goal")?);
     let g: &CoreGrid = &grid.inner;
-    search_result(py, py.detach(|| gridsearch::astar(g, s, t)), |d, p| {
+    search_result(py, py.detach(|| search::astar(g, s, t)), |d, p| {
         d.set_item("cost", p.cost)?;
         let v: Vec<[i64; 3]> = p.voxels.iter().map(|v| v.map(|c| c as i64)).collect();
         d.set_item("voxels", voxels_out(py, &v))?;
@@ -122,7 +122,7 @@ pub fn grid_astar<'py>(py: Python<'py>, grid: &VoxelGrid, start: [i64; 3], goal:
 #[pyfunction]
 pub fn grid_plan<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3], goal: [f64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let g: &CoreGrid = &grid.inner;
-    search_result(py, py.detach(|| gridsearch::plan(g, vec3(start), vec3(goal))), |d, p| {
+    search_result(py, py.detach(|| search::plan(g, vec3(start), vec3(goal))), |d, p| {
         d.set_item("path", points_out(py, &p.path))?;
         d.set_item("length", p.length)?;
         d.set_item("astar_path", points_out(py, &p.astar_path))?;
@@ -141,9 +141,9 @@ pub fn grid_plan<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3], goal: 
 pub fn grid_connected(py: Python<'_>, grid: &VoxelGrid, start: [f64; 3], goal: [f64; 3]) -> PyResult<bool> {
     let g: &CoreGrid = &grid.inner;
     py.detach(|| {
-        let s = gridsearch::voxel_at(g, vec3(start), "start")?;
-        let t = gridsearch::voxel_at(g, vec3(goal), "goal")?;
-        gridsearch::connected(g, s, t)
+        let s = search::voxel_at(g, vec3(start), "start")?;
+        let t = search::voxel_at(g, vec3(goal), "goal")?;
+        search::connected(g, s, t)
     })
     .map_err(value_error)
 }
@@ -156,7 +156,7 @@ pub fn grid_connected(py: Python<'_>, grid: &VoxelGrid, start: [f64; 3], goal: [
 pub fn grid_component<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3]) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let g: &CoreGrid = &grid.inner;
     let part = py
-        .detach(|| gridsearch::voxel_at(g, vec3(start), "start").and_then(|s| gridsearch::component(g, s)))
+        .detach(|| search::voxel_at(g, vec3(start), "start").and_then(|s| search::component(g, s)))
         .map_err(value_error)?;
     let [nx, ny, nz] = g.dims;
     let flags: Vec<u8> = part.into_iter().map(u8::from).collect();
@@ -168,7 +168,7 @@ pub fn grid_component<'py>(py: Python<'py>, grid: &VoxelGrid, start: [f64; 3]) -
 pub fn grid_shorten<'py>(py: Python<'py>, grid: &VoxelGrid, path: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let pts = crate::convert::rows(&path.as_array(), "path")?;
     let g: &CoreGrid = &grid.inner;
-    let out = py.detach(|| gridsearch::shorten(g, &pts));
+    let out = py.detach(|| sarpath_core::path::shorten(g, &pts));
     Ok(points_out(py, &out))
 }
 

@@ -10,7 +10,7 @@
 //! word of the grid's bits.
 
 use crate::geometry::{Aabb, Vec3};
-use crate::gridsearch;
+use crate::search;
 use crate::grid::{Clearance, CollisionWorld, VoxelGrid};
 
 use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
@@ -396,7 +396,7 @@ impl PlanningMap {
             return None;
         }
         let grid = self.grid();
-        let s = gridsearch::voxel_at(grid, start, "start").ok()?;
+        let s = search::voxel_at(grid, start, "start").ok()?;
         let unseen = |v: [usize; 3]| self.inflation.unseen(v);
         let borders = |v: [usize; 3]| {
             (0..3).any(|a| {
@@ -407,7 +407,7 @@ impl PlanningMap {
                 })
             })
         };
-        let v = gridsearch::least_score(grid, s, goal, 0.5, borders).ok()??;
+        let v = search::least_score(grid, s, goal, 0.5, borders).ok()??;
         Some(grid.center(v))
     }
 
@@ -592,7 +592,7 @@ mod tests {
     /// voxel next to an unseen one, the first of least score.
     fn best_frontier(m: &PlanningMap, start: Vec3, goal: Vec3) -> Option<Vec3> {
         let grid = m.grid();
-        let way = gridsearch::distances(grid, gridsearch::voxel_at(grid, start, "start").unwrap()).unwrap();
+        let way = search::distances(grid, search::voxel_at(grid, start, "start").unwrap()).unwrap();
         let [nx, ny, _] = grid.dims;
         let mut best: Option<(f64, Vec3)> = None;
         for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {

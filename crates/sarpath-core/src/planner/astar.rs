@@ -2,7 +2,7 @@
 //! heuristic determination of minimum cost paths", IEEE Trans. Systems
 //! Science and Cybernetics 4(2), 100-107, 1968) on the 26-connected voxel
 //! lattice of the inflated grid, with the Moving AI movement model of
-//! `gridsearch` (no corner cutting).
+//! `search` (no corner cutting).
 //!
 //! The paper's steps: open nodes are ordered by `f = g + h`, `g` the cost
 //! from the start and `h` an estimate of the cost to the goal; the node of
@@ -12,7 +12,7 @@
 //! it is taken off the open list.
 
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{best_first, octile, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{best_first, octile, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct AstarSearch;

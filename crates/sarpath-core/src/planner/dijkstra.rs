@@ -1,7 +1,7 @@
 //! Dijkstra's algorithm (E. W. Dijkstra, "A note on two problems in
 //! connexion with graphs", Numerische Mathematik 1, 269-271, 1959) on the
 //! 26-connected voxel lattice of the inflated grid, with the Moving AI
-//! movement model of `gridsearch` (no corner cutting). The thesis names it
+//! movement model of `search` (no corner cutting). The thesis names it
 //! as its roadmaps' `Shortestpath`; here it searches the voxels directly.
 //!
 //! The paper's steps: every node starts at distance infinity but the source
@@ -10,7 +10,7 @@
 //! stops when the goal is settled, its distance then being optimal.
 
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{best_first, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{best_first, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct DijkstraSearch;

@@ -1,6 +1,6 @@
 //! D* Lite (S. Koenig, M. Likhachev, "D* Lite", AAAI 2002; the optimised
 //! version, fig. 4 of the paper) on the 26-connected voxel lattice of the
-//! inflated grid, with the Moving AI movement model of `gridsearch`.
+//! inflated grid, with the Moving AI movement model of `search`.
 //!
 //! The search runs backwards, from the fixed goal towards the moving start,
 //! and is kept from one `plan` to the next: the map built in flight changes
@@ -36,7 +36,7 @@ use super::params::flag;
 use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
-use crate::gridsearch::{octile, Lattice, SearchError};
+use crate::search::{octile, Lattice, SearchError};
 
 crate::parameters! {
     pub struct DstarLiteParams {
@@ -425,7 +425,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
-    use crate::gridsearch::astar;
+    use crate::search::astar;
     use crate::planner::testing::{box_world, boxes, check_outcome};
 
     fn cost(p: &DstarLite) -> Option<f64> {

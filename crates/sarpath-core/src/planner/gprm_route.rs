@@ -52,7 +52,8 @@ use super::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
 use super::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::{CollisionWorld, VoxelGrid};
-use crate::gridsearch::{astar, astar_weighted, polyline_length, voxel_at};
+use crate::search::{astar, astar_weighted, voxel_at};
+use crate::path::polyline_length;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
 
 crate::parameters! {

@@ -2,7 +2,7 @@
 //! their voxels (with the reason when a point cannot be planned from), and a
 //! voxel path back to a flyable path of points, start point first and goal
 //! point last, each joined to the centre of its own voxel as
-//! `gridsearch::plan` does (a segment inside one free voxel is free).
+//! `search::plan` does (a segment inside one free voxel is free).
 
 use std::marker::PhantomData;
 use std::time::Instant;
@@ -13,7 +13,8 @@ use super::params::{flag, Param, Parameters};
 use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
-use crate::gridsearch::{shorten, voxel_at, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{voxel_at, GridPath, Lattice, SearchError, SearchNodes};
+use crate::path::shorten;
 
 /// The lattice of `world` and the linear indices of the start and goal
 /// voxels, or the failure that says why there is no search to run.
@@ -35,7 +36,7 @@ pub(crate) fn failure(e: impl ToString, mut stats: PlanStats, started: Instant) 
 }
 
 /// The start point, the centres of `voxels`, the goal point; string-pulled
-/// by `gridsearch::shorten` when `pull` (then `P(2)` is the first corner
+/// by `path::shorten` when `pull` (then `P(2)` is the first corner
 /// rather than the next voxel); checked leg by leg.
 pub(crate) fn voxel_plan(
     world: &dyn CollisionWorld,
@@ -86,7 +87,7 @@ pub const ANY_ANGLE_SHORTEN: &str = "string-pull the any-angle path before it is
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, bound = "K: VoxelSearch")]
 pub struct GridParams<K> {
-    /// String-pull the voxel path before it is returned (`gridsearch::shorten`).
+    /// String-pull the voxel path before it is returned (`path::shorten`).
     pub shorten: bool,
     #[serde(skip)]
     kind: PhantomData<K>,

@@ -16,7 +16,7 @@
 
 use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
 use super::theta_star::{any_angle, line_of_sight};
-use crate::gridsearch::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct LazyThetaStarSearch;

@@ -14,7 +14,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
-use crate::gridsearch::polyline_length;
+use crate::path::polyline_length;
 
 pub mod astar;
 pub mod dijkstra;
@@ -236,17 +236,17 @@ pub fn environment_area(start: Vec3, goal: Vec3, margin: f64, bounds: &Aabb) -> 
 
 /// The plan with its path shortcut on `world` when `shortcut` (greedy
 /// string pulling: never longer, every leg still free), and pulled taut
-/// after that when `tighten` (`gridsearch::tighten`).
+/// after that when `tighten` (`path::tighten`).
 pub(crate) fn shortened(outcome: PlanOutcome, world: &dyn CollisionWorld, how: &Shortening) -> PlanOutcome {
     let (shortcut, tighten) = (how.shortcut, how.tighten);
     outcome.map(|mut plan| {
         if shortcut || tighten {
             plan.path = if tighten {
-                crate::gridsearch::tighten(world, &plan.path)
+                crate::path::tighten(world, &plan.path)
             } else {
-                crate::gridsearch::shorten(world, &plan.path)
+                crate::path::shorten(world, &plan.path)
             };
-            plan.length = crate::gridsearch::polyline_length(&plan.path);
+            plan.length = crate::path::polyline_length(&plan.path);
         }
         plan
     })

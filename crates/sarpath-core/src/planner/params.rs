@@ -46,7 +46,7 @@ crate::parameters! {
     /// returned.
     pub struct Shortening {
         shortcut: bool = true => flag().about("shortcut the path found on the planner's map"),
-        /// After shortcutting (`gridsearch::tighten`).
+        /// After shortcutting (`path::tighten`).
         tighten: bool = true => flag().about("then pull it taut: bends slide to the corners they turn around"),
     }
 }

@@ -128,7 +128,7 @@ mod tests {
         // The same roadmap, not shortcut: longer, with more waypoints.
         let raw = PrmGrow::new(PrmGrowParams { shortening: Shortening { shortcut: false, tighten: false }, ..params }, 1).unwrap().plan(s, g, &world).unwrap();
         assert!(plan.length <= raw.length && plan.path.len() <= raw.path.len());
-        assert!((plan.length - crate::gridsearch::polyline_length(&plan.path)).abs() < 1e-9);
+        assert!((plan.length - crate::path::polyline_length(&plan.path)).abs() < 1e-9);
     }
 
     #[test]

@@ -20,7 +20,7 @@ use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, 
             Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
-use crate::gridsearch::SearchNodes;
+use crate::search::SearchNodes;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, PlannerRng};
 

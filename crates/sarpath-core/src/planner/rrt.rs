@@ -23,7 +23,7 @@ use super::params::{above, count, flag, real, Param};
 use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::grid::CollisionWorld;
-use crate::gridsearch::shorten;
+use crate::path::shorten;
 use crate::sampling::{seeded, PlannerRng};
 
 /// Longest extension (m), the paper's incremental distance.

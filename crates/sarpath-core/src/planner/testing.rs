@@ -12,7 +12,7 @@ use proptest::prelude::*;
 use super::{PlanOutcome, Planner};
 use crate::geometry::Vec3;
 use crate::grid::{CollisionWorld, VoxelGrid};
-use crate::gridsearch::grid_from_voxels;
+use crate::search::grid_from_voxels;
 
 fn data_root() -> PathBuf {
     match std::env::var_os("SARPATH_DATA") {
@@ -139,7 +139,7 @@ pub(crate) fn random_worlds(make: impl Fn() -> Box<dyn Planner>, complete: bool,
         check_outcome(&out, &world, s, g)?;
         if complete && world.point_free(s) && world.point_free(g) {
             let grid = world.voxels();
-            let reach = crate::gridsearch::connected(grid, grid.voxel_of(s).map(|c| c as usize), grid.voxel_of(g).map(|c| c as usize)).unwrap();
+            let reach = crate::search::connected(grid, grid.voxel_of(s).map(|c| c as usize), grid.voxel_of(g).map(|c| c as usize)).unwrap();
             prop_assert_eq!(out.is_ok(), reach, "{:?}", out.err().map(|f| f.reason));
         }
     });

@@ -17,7 +17,7 @@
 //! greater than A*'s on the same lattice.
 
 use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
-use crate::gridsearch::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
+use crate::search::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`
 /// is free on the lattice's grid.

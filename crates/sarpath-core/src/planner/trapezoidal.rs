@@ -32,7 +32,8 @@ use super::params::flag;
 use super::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
-use crate::gridsearch::{shorten, Lattice};
+use crate::search::Lattice;
+use crate::path::shorten;
 
 crate::parameters! {
     pub struct TrapezoidalParams {

@@ -32,7 +32,7 @@ use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::grid::CollisionWorld;
-use crate::gridsearch::{best_first, breadth_first, Lattice, SearchNodes};
+use crate::search::{best_first, breadth_first, Lattice, SearchNodes};
 
 crate::parameters! {
     pub struct VoronoiParams {

@@ -14,7 +14,7 @@
 //! not the least length.
 
 use super::gridplan::{GridPlanner, VoxelSearch};
-use crate::gridsearch::{breadth_first, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{breadth_first, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct WavefrontSearch;

@@ -7,12 +7,8 @@
 
 pub mod clusterboxes;
 pub mod clustering;
-pub mod edt;
-pub mod exact;
 pub mod geometry;
-pub mod grid;
 pub mod map;
-pub mod obstacles;
 pub mod params;
 pub mod path;
 pub mod planner;
@@ -20,6 +16,6 @@ pub mod roadmap;
 pub mod sampling;
 pub mod search;
 pub mod sensors;
-pub mod voxelmap;
+pub mod world;
 
 pub use geometry::{Aabb, Vec3};

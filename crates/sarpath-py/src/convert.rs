@@ -5,7 +5,7 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use sarpath_core::grid::Clearance;
+use sarpath_core::world::Clearance;
 use sarpath_core::{Aabb, Vec3};
 
 pub fn value_error(e: impl ToString) -> PyErr {

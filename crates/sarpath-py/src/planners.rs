@@ -3,7 +3,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use sarpath_core::grid::CollisionWorld;
+use sarpath_core::world::CollisionWorld;
 use sarpath_core::planner::{self, Planner as CorePlanner, REGISTRY};
 
 use crate::convert::{json_to_py, points_out, value_error, vec3};

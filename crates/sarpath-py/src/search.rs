@@ -10,9 +10,9 @@ use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use sarpath_core::grid::VoxelGrid as CoreGrid;
+use sarpath_core::world::VoxelGrid as CoreGrid;
 use sarpath_core::search::{self, SearchError};
-use sarpath_core::voxelmap;
+use sarpath_core::world::boxes;
 
 use crate::convert::{aabb, clearance_of, points_out, value_error, vec3};
 use crate::world::{Obstacles, VoxelGrid};
@@ -93,7 +93,7 @@ pub fn rasterise_obstacles(
 ) -> PyResult<VoxelGrid> {
     let rule = clearance_of(clearance)?;
     VoxelGrid::build(py, obstacles, |set| {
-        voxelmap::rasterise_with(set, aabb(bounds_min, bounds_max), resolution, radius, rule)
+        boxes::rasterise_with(set, aabb(bounds_min, bounds_max), resolution, radius, rule)
     })
 }
 
@@ -181,7 +181,7 @@ pub fn merge_voxel_cells<'py>(
     cells: PyReadonlyArray2<i64>,
 ) -> PyResult<(Bound<'py, PyArray2<i64>>, Bound<'py, PyArray2<i64>>)> {
     let c = voxels_in(&cells, "cells")?;
-    let boxes = py.detach(|| voxelmap::merge_cells(&c));
+    let boxes = py.detach(|| boxes::merge_cells(&c));
     let (lo, hi): (Vec<[i64; 3]>, Vec<[i64; 3]>) = boxes.into_iter().unzip();
     Ok((voxels_out(py, &lo), voxels_out(py, &hi)))
 }

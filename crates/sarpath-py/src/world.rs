@@ -6,9 +6,9 @@ use numpy::{Element, IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadon
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use sarpath_core::exact::ExactChecker as CoreExact;
-use sarpath_core::grid::{CollisionWorld, GridError, VoxelGrid as CoreGrid};
-use sarpath_core::obstacles::ObstacleSet;
+use sarpath_core::world::exact::ExactChecker as CoreExact;
+use sarpath_core::world::{CollisionWorld, GridError, VoxelGrid as CoreGrid};
+use sarpath_core::world::obstacles::ObstacleSet;
 use sarpath_core::Vec3;
 
 use crate::convert::{aabb, clearance_of, pairs, rows, value_error};

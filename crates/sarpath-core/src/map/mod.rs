@@ -25,7 +25,7 @@ pub use options::{Backend, Mapping, Unknown};
 pub use planning::PlanningMap;
 pub use returns::ReturnBound;
 
-use crate::grid::GridError;
+use crate::world::GridError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {

@@ -11,7 +11,7 @@
 
 use crate::geometry::{Aabb, Vec3};
 use crate::search;
-use crate::grid::{Clearance, CollisionWorld, VoxelGrid};
+use crate::world::{Clearance, CollisionWorld, VoxelGrid};
 
 use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};

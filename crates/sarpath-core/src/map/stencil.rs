@@ -6,7 +6,7 @@
 //! updates one run of counts and one word of the grid's bits at a time.
 
 use crate::geometry::Vec3;
-use crate::grid::Clearance;
+use crate::world::Clearance;
 
 use super::bricks::SIDE;
 use super::MapError;

@@ -3,7 +3,7 @@
 //! taut round the corners it turns ([`tighten`]).
 
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 
 pub fn polyline_length(p: &[Vec3]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).length()).sum()

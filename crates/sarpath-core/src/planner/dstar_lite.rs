@@ -35,7 +35,7 @@ use super::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN}
 use super::params::flag;
 use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::search::{octile, Lattice, SearchError};
 
 crate::parameters! {

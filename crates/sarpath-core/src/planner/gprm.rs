@@ -9,7 +9,7 @@ use super::prm::connect_and_search;
 use super::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
 use super::{environment_area, require, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
 crate::parameters! {
@@ -136,8 +136,8 @@ impl Planner for Gprm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::VoxelGrid;
-    use crate::obstacles::ObstacleSet;
+    use crate::world::VoxelGrid;
+    use crate::world::obstacles::ObstacleSet;
 
     const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 

@@ -51,7 +51,7 @@ use super::prm::connect_and_search;
 use super::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
 use super::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::{CollisionWorld, VoxelGrid};
+use crate::world::{CollisionWorld, VoxelGrid};
 use crate::search::{astar, astar_weighted, voxel_at};
 use crate::path::polyline_length;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
@@ -542,7 +542,7 @@ mod tests {
         // goal, ~14 m) and one at y > 16 (~40 m round); the 4 m of the
         // short way through the wall's band were never seen.
         const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let mut set = crate::obstacles::ObstacleSet::new();
+        let mut set = crate::world::obstacles::ObstacleSet::new();
         set.add_box(Vec3::new(10.0, 10.0, 2.0), Vec3::new(0.2, 6.0, 2.0), I).unwrap();
         let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
         let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.5).unwrap();
@@ -570,7 +570,7 @@ mod tests {
         // y > 16 (~31 m round); `closed` also walls the gap off.
         const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let highest = |seal: f64, closed: bool| {
-            let mut set = crate::obstacles::ObstacleSet::new();
+            let mut set = crate::world::obstacles::ObstacleSet::new();
             set.add_box(Vec3::new(10.0, 1.0, 2.0), Vec3::new(0.2, 1.0, 2.0), I).unwrap();
             let far = if closed { 20.0 } else { 16.0 };
             set.add_box(Vec3::new(10.0, 0.5 * (3.0 + far), 2.0), Vec3::new(0.2, 0.5 * (far - 3.0), 2.0), I).unwrap();

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::params::{flag, Param, Parameters};
 use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::search::{voxel_at, GridPath, Lattice, SearchError, SearchNodes};
 use crate::path::shorten;
 

@@ -13,7 +13,7 @@ use std::time::Instant;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::path::polyline_length;
 
 pub mod astar;
@@ -272,8 +272,8 @@ pub(crate) fn secs(t: Instant) -> f64 {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::grid::VoxelGrid;
-    use crate::obstacles::ObstacleSet;
+    use crate::world::VoxelGrid;
+    use crate::world::obstacles::ObstacleSet;
 
     /// A 20 x 20 x 4 m volume cut at x = 10 by a wall with one 1.6 m gap (y
     /// 16.2-17.8, free for a 0.5 m vehicle centre over 0.6 m), and a closed

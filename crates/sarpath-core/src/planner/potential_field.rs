@@ -20,9 +20,9 @@ use std::time::Instant;
 use super::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use super::params::{above, count, flag, real};
 use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
-use crate::edt::DistanceField;
+use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 
 crate::parameters! {
     pub struct PotentialFieldParams {

@@ -25,7 +25,7 @@ use super::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBO
 use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
@@ -218,8 +218,8 @@ impl Planner for PprmCarry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::VoxelGrid;
-    use crate::obstacles::ObstacleSet;
+    use crate::world::VoxelGrid;
+    use crate::world::obstacles::ObstacleSet;
     use crate::planner::tests::narrow_passage;
 
     #[test]

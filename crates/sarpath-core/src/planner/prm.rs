@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
 use super::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
@@ -92,8 +92,8 @@ impl Planner for Prm {
 mod tests {
     use super::*;
     use crate::geometry::Aabb;
-    use crate::grid::VoxelGrid;
-    use crate::obstacles::ObstacleSet;
+    use crate::world::VoxelGrid;
+    use crate::world::obstacles::ObstacleSet;
 
     const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 

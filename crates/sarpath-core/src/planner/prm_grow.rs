@@ -15,7 +15,7 @@ use super::prm::connect_and_search;
 use super::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
 use super::{environment_area, require, secs, shortened, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
 
 /// Draws allowed per valid state wanted, before an area counts as blocked.

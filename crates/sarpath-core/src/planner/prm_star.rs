@@ -19,7 +19,7 @@ use super::params::{above, block, count, Reach, Shortening};
 use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::search::SearchNodes;
 use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, PlannerRng};

@@ -22,7 +22,7 @@ use rand::RngExt;
 use super::params::{above, count, flag, real, Param};
 use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::path::shorten;
 use crate::sampling::{seeded, PlannerRng};
 

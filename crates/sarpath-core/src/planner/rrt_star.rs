@@ -31,7 +31,7 @@ use super::params::{count, real};
 use super::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
 use super::{secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::sampling::{seeded, PlannerRng};
 
 crate::parameters! {

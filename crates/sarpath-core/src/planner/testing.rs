@@ -11,7 +11,7 @@ use proptest::prelude::*;
 
 use super::{PlanOutcome, Planner};
 use crate::geometry::Vec3;
-use crate::grid::{CollisionWorld, VoxelGrid};
+use crate::world::{CollisionWorld, VoxelGrid};
 use crate::search::grid_from_voxels;
 
 fn data_root() -> PathBuf {

@@ -22,7 +22,7 @@ use crate::search::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchN
 /// Whether the straight segment between the centres of voxels `a` and `b`
 /// is free on the lattice's grid.
 pub(crate) fn line_of_sight(lattice: &Lattice, a: [usize; 3], b: [usize; 3]) -> bool {
-    use crate::grid::CollisionWorld;
+    use crate::world::CollisionWorld;
     let grid = lattice.grid;
     grid.segment_free(grid.center(a), grid.center(b))
 }

@@ -31,7 +31,7 @@ use super::gridplan::{endpoints, failure};
 use super::params::flag;
 use super::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::search::Lattice;
 use crate::path::shorten;
 

@@ -29,9 +29,9 @@ use serde::Serialize;
 use super::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use super::params::{flag, real};
 use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
-use crate::edt::DistanceField;
+use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::search::{best_first, breadth_first, Lattice, SearchNodes};
 
 crate::parameters! {

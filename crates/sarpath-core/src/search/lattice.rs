@@ -3,7 +3,7 @@
 
 use super::open::OpenList;
 use super::{GridPath, SearchError, SQRT2, SQRT3};
-use crate::grid::{bit, VoxelGrid};
+use crate::world::{bit, VoxelGrid};
 
 /// One of the 26 moves with its cost (in voxels) and the linear offsets of
 /// the voxels that must be free besides the target.

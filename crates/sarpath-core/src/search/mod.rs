@@ -39,7 +39,7 @@ mod tests;
 use std::time::Instant;
 
 use crate::geometry::Vec3;
-use crate::grid::VoxelGrid;
+use crate::world::VoxelGrid;
 use crate::path::{polyline_length, shorten};
 
 pub(crate) use lattice::{best_first, breadth_first};

@@ -4,7 +4,7 @@
 use super::lattice::{best_first, Lattice, SearchNodes};
 use super::{octile, GridPath, SearchError};
 use crate::geometry::Vec3;
-use crate::grid::VoxelGrid;
+use crate::world::VoxelGrid;
 /// Optimal 26-connected path between two free voxels (see the module docs).
 pub fn astar(grid: &VoxelGrid, start: [usize; 3], goal: [usize; 3]) -> Result<GridPath, SearchError> {
     astar_weighted(grid, start, goal, |_| 1.0)

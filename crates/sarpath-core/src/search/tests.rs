@@ -1,7 +1,7 @@
 use super::lattice::*;
 use super::searches::*;
 use super::*;
-use crate::grid::CollisionWorld;
+use crate::world::CollisionWorld;
 use crate::path::{polyline_length, tighten};
 use crate::planner::testing::{box_world, boxes};
 use proptest::prelude::*;
@@ -101,7 +101,7 @@ proptest! {
         shift in prop::array::uniform3(-0.09f64..0.09),
         occupied in prop::collection::vec(prop::array::uniform3(0usize..27), 0..400),
     ) {
-        let mut g = crate::grid::tests::off_lattice(shift, extent);
+        let mut g = crate::world::grid::tests::off_lattice(shift, extent);
         let dims = g.dims;
         for v in occupied.iter().filter(|v| (0..3).all(|a| v[a] < dims[a])) {
             g.set_occupied(*v, true);

@@ -8,7 +8,7 @@ use parry3d_f64::query::Ray;
 use rayon::prelude::*;
 
 use crate::geometry::Vec3;
-use crate::obstacles::ObstacleSet;
+use crate::world::obstacles::ObstacleSet;
 
 /// The obstacles of a scene, ready for ray casting.
 pub struct RayScene {

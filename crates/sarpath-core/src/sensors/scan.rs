@@ -170,7 +170,7 @@ mod tests {
     use std::sync::Arc;
 
     use super::*;
-    use crate::obstacles::ObstacleSet;
+    use crate::world::obstacles::ObstacleSet;
     use crate::sampling::seeded;
     use crate::sensors::params::{Mount, PoseNoise, Spin};
     use crate::sensors::rays::tests::room as scene;

@@ -23,7 +23,7 @@ pub struct Obstacle {
     pub aabb: Aabb,
     /// The obstacle is exactly its `aabb` (an axis-aligned box): distances
     /// to points are computed in closed form, and rasterisers may take the
-    /// fast path (`voxelmap`).
+    /// fast path (`boxes`).
     pub is_aabb: bool,
 }
 

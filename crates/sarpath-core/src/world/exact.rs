@@ -9,7 +9,7 @@ use parry3d_f64::query;
 use parry3d_f64::shape::{Ball, Segment};
 
 use crate::geometry::{Aabb, Vec3};
-use crate::obstacles::{AabbTree, Obstacle, ObstacleSet};
+use crate::world::obstacles::{AabbTree, Obstacle, ObstacleSet};
 
 pub struct ExactChecker {
     pub obstacles: Arc<ObstacleSet>,

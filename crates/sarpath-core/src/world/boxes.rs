@@ -9,8 +9,8 @@
 //! one list of hits per obstacle (which for 10^5 boxes is 10^8 indices).
 
 use crate::geometry::{Aabb, Vec3};
-use crate::grid::{Clearance, GridError, VoxelGrid};
-use crate::obstacles::{Obstacle, ObstacleSet};
+use crate::world::{Clearance, GridError, VoxelGrid};
+use crate::world::obstacles::{Obstacle, ObstacleSet};
 
 /// Merge unit cells (integer coordinates, duplicates allowed) into disjoint
 /// boxes that cover exactly the same cells: runs along x, then equal runs in
@@ -154,7 +154,7 @@ pub fn rasterise_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::CollisionWorld;
+    use crate::world::CollisionWorld;
     use proptest::prelude::*;
 
     #[test]

@@ -16,8 +16,6 @@ use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::path::polyline_length;
 
-pub mod astar;
-pub mod dijkstra;
 #[cfg(test)]
 pub(crate) mod testing;
 /// `docs/planners.md`, whose worked example of a new planner `cargo test
@@ -25,31 +23,19 @@ pub(crate) mod testing;
 #[cfg(doctest)]
 #[doc = include_str!("../../../../docs/planners.md")]
 pub struct NewPlannerExample;
-pub mod dstar_lite;
-pub mod gprm;
-pub mod gprm_route;
-pub mod gridplan;
-pub mod lazy_theta_star;
+pub mod classic;
+pub mod grid;
 pub mod params;
-pub mod potential_field;
-pub mod pprm;
-pub mod pprm_carry;
-pub mod prm;
-pub mod prm_grow;
-pub mod prm_star;
-pub mod rrt;
-pub mod rrt_star;
-pub mod theta_star;
-pub mod trapezoidal;
-pub mod voronoi;
-pub mod wavefront;
+pub mod sampling;
+pub mod thesis;
+pub mod variants;
 
-pub use gprm::{Gprm, GprmParams};
-pub use pprm::{Pprm, PprmParams, PprmStats};
+pub use thesis::gprm::{Gprm, GprmParams};
+pub use thesis::pprm::{Pprm, PprmParams, PprmStats};
 pub use params::{Parameters, Reach, Shortening};
 pub use crate::params::ParamError;
 pub(crate) use crate::params::require;
-pub use prm::{Prm, PrmParams};
+pub use thesis::prm::{Prm, PrmParams};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PlanStats {
@@ -178,21 +164,21 @@ pub const REGISTRY: &[Entry] = &[
     entry::<Prm>(),
     entry::<Gprm>(),
     entry::<Pprm>(),
-    entry::<dijkstra::Dijkstra>(),
-    entry::<astar::Astar>(),
-    entry::<theta_star::ThetaStar>(),
-    entry::<lazy_theta_star::LazyThetaStar>(),
-    entry::<dstar_lite::DstarLite>(),
-    entry::<wavefront::Wavefront>(),
-    entry::<rrt::Rrt>(),
-    entry::<rrt_star::RrtStar>(),
-    entry::<potential_field::PotentialField>(),
-    entry::<voronoi::Voronoi>(),
-    entry::<trapezoidal::Trapezoidal>(),
-    entry::<prm_grow::PrmGrow>(),
-    entry::<prm_star::PrmStar>(),
-    entry::<gprm_route::GprmRoute>(),
-    entry::<pprm_carry::PprmCarry>(),
+    entry::<grid::dijkstra::Dijkstra>(),
+    entry::<grid::astar::Astar>(),
+    entry::<grid::theta_star::ThetaStar>(),
+    entry::<grid::lazy_theta_star::LazyThetaStar>(),
+    entry::<grid::dstar_lite::DstarLite>(),
+    entry::<grid::wavefront::Wavefront>(),
+    entry::<sampling::rrt::Rrt>(),
+    entry::<sampling::rrt_star::RrtStar>(),
+    entry::<classic::potential_field::PotentialField>(),
+    entry::<classic::voronoi::Voronoi>(),
+    entry::<classic::trapezoidal::Trapezoidal>(),
+    entry::<variants::prm_grow::PrmGrow>(),
+    entry::<variants::prm_star::PrmStar>(),
+    entry::<variants::gprm_route::GprmRoute>(),
+    entry::<variants::pprm_carry::PprmCarry>(),
 ];
 
 impl Entry {

@@ -11,7 +11,7 @@
 //! consistent) no node is expanded twice and the goal's `g` is optimal when
 //! it is taken off the open list.
 
-use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
 use crate::search::{best_first, octile, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]

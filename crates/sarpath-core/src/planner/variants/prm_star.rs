@@ -14,9 +14,9 @@
 use std::collections::HashSet;
 use std::time::Instant;
 
-use super::prm_grow::Growth;
-use super::params::{above, block, count, Reach, Shortening};
-use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+use crate::planner::variants::prm_grow::Growth;
+use crate::planner::params::{above, block, count, Reach, Shortening};
+use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;

@@ -14,8 +14,8 @@
 //! expansion instead of one per successor. Line of sight and costs as in
 //! `theta_star`.
 
-use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
-use super::theta_star::{any_angle, line_of_sight};
+use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
+use crate::planner::grid::theta_star::{any_angle, line_of_sight};
 use crate::search::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]

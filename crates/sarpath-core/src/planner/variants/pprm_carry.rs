@@ -20,9 +20,9 @@ use rand::RngExt;
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
-use super::pprm::path_weights;
-use super::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use super::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+use crate::planner::thesis::pprm::path_weights;
+use crate::planner::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
+use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;

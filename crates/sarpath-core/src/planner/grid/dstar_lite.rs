@@ -31,9 +31,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
-use super::params::flag;
-use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
+use crate::planner::params::flag;
+use crate::planner::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::{octile, Lattice, SearchError};

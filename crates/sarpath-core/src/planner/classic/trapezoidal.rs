@@ -27,9 +27,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::gridplan::{endpoints, failure};
-use super::params::flag;
-use super::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::grid::gridplan::{endpoints, failure};
+use crate::planner::params::flag;
+use crate::planner::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::Lattice;

@@ -9,7 +9,7 @@
 //! settled (taken off the open list) and its neighbours relaxed; the search
 //! stops when the goal is settled, its distance then being optimal.
 
-use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
 use crate::search::{best_first, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]

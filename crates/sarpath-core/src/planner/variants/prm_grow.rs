@@ -11,9 +11,9 @@
 
 use std::time::Instant;
 
-use super::prm::connect_and_search;
-use super::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use super::{environment_area, require, secs, shortened, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::thesis::prm::connect_and_search;
+use crate::planner::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
+use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};

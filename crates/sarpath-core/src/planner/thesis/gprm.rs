@@ -5,9 +5,9 @@
 
 use std::time::Instant;
 
-use super::prm::connect_and_search;
-use super::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
-use super::{environment_area, require, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::thesis::prm::connect_and_search;
+use crate::planner::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
+use crate::planner::{environment_area, require, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::sampling::{seeded, uniform_in, PlannerRng};

@@ -27,9 +27,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::params::{count, real};
-use super::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
-use super::{secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::params::{count, real};
+use crate::planner::sampling::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
+use crate::planner::{secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::sampling::{seeded, PlannerRng};
@@ -239,7 +239,7 @@ impl Planner for RrtStar {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::rrt::{Rrt, RrtParams};
+    use crate::planner::sampling::rrt::{Rrt, RrtParams};
     use crate::planner::testing::box_world;
 
     #[test]

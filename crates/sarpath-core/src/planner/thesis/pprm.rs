@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use rand_distr::{Distribution, Normal};
 
-use super::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
-use super::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
+use crate::planner::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;

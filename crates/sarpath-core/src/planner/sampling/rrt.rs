@@ -19,8 +19,8 @@ use std::time::Instant;
 use kiddo::{MutableKdTree, SquaredEuclidean};
 use rand::RngExt;
 
-use super::params::{above, count, flag, real, Param};
-use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::params::{above, count, flag, real, Param};
+use crate::planner::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::path::shorten;

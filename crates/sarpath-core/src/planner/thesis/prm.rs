@@ -4,8 +4,8 @@
 
 use std::time::Instant;
 
-use super::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
-use super::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
+use crate::planner::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;

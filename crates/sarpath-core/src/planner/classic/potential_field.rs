@@ -17,9 +17,9 @@
 
 use std::time::Instant;
 
-use super::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
-use super::params::{above, count, flag, real};
-use super::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
+use crate::planner::params::{above, count, flag, real};
+use crate::planner::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;

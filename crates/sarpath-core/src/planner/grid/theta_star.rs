@@ -16,7 +16,7 @@
 //! consistent with the grid edges, so the goal is reached at a cost no
 //! greater than A*'s on the same lattice.
 
-use super::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
 use crate::search::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`

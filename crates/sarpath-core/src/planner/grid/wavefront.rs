@@ -13,7 +13,7 @@
 //! and 1 marking free and occupied cells). The path has the fewest moves,
 //! not the least length.
 
-use super::gridplan::{GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
 use crate::search::{breadth_first, GridPath, Lattice, SearchError, SearchNodes};
 
 #[derive(Clone, Debug, PartialEq)]

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::params::{flag, Param, Parameters};
-use super::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::params::{flag, Param, Parameters};
+use crate::planner::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::search::{voxel_at, GridPath, Lattice, SearchError, SearchNodes};

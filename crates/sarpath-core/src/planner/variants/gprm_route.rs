@@ -47,9 +47,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
 
-use super::prm::connect_and_search;
-use super::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
-use super::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::thesis::prm::connect_and_search;
+use crate::planner::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
+use crate::planner::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::{CollisionWorld, VoxelGrid};
 use crate::search::{astar, astar_weighted, voxel_at};

@@ -1,0 +1,4 @@
+//! Sampling-based tree planners: RRT and RRT*.
+
+pub mod rrt;
+pub mod rrt_star;

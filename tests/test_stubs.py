@@ -2,11 +2,13 @@
 `sarpath._core` has: mypy's stubtest compares them (names, parameters,
 defaults, static methods, properties) and finds nothing.
 
-The package has no `py.typed`, so mypy skips stubs it finds through the
-installed package, and stubtest says nothing about a private module it finds
-no stubs for: a bare `python -m mypy.stubtest sarpath._core` passes without
-looking at them. So stubtest runs here with the package's folder on MYPYPATH,
-and a first test checks that mypy finds the stubs that way.
+Without a `py.typed` mypy skips stubs it finds through the installed
+package, and stubtest says nothing about a private module it finds no stubs
+for: a bare `python -m mypy.stubtest sarpath._core` would pass without
+looking at them. The package has one now; stubtest still runs here with the
+package's folder on MYPYPATH, so that it checks this tree's stubs whichever
+copy of the package is installed, and a first test checks that mypy finds
+the stubs that way.
 """
 
 from __future__ import annotations

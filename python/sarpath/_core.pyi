@@ -6,7 +6,7 @@ tests/test_stubs.py holds them to the module with mypy's stubtest.
 """
 
 import os
-from typing import Any, Self, final
+from typing import Any, NotRequired, Self, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,16 @@ import numpy.typing as npt
 _F64 = npt.NDArray[np.float64]
 # what a `.bt` path may be given as (the core takes a PathBuf)
 _Path = str | os.PathLike[str]
+# what `Planner.plan` returns (not classes of the module: functional TypedDicts)
+_PlanStats = TypedDict("_PlanStats", {
+    "samples_drawn": int, "samples_kept": int, "nodes": int, "edges_tried": int, "edges_kept": int,
+    "expanded": int, "sampling_s": float, "roadmap_s": float, "search_s": float, "total_s": float,
+})
+# path and length when ok, reason when not; details a JSON object or None
+_Plan = TypedDict("_Plan", {
+    "ok": bool, "path": NotRequired[_F64], "length": NotRequired[float], "reason": NotRequired[str],
+    "stats": _PlanStats, "details": dict[str, Any] | None,
+})
 
 __all__ = [
     "Obstacles", "ExactChecker", "VoxelGrid", "Planner", "SensorMap", "RayScene", "Sensor",
@@ -116,7 +126,7 @@ class Planner:
     def check(name: str, params: str) -> None: ...
     @staticmethod
     def check_fit(name: str, params: str, extent: list[float], radius: float) -> None: ...
-    def plan(self, start: list[float], goal: list[float], world: VoxelGrid | SensorMap) -> dict[str, Any]: ...
+    def plan(self, start: list[float], goal: list[float], world: VoxelGrid | SensorMap) -> _Plan: ...
 
 @final
 class RayScene:

@@ -18,15 +18,25 @@ import json
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
+
+if TYPE_CHECKING:
+    from sarpath import _core
+
+    #: what the planners plan on
+    _World = _core.VoxelGrid | _core.SensorMap
+
+#: a point, or (N, 3) points
+_F64 = npt.NDArray[np.float64]
 
 #: the reason of a run the wall-clock guard stopped: not a result
 WALL_GUARD = "wall-clock guard"
@@ -112,7 +122,7 @@ class FlightResult:
     reference_length_m: float | None
     #: gap between the vehicle's hull and the nearest obstacle over the flight
     min_clearance_m: float
-    trajectory: np.ndarray
+    trajectory: _F64
     log: list[Iteration] = field(default_factory=list)
     #: the loop options flown (scene.loop, profile included)
     loop: dict[str, Any] = field(default_factory=dict)
@@ -197,7 +207,7 @@ def check_seed(seed: int) -> int:
 
 
 def fly(
-    scene: Scene | str,
+    scene: Scene | str | Path,
     planner: str = RECOMMENDED,
     params: PlannerParams | dict[str, Any] | None = None,
     seed: int = 0,
@@ -228,7 +238,7 @@ def fly(
     if params.obstacles == "clusters" and mode != "sensor":
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
     _check_flight_time(scene, limits)
-    world = _SensedMap(scene, truth, seed, params) if mode == "sensor" else _KnownMap(known)
+    world: _KnownMap | _SensedMap = _SensedMap(scene, truth, seed, params) if mode == "sensor" else _KnownMap(known)
     return _run(scene, truth, world, params, seed, limits)
 
 
@@ -249,19 +259,20 @@ class _KnownMap:
     mode = "ground_truth"
     mapper = None
 
-    def __init__(self, grid):
+    def __init__(self, grid: _core.VoxelGrid):
         self.world = grid
 
-    def planning_world(self):
+    def planning_world(self) -> tuple[_core.VoxelGrid, float]:
         return self.world, 0.0
 
-    def sense(self, position, yaw_deg) -> tuple[float, float]:
+    def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
         return 0.0, 0.0
 
-    def frontier_toward(self, planning_world, start, goal):
+    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
         return None  # everything is known
 
-    def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
+    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
+            max_scans: int) -> tuple[_F64, _Sensing]:
         return waypoint, _Sensing()
 
 
@@ -280,12 +291,13 @@ class _SensedMap:
 
     mode = "sensor"
 
-    def __init__(self, scene, truth, seed, params: PlannerParams):
+    def __init__(self, scene: Scene, truth: GroundTruth, seed: int, params: PlannerParams):
         self.scene = scene
         self.scanner = Scanner(truth, scene.sensor, seed=seed)
         self.mapper = FlightMap(scene)
         self.world = self.mapper.grid
-        if scene.mapping.unknown == "occupied":
+        # OctoMapSettings is made at run time from the core's declaration: mypy knows no fields of it
+        if scene.mapping.unknown == "occupied":  # type: ignore[attr-defined]
             # The start is checked free of the true obstacles to the
             # inflation's reach: the vehicle may plan from it before it has
             # seen all round.
@@ -294,7 +306,7 @@ class _SensedMap:
         # Distance flown between two scans.
         self.spacing = scene.vehicle.speed / self.scanner.rate_hz
 
-    def planning_world(self):
+    def planning_world(self) -> tuple[_World, float]:
         """What the planners check against, and the time it took to make."""
         p = self.params
         if p.obstacles == "voxels":
@@ -304,20 +316,20 @@ class _SensedMap:
                             p.cluster_order)
         return grid, time.perf_counter() - t
 
-    def frontier_toward(self, planning_world, start, goal):
+    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> list[float] | None:
         """Where unknown space blocks, the reachable free voxel bordering it
         nearest to `goal`, on the map built in flight; None when planning on
         cluster boxes, which keep no unknown space."""
         return self.world.frontier_toward(start, goal) if planning_world is self.world else None
 
-    def sense(self, position, yaw_deg) -> tuple[float, float]:
+    def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
         t = time.perf_counter()
         scan = self.scanner.scan(position, yaw_deg)
         t1 = time.perf_counter()
         self.mapper.insert(scan)
         return t1 - t, time.perf_counter() - t1
 
-    def look_around(self, position, yaw_deg: float, max_scans: int) -> tuple[_Sensing, float]:
+    def look_around(self, position: _F64, yaw_deg: float, max_scans: int) -> tuple[_Sensing, float]:
         """Hover at `position` for LOOK_S seconds of scans (at most
         `max_scans`), turning at LOOK_YAW_RATE; what was sensed, and the
         heading at the end."""
@@ -331,7 +343,8 @@ class _SensedMap:
             done.mapping_s += mapping
         return done, yaw_deg
 
-    def fly(self, position, waypoint, yaw_deg, stop_short: bool, max_scans: int):
+    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
+            max_scans: int) -> tuple[_F64, _Sensing]:
         """Fly to `waypoint`, scanning every `spacing` metres; stop short
         where the map shows the rest blocked (`stop_short`), or where the
         scan budget `max_scans` runs out."""
@@ -353,29 +366,30 @@ class _SensedMap:
         return waypoint, done
 
 
-def _heading(a: np.ndarray, b: np.ndarray, default: float) -> float:
+def _heading(a: _F64, b: _F64, default: float) -> float:
     d = b - a
     if np.hypot(d[0], d[1]) < 1e-9:
         return default
     return float(np.degrees(np.arctan2(d[1], d[0])))
 
 
-def _gap(truth, scene, a, b) -> float:
+def _gap(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> float:
     """Clearance between the vehicle's hull and the true obstacles along a-b."""
     return float(truth.segments_distance(a, b)[0]) - scene.vehicle.radius
 
 
-def _collision_point(truth: GroundTruth, scene: Scene, a: np.ndarray, b: np.ndarray) -> list[float]:
+def _collision_point(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> list[float]:
     """Where along a-b the hull first touches a true obstacle (to a
     hundredth of the segment)."""
     t = np.linspace(0.0, 1.0, 101)[:, None]
     points = a + (b - a) * t
     gaps = truth.checker.segments_distance(points, points) - scene.vehicle.radius
     hit = int(np.argmax(gaps <= 0)) if np.any(gaps <= 0) else len(points) - 1
-    return points[hit].round(3).tolist()
+    point: list[float] = points[hit].round(3).tolist()
+    return point
 
 
-def _way_out(world, trajectory: list[np.ndarray], scene: Scene) -> list[np.ndarray] | None:
+def _way_out(world: _World, trajectory: list[_F64], scene: Scene) -> list[_F64] | None:
     """The moves out of a voxel the map has closed: back along the flown
     path (flown once, so free in truth) to its nearest point the map shows
     free, read every half voxel, or, with no such point, straight to the
@@ -395,7 +409,7 @@ def _way_out(world, trajectory: list[np.ndarray], scene: Scene) -> list[np.ndarr
     return None if q is None else [np.asarray(q, dtype=np.float64)]
 
 
-def _aim(world, goal: np.ndarray, scene: Scene) -> np.ndarray:
+def _aim(world: _World, goal: _F64, scene: Scene) -> _F64:
     """Where to plan to: the goal, or, where the map has closed the goal's
     own voxel (noise and inflation close it as they close the vehicle's),
     the nearest voxel within the goal tolerance the map shows free, seen
@@ -408,13 +422,15 @@ def _aim(world, goal: np.ndarray, scene: Scene) -> np.ndarray:
     return goal if q is None else np.asarray(q, dtype=np.float64)
 
 
-def _run(scene, truth, world, params, seed, limits) -> FlightResult:
+def _run(scene: Scene, truth: GroundTruth, world: _KnownMap | _SensedMap, params: PlannerParams, seed: int,
+         limits: LoopLimits) -> FlightResult:
     options: LoopOptions = scene.loop
     core_planner = params.build(seed)
     goal = np.asarray(scene.goal, dtype=np.float64)
     position = np.asarray(scene.start, dtype=np.float64)
     heading = _heading(position, goal, 0.0)
-    period = 1.0 / scene.sensor.params.rate_hz
+    # the sensors' parameter models are made at run time from the core's declaration: mypy knows no fields of them
+    period = 1.0 / scene.sensor.params.rate_hz  # type: ignore[attr-defined]
     speed = scene.vehicle.speed
     trajectory = [position]
     log: list[Iteration] = []
@@ -422,12 +438,14 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
     distance, min_gap, sim_time = 0.0, np.inf, 0.0
     failures_in_a_row = 0
     started = time.perf_counter()
+    collision: list[float] | None
     success, reason, collision, guard = False, "", None, False
-    scans = lambda: sum(i.scans for i in log)  # noqa: E731
+    scans: Callable[[], int] = lambda: sum(i.scans for i in log)  # noqa: E731
     # only where unknown space blocks does looking round open space to plan in
-    looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"
+    # OctoMapSettings: its fields are made at run time from the core's declaration
+    looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"  # type: ignore[attr-defined]
 
-    def advance(to: np.ndarray, it: Iteration) -> bool:
+    def advance(to: _F64, it: Iteration) -> bool:
         """Fly to `to` (judged against the truth); False on a collision."""
         nonlocal position, distance, min_gap, sim_time, reason, collision
         gap = _gap(truth, scene, position, to)
@@ -488,17 +506,23 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
             subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
         times.append(dt)
-        waypoint, guarded = (plan.path[1], False) if plan.ok else (None, False)
-        if plan.ok and options.guard_segment and not planning_world.segments_free(
-                position.reshape(1, 3), waypoint.reshape(1, 3))[0]:
-            reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
-            waypoint, guarded = position + (waypoint - position) * reach, True
-            if np.linalg.norm(waypoint - position) < MIN_STEP:
-                plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
+        waypoint: _F64 | None = None
+        guarded = False
+        if plan.ok:
+            assert plan.path is not None  # an ok plan has its path
+            waypoint = plan.path[1]
+            if options.guard_segment and not planning_world.segments_free(
+                    position.reshape(1, 3), waypoint.reshape(1, 3))[0]:
+                reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
+                waypoint, guarded = position + (waypoint - position) * reach, True
+                if np.linalg.norm(waypoint - position) < MIN_STEP:
+                    plan = replace(plan, ok=False,
+                                   reason="the plan's first segment is blocked on the planner's own map")
         if not plan.ok:
             failures_in_a_row += 1
             looked = _Sensing()
             if (options.look_around and looks and failures_in_a_row < limits.max_consecutive_failures):
+                assert isinstance(world, _SensedMap)  # looks: the map is built in flight
                 looked, heading = world.look_around(position, heading, limits.max_scans - scans() - sensed)
                 sim_time += looked.scans * period
             log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
@@ -512,6 +536,7 @@ def _run(scene, truth, world, params, seed, limits) -> FlightResult:
                 # A fixed laser does not see behind it: turn to look around.
                 heading += TURN_DEG
             continue
+        assert waypoint is not None  # the plan is ok
         failures_in_a_row = 0
         heading = _heading(position, waypoint, heading)
         reached, flown = world.fly(position, waypoint, heading, options.stop_short,

@@ -11,10 +11,15 @@ planners are found by name.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Literal, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
 import numpy as np
+import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field
+
+if TYPE_CHECKING:
+    from sarpath import _core
+    from sarpath.scenario import Scene
 
 
 class ParameterError(ValueError):
@@ -50,7 +55,7 @@ class PlanResult:
 
     ok: bool
     #: (N, 3) from the start to the goal when ok
-    path: np.ndarray | None = None
+    path: npt.NDArray[np.float64] | None = None
     length: float | None = None
     reason: str | None = None
     stats: PlanStats = field(default_factory=PlanStats)
@@ -58,7 +63,8 @@ class PlanResult:
     details: dict[str, Any] | None = None
 
     @classmethod
-    def found(cls, path: Any, stats: PlanStats = PlanStats(), details: dict[str, Any] | None = None) -> "PlanResult":
+    def found(cls, path: npt.ArrayLike, stats: PlanStats = PlanStats(),
+              details: dict[str, Any] | None = None) -> "PlanResult":
         p = np.ascontiguousarray(np.asarray(path, dtype=np.float64).reshape(-1, 3))
         length = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
         return cls(True, p, length, None, stats, details)
@@ -73,7 +79,8 @@ class Planner(Protocol):
     and `segments_free` for (N, 3) arrays and has `origin`, `dims` and
     `resolution` (a `sarpath._core.VoxelGrid` or `SensorMap`)."""
 
-    def plan(self, start: list[float], goal: list[float], world: Any) -> PlanResult: ...
+    def plan(self, start: list[float], goal: list[float],
+             world: _core.VoxelGrid | _core.SensorMap) -> PlanResult: ...
 
 
 class PlannerParams(BaseModel):
@@ -115,7 +122,7 @@ class PlannerParams(BaseModel):
     def build(self, seed: int) -> Planner:
         raise NotImplementedError(f"{type(self).__name__} does not say how to build its planner")
 
-    def check_fits(self, scene) -> None:
+    def check_fits(self, scene: Scene) -> None:
         """Raise ParameterError when the parameters cannot work in `scene`."""
 
     def planner_fields(self) -> dict[str, Any]:
@@ -127,7 +134,7 @@ class PlannerParams(BaseModel):
         return [(label, _show(getattr(self, f))) for label, f in self.table_rows]
 
 
-def _show(v: Any) -> str:
+def _show(v: object) -> str:
     if v is None:
         return "-"
     if isinstance(v, float):

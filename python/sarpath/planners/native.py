@@ -13,13 +13,16 @@ from __future__ import annotations
 
 import json
 from functools import cache
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, cast
 
 import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 
 from sarpath import _core
 from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
+
+if TYPE_CHECKING:
+    from sarpath.scenario import Scene
 
 
 class NativeParams(PlannerParams):
@@ -39,7 +42,7 @@ class NativeParams(PlannerParams):
     def build(self, seed: int) -> "NativePlanner":
         return NativePlanner(self.name, self.planner_fields(), seed)
 
-    def check_fits(self, scene) -> None:
+    def check_fits(self, scene: Scene) -> None:
         try:
             _core.Planner.check_fit(self.name, self._json(), [float(v) for v in scene.bounds.extent],
                                     float(scene.vehicle.radius))
@@ -53,7 +56,8 @@ class NativePlanner:
     def __init__(self, name: str, params: dict[str, Any], seed: int):
         self.core = _core.Planner(name, json.dumps(params), seed)
 
-    def plan(self, start, goal, world) -> PlanResult:
+    def plan(self, start: list[float], goal: list[float],
+             world: _core.VoxelGrid | _core.SensorMap) -> PlanResult:
         d = self.core.plan(list(start), list(goal), world)
         stats = PlanStats(**d["stats"])
         if d["ok"]:
@@ -123,7 +127,10 @@ def parameter_class(entry: dict[str, Any]) -> type[NativeParams]:
     }
     for p in entry["params"]:
         annotations[p["name"]], namespace[p["name"]] = _field(p)
-    return type(NativeParams)(_class_name(entry["name"]), (NativeParams,), namespace)
+    # pydantic's metaclass, which mypy does not see in `type(NativeParams)`; the class it makes
+    # on the base NativeParams is a subclass of it
+    metaclass: type[type] = type(NativeParams)
+    return cast("type[NativeParams]", metaclass(_class_name(entry["name"]), (NativeParams,), namespace))
 
 
 @cache

@@ -16,13 +16,27 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any, ClassVar
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+import numpy.typing as npt
 from pydantic import Field, model_validator
 
 from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
+
+if TYPE_CHECKING:
+    from sarpath import _core
+    from sarpath.scenario import Scene
+
+    #: what the planners plan on
+    _World = _core.VoxelGrid | _core.SensorMap
+
+#: an object of OMPL's Python bindings (spaces, states, planners, paths),
+#: which have no type stubs
+_Ompl = Any
 
 #: the OMPL planners offered, by their OMPL class names
 OMPL_PLANNERS = ("PRM", "PRMstar", "RRTConnect", "RRTstar", "BITstar")
@@ -36,7 +50,7 @@ _OPTIMISING = ("PRMstar", "RRTstar", "BITstar")
 _INSTALL_HINT = "OMPL planners need the ompl package: pip install 'sarpath[ompl]'"
 
 
-def _ompl():
+def _ompl() -> tuple[ModuleType, ModuleType, ModuleType]:
     """The ompl modules (base, geometric, util), or a clear error."""
     try:
         from ompl import base, geometric, util
@@ -81,7 +95,7 @@ class OmplParams(PlannerParams):
             raise ValueError(f"range applies to {' and '.join(_WITH_RANGE)} only, not {self.ompl_planner}")
         return self
 
-    def check_fits(self, scene) -> None:
+    def check_fits(self, scene: Scene) -> None:
         # Fail before the flight, with the install hint, when ompl is missing.
         _ompl()
 
@@ -99,7 +113,7 @@ class OmplPlanner:
         self.seed = seed
         self.plans = 0
 
-    def plan(self, start, goal, world) -> PlanResult:
+    def plan(self, start: list[float], goal: list[float], world: _World) -> PlanResult:
         started = time.perf_counter()
         # OMPL waits for a valid goal until its termination condition, doing
         # no checks: a goal in unknown space, which the loop asks for first
@@ -135,7 +149,8 @@ class OmplPlanner:
                                      f"{self.params.time_limit:g} s{budget} ({failure})", stats, details)
         return PlanResult.found(points, stats, details)
 
-    def _solve(self, start, goal, checks: _Checks):
+    def _solve(self, start: list[float], goal: list[float],
+               checks: _Checks) -> tuple[npt.NDArray[np.float64] | None, float, tuple[int, int], str]:
         """OMPL's path as an (N, 3) array or None, the solve time, the
         planner graph's (vertices, edges), and why there is no path."""
         ob, og, ou = _ompl()
@@ -144,6 +159,7 @@ class OmplPlanner:
             # depends on the run's seed and its index only.
             ou.RNG.setSeed(_ompl_seed(self.seed, self.plans))
             space = ob.RealVectorStateSpace(3)
+            assert checks.world is not None  # plan() clears it only once _solve is done
             space.setBounds(_bounds(ob, checks.world))
             si = ob.SpaceInformation(space)
             si.setStateValidityChecker(checks.state_valid)
@@ -174,7 +190,7 @@ class OmplPlanner:
                 _shorten(og.PathSimplifier(si), path)
             return np.array([[s[0], s[1], s[2]] for s in path.getStates()]), solve_s, graph, ""
 
-    def _termination(self, ob, checks: _Checks):
+    def _termination(self, ob: ModuleType, checks: _Checks) -> _Ompl:
         """`time_limit`, or whichever of it and `max_checks` comes first: a
         wall-clock limit stops OMPL wherever the machine's load lets it get
         to, a count of checks at the same place every time."""
@@ -185,7 +201,7 @@ class OmplPlanner:
         spent = ob.PlannerTerminationCondition(lambda: checks.states + checks.motions >= budget)
         return ob.plannerOrTerminationCondition(timed, spent)
 
-    def _graph(self, ob, si, planner, checks: _Checks) -> tuple[int, int]:
+    def _graph(self, ob: ModuleType, si: _Ompl, planner: _Ompl, checks: _Checks) -> tuple[int, int]:
         """(vertices, edges) of the planner's graph. BIT*'s planner data
         leaks its whole graph in ompl 2.0.1 (about 1 MB a plan): for BIT*,
         its kept samples and free motions stand for them."""
@@ -195,7 +211,7 @@ class OmplPlanner:
         planner.getPlannerData(data)
         return data.numVertices(), data.numEdges()
 
-    def _planner(self, og, si):
+    def _planner(self, og: ModuleType, si: _Ompl) -> _Ompl:
         planner = getattr(og, self.params.ompl_planner)(si)
         if self.params.range is not None:
             planner.setRange(self.params.range)
@@ -205,17 +221,20 @@ class OmplPlanner:
 class _Checks:
     """State and motion checks on the world, counted."""
 
-    def __init__(self, world):
-        self.world = world
+    def __init__(self, world: _World):
+        #: None once the plan is over (see OmplPlanner.plan)
+        self.world: _World | None = world
         self.states = self.valid_states = self.motions = self.valid_motions = 0
 
-    def state_valid(self, s) -> bool:
+    def state_valid(self, s: _Ompl) -> bool:
+        assert self.world is not None  # OMPL checks during the plan only
         ok = bool(self.world.points_free(np.array([[s[0], s[1], s[2]]]))[0])
         self.states += 1
         self.valid_states += ok
         return ok
 
-    def motion_valid(self, a, b) -> bool:
+    def motion_valid(self, a: _Ompl, b: _Ompl) -> bool:
+        assert self.world is not None  # OMPL checks during the plan only
         ok = bool(self.world.segments_free(np.array([[a[0], a[1], a[2]]]), np.array([[b[0], b[1], b[2]]]))[0])
         self.motions += 1
         self.valid_motions += ok
@@ -223,24 +242,25 @@ class _Checks:
 
 
 @functools.cache
-def _segment_validator_class():
+def _segment_validator_class() -> type:
     """OMPL's MotionValidator subclassed, made once ompl is imported."""
     ob, _, _ = _ompl()
 
-    class SegmentValidator(ob.MotionValidator):
+    # ob.MotionValidator: a class of OMPL's bindings (no stubs), reached through a variable
+    class SegmentValidator(ob.MotionValidator):  # type: ignore[misc,name-defined]
         """A motion is valid when the world's exact walk finds the segment free."""
 
-        def __init__(self, si, checks: _Checks):
+        def __init__(self, si: _Ompl, checks: _Checks):
             super().__init__(si)
             self.checks = checks
 
-        def checkMotion(self, a, b) -> bool:
+        def checkMotion(self, a: _Ompl, b: _Ompl) -> bool:
             return self.checks.motion_valid(a, b)
 
     return SegmentValidator
 
 
-def _shorten(simplifier, path) -> None:
+def _shorten(simplifier: _Ompl, path: _Ompl) -> None:
     """OMPL's `PathSimplifier.simplify` without its clock and its B-spline
     smoothing: the same shortcut steps, a fixed number of rounds (so the
     result does not depend on the machine's speed), and no spline, which
@@ -256,7 +276,7 @@ def _shorten(simplifier, path) -> None:
             break
 
 
-def _bounds(ob, world):
+def _bounds(ob: ModuleType, world: _World) -> _Ompl:
     """The world's grid box: the flight volume rounded out to whole voxels.
     States outside the flight volume itself are invalid by `points_free`."""
     lo = np.asarray(world.origin, dtype=np.float64)
@@ -268,7 +288,7 @@ def _bounds(ob, world):
     return bounds
 
 
-def _state(space, p):
+def _state(space: _Ompl, p: Sequence[float]) -> _Ompl:
     s = space.allocState()
     for i in range(3):
         s[i] = float(p[i])
@@ -282,7 +302,7 @@ def _ompl_seed(seed: int, iteration: int) -> int:
 
 
 @contextmanager
-def _quiet(ou):
+def _quiet(ou: ModuleType) -> Iterator[None]:
     """OMPL logs at debug level by default, and reports reseeding its
     generator as an error: keep it silent while we plan."""
     previous = ou.getLogLevel()

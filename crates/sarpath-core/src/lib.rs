@@ -5,7 +5,6 @@
 //! as the independent judge of executed paths), roadmaps and graph search,
 //! and planners that combine them.
 
-pub mod clusterboxes;
 pub mod clustering;
 pub mod geometry;
 pub mod map;

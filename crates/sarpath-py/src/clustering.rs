@@ -7,7 +7,7 @@ use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use sarpath_core::clusterboxes as core_boxes;
+use sarpath_core::clustering::boxes as core_boxes;
 use sarpath_core::clustering::{self as core, Clustering};
 
 use crate::convert::value_error;
@@ -117,7 +117,7 @@ pub fn scanline_order<'py>(
 }
 
 /// Each cluster cut into rectangles of its face frame
-/// (`sarpath_core::clusterboxes::face_rectangles`): returns the boxes as
+/// (`sarpath_core::clustering::boxes::face_rectangles`): returns the boxes as
 /// `(centers (M,3), half_extents (M,3), rotations (M,3,3))`, rotation
 /// columns = the box axes.
 #[pyfunction]

@@ -71,7 +71,7 @@ def test_iteration_scan_and_flight_time_caps_are_deterministic():
     # the simulated time is the distance over the speed plus a sensor period per iteration
     full = fly(wall_scene(), "prm", seed=0)
     assert full.sim_time_s == pytest.approx(full.distance_m / 1.0 + len(full.log) / 40.0)
-    for bad in ({"max_wall_time_s": 1.0}, {"wall_guard_s": math.nan}, {"max_scans": 0}):
+    for bad in ({"max_wall_time_s": 1.0}, {"wall_guard_s": math.nan}, {"max_scans": 0}, {"wall_guard_s": True}):
         with pytest.raises((ValueError, TypeError)):
             LoopLimits(**bad)
 

@@ -72,7 +72,7 @@ class LoopLimits:
                 raise ValueError(f"{name} must be a whole number of at least 1, got {v!r}")
         for name in ("max_flight_time_s", "wall_guard_s"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
 
 

@@ -74,15 +74,15 @@ class FlightMap:
         return self._octomap.tree
 
     def insert(self, scan: Scan) -> dict:
-        """Insert one scan. Beams with no return are pushed past the
-        sensor's range so that they clear free space without marking their
-        end, as OctoMap's `maxrange` does."""
-        points = np.where(scan.hit[:, None], scan.points,
-                          scan.origin + (scan.points - scan.origin) * _PAST_RANGE)[scan.valid]
-        origin = np.asarray(scan.origin, dtype=np.float64)
+        """Insert one scan, from the core as it is: beams with no return are
+        pushed past the sensor's range so that they clear free space without
+        marking their end, as OctoMap's `maxrange` does
+        (`_core.Scan.map_points`)."""
         max_range = scan.max_range if self.max_range is None else min(scan.max_range, self.max_range)
-        tree_done = self._octomap.insert(points, origin, max_range) if self._octomap is not None else None
-        update = self.grid.insert(points, origin, max_range)
+        tree_done = None
+        if self._octomap is not None:
+            tree_done = self._octomap.insert(scan.core.map_points(), np.asarray(scan.origin), max_range)
+        update = self.grid.insert_scan(scan.core, max_range)
         if tree_done is not None:
             tree_done.result()
         self.scans += 1
@@ -227,6 +227,3 @@ def _axis_aligned(half_extents: np.ndarray, rotations: np.ndarray) -> tuple[np.n
 #: window, mapped with the spinning laser, it narrows the window by a voxel)
 _BRIDGE = 1
 _SLACK = 0
-
-#: how far past the maximum range a no-return beam's end is put
-_PAST_RANGE = 1.05

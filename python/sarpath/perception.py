@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -78,10 +79,10 @@ class Pose:
         return float(self.rpy_deg[2])
 
 
-@dataclass(frozen=True)
 class Scan:
     """One sweep, in the world frame as a mapper computes it from
-    ``est_pose``.
+    ``est_pose``. It stays in the core (``core``, a :class:`sarpath._core.Scan`:
+    the map inserts it from there); its arrays are read from it on first use.
 
     ``points[i]`` is the hit point of beam ``i`` when ``hit[i]``; for a
     no-return beam (nothing within ``max_range``) it is the end point at
@@ -89,19 +90,42 @@ class Scan:
     (``valid[i]`` false: blocked closer than the sensor's minimum range) it
     is ``origin`` and says nothing. ``ranges`` are the measured ranges
     (noisy for hits, ``max_range`` for no-return, 0 for invalid beams).
+    ``shape`` is (channels, beams per channel): ``points.reshape(*shape, 3)``.
     """
 
-    origin: np.ndarray
-    points: np.ndarray
-    hit: np.ndarray
-    valid: np.ndarray
-    ranges: np.ndarray
-    max_range: float
-    est_pose: Pose
-    true_pose: Pose
-    true_origin: np.ndarray
-    #: (channels, beams per channel): points.reshape(*shape, 3)
-    shape: tuple[int, int]
+    def __init__(self, core: _core.Scan, true_pose: Pose, shape: tuple[int, int]):
+        self.core = core
+        self.true_pose = true_pose
+        self.shape = shape
+        self.max_range = float(core.max_range)
+
+    @cached_property
+    def origin(self) -> np.ndarray:
+        return self.core.origin
+
+    @cached_property
+    def true_origin(self) -> np.ndarray:
+        return self.core.true_origin
+
+    @cached_property
+    def points(self) -> np.ndarray:
+        return self.core.points
+
+    @cached_property
+    def hit(self) -> np.ndarray:
+        return self.core.hit
+
+    @cached_property
+    def valid(self) -> np.ndarray:
+        return self.core.valid
+
+    @cached_property
+    def ranges(self) -> np.ndarray:
+        return self.core.ranges
+
+    @cached_property
+    def est_pose(self) -> Pose:
+        return Pose(self.core.est_position, self.core.est_rpy)
 
     @property
     def hit_points(self) -> np.ndarray:
@@ -187,16 +211,5 @@ class Scanner:
         d = self.sensor.scan(self.scene, pos, rpy, seed=self.seed, stream=self.scans_taken, threads=self.threads,
                              time_s=self.scans_taken * self.period_s)
         self.scans_taken += 1
-        return Scan(
-            origin=d["origin"],
-            points=d["points"],
-            hit=d["hit"],
-            valid=d["valid"],
-            ranges=d["ranges"],
-            max_range=float(d["max_range"]),
-            est_pose=Pose(d["est_position"], d["est_rpy"]),
-            true_pose=Pose(np.asarray(pos), np.asarray(rpy)),
-            true_origin=d["true_origin"],
-            shape=self.shape,
-        )
+        return Scan(d, Pose(np.asarray(pos), np.asarray(rpy)), self.shape)
 

@@ -10,16 +10,27 @@ use pyo3::prelude::*;
 use sarpath_core::Vec3;
 use pyo3::types::PyDict;
 
-use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound};
+use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound, ScanUpdate};
 use sarpath_core::params::Parameters;
 
 use crate::convert::{aabb, clearance_of, value_error};
+use crate::sensors::Scan;
 use crate::world;
 
 /// The mapping options of the JSON object `json` (the scene's `mapping`
 /// entry; left out ones take OctoMap's defaults).
 fn mapping_of(json: &str) -> PyResult<Mapping> {
     Mapping::parse(json).map_err(value_error)
+}
+
+/// What one scan changed, as `SensorMap.insert` returns it.
+fn update_dict(py: Python<'_>, u: ScanUpdate) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("free_updates", u.free_updates)?;
+    d.set_item("occupied_updates", u.occupied_updates)?;
+    d.set_item("became_occupied", u.became_occupied)?;
+    d.set_item("became_free", u.became_free)?;
+    Ok(d)
 }
 
 fn too_large(what: &str) -> PyErr {
@@ -104,6 +115,25 @@ impl SensorMap {
         Ok(Self { inner })
     }
 
+    /// Insert `scan` (`Sensor.scan`) as `insert` inserts its `map_points()`
+    /// from its origin, without the scan leaving the core.
+    #[pyo3(signature = (scan, max_range, discretize=false))]
+    fn insert_scan<'py>(
+        &mut self,
+        py: Python<'py>,
+        scan: &Scan,
+        max_range: f64,
+        discretize: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (inner, scan) = (&mut self.inner, scan.inner.clone());
+        let u = py.detach(|| {
+            let o = scan.origin.to_array().map(|c| c as f32);
+            let p: Vec<[f32; 3]> = scan.map_points().iter().map(|q| q.to_array().map(|c| c as f32)).collect();
+            inner.insert(o, &p, max_range, discretize)
+        });
+        update_dict(py, u)
+    }
+
     /// Apply one scan exactly as `OcTree.insertPointCloud(points, origin,
     /// maxrange, discretize=discretize)` does (points and origin are
     /// rounded to float32 as OctoMap stores them), and update the planning
@@ -129,12 +159,7 @@ impl SensorMap {
         let p: Vec<[f32; 3]> = pts.rows().into_iter().map(|r| [r[0] as f32, r[1] as f32, r[2] as f32]).collect();
         let inner = &mut self.inner;
         let u = py.detach(|| inner.insert(o, &p, max_range, discretize));
-        let d = PyDict::new(py);
-        d.set_item("free_updates", u.free_updates)?;
-        d.set_item("occupied_updates", u.occupied_updates)?;
-        d.set_item("became_occupied", u.became_occupied)?;
-        d.set_item("became_free", u.became_free)?;
-        Ok(d)
+        update_dict(py, u)
     }
 
     /// Whether each cell (lattice indices, (N, 3) int64) has been observed.

@@ -6,10 +6,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use sarpath_core::sampling::{stream_rng, Consumer};
-use sarpath_core::sensors::{RangeSensor, RayScene as CoreRayScene, SensorParams};
+use sarpath_core::sensors::{RangeSensor, RayScene as CoreRayScene, Scan as CoreScan, SensorParams};
 
 use crate::convert::{points_out, rows, value_error, vec3};
 use crate::world::Obstacles;
@@ -163,17 +162,16 @@ impl Sensor {
     }
 
     /// One sweep from the TRUE body pose (`position`, `rpy_deg` = roll,
-    /// pitch, yaw in degrees) at time `time_s` (a spinning mount's angle). The noise generator is the sensor's ChaCha8
-    /// stream `stream` (the scan number) of `seed`, apart from the planner's. Returns a dict:
-    /// origin (3,) and points (N,3) in the world frame computed from the
-    /// estimated pose, ranges (N,), hit (N,) bool, valid (N,) bool (false:
-    /// blocked closer than min_range), max_range, est_position (3,),
-    /// est_rpy (3,) degrees, true_origin (3,).
+    /// pitch, yaw in degrees) at time `time_s` (a spinning mount's angle).
+    /// The noise generator is the sensor's ChaCha8 stream `stream` (the scan
+    /// number) of `seed`, apart from the planner's. The scan stays in the
+    /// core (`SensorMap.insert_scan` takes it as it is); its arrays are read
+    /// on demand.
     #[pyo3(signature = (scene, position, rpy_deg = [0.0, 0.0, 0.0], seed = 0, stream = 0, threads = None, time_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
-    fn scan<'py>(
+    fn scan(
         &self,
-        py: Python<'py>,
+        py: Python<'_>,
         scene: &RayScene,
         position: [f64; 3],
         rpy_deg: [f64; 3],
@@ -181,7 +179,7 @@ impl Sensor {
         stream: u64,
         threads: Option<usize>,
         time_s: f64,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Scan> {
         if !position.iter().chain(&rpy_deg).all(|x| x.is_finite()) {
             return Err(value_error(format!(
                 "position and rpy_deg must be finite, got {position:?} and {rpy_deg:?}"
@@ -200,16 +198,72 @@ impl Sensor {
                 sensor.scan(&rs, vec3(position), rpy_deg, time_s, &mut rng, par)
             })
         })?;
-        let d = PyDict::new(py);
-        d.set_item("origin", PyArray1::from_vec(py, scan.origin.to_array().to_vec()))?;
-        d.set_item("true_origin", PyArray1::from_vec(py, scan.true_origin.to_array().to_vec()))?;
-        d.set_item("points", points_out(py, &scan.points))?;
-        d.set_item("ranges", PyArray1::from_vec(py, scan.ranges))?;
-        d.set_item("hit", PyArray1::from_vec(py, scan.hit))?;
-        d.set_item("valid", PyArray1::from_vec(py, scan.valid))?;
-        d.set_item("max_range", scan.max_range)?;
-        d.set_item("est_position", PyArray1::from_vec(py, scan.est_position.to_array().to_vec()))?;
-        d.set_item("est_rpy", PyArray1::from_vec(py, scan.est_rpy_deg.to_vec()))?;
-        Ok(d)
+        Ok(Scan { inner: Arc::new(scan) })
+    }
+}
+
+/// One sweep, in the world frame as a mapper computes it from the estimated
+/// pose: `points` (N, 3) (a hit's point; a no-return beam's end at
+/// `max_range`; an invalid beam's origin), `ranges`, `hit`, `valid` (false:
+/// blocked closer than min_range) per beam, the `origin` of every beam, the
+/// `true_origin`, and the pose estimate `est_position`, `est_rpy` (degrees).
+#[pyclass(frozen, module = "sarpath._core")]
+pub struct Scan {
+    pub inner: Arc<CoreScan>,
+}
+
+#[pymethods]
+impl Scan {
+    #[getter]
+    fn origin<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.origin.to_array().to_vec())
+    }
+
+    #[getter]
+    fn true_origin<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.true_origin.to_array().to_vec())
+    }
+
+    #[getter]
+    fn points<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        points_out(py, &self.inner.points)
+    }
+
+    #[getter]
+    fn ranges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.ranges)
+    }
+
+    #[getter]
+    fn hit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, &self.inner.hit)
+    }
+
+    #[getter]
+    fn valid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, &self.inner.valid)
+    }
+
+    #[getter]
+    fn max_range(&self) -> f64 {
+        self.inner.max_range
+    }
+
+    #[getter]
+    fn est_position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.est_position.to_array().to_vec())
+    }
+
+    #[getter]
+    fn est_rpy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.est_rpy_deg.to_vec())
+    }
+
+    /// (M, 3): what a mapper inserts, the returns as measured, the
+    /// no-return beams pushed 5 % past their end (so the map's max range
+    /// cuts them: they clear space without marking their end), the invalid
+    /// beams left out (`SensorMap.insert_scan` uses the same points).
+    fn map_points<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        points_out(py, &self.inner.map_points())
     }
 }

@@ -2,8 +2,7 @@
 
 use std::sync::Arc;
 
-use parry3d_f64::bounding_volume::Aabb as ParryAabb;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::partitioning::Bvh;
 use parry3d_f64::query::Ray;
 use rayon::prelude::*;
 
@@ -18,14 +17,7 @@ pub struct RayScene {
 
 impl RayScene {
     pub fn new(obstacles: Arc<ObstacleSet>) -> Self {
-        let leaves: Vec<ParryAabb> =
-            obstacles.obstacles.iter().map(|o| ParryAabb::new(o.aabb.min, o.aabb.max)).collect();
-        let bvh = if leaves.is_empty() {
-            Bvh::new()
-        } else {
-            Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves)
-        };
-        Self { obstacles, bvh }
+        Self { bvh: obstacles.hierarchy(), obstacles }
     }
 
     pub fn obstacles(&self) -> &Arc<ObstacleSet> {

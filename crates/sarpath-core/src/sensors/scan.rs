@@ -43,6 +43,23 @@ pub struct Scan {
     pub est_rpy_deg: [f64; 3],
 }
 
+impl Scan {
+    /// How far past its end a no-return beam is drawn for the map: far
+    /// enough that the map's `max_range` cuts it, so it clears free space
+    /// without marking its end occupied, as OctoMap's `maxrange` does.
+    pub const PAST_RANGE: f64 = 1.05;
+
+    /// The points a mapper inserts: the returns as measured, the no-return
+    /// beams pushed `PAST_RANGE` past their end, the invalid beams left out.
+    pub fn map_points(&self) -> Vec<Vec3> {
+        let beams = self.points.iter().zip(&self.hit).zip(&self.valid);
+        beams
+            .filter(|(_, &valid)| valid)
+            .map(|((&p, &hit), _)| if hit { p } else { self.origin + (p - self.origin) * Self::PAST_RANGE })
+            .collect()
+    }
+}
+
 /// A sensor ready to scan: parameters plus its beam directions in the laser
 /// frame, channel-major (beam `c * beams + a` is channel `c`, azimuth `a`).
 #[derive(Debug, Clone)]

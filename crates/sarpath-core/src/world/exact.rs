@@ -5,21 +5,21 @@
 use std::sync::Arc;
 
 use parry3d_f64::math::Pose;
+use parry3d_f64::partitioning::Bvh;
 use parry3d_f64::query;
 use parry3d_f64::shape::{Ball, Segment};
 
 use crate::geometry::{Aabb, Vec3};
-use crate::world::obstacles::{AabbTree, Obstacle, ObstacleSet};
+use crate::world::obstacles::{Obstacle, ObstacleSet};
 
 pub struct ExactChecker {
     pub obstacles: Arc<ObstacleSet>,
     /// The volume the vehicle centre must stay in.
     pub bounds: Aabb,
     pub radius: f64,
-    /// Bounding volume hierarchy over the obstacles' boxes: a query touches
-    /// only the obstacles near the segment (maps from OctoMap files have
-    /// 10^4-10^5 boxes).
-    tree: AabbTree,
+    /// `ObstacleSet::hierarchy`: a query touches only the obstacles near
+    /// the segment.
+    tree: Bvh,
 }
 
 /// Distance from a segment (or a point, when `a == b`) to one obstacle.
@@ -61,13 +61,7 @@ fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f64 {
 
 impl ExactChecker {
     pub fn new(obstacles: Arc<ObstacleSet>, bounds: Aabb, radius: f64) -> Self {
-        let boxes: Vec<Aabb> = obstacles.obstacles.iter().map(|o| o.aabb).collect();
-        Self {
-            tree: AabbTree::build(&boxes),
-            obstacles,
-            bounds,
-            radius,
-        }
+        Self { tree: obstacles.hierarchy(), obstacles, bounds, radius }
     }
 
     /// Distance from segment `a`-`b` (the vehicle centre's path) to the
@@ -75,18 +69,16 @@ impl ExactChecker {
     /// distances below `cap` are computed exactly; larger ones return `cap`.
     pub fn segment_distance_capped(&self, a: Vec3, b: Vec3, cap: f64) -> f64 {
         let obstacles = &self.obstacles.obstacles;
-        self.tree.nearest(
+        // Best first: a node's box bounds its obstacles' distances from
+        // below, so once they are all further than the nearest so far the
+        // walk stops; the answer is the least exact distance either way. A
+        // leaf's box is its obstacle's, already found nearer than the best.
+        let nearest = self.tree.find_best(
             cap,
-            |bx| aabb_segment_lower_bound(bx, a, b),
-            |i, best| {
-                let o = &obstacles[i];
-                if aabb_segment_lower_bound(&o.aabb, a, b) >= best {
-                    best
-                } else {
-                    best.min(obstacle_distance(o, a, b))
-                }
-            },
-        )
+            |node, _| aabb_segment_lower_bound(&Aabb::new(node.mins(), node.maxs()), a, b),
+            |i, _| Some(obstacle_distance(&obstacles[i as usize], a, b)),
+        );
+        nearest.map_or(cap, |(_, d)| d)
     }
 
     /// The same query by a linear scan over all obstacles (no hierarchy):

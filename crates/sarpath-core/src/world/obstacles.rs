@@ -3,6 +3,7 @@
 
 use parry3d_f64::bounding_volume::Aabb as ParryAabb;
 use parry3d_f64::math::{Mat3, Pose, Rotation};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::shape::{Cuboid, Shape, TriMesh, TriMeshFlags};
 
 use crate::geometry::{Aabb, Vec3};
@@ -40,6 +41,19 @@ fn to_aabb(a: ParryAabb) -> Aabb {
 impl ObstacleSet {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A bounding volume hierarchy over the obstacles' boxes (parry's `Bvh`,
+    /// binned build), leaf `i` standing for obstacle `i`: what the laser's
+    /// rays and the exact checker's segments walk, so a query touches only
+    /// the obstacles near it (maps from OctoMap files have 10^4-10^5 boxes).
+    pub fn hierarchy(&self) -> Bvh {
+        let leaves: Vec<ParryAabb> = self.obstacles.iter().map(|o| ParryAabb::new(o.aabb.min, o.aabb.max)).collect();
+        if leaves.is_empty() {
+            Bvh::new()
+        } else {
+            Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves)
+        }
     }
 
     /// A box of the given half extents, rotated by the row-major matrix
@@ -204,109 +218,4 @@ pub fn aabb_point_distance(b: &Aabb, p: Vec3) -> f64 {
 #[inline]
 pub fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
     (a.min - b.max).max(b.min - a.max).max(Vec3::ZERO).length()
-}
-
-/// A bounding volume hierarchy over the obstacles' bounding boxes: binary,
-/// split at the median of the longest axis of the centres, up to
-/// `LEAF_SIZE` obstacles per leaf, stored as a flat array (children of an
-/// inner node follow it: left at `i + 1`, right at `right`). Queries walk
-/// it with a caller's lower bound, so nodes whose box is further than the
-/// best distance so far are skipped.
-#[derive(Clone, Debug, Default)]
-pub struct AabbTree {
-    nodes: Vec<TreeNode>,
-    /// Obstacle indices, grouped by leaf.
-    items: Vec<u32>,
-}
-
-#[derive(Clone, Debug)]
-struct TreeNode {
-    aabb: Aabb,
-    /// Leaf: `items[first..first + count]`; inner: `count == 0`, right child
-    /// at `first`.
-    first: u32,
-    count: u32,
-}
-
-const LEAF_SIZE: usize = 4;
-
-impl AabbTree {
-    pub fn build(boxes: &[Aabb]) -> Self {
-        let mut tree = Self { nodes: Vec::with_capacity(2 * boxes.len() / LEAF_SIZE + 1), items: (0..boxes.len() as u32).collect() };
-        if !boxes.is_empty() {
-            let centres: Vec<Vec3> = boxes.iter().map(|b| (b.min + b.max) * 0.5).collect();
-            let n = boxes.len();
-            tree.build_range(boxes, &centres, 0, n);
-        }
-        tree
-    }
-
-    fn build_range(&mut self, boxes: &[Aabb], centres: &[Vec3], lo: usize, hi: usize) -> usize {
-        let items = &mut self.items[lo..hi];
-        let mut bb = boxes[items[0] as usize];
-        let mut cmin = centres[items[0] as usize];
-        let mut cmax = cmin;
-        for &i in items.iter() {
-            let b = &boxes[i as usize];
-            bb = Aabb::new(bb.min.min(b.min), bb.max.max(b.max));
-            cmin = cmin.min(centres[i as usize]);
-            cmax = cmax.max(centres[i as usize]);
-        }
-        let node = self.nodes.len();
-        self.nodes.push(TreeNode { aabb: bb, first: lo as u32, count: (hi - lo) as u32 });
-        if hi - lo <= LEAF_SIZE {
-            return node;
-        }
-        let ext = cmax - cmin;
-        let axis = if ext.x >= ext.y && ext.x >= ext.z { 0 } else if ext.y >= ext.z { 1 } else { 2 };
-        let mid = (hi - lo) / 2;
-        items.select_nth_unstable_by(mid, |&a, &b| centres[a as usize][axis].total_cmp(&centres[b as usize][axis]));
-        self.build_range(boxes, centres, lo, lo + mid);
-        let right = self.build_range(boxes, centres, lo + mid, hi);
-        self.nodes[node].first = right as u32;
-        self.nodes[node].count = 0;
-        node
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
-    /// Visit the obstacles whose box may be closer than the current best.
-    /// `bound(aabb)` is a lower bound of the distance to anything in `aabb`;
-    /// `visit(index)` returns the new best distance (a search stops at 0).
-    pub fn nearest(&self, mut best: f64, bound: impl Fn(&Aabb) -> f64, mut visit: impl FnMut(usize, f64) -> f64) -> f64 {
-        if self.nodes.is_empty() {
-            return best;
-        }
-        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(64);
-        stack.push((0, bound(&self.nodes[0].aabb)));
-        while let Some((n, lb)) = stack.pop() {
-            if lb >= best {
-                continue;
-            }
-            let node = &self.nodes[n as usize];
-            if node.count > 0 {
-                let (f, c) = (node.first as usize, node.count as usize);
-                for &i in &self.items[f..f + c] {
-                    best = visit(i as usize, best);
-                    if best <= 0.0 {
-                        return best;
-                    }
-                }
-            } else {
-                let (l, r) = (n + 1, node.first);
-                let (bl, br) = (bound(&self.nodes[l as usize].aabb), bound(&self.nodes[r as usize].aabb));
-                // Push the nearer child last so it is visited first.
-                if bl <= br {
-                    stack.push((r, br));
-                    stack.push((l, bl));
-                } else {
-                    stack.push((l, bl));
-                    stack.push((r, br));
-                }
-            }
-        }
-        best
-    }
 }

@@ -433,7 +433,7 @@ def test_geometry_cached_and_meshes_loaded_once(tmp_path, monkeypatch):
     calls = []
     real = trimesh.load
     monkeypatch.setattr(trimesh, "load", lambda *a, **k: calls.append(a) or real(*a, **k))
-    scenario.schema._load_mesh_cached.cache_clear()
+    scenario.obstacles._load_mesh_cached.cache_clear()
     p = write(tmp_path, minimal(obstacles=[{"type": "mesh", "file": "tetra.obj"}] * 2))
     s = load_scene(p)
     g = s.obstacle_geometry()

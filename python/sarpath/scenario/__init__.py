@@ -22,25 +22,27 @@ core (``sarpath._core``) it uses only the sensors' declared parameters.
 from sarpath.scenario.errors import SceneError
 from sarpath.scenario.load import SCENE_SUFFIXES, builtin_scenes, load_scene
 from sarpath.scenario.paths import DATA_PREFIX, builtin_dir, data_path, data_root
-from sarpath.scenario.schema import (
-    MAP_MODES,
+from sarpath.scenario.obstacles import (
     OBSTACLE_TYPES,
     BoxObstacle,
-    Bounds,
     Face,
+    MeshObstacle,
+    Obstacle,
+    ObstacleGeometry,
+    OrientedBoxObstacle,
+    rpy_to_matrix,
+)
+from sarpath.scenario.schema import (
+    MAP_MODES,
+    Bounds,
     Grid,
     LOOP_PROFILES,
     LoopOptions,
     MapSpec,
-    MeshObstacle,
-    Obstacle,
-    ObstacleGeometry,
     OctoMapSettings,
-    OrientedBoxObstacle,
     Scene,
     Vehicle,
     parse_scene,
-    rpy_to_matrix,
 )
 from sarpath.scenario.sensors import SENSOR_TYPES, HokuyoParams, Lidar3dParams, SensorSpec
 from sarpath.scenario.yaml_io import dump_yaml

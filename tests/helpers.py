@@ -4,8 +4,9 @@ import os
 from pathlib import Path
 
 import pytest
+import yaml
 
-from sarpath.scenario import parse_scene
+from sarpath.scenario import SceneError, load_scene, parse_scene
 
 #: set (CI sets it) when the shared data must be there: a test that would skip for
 #: want of it fails instead, so that a missing copy cannot pass as green
@@ -114,3 +115,41 @@ def small_maze_scene(**changes):
     }
     data.update(changes)
     return parse_scene(data, label="small-maze")
+
+
+TETRA_OBJ = """\
+v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+f 1 3 2
+f 1 2 4
+f 1 4 3
+f 2 3 4
+"""
+
+
+def minimal(**over):
+    data = {
+        "name": "t",
+        "bounds": {"min": [0, 0, 0], "max": [10, 10, 5]},
+        "start": [1, 1, 1],
+        "goal": [9, 9, 1],
+        "obstacles": [{"type": "box", "center": [5, 5, 1], "size": [1, 1, 2]}],
+    }
+    data.update(over)
+    return data
+
+
+def write(tmp_path: Path, data, name="scene.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return p
+
+
+def error_of(tmp_path: Path, data, name="scene.yaml") -> str:
+    """Message of the SceneError raised when loading ``data``; it starts with the path as given."""
+    p = write(tmp_path, data, name)
+    with pytest.raises(SceneError) as ei:
+        load_scene(p)
+    return str(ei.value)

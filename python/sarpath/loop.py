@@ -18,14 +18,14 @@ import json
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, cluster_grid, ground_truth_grid
 from sarpath.perception import Scanner
-from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanStats, planner_params
+from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanResult, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 
@@ -277,6 +277,18 @@ class _KnownMap:
 
 
 @dataclass
+class _Sensed:
+    """What the scan at the start of an iteration cost: scans (1 on a map
+    built in flight, 0 on a known one), their casting and mapping time, and
+    turning the map into cluster boxes."""
+
+    scans: int
+    sensing_s: float
+    mapping_s: float
+    clustering_s: float
+
+
+@dataclass
 class _Sensing:
     scans: int = 0
     sensing_s: float = 0.0
@@ -424,151 +436,195 @@ def _aim(world: _World, goal: _F64, scene: Scene) -> _F64:
 
 def _run(scene: Scene, truth: GroundTruth, world: _KnownMap | _SensedMap, params: PlannerParams, seed: int,
          limits: LoopLimits) -> FlightResult:
-    options: LoopOptions = scene.loop
-    core_planner = params.build(seed)
-    goal = np.asarray(scene.goal, dtype=np.float64)
-    position = np.asarray(scene.start, dtype=np.float64)
-    heading = _heading(position, goal, 0.0)
-    # the sensors' parameter models are made at run time from the core's declaration: mypy knows no fields of them
-    period = 1.0 / scene.sensor.params.rate_hz  # type: ignore[attr-defined]
-    speed = scene.vehicle.speed
-    trajectory = [position]
-    log: list[Iteration] = []
-    times: list[float] = []
-    distance, min_gap, sim_time = 0.0, np.inf, 0.0
-    failures_in_a_row = 0
-    started = time.perf_counter()
-    collision: list[float] | None
-    success, reason, collision, guard = False, "", None, False
-    scans: Callable[[], int] = lambda: sum(i.scans for i in log)  # noqa: E731
-    # only where unknown space blocks does looking round open space to plan in
-    # OctoMapSettings: its fields are made at run time from the core's declaration
-    looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"  # type: ignore[attr-defined]
+    return _Flight(scene, truth, world, params, seed, limits).run()
 
-    def advance(to: _F64, it: Iteration) -> bool:
+
+class _Flight:
+    """One flight of the receding-horizon loop: sense, plan from the
+    vehicle, fly to `P(2)`, until the goal or a cap; what it has flown so
+    far, and the result."""
+
+    def __init__(self, scene: Scene, truth: GroundTruth, world: _KnownMap | _SensedMap, params: PlannerParams,
+                 seed: int, limits: LoopLimits):
+        self.scene, self.truth, self.world, self.params, self.seed, self.limits = (
+            scene, truth, world, params, seed, limits)
+        self.options: LoopOptions = scene.loop
+        self.planner = params.build(seed)
+        self.goal = np.asarray(scene.goal, dtype=np.float64)
+        self.position = np.asarray(scene.start, dtype=np.float64)
+        self.heading = _heading(self.position, self.goal, 0.0)
+        # the sensors' parameter models are made at run time from the core's declaration: mypy knows no fields of them
+        self.period = 1.0 / scene.sensor.params.rate_hz  # type: ignore[attr-defined]
+        self.trajectory = [self.position]
+        self.log: list[Iteration] = []
+        self.times: list[float] = []
+        self.distance, self.min_gap, self.sim_time = 0.0, np.inf, 0.0
+        self.failures_in_a_row = 0
+        self.started = time.perf_counter()
+        self.success, self.reason, self.guard = False, "", False
+        self.collision: list[float] | None = None
+        # only where unknown space blocks does looking round open space to plan in
+        # OctoMapSettings: its fields are made at run time from the core's declaration
+        self.looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"  # type: ignore[attr-defined]
+
+    def scans(self) -> int:
+        return sum(i.scans for i in self.log)
+
+    def advance(self, to: _F64, it: Iteration) -> bool:
         """Fly to `to` (judged against the truth); False on a collision."""
-        nonlocal position, distance, min_gap, sim_time, reason, collision
-        gap = _gap(truth, scene, position, to)
-        min_gap = min(min_gap, gap)
-        step = float(np.linalg.norm(to - position))
-        distance += step
-        sim_time += step / speed
-        it.sim_time_s = sim_time
-        trajectory.append(to)
-        if not truth.segments_free(position, to)[0]:
-            reason = (f"collision on the segment {np.round(position, 3).tolist()} -> "
-                      f"{np.round(to, 3).tolist()} (clearance {gap:.3f} m)")
-            collision = _collision_point(truth, scene, position, to)
+        gap = _gap(self.truth, self.scene, self.position, to)
+        self.min_gap = min(self.min_gap, gap)
+        step = float(np.linalg.norm(to - self.position))
+        self.distance += step
+        self.sim_time += step / self.scene.vehicle.speed
+        it.sim_time_s = self.sim_time
+        self.trajectory.append(to)
+        if not self.truth.segments_free(self.position, to)[0]:
+            self.reason = (f"collision on the segment {np.round(self.position, 3).tolist()} -> "
+                           f"{np.round(to, 3).tolist()} (clearance {gap:.3f} m)")
+            self.collision = _collision_point(self.truth, self.scene, self.position, to)
             return False
-        position = to
+        self.position = to
         return True
 
-    while True:
-        if np.linalg.norm(goal - position) <= scene.goal_tolerance:
-            success, reason = True, "goal reached"
-            break
-        if len(log) >= limits.max_iterations:
-            reason = f"no goal after the cap of {limits.max_iterations} iterations"
-            break
-        if scans() >= limits.max_scans:
-            reason = f"no goal after the cap of {limits.max_scans} scans"
-            break
-        if sim_time >= limits.max_flight_time_s:
-            reason = f"no goal within the cap of {limits.max_flight_time_s:g} s of simulated flight"
-            break
-        if time.perf_counter() - started > limits.wall_guard_s:
-            reason, guard = f"{WALL_GUARD}: stopped after {limits.wall_guard_s:g} s of wall time (not a result)", True
-            break
-        sensing_s, mapping_s = world.sense(position, heading)
-        sim_time += period
-        planning_world, clustering_s = world.planning_world()
-        sensed = int(world.mode == "sensor")
-        if options.recover and not planning_world.points_free(position.reshape(1, 3))[0]:
-            moves = _way_out(planning_world, trajectory, scene)
-            if moves is not None:
-                it = Iteration(position.tolist(), False, moves[-1].tolist(), 0.0, None, PlanStats(),
-                               "recovery: the map blocks the vehicle's own voxel", sensing_s=sensing_s,
-                               mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed, recovered=True)
-                log.append(it)
-                if not all(advance(m, it) for m in moves):
-                    break
-                continue
-        aim = _aim(planning_world, goal, scene) if options.recover else goal
+    def over(self) -> bool:
+        """Whether the flight ends here: the goal reached, or a cap."""
+        limits = self.limits
+        if np.linalg.norm(self.goal - self.position) <= self.scene.goal_tolerance:
+            self.success, self.reason = True, "goal reached"
+        elif len(self.log) >= limits.max_iterations:
+            self.reason = f"no goal after the cap of {limits.max_iterations} iterations"
+        elif self.scans() >= limits.max_scans:
+            self.reason = f"no goal after the cap of {limits.max_scans} scans"
+        elif self.sim_time >= limits.max_flight_time_s:
+            self.reason = f"no goal within the cap of {limits.max_flight_time_s:g} s of simulated flight"
+        elif time.perf_counter() - self.started > limits.wall_guard_s:
+            self.reason = f"{WALL_GUARD}: stopped after {limits.wall_guard_s:g} s of wall time (not a result)"
+            self.guard = True
+        else:
+            return False
+        return True
+
+    def plan(self, planning_world: _World) -> tuple[PlanResult, float, list[float] | None]:
+        """A plan from the vehicle (to the frontier nearest the goal when
+        the goal is out of reach and the loop says so), its time, and the
+        frontier it went to."""
+        options, position = self.options, self.position
+        aim = _aim(planning_world, self.goal, self.scene) if options.recover else self.goal
         t = time.perf_counter()
-        plan = core_planner.plan(position.tolist(), aim.tolist(), planning_world)
+        plan = self.planner.plan(position.tolist(), aim.tolist(), planning_world)
         subgoal = None
         if not plan.ok and options.subgoal:
-            subgoal = world.frontier_toward(planning_world, position.tolist(), aim.tolist())
+            subgoal = self.world.frontier_toward(planning_world, position.tolist(), aim.tolist())
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
-                toward = core_planner.plan(position.tolist(), list(subgoal), planning_world)
+                toward = self.planner.plan(position.tolist(), list(subgoal), planning_world)
                 plan = toward if toward.ok else replace(plan, reason=f"{plan.reason}; to the frontier nearest "
                                                                       f"the goal: {toward.reason}")
             subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
-        times.append(dt)
-        waypoint: _F64 | None = None
-        guarded = False
-        if plan.ok:
-            assert plan.path is not None  # an ok plan has its path
-            waypoint = plan.path[1]
-            if options.guard_segment and not planning_world.segments_free(
-                    position.reshape(1, 3), waypoint.reshape(1, 3))[0]:
-                reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
-                waypoint, guarded = position + (waypoint - position) * reach, True
-                if np.linalg.norm(waypoint - position) < MIN_STEP:
-                    plan = replace(plan, ok=False,
-                                   reason="the plan's first segment is blocked on the planner's own map")
+        self.times.append(dt)
+        return plan, dt, subgoal
+
+    def first_step(self, plan: PlanResult, planning_world: _World) -> tuple[PlanResult, _F64 | None, bool]:
+        """`P(2)`, cut where the planner's own map blocks the way to it
+        (`guard_segment`); the plan failed when nothing of it is left."""
         if not plan.ok:
-            failures_in_a_row += 1
-            looked = _Sensing()
-            if (options.look_around and looks and failures_in_a_row < limits.max_consecutive_failures):
-                assert isinstance(world, _SensedMap)  # looks: the map is built in flight
-                looked, heading = world.look_around(position, heading, limits.max_scans - scans() - sensed)
-                sim_time += looked.scans * period
-            log.append(Iteration(position.tolist(), False, None, dt, None, plan.stats, plan.reason,
-                                 details=plan.details, sensing_s=sensing_s + looked.sensing_s,
-                                 mapping_s=mapping_s + looked.mapping_s, clustering_s=clustering_s,
-                                 scans=sensed + looked.scans, guarded=guarded, sim_time_s=sim_time))
-            if failures_in_a_row >= limits.max_consecutive_failures:
-                reason = f"no path found in {failures_in_a_row} consecutive iterations ({plan.reason})"
+            return plan, None, False
+        assert plan.path is not None  # an ok plan has its path
+        position, waypoint = self.position, plan.path[1]
+        if not (self.options.guard_segment and not planning_world.segments_free(
+                position.reshape(1, 3), waypoint.reshape(1, 3))[0]):
+            return plan, waypoint, False
+        reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
+        waypoint = position + (waypoint - position) * reach
+        if np.linalg.norm(waypoint - position) < MIN_STEP:
+            plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
+        return plan, waypoint, True
+
+    def failed(self, plan: PlanResult, dt: float, sensed: _Sensed, guarded: bool) -> bool:
+        """Log a failed iteration (looking round first where that opens
+        space to plan in); True when the failures in a row end the flight."""
+        options, limits = self.options, self.limits
+        self.failures_in_a_row += 1
+        looked = _Sensing()
+        if options.look_around and self.looks and self.failures_in_a_row < limits.max_consecutive_failures:
+            assert isinstance(self.world, _SensedMap)  # looks: the map is built in flight
+            looked, self.heading = self.world.look_around(self.position, self.heading,
+                                                          limits.max_scans - self.scans() - sensed.scans)
+            self.sim_time += looked.scans * self.period
+        self.log.append(Iteration(self.position.tolist(), False, None, dt, None, plan.stats, plan.reason,
+                                  details=plan.details, sensing_s=sensed.sensing_s + looked.sensing_s,
+                                  mapping_s=sensed.mapping_s + looked.mapping_s, clustering_s=sensed.clustering_s,
+                                  scans=sensed.scans + looked.scans, guarded=guarded, sim_time_s=self.sim_time))
+        if self.failures_in_a_row >= limits.max_consecutive_failures:
+            self.reason = f"no path found in {self.failures_in_a_row} consecutive iterations ({plan.reason})"
+            return True
+        if options.turn_on_failure and not looked.scans:
+            # A fixed laser does not see behind it: turn to look around.
+            self.heading += TURN_DEG
+        return False
+
+    def run(self) -> FlightResult:
+        world, options, limits = self.world, self.options, self.limits
+        while not self.over():
+            sensing_s, mapping_s = world.sense(self.position, self.heading)
+            self.sim_time += self.period
+            planning_world, clustering_s = world.planning_world()
+            sensed = _Sensed(int(world.mode == "sensor"), sensing_s, mapping_s, clustering_s)
+            if options.recover and not planning_world.points_free(self.position.reshape(1, 3))[0]:
+                moves = _way_out(planning_world, self.trajectory, self.scene)
+                if moves is not None:
+                    it = Iteration(self.position.tolist(), False, moves[-1].tolist(), 0.0, None, PlanStats(),
+                                   "recovery: the map blocks the vehicle's own voxel", sensing_s=sensing_s,
+                                   mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed.scans,
+                                   recovered=True)
+                    self.log.append(it)
+                    if not all(self.advance(m, it) for m in moves):
+                        break
+                    continue
+            plan, dt, subgoal = self.plan(planning_world)
+            plan, waypoint, guarded = self.first_step(plan, planning_world)
+            if not plan.ok:
+                if self.failed(plan, dt, sensed, guarded):
+                    break
+                continue
+            assert waypoint is not None  # the plan is ok
+            self.failures_in_a_row = 0
+            self.heading = _heading(self.position, waypoint, self.heading)
+            reached, flown = world.fly(self.position, waypoint, self.heading, options.stop_short,
+                                       limits.max_scans - self.scans() - sensed.scans)
+            it = Iteration(self.position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
+                           details=plan.details, sensing_s=sensing_s + flown.sensing_s,
+                           mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
+                           scans=flown.scans + sensed.scans, stopped_short=flown.stopped_short, guarded=guarded,
+                           subgoal=subgoal is not None)
+            self.log.append(it)
+            if not self.advance(reached, it):
                 break
-            if options.turn_on_failure and not looked.scans:
-                # A fixed laser does not see behind it: turn to look around.
-                heading += TURN_DEG
-            continue
-        assert waypoint is not None  # the plan is ok
-        failures_in_a_row = 0
-        heading = _heading(position, waypoint, heading)
-        reached, flown = world.fly(position, waypoint, heading, options.stop_short,
-                                   limits.max_scans - scans() - sensed)
-        it = Iteration(position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
-                       details=plan.details, sensing_s=sensing_s + flown.sensing_s,
-                       mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
-                       scans=flown.scans + sensed, stopped_short=flown.stopped_short, guarded=guarded,
-                       subgoal=subgoal is not None)
-        log.append(it)
-        if not advance(reached, it):
-            break
-    counted = len(log) if options.count_failed_iterations else sum(1 for i in log if i.planned)
-    return FlightResult(
-        scene=scene.name,
-        planner=params.name,
-        params=params.model_dump(),
-        seed=seed,
-        map_mode=world.mode,
-        success=success,
-        reason=reason,
-        iterations=counted,
-        planning_times_s=times,
-        total_time_s=time.perf_counter() - started,
-        distance_m=distance,
-        reference_length_m=scene.reference_length,
-        min_clearance_m=min_gap,
-        trajectory=np.asarray(trajectory),
-        log=log,
-        loop=options.model_dump(),
-        sim_time_s=sim_time,
-        collision_point=collision,
-        guard_tripped=guard,
-        mapper=world.mapper,
-    )
+        return self.result()
+
+    def result(self) -> FlightResult:
+        log, options = self.log, self.options
+        counted = len(log) if options.count_failed_iterations else sum(1 for i in log if i.planned)
+        return FlightResult(
+            scene=self.scene.name,
+            planner=self.params.name,
+            params=self.params.model_dump(),
+            seed=self.seed,
+            map_mode=self.world.mode,
+            success=self.success,
+            reason=self.reason,
+            iterations=counted,
+            planning_times_s=self.times,
+            total_time_s=time.perf_counter() - self.started,
+            distance_m=self.distance,
+            reference_length_m=self.scene.reference_length,
+            min_clearance_m=self.min_gap,
+            trajectory=np.asarray(self.trajectory),
+            log=log,
+            loop=options.model_dump(),
+            sim_time_s=self.sim_time,
+            collision_point=self.collision,
+            guard_tripped=self.guard,
+            mapper=self.world.mapper,
+        )

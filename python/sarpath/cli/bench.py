@@ -71,19 +71,13 @@ def bench(
 ) -> None:
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
     (resumable: stored runs are skipped) and write the report."""
-    from sarpath.bench import Interrupted, Store, expand, parse_grid, parse_seeds, run_campaign
+    from sarpath.bench import Store
     from sarpath.bench.execute import executor as executor_for
     from sarpath.bench.store import FolderLock
 
     try:
-        unmade: list = []
-        if suite is not None:
-            specs, unmade = _suite_specs(suite, scenes, planners, seeds, set_, out)
-        else:
-            modes = _split(map_mode) if map_mode else None
-            specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"),
-                           parse_grid(set_), parse_seeds(seeds or "30"), modes, profile,
-                           _split(unknown) if unknown else None, sensor, _split(clearance) if clearance else None)
+        specs, unmade = _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile,
+                                  set_, out)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
             if folder is not None:
@@ -98,27 +92,48 @@ def bench(
         todo = len([s for s in specs if s.key not in store.done_keys()])
         console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
         _warn_of_mixing(store, todo, allow_mixed)
-        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   TextColumn("eta"), TimeRemainingColumn())
-        with Progress(*columns, console=console) as progress:
-            task = progress.add_task("flying", total=todo)
-
-            def advance(record) -> None:
-                r = record["run"]
-                progress.update(task, advance=1, description=f"{r['scene']} {r['config']} seed {r['seed']}: "
-                                                             f"{'reached' if r['success'] else 'failed'}")
-            try:
-                session = run_campaign(specs, store, executor, jobs, on_record=advance)
-            except (ValueError, RuntimeError) as e:
-                fail(e)
-            except Interrupted as e:
-                progress.stop()
-                fail(e, 130 if e.signal_name == "SIGINT" else 143)
+        session = _fly(specs, store, executor, jobs, todo)
         console.print(f"flew {session.done} runs ({session.failed} failed) in {session.wall_s:.0f} s", highlight=False)
         if session.no_result:
             console.print(f"{session.no_result} runs stopped by the wall-clock guard are not stored: rerun the "
                           f"same command to fly them again", highlight=False)
         _write_outputs(store, out, report, figures, ompl_log, suite, allow_mixed)
+
+
+def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, set_, out):
+    """The runs of the command line (a suite's, or scenes x planners x
+    seeds x grids) and the suite's scenes that could not be made."""
+    from sarpath.bench import expand, parse_grid, parse_seeds
+
+    if suite is not None:
+        return _suite_specs(suite, scenes, planners, seeds, set_, out)
+    modes = _split(map_mode) if map_mode else None
+    specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"), parse_grid(set_),
+                   parse_seeds(seeds or "30"), modes, profile, _split(unknown) if unknown else None, sensor,
+                   _split(clearance) if clearance else None)
+    return specs, []
+
+
+def _fly(specs, store, executor, jobs: int, todo: int):
+    """Fly the runs not stored yet, with a progress bar; the session."""
+    from sarpath.bench import Interrupted, run_campaign
+
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+               TextColumn("eta"), TimeRemainingColumn())
+    with Progress(*columns, console=console) as progress:
+        task = progress.add_task("flying", total=todo)
+
+        def advance(record) -> None:
+            r = record["run"]
+            progress.update(task, advance=1, description=f"{r['scene']} {r['config']} seed {r['seed']}: "
+                                                         f"{'reached' if r['success'] else 'failed'}")
+        try:
+            return run_campaign(specs, store, executor, jobs, on_record=advance)
+        except (ValueError, RuntimeError) as e:
+            fail(e)
+        except Interrupted as e:
+            progress.stop()
+            fail(e, 130 if e.signal_name == "SIGINT" else 143)
 
 
 def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:

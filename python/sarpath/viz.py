@@ -136,8 +136,7 @@ def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title:
     and its label, e.g. a collision) as red crosses."""
     from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Patch, Rectangle
+    from matplotlib.patches import Circle, Rectangle
 
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -193,6 +192,19 @@ def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title:
         # the goal region is a sphere, so its outline is a circle in both views
         ax.add_patch(Circle((g[i], g[j]), scene.goal_tolerance, fill=False, ec="tab:red", lw=1.0, zorder=6))
 
+    handles = _legend(scene, layers, marks)
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(4, len(handles)), fontsize=8, frameon=False)
+    fig.suptitle(title or scene.name, fontsize=11)
+    fig.savefig(out, dpi=120, format="png")
+    return out
+
+
+def _legend(scene: "Scene", layers: list[PathLayer], marks: list[tuple[np.ndarray, str]]) -> list:
+    """The legend of :func:`plot_paths`: the volume, the obstacles, each
+    labelled layer, start, goal and its tolerance, the marks."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch, Rectangle
+
     handles = [
         Rectangle((0, 0), 1, 1, fill=False, ec="k", ls="--", label="flight volume (vehicle centre)"),
         Patch(fc=_OBSTACLE_FACE, ec=_OBSTACLE_EDGE, label="obstacles"),
@@ -206,11 +218,8 @@ def plot_paths(scene: "Scene", layers: list[PathLayer], path: str | Path, title:
         Line2D([], [], ls="", marker="o", mfc="none", mec="tab:red", ms=10,
                label=f"goal tolerance ({scene.goal_tolerance:g} m)"),
     ]
-    handles += [Line2D([], [], ls="", marker="X", color="red", mec="k", ms=11, label=label) for _, label in marks]
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(4, len(handles)), fontsize=8, frameon=False)
-    fig.suptitle(title or scene.name, fontsize=11)
-    fig.savefig(out, dpi=120, format="png")
-    return out
+    return handles + [Line2D([], [], ls="", marker="X", color="red", mec="k", ms=11, label=label)
+                      for _, label in marks]
 
 
 def plot_scene(scene: "Scene", path: str | Path, title: str = "") -> Path:

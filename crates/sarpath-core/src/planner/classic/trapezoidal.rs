@@ -157,6 +157,29 @@ impl Decomposition {
     fn cell_at(&self, x: usize, y: usize) -> Option<usize> {
         self.intervals[self.starts[x]..self.starts[x + 1]].iter().find(|iv| iv.lo <= y && y <= iv.hi).map(|iv| iv.cell)
     }
+
+    /// The legs of the graph: each cell's midpoint (node `mid_of + cell`)
+    /// to the midpoints of its boundaries (`bound_of + k`), the start (0)
+    /// and the goal over the slice (1) to the boundaries and midpoint of
+    /// their cells `cs`, `cg`, and to each other in one cell.
+    fn legs(&self, cs: usize, cg: usize, mid_of: usize, bound_of: usize) -> Vec<(usize, usize)> {
+        let mut legs: Vec<(usize, usize)> = Vec::new();
+        for (k, &(a, b, ..)) in self.boundaries.iter().enumerate() {
+            legs.push((mid_of + a, bound_of + k));
+            legs.push((bound_of + k, mid_of + b));
+            for (node, cell) in [(0, cs), (1, cg)] {
+                if cell == a || cell == b {
+                    legs.push((node, bound_of + k));
+                }
+            }
+        }
+        legs.push((0, mid_of + cs));
+        legs.push((1, mid_of + cg));
+        if cs == cg {
+            legs.push((0, 1));
+        }
+        legs
+    }
 }
 
 pub struct Trapezoidal {
@@ -177,6 +200,35 @@ impl FromParams for Trapezoidal {
     fn with(params: TrapezoidalParams, _seed: u64) -> Self {
         Self { params, last: TrapezoidalStats::default() }
     }
+}
+
+/// The thesis' BFS over the adjacency graph from node 0 (the start) to
+/// node 1 (the goal over the slice): the nodes of the route, or None.
+fn breadth_first(adjacency: &[Vec<usize>], stats: &mut PlanStats) -> Option<Vec<usize>> {
+    let mut parent = vec![usize::MAX; adjacency.len()];
+    parent[0] = 0;
+    let mut queue = VecDeque::from([0usize]);
+    while let Some(u) = queue.pop_front() {
+        stats.expanded += 1;
+        if u == 1 {
+            break;
+        }
+        for &v in &adjacency[u] {
+            if parent[v] == usize::MAX {
+                parent[v] = u;
+                queue.push_back(v);
+            }
+        }
+    }
+    if parent[1] == usize::MAX {
+        return None;
+    }
+    let mut nodes = vec![1];
+    while *nodes.last().expect("the goal") != 0 {
+        nodes.push(parent[*nodes.last().expect("a node")]);
+    }
+    nodes.reverse();
+    Some(nodes)
 }
 
 impl Planner for Trapezoidal {
@@ -212,23 +264,8 @@ impl Planner for Trapezoidal {
         }));
         let bound_of = points.len();
         points.extend(d.boundaries.iter().map(|&(_, _, x, lo, hi)| at(x as f64, (lo + hi + 1) as f64 / 2.0)));
-        let mut legs: Vec<(usize, usize)> = Vec::new();
-        for (k, &(a, b, ..)) in d.boundaries.iter().enumerate() {
-            legs.push((mid_of + a, bound_of + k));
-            legs.push((bound_of + k, mid_of + b));
-            for (node, cell) in [(0, cs), (1, cg)] {
-                if cell == a || cell == b {
-                    legs.push((node, bound_of + k));
-                }
-            }
-        }
-        legs.push((0, mid_of + cs));
-        legs.push((1, mid_of + cg));
-        if cs == cg {
-            legs.push((0, 1));
-        }
         let mut adjacency = vec![Vec::new(); points.len()];
-        for &(a, b) in &legs {
+        for (a, b) in d.legs(cs, cg, mid_of, bound_of) {
             stats.edges_tried += 1;
             if world.segment_free(points[a], points[b]) {
                 stats.edges_kept += 1;
@@ -237,31 +274,11 @@ impl Planner for Trapezoidal {
             }
         }
         stats.nodes = points.len();
-        // The thesis' BFS over the adjacency graph.
-        let mut parent = vec![usize::MAX; points.len()];
-        parent[0] = 0;
-        let mut queue = VecDeque::from([0usize]);
-        while let Some(u) = queue.pop_front() {
-            stats.expanded += 1;
-            if u == 1 {
-                break;
-            }
-            for &v in &adjacency[u] {
-                if parent[v] == usize::MAX {
-                    parent[v] = u;
-                    queue.push_back(v);
-                }
-            }
-        }
+        let route = breadth_first(&adjacency, &mut stats);
         stats.search_s = secs(started) - stats.sampling_s;
-        if parent[1] == usize::MAX {
+        let Some(nodes) = route else {
             return Err(failure("no way through the cells at the vehicle's altitude", stats, started));
-        }
-        let mut nodes = vec![1];
-        while *nodes.last().expect("the goal") != 0 {
-            nodes.push(parent[*nodes.last().expect("a node")]);
-        }
-        nodes.reverse();
+        };
         self.last.cells_crossed = 1 + nodes.iter().filter(|&&n| n >= bound_of).count();
         let mut path: Vec<Vec3> = nodes.iter().map(|&n| points[n]).collect();
         // A vehicle standing on a boundary midpoint is that node too: a

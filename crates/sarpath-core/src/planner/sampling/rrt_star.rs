@@ -124,6 +124,58 @@ impl Costs {
     }
 }
 
+/// The space's dimension in RRT*'s radius.
+const DIMENSIONS: f64 = 3.0;
+
+/// RRT*'s `gamma*` (Karaman and Frazzoli 2011): `(2 (1 + 1/d))^(1/d)
+/// (mu(X_free) / zeta_d)^(1/d)`, the free volume from the world's voxels.
+fn gamma_star(world: &dyn CollisionWorld) -> f64 {
+    let (area, grid) = (world.bounds(), world.voxels());
+    let total = grid.dims.iter().product::<usize>() as f64;
+    let mu_free = area.extent().x * area.extent().y * area.extent().z * (1.0 - grid.occupied_count() as f64 / total);
+    let d = DIMENSIONS;
+    let zeta_d = 4.0 / 3.0 * PI;
+    (2.0 * (1.0 + 1.0 / d)).powf(1.0 / d) * (mu_free / zeta_d).powf(1.0 / d)
+}
+
+/// The parent of `x_new` along a minimum-cost path: the nearest node, or a
+/// node of `near` cheaper through a free segment; with its cost.
+fn cheapest_parent(tree: &Tree, costs: &Costs, near: &[usize], x_nearest: usize, x_new: Vec3,
+                   world: &dyn CollisionWorld, stats: &mut PlanStats) -> (usize, f64) {
+    let (mut x_min, mut c_min) = (x_nearest, costs.cost[x_nearest] + tree.points[x_nearest].distance(x_new));
+    for &x_near in near {
+        let c = costs.cost[x_near] + tree.points[x_near].distance(x_new);
+        if c < c_min && x_near != x_nearest {
+            stats.edges_tried += 1;
+            if world.segment_free(tree.points[x_near], x_new) {
+                stats.edges_kept += 1;
+                (x_min, c_min) = (x_near, c);
+            }
+        }
+    }
+    (x_min, c_min)
+}
+
+/// Rewire: the nodes of `near` cheaper through the new node `id` (parent
+/// `x_min`) take it as their parent; how many did.
+fn rewire(tree: &mut Tree, costs: &mut Costs, near: &[usize], id: usize, x_min: usize, world: &dyn CollisionWorld,
+          stats: &mut PlanStats) -> usize {
+    let (x_new, c_new) = (tree.points[id], costs.cost[id]);
+    let mut rewired = 0;
+    for &x_near in near {
+        let c = c_new + x_new.distance(tree.points[x_near]);
+        if x_near != x_min && c < costs.cost[x_near] {
+            stats.edges_tried += 1;
+            if world.segment_free(x_new, tree.points[x_near]) {
+                stats.edges_kept += 1;
+                costs.reparent(tree, x_near, id, c);
+                rewired += 1;
+            }
+        }
+    }
+    rewired
+}
+
 impl Planner for RrtStar {
     fn plan(&mut self, start: Vec3, goal: Vec3, world: &dyn CollisionWorld) -> PlanOutcome {
         let started = Instant::now();
@@ -135,12 +187,7 @@ impl Planner for RrtStar {
             return Err(PlanFailure { reason, stats });
         }
         let area = world.bounds();
-        let grid = world.voxels();
-        let total = grid.dims.iter().product::<usize>() as f64;
-        let mu_free = area.extent().x * area.extent().y * area.extent().z * (1.0 - grid.occupied_count() as f64 / total);
-        let d = 3.0_f64;
-        let zeta_d = 4.0 / 3.0 * PI;
-        let gamma_star = (2.0 * (1.0 + 1.0 / d)).powf(1.0 / d) * (mu_free / zeta_d).powf(1.0 / d);
+        let gamma_star = gamma_star(world);
         let gamma = p.gamma_factor * gamma_star;
         self.last.gamma_star = gamma_star;
 
@@ -179,36 +226,14 @@ impl Planner for RrtStar {
             }
             stats.edges_kept += 1;
             let n = tree.points.len() as f64;
-            let radius = (gamma * (n.ln() / n).powf(1.0 / d)).min(p.step_size);
+            let radius = (gamma * (n.ln() / n).powf(1.0 / DIMENSIONS)).min(p.step_size);
             self.last.final_radius = radius;
             let near = tree.near(x_new, radius);
-            // Connect along a minimum-cost path.
-            let (mut x_min, mut c_min) = (x_nearest, costs.cost[x_nearest] + tree.points[x_nearest].distance(x_new));
-            for &x_near in &near {
-                let c = costs.cost[x_near] + tree.points[x_near].distance(x_new);
-                if c < c_min && x_near != x_nearest {
-                    stats.edges_tried += 1;
-                    if world.segment_free(tree.points[x_near], x_new) {
-                        stats.edges_kept += 1;
-                        (x_min, c_min) = (x_near, c);
-                    }
-                }
-            }
+            let (x_min, c_min) = cheapest_parent(&tree, &costs, &near, x_nearest, x_new, world, &mut stats);
             let id = tree.add(x_new, x_min);
             costs.add(id, x_min, c_min);
             stats.samples_kept += 1;
-            // Rewire.
-            for &x_near in &near {
-                let c = c_min + x_new.distance(tree.points[x_near]);
-                if x_near != x_min && c < costs.cost[x_near] {
-                    stats.edges_tried += 1;
-                    if world.segment_free(x_new, tree.points[x_near]) {
-                        stats.edges_kept += 1;
-                        costs.reparent(&mut tree, x_near, id, c);
-                        self.last.rewired += 1;
-                    }
-                }
-            }
+            self.last.rewired += rewire(&mut tree, &mut costs, &near, id, x_min, world, &mut stats);
             offer(id, &tree, &mut to_goal, &mut stats);
             if self.last.first_solution_samples.is_none() && !to_goal.is_empty() {
                 self.last.first_solution_samples = Some(iterations);

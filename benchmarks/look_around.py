@@ -11,7 +11,7 @@ The figures are quoted in docs/loop.md.
 
 import numpy as np
 
-from sarpath.loop import LOOK_YAW_RATE, _SensedMap
+from sarpath.onboard import LOOK_YAW_RATE, SensedMap
 from sarpath.planners import planner_params
 from sarpath.scenegen import generate
 from sarpath.sim import GroundTruth
@@ -25,12 +25,12 @@ def main() -> None:
     truth = GroundTruth.of(scene)
     params = planner_params("gprm_route", scene.preset("gprm_route"), None)
     print("turn between scans | free voxels after " + ", ".join(map(str, SCANS)) + " scans")
-    def free(world: _SensedMap) -> int:
+    def free(world: SensedMap) -> int:
         occupancy = world.world.occupancy()
         return int(occupancy.size - occupancy.sum())
 
     for name, step in (("none", 0.0), ("golden angle", 180.0 * (3.0 - 5.0 ** 0.5))):
-        world = _SensedMap(scene, truth, 0, params)
+        world = SensedMap(scene, truth, 0, params)
         position, heading, counts = np.asarray(scene.start), 0.0, []
         for k in range(1, SCANS[-1] + 1):
             world.sense(position, heading)
@@ -39,7 +39,7 @@ def main() -> None:
                 counts.append(free(world))
         print(f"{name} | " + ", ".join(map(str, counts)))
     # the loop's own look round, LOOK_S of scans a call, continued to each count
-    world = _SensedMap(scene, truth, 0, params)
+    world = SensedMap(scene, truth, 0, params)
     heading, done, counts = 0.0, 0, []
     for n in SCANS:
         while done < n:

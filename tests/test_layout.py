@@ -2,6 +2,7 @@
 (function-level imports included), a module that imports it back."""
 
 import ast
+import re
 from pathlib import Path
 
 import sarpath
@@ -99,3 +100,52 @@ def test_core_stub_names_what_the_module_has():
         elif callable(obj):
             real[name] = None
     assert stub == real
+
+
+REPO = ROOT.parent.parent
+#: the sources the size limits hold for: the package, the crates, the tests
+#: and the benchmarks (docs/architecture.md names the limits)
+SOURCES = [*REPO.glob("python/sarpath/**/*.py"), *REPO.glob("crates/*/src/**/*.rs"), *REPO.glob("tests/*.py"),
+           *REPO.glob("benchmarks/*.py")]
+MAX_FILE_LINES, MAX_FUNCTION_LINES = 600, 80
+
+
+def _rust_functions(text: str):
+    """(name, lines) of each `fn` with a body: from its line to the brace
+    closing it at the same indentation, as rustfmt writes them."""
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        m = re.match(r"^(\s*)(pub(\([a-z]+\))? )?(const )?(unsafe )?fn (\w+)", lines[i])
+        if m and not lines[i].rstrip().endswith(";"):
+            indent, end = m.group(1), i
+            while end < len(lines) and not re.match(rf"^{indent}}}", lines[end]):
+                end += 1
+            yield m.group(6), end - i + 1
+            i = end
+        i += 1
+
+
+def test_no_source_file_or_function_is_too_long():
+    """No file over 600 lines, no function over 80: a newcomer reads one
+    job at a time."""
+    assert len(SOURCES) > 100  # the globs found the sources
+    long_files, long_functions = [], []
+    for path in SOURCES:
+        text = path.read_text()
+        if text.count("\n") > MAX_FILE_LINES:
+            long_files.append(f"{path.relative_to(REPO)}: {text.count(chr(10))} lines")
+        if path.suffix == ".py":
+            functions = [(n.name, n.end_lineno - n.lineno + 1) for n in ast.walk(ast.parse(text))
+                         if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+        else:
+            functions = list(_rust_functions(text))
+        long_functions += [f"{path.relative_to(REPO)}: {name} ({n} lines)" for name, n in functions
+                           if n > MAX_FUNCTION_LINES]
+    assert not long_files and not long_functions, long_files + long_functions
+
+
+def test_the_length_checker_sees_a_long_rust_function():
+    body = "\n".join(["    let x = 1;"] * 90)
+    found = dict(_rust_functions(f"impl A {{\n    pub(crate) fn long(&self) {{\n{body}\n    }}\n}}\nfn short() {{}}\n"))
+    assert found["long"] == 92 and "short" in found

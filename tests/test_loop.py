@@ -284,7 +284,7 @@ def test_fly_defaults_to_the_recommended_planner_as_the_cli_does():
 
 
 def test_a_failed_plan_blind_with_unknown_space_occupied_is_followed_by_a_look_round():
-    from sarpath.loop import LOOK_S
+    from sarpath.onboard import LOOK_S
 
     # A rigid level laser never sees round the vehicle's body: past the
     # start's own sphere (seen free) every plan fails.

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: pyproject.toml, python/
-TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py"]
+TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py"]
 
 
 @pytest.mark.slow

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sarpath import LoopLimits, fly
-from sarpath.loop import _SensedMap
+from sarpath.onboard import SensedMap
 from sarpath.sim import GroundTruth
 
 from helpers import wall_scene
@@ -56,7 +56,7 @@ class _Witness:
     """Wraps the loop's sensed map: before each move, every cell the move's
     swept sphere touches must be known on the map it was planned on."""
 
-    def __init__(self, world: _SensedMap, radius: float):
+    def __init__(self, world: SensedMap, radius: float):
         self.world, self.radius = world, radius
         self.moves, self.unknown_touched = 0, []
 
@@ -71,7 +71,7 @@ class _Witness:
 
 def _fly_witnessed(scene, planner, seed, monkeypatch, limits):
     witnesses = []
-    original = _SensedMap.fly
+    original = SensedMap.fly
 
     def fly_checked(self, position, waypoint, yaw_deg, stop_short, max_scans):
         if not witnesses:
@@ -79,7 +79,7 @@ def _fly_witnessed(scene, planner, seed, monkeypatch, limits):
         witnesses[0].check(position, waypoint)
         return original(self, position, waypoint, yaw_deg, stop_short, max_scans)
 
-    monkeypatch.setattr(_SensedMap, "fly", fly_checked)
+    monkeypatch.setattr(SensedMap, "fly", fly_checked)
     r = fly(scene, planner, seed=seed, map_mode="sensor", limits=limits)
     monkeypatch.undo()
     return r, (witnesses[0] if witnesses else None)

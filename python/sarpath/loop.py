@@ -23,8 +23,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from sarpath.mapping import FlightMap, cluster_grid, ground_truth_grid
-from sarpath.perception import Scanner
+from sarpath.mapping import FlightMap, ground_truth_grid
+from sarpath.onboard import KnownMap, Sensed, SensedMap, Sensing
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanResult, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
@@ -44,12 +44,6 @@ WALL_GUARD = "wall-clock guard"
 MIN_STEP = 1e-3
 #: how far the vehicle turns after a failed plan (deg)
 TURN_DEG = 90.0
-#: where unknown space blocks, a failed plan lacks space seen round the
-#: vehicle: it hovers this long (s), scanning, turning at LOOK_YAW_RATE
-#: (deg/s, PX4's MPC_YAWRAUTO_MAX), so that a spinning laser's scan planes,
-#: which repeat every turn of its mount, fall between the earlier ones
-LOOK_S = 1.0
-LOOK_YAW_RATE = 45.0
 
 
 @dataclass(frozen=True)
@@ -238,7 +232,7 @@ def fly(
     if params.obstacles == "clusters" and mode != "sensor":
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
     _check_flight_time(scene, limits)
-    world: _KnownMap | _SensedMap = _SensedMap(scene, truth, seed, params) if mode == "sensor" else _KnownMap(known)
+    world: KnownMap | SensedMap = SensedMap(scene, truth, seed, params) if mode == "sensor" else KnownMap(known)
     return _run(scene, truth, world, params, seed, limits)
 
 
@@ -251,131 +245,6 @@ def _check_flight_time(scene: Scene, limits: LoopLimits) -> None:
         raise ParameterError(
             f"vehicle.speed {scene.vehicle.speed:g} m/s needs at least {least:,.0f} s of simulated flight for the "
             f"{straight:.1f} m from start to goal, over the cap of {limits.max_flight_time_s:g} s")
-
-
-class _KnownMap:
-    """The planners see the true obstacles; flying a segment senses nothing."""
-
-    mode = "ground_truth"
-    mapper = None
-
-    def __init__(self, grid: _core.VoxelGrid):
-        self.world = grid
-
-    def planning_world(self) -> tuple[_core.VoxelGrid, float]:
-        return self.world, 0.0
-
-    def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
-        return 0.0, 0.0
-
-    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
-        return None  # everything is known
-
-    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
-            max_scans: int) -> tuple[_F64, _Sensing]:
-        return waypoint, _Sensing()
-
-
-@dataclass
-class _Sensed:
-    """What the scan at the start of an iteration cost: scans (1 on a map
-    built in flight, 0 on a known one), their casting and mapping time, and
-    turning the map into cluster boxes."""
-
-    scans: int
-    sensing_s: float
-    mapping_s: float
-    clustering_s: float
-
-
-@dataclass
-class _Sensing:
-    scans: int = 0
-    sensing_s: float = 0.0
-    mapping_s: float = 0.0
-    #: the rest of the segment was found blocked and the flight stopped short
-    stopped_short: bool = False
-
-
-class _SensedMap:
-    """The planners see the OctoMap built from the laser; the vehicle scans
-    at the sensor's rate while it flies and stops short of what it sees."""
-
-    mode = "sensor"
-
-    def __init__(self, scene: Scene, truth: GroundTruth, seed: int, params: PlannerParams):
-        self.scene = scene
-        self.scanner = Scanner(truth, scene.sensor, seed=seed)
-        self.mapper = FlightMap(scene)
-        self.world = self.mapper.grid
-        # OctoMapSettings is made at run time from the core's declaration: mypy knows no fields of it
-        if scene.mapping.unknown == "occupied":  # type: ignore[attr-defined]
-            # The start is checked free of the true obstacles to the
-            # inflation's reach: the vehicle may plan from it before it has
-            # seen all round.
-            self.mapper.seen_free_around(scene.start)
-        self.params = params
-        # Distance flown between two scans.
-        self.spacing = scene.vehicle.speed / self.scanner.rate_hz
-
-    def planning_world(self) -> tuple[_World, float]:
-        """What the planners check against, and the time it took to make."""
-        p = self.params
-        if p.obstacles == "voxels":
-            return self.world, 0.0
-        t = time.perf_counter()
-        grid = cluster_grid(self.scene, self.mapper.occupied_centres(), p.cluster_fit, p.cluster_small, p.cluster_pad,
-                            p.cluster_order)
-        return grid, time.perf_counter() - t
-
-    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> list[float] | None:
-        """Where unknown space blocks, the reachable free voxel bordering it
-        nearest to `goal`, on the map built in flight; None when planning on
-        cluster boxes, which keep no unknown space."""
-        return self.world.frontier_toward(start, goal) if planning_world is self.world else None
-
-    def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
-        t = time.perf_counter()
-        scan = self.scanner.scan(position, yaw_deg)
-        t1 = time.perf_counter()
-        self.mapper.insert(scan)
-        return t1 - t, time.perf_counter() - t1
-
-    def look_around(self, position: _F64, yaw_deg: float, max_scans: int) -> tuple[_Sensing, float]:
-        """Hover at `position` for LOOK_S seconds of scans (at most
-        `max_scans`), turning at LOOK_YAW_RATE; what was sensed, and the
-        heading at the end."""
-        done = _Sensing()
-        step = LOOK_YAW_RATE / self.scanner.rate_hz
-        for _ in range(min(round(LOOK_S * self.scanner.rate_hz), max_scans)):
-            yaw_deg += step
-            sensing, mapping = self.sense(position, yaw_deg)
-            done.scans += 1
-            done.sensing_s += sensing
-            done.mapping_s += mapping
-        return done, yaw_deg
-
-    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
-            max_scans: int) -> tuple[_F64, _Sensing]:
-        """Fly to `waypoint`, scanning every `spacing` metres; stop short
-        where the map shows the rest blocked (`stop_short`), or where the
-        scan budget `max_scans` runs out."""
-        done = _Sensing()
-        length = float(np.linalg.norm(waypoint - position))
-        n = int(length // self.spacing)
-        here = position
-        for k in range(1, n + 1):
-            if done.scans >= max_scans:
-                return here, done
-            here = position + (waypoint - position) * (k * self.spacing / length)
-            sensing, mapping = self.sense(here, yaw_deg)
-            done.scans += 1
-            done.sensing_s += sensing
-            done.mapping_s += mapping
-            if stop_short and not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
-                done.stopped_short = True
-                return here, done
-        return waypoint, done
 
 
 def _heading(a: _F64, b: _F64, default: float) -> float:
@@ -434,7 +303,7 @@ def _aim(world: _World, goal: _F64, scene: Scene) -> _F64:
     return goal if q is None else np.asarray(q, dtype=np.float64)
 
 
-def _run(scene: Scene, truth: GroundTruth, world: _KnownMap | _SensedMap, params: PlannerParams, seed: int,
+def _run(scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams, seed: int,
          limits: LoopLimits) -> FlightResult:
     return _Flight(scene, truth, world, params, seed, limits).run()
 
@@ -444,7 +313,7 @@ class _Flight:
     vehicle, fly to `P(2)`, until the goal or a cap; what it has flown so
     far, and the result."""
 
-    def __init__(self, scene: Scene, truth: GroundTruth, world: _KnownMap | _SensedMap, params: PlannerParams,
+    def __init__(self, scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams,
                  seed: int, limits: LoopLimits):
         self.scene, self.truth, self.world, self.params, self.seed, self.limits = (
             scene, truth, world, params, seed, limits)
@@ -541,14 +410,14 @@ class _Flight:
             plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
         return plan, waypoint, True
 
-    def failed(self, plan: PlanResult, dt: float, sensed: _Sensed, guarded: bool) -> bool:
+    def failed(self, plan: PlanResult, dt: float, sensed: Sensed, guarded: bool) -> bool:
         """Log a failed iteration (looking round first where that opens
         space to plan in); True when the failures in a row end the flight."""
         options, limits = self.options, self.limits
         self.failures_in_a_row += 1
-        looked = _Sensing()
+        looked = Sensing()
         if options.look_around and self.looks and self.failures_in_a_row < limits.max_consecutive_failures:
-            assert isinstance(self.world, _SensedMap)  # looks: the map is built in flight
+            assert isinstance(self.world, SensedMap)  # looks: the map is built in flight
             looked, self.heading = self.world.look_around(self.position, self.heading,
                                                           limits.max_scans - self.scans() - sensed.scans)
             self.sim_time += looked.scans * self.period
@@ -570,7 +439,7 @@ class _Flight:
             sensing_s, mapping_s = world.sense(self.position, self.heading)
             self.sim_time += self.period
             planning_world, clustering_s = world.planning_world()
-            sensed = _Sensed(int(world.mode == "sensor"), sensing_s, mapping_s, clustering_s)
+            sensed = Sensed(int(world.mode == "sensor"), sensing_s, mapping_s, clustering_s)
             if options.recover and not planning_world.points_free(self.position.reshape(1, 3))[0]:
                 moves = _way_out(planning_world, self.trajectory, self.scene)
                 if moves is not None:

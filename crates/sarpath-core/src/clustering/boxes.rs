@@ -7,11 +7,7 @@
 //! own face frame, into rectangles that cover only its points, so a wall
 //! with a window becomes the pieces around the window.
 
-type P = [f64; 3];
-
-fn dot(a: P, b: P) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
+use super::{dot, P};
 
 /// An oriented box: rows of `axes` are its unit axes.
 #[derive(Clone, Copy, Debug, PartialEq)]

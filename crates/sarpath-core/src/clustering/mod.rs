@@ -32,6 +32,8 @@ pub use thesis::thesis;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
+use crate::geometry::Vec3;
+
 /// A multiply-rotate hasher for integer voxel keys (SipHash, the default,
 /// costs more than the clustering itself).
 #[derive(Default)]
@@ -61,16 +63,21 @@ impl Hasher for KeyHasher {
 
 type KeyMap<V> = HashMap<[i64; 3], V, BuildHasherDefault<KeyHasher>>;
 
+/// A point or a direction as it crosses to Python; the maths on it is
+/// glam's (`Vec3`), the same operations in the same order as written out.
 type P = [f64; 3];
 
+fn v(a: P) -> Vec3 {
+    Vec3::from_array(a)
+}
 fn sub(a: P, b: P) -> P {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    (v(a) - v(b)).to_array()
 }
 fn dot(a: P, b: P) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    v(a).dot(v(b))
 }
 fn cross(a: P, b: P) -> P {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    v(a).cross(v(b)).to_array()
 }
 /// floor as an integer without libm's `floor` call (no SSE4.1 rounding in
 /// the baseline x86-64 target)
@@ -80,11 +87,10 @@ fn ifloor(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 fn norm(a: P) -> f64 {
-    dot(a, a).sqrt()
+    v(a).length()
 }
 fn unit(a: P) -> P {
-    let n = norm(a);
-    [a[0] / n, a[1] / n, a[2] / n]
+    (v(a) / norm(a)).to_array()
 }
 
 /// Parameters of the thesis method.

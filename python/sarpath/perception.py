@@ -79,6 +79,14 @@ class Pose:
         return float(self.rpy_deg[2])
 
 
+def _from_core(name: str) -> cached_property[Any]:
+    """A :class:`Scan` attribute read from its core scan once."""
+    def read(scan: "Scan") -> Any:
+        return getattr(scan.core, name)
+
+    return cached_property(read)
+
+
 class Scan:
     """One sweep, in the world frame as a mapper computes it from
     ``est_pose``. It stays in the core (``core``, a :class:`sarpath._core.Scan`:
@@ -99,29 +107,13 @@ class Scan:
         self.shape = shape
         self.max_range = float(core.max_range)
 
-    @cached_property
-    def origin(self) -> np.ndarray:
-        return self.core.origin
-
-    @cached_property
-    def true_origin(self) -> np.ndarray:
-        return self.core.true_origin
-
-    @cached_property
-    def points(self) -> np.ndarray:
-        return self.core.points
-
-    @cached_property
-    def hit(self) -> np.ndarray:
-        return self.core.hit
-
-    @cached_property
-    def valid(self) -> np.ndarray:
-        return self.core.valid
-
-    @cached_property
-    def ranges(self) -> np.ndarray:
-        return self.core.ranges
+    # the arrays, read from the core on first use
+    origin = _from_core("origin")
+    true_origin = _from_core("true_origin")
+    points = _from_core("points")
+    hit = _from_core("hit")
+    valid = _from_core("valid")
+    ranges = _from_core("ranges")
 
     @cached_property
     def est_pose(self) -> Pose:

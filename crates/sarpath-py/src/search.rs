@@ -73,7 +73,7 @@ pub fn grid_from_voxels(
     let v = voxels_in(&voxels, "voxels")?;
     let v: Vec<[usize; 3]> = v.into_iter().map(|c| unsigned(c, "occupied")).collect::<PyResult<_>>()?;
     let grid = py
-        .detach(|| search::grid_from_voxels(dims, vec3(origin), resolution, &v))
+        .detach(|| CoreGrid::from_voxels(dims, vec3(origin), resolution, &v))
         .map_err(value_error)?;
     Ok(VoxelGrid { inner: Arc::new(grid) })
 }

@@ -20,6 +20,7 @@ from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 
 from sarpath import _core
 from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
+from sarpath.scenario.declared import class_name
 
 if TYPE_CHECKING:
     from sarpath.scenario import Scene
@@ -108,10 +109,6 @@ def _field(p: dict[str, Any]) -> tuple[Any, Any]:
     raise TypeError(f"parameter {p['name']!r} of unknown type {kind!r} in the core's schema")
 
 
-def _class_name(planner: str) -> str:
-    return "".join(part.capitalize() for part in planner.split("_")) + "Params"
-
-
 def parameter_class(entry: dict[str, Any]) -> type[NativeParams]:
     """The pydantic parameter class of one entry of the core's registry."""
     annotations: dict[str, Any] = {}
@@ -130,7 +127,7 @@ def parameter_class(entry: dict[str, Any]) -> type[NativeParams]:
     # pydantic's metaclass, which mypy does not see in `type(NativeParams)`; the class it makes
     # on the base NativeParams is a subclass of it
     metaclass: type[type] = type(NativeParams)
-    return cast("type[NativeParams]", metaclass(_class_name(entry["name"]), (NativeParams,), namespace))
+    return cast("type[NativeParams]", metaclass(class_name(entry["name"]) + "Params", (NativeParams,), namespace))
 
 
 @cache

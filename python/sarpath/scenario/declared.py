@@ -14,13 +14,30 @@ import numbers
 from typing import Annotated, Any, Callable, Literal
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, model_validator
 
 from sarpath.scenario.fields import err, field_name, fmt, none_to, number, vec3
 
-__all__ = ["model"]
+__all__ = ["CoreChecked", "class_name", "model"]
 
 CONFIG = ConfigDict(extra="forbid", frozen=True)
+
+
+class CoreChecked(BaseModel):
+    """A model whose fields the core checks together once each is checked
+    on its own: `core_check` raises the core's ValueError, which becomes
+    the scene error naming the field and the value."""
+
+    def core_check(self) -> None:
+        raise NotImplementedError
+
+    @model_validator(mode="after")
+    def _core_accepts(self) -> "CoreChecked":
+        try:
+            self.core_check()
+        except ValueError as e:
+            raise err(str(e)) from None
+        return self
 
 
 def _count(low: int, high: int) -> Callable[[Any, ValidationInfo], int]:
@@ -56,7 +73,8 @@ def _vec3(v: Any, info: ValidationInfo) -> tuple[float, float, float]:
     return vec3(v, field_name(info))
 
 
-def _class_name(name: str) -> str:
+def class_name(name: str) -> str:
+    """`pose_noise` as a class name: `PoseNoise`."""
     return "".join(part.capitalize() for part in name.split("_"))
 
 
@@ -65,7 +83,7 @@ def _field(p: dict[str, Any], blocks: dict[str, type[BaseModel]]) -> tuple[Any, 
     block's model is made once per block name and kept in `blocks`."""
     kind, default = p["type"], p["default"]
     if kind == "group":
-        name = _class_name(p["name"])
+        name = class_name(p["name"])
         if name not in blocks:
             blocks[name] = model(name, p["params"], f"{p['about'][0].upper()}{p['about'][1:]}.", blocks=blocks)
         block = blocks[name]

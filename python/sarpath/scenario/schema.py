@@ -198,16 +198,10 @@ def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
     return None if v is None else _positive_float(v, info)
 
 
-class _Mapping(BaseModel):
-    @model_validator(mode="after")
-    def _core_accepts(self) -> "_Mapping":
-        # the checks that join options (prob_miss < 0.5 < prob_hit, the
-        # clamping around the threshold) are the core's
-        try:
-            _core.SensorMap.check_options(self.model_dump_json())
-        except ValueError as e:
-            raise _err(str(e)) from None
-        return self
+class _Mapping(declared.CoreChecked):
+    def core_check(self) -> None:
+        # prob_miss < 0.5 < prob_hit, the clamping around the threshold
+        _core.SensorMap.check_options(self.model_dump_json())
 
 
 OctoMapSettings = declared.model(

@@ -45,16 +45,11 @@ SCHEMAS: dict[str, list[dict[str, Any]]] = json.loads(_core.Sensor.schemas())
 _BLOCKS: dict[str, type[BaseModel]] = {}
 
 
-class _RangeSensor(BaseModel):
-    @model_validator(mode="after")
-    def _core_accepts(self) -> "_RangeSensor":
-        # the checks that join fields (max_range > min_range, the elevations'
-        # order, the beam budget, a spin axis of some length) are the core's
-        try:
-            _core.Sensor.check(self.type, self.model_dump_json(exclude={"type"}))
-        except ValueError as e:
-            raise _err(str(e)) from None
-        return self
+class _RangeSensor(declared.CoreChecked):
+    def core_check(self) -> None:
+        # max_range > min_range, the elevations' order, the beam budget, a
+        # spin axis of some length
+        _core.Sensor.check(self.type, self.model_dump_json(exclude={"type"}))
 
     @property
     def beam_count(self) -> int:

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::occupancy::LogOdds;
-use crate::params::{above, between, choice, require, ParamError};
+use crate::params::{above, between, choice, require};
 
 /// How the planners see space no scan has reached. It crosses to Python
 /// and scene files as its name (`free`, `occupied`).
@@ -23,15 +23,6 @@ pub enum Unknown {
 
 impl Unknown {
     pub const NAMES: &'static [&'static str] = &["free", "occupied"];
-
-    /// The policy of its name.
-    pub fn named(name: &str) -> Result<Self, ParamError> {
-        match name {
-            "free" => Ok(Self::Free),
-            "occupied" => Ok(Self::Occupied),
-            _ => Err(ParamError::new("unknown", name, format!("must be one of {}", Self::NAMES.join(", ")))),
-        }
-    }
 }
 
 /// What keeps the map built in flight: sarpath's own sparse map with
@@ -91,6 +82,5 @@ mod tests {
         assert_eq!(Mapping::parse(r#"{"unknown": "maybe"}"#).unwrap_err().field, "unknown");
         assert_eq!(Mapping::parse(r#"{"prob_hit": 0.45}"#).unwrap_err().field, "prob_hit");
         assert_eq!(Mapping::parse(r#"{"occupancy_threshold": 0.99}"#).unwrap_err().field, "occupancy_threshold");
-        assert_eq!(Unknown::named("occupied").unwrap(), Unknown::Occupied);
     }
 }

@@ -200,7 +200,7 @@ impl Entry {
 pub fn entry_of(name: &str) -> Result<&'static Entry, ParamError> {
     REGISTRY.iter().find(|e| e.name == name).ok_or_else(|| {
         let known: Vec<&str> = REGISTRY.iter().map(|e| e.name).collect();
-        ParamError { field: "planner".into(), value: name.into(), reason: format!("unknown; known: {}", known.join(", ")) }
+        ParamError::new("planner", name, format!("unknown; known: {}", known.join(", ")))
     })
 }
 

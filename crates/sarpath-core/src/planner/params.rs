@@ -13,14 +13,8 @@ pub const MAX_ROADMAP_EDGES: usize = 2_000_000;
 /// [`MAX_ROADMAP_EDGES`]; `what` names the samples in the error.
 pub fn roadmap_fits(samples: usize, k: usize, what: &str, value: impl ToString) -> Result<(), ParamError> {
     let edges = samples.saturating_mul(k);
-    if edges <= MAX_ROADMAP_EDGES {
-        return Ok(());
-    }
-    Err(ParamError {
-        field: what.into(),
-        value: value.to_string(),
-        reason: format!("with k_neighbours {k} that is {edges} edges to try per iteration, over the limit of {MAX_ROADMAP_EDGES}"),
-    })
+    let why = format!("with k_neighbours {k} that is {edges} edges to try per iteration, over the limit of {MAX_ROADMAP_EDGES}");
+    require(edges <= MAX_ROADMAP_EDGES, what, value, &why)
 }
 
 /// A roadmap's neighbours per node (each planner its own default).

@@ -12,7 +12,6 @@ use proptest::prelude::*;
 use super::{PlanOutcome, Planner};
 use crate::geometry::Vec3;
 use crate::world::{CollisionWorld, VoxelGrid};
-use crate::search::grid_from_voxels;
 
 fn data_root() -> PathBuf {
     match std::env::var_os("SARPATH_DATA") {
@@ -40,7 +39,7 @@ fn read(map: &str) -> Option<Benchmark> {
             [v[0], v[1], v[2]]
         })
         .collect();
-    let grid = grid_from_voxels([head[0], head[1], head[2]], Vec3::ZERO, 1.0, &blocked).unwrap();
+    let grid = VoxelGrid::from_voxels([head[0], head[1], head[2]], Vec3::ZERO, 1.0, &blocked).unwrap();
     let scen = std::fs::read_to_string(dir.join(format!("{map}.3dscen"))).ok()?;
     let queries = scen
         .lines()
@@ -97,7 +96,7 @@ pub(crate) fn box_world(boxes: &[([usize; 3], [usize; 3])]) -> VoxelGrid {
             }
         }
     }
-    grid_from_voxels(dims, Vec3::ZERO, 1.0, &occ).unwrap()
+    VoxelGrid::from_voxels(dims, Vec3::ZERO, 1.0, &occ).unwrap()
 }
 
 /// Random boxes for `box_world`.

@@ -150,26 +150,3 @@ pub fn plan(grid: &VoxelGrid, start: Vec3, goal: Vec3) -> Result<GridPlan, Searc
     })
 }
 
-/// A grid whose occupied voxels are exactly `occupied` (linear indices are
-/// not used so callers need not know the layout), covering
-/// `origin + dims * resolution`.
-pub fn grid_from_voxels(
-    dims: [usize; 3],
-    origin: Vec3,
-    resolution: f64,
-    occupied: &[[usize; 3]],
-) -> Result<VoxelGrid, String> {
-    let max = origin + Vec3::new(dims[0] as f64, dims[1] as f64, dims[2] as f64) * resolution;
-    let mut grid = VoxelGrid::empty(crate::Aabb::new(origin, max), resolution).map_err(|e| e.to_string())?;
-    if grid.dims != dims {
-        return Err(format!("dims {dims:?} give a grid of {:?} voxels (rounding)", grid.dims));
-    }
-    for &v in occupied {
-        if (0..3).any(|a| v[a] >= dims[a]) {
-            return Err(format!("voxel {v:?} is outside the grid of {dims:?} voxels"));
-        }
-        grid.set_occupied(v, true);
-    }
-    Ok(grid)
-}
-

@@ -7,7 +7,7 @@ use crate::planner::testing::{box_world, boxes};
 use proptest::prelude::*;
 
 fn grid(dims: [usize; 3], occ: &[[usize; 3]]) -> VoxelGrid {
-    grid_from_voxels(dims, Vec3::ZERO, 1.0, occ).unwrap()
+    VoxelGrid::from_voxels(dims, Vec3::ZERO, 1.0, occ).unwrap()
 }
 
 #[test]

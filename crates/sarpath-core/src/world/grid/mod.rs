@@ -70,6 +70,24 @@ pub(crate) fn bit(d: [i64; 3]) -> u32 {
 }
 
 impl VoxelGrid {
+    /// A grid of `dims` voxels from `origin` whose occupied voxels are
+    /// exactly `occupied` (voxels, not linear indices, so callers need not
+    /// know the layout).
+    pub fn from_voxels(dims: [usize; 3], origin: Vec3, resolution: f64, occupied: &[[usize; 3]]) -> Result<Self, String> {
+        let max = origin + Vec3::new(dims[0] as f64, dims[1] as f64, dims[2] as f64) * resolution;
+        let mut grid = Self::empty(Aabb::new(origin, max), resolution).map_err(|e| e.to_string())?;
+        if grid.dims != dims {
+            return Err(format!("dims {dims:?} give a grid of {:?} voxels (rounding)", grid.dims));
+        }
+        for &v in occupied {
+            if (0..3).any(|a| v[a] >= dims[a]) {
+                return Err(format!("voxel {v:?} is outside the grid of {dims:?} voxels"));
+            }
+            grid.set_occupied(v, true);
+        }
+        Ok(grid)
+    }
+
     /// An all-free grid covering `bounds`, voxel (0, 0, 0) at `bounds.min`.
     pub fn empty(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
         Self::with_origin(bounds, resolution, bounds.min)

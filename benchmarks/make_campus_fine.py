@@ -24,7 +24,7 @@ CHUNK = 500_000  # coarse cells per batch: 4 M points, about 100 MB
 def main() -> None:
     src, dst = data_root() / "freiburg-octomap" / "fr_campus.bt", sys.argv[1]
     extent = _core.bt_occupied_cells(src)
-    coarse = _core.SensorMap.from_bt(src, list(extent["metric_min"]), list(extent["metric_max"]), 0.5, resolution=0.2)
+    coarse = _core.SensorMap.from_bt(src, list(extent.metric_min), list(extent.metric_max), 0.5, resolution=0.2)
     cells, log_odds = coarse.leaves()
     del coarse
     tree = octomap.OcTree(0.1)

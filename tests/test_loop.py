@@ -1,4 +1,7 @@
+import copy
+import json
 import math
+import pickle
 from typing import ClassVar
 
 import numpy as np
@@ -8,7 +11,8 @@ from hypothesis import strategies as st
 
 from sarpath import LoopLimits, fly
 from sarpath.loop import _way_out
-from sarpath.planners import ParameterError, PlannerParams, PlanResult
+from sarpath.mapping import ground_truth_grid
+from sarpath.planners import ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import SceneError, load_scene
 from sarpath.sim import GroundTruth
 
@@ -19,7 +23,7 @@ class _StraightThrough:
     """A planner that ignores the map: its path is the straight line."""
 
     def plan(self, start, goal, world):
-        return PlanResult.found([start, goal])
+        return PlanOutcome.found([start, goal])
 
 
 class StraightLineParams(PlannerParams):
@@ -112,6 +116,29 @@ def test_result_serialises():
     assert d["success"] and d["params"]["n_samples"] == 150
     assert len(d["trajectory"]) == d["iterations"] + 1
     assert d["log"][0]["waypoint"] == d["trajectory"][1]
+    # the core's statistics come out as JSON numbers, by name, in their declared order
+    stats = json.loads(json.dumps(d))["log"][0]["stats"]
+    assert list(stats) == ["samples_drawn", "samples_kept", "nodes", "edges_tried", "edges_kept", "expanded",
+                           "sampling_s", "roadmap_s", "search_s", "total_s"]
+    assert stats["samples_drawn"] == 150 >= stats["samples_kept"] > 0 and stats["total_s"] > 0
+
+
+def test_a_plan_is_one_class_whoever_made_it():
+    stats = PlanStats(samples_drawn=4, nodes=3, total_s=0.25)
+    assert copy.deepcopy(stats) == pickle.loads(pickle.dumps(stats)) == stats != PlanStats()
+    plan = PlanOutcome.found([[0, 0, 0], [3, 4, 0]], stats, {"reused": True})
+    assert plan.ok and plan.length == 5.0 and plan.stats.nodes == 3 and plan.details == {"reused": True}
+    assert plan.path.dtype == np.float64 and plan.path.shape == (2, 3)
+    prm = planner_params("prm")
+    native = prm.build(0).plan([2.0, 3.0, 2.0], [18.0, 3.0, 2.0], ground_truth_grid(
+        GroundTruth.of(wall_scene())))
+    assert type(native) is type(plan) and native.ok and native.stats.samples_drawn == prm.n_samples
+    failed = PlanOutcome.failed("walled in")
+    assert not failed.ok and failed.path is None and failed.reason == "walled in" and failed.stats == PlanStats()
+    # a path the loop could not fly a step of is refused where it is made, not deep in the loop
+    for bad, why in [([[1, 2, 3]], "1 point"), ([[0, 0, 0], [np.nan, 0, 0]], "NaN"), ([[0, 0], [1, 1]], "shape")]:
+        with pytest.raises(ValueError, match=why):
+            PlanOutcome.found(bad)
 
 
 def test_the_loop_never_flies_what_its_own_map_blocks():

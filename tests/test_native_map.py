@@ -158,8 +158,8 @@ def test_the_planning_grid_is_the_inflated_occupied_cells():
     # Planners take the map as their world.
     planner = _core.Planner("prm", '{"n_samples": 200, "k_neighbours": 10, "area_margin": 1.0}', 0)
     plan = planner.plan(list(scene.start), [8.0, 4.0, 1.5], native)
-    assert plan["ok"], plan["reason"]
-    assert native.segments_free(plan["path"][:-1], plan["path"][1:]).all()
+    assert plan.ok, plan.reason
+    assert native.segments_free(plan.path[:-1], plan.path[1:]).all()
 
 
 def test_written_maps_read_in_octomap_as_their_max_likelihood_state(tmp_path):
@@ -213,12 +213,12 @@ def test_real_maps_read_to_octomaps_leaf_counts(name):
     path = DATA / name
     need_data(path)
     cells = _core.bt_occupied_cells(path)
-    assert (cells["leaves"], cells["occupied_leaves"]) == REAL_MAPS[name]
+    assert (cells.leaves, cells.occupied_leaves) == REAL_MAPS[name]
     tree = octomap.OcTree(0.1)
     assert tree.readBinary(str(path).encode())
-    assert cells["resolution"] == tree.getResolution()
-    np.testing.assert_allclose(cells["metric_min"], tree.getMetricMin(), atol=1e-9)
-    np.testing.assert_allclose(cells["metric_max"], tree.getMetricMax(), atol=1e-9)
+    assert cells.resolution == tree.getResolution()
+    np.testing.assert_allclose(cells.metric_min, tree.getMetricMin(), atol=1e-9)
+    np.testing.assert_allclose(cells.metric_max, tree.getMetricMax(), atol=1e-9)
 
 
 def test_a_real_map_reads_to_octomaps_cells():
@@ -228,7 +228,7 @@ def test_a_real_map_reads_to_octomaps_cells():
     tree.readBinary(str(path).encode())
     native = _core.SensorMap.from_bt(path, [0.0, -2.0, 0.0], [10.0, 2.0, 2.0], 0.3, resolution=0.08)
     assert_same_cells(tree, native)
-    occupied = _core.bt_occupied_cells(path)["cells"]
+    occupied = _core.bt_occupied_cells(path).cells
     _, _, theirs_o = octomap_cells(tree)
     assert len(occupied) == theirs_o.sum() == 137_745 + 8 * 5_983 + 64
 

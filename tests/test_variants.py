@@ -41,8 +41,8 @@ def test_each_variant_reaches_the_goal_on_free_segments(maze, planner):
 def _expanded(world, unseen_cost, start, goal):
     planner = _core.Planner("gprm_route", json.dumps({"unseen_cost": unseen_cost}), 0)
     plan = planner.plan(start, goal, world)
-    assert plan["ok"], plan["reason"]
-    return plan["stats"]["expanded"]
+    assert plan.ok, plan.reason
+    return plan.stats.expanded
 
 
 def test_gprm_route_weighs_the_space_a_map_built_in_flight_has_not_seen(maze):

@@ -21,7 +21,7 @@ _EXPORTS = {
     "PprmParams": "sarpath.planners.native",
     "PrmParams": "sarpath.planners.native",
     "ParameterError": "sarpath.planners.base",
-    "PlanResult": "sarpath.planners.base",
+    "PlanOutcome": "sarpath.planners.base",
     "planner_params": "sarpath.planners.registry",
     "planners": "sarpath.planners.registry",
     "register": "sarpath.planners.registry",

@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, ground_truth_grid
 from sarpath.onboard import KnownMap, Sensed, SensedMap, Sensing
-from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanResult, PlanStats, planner_params
+from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 
@@ -173,6 +173,8 @@ class FlightResult:
     def to_dict(self) -> dict[str, Any]:
         d = asdict(replace(self, mapper=None))
         del d["mapper"]
+        for it, logged in zip(self.log, d["log"]):
+            logged["stats"] = it.stats.as_dict()
         d["trajectory"] = self.trajectory.tolist()
         d["distance_ratio"] = self.distance_ratio
         d["sensing_time_s"] = self.sensing_time_s
@@ -374,7 +376,7 @@ class _Flight:
             return False
         return True
 
-    def plan(self, planning_world: _World) -> tuple[PlanResult, float, list[float] | None]:
+    def plan(self, planning_world: _World) -> tuple[PlanOutcome, float, list[float] | None]:
         """A plan from the vehicle (to the frontier nearest the goal when
         the goal is out of reach and the loop says so), its time, and the
         frontier it went to."""
@@ -387,14 +389,14 @@ class _Flight:
             subgoal = self.world.frontier_toward(planning_world, position.tolist(), aim.tolist())
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
                 toward = self.planner.plan(position.tolist(), list(subgoal), planning_world)
-                plan = toward if toward.ok else replace(plan, reason=f"{plan.reason}; to the frontier nearest "
-                                                                      f"the goal: {toward.reason}")
+                plan = toward if toward.ok else PlanOutcome.failed(
+                    f"{plan.reason}; to the frontier nearest the goal: {toward.reason}", plan.stats, plan.details)
             subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
         self.times.append(dt)
         return plan, dt, subgoal
 
-    def first_step(self, plan: PlanResult, planning_world: _World) -> tuple[PlanResult, _F64 | None, bool]:
+    def first_step(self, plan: PlanOutcome, planning_world: _World) -> tuple[PlanOutcome, _F64 | None, bool]:
         """`P(2)`, cut where the planner's own map blocks the way to it
         (`guard_segment`); the plan failed when nothing of it is left."""
         if not plan.ok:
@@ -407,10 +409,11 @@ class _Flight:
         reach = float(planning_world.segments_reach(position.reshape(1, 3), waypoint.reshape(1, 3))[0])
         waypoint = position + (waypoint - position) * reach
         if np.linalg.norm(waypoint - position) < MIN_STEP:
-            plan = replace(plan, ok=False, reason="the plan's first segment is blocked on the planner's own map")
+            plan = PlanOutcome.failed("the plan's first segment is blocked on the planner's own map", plan.stats,
+                                      plan.details)
         return plan, waypoint, True
 
-    def failed(self, plan: PlanResult, dt: float, sensed: Sensed, guarded: bool) -> bool:
+    def failed(self, plan: PlanOutcome, dt: float, sensed: Sensed, guarded: bool) -> bool:
         """Log a failed iteration (looking round first where that opens
         space to plan in); True when the failures in a row end the flight."""
         options, limits = self.options, self.limits

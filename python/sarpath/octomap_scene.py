@@ -54,8 +54,8 @@ class OctomapBoxes:
 def _load_cached(path: str, mtime_ns: int, size: int) -> OctomapBoxes:
     t0 = time.perf_counter()
     tree = _core.bt_occupied_cells(path)  # ValueError naming the file when it is not a readable tree
-    res = float(tree["resolution"])
-    cells = tree["cells"]
+    res = float(tree.resolution)
+    cells = tree.cells
     lo, hi = _core.merge_voxel_cells(cells)
     mins = np.ascontiguousarray(lo * res, dtype=np.float64)
     maxs = np.ascontiguousarray(hi * res, dtype=np.float64)
@@ -66,9 +66,9 @@ def _load_cached(path: str, mtime_ns: int, size: int) -> OctomapBoxes:
         resolution=res,
         mins=mins,
         maxs=maxs,
-        occupied_leaves=int(tree["occupied_leaves"]),
-        metric_min=tuple(float(v) for v in tree["metric_min"]),
-        metric_max=tuple(float(v) for v in tree["metric_max"]),
+        occupied_leaves=int(tree.occupied_leaves),
+        metric_min=tuple(float(v) for v in tree.metric_min),
+        metric_max=tuple(float(v) for v in tree.metric_max),
         load_s=time.perf_counter() - t0,
     )
 

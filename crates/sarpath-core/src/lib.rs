@@ -11,6 +11,8 @@ pub mod map;
 pub mod params;
 pub mod path;
 pub mod planner;
+#[cfg(feature = "python")]
+pub mod python;
 pub mod roadmap;
 pub mod sampling;
 pub mod search;

@@ -44,6 +44,12 @@ pub fn aabb(min: [f64; 3], max: [f64; 3]) -> Aabb {
     Aabb::new(vec3(min), vec3(max))
 }
 
+/// Lattice indices as an (N, 3) int64 array.
+pub fn lattice_array<'py>(py: Python<'py>, keys: Vec<[i64; 3]>) -> Bound<'py, PyArray2<i64>> {
+    let n = keys.len();
+    Array2::from_shape_vec((n, 3), keys.into_iter().flatten().collect()).expect("n x 3").into_pyarray(py)
+}
+
 pub fn points_out<'py>(py: Python<'py>, pts: &[Vec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = pts.iter().flat_map(|p| p.to_array()).collect();
     Array2::from_shape_vec((pts.len(), 3), flat).expect("n x 3").into_pyarray(py)

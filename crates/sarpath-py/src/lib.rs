@@ -8,6 +8,7 @@ mod clustering;
 mod convert;
 mod nativemap;
 mod planners;
+mod results;
 mod search;
 mod sensors;
 mod world;
@@ -18,6 +19,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::ExactChecker>()?;
     m.add_class::<world::VoxelGrid>()?;
     m.add_class::<planners::Planner>()?;
+    m.add_class::<results::PlanOutcome>()?;
+    m.add_class::<sarpath_core::planner::PlanStats>()?;
+    m.add_class::<results::BtCells>()?;
+    m.add_class::<sarpath_core::map::ScanUpdate>()?;
     m.add_class::<nativemap::SensorMap>()?;
     m.add_class::<sensors::RayScene>()?;
     m.add_class::<sensors::Sensor>()?;

@@ -3,17 +3,16 @@
 
 use std::path::PathBuf;
 
-use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use sarpath_core::Vec3;
-use pyo3::types::PyDict;
 
 use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound, ScanUpdate};
 use sarpath_core::params::Parameters;
 
-use crate::convert::{aabb, clearance_of, value_error};
+use crate::convert::{aabb, clearance_of, lattice_array, value_error};
+use crate::results::BtCells;
 use crate::sensors::Scan;
 use crate::world;
 
@@ -23,23 +22,8 @@ fn mapping_of(json: &str) -> PyResult<Mapping> {
     Mapping::parse(json).map_err(value_error)
 }
 
-/// What one scan changed, as `SensorMap.insert` returns it.
-fn update_dict(py: Python<'_>, u: ScanUpdate) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("free_updates", u.free_updates)?;
-    d.set_item("occupied_updates", u.occupied_updates)?;
-    d.set_item("became_occupied", u.became_occupied)?;
-    d.set_item("became_free", u.became_free)?;
-    Ok(d)
-}
-
 fn too_large(what: &str) -> PyErr {
     PyMemoryError::new_err(format!("the map's {what} do not fit in memory"))
-}
-
-fn lattice_array<'py>(py: Python<'py>, keys: Vec<[i64; 3]>) -> Bound<'py, PyArray2<i64>> {
-    let n = keys.len();
-    Array2::from_shape_vec((n, 3), keys.into_iter().flatten().collect()).expect("n x 3").into_pyarray(py)
 }
 
 #[pyclass(module = "sarpath._core")]
@@ -124,14 +108,13 @@ impl SensorMap {
         scan: &Scan,
         max_range: f64,
         discretize: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> ScanUpdate {
         let (inner, scan) = (&mut self.inner, scan.inner.clone());
-        let u = py.detach(|| {
+        py.detach(|| {
             let o = scan.origin.to_array().map(|c| c as f32);
             let p: Vec<[f32; 3]> = scan.map_points().iter().map(|q| q.to_array().map(|c| c as f32)).collect();
             inner.insert(o, &p, max_range, discretize)
-        });
-        update_dict(py, u)
+        })
     }
 
     /// Apply one scan exactly as `OcTree.insertPointCloud(points, origin,
@@ -146,7 +129,7 @@ impl SensorMap {
         origin: PyReadonlyArray1<f64>,
         max_range: f64,
         discretize: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<ScanUpdate> {
         let pts = points.as_array();
         if pts.ncols() != 3 {
             return Err(value_error(format!("points must have shape (N, 3), got {:?}", pts.shape())));
@@ -158,8 +141,7 @@ impl SensorMap {
         let o = [o[0] as f32, o[1] as f32, o[2] as f32];
         let p: Vec<[f32; 3]> = pts.rows().into_iter().map(|r| [r[0] as f32, r[1] as f32, r[2] as f32]).collect();
         let inner = &mut self.inner;
-        let u = py.detach(|| inner.insert(o, &p, max_range, discretize));
-        update_dict(py, u)
+        Ok(py.detach(|| inner.insert(o, &p, max_range, discretize)))
     }
 
     /// Whether each cell (lattice indices, (N, 3) int64) has been observed.
@@ -282,19 +264,9 @@ impl SensorMap {
     }
 }
 
-/// The occupied cells of a `.bt` file, read without building a map: a dict
-/// with `cells` (lattice indices (N, 3) int64, pruned leaves expanded),
-/// `resolution`, `occupied_leaves`, `leaves` and the extent of all leaves
-/// `metric_min`, `metric_max` (m).
+/// The occupied cells of a `.bt` file, read without building a map.
 #[pyfunction]
-pub fn bt_occupied_cells<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+pub fn bt_occupied_cells(py: Python<'_>, path: PathBuf) -> PyResult<BtCells> {
     let c = py.detach(|| map::file::occupied_cells(&path)).map_err(value_error)?;
-    let d = PyDict::new(py);
-    d.set_item("resolution", c.resolution)?;
-    d.set_item("occupied_leaves", c.occupied_leaves)?;
-    d.set_item("leaves", c.leaves)?;
-    d.set_item("metric_min", c.metric_min)?;
-    d.set_item("metric_max", c.metric_max)?;
-    d.set_item("cells", lattice_array(py, c.cells))?;
-    Ok(d)
+    Ok(BtCells::of(py, c))
 }

@@ -1,12 +1,12 @@
 //! Native planners behind one Python class, built by name.
 
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use sarpath_core::world::CollisionWorld;
 use sarpath_core::planner::{self, Planner as CorePlanner, REGISTRY};
 
-use crate::convert::{json_to_py, points_out, value_error, vec3};
+use crate::convert::{json_to_py, value_error, vec3};
+use crate::results::PlanOutcome;
 use crate::nativemap::SensorMap;
 use crate::world::VoxelGrid;
 
@@ -54,16 +54,14 @@ impl Planner {
         (planner::entry_of(name).map_err(value_error)?.fit)(params, extent, radius).map_err(value_error)
     }
 
-    /// Plan from `start` to `goal` on a `VoxelGrid` or a `SensorMap`: a dict
-    /// with `ok`, `path` (N,3), `length`, `reason` (when not ok), `stats`
-    /// and `details` (planner-specific, or None).
+    /// Plan from `start` to `goal` on a `VoxelGrid` or a `SensorMap`.
     fn plan<'py>(
         &mut self,
         py: Python<'py>,
         start: [f64; 3],
         goal: [f64; 3],
         world: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PlanOutcome> {
         if !(start.iter().chain(&goal).all(|v| v.is_finite())) {
             return Err(value_error(format!("start and goal must be finite, got {start:?} and {goal:?}")));
         }
@@ -76,25 +74,7 @@ impl Planner {
         };
         let planner = &mut self.inner;
         let outcome = py.detach(|| planner.plan(vec3(start), vec3(goal), world));
-        let d = PyDict::new(py);
-        let stats = match outcome {
-            Ok(plan) => {
-                d.set_item("ok", true)?;
-                d.set_item("path", points_out(py, &plan.path))?;
-                d.set_item("length", plan.length)?;
-                plan.stats
-            }
-            Err(f) => {
-                d.set_item("ok", false)?;
-                d.set_item("reason", f.reason)?;
-                f.stats
-            }
-        };
-        d.set_item("stats", json_to_py(py, &serde_json::to_value(stats).map_err(value_error)?)?)?;
-        match self.inner.details() {
-            Some(v) => d.set_item("details", json_to_py(py, &v)?)?,
-            None => d.set_item("details", py.None())?,
-        }
-        Ok(d)
+        let details = self.inner.details().map(|v| json_to_py(py, &v).map(Bound::unbind)).transpose()?;
+        Ok(PlanOutcome::of(py, outcome, details))
     }
 }

@@ -1,5 +1,5 @@
 """What every planner shares, whatever it is written in: its parameter
-object, the plan it returns and the protocol the loop calls.
+object, the plan it returns (the core's class) and the protocol the loop calls.
 
 Parameters are plain validated objects, one class per planner (like
 scikit-learn's estimators' parameters): defaults, validation with clear
@@ -10,15 +10,13 @@ planners are found by name.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol
 
-import numpy as np
-import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field
 
+from sarpath import _core
+
 if TYPE_CHECKING:
-    from sarpath import _core
     from sarpath.scenario import Scene
 
 
@@ -30,48 +28,13 @@ class ParameterError(ValueError):
 KINDS = ("thesis", "baseline", "variant", "peer", "user")
 
 
-@dataclass(frozen=True)
-class PlanStats:
-    """Work of one planning iteration. Roadmap planners count samples and
-    edges; grid searches count the voxels they expanded."""
-
-    samples_drawn: int = 0
-    samples_kept: int = 0
-    nodes: int = 0
-    edges_tried: int = 0
-    edges_kept: int = 0
-    expanded: int = 0
-    sampling_s: float = 0.0
-    roadmap_s: float = 0.0
-    search_s: float = 0.0
-    total_s: float = 0.0
-
-
-@dataclass(frozen=True)
-class PlanResult:
-    """One plan: the path from the current position to the goal (`path[1]`
-    is the thesis' `P(2)`, where the vehicle flies next), or why there is
-    none."""
-
-    ok: bool
-    #: (N, 3) from the start to the goal when ok
-    path: npt.NDArray[np.float64] | None = None
-    length: float | None = None
-    reason: str | None = None
-    stats: PlanStats = field(default_factory=PlanStats)
-    #: what this planner adds to the iteration log (PPRM's particles, ...)
-    details: dict[str, Any] | None = None
-
-    @classmethod
-    def found(cls, path: npt.ArrayLike, stats: PlanStats = PlanStats(),
-              details: dict[str, Any] | None = None) -> "PlanResult":
-        p = np.ascontiguousarray(np.asarray(path, dtype=np.float64).reshape(-1, 3))
-        length = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
-        return cls(True, p, length, None, stats, details)
-
-    @classmethod
-    def failed(cls, reason: str, stats: PlanStats = PlanStats(), details: dict[str, Any] | None = None) -> "PlanResult":
-        return cls(False, None, None, reason, stats, details)
+#: Work of one planning iteration (counts and phase times), and one plan:
+#: the path from the current position to the goal (`path[1]` is the thesis'
+#: `P(2)`, where the vehicle flies next) or why there is none. Both are the
+#: core's classes, so a plan is one type whoever made it:
+#: `PlanOutcome.found(path, stats, details)`, `PlanOutcome.failed(reason, ...)`.
+PlanStats = _core.PlanStats
+PlanOutcome = _core.PlanOutcome
 
 
 class Planner(Protocol):
@@ -80,7 +43,7 @@ class Planner(Protocol):
     `resolution` (a `sarpath._core.VoxelGrid` or `SensorMap`)."""
 
     def plan(self, start: list[float], goal: list[float],
-             world: _core.VoxelGrid | _core.SensorMap) -> PlanResult: ...
+             world: _core.VoxelGrid | _core.SensorMap) -> PlanOutcome: ...
 
 
 class PlannerParams(BaseModel):

@@ -1,5 +1,5 @@
 """Planners of the Rust core: built there by name from their parameters in
-JSON, planning with the GIL released, answering with a :class:`PlanResult`.
+JSON, planning with the GIL released, answering with a :class:`PlanOutcome`.
 
 Their parameter classes are not written here: the core declares each
 parameter once (default, range, unit, description; see
@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 
 from sarpath import _core
-from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
+from sarpath.planners.base import ParameterError, PlannerParams, PlanOutcome
 from sarpath.scenario.declared import class_name
 
 if TYPE_CHECKING:
@@ -58,12 +58,8 @@ class NativePlanner:
         self.core = _core.Planner(name, json.dumps(params), seed)
 
     def plan(self, start: list[float], goal: list[float],
-             world: _core.VoxelGrid | _core.SensorMap) -> PlanResult:
-        d = self.core.plan(list(start), list(goal), world)
-        stats = PlanStats(**d["stats"])
-        if d["ok"]:
-            return PlanResult(True, np.asarray(d["path"]), float(d["length"]), None, stats, d["details"])
-        return PlanResult.failed(d["reason"], stats, d["details"])
+             world: _core.VoxelGrid | _core.SensorMap) -> PlanOutcome:
+        return self.core.plan(list(start), list(goal), world)
 
 
 def _cells(v: Any) -> Any:

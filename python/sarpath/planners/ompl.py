@@ -1,6 +1,6 @@
 """OMPL's planners as peers of PRM, GPRM and PPRM in the receding-horizon
 loop: `ompl:RRTConnect` plans on the same collision world, from the same
-positions, and answers with the same :class:`PlanResult` as the core's.
+positions, and answers with the same :class:`PlanOutcome` as the core's.
 
 OMPL checks states and motions through our world, one Python callback per
 check (OMPL's Python bindings cost): a state is valid when
@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 from pydantic import Field, model_validator
 
-from sarpath.planners.base import ParameterError, PlannerParams, PlanResult, PlanStats
+from sarpath.planners.base import ParameterError, PlannerParams, PlanOutcome, PlanStats
 
 if TYPE_CHECKING:
     from sarpath import _core
@@ -113,7 +113,7 @@ class OmplPlanner:
         self.seed = seed
         self.plans = 0
 
-    def plan(self, start: list[float], goal: list[float], world: _World) -> PlanResult:
+    def plan(self, start: list[float], goal: list[float], world: _World) -> PlanOutcome:
         started = time.perf_counter()
         # OMPL waits for a valid goal until its termination condition, doing
         # no checks: a goal in unknown space, which the loop asks for first
@@ -123,7 +123,7 @@ class OmplPlanner:
                    if not world.points_free(np.asarray([p], dtype=np.float64))[0]]
         if blocked:
             self.plans += 1
-            return PlanResult.failed(f"OMPL {self.params.ompl_planner}: the {' and '.join(blocked)} "
+            return PlanOutcome.failed(f"OMPL {self.params.ompl_planner}: the {' and '.join(blocked)} "
                                      f"{'is' if len(blocked) == 1 else 'are'} blocked on the planner's map",
                                      PlanStats(total_s=time.perf_counter() - started))
         checks = _Checks(world)
@@ -145,9 +145,9 @@ class OmplPlanner:
         details = {"graph_edges": graph[1]}
         if points is None:
             budget = "" if self.params.max_checks is None else f" or {self.params.max_checks} checks"
-            return PlanResult.failed(f"OMPL {self.params.ompl_planner}: no exact solution in "
+            return PlanOutcome.failed(f"OMPL {self.params.ompl_planner}: no exact solution in "
                                      f"{self.params.time_limit:g} s{budget} ({failure})", stats, details)
-        return PlanResult.found(points, stats, details)
+        return PlanOutcome.found(points, stats, details)
 
     def _solve(self, start: list[float], goal: list[float],
                checks: _Checks) -> tuple[npt.NDArray[np.float64] | None, float, tuple[int, int], str]:

@@ -37,7 +37,11 @@ pub use crate::params::ParamError;
 pub(crate) use crate::params::require;
 pub use thesis::prm::{Prm, PrmParams};
 
+/// Work of one planning iteration. Roadmap planners count samples and
+/// edges; grid searches count the voxels they expanded. Python reads it as
+/// `sarpath._core.PlanStats` (its methods are in `python.rs`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "python", pyo3::pyclass(frozen, get_all, eq, from_py_object, module = "sarpath._core"))]
 pub struct PlanStats {
     pub samples_drawn: usize,
     pub samples_kept: usize,

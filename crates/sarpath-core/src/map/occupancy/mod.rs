@@ -63,6 +63,7 @@ impl LogOdds {
 
 /// What one scan did to the map.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "python", pyo3::pyclass(frozen, get_all, eq, module = "sarpath._core"))]
 pub struct ScanUpdate {
     pub free_updates: usize,
     pub occupied_updates: usize,

@@ -152,8 +152,8 @@ def test_the_planning_grid_is_the_inflated_occupied_cells():
                             np.broadcast_to(np.eye(3), (len(occupied), 3, 3)).copy(), [], [], [])
     # The rasteriser on the map's lattice (bounds from the grid's origin) marks the same voxels.
     lo = np.asarray(native.origin)
-    reference = _core.rasterise_obstacles(boxes, list(lo), list(lo + np.asarray(native.dims) * res), res,
-                                          scene.vehicle.radius)
+    reference = _core.VoxelGrid.from_obstacles(boxes, list(lo), list(lo + np.asarray(native.dims) * res), res,
+                                               scene.vehicle.radius)
     np.testing.assert_array_equal(native.occupancy(), reference.occupancy())
     # Planners take the map as their world.
     planner = _core.Planner("prm", '{"n_samples": 200, "k_neighbours": 10, "area_margin": 1.0}', 0)

@@ -20,10 +20,7 @@ from sarpath.sim import GroundTruth
 
 def ground_truth_grid(truth: GroundTruth) -> _core.VoxelGrid:
     scene = truth.scene
-    # Maps from OctoMap files have 10^4 boxes: the box rasteriser marks the
-    # same voxels several times faster.
-    build = _core.rasterise_obstacles if scene.map.octomap is not None else _core.VoxelGrid.from_obstacles
-    return build(
+    return _core.VoxelGrid.from_obstacles(
         truth.obstacles,
         list(scene.bounds.min),
         list(scene.bounds.max),
@@ -205,9 +202,8 @@ def cluster_grid(scene: Scene, occupied: np.ndarray, fit: str = "box", small: st
     half_extents, rotations = _axis_aligned(half_extents + pad, rotations)
     obstacles = _core.Obstacles(np.ascontiguousarray(centers), np.ascontiguousarray(half_extents),
                                 np.ascontiguousarray(rotations), [], [], [])
-    # marks the same voxels as VoxelGrid.from_obstacles, faster for axis-aligned boxes
-    return _core.rasterise_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
-                                     res, scene.vehicle.radius, clearance=scene.grid.clearance)
+    return _core.VoxelGrid.from_obstacles(obstacles, list(scene.bounds.min), list(scene.bounds.max),
+                                          res, scene.vehicle.radius, clearance=scene.grid.clearance)
 
 
 def _axis_aligned(half_extents: np.ndarray, rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

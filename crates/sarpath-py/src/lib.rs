@@ -28,7 +28,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sensors::Sensor>()?;
     m.add_class::<sensors::Scan>()?;
     m.add_function(wrap_pyfunction!(search::grid_from_voxels, m)?)?;
-    m.add_function(wrap_pyfunction!(search::rasterise_obstacles, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_plan, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_connected, m)?)?;

@@ -78,25 +78,6 @@ pub fn grid_from_voxels(
     Ok(VoxelGrid { inner: Arc::new(grid) })
 }
 
-/// Like `VoxelGrid.from_obstacles` (the same voxels are marked), fast for
-/// many axis-aligned boxes (OctoMap leaves).
-#[pyfunction]
-#[pyo3(signature = (obstacles, bounds_min, bounds_max, resolution, radius, clearance="centre"))]
-pub fn rasterise_obstacles(
-    py: Python<'_>,
-    obstacles: &Obstacles,
-    bounds_min: [f64; 3],
-    bounds_max: [f64; 3],
-    resolution: f64,
-    radius: f64,
-    clearance: &str,
-) -> PyResult<VoxelGrid> {
-    let rule = clearance_of(clearance)?;
-    VoxelGrid::build(py, obstacles, |set| {
-        boxes::rasterise_with(set, aabb(bounds_min, bounds_max), resolution, radius, rule)
-    })
-}
-
 /// Optimal 26-connected A* (no corner cutting) between two voxels: a dict
 /// with `ok`, and `cost` (metres), `voxels` (N,3) int64 and `expanded` when
 /// ok, else `reason`. Raises ValueError if an endpoint is occupied or

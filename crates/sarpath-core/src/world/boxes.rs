@@ -63,15 +63,12 @@ fn box_distance_sq(b: &Aabb, p: Vec3) -> f64 {
     (b.min - p).max(p - b.max).max(Vec3::ZERO).length_squared()
 }
 
-/// Rasterise `obstacles` inflated by `radius` into a grid over `bounds`,
-/// marking the same voxels as `VoxelGrid::from_obstacles`, fast for many
-/// axis-aligned boxes (`Obstacle::is_aabb`); other obstacles take the
-/// general path (their exact distance per voxel).
-pub fn rasterise(obstacles: &ObstacleSet, bounds: Aabb, resolution: f64, radius: f64) -> Result<VoxelGrid, GridError> {
-    rasterise_with(obstacles, bounds, resolution, radius, Clearance::Centre)
-}
-
-/// `rasterise` under the rule `clearance` (`VoxelGrid::from_obstacles_with`).
+/// Rasterise `obstacles` inflated by `radius` into a grid over `bounds`
+/// under the rule `clearance`, marking the same voxels as
+/// `VoxelGrid::one_by_one`, fast for many axis-aligned boxes
+/// (`Obstacle::is_aabb`: an OctoMap's leaves are 10^4 of them); other
+/// obstacles take the general path (their exact distance per voxel).
+/// `VoxelGrid::from_obstacles_with` is this.
 pub fn rasterise_with(
     obstacles: &ObstacleSet,
     bounds: Aabb,
@@ -196,7 +193,7 @@ mod tests {
         }
 
         #[test]
-        fn rasterise_matches_from_obstacles(
+        fn rasterise_matches_one_by_one(
             boxes in prop::collection::vec((prop::array::uniform3(0.0f64..8.0), prop::array::uniform3(0.05f64..1.5)), 1..12),
             yaw in -3.0f64..3.0,
             radius in 0.0f64..0.6,
@@ -210,13 +207,13 @@ mod tests {
             let (s, co) = yaw.sin_cos();
             set.add_box(Vec3::new(4.0, 4.0, 2.0), Vec3::new(1.0, 0.2, 0.5), [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]]).unwrap();
             let bounds = Aabb::new(Vec3::new(-0.5, 0.0, 0.2), Vec3::new(9.0, 8.5, 4.0));
-            let a = rasterise(&set, bounds, res, radius).unwrap();
-            let b = VoxelGrid::from_obstacles(&set, bounds, res, radius).unwrap();
+            let a = rasterise_with(&set, bounds, res, radius, Clearance::Centre).unwrap();
+            let b = VoxelGrid::one_by_one(&set, bounds, res, radius, Clearance::Centre).unwrap();
             prop_assert_eq!(a.dims, b.dims);
             prop_assert_eq!(a.occupancy_xyz(), b.occupancy_xyz());
             prop_assert!(a.point_free(Vec3::new(-0.4, 8.4, 0.21)) == b.point_free(Vec3::new(-0.4, 8.4, 0.21)));
             let exact = rasterise_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
-            let exact_b = VoxelGrid::from_obstacles_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
+            let exact_b = VoxelGrid::one_by_one(&set, bounds, res, radius, Clearance::Exact).unwrap();
             prop_assert_eq!(exact.occupancy_xyz(), exact_b.occupancy_xyz());
             let [nx, ny, nz] = exact.dims;
             for z in 0..nz {

@@ -144,8 +144,22 @@ impl VoxelGrid {
         Self::from_obstacles_with(obstacles, bounds, resolution, radius, Clearance::Centre)
     }
 
-    /// `from_obstacles` under the rule `clearance`.
+    /// `from_obstacles` under the rule `clearance`: the box rasteriser
+    /// ([`crate::world::boxes::rasterise_with`]), which marks the voxels
+    /// [`Self::one_by_one`] marks.
     pub fn from_obstacles_with(
+        obstacles: &ObstacleSet,
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+        clearance: Clearance,
+    ) -> Result<Self, GridError> {
+        crate::world::boxes::rasterise_with(obstacles, bounds, resolution, radius, clearance)
+    }
+
+    /// Each obstacle's voxels by their exact distance to it, one obstacle
+    /// at a time: the plain rule the box rasteriser is held to.
+    pub fn one_by_one(
         obstacles: &ObstacleSet,
         bounds: Aabb,
         resolution: f64,

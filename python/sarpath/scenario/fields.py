@@ -115,6 +115,15 @@ def within(low: float, high: float, unit: str = "", why: str = "") -> Callable[[
     return check
 
 
+def optional(check: Callable[[Any, ValidationInfo | None], float]) -> Callable[[Any, ValidationInfo | None], float | None]:
+    """`check`, with None (the field left out) let through."""
+
+    def maybe(v: Any, info: ValidationInfo | None) -> float | None:
+        return None if v is None else check(v, info)
+
+    return maybe
+
+
 def vec3(v: Any, name: str, expected: str = "a list of 3 numbers") -> tuple[float, float, float]:
     """Three finite numbers; ``name`` is the field, ``expected`` what the
     message says it must be."""

@@ -38,6 +38,7 @@ from sarpath.scenario.fields import (
     err as _err,
     fmt as _fmt,
     none_to as _none_to,
+    optional,
     positive as _positive_float,
     within,
 )
@@ -113,8 +114,27 @@ class Vehicle(BaseModel):
     model_config = _CONFIG
     radius: Annotated[float, BeforeValidator(within(0.001, 5.0, "m"))] = 0.5
     #: flight speed along each segment, m/s: with the sensor's rate it sets
-    #: where scans are taken in flight
+    #: where scans are taken in flight; the cruise speed of a timed motion
     speed: Annotated[float, BeforeValidator(within(0.01, 50.0, "m/s"))] = 1.0
+    #: the limits of a timed motion (sarpath.motion), at PX4's multicopter
+    #: defaults (docs/loop.md, "Vehicle limits"): acceleration (MPC_ACC_HOR),
+    #: jerk (MPC_JERK_AUTO), yaw rate (MPC_YAWRAUTO_MAX), and the top speed
+    #: where it differs from the cruise speed (None: the cruise speed)
+    max_accel: Annotated[float, BeforeValidator(within(0.1, 50.0, "m/s^2"))] = 3.0
+    max_jerk: Annotated[float, BeforeValidator(within(0.1, 500.0, "m/s^3"))] = 4.0
+    max_yaw_rate: Annotated[float, BeforeValidator(within(1.0, 1000.0, "deg/s"))] = 60.0
+    max_speed: Annotated[float | None, BeforeValidator(optional(within(0.01, 50.0, "m/s")))] = None
+
+    @model_validator(mode="after")
+    def _top_speed_at_least_cruise(self) -> "Vehicle":
+        if self.max_speed is not None and self.max_speed < self.speed:
+            raise _err(f"max_speed ({_fmt(self.max_speed)} m/s) must be at least the cruise speed "
+                       f"vehicle.speed ({_fmt(self.speed)} m/s)")
+        return self
+
+    @property
+    def top_speed(self) -> float:
+        return self.speed if self.max_speed is None else self.max_speed
 
 
 class Grid(BaseModel):
@@ -133,7 +153,11 @@ class Grid(BaseModel):
 
 #: fields added after runs were stored: left out of a scene's file and of
 #: its hash while at their default, so that stored runs stay valid
-UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {("grid", "clearance"): "centre"}
+UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {
+    ("grid", "clearance"): "centre",
+    ("vehicle", "max_accel"): 3.0, ("vehicle", "max_jerk"): 4.0, ("vehicle", "max_yaw_rate"): 60.0,
+    ("vehicle", "max_speed"): None,
+}
 
 
 class LoopOptions(BaseModel):
@@ -192,10 +216,6 @@ LOOP_PROFILES: dict[str, dict[str, Any]] = {
 
 
 # ---- planning map, ground-truth faces, survey path --------------------------
-
-
-def _optional_positive(v: Any, info: ValidationInfo) -> float | None:
-    return None if v is None else _positive_float(v, info)
 
 
 class _Mapping(declared.CoreChecked):
@@ -287,7 +307,7 @@ class Scene(BaseModel):
     planners: Annotated[dict[str, Annotated[dict[str, Any], BeforeValidator(_none_to(dict))]],
                         BeforeValidator(_none_to(dict))] = {}
     map: Annotated[MapSpec, BeforeValidator(_map_from_text)] = MapSpec()
-    reference_length: Annotated[float | None, BeforeValidator(_optional_positive)] = None
+    reference_length: Annotated[float | None, BeforeValidator(optional(_positive_float))] = None
     survey: Annotated[list[Vec3] | None, BeforeValidator(_survey)] = None
     faces: list[Face] | None = None
     #: the laser the vehicle maps with when `map` is `sensor`

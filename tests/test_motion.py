@@ -1,0 +1,99 @@
+"""Timed motion from Ruckig: the limits hold at every sample, a stop move
+stays on its segment, and the sampled states are Ruckig's own."""
+
+import numpy as np
+import pytest
+import ruckig
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sarpath.motion import Limits, StopMove
+from sarpath.scenario import SceneError, load_scene, parse_scene
+
+coords = st.floats(-50, 50, allow_nan=False)
+points = st.tuples(coords, coords, coords)
+limits = st.builds(Limits, st.floats(0.05, 20), st.floats(0.1, 20), st.floats(0.1, 100))
+
+
+def _ruckig_at(length: float, lim: Limits, times: np.ndarray) -> np.ndarray:
+    """Ruckig's own answer, one time at a time: the oracle for the sampling."""
+    move = ruckig.InputParameter(1)
+    move.current_position, move.target_position = [0.0], [length]
+    move.max_velocity, move.max_acceleration, move.max_jerk = [lim.speed], [lim.accel], [lim.jerk]
+    trajectory = ruckig.Trajectory(1)
+    ruckig.Ruckig(1).calculate(move, trajectory)
+    return np.array([[x[0] for x in trajectory.at_time(t)] for t in times])
+
+
+@settings(max_examples=200, deadline=None)
+@given(points, points, limits)
+def test_a_stop_move_keeps_the_limits_and_its_segment(a, b, lim):
+    move = StopMove(a, b, lim)
+    s = move.sampled(200.0)
+    a, b = np.asarray(a), np.asarray(b)
+    rel = 1 + 1e-6
+    assert (np.linalg.norm(s.velocity, axis=1) <= lim.speed * rel + 1e-12).all()
+    assert (np.linalg.norm(s.acceleration, axis=1) <= lim.accel * rel + 1e-12).all()
+    assert (np.linalg.norm(s.jerk, axis=1) <= lim.jerk * rel + 1e-12).all()
+    # on the segment, from rest at the start to rest at the end
+    off = s.position - a
+    if move.length > 0:
+        d = (b - a) / move.length
+        along = off @ d
+        assert np.linalg.norm(off - along[:, None] * d, axis=1).max() <= 1e-9
+        assert along.min() >= -1e-9 and along.max() <= move.length + 1e-9 and (np.diff(along) >= -1e-9).all()
+    np.testing.assert_allclose(s.position[0], a, atol=1e-12)
+    np.testing.assert_allclose(s.position[-1], b, atol=1e-9 * max(1.0, move.length))
+    assert np.abs(s.velocity[[0, -1]]).max() <= 1e-9 * max(1.0, lim.speed)
+    assert s.t[0] == 0.0 and s.t[-1] == move.duration and (np.diff(s.t) > 0).all()
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(0.01, 100), limits, st.lists(st.floats(0, 1), min_size=1, max_size=20))
+def test_the_sampled_states_are_ruckigs(length, lim, fractions):
+    move = StopMove([0, 0, 0], [length, 0, 0], lim)
+    times = np.asarray(fractions) * move.duration
+    s = move.at(times)
+    theirs = _ruckig_at(length, lim, times)
+    scale = max(1.0, length)
+    np.testing.assert_allclose(s.position[:, 0], theirs[:, 0], atol=1e-9 * scale)
+    np.testing.assert_allclose(s.velocity[:, 0], theirs[:, 1], atol=1e-9 * scale)
+    np.testing.assert_allclose(s.acceleration[:, 0], theirs[:, 2], atol=1e-9 * scale)
+
+
+def test_a_long_move_cruises_and_its_time_is_the_textbook_ones():
+    # 20 m at 1 m/s cruise, 3 m/s^2, 4 m/s^3: the cruise speed is below
+    # accel^2 / jerk, so the acceleration limit is never reached and each of
+    # speeding up and slowing down takes 2 sqrt(speed / jerk) over
+    # speed * sqrt(speed / jerk) metres
+    lim = Limits(1.0, 3.0, 4.0)
+    move = StopMove([0, 0, 1], [12, 16, 1], lim)
+    assert move.duration == pytest.approx(20 / 1.0 + 2 * np.sqrt(1.0 / 4.0), rel=1e-9)
+    # faster, the acceleration limit is reached: v/a + a/j to speed up
+    fast = StopMove([0, 0, 0], [100, 0, 0], Limits(10.0, 3.0, 4.0))
+    assert fast.duration == pytest.approx(100 / 10 + 10 / 3 + 3 / 4, rel=1e-9)
+    s = move.sampled(100.0)
+    assert np.linalg.norm(s.velocity, axis=1).max() == pytest.approx(1.0, rel=1e-9)
+
+
+def test_zero_length_and_bad_points():
+    move = StopMove([1, 2, 3], [1, 2, 3], Limits(1, 3, 4))
+    assert move.duration == 0.0 and move.sampled(10.0).position.tolist() == [[1, 2, 3]]
+    with pytest.raises(ValueError, match="finite"):
+        StopMove([0, 0, np.nan], [1, 1, 1], Limits(1, 3, 4))
+
+
+def test_vehicle_limits_default_to_px4s_and_are_not_written():
+    scene = load_scene("window")
+    v = scene.vehicle
+    assert (v.max_accel, v.max_jerk, v.max_yaw_rate, v.max_speed, v.top_speed) == (3.0, 4.0, 60.0, None, v.speed)
+    assert set(scene.to_yaml_dict()["vehicle"]) == {"radius", "speed"}
+    faster = scene.to_yaml_dict() | {"vehicle": {"radius": 0.5, "speed": 1.0, "max_accel": 2.0, "max_speed": 2.5}}
+    changed = parse_scene(faster)
+    assert changed.to_yaml_dict()["vehicle"] == faster["vehicle"] and changed.vehicle.top_speed == 2.5
+    assert Limits.cruise(changed.vehicle) == Limits(1.0, 2.0, 4.0)
+    for bad, message in [({"max_speed": 0.5}, "max_speed .* at least the cruise speed"),
+                         ({"max_jerk": 0}, "max_jerk must be between"),
+                         ({"max_accel": "fast"}, "max_accel must be a number")]:
+        with pytest.raises(SceneError, match=message):
+            parse_scene(scene.to_yaml_dict() | {"vehicle": {"radius": 0.5, "speed": 1.0, **bad}})

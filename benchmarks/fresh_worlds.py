@@ -69,21 +69,20 @@ def main() -> None:
     specs = expand(files, [a.planner], [], [0], "sensor", unknown=["free", "occupied"])
     with Store(a.out / "bench.db") as store:
         run_campaign(specs, store, jobs=a.jobs,
-                     on_record=lambda r: print(f"{r['run']['scene']:<28} {map_label(r['run']):<26} "
-                                               f"{'reached' if r['run']['success'] else r['run']['reason']}",
-                                               flush=True))
-        runs = [r for r in store.runs() if r["config"] == a.planner]
+                     on_record=lambda r: print(f"{r.run.scene:<28} {map_label(r.run):<26} "
+                                               f"{'reached' if r.run.success else r.run.reason}", flush=True))
+        runs = [r for r in store.runs() if r.config == a.planner]
     by = defaultdict(list)
     for r in runs:
-        by[(kind_of(r["scene"]), map_label(r))].append(r)
+        by[(kind_of(r.scene), map_label(r))].append(r)
     print(f"\n{a.planner}, blind, seeds {a.seeds} of every recipe (scenes in {a.out / 'scenes'})\n")
     print("| kind | map | flights | reached | distance / reference (median) |\n|---|---|---:|---:|---:|")
     for (kind, mode), rs in sorted(by.items()):
-        ratios = [r["distance_ratio"] for r in rs if r["success"] and r["distance_ratio"]]
+        ratios = [r.distance_ratio for r in rs if r.success and r.distance_ratio]
         median = f"{statistics.median(ratios):.2f}" if ratios else "-"
-        print(f"| {kind} | {mode} | {len(rs)} | {sum(r['success'] for r in rs)} | {median} |")
-    failed = sorted((r["scene"], map_label(r), r["reason"]) for r in runs if not r["success"])
-    print(f"\n{sum(r['success'] for r in runs)} of {len(runs)} reached the goal; failures:")
+        print(f"| {kind} | {mode} | {len(rs)} | {sum(r.success for r in rs)} | {median} |")
+    failed = sorted((r.scene, map_label(r), r.reason) for r in runs if not r.success)
+    print(f"\n{sum(r.success for r in runs)} of {len(runs)} reached the goal; failures:")
     for scene, mode, reason in failed:
         print(f"- {scene}, {mode}: {reason}")
 

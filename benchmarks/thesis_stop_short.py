@@ -11,7 +11,6 @@ The figures are quoted in docs/loop.md ("What the thesis' loop lacks").
 """
 
 import argparse
-import json
 from collections import defaultdict
 from dataclasses import replace
 from pathlib import Path
@@ -37,12 +36,12 @@ def main() -> None:
         run_campaign(specs, store, jobs=a.jobs)
         by = defaultdict(list)
         for r in store.runs():
-            setup = "faithful" if json.loads(r["params"]).get("obstacles") == "clusters" else "thesis loop"
-            by[(setup, r["scene"], r["planner"])].append(r)
+            setup = "faithful" if r.params_dict().get("obstacles") == "clusters" else "thesis loop"
+            by[(setup, r.scene, r.planner)].append(r)
     print("| set-up | scene | planner | reached | collided |\n|---|---|---|---:|---:|")
     for (setup, scene, planner), rs in sorted(by.items()):
-        print(f"| {setup} | {scene} | {planner} | {sum(r['success'] for r in rs)}/{len(rs)} | "
-              f"{sum(bool(r['collisions']) for r in rs)} |")
+        print(f"| {setup} | {scene} | {planner} | {sum(r.success for r in rs)}/{len(rs)} | "
+              f"{sum(bool(r.collisions) for r in rs)} |")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import fields, replace
 import sqlite3
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from typer.testing import CliRunner
 
 from sarpath.bench import Store, expand, parse_grid, parse_seeds, run_campaign
 from sarpath.bench.ompl_log import RUN_PROPERTIES, write_ompl_logs
+from sarpath.bench.record import IterationRow, RunRecord, RunRow
 from sarpath.bench.report import write_report
 from sarpath.bench.stats import summarize, t_quantile_975
 from sarpath.cli import app
@@ -152,21 +154,21 @@ def test_stored_runs_are_complete_and_consistent(bench_db):
         runs = store.runs()
         assert len(runs) == 4
         for r in runs:
-            assert r["success"] == 1 and r["collisions"] == 0 and r["map_mode"] == "ground_truth"
-            its = store.iterations(r["run_key"])
-            assert len(its) == r["iterations"] > 0
-            times = [i["planning_s"] for i in its]
-            assert math.isclose(r["plan_total_s"], sum(times), rel_tol=1e-9)
-            assert math.isclose(r["plan_median_s"], float(np.median(times)), rel_tol=1e-9)
-            assert r["plan_p95_s"] >= r["plan_median_s"] > 0
+            assert r.success == 1 and r.collisions == 0 and r.map_mode == "ground_truth"
+            its = store.iterations(r.run_key)
+            assert len(its) == r.iterations > 0
+            times = [i.planning_s for i in its]
+            assert math.isclose(r.plan_total_s, sum(times), rel_tol=1e-9)
+            assert math.isclose(r.plan_median_s, float(np.median(times)), rel_tol=1e-9)
+            assert r.plan_p95_s >= r.plan_median_s > 0
             # the stored waypoints are the flown path: its length is the distance,
             # it ends at the goal and the exact checker finds it free
-            path = np.array([[its[0]["px"], its[0]["py"], its[0]["pz"]]]
-                            + [[i["wx"], i["wy"], i["wz"]] for i in its if i["planned"]])
-            assert math.isclose(np.linalg.norm(np.diff(path, axis=0), axis=1).sum(), r["distance_m"], rel_tol=1e-9)
+            path = np.array([[its[0].px, its[0].py, its[0].pz]]
+                            + [[i.wx, i.wy, i.wz] for i in its if i.planned])
+            assert math.isclose(np.linalg.norm(np.diff(path, axis=0), axis=1).sum(), r.distance_m, rel_tol=1e-9)
             assert np.linalg.norm(path[-1] - scene.goal) <= scene.goal_tolerance
             assert truth.segments_free(path[:-1], path[1:]).all()
-            assert math.isclose(r["distance_ratio"], r["distance_m"] / scene.reference_length)
+            assert math.isclose(r.distance_ratio, r.distance_m / scene.reference_length)
 
 
 def test_resume_skips_stored_runs(bench_db):
@@ -176,7 +178,7 @@ def test_resume_skips_stored_runs(bench_db):
         more = run_campaign(_specs(seeds=3), store)
         assert (more.done, more.skipped) == (2, 4)
         assert len(store.runs()) == 6
-        assert [s["runs_done"] for s in store.sessions()] == [4, 0, 2]
+        assert [s.runs_done for s in store.sessions()] == [4, 0, 2]
 
 
 def test_a_run_that_raises_is_recorded_as_failed(tmp_path, monkeypatch):
@@ -190,7 +192,52 @@ def test_a_run_that_raises_is_recorded_as_failed(tmp_path, monkeypatch):
         result = run_campaign(_specs(seeds=1, planners=("prm",)), store)
         assert (result.done, result.failed) == (1, 1)
         (run,) = store.runs()
-        assert run["success"] == 0 and "simulated fault" in run["reason"]
+        assert run.success == 0 and "simulated fault" in run.reason
+
+
+def test_a_stored_run_reads_back_as_it_was_recorded(tmp_path):
+    from sarpath.bench.execute import run_one
+
+    flown = run_one(_specs(seeds=1, planners=("prm",))[0])
+    failed = RunRecord(replace(flown.run, run_key="failed", seed=flown.run.seed + 1, success=0,
+                               reason="error: RuntimeError: x", iterations=0, plan_mean_s=None, distance_m=None,
+                               error_detail="Traceback ..."), [])
+    assert flown.iterations and not flown.no_result
+    with Store(tmp_path / "b.db") as store:
+        for record in (flown, failed):
+            store.add(record)
+        assert store.runs() == [flown.run, failed.run]
+        assert store.iterations(flown.run.run_key) == flown.iterations
+        assert store.iterations("failed") == []
+
+
+def test_the_tables_columns_are_the_rows_fields_in_order(tmp_path):
+    with Store(tmp_path / "b.db") as store:
+        for table, row in (("runs", RunRow), ("iterations", IterationRow)):
+            columns = [c[1] for c in store.db.execute(f"PRAGMA table_info({table})")]
+            assert columns == [f.name for f in fields(row)]
+        runs_csv, its_csv = store.export_csv(tmp_path)
+    assert next(csv.reader(runs_csv.open())) == [f.name for f in fields(RunRow)]
+    assert next(csv.reader(its_csv.open())) == [f.name for f in fields(IterationRow)]
+
+
+#: the runs' columns of the first stores (bench.store adds the others to such a store, empty)
+FIRST_COLUMNS = ("run_key", "scene", "scene_hash", "planner", "config", "params", "seed", "map_mode", "success",
+                 "reason", "host", "sarpath_version", "finished_at")
+
+
+def test_a_store_written_before_a_column_existed_gets_it_empty(bench_db, tmp_path):
+    from sarpath.bench.store import RUN_COLUMNS
+
+    old = tmp_path / "old.db"
+    with sqlite3.connect(bench_db) as db, sqlite3.connect(old) as into:
+        into.execute(f"CREATE TABLE runs ({', '.join(f'{c} {RUN_COLUMNS[c]}' for c in FIRST_COLUMNS)})")
+        into.executemany(f"INSERT INTO runs VALUES ({', '.join('?' * len(FIRST_COLUMNS))})",
+                         db.execute(f"SELECT {', '.join(FIRST_COLUMNS)} FROM runs"))
+    with Store(bench_db) as store, Store(old) as resumed:
+        empty = {f.name: None for f in fields(RunRow) if f.name not in FIRST_COLUMNS}
+        assert [c[1] for c in resumed.db.execute("PRAGMA table_info(runs)")] == [*FIRST_COLUMNS, *empty]
+        assert resumed.runs() == [replace(r, **empty) for r in store.runs()]
 
 
 def test_csv_export(bench_db, tmp_path):
@@ -208,7 +255,7 @@ def test_csv_export(bench_db, tmp_path):
 
 def _deterministic(path):
     with Store(path) as store:
-        return sorted(tuple(r[k] for k in DETERMINISTIC) for r in store.runs())
+        return sorted(tuple(getattr(r, k) for k in DETERMINISTIC) for r in store.runs())
 
 
 def test_local_pool_matches_a_single_process(tmp_path, bench_db):
@@ -226,7 +273,7 @@ def test_dask_cluster_matches_the_local_pool(tmp_path, bench_db):
         with Store(tmp_path / "dask.db") as store:
             result = run_campaign(_specs(), store, address, jobs=2)
             assert result.done == 4
-            assert {r["host"] for r in store.runs()}  # gathered into the same database
+            assert {r.host for r in store.runs()}  # gathered into the same database
     expected = [row for row in _deterministic(bench_db) if row[3] in (0, 1)]
     assert _deterministic(tmp_path / "dask.db") == expected
 
@@ -277,7 +324,7 @@ def test_ompl_log_follows_the_documented_grammar(bench_db, tmp_path):
     assert log.library == "sarpath" and log.experiment == "demo"
     assert [p.name for p in log.planners] == ["sarpath_prm", "sarpath_gprm"]
     with Store(bench_db) as store:
-        runs = {(r["planner"], r["seed"]): r for r in store.runs()}
+        runs = {(r.planner, r.seed): r for r in store.runs()}
     names = [n for n, _ in RUN_PROPERTIES]
     for planner in log.planners:
         assert planner.properties[:3] == [("time", "REAL"), ("solved", "BOOLEAN"), ("solution length", "REAL")]
@@ -286,9 +333,9 @@ def test_ompl_log_follows_the_documented_grammar(bench_db, tmp_path):
         for values in planner.runs:
             seed = int(values[names.index("seed INTEGER")])
             stored = runs[(planner.name.removeprefix("sarpath_"), seed)]
-            assert values[0] == pytest.approx(stored["plan_total_s"])
-            assert values[1] == stored["success"]
-            assert values[2] == pytest.approx(stored["distance_m"])
+            assert values[0] == pytest.approx(stored.plan_total_s)
+            assert values[1] == stored.success
+            assert values[2] == pytest.approx(stored.distance_m)
         assert planner.common["k_neighbours"].isdigit()
 
 
@@ -375,7 +422,7 @@ def test_every_run_stores_the_commit_that_flew_it(bench_db):
     assert git("diff", "--quiet", commit, "HEAD", "--", *[f":/{p}" for p in paths]).returncode == 0
     assert dirty == (git("diff", "--quiet", "HEAD", "--", *[f":/{p}" for p in paths]).returncode != 0)
     with Store(bench_db) as store:
-        assert {(r["code_commit"], r["code_dirty"]) for r in store.runs()} == {(commit, int(dirty))}
+        assert {(r.code_commit, r.code_dirty) for r in store.runs()} == {(commit, int(dirty))}
 
 
 def test_a_report_names_its_commit_and_refuses_a_store_of_several_unless_told(bench_db, tmp_path):
@@ -385,7 +432,7 @@ def test_a_report_names_its_commit_and_refuses_a_store_of_several_unless_told(be
     shutil.copy(bench_db, db)
     r = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "one.md")])
     assert r.exit_code == 0, r.output
-    commit = Store(db).runs()[0]["code_commit"]
+    commit = Store(db).runs()[0].code_commit
     assert f"Every run flown at commit {commit[:12]}" in (tmp_path / "one.md").read_text()
     with Store(db) as store:
         store.db.execute("UPDATE runs SET code_commit = 'f00dfeed' || substr(code_commit, 9), code_dirty = 1 WHERE seed = 0")

@@ -4,6 +4,7 @@ what the runs say (small real campaigns and hand-made records)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,7 @@ from sarpath.bench.campaign import SENSORS
 from sarpath.bench.report import map_label
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
 from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
+from sarpath.bench.record import IterationRow, RunRecord, RunRow
 from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
 from sarpath.planners import ParameterError
 
@@ -82,14 +84,16 @@ def test_moving_ai_crops_fly_the_true_map_as_voxels_and_blind_as_solid_cubes(tmp
 
 
 def _record(scene, planner, seed, distance, plan_s, iterations=10, success=1, profile="thesis", mode="sensor",
-            params=None, changes=None):
-    return {"run": {"run_key": f"{scene}-{planner}-{seed}-{profile}-{mode}-{json.dumps(params)}", "scene": scene,
-                    "scene_hash": "h", "planner": planner, "config": planner, "seed": seed, "map_mode": mode,
-                    "params": json.dumps(params or {"obstacles": "voxels"}), "success": success,
-                    "distance_m": distance, "plan_mean_s": plan_s, "plan_total_s": plan_s * iterations,
-                    "iterations": iterations, "collisions": 0, "profile": profile,
-                    "changes": json.dumps(changes) if changes else None, "reason": "goal reached"},
-            "iterations": []}
+            params=None, changes=None, **fields):
+    """A run as a worker would record it, with the `fields` given set besides."""
+    run = RunRow(run_key=f"{scene}-{planner}-{seed}-{profile}-{mode}-{json.dumps(params)}", scene=scene,
+                 scene_hash="h", planner=planner, config=planner, seed=seed, map_mode=mode,
+                 params=json.dumps(params or {"obstacles": "voxels"}), success=success,
+                 distance_m=distance, plan_mean_s=plan_s, plan_total_s=plan_s * iterations,
+                 iterations=iterations, collisions=0, profile=profile,
+                 changes=json.dumps(changes) if changes else None, reason="goal reached",
+                 host="test", sarpath_version="test", finished_at="2025-01-01T00:00:00.000000")
+    return RunRecord(replace(run, **fields), [])
 
 
 CAVES = ("cave-s0", "cave-s1", "cave-s2", "cave-small-s0", "cave-large-s0")
@@ -127,10 +131,8 @@ def test_the_timed_peers_decide_ahead_and_the_budgeted_bitstar_is_shown(tmp_path
                 store.add(_record(scene, "gprm_route", seed, 50.0, 0.01, profile="default", changes=blind))
                 # Under its clock BIT* flies longer; at its budget it happens to fly shorter.
                 store.add(_record(scene, "ompl:BITstar", seed, 52.0, 0.1, profile="default", changes=blind))
-                record = _record(scene, "ompl:BITstar", seed, 49.0, 0.03, profile="default", changes=blind,
-                                 params={"max_checks": 6000})
-                record["run"]["config"] = budgeted
-                store.add(record)
+                store.add(_record(scene, "ompl:BITstar", seed, 49.0, 0.03, profile="default", changes=blind,
+                                  params={"max_checks": 6000}, config=budgeted))
                 store.add(_record(scene, "ompl:RRTConnect", seed, 60.0, 0.1, profile="default", changes=blind))
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     line = next(x for x in text.splitlines() if x.startswith("| cave | sensor, unknown free | 100 %"))
@@ -200,10 +202,9 @@ def test_thesis_comparison_states_the_differences(tmp_path):
         for seed in range(3):
             store.add(_record("window", "gprm", seed, 40.0 + seed, 0.05))
         for seed in range(3, 6):
-            failed = _record("window", "gprm", seed, None, 0.05, success=0)
-            failed["run"]["reason"] = (f"collision on the segment [{seed}, 1.0, 2.0] -> [3.0, 4.0, 5.0] (clearance "
-                                       f"-0.{seed} m)" if seed < 5 else "no path found in 50 consecutive iterations")
-            store.add(failed)
+            reason = (f"collision on the segment [{seed}, 1.0, 2.0] -> [3.0, 4.0, 5.0] (clearance -0.{seed} m)"
+                      if seed < 5 else "no path found in 50 consecutive iterations")
+            store.add(_record("window", "gprm", seed, None, 0.05, success=0, reason=reason))
         text = write_thesis_comparison(store, tmp_path / "c.md").read_text()
     for words in ("## How this compares to the thesis", "rigid level Hokuyo", "iterations that flew",
                   "| GPRM | distance flown (m) | 51.74 |", "## The thesis' conclusions, tested"):
@@ -216,13 +217,10 @@ def test_thesis_comparison_states_the_differences(tmp_path):
 def test_audit_report_counts_collisions(tmp_path):
     with Store(tmp_path / "a.db") as store:
         store.add(_record("audit-maze-0", "prm", 0, 10.0, 0.01, mode="ground_truth"))
-        bad = _record("audit-maze-0", "gprm", 0, 10.0, 0.01, mode="ground_truth")
-        bad["run"]["collisions"] = 2
-        store.add(bad)
-        narrow = _record("audit-maze-0", "prm", 1, None, 0.01, success=0, profile="default",
-                         changes={"mapping": {"unknown": "occupied"}, "sensor": SENSORS["narrow-hokuyo"]})
-        narrow["run"]["loop_limits"] = json.dumps(LIMITS)
-        store.add(narrow)
+        store.add(_record("audit-maze-0", "gprm", 0, 10.0, 0.01, mode="ground_truth", collisions=2))
+        store.add(_record("audit-maze-0", "prm", 1, None, 0.01, success=0, profile="default",
+                          changes={"mapping": {"unknown": "occupied"}, "sensor": SENSORS["narrow-hokuyo"]},
+                          loop_limits=json.dumps(LIMITS)))
         text = write_audit_report(store, tmp_path / "a.md").read_text()
     assert "**2 colliding segments** in 1 flights" in text and "audit-maze-0 gprm ground_truth seed 0" in text
     assert "(1 short ones of at most 25 iterations and 300 scans, 2 whole ones" in text
@@ -244,8 +242,7 @@ def test_ahead_on_a_kind_pools_its_maps_and_pairs_flights_within_one_map(tmp_pat
                 for record in (_record(scene, "gprm_route", seed, 60.0, 0.01, profile="default", changes=occupied),
                                _record(scene, "ompl:RRTConnect", seed, 60.0 if seed == 0 else None, 0.1,
                                        success=int(seed == 0), profile="default", changes=occupied)):
-                    record["run"]["run_key"] += "-occupied"
-                    store.add(record)
+                    store.add(replace(record, run=replace(record.run, run_key=record.run.run_key + "-occupied")))
         text = write_generalization_report(store, tmp_path / "g.md", "gprm_route").read_text()
     assert "| the same on every kind, its maps pooled (looser than the target) | 1 of 1 kinds | yes |" in text
     assert "the scene-level 95 % interval (the rows not ahead are below) | 2 of 3 rows | **no** |" in text
@@ -313,8 +310,8 @@ def test_a_held_out_campaign_flies_the_recommended_planner_and_reports_per_polic
         assert sorted(map_label(r) for r in store.runs()) == [
             "ground_truth", "sensor, unknown free", "sensor, unknown occupied"]
         # gprm_route says of every plan whether it kept the last one: on the true map it plans once
-        kept = {(r["map_mode"], i["reused"]) for r in store.runs() for i in store.iterations(r["run_key"])
-                if not i["recovered"]}
+        kept = {(r.map_mode, i.reused) for r in store.runs() for i in store.iterations(r.run_key)
+                if not i.recovered}
         assert ("ground_truth", 1) in kept and ("ground_truth", 0) in kept and None not in {k for _, k in kept}
 
 
@@ -337,11 +334,15 @@ def test_a_recovery_s_move_is_no_iteration_s_planning_time(tmp_path):
     from sarpath.bench.generalization import rows
 
     record = _record("rooms-s0", "gprm_route", 0, 20.0, 0.01, profile="default")
-    key = record["run"]["run_key"]
-    record["iterations"] = [{"run_key": key, "idx": 0, "planning_s": 0.02, "reused": 0, "recovered": 0},
-                            {"run_key": key, "idx": 1, "planning_s": 0.0, "reused": 0, "recovered": 1},
-                            {"run_key": key, "idx": 2, "planning_s": 0.001, "reused": 1, "recovered": 0}]
+    key = record.run.run_key
+
+    def iteration(idx, planning_s, reused, recovered):
+        return IterationRow(run_key=key, idx=idx, px=0.0, py=0.0, pz=0.0, planned=1 - recovered,
+                            planning_s=planning_s, sensing_s=0.0, mapping_s=0.0, clustering_s=0.0, samples=0,
+                            nodes=0, edges=0, scans=0, stopped_short=0, reused=reused, recovered=recovered)
+
     with Store(tmp_path / "g.db") as store:
-        store.add(record)
+        store.add(replace(record, iterations=[iteration(0, 0.02, 0, 0), iteration(1, 0.0, 0, 1),
+                                              iteration(2, 0.001, 1, 0)]))
         (row,) = rows(store)
     assert row.plan_s == [0.02, 0.001] and row.fresh_s == [0.02]

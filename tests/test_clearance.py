@@ -4,8 +4,6 @@ in flight of the box of the returns in a cell) beside the centre rule
 (centre within radius + half a voxel diagonal), on the true map and blind,
 judged by the independent checker."""
 
-import json
-
 import numpy as np
 import pytest
 
@@ -137,6 +135,7 @@ def test_geb079_s_corridor_is_one_way_at_its_native_resolution_only_under_the_ex
 
 def test_a_campaign_flies_each_rule_once_and_labels_it_and_the_default_run_keeps_its_key():
     from sarpath.bench.campaign import expand
+    from sarpath.bench.execute import _base_row
     from sarpath.bench.report import map_label
     from sarpath.planners import ParameterError
 
@@ -144,7 +143,7 @@ def test_a_campaign_flies_each_rule_once_and_labels_it_and_the_default_run_keeps
     both = expand(["demo"], ["gprm_route"], [], [0], ["sensor", "ground_truth"], clearance=["centre", "exact"])
     assert len(both) == 4 and len({s.key for s in both}) == 4
     assert plain[0].key not in {s.key for s in both}, "a run told its rule is another run"
-    labels = {map_label({"map_mode": s.map_mode, "changes": json.dumps(s.changes)}) for s in both}
+    labels = {map_label(_base_row(s, 0, "")) for s in both}
     assert labels == {"sensor, centre clearance", "sensor, exact clearance", "ground_truth, centre clearance",
                       "ground_truth, exact clearance"}
     with pytest.raises(ParameterError, match="--clearance must be one of centre, exact, got 'tight'"):

@@ -1,9 +1,9 @@
 """Running the runs: one flight per specification, on a local process pool
-or on a Dask distributed cluster, gathered as plain records.
+or on a Dask distributed cluster, gathered as run records.
 
-A record is what the store keeps: the run's summary row and one row per
-iteration. Workers compute it entirely, so the results do not depend on
-where a run was executed.
+A record (:class:`sarpath.bench.record.RunRecord`) is what the store keeps:
+the run's summary row and one row per iteration. Workers compute it
+entirely, so the results do not depend on where a run was executed.
 """
 
 from __future__ import annotations
@@ -18,18 +18,22 @@ import sys
 import threading
 import time
 import traceback
+from dataclasses import replace
 from datetime import datetime
 from importlib.metadata import PackageNotFoundError, version
 from multiprocessing import get_context
-from typing import Any, Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Callable, Iterable, Iterator
 
 import numpy as np
 
 from sarpath.bench.campaign import RunSpec, apply_changes, scene_hash
 from sarpath.bench.provenance import code_version
+from sarpath.bench.record import IterationRow, RunRecord, RunRow
 from sarpath.bench.stats import summarize
 
-Record = dict[str, Any]
+if TYPE_CHECKING:
+    from sarpath.loop import FlightResult, Iteration
+    from sarpath.sim import GroundTruth
 
 
 def sarpath_version() -> str:
@@ -39,7 +43,7 @@ def sarpath_version() -> str:
         return "unknown"
 
 
-def run_one(spec: RunSpec) -> Record:
+def run_one(spec: RunSpec) -> RunRecord:
     """Fly one run and return its record. A run that raises is recorded as
     failed with the error, so one broken run does not end a campaign."""
     from sarpath.loop import LoopLimits, fly
@@ -63,12 +67,12 @@ def run_one(spec: RunSpec) -> Record:
                               traceback.format_exc())
     if result.guard_tripped:
         # Stopped by the wall clock, not by the run: no result, flown again next time.
-        return {"run": _base_row(spec) | {"reason": result.reason}, "iterations": [], "no_result": True}
+        return RunRecord(_base_row(spec, 0, result.reason), [], no_result=True)
     truth = GroundTruth.of(scene)
     return flight_record(spec, result, truth, time.perf_counter() - started)
 
 
-def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
+def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_s: float) -> RunRecord:
     traj = np.asarray(result.trajectory, dtype=np.float64).reshape(-1, 3)
     # The bench re-judges the whole flown path with the exact checker: the loop
     # stops at the first collision, this counts every colliding segment.
@@ -76,74 +80,74 @@ def flight_record(spec: RunSpec, result, truth, wall_s: float) -> Record:
     times = np.asarray(result.planning_times_s, dtype=np.float64)
     plan = summarize(times)
     stats = [it.stats for it in result.log]
-    run = _base_row(spec) | {
-        "success": int(result.success and collisions == 0),
-        "reason": result.reason,
-        "iterations": result.iterations,
-        "plan_mean_s": plan.mean if plan.n else None,
-        "plan_median_s": plan.median if plan.n else None,
-        "plan_p95_s": plan.p95 if plan.n else None,
-        "plan_total_s": float(times.sum()),
-        "sensing_s": result.sensing_time_s,
-        "mapping_s": result.mapping_time_s,
-        "clustering_s": result.clustering_time_s,
-        "scans": result.scans,
-        "distance_m": result.distance_m,
-        "reference_m": result.reference_length_m,
-        "distance_ratio": result.distance_ratio,
-        "min_clearance_m": result.min_clearance_m if np.isfinite(result.min_clearance_m) else None,
-        "collisions": collisions,
-        "samples_mean": _mean(s.samples_kept for s in stats),
-        "nodes_mean": _mean(s.nodes for s in stats),
-        "edges_mean": _mean(s.edges_kept for s in stats),
-        "wall_s": wall_s,
-        "sim_time_s": result.sim_time_s,
-        "planning_failures": result.planning_failures,
-        "recoveries": result.recoveries,
-        "guarded_segments": result.guarded_segments,
-    }
-    iterations = []
-    for i, it in enumerate(result.log):
-        w = it.waypoint if it.waypoint is not None else [None] * 3
-        iterations.append({
-            "run_key": spec.key, "idx": i,
-            "px": it.position[0], "py": it.position[1], "pz": it.position[2],
-            "planned": int(it.planned), "wx": w[0], "wy": w[1], "wz": w[2],
-            "planning_s": it.planning_time_s, "sensing_s": it.sensing_s, "mapping_s": it.mapping_s,
-            "clustering_s": it.clustering_s, "path_length": it.path_length,
-            "samples": it.stats.samples_kept, "nodes": it.stats.nodes,
-            "edges": it.stats.edges_kept, "scans": it.scans,
-            "stopped_short": int(it.stopped_short), "reason": it.reason, "guarded": int(it.guarded),
-            "recovered": int(it.recovered), "sim_time_s": it.sim_time_s, "expanded": it.stats.expanded,
-            "reused": int(it.details["reused"]) if it.details and "reused" in it.details else None,
-        })
-    return {"run": run, "iterations": iterations}
+    run = replace(
+        _base_row(spec, int(result.success and collisions == 0), result.reason),
+        iterations=result.iterations,
+        plan_mean_s=plan.mean if plan.n else None,
+        plan_median_s=plan.median if plan.n else None,
+        plan_p95_s=plan.p95 if plan.n else None,
+        plan_total_s=float(times.sum()),
+        sensing_s=result.sensing_time_s,
+        mapping_s=result.mapping_time_s,
+        clustering_s=result.clustering_time_s,
+        scans=result.scans,
+        distance_m=result.distance_m,
+        reference_m=result.reference_length_m,
+        distance_ratio=result.distance_ratio,
+        min_clearance_m=result.min_clearance_m if np.isfinite(result.min_clearance_m) else None,
+        collisions=collisions,
+        samples_mean=_mean(s.samples_kept for s in stats),
+        nodes_mean=_mean(s.nodes for s in stats),
+        edges_mean=_mean(s.edges_kept for s in stats),
+        wall_s=wall_s,
+        sim_time_s=result.sim_time_s,
+        planning_failures=result.planning_failures,
+        recoveries=result.recoveries,
+        guarded_segments=result.guarded_segments,
+    )
+    return RunRecord(run, [_iteration_row(spec.key, i, it) for i, it in enumerate(result.log)])
 
 
-def _mean(values: Iterable[Any]) -> float | None:
+def _iteration_row(run_key: str, idx: int, it: Iteration) -> IterationRow:
+    wx, wy, wz = it.waypoint if it.waypoint is not None else (None, None, None)
+    return IterationRow(
+        run_key=run_key, idx=idx,
+        px=it.position[0], py=it.position[1], pz=it.position[2],
+        planned=int(it.planned), wx=wx, wy=wy, wz=wz,
+        planning_s=it.planning_time_s, sensing_s=it.sensing_s, mapping_s=it.mapping_s,
+        clustering_s=it.clustering_s, path_length=it.path_length,
+        samples=it.stats.samples_kept, nodes=it.stats.nodes,
+        edges=it.stats.edges_kept, scans=it.scans,
+        stopped_short=int(it.stopped_short), reason=it.reason, guarded=int(it.guarded),
+        recovered=int(it.recovered), sim_time_s=it.sim_time_s, expanded=it.stats.expanded,
+        reused=int(it.details["reused"]) if it.details and "reused" in it.details else None,
+    )
+
+
+def _mean(values: Iterable[int | float | None]) -> float | None:
     v = [x for x in values if x is not None]
     return float(np.mean(v)) if v else None
 
 
-def _base_row(spec: RunSpec) -> Record:
+def _base_row(spec: RunSpec, success: int, reason: str) -> RunRow:
     commit, dirty = code_version()
-    return {
-        "run_key": spec.key, "scene": spec.scene, "scene_hash": spec.scene_hash, "planner": spec.planner,
-        "config": spec.config, "params": json.dumps(spec.params, sort_keys=True), "seed": spec.seed,
-        "map_mode": spec.map_mode, "host": socket.gethostname(), "sarpath_version": sarpath_version(),
-        "code_commit": commit, "code_dirty": int(dirty),
-        "loop": json.dumps(spec.loop, sort_keys=True), "profile": spec.loop.get("profile"),
-        "changes": json.dumps(spec.changes, sort_keys=True) if spec.changes else None,
-        "loop_limits": json.dumps(spec.limits, sort_keys=True) if spec.limits else None,
+    return RunRow(
+        run_key=spec.key, scene=spec.scene, scene_hash=spec.scene_hash, planner=spec.planner,
+        config=spec.config, params=json.dumps(spec.params, sort_keys=True), seed=spec.seed,
+        map_mode=spec.map_mode, success=success, reason=reason, host=socket.gethostname(),
+        sarpath_version=sarpath_version(),
+        code_commit=commit, code_dirty=int(dirty),
+        loop=json.dumps(spec.loop, sort_keys=True), profile=spec.loop.get("profile"),
+        changes=json.dumps(spec.changes, sort_keys=True) if spec.changes else None,
+        loop_limits=json.dumps(spec.limits, sort_keys=True) if spec.limits else None,
         # microseconds: the report orders runs by it (newest scene version wins)
-        "finished_at": datetime.now().isoformat(timespec="microseconds"),
-    }
+        finished_at=datetime.now().isoformat(timespec="microseconds"),
+    )
 
 
-def _failed_record(spec: RunSpec, reason: str, wall_s: float, detail: str) -> Record:
-    return {"run": _base_row(spec) | {"success": 0, "reason": reason, "iterations": 0, "collisions": 0,
-                                      "wall_s": wall_s, "error_detail": detail},
-            "iterations": []}
+def _failed_record(spec: RunSpec, reason: str, wall_s: float, detail: str) -> RunRecord:
+    run = replace(_base_row(spec, 0, reason), iterations=0, collisions=0, wall_s=wall_s, error_detail=detail)
+    return RunRecord(run, [])
 
 
 # ---- executors ----------------------------------------------------------------
@@ -178,7 +182,7 @@ def _watch_parent(parent: int) -> None:
     os._exit(1)
 
 
-def local_runs(specs: list[RunSpec], jobs: int) -> Iterator[Record]:
+def local_runs(specs: list[RunSpec], jobs: int) -> Iterator[RunRecord]:
     """Run `specs` on `jobs` local processes (in this process when jobs == 1),
     yielding records as they finish. Closing the iterator early (an
     interrupt) terminates the workers."""
@@ -196,7 +200,7 @@ def local_runs(specs: list[RunSpec], jobs: int) -> Iterator[Record]:
         pool.join()
 
 
-def dask_runs(specs: list[RunSpec], address: str) -> Iterator[Record]:
+def dask_runs(specs: list[RunSpec], address: str) -> Iterator[RunRecord]:
     """Run `specs` on the Dask distributed scheduler at `address`
     (`tcp://host:port`); the workers need sarpath installed."""
     try:
@@ -217,7 +221,7 @@ def dask_runs(specs: list[RunSpec], address: str) -> Iterator[Record]:
             client.cancel(futures)
 
 
-def executor(name: str, jobs: int) -> Callable[[list[RunSpec]], Iterator[Record]]:
+def executor(name: str, jobs: int) -> Callable[[list[RunSpec]], Iterator[RunRecord]]:
     """`local` (a process pool of `jobs`) or `dask://HOST:PORT`."""
     if jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {jobs}")

@@ -16,9 +16,10 @@ from typing import Any, Callable
 import numpy as np
 
 from sarpath.bench.campaign import RunSpec, config_label, expand
+from sarpath.bench.record import RunRow
 from sarpath.bench.report import map_label
 from sarpath.bench.significance import median_ci, sign_test
-from sarpath.bench.store import Store
+from sarpath.bench.store import Store, UnmadeRow
 
 #: BIT* stopped by a budget of state and motion checks instead of its clock:
 #: under a clock its flights change with the machine's load (the same flight
@@ -120,36 +121,36 @@ class Row:
     kind: str
     planner: str
     mode: str
-    runs: list[dict[str, Any]]
+    runs: list[RunRow]
     plan_s: list[float]
     #: planning times of the iterations that planned anew
     fresh_s: list[float] = field(default_factory=list)
 
     @property
     def success(self) -> float:
-        return sum(r["success"] for r in self.runs) / len(self.runs) if self.runs else math.nan
+        return sum(r.success for r in self.runs) / len(self.runs) if self.runs else math.nan
 
     @property
     def collisions(self) -> int:
-        return sum(r["collisions"] or 0 for r in self.runs)
+        return sum(r.collisions or 0 for r in self.runs)
 
     def ratios(self) -> np.ndarray:
-        return np.asarray([r["distance_ratio"] for r in self.runs if r["success"] and r["distance_ratio"]])
+        return np.asarray([r.distance_ratio for r in self.runs if r.success and r.distance_ratio])
 
     @property
     def stranded(self) -> int:
         """Failed runs that never left the start."""
-        return sum(1 for r in self.runs if not r["success"] and not r["distance_m"])
+        return sum(1 for r in self.runs if not r.success and not r.distance_m)
 
 
 def rows(store: Store) -> list[Row]:
     """Runs grouped by scene kind, planner and map (the newest run of each key)."""
-    by: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+    by: dict[tuple[str, str, str], list[RunRow]] = defaultdict(list)
     for r in store.runs():
-        by[(_kind(r["scene"]), r["config"], map_label(r))].append(r)
+        by[(_kind(r.scene), r.config, map_label(r))].append(r)
     out = []
     for (kind, planner, mode), runs in sorted(by.items()):
-        keys = [r["run_key"] for r in runs]
+        keys = [r.run_key for r in runs]
         timed = store.db.execute(
             f"SELECT planning_s, reused, recovered FROM iterations WHERE planning_s IS NOT NULL AND run_key IN "
             f"({', '.join('?' * len(keys))})", keys).fetchall()
@@ -167,13 +168,13 @@ def _peer_ratios(store: Store) -> dict[tuple[str, str, str], dict[str, float]]:
     (kind, planner, map)."""
     best: dict[tuple, float] = {}
     for r in store.runs():
-        if r["success"] and r["map_mode"] == "sensor":
-            k = (r["scene"], map_label(r), r["seed"])
-            best[k] = min(best.get(k, math.inf), r["distance_m"])
+        if r.success and r.map_mode == "sensor":
+            k = (r.scene, map_label(r), r.seed)
+            best[k] = min(best.get(k, math.inf), r.distance_m)
     out: dict[tuple[str, str, str], dict[str, float]] = defaultdict(dict)
     for r in store.runs():
-        if r["success"] and r["map_mode"] == "sensor":
-            out[(_kind(r["scene"]), r["config"], map_label(r))][r["run_key"]] = r["distance_m"] / best[(r["scene"], map_label(r), r["seed"])]
+        if r.success and r.map_mode == "sensor":
+            out[(_kind(r.scene), r.config, map_label(r))][r.run_key] = r.distance_m / best[(r.scene, map_label(r), r.seed)]
     return out
 
 
@@ -187,7 +188,7 @@ def _flown(store: Store) -> str:
     seeds: dict[str, set[int]] = defaultdict(set)
     runs = store.runs()
     for r in runs:
-        seeds[map_label(r)].add(r["seed"])
+        seeds[map_label(r)].add(r.seed)
     return (f"{len(runs):,} flights stored; seeds " +
             "; ".join(f"{mode}: {', '.join(map(str, sorted(v)))}" for mode, v in sorted(seeds.items())) + ".")
 
@@ -220,9 +221,9 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
              "same scene and seed. *Stranded* counts failed runs that never left the start.", "",
              f"Recommended planner for an unknown site: **{recommended}**.", "", _flown(store), ""]
     # a world stored as unmade that a later campaign made (its data arrived) has runs
-    flown = {r["scene"] for row in all_rows for r in row.runs}
+    flown = {r.scene for row in all_rows for r in row.runs}
     lines += _targets(all_rows, peers, recommended, HELD_OUT_TARGETS if suite == "heldout" else TARGETS,
-                      [u for u in store.unmade() if u["name"] not in flown])
+                      [u for u in store.unmade() if u.name not in flown])
     for mode in dict.fromkeys(r.mode for r in all_rows):
         lines += [f"## {mode} map", "",
                   "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "
@@ -247,13 +248,13 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
 
 
 def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, Any],
-             unmade: list[dict[str, Any]]) -> list[str]:
-    def pooled(mode_prefix: str, planner: str) -> list[dict[str, Any]]:
+             unmade: list[UnmadeRow]) -> list[str]:
+    def pooled(mode_prefix: str, planner: str) -> list[RunRow]:
         return [r for row in all_rows if row.planner == planner and row.mode.startswith(mode_prefix) for r in row.runs]
 
     gt = pooled("ground_truth", recommended)
     blind = pooled("sensor", recommended)
-    ratios = np.asarray([r["distance_ratio"] for r in gt if r["success"] and r["distance_ratio"]])
+    ratios = np.asarray([r.distance_ratio for r in gt if r.success and r.distance_ratio])
     plan = np.asarray([s for row in all_rows if row.planner == recommended and row.mode == "ground_truth"
                        for s in row.plan_s]) * 1e3
     lines = ["## Targets of the recommended planner", "", "| target | measured | met |", "|---|---|---|"]
@@ -262,10 +263,10 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
         lines.append(f"| {name} | {show} | {'yes' if ok else '**no**'} |")
 
     if gt:
-        s = sum(r["success"] for r in gt) / len(gt)
+        s = sum(r.success for r in gt) / len(gt)
         add("success >= 99 % of flights (true map)", s, s >= targets["success_ground_truth"],
             f"{100 * s:.1f} % of {len(gt)}")
-        c = sum(r["collisions"] or 0 for r in gt + blind)
+        c = sum(r.collisions or 0 for r in gt + blind)
         add("0 collisions", c, c == 0, str(c))
     if len(ratios):
         add(f"distance / reference: median <= {targets['ratio_median']:g}", float(np.median(ratios)),
@@ -280,7 +281,7 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
                   else ["sensor"])
         for label in groups:
             flown = [r for r in blind if map_label(r).startswith(label)]
-            s = sum(r["success"] for r in flown) / len(flown)
+            s = sum(r.success for r in flown) / len(flown)
             what = f"map built in flight, {label.removeprefix('sensor, ')}" if label != "sensor" else \
                 "map built in flight, unknown free and occupied"
             add(f"success >= {100 * targets['success_sensor']:.0f} % ({what})", s,
@@ -293,7 +294,7 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
                     value = float(np.percentile(fresh, q))
                     add(f"planning blind, fresh plans: {what} <= {limit:g} ms", value, value <= limit,
                         f"{value:.1f} ms over {len(fresh):,}")
-        stranded = sum(1 for r in blind if not r["success"] and not r["distance_m"])
+        stranded = sum(1 for r in blind if not r.success and not r.distance_m)
         add("no stranded flights (map built in flight)", stranded, stranded == 0, str(stranded))
     deciding = _peers(all_rows)[1]
     kinds, verdicts = _verdicts(_by_kind(all_rows), recommended), _verdicts(all_rows, recommended)
@@ -306,10 +307,10 @@ def _targets(all_rows: list[Row], peers, recommended: str, targets: dict[str, An
         add("the same on every kind, its maps pooled (looser than the target)", behind, behind == 0,
             f"{len(kinds) - behind} of {len(kinds)} kinds")
     if unmade:
-        made = len({r["scene"] for row in all_rows for r in row.runs})
+        made = len({r.scene for row in all_rows for r in row.runs})
         add("every world made into a scene (one that cannot be made flies no flight, below)", len(unmade), False,
             f"{made} of {made + len(unmade)}")
-        lines += ["", "Worlds no scene could be made of:", "", *(f"- {u['name']}: {u['reason']}" for u in unmade)]
+        lines += ["", "Worlds no scene could be made of:", "", *(f"- {u.name}: {u.reason}" for u in unmade)]
     lines += ["", *_versus_peers(all_rows, recommended), ""]
     return lines
 
@@ -433,7 +434,7 @@ def _versus_peers(all_rows: list[Row], recommended: str) -> list[str]:
 def _by_kind(all_rows: list[Row]) -> list[Row]:
     """Each kind's runs of every map as one row per planner (pairs stay
     within one map: the paired key holds it)."""
-    by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    by: dict[tuple[str, str], list[RunRow]] = defaultdict(list)
     for r in all_rows:
         by[(r.kind, r.planner)] += r.runs
     return [Row(kind, planner, "every map", runs, []) for (kind, planner), runs in sorted(by.items())]
@@ -471,7 +472,7 @@ def _pooled(all_rows: list[Row], mode: str, planner: str) -> Row | None:
 
 
 def _reached(row: Row) -> str:
-    return f"{sum(r['success'] for r in row.runs)}/{len(row.runs)}"
+    return f"{sum(r.success for r in row.runs)}/{len(row.runs)}"
 
 
 def _paired_ratios(ours: Row, other: Row) -> list[float]:
@@ -479,14 +480,14 @@ def _paired_ratios(ours: Row, other: Row) -> list[float]:
     is not a new site): the geometric mean of `ours`' distance over
     `other`'s on the flights of that scene both reached, a flight paired
     with the one of the same seed and map."""
-    def key(r: dict[str, Any]) -> tuple[str, int, str]:
-        return r["scene"], r["seed"], map_label(r)
+    def key(r: RunRow) -> tuple[str, int, str]:
+        return r.scene, r.seed, map_label(r)
 
-    reached = {key(r): r["distance_m"] for r in other.runs if r["success"] and r["distance_m"]}
+    reached = {key(r): r.distance_m for r in other.runs if r.success and r.distance_m}
     logs: dict[str, list[float]] = defaultdict(list)
     for r in ours.runs:
-        if r["success"] and r["distance_m"] and key(r) in reached:
-            logs[r["scene"]].append(math.log(r["distance_m"] / reached[key(r)]))
+        if r.success and r.distance_m and key(r) in reached:
+            logs[r.scene].append(math.log(r.distance_m / reached[key(r)]))
     return [math.exp(sum(v) / len(v)) for _, v in sorted(logs.items())]
 
 
@@ -498,7 +499,7 @@ def _median(row: Row) -> float:
     r = row.ratios()
     if len(r):
         return float(np.median(r))
-    d = [x["distance_m"] for x in row.runs if x["success"]]
+    d = [x.distance_m for x in row.runs if x.success]
     return float(np.median(d)) if d else math.inf
 
 
@@ -512,7 +513,7 @@ def _failures(all_rows: list[Row]) -> list[str]:
 
     lines = ["## Why flights failed", ""]
     for row in all_rows:
-        failed = [r for r in row.runs if not r["success"]]
+        failed = [r for r in row.runs if not r.success]
         if not failed:
             continue
         lines.append(f"- {row.kind}, {row.planner}, {row.mode}: {len(failed)} of {len(row.runs)}: "

@@ -15,31 +15,32 @@ import os
 import re
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from sarpath.bench.execute import machine
+from sarpath.bench.record import RunRow
 from sarpath.bench.report import Group, scene_groups
 from sarpath.bench.store import Store
 
-#: (OMPL property name with its type, our run column or a function of the run row)
-RUN_PROPERTIES: list[tuple[str, Any]] = [
-    ("time REAL", "plan_total_s"),
-    ("solved BOOLEAN", "success"),
-    ("solution length REAL", lambda r: r["distance_m"] if r["success"] else None),
-    ("graph states INTEGER", lambda r: None if r["nodes_mean"] is None else round(r["nodes_mean"])),
-    ("graph motions INTEGER", lambda r: None if r["edges_mean"] is None else round(r["edges_mean"])),
-    ("iterations INTEGER", "iterations"),
-    ("mean iteration time REAL", "plan_mean_s"),
-    ("median iteration time REAL", "plan_median_s"),
-    ("p95 iteration time REAL", "plan_p95_s"),
-    ("sensing time REAL", "sensing_s"),
-    ("mapping time REAL", "mapping_s"),
-    ("clustering time REAL", "clustering_s"),
-    ("distance ratio REAL", "distance_ratio"),
-    ("solution clearance REAL", "min_clearance_m"),
-    ("collisions INTEGER", "collisions"),
-    ("seed INTEGER", "seed"),
-    ("wall time REAL", "wall_s"),
+#: (OMPL property name with its type, its value in a run)
+RUN_PROPERTIES: list[tuple[str, Callable[[RunRow], float | None]]] = [
+    ("time REAL", lambda r: r.plan_total_s),
+    ("solved BOOLEAN", lambda r: r.success),
+    ("solution length REAL", lambda r: r.distance_m if r.success else None),
+    ("graph states INTEGER", lambda r: None if r.nodes_mean is None else round(r.nodes_mean)),
+    ("graph motions INTEGER", lambda r: None if r.edges_mean is None else round(r.edges_mean)),
+    ("iterations INTEGER", lambda r: r.iterations),
+    ("mean iteration time REAL", lambda r: r.plan_mean_s),
+    ("median iteration time REAL", lambda r: r.plan_median_s),
+    ("p95 iteration time REAL", lambda r: r.plan_p95_s),
+    ("sensing time REAL", lambda r: r.sensing_s),
+    ("mapping time REAL", lambda r: r.mapping_s),
+    ("clustering time REAL", lambda r: r.clustering_s),
+    ("distance ratio REAL", lambda r: r.distance_ratio),
+    ("solution clearance REAL", lambda r: r.min_clearance_m),
+    ("collisions INTEGER", lambda r: r.collisions),
+    ("seed INTEGER", lambda r: r.seed),
+    ("wall time REAL", lambda r: r.wall_s),
 ]
 
 
@@ -82,19 +83,19 @@ def _experiment(store: Store, key: tuple[str, str, str], groups: list[Group]) ->
     scene_name, digest, mode = key
     scene = store.scene(digest)
     runs = [r for g in groups for r in g.runs]
-    seeds = sorted({r["seed"] for r in runs})
+    seeds = sorted({r.seed for r in runs})
     sessions = store.sessions()
     from sarpath.loop import LoopLimits
 
-    out = [f"sarpath version {runs[0]['sarpath_version']}", f"Experiment {scene_name}"]
+    out = [f"sarpath version {runs[0].sarpath_version}", f"Experiment {scene_name}"]
     props = {"seeds INTEGER": len(seeds), "vehicle_radius REAL": scene.vehicle.radius,
              "goal_tolerance REAL": scene.goal_tolerance}
     if scene.reference_length is not None:
         props["reference_length REAL"] = scene.reference_length
     out.append(f"{len(props)} experiment properties")
     out += [f"{k} = {_value(v)}" for k, v in props.items()]
-    started = sessions[0]["started_at"] if sessions else time.strftime("%Y-%m-%dT%H:%M:%S")
-    out += [f"Running on {runs[0]['host']}", f"Starting at {started}"]
+    started = sessions[0].started_at if sessions else time.strftime("%Y-%m-%dT%H:%M:%S")
+    out += [f"Running on {runs[0].host}", f"Starting at {started}"]
     setup = [f"scene {scene_name} (version {digest})", f"map {mode}",
              f"bounds {list(scene.bounds.min)} {list(scene.bounds.max)}",
              f"start {list(scene.start)} goal {list(scene.goal)}",
@@ -105,7 +106,7 @@ def _experiment(store: Store, key: tuple[str, str, str], groups: list[Group]) ->
             f"{LoopLimits().wall_guard_s:g} seconds per run",
             f"{_memory_mb():g} MB per run",
             f"{max(len(g.runs) for g in groups)} runs per planner",
-            f"{sum(r['wall_s'] or 0.0 for r in runs):g} seconds spent to collect the data",
+            f"{sum(r.wall_s or 0.0 for r in runs):g} seconds spent to collect the data",
             "0 enum types",
             f"{len(groups)} planners"]
     for g in groups:
@@ -116,8 +117,8 @@ def _experiment(store: Store, key: tuple[str, str, str], groups: list[Group]) ->
         out.append(f"{len(RUN_PROPERTIES)} properties for each run")
         out += [name for name, _ in RUN_PROPERTIES]
         out.append(f"{len(g.runs)} runs")
-        for r in sorted(g.runs, key=lambda r: r["seed"]):
-            values = [f(r) if callable(f) else r[f] for _, f in RUN_PROPERTIES]
+        for r in sorted(g.runs, key=lambda r: r.seed):
+            values = [value(r) for _, value in RUN_PROPERTIES]
             out.append("".join(f"{_value(v)}; " for v in values))
         out.append(".")
     return "\n".join(out) + "\n"

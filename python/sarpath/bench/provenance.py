@@ -10,6 +10,8 @@ import subprocess
 from collections import Counter
 from pathlib import Path
 
+from sarpath.bench.record import RunRow
+
 #: the commit of a run flown by code outside a git checkout, or before runs
 #: stored their commit
 UNRECORDED = "unrecorded"
@@ -52,11 +54,11 @@ def label(commit: str | None, dirty: int | bool | None) -> str:
     return f"commit {commit[:12]}" + (" with uncommitted changes" if dirty else "")
 
 
-def provenance(runs: list[dict], allow_mixed: bool) -> str:
+def provenance(runs: list[RunRow], allow_mixed: bool) -> str:
     """One line naming the code the runs were flown with; ValueError when
     they come from more than one version (unless `allow_mixed`, which the
     line then says), as such a store is reproduced by no single command."""
-    versions = Counter(label(r.get("code_commit"), r.get("code_dirty")) for r in runs)
+    versions = Counter(label(r.code_commit, r.code_dirty) for r in runs)
     if len(versions) <= 1:
         return f"Every run flown at {next(iter(versions), 'no commit')}."
     listed = "; ".join(f"{n:,} at {v}" for v, n in versions.most_common())

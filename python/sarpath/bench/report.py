@@ -6,18 +6,18 @@ per iteration, and box plots across seeds."""
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from sarpath.bench.campaign import SENSORS, apply_changes
+from sarpath.bench.record import RunRow
 from sarpath.bench.stats import summarize
 from sarpath.bench.store import Store
 from sarpath.bench.thesis import ThesisRun, thesis_result
@@ -38,11 +38,11 @@ class Group:
     config: str
     planner: str
     params: dict[str, Any]
-    runs: list[dict[str, Any]]
+    runs: list[RunRow]
 
     @property
-    def successes(self) -> list[dict[str, Any]]:
-        return [r for r in self.runs if r["success"]]
+    def successes(self) -> list[RunRow]:
+        return [r for r in self.runs if r.success]
 
     @property
     def is_default(self) -> bool:
@@ -56,19 +56,18 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
     (the one flown last) is reported: the older runs answer another question."""
     newest: dict[tuple[str, str], tuple[str, str]] = {}
     for r in store.runs():
-        k = (r["scene"], map_label(r))
-        stamp = (r["finished_at"] or "", r["scene_hash"])
+        k = (r.scene, map_label(r))
+        stamp = (r.finished_at or "", r.scene_hash)
         newest[k] = max(newest.get(k, stamp), stamp)
     by: dict[tuple[str, str, str], dict[str, Group]] = {}
     for r in store.runs():
-        if newest[(r["scene"], map_label(r))][1] != r["scene_hash"]:
+        if newest[(r.scene, map_label(r))][1] != r.scene_hash:
             continue
-        scene_key = (r["scene"], r["scene_hash"], map_label(r))
+        scene_key = (r.scene, r.scene_hash, map_label(r))
         configs = by.setdefault(scene_key, {})
-        if r["config"] not in configs:
-            configs[r["config"]] = Group(r["scene"], r["scene_hash"], map_label(r), r["config"], r["planner"],
-                                         json.loads(r["params"]), [])
-        configs[r["config"]].runs.append(r)
+        if r.config not in configs:
+            configs[r.config] = Group(r.scene, r.scene_hash, map_label(r), r.config, r.planner, r.params_dict(), [])
+        configs[r.config].runs.append(r)
 
     def order(g: Group) -> tuple:
         rank = _THESIS_ORDER.index(g.planner) if g.planner in _THESIS_ORDER else len(_THESIS_ORDER)
@@ -80,12 +79,12 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
     return {k: sorted(by[k].values(), key=order) for k in sorted(by, key=scene_order)}
 
 
-def map_label(run: dict[str, Any]) -> str:
+def map_label(run: RunRow) -> str:
     """How a run was flown: the map (`ground_truth`, `sensor`), what the
     campaign changed in the scene (`unknown occupied`, the laser) and the
     loop profile when it is not the default."""
-    parts = [run["map_mode"]]
-    changes = json.loads(run["changes"]) if run.get("changes") else {}
+    parts = [run.map_mode]
+    changes = run.changes_dict()
     if "unknown" in changes.get("mapping", {}):
         parts.append(f"unknown {changes['mapping']['unknown']}")
     if "sensor" in changes:
@@ -94,8 +93,8 @@ def map_label(run: dict[str, Any]) -> str:
         parts.append(named or (("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"]))
     if "clearance" in changes.get("grid", {}):
         parts.append(f"{changes['grid']['clearance']} clearance")
-    if run.get("profile") not in (None, "default"):
-        parts.append(f"{run['profile']} profile")
+    if run.profile not in (None, "default"):
+        parts.append(f"{run.profile} profile")
     return ", ".join(parts)
 
 
@@ -103,8 +102,8 @@ def _trajectory(store: Store, run_key: str) -> np.ndarray:
     its = store.iterations(run_key)
     if not its:
         return np.zeros((0, 3))
-    points = [(its[0]["px"], its[0]["py"], its[0]["pz"])]
-    points += [(i["wx"], i["wy"], i["wz"]) for i in its if i["planned"]]
+    points = [(its[0].px, its[0].py, its[0].pz)]
+    points += [(i.wx, i.wy, i.wz) for i in its if i.planned]
     return np.asarray(points, dtype=np.float64)
 
 
@@ -127,10 +126,10 @@ def short_reason(reason: str) -> str:
     return re.sub(r"-?\d+(\.\d+)?", "N", text)
 
 
-def causes(failed: list[dict], top: int | None = None) -> str:
+def causes(failed: list[RunRow], top: int | None = None) -> str:
     """The failed runs' causes (`short_reason`), most frequent first, as
     "cause (count); ...", the `top` ones when given."""
-    counts = Counter(short_reason(r["reason"]) for r in failed)
+    counts = Counter(short_reason(r.reason) for r in failed)
     return "; ".join(f"{cause} ({n})" for cause, n in counts.most_common(top))
 
 
@@ -170,33 +169,35 @@ def _table(groups: list[Group], scene: str) -> list[str]:
                  for c in columns]
         return "| " + label + " | " + " | ".join(v if v is not None else "-" for v in cells) + " |"
 
-    def runs(key: str, reached: bool = False, scale: float = 1.0):
-        return lambda g: _cell([r[key] for r in (g.successes if reached else g.runs)], scale)
+    def runs(value: Callable[[RunRow], float | None], reached: bool = False, scale: float = 1.0):
+        return lambda g: _cell([value(r) for r in (g.successes if reached else g.runs)], scale)
 
     lines = ["| | " + " | ".join(f"**{c.title}**" for c in columns) + " |",
              "|---|" + "---:|" * len(columns)]
     lines.append(row("Success", lambda g: f"{len(g.successes)}/{len(g.runs)} "
                                           f"({100 * len(g.successes) / len(g.runs):.0f} %)", lambda t, g: "1 run"))
-    lines.append(row("Mean planning time per iteration (ms)", runs("plan_mean_s", scale=1e3),
+    lines.append(row("Mean planning time per iteration (ms)", runs(lambda r: r.plan_mean_s, scale=1e3),
                      lambda t, g: f"{1e3 * t.mean_planning_s:.1f}"))
-    lines.append(row("Total planning time (s)", runs("plan_total_s"), lambda t, g: f"{t.total_planning_s:g}"))
-    lines.append(row("Iterations (reached)", runs("iterations", reached=True), lambda t, g: str(t.iterations)))
+    lines.append(row("Total planning time (s)", runs(lambda r: r.plan_total_s), lambda t, g: f"{t.total_planning_s:g}"))
+    lines.append(row("Iterations (reached)", runs(lambda r: r.iterations, reached=True), lambda t, g: str(t.iterations)))
     for label in config_labels:
         if all(configs[g.config].get(label) in (None, "-") for g in groups):
             continue  # a setting no configuration uses (e.g. no edge radius anywhere)
         lines.append(row(label, lambda g, lab=label: configs[g.config].get(lab, ""),
                          lambda t, g, lab=label: t.config.get(lab, "") if lab in configs[g.config] else ""))
-    lines.append(row("Distance flown (m, reached)", runs("distance_m", reached=True), lambda t, g: f"{t.distance_m:g}"))
-    lines.append(row("Distance / reference (reached)", runs("distance_ratio", reached=True)))
-    lines.append(row("Samples kept per iteration", runs("samples_mean")))
-    lines.append(row("Roadmap nodes / edges", lambda g: f"{runs('nodes_mean')(g)} / {runs('edges_mean')(g)}"))
-    if any(r["scans"] for g in groups for r in g.runs):
-        lines.append(row("Scans per run", runs("scans")))
+    lines.append(row("Distance flown (m, reached)", runs(lambda r: r.distance_m, reached=True),
+                     lambda t, g: f"{t.distance_m:g}"))
+    lines.append(row("Distance / reference (reached)", runs(lambda r: r.distance_ratio, reached=True)))
+    lines.append(row("Samples kept per iteration", runs(lambda r: r.samples_mean)))
+    nodes, edges = runs(lambda r: r.nodes_mean), runs(lambda r: r.edges_mean)
+    lines.append(row("Roadmap nodes / edges", lambda g: f"{nodes(g)} / {edges(g)}"))
+    if any(r.scans for g in groups for r in g.runs):
+        lines.append(row("Scans per run", runs(lambda r: r.scans)))
         lines.append(row("Sensing + mapping per scan (ms)", lambda g: _cell(
-            [(r["sensing_s"] + r["mapping_s"]) / r["scans"] for r in g.runs if r["scans"]], 1e3)))
-    lines.append(row("Min clearance (m, lowest over runs)", lambda g: _min([r["min_clearance_m"] for r in g.runs])))
-    lines.append(row("Collisions (exact check)", lambda g: str(sum(r["collisions"] or 0 for r in g.runs))))
-    lines.append(row("Wall time per run (s)", runs("wall_s")))
+            [(r.sensing_s + r.mapping_s) / r.scans for r in g.runs if r.scans], 1e3)))
+    lines.append(row("Min clearance (m, lowest over runs)", lambda g: _min([r.min_clearance_m for r in g.runs])))
+    lines.append(row("Collisions (exact check)", lambda g: str(sum(r.collisions or 0 for r in g.runs))))
+    lines.append(row("Wall time per run (s)", runs(lambda r: r.wall_s)))
     return lines
 
 
@@ -208,9 +209,9 @@ def _min(values) -> str:
 def _failures(groups: list[Group]) -> list[str]:
     lines = []
     for g in groups:
-        failed = [r for r in g.runs if not r["success"]]
+        failed = [r for r in g.runs if not r.success]
         if failed:
-            seeds = ", ".join(str(r["seed"]) for r in failed)
+            seeds = ", ".join(str(r.seed) for r in failed)
             lines.append(f"- **{g.config}** failed {len(failed)} of {len(g.runs)} (seeds {seeds}): {causes(failed)}")
     return lines
 
@@ -229,28 +230,28 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
     # 1. the flown paths: every reached flight faint, the lowest seed's bold
     layers = []
     for g in groups:
-        reached = sorted(g.successes, key=lambda r: r["seed"])
-        faint = tuple(_trajectory(store, r["run_key"]) for r in reached[1:])
+        reached = sorted(g.successes, key=lambda r: r.seed)
+        faint = tuple(_trajectory(store, r.run_key) for r in reached[1:])
         if faint:
             layers.append(PathLayer(faint, "", colours[g.config], "-", 0.6, None, 0.25))
     for g in groups:
-        reached = sorted(g.successes, key=lambda r: r["seed"])
+        reached = sorted(g.successes, key=lambda r: r.seed)
         if reached:
-            layers.append(PathLayer((_trajectory(store, reached[0]["run_key"]),), f"{g.config} (seed {reached[0]['seed']})",
+            layers.append(PathLayer((_trajectory(store, reached[0].run_key),), f"{g.config} (seed {reached[0].seed})",
                                     colours[g.config], "-", 1.6, "o"))
     paths = plot_paths(scene, layers, folder / f"{stem}_paths.png",
                        title=f"{scene_name}: flown paths (bold: lowest seed; faint: the other reached seeds)")
 
     # 2. planning time per iteration of one seed, with its mean (thesis figs. 6.14, 6.17, 6.20)
-    seeds = set.intersection(*({r["seed"] for r in g.runs} for g in groups))
+    seeds = set.intersection(*({r.seed for r in g.runs} for g in groups))
     seed = min(seeds) if seeds else None
     fig = Figure(figsize=(9.0, 4.2), layout="constrained")
     ax = fig.add_subplot()
     for g in groups:
-        run = next((r for r in g.runs if r["seed"] == seed), None)
+        run = next((r for r in g.runs if r.seed == seed), None)
         if run is None:
             continue
-        t = np.array([i["planning_s"] for i in store.iterations(run["run_key"])], dtype=np.float64) * 1e3
+        t = np.array([i.planning_s for i in store.iterations(run.run_key)], dtype=np.float64) * 1e3
         if len(t):
             ax.plot(np.arange(1, len(t) + 1), t, "-o", ms=2.5, lw=1.0, color=colours[g.config],
                     label=f"{g.config} (mean {t.mean():.3g} ms)")
@@ -268,8 +269,8 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     axes = fig.subplots(1, 2)
     labels = [g.config for g in groups]
-    data = [[r["plan_mean_s"] * 1e3 for r in g.runs if r["plan_mean_s"] is not None] for g in groups]
-    dist = [[r["distance_m"] for r in g.successes] for g in groups]
+    data = [[r.plan_mean_s * 1e3 for r in g.runs if r.plan_mean_s is not None] for g in groups]
+    dist = [[r.distance_m for r in g.successes] for g in groups]
     for ax, values, ylabel, field in ((axes[0], data, "mean planning time per iteration (ms)", "mean"),
                                       (axes[1], dist, "distance flown, reached runs (m)", "distance")):
         ax.boxplot([v if v else [np.nan] for v in values], tick_labels=labels)
@@ -304,20 +305,20 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
     runs = [r for gs in groups.values() for g in gs for r in g.runs]
     superseded = len(store.runs()) - len(runs)
     sessions = store.sessions()
-    wall = sum(s["wall_s"] or 0.0 for s in sessions)
+    wall = sum(s.wall_s or 0.0 for s in sessions)
     lines = ["# Benchmark report", "",
              f"Generated by `sarpath report` from `{store.path.name}` alone: {len(runs)} runs "
-             f"({sum(r['success'] for r in runs)} reached the goal), sarpath "
-             f"{runs[0]['sarpath_version'] if runs else '?'}"
+             f"({sum(r.success for r in runs)} reached the goal), sarpath "
+             f"{runs[0].sarpath_version if runs else '?'}"
              + (f"; {superseded} runs of older versions of these scene files are left out." if superseded else ".")
              , ""]
     if sessions:
         last = sessions[-1]
         lines += [f"- Wall time: **{wall / 60:.1f} min** over {len(sessions)} session(s) "
-                  f"({sum(s['runs_done'] for s in sessions)} runs flown, the rest resumed from the database); "
-                  f"the last with `--jobs {last['jobs']}` on the `{last['executor']}` executor.",
-                  f"- Machine: {last['machine']}.",
-                  f"- Command: `{_command(last['command'])}`."]
+                  f"({sum(s.runs_done for s in sessions)} runs flown, the rest resumed from the database); "
+                  f"the last with `--jobs {last.jobs}` on the `{last.executor}` executor.",
+                  f"- Machine: {last.machine}.",
+                  f"- Command: `{_command(last.command)}`."]
     lines += [
         "- Each cell is the mean across seeds ± the half-width of its 95 % confidence interval (Student t);"
         " iterations and distances are over the runs that reached the goal. Planning time is the planner's own"
@@ -329,11 +330,11 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
         " i7-4700HQ, MORSE simulator), not comparable in absolute time.", ""]
     for key, groups in groups.items():
         scene, digest, mode = key
-        n_seeds = len({r["seed"] for g in groups for r in g.runs})
-        changes = groups[0].runs[0].get("changes")
+        n_seeds = len({r.seed for g in groups for r in g.runs})
+        changes = groups[0].runs[0].changes_dict()
         flown = store.scene(digest)
         if changes:
-            flown = flown.replace(**apply_changes(flown, json.loads(changes)))
+            flown = flown.replace(**apply_changes(flown, changes))
         lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", "",
                   _setup(flown, mode), ""]
         lines += _table(groups, scene)

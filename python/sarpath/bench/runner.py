@@ -12,10 +12,12 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from types import FrameType
 from typing import Callable, Iterator
 
 from sarpath.bench.campaign import RunSpec
-from sarpath.bench.execute import Record, executor, machine
+from sarpath.bench.execute import executor, machine
+from sarpath.bench.record import RunRecord
 from sarpath.bench.store import Store
 from sarpath.scenario import load_scene
 
@@ -49,7 +51,7 @@ def _sigterm_raises() -> Iterator[None]:
         yield
         return
 
-    def handler(signum, frame):
+    def handler(signum: int, frame: FrameType | None) -> None:
         raise _Terminated()
 
     previous = signal.signal(signal.SIGTERM, handler)
@@ -60,25 +62,25 @@ def _sigterm_raises() -> Iterator[None]:
 
 
 def run_campaign(specs: list[RunSpec], store: Store, executor_name: str = "local", jobs: int = 1,
-                 on_record: Callable[[Record], None] | None = None) -> SessionResult:
+                 on_record: Callable[[RunRecord], None] | None = None) -> SessionResult:
     started = time.time()
     for spec in {s.scene_hash: s for s in specs}.values():
         store.add_scene(spec.scene_hash, load_scene(spec.scene_ref), spec.scene_ref)
     have = store.done_keys()
     # seed by seed, so an interrupted campaign has every pair at about the same number of seeds
     todo = sorted((s for s in specs if s.key not in have), key=lambda s: s.seed)
-    run: Callable[[list[RunSpec]], Iterator[Record]] = executor(executor_name, jobs)
+    run: Callable[[list[RunSpec]], Iterator[RunRecord]] = executor(executor_name, jobs)
     done = failed = no_result = 0
     stopped_by = None
     with _sigterm_raises():
         try:
             for record in run(todo) if todo else ():
-                if record.get("no_result"):
+                if record.no_result:
                     no_result += 1
                 else:
                     store.add(record)
                     done += 1
-                    failed += not record["run"]["success"]
+                    failed += not record.run.success
                 if on_record is not None:
                     on_record(record)
         except KeyboardInterrupt:

@@ -1,7 +1,9 @@
 """The benchmark database: SQLite with a `runs` table (one row per flight),
 an `iterations` table (one row per planning iteration) and a `sessions`
 table (one row per `sarpath bench` invocation, for wall times), plus CSV
-export of the first two."""
+export of the first two. The tables of rows are made from the rows'
+dataclasses (:mod:`sarpath.bench.record`, and the sessions' and unmade
+worlds' here): a field is a column."""
 
 from __future__ import annotations
 
@@ -10,54 +12,90 @@ import json
 import os
 import sqlite3
 import time
+from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Iterable
+from typing import IO, TYPE_CHECKING, Any, Iterable, get_args, get_type_hints
 
-RUN_COLUMNS = {
-    "run_key": "TEXT PRIMARY KEY", "scene": "TEXT", "scene_hash": "TEXT", "planner": "TEXT",
-    "config": "TEXT", "params": "TEXT", "seed": "INTEGER", "map_mode": "TEXT",
-    "success": "INTEGER", "reason": "TEXT", "iterations": "INTEGER",
-    "plan_mean_s": "REAL", "plan_median_s": "REAL", "plan_p95_s": "REAL", "plan_total_s": "REAL",
-    "sensing_s": "REAL", "mapping_s": "REAL", "clustering_s": "REAL", "scans": "INTEGER",
-    "distance_m": "REAL", "reference_m": "REAL", "distance_ratio": "REAL", "min_clearance_m": "REAL",
-    "collisions": "INTEGER", "samples_mean": "REAL", "nodes_mean": "REAL", "edges_mean": "REAL",
-    "wall_s": "REAL", "host": "TEXT", "sarpath_version": "TEXT", "finished_at": "TEXT",
-    # the code that flew it (sarpath.bench.provenance): reports refuse a store of several
-    "code_commit": "TEXT", "code_dirty": "INTEGER",
-    "error_detail": "TEXT",
-    # the loop options flown (profile included), simulated time, what the loop did besides planning
-    "loop": "TEXT", "profile": "TEXT", "sim_time_s": "REAL", "planning_failures": "INTEGER",
-    "recoveries": "INTEGER", "guarded_segments": "INTEGER", "changes": "TEXT",
-    # the caps the campaign set on the loop, where it set any (JSON)
-    "loop_limits": "TEXT",
-}
-ITERATION_COLUMNS = {
-    "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE", "idx": "INTEGER",
-    "px": "REAL", "py": "REAL", "pz": "REAL", "planned": "INTEGER", "wx": "REAL", "wy": "REAL", "wz": "REAL",
-    "planning_s": "REAL", "sensing_s": "REAL", "mapping_s": "REAL", "clustering_s": "REAL",
-    "path_length": "REAL", "samples": "INTEGER", "nodes": "INTEGER", "edges": "INTEGER", "scans": "INTEGER",
-    "stopped_short": "INTEGER", "reason": "TEXT", "guarded": "INTEGER", "recovered": "INTEGER",
-    "sim_time_s": "REAL", "expanded": "INTEGER",
-    # 1 when the planner kept its last plan instead of planning anew, 0 when it planned anew,
-    # empty when it does not say
-    "reused": "INTEGER",
-}
+from sarpath.bench.record import IterationRow, RunRecord, RunRow
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+    from sarpath.scenario import Scene
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SessionRow:
+    """One `sarpath bench` invocation."""
+
+    #: the session's number, in the order they ran
+    id: int
+    #: when it started (local time, to the second)
+    started_at: str
+    #: its wall time (s)
+    wall_s: float
+    #: runs it flew and stored
+    runs_done: int
+    #: runs of its campaign already stored, so not flown
+    runs_skipped: int
+    #: runs flown in parallel
+    jobs: int
+    #: where they were flown: `local` or `dask://HOST:PORT`
+    executor: str
+    #: the machine it ran on, in one line (`execute.machine`)
+    machine: str
+    #: the command line
+    command: str
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class UnmadeRow:
+    """A world a suite could not make a scene of (a held-out map whose true
+    grid closes every way between any start and goal), which its report counts."""
+
+    #: the world's name in the suite
+    name: str
+    #: why no scene could be made of it
+    reason: str
+
+
+#: SQLite's type of each type of a row's field (an optional field's is its type's)
+_SQL_TYPES: dict[type, str] = {str: "TEXT", int: "INTEGER", float: "REAL"}
+
+
+def table_columns(row: type[DataclassInstance]) -> dict[str, str]:
+    """The columns of a row's table: its fields, in their order, with their SQLite types."""
+    hints = get_type_hints(row)
+    out = {}
+    for f in fields(row):
+        hint = hints[f.name]
+        (kind,) = [t for t in get_args(hint) or (hint,) if t is not type(None)]
+        out[f.name] = _SQL_TYPES[kind]
+    return out
+
+
+#: the tables' columns: the rows' fields, with the keys that tie the tables together
+RUN_COLUMNS = {**table_columns(RunRow), "run_key": "TEXT PRIMARY KEY"}
+ITERATION_COLUMNS = {**table_columns(IterationRow), "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE"}
+SESSION_COLUMNS = {**table_columns(SessionRow), "id": "INTEGER PRIMARY KEY AUTOINCREMENT"}
+UNMADE_COLUMNS = {**table_columns(UnmadeRow), "name": "TEXT PRIMARY KEY"}
 #: each scene as it was flown, so the report can draw it from the database alone
 SCENE_COLUMNS = {
     "scene_hash": "TEXT PRIMARY KEY", "name": "TEXT", "ref": "TEXT", "base_dir": "TEXT", "definition": "TEXT",
-}
-#: the worlds a suite could not make a scene of (a held-out map whose true grid closes every way
-#: between any start and goal), which its report counts
-UNMADE_COLUMNS = {"name": "TEXT PRIMARY KEY", "reason": "TEXT"}
-SESSION_COLUMNS = {
-    "id": "INTEGER PRIMARY KEY AUTOINCREMENT", "started_at": "TEXT", "wall_s": "REAL", "runs_done": "INTEGER",
-    "runs_skipped": "INTEGER", "jobs": "INTEGER", "executor": "TEXT", "machine": "TEXT", "command": "TEXT",
 }
 
 
 def _create(table: str, columns: dict[str, str], extra: str = "") -> str:
     cols = ", ".join(f"{k} {v}" for k, v in columns.items())
     return f"CREATE TABLE IF NOT EXISTS {table} ({cols}{extra})"
+
+
+def _insert(table: str, columns: dict[str, str]) -> str:
+    return f"INSERT INTO {table} ({', '.join(columns)}) VALUES ({', '.join('?' * len(columns))})"
+
+
+def _values(row: DataclassInstance) -> tuple[Any, ...]:
+    return tuple(getattr(row, f.name) for f in fields(row))
 
 
 class FolderLock:
@@ -67,7 +105,7 @@ class FolderLock:
 
     def __init__(self, folder: str | Path):
         self.path = Path(folder) / "bench.lock"
-        self.file = None
+        self.file: IO[str] | None = None
 
     def __enter__(self) -> "FolderLock":
         import fcntl
@@ -91,7 +129,7 @@ class FolderLock:
         self.file = f
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         if self.file is not None:
             self.file.close()
             self.file = None
@@ -125,29 +163,25 @@ class Store:
     def __enter__(self) -> "Store":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def done_keys(self) -> set[str]:
         return {r[0] for r in self.db.execute("SELECT run_key FROM runs")}
 
-    def add(self, record: dict[str, Any]) -> None:
+    def add(self, record: RunRecord) -> None:
         """Store one run with its iterations, atomically (a run is all there or absent)."""
-        run = {k: record["run"].get(k) for k in RUN_COLUMNS}
         with self.db:
-            self.db.execute("DELETE FROM runs WHERE run_key = ?", (run["run_key"],))
-            self.db.execute(f"INSERT INTO runs ({', '.join(run)}) VALUES ({', '.join('?' * len(run))})",
-                            tuple(run.values()))
-            rows = [tuple(it.get(k) for k in ITERATION_COLUMNS) for it in record["iterations"]]
-            self.db.executemany(f"INSERT INTO iterations ({', '.join(ITERATION_COLUMNS)}) "
-                                f"VALUES ({', '.join('?' * len(ITERATION_COLUMNS))})", rows)
+            self.db.execute("DELETE FROM runs WHERE run_key = ?", (record.run.run_key,))
+            self.db.execute(_insert("runs", RUN_COLUMNS), _values(record.run))
+            self.db.executemany(_insert("iterations", ITERATION_COLUMNS), [_values(it) for it in record.iterations])
 
-    def add_scene(self, digest: str, scene, ref: str) -> None:
+    def add_scene(self, digest: str, scene: Scene, ref: str) -> None:
         with self.db:
             self.db.execute("INSERT OR REPLACE INTO scenes VALUES (?, ?, ?, ?, ?)",
                             (digest, scene.name, ref, str(scene.base_dir), scene.model_dump_json()))
 
-    def scene(self, digest: str):
+    def scene(self, digest: str) -> Scene:
         """The scene flown under `digest`, rebuilt from its stored definition."""
         from sarpath.scenario import parse_scene
 
@@ -164,23 +198,26 @@ class Store:
                             (time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)), time.time() - started,
                              runs_done, runs_skipped, jobs, executor, machine, command))
 
-    def runs(self, where: str = "", args: Iterable[Any] = ()) -> list[dict[str, Any]]:
-        q = "SELECT * FROM runs" + (f" WHERE {where}" if where else "") + " ORDER BY scene, config, seed"
-        return [dict(r) for r in self.db.execute(q, tuple(args))]
+    def runs(self, where: str = "", args: Iterable[Any] = ()) -> list[RunRow]:
+        q = f"SELECT {', '.join(RUN_COLUMNS)} FROM runs" + (f" WHERE {where}" if where else "") + \
+            " ORDER BY scene, config, seed"
+        return [RunRow(**dict(r)) for r in self.db.execute(q, tuple(args))]
 
-    def iterations(self, run_key: str) -> list[dict[str, Any]]:
-        return [dict(r) for r in self.db.execute("SELECT * FROM iterations WHERE run_key = ? ORDER BY idx",
-                                                 (run_key,))]
+    def iterations(self, run_key: str) -> list[IterationRow]:
+        q = f"SELECT {', '.join(ITERATION_COLUMNS)} FROM iterations WHERE run_key = ? ORDER BY idx"
+        return [IterationRow(**dict(r)) for r in self.db.execute(q, (run_key,))]
 
     def add_unmade(self, name: str, reason: str) -> None:
         with self.db:
             self.db.execute("INSERT OR REPLACE INTO unmade VALUES (?, ?)", (name, reason))
 
-    def unmade(self) -> list[dict[str, Any]]:
-        return [dict(r) for r in self.db.execute("SELECT * FROM unmade ORDER BY name")]
+    def unmade(self) -> list[UnmadeRow]:
+        q = f"SELECT {', '.join(UNMADE_COLUMNS)} FROM unmade ORDER BY name"
+        return [UnmadeRow(**dict(r)) for r in self.db.execute(q)]
 
-    def sessions(self) -> list[dict[str, Any]]:
-        return [dict(r) for r in self.db.execute("SELECT * FROM sessions ORDER BY id")]
+    def sessions(self) -> list[SessionRow]:
+        q = f"SELECT {', '.join(SESSION_COLUMNS)} FROM sessions ORDER BY id"
+        return [SessionRow(**dict(r)) for r in self.db.execute(q)]
 
     def export_csv(self, folder: str | Path) -> list[Path]:
         """`runs.csv` and `iterations.csv` in `folder`."""

@@ -19,18 +19,18 @@ that every method is sensitive to its parameters) on the true map.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from sarpath.bench.campaign import RunSpec, expand, parse_grid
 from sarpath.bench.execute import machine
+from sarpath.bench.record import RunRow
 from sarpath.bench.significance import bootstrap_ci, kruskal_wallis, mann_whitney
 from sarpath.bench.store import Store
 from sarpath.bench.thesis import thesis_result
@@ -73,31 +73,35 @@ def thesis_specs(seeds: list[int] | None = None) -> list[RunSpec]:
 # ---- which run is which --------------------------------------------------------------
 
 
-def _setup_of(run: dict[str, Any]) -> str | None:
-    if run["map_mode"] != "sensor":
+def _setup_of(run: RunRow) -> str | None:
+    if run.map_mode != "sensor":
         return None
-    params = json.loads(run["params"])
-    changes = json.loads(run["changes"]) if run.get("changes") else {}
-    if params.get("obstacles") == "clusters" and "sensor" in changes and run["profile"] == "thesis":
+    params = run.params_dict()
+    changes = run.changes_dict()
+    if params.get("obstacles") == "clusters" and "sensor" in changes and run.profile == "thesis":
         return "faithful"
     if params.get("obstacles") == "voxels" and not changes:
-        return {"thesis": "thesis loop", "default": "sarpath"}.get(run["profile"])
+        return {"thesis": "thesis loop", "default": "sarpath"}.get(run.profile)
     return None
+
+
+#: the figures of a run the comparison sets side by side (a name ending in `_s` is seconds)
+Measure = Literal["plan_mean_s", "plan_total_s", "iterations", "distance_m"]
 
 
 @dataclass
 class Runs:
     """The runs of one planner in one scene under one set-up."""
 
-    runs: list[dict[str, Any]]
+    runs: list[RunRow]
 
-    def values(self, key: str, reached: bool = True) -> np.ndarray:
-        return np.asarray([r[key] for r in self.runs if (r["success"] or not reached) and r[key] is not None],
-                          dtype=np.float64)
+    def values(self, key: Measure, reached: bool = True) -> np.ndarray:
+        picked = (getattr(r, key) for r in self.runs if r.success or not reached)
+        return np.asarray([v for v in picked if v is not None], dtype=np.float64)
 
     @property
     def success(self) -> str:
-        n = sum(r["success"] for r in self.runs)
+        n = sum(r.success for r in self.runs)
         return f"{n}/{len(self.runs)}"
 
 
@@ -105,8 +109,8 @@ def _main(store: Store) -> dict[tuple[str, str, str], Runs]:
     out: dict[tuple[str, str, str], Runs] = defaultdict(lambda: Runs([]))
     for r in store.runs():
         setup = _setup_of(r)
-        if setup is not None and r["scene"] in SCENES:
-            out[(setup, r["scene"], r["planner"])].runs.append(r)
+        if setup is not None and r.scene in SCENES:
+            out[(setup, r.scene, r.planner)].runs.append(r)
     return out
 
 
@@ -121,7 +125,7 @@ def _mean_ci(a: np.ndarray, scale: float = 1.0) -> str:
 
 def _differences(store: Store) -> list[str]:
     sessions = store.sessions()
-    where = sessions[-1]["machine"] if sessions else machine()
+    where = sessions[-1].machine if sessions else machine()
     return [
         "## How this compares to the thesis", "",
         "| | thesis (sec. 4, 6.2) | sarpath |",
@@ -183,14 +187,14 @@ class Claim:
     holds: bool | None
 
 
-def _compare(a: Runs, b: Runs, key: str, reached: bool) -> tuple[float, float, float, float]:
+def _compare(a: Runs, b: Runs, key: Measure, reached: bool) -> tuple[float, float, float, float]:
     """Median difference a - b, its 95 % bootstrap interval's ends, and the Mann-Whitney p."""
     x, y = a.values(key, reached), b.values(key, reached)
     d, lo, hi = bootstrap_ci(x, y)
     return d, lo, hi, mann_whitney(x, y).p
 
 
-def _lower(main, setup: str, scene: str, planner: str, others: tuple[str, ...], key: str, reached: bool,
+def _lower(main, setup: str, scene: str, planner: str, others: tuple[str, ...], key: Measure, reached: bool,
            what: str, text: str) -> Claim:
     # times are stored in seconds and read in milliseconds
     scale, unit = (1e3, " ms") if key.endswith("_s") else (1.0, " m")
@@ -251,7 +255,7 @@ def _shown(v: Any) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def _sweep_runs(store: Store) -> dict[tuple[str, str, str], dict[str, list[dict[str, Any]]]]:
+def _sweep_runs(store: Store) -> dict[tuple[str, str, str], dict[str, list[RunRow]]]:
     """Runs of each sweep (planner, parameter, scene) by the parameter's
     value. A run belongs to a sweep when the planner's other swept
     parameters are at the scene's preset (the preset run is in every sweep
@@ -262,19 +266,19 @@ def _sweep_runs(store: Store) -> dict[tuple[str, str, str], dict[str, list[dict[
     for planner, key, values in SWEEPS:
         swept[planner].append((key, values))
     presets: dict[tuple[str, str], dict[str, str]] = {}
-    by: dict[tuple[str, str, str], dict[str, list[dict[str, Any]]]] = defaultdict(lambda: defaultdict(list))
+    by: dict[tuple[str, str, str], dict[str, list[RunRow]]] = defaultdict(lambda: defaultdict(list))
     for r in store.runs():
-        if r["map_mode"] != "ground_truth" or r["profile"] != "thesis" or r["planner"] not in swept:
+        if r.map_mode != "ground_truth" or r.profile != "thesis" or r.planner not in swept:
             continue
-        if (r["scene_hash"], r["planner"]) not in presets:
-            preset = planner_params(r["planner"], store.scene(r["scene_hash"]).preset(r["planner"])).model_dump()
-            presets[(r["scene_hash"], r["planner"])] = {k: _shown(preset[k]) for k, _ in swept[r["planner"]]}
-        preset = presets[(r["scene_hash"], r["planner"])]
-        params = {k: _shown(v) for k, v in json.loads(r["params"]).items()}
-        for key, values in swept[r["planner"]]:
-            others_at_preset = all(params[k] == preset[k] for k, _ in swept[r["planner"]] if k != key)
+        if (r.scene_hash, r.planner) not in presets:
+            preset = planner_params(r.planner, store.scene(r.scene_hash).preset(r.planner)).model_dump()
+            presets[(r.scene_hash, r.planner)] = {k: _shown(preset[k]) for k, _ in swept[r.planner]}
+        preset = presets[(r.scene_hash, r.planner)]
+        params = {k: _shown(v) for k, v in r.params_dict().items()}
+        for key, values in swept[r.planner]:
+            others_at_preset = all(params[k] == preset[k] for k, _ in swept[r.planner] if k != key)
             if others_at_preset and params[key] in values:
-                by[(r["planner"], key, r["scene"])][params[key]].append(r)
+                by[(r.planner, key, r.scene)][params[key]].append(r)
     return by
 
 
@@ -373,7 +377,7 @@ def _failures(main: dict[tuple[str, str, str], Runs]) -> list[str]:
              "obstacle.", "", "| set-up | scene | planner | failed | causes |", "|---|---|---|---:|---|"]
     order = [name for name, *_ in SETUPS]
     for (setup, scene, planner), runs in sorted(main.items(), key=lambda kv: (order.index(kv[0][0]), *kv[0][1:])):
-        failed = [r for r in runs.runs if not r["success"]]
+        failed = [r for r in runs.runs if not r.success]
         if not failed:
             continue
         lines.append(f"| {setup} | {scene} | {planner} | {len(failed)} of {len(runs.runs)} | {causes(failed)} |")

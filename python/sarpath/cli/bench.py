@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -13,6 +13,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from sarpath.cli.common import console, fail, writable_folder
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
+
+if TYPE_CHECKING:
+    from sarpath.bench.record import RunRecord
 
 
 #: the campaigns `--suite` names
@@ -123,10 +126,10 @@ def _fly(specs, store, executor, jobs: int, todo: int):
     with Progress(*columns, console=console) as progress:
         task = progress.add_task("flying", total=todo)
 
-        def advance(record) -> None:
-            r = record["run"]
-            progress.update(task, advance=1, description=f"{r['scene']} {r['config']} seed {r['seed']}: "
-                                                         f"{'reached' if r['success'] else 'failed'}")
+        def advance(record: RunRecord) -> None:
+            r = record.run
+            progress.update(task, advance=1, description=f"{r.scene} {r.config} seed {r.seed}: "
+                                                         f"{'reached' if r.success else 'failed'}")
         try:
             return run_campaign(specs, store, executor, jobs, on_record=advance)
         except (ValueError, RuntimeError) as e:
@@ -142,7 +145,7 @@ def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:
     from sarpath.bench.provenance import code_version, label
 
     now = label(*code_version())
-    stored = {label(r["code_commit"], r["code_dirty"]) for r in store.runs()}
+    stored = {label(r.code_commit, r.code_dirty) for r in store.runs()}
     if todo and stored - {now} and not allow_mixed:
         console.print(f"[yellow]warning:[/yellow] runs stored here were flown at {', '.join(sorted(stored - {now}))}; "
                       f"this code is {now}: the report will refuse the mix (fly into a new --out for one commit, "

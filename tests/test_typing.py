@@ -1,4 +1,6 @@
-"""The planners and the loop pass `mypy --strict` (issue 32, item 2).
+"""The planners, the loop and the benchmark (its run records, store,
+executors and all but three of its reports: report.py, generalization.py,
+thesis_comparison.py) pass `mypy --strict` (issue 32, item 2).
 
 mypy runs from the repository's root, so that it reads the `[tool.mypy]`
 section of `pyproject.toml`: the modules not typed yet are followed there
@@ -18,11 +20,14 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: pyproject.toml, python/
-TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py"]
+TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py",
+           *(f"python/sarpath/bench/{name}.py" for name in (
+               "__init__", "audit", "campaign", "execute", "ompl_log", "provenance", "record", "runner",
+               "significance", "stats", "store", "thesis"))]
 
 
 @pytest.mark.slow
-def test_planners_and_loop_pass_mypy_strict():
+def test_the_typed_modules_pass_mypy_strict():
     env = {k: v for k, v in os.environ.items() if k != "MYPYPATH"}
     run = subprocess.run(
         [sys.executable, "-m", "mypy", "--strict", *TARGETS],

@@ -222,12 +222,12 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     for m in modes:
         if m is not None and m not in MAP_MODES:
             raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {m!r}")
-    for u in unknown or ():
-        if u not in UNKNOWN_POLICIES:
-            raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {u!r}")
-    for c in clearance or ():
-        if c not in CLEARANCES:
-            raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {c!r}")
+    for policy in unknown or ():
+        if policy not in UNKNOWN_POLICIES:
+            raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {policy!r}")
+    for rule in clearance or ():
+        if rule not in CLEARANCES:
+            raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {rule!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
     # a planner may come with its own overrides: planner[key=value,...]
@@ -251,7 +251,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         for m in modes:
             mode = m or scene.map.mode
             for u in (unknown if unknown and mode == "sensor" else [None]):
-                for c in clearance or [None]:
+                for c in clearance or (None,):
                     changes: dict[str, Any] = {"mapping": {"unknown": u}} if u else {}
                     if sensor is not None and mode == "sensor":
                         changes["sensor"] = SENSORS[sensor]

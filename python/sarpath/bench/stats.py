@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Iterable
 
 import numpy as np
 
@@ -64,7 +65,7 @@ def fmt(x: float) -> str:
     return f"{x:.{_decimals(x)}f}"
 
 
-def summarize(values) -> Summary:
+def summarize(values: Iterable[float | None]) -> Summary:
     """Mean, 95 % CI half-width, median, p95 and standard deviation of
     the finite values (NaN and None are left out)."""
     a = np.asarray([v for v in values if v is not None], dtype=np.float64)

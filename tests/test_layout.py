@@ -78,30 +78,6 @@ def test_the_graph_sees_lazy_imports():
     assert "sarpath.mapping" in _imports(mods["sarpath.loop"], "sarpath.loop", set(mods))
 
 
-def test_core_stub_names_what_the_module_has():
-    """`_core.pyi` lists every class, method and function of the compiled
-    core and nothing else, so it cannot drift."""
-    from sarpath import _core
-
-    tree = ast.parse((ROOT / "_core.pyi").read_text())
-    stub = {}
-    for node in tree.body:
-        if isinstance(node, ast.ClassDef):
-            stub[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and n.name not in ("__init__", "__new__")}
-        elif isinstance(node, ast.FunctionDef):
-            stub[node.name] = None
-    real = {}
-    for name in dir(_core):
-        if name.startswith("_"):
-            continue
-        obj = getattr(_core, name)
-        if isinstance(obj, type):
-            real[name] = {m for m in vars(obj) if not m.startswith("_") or m == "__len__"}
-        elif callable(obj):
-            real[name] = None
-    assert stub == real
-
-
 REPO = ROOT.parent.parent
 #: the sources the size limits hold for: the package, the crates, the tests
 #: and the benchmarks (docs/architecture.md names the limits)

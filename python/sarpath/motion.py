@@ -84,8 +84,9 @@ class StopMove:
 @dataclass(frozen=True)
 class _Phases:
     """One degree of freedom of a Ruckig profile: when each phase of
-    constant jerk ends, its jerk, and the state at its start."""
+    constant jerk starts and ends, its jerk, and the state at its start."""
 
+    starts: _F64
     ends: _F64
     jerk: _F64
     p: _F64
@@ -94,7 +95,7 @@ class _Phases:
 
     def at(self, t: _F64) -> tuple[_F64, _F64, _F64, _F64]:
         k = np.minimum(np.searchsorted(self.ends, t, side="right"), len(self.jerk) - 1)
-        dt = t - np.concatenate([[0.0], self.ends[:-1]])[k]
+        dt = t - self.starts[k]
         j, a0, v0, p0 = self.jerk[k], self.a[k], self.v[k], self.p[k]
         a = a0 + j * dt
         v = v0 + a0 * dt + j * dt**2 / 2
@@ -105,7 +106,7 @@ class _Phases:
 def _rest_to_rest(length: float, limits: Limits) -> _Phases:
     if length == 0.0:
         zero = np.zeros(1)
-        return _Phases(zero.copy(), zero, zero, zero, zero)
+        return _Phases(zero, zero, zero, zero, zero, zero)
     move = ruckig.InputParameter(1)
     move.current_position, move.target_position = [0.0], [length]
     move.max_velocity, move.max_acceleration, move.max_jerk = [limits.speed], [limits.accel], [limits.jerk]
@@ -114,5 +115,6 @@ def _rest_to_rest(length: float, limits: Limits) -> _Phases:
     if result != ruckig.Result.Working:
         raise RuntimeError(f"Ruckig found no move of {length:g} m under {limits}: {result}")
     profile = trajectory.profiles[0][0]
-    return _Phases(np.cumsum(profile.t), np.asarray(profile.j), np.asarray(profile.p[:-1]),
+    ends = np.cumsum(profile.t)
+    return _Phases(np.concatenate([[0.0], ends[:-1]]), ends, np.asarray(profile.j), np.asarray(profile.p[:-1]),
                    np.asarray(profile.v[:-1]), np.asarray(profile.a[:-1]))

@@ -124,8 +124,8 @@ class OmplPlanner:
         if blocked:
             self.plans += 1
             return PlanOutcome.failed(f"OMPL {self.params.ompl_planner}: the {' and '.join(blocked)} "
-                                     f"{'is' if len(blocked) == 1 else 'are'} blocked on the planner's map",
-                                     PlanStats(total_s=time.perf_counter() - started))
+                                      f"{'is' if len(blocked) == 1 else 'are'} blocked on the planner's map",
+                                      PlanStats(total_s=time.perf_counter() - started))
         checks = _Checks(world)
         try:
             points, solve_s, graph, failure = self._solve(start, goal, checks)
@@ -146,7 +146,7 @@ class OmplPlanner:
         if points is None:
             budget = "" if self.params.max_checks is None else f" or {self.params.max_checks} checks"
             return PlanOutcome.failed(f"OMPL {self.params.ompl_planner}: no exact solution in "
-                                     f"{self.params.time_limit:g} s{budget} ({failure})", stats, details)
+                                      f"{self.params.time_limit:g} s{budget} ({failure})", stats, details)
         return PlanOutcome.found(points, stats, details)
 
     def _solve(self, start: list[float], goal: list[float],

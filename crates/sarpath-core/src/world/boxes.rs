@@ -64,12 +64,12 @@ fn box_distance_sq(b: &Aabb, p: Vec3) -> f64 {
 }
 
 /// Rasterise `obstacles` inflated by `radius` into a grid over `bounds`
-/// under the rule `clearance`, marking the same voxels as
-/// `VoxelGrid::one_by_one`, fast for many axis-aligned boxes
-/// (`Obstacle::is_aabb`: an OctoMap's leaves are 10^4 of them); other
-/// obstacles take the general path (their exact distance per voxel).
-/// `VoxelGrid::from_obstacles_with` is this.
-pub fn rasterise_with(
+/// under the rule `clearance` (`VoxelGrid::from_obstacles_with` is this).
+/// It marks the voxels the plain rule of one obstacle at a time marks, fast
+/// for many axis-aligned boxes (`Obstacle::is_aabb`: an OctoMap's leaves
+/// are 10^4 of them); other obstacles take the general path (their exact
+/// distance per voxel).
+pub(crate) fn rasterise_with(
     obstacles: &ObstacleSet,
     bounds: Aabb,
     resolution: f64,

@@ -146,7 +146,7 @@ impl VoxelGrid {
 
     /// `from_obstacles` under the rule `clearance`: the box rasteriser
     /// ([`crate::world::boxes::rasterise_with`]), which marks the voxels
-    /// [`Self::one_by_one`] marks.
+    /// the plain rule (`one_by_one`, in the tests) marks.
     pub fn from_obstacles_with(
         obstacles: &ObstacleSet,
         bounds: Aabb,
@@ -158,8 +158,9 @@ impl VoxelGrid {
     }
 
     /// Each obstacle's voxels by their exact distance to it, one obstacle
-    /// at a time: the plain rule the box rasteriser is held to.
-    pub fn one_by_one(
+    /// at a time: the plain rule the box rasteriser's tests hold it to.
+    #[cfg(test)]
+    pub(crate) fn one_by_one(
         obstacles: &ObstacleSet,
         bounds: Aabb,
         resolution: f64,

@@ -25,7 +25,19 @@ def test_run_with_a_scene_file(tmp_path):
     path = wall_scene().dump(tmp_path / "wall.yaml")
     r = runner.invoke(app, ["run", str(path), "--seed", "1"])
     assert r.exit_code == 0, r.output
-    assert "goal reached" in r.output
+    assert "goal reached" in r.output and "Flight time (s, simulated, linear)" in r.output
+
+
+def test_run_flies_the_motion_asked_for_and_refuses_an_unknown_one(tmp_path):
+    from helpers import wall_scene
+
+    path = wall_scene().dump(tmp_path / "wall.yaml")
+    r = runner.invoke(app, ["run", str(path), "--seed", "1", "--motion", "stop", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    assert "Flight time (s, simulated, stop)" in r.output
+    assert json.loads((tmp_path / "o" / "result.json").read_text())["loop"]["motion"] == "stop"
+    r = runner.invoke(app, ["run", str(path), "--motion", "fast"])
+    assert r.exit_code == 2 and "loop.motion" in r.output and "'fast'" in r.output
 
 
 def test_bad_input_exits_2_with_a_message():

@@ -97,3 +97,35 @@ def test_vehicle_limits_default_to_px4s_and_are_not_written():
                          ({"max_accel": "fast"}, "max_accel must be a number")]:
         with pytest.raises(SceneError, match=message):
             parse_scene(scene.to_yaml_dict() | {"vehicle": {"radius": 0.5, "speed": 1.0, **bad}})
+
+
+def test_braking_from_cruise_takes_the_textbook_distance_and_time():
+    # from 1 m/s at zero acceleration, jerk 4 m/s^3 (the acceleration limit
+    # 3 m/s^2 not reached): 2 sqrt(v / j) = 1 s over v sqrt(v / j) = 0.5 m
+    move = StopMove([0, 0, 0], [20, 0, 0], Limits(1.0, 3.0, 4.0), rate_hz=10.0)
+    scans = move.scans()
+    assert len(scans) == int(move.duration * 10) and scans[0][0] > 0
+    k = 100  # at t = 10 s, in the cruise
+    assert move.at([k / 10]).velocity[0, 0] == pytest.approx(1.0, rel=1e-12)
+    rest, t = move.stopped(k)
+    assert rest[0] - scans[k - 1][0] == pytest.approx(0.5, rel=1e-9) and t == pytest.approx(k / 10 + 1.0, rel=1e-9)
+    # braking while slowing down for the end never carries the vehicle past it
+    last = len(scans)
+    assert move.stopped(last)[0][0] <= 20.0 and move.stopped(0) == (pytest.approx(move.start), 0.0)
+
+
+def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_moves():
+    from sarpath import fly
+    from sarpath.motion import moves
+
+    from helpers import wall_scene
+
+    scene = wall_scene()
+    linear = fly(scene, "prm", seed=1)
+    stop = fly(scene.replace(loop={**scene.loop.model_dump(), "motion": "stop"}), "prm", seed=1)
+    np.testing.assert_array_equal(stop.trajectory, linear.trajectory)
+    move = moves("stop", scene.vehicle, scene.sensor.params.rate_hz)
+    flown = sum(move(a, b).duration for a, b in zip(stop.trajectory[:-1], stop.trajectory[1:]))
+    period = 1.0 / scene.sensor.params.rate_hz
+    assert stop.sim_time_s == pytest.approx(flown + period * len(stop.log), rel=1e-12)
+    assert stop.sim_time_s > linear.sim_time_s and stop.loop["motion"] == "stop"

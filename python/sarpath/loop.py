@@ -24,6 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, ground_truth_grid
+from sarpath.motion import moves
 from sarpath.onboard import KnownMap, Sensed, SensedMap, Sensing
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
@@ -53,8 +54,8 @@ class LoopLimits:
     max_consecutive_failures: int = 50
     #: scans taken in flight (map built in flight)
     max_scans: int = 100_000
-    #: simulated flight time: distance over speed plus one sensor period
-    #: per iteration
+    #: simulated flight time: the moves' times (`loop.motion`) plus one
+    #: sensor period per iteration
     max_flight_time_s: float = 3600.0
     #: wall-clock safety net; a run it stops is recorded as no result
     wall_guard_s: float = 3600.0
@@ -120,7 +121,7 @@ class FlightResult:
     log: list[Iteration] = field(default_factory=list)
     #: the loop options flown (scene.loop, profile included)
     loop: dict[str, Any] = field(default_factory=dict)
-    #: simulated flight time (s): distance over speed plus a sensor period per iteration
+    #: simulated flight time (s): the moves' times (`loop.motion`) plus a sensor period per iteration
     sim_time_s: float = 0.0
     #: where the vehicle's hull first touched a true obstacle, if it did
     collision_point: list[float] | None = None
@@ -326,6 +327,7 @@ class _Flight:
         self.heading = _heading(self.position, self.goal, 0.0)
         # the sensors' parameter models are made at run time from the core's declaration: mypy knows no fields of them
         self.period = 1.0 / scene.sensor.params.rate_hz  # type: ignore[attr-defined]
+        self.moves = moves(self.options.motion, scene.vehicle, scene.sensor.params.rate_hz)  # type: ignore[attr-defined]
         self.trajectory = [self.position]
         self.log: list[Iteration] = []
         self.times: list[float] = []
@@ -341,13 +343,13 @@ class _Flight:
     def scans(self) -> int:
         return sum(i.scans for i in self.log)
 
-    def advance(self, to: _F64, it: Iteration) -> bool:
-        """Fly to `to` (judged against the truth); False on a collision."""
+    def advance(self, to: _F64, it: Iteration, seconds: float) -> bool:
+        """Fly to `to` in `seconds` (judged against the truth); False on a
+        collision."""
         gap = _gap(self.truth, self.scene, self.position, to)
         self.min_gap = min(self.min_gap, gap)
-        step = float(np.linalg.norm(to - self.position))
-        self.distance += step
-        self.sim_time += step / self.scene.vehicle.speed
+        self.distance += float(np.linalg.norm(to - self.position))
+        self.sim_time += seconds
         it.sim_time_s = self.sim_time
         self.trajectory.append(to)
         if not self.truth.segments_free(self.position, to)[0]:
@@ -451,7 +453,7 @@ class _Flight:
                                    mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed.scans,
                                    recovered=True)
                     self.log.append(it)
-                    if not all(self.advance(m, it) for m in moves):
+                    if not all(self.advance(m, it, self.moves(self.position, m).duration) for m in moves):
                         break
                     continue
             plan, dt, subgoal = self.plan(planning_world)
@@ -463,15 +465,15 @@ class _Flight:
             assert waypoint is not None  # the plan is ok
             self.failures_in_a_row = 0
             self.heading = _heading(self.position, waypoint, self.heading)
-            reached, flown = world.fly(self.position, waypoint, self.heading, options.stop_short,
-                                       limits.max_scans - self.scans() - sensed.scans)
+            reached, seconds, flown = world.fly(self.moves(self.position, waypoint), self.heading, options.stop_short,
+                                                limits.max_scans - self.scans() - sensed.scans)
             it = Iteration(self.position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
                            details=plan.details, sensing_s=sensing_s + flown.sensing_s,
                            mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
                            scans=flown.scans + sensed.scans, stopped_short=flown.stopped_short, guarded=guarded,
                            subgoal=subgoal is not None)
             self.log.append(it)
-            if not self.advance(reached, it):
+            if not self.advance(reached, it, seconds):
                 break
         return self.result()
 

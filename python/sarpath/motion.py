@@ -1,11 +1,15 @@
-"""Timed motion: how a multirotor with the vehicle's limits moves along a
-plan, from the real Ruckig library (its community edition, through the
-`ruckig` package).
+"""Timed motion: how the vehicle moves along a segment of the plan, and
+when it scans on the way (`loop.motion`).
 
-A `stop` move flies rest-to-rest along one straight segment, time-optimal
-under the speed, acceleration and jerk limits. It is one degree of freedom,
-the distance along the segment, so the motion stays on the segment
-exactly and the limits hold on the vehicle's speed, not per axis.
+- `linear` (the thesis' ideal): the cruise speed from the first instant,
+  a scan every `speed / rate` metres, stopping dead where it must.
+- `stop`: rest to rest along the segment, time-optimal under the speed,
+  acceleration and jerk limits, from the real Ruckig library (its
+  community edition, through the `ruckig` package); a scan every sensor
+  period, and stopping short is braking under the same limits. It is one
+  degree of freedom, the distance along the segment, so the motion stays
+  on the segment exactly and the limits hold on the vehicle's speed, not
+  per axis.
 
 Ruckig's profile is kept as it computed it (seven phases of constant jerk
 and the state at the start of each); sampling evaluates those phases for
@@ -15,6 +19,7 @@ all sample times at once instead of asking Ruckig one time at a time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -52,16 +57,63 @@ class Samples:
     jerk: _F64
 
 
-class StopMove:
-    """Rest to rest from `start` to `end` along the straight segment."""
+class Move(Protocol):
+    """One move of the loop, from the vehicle to `P(2)`."""
 
-    def __init__(self, start: npt.ArrayLike, end: npt.ArrayLike, limits: Limits):
+    #: where the move starts (the vehicle) and ends (`P(2)`)
+    start: _F64
+    end: _F64
+
+    @property
+    def duration(self) -> float:
+        """The move's time (s)."""
+        ...
+
+    def scans(self) -> _F64:
+        """Where the vehicle scans on the way, (N, 3), the start left out."""
+        ...
+
+    def stopped(self, k: int) -> tuple[_F64, float]:
+        """Where the vehicle comes to rest when, at its `k`-th scan (from 1;
+        0 is the start), it sees the rest of the move blocked, and the time
+        (s) from the start of the move."""
+        ...
+
+
+class LinearMove:
+    """At the cruise speed from the first instant to the last."""
+
+    def __init__(self, start: _F64, end: _F64, speed: float, rate_hz: float):
+        self.start, self.end, self.speed, self.rate_hz = start, end, speed, rate_hz
+        self.length = float(np.linalg.norm(end - start))
+
+    @property
+    def duration(self) -> float:
+        return self.length / self.speed
+
+    def scans(self) -> _F64:
+        """Every `speed / rate` metres."""
+        spacing = self.speed / self.rate_hz
+        k = np.arange(1, int(self.length // spacing) + 1)
+        return self.start + (self.end - self.start) * (k * spacing / self.length)[:, None]
+
+    def stopped(self, k: int) -> tuple[_F64, float]:
+        here = self.scans()[k - 1] if k else self.start
+        return here, float(np.linalg.norm(here - self.start)) / self.speed
+
+
+class StopMove:
+    """Rest to rest from `start` to `end` along the straight segment,
+    scanning every 1 / `rate_hz` s on the way (no scans at 0)."""
+
+    def __init__(self, start: npt.ArrayLike, end: npt.ArrayLike, limits: Limits, rate_hz: float = 0.0):
         self.start = np.asarray(start, dtype=np.float64).reshape(3)
         self.end = np.asarray(end, dtype=np.float64).reshape(3)
         if not (np.isfinite(self.start).all() and np.isfinite(self.end).all()):
             raise ValueError(f"a move needs finite end points, got {self.start.tolist()} -> {self.end.tolist()}")
         self.length = float(np.linalg.norm(self.end - self.start))
         self.direction = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
+        self.limits, self.rate_hz = limits, rate_hz
         self._phases = _rest_to_rest(self.length, limits)
 
     @property
@@ -79,6 +131,32 @@ class StopMove:
         """Samples every 1 / `rate_hz` s, the end of the move included."""
         n = int(np.ceil(self.duration * rate_hz - 1e-9))
         return self.at(np.append(np.arange(n) / rate_hz, self.duration))
+
+    def scans(self) -> _F64:
+        if self.rate_hz == 0.0:
+            return np.empty((0, 3))
+        return self.at(np.arange(1, int(self.duration * self.rate_hz) + 1) / self.rate_hz).position
+
+    def stopped(self, k: int) -> tuple[_F64, float]:
+        """Braking from the state of the `k`-th scan to rest, under the same
+        limits (Ruckig's velocity interface)."""
+        t = k / self.rate_hz if k else 0.0
+        s, v, a, _ = self._phases.at(np.array([t]))
+        braking = _brake(float(v[0]), float(a[0]), self.limits)
+        end = float(braking.ends[-1])
+        along = min(float(s[0]) + float(braking.at(np.array([end]))[0][0]), self.length)
+        return self.start + along * self.direction, t + end
+
+
+def moves(motion: str, vehicle: Vehicle, rate_hz: float) -> Callable[[_F64, _F64], Move]:
+    """The loop's moves under `motion` (`linear` or `stop`), for a vehicle
+    scanning at `rate_hz`."""
+    if motion == "linear":
+        return lambda a, b: LinearMove(a, b, vehicle.speed, rate_hz)
+    if motion == "stop":
+        limits = Limits.cruise(vehicle)
+        return lambda a, b: StopMove(a, b, limits, rate_hz)
+    raise ValueError(f"loop.motion must be linear or stop, got {motion!r}")
 
 
 @dataclass(frozen=True)
@@ -109,12 +187,29 @@ def _rest_to_rest(length: float, limits: Limits) -> _Phases:
         return _Phases(zero, zero, zero, zero, zero, zero)
     move = ruckig.InputParameter(1)
     move.current_position, move.target_position = [0.0], [length]
+    return _solved(move, limits, f"a move of {length:g} m")
+
+
+def _brake(v: float, a: float, limits: Limits) -> _Phases:
+    """From speed `v` and acceleration `a` along the segment to rest, the
+    distance left free (position 0 at the start)."""
+    move = ruckig.InputParameter(1)
+    move.control_interface = ruckig.ControlInterface.Velocity
+    move.current_position, move.current_velocity, move.current_acceleration = [0.0], [v], [a]
+    move.target_velocity, move.target_acceleration = [0.0], [0.0]
+    return _solved(move, limits, f"braking from {v:g} m/s")
+
+
+def _solved(move: ruckig.InputParameter, limits: Limits, what: str) -> _Phases:
     move.max_velocity, move.max_acceleration, move.max_jerk = [limits.speed], [limits.accel], [limits.jerk]
     trajectory = ruckig.Trajectory(1)
     result = ruckig.Ruckig(1).calculate(move, trajectory)
     if result != ruckig.Result.Working:
-        raise RuntimeError(f"Ruckig found no move of {length:g} m under {limits}: {result}")
+        raise RuntimeError(f"Ruckig found no motion for {what} under {limits}: {result}")
     profile = trajectory.profiles[0][0]
+    if profile.brake.duration > 0.0:
+        # a state beyond the limits gets a braking pre-phase first; the loop's states are within them
+        raise RuntimeError(f"{what} starts beyond {limits}")
     ends = np.cumsum(profile.t)
     return _Phases(np.concatenate([[0.0], ends[:-1]]), ends, np.asarray(profile.j), np.asarray(profile.p[:-1]),
                    np.asarray(profile.v[:-1]), np.asarray(profile.a[:-1]))

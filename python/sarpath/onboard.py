@@ -21,6 +21,7 @@ from sarpath.sim import GroundTruth
 
 if TYPE_CHECKING:
     from sarpath import _core
+    from sarpath.motion import Move
 
     #: what the planners plan on
     _World = _core.VoxelGrid | _core.SensorMap
@@ -54,9 +55,8 @@ class KnownMap:
     def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
         return None  # everything is known
 
-    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
-            max_scans: int) -> tuple[_F64, Sensing]:
-        return waypoint, Sensing()
+    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[_F64, float, Sensing]:
+        return move.end, move.duration, Sensing()
 
 
 @dataclass
@@ -98,8 +98,6 @@ class SensedMap:
             # seen all round.
             self.mapper.seen_free_around(scene.start)
         self.params = params
-        # Distance flown between two scans.
-        self.spacing = scene.vehicle.speed / self.scanner.rate_hz
 
     def planning_world(self) -> tuple[_World, float]:
         """What the planners check against, and the time it took to make."""
@@ -138,24 +136,20 @@ class SensedMap:
             done.mapping_s += mapping
         return done, yaw_deg
 
-    def fly(self, position: _F64, waypoint: _F64, yaw_deg: float, stop_short: bool,
-            max_scans: int) -> tuple[_F64, Sensing]:
-        """Fly to `waypoint`, scanning every `spacing` metres; stop short
-        where the map shows the rest blocked (`stop_short`), or where the
-        scan budget `max_scans` runs out."""
+    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[_F64, float, Sensing]:
+        """Fly `move`, scanning where it scans; stop short where the map shows
+        the rest blocked (`stop_short`), or where the scan budget
+        `max_scans` runs out. Where the vehicle came to rest, the time it
+        took, and what it sensed."""
         done = Sensing()
-        length = float(np.linalg.norm(waypoint - position))
-        n = int(length // self.spacing)
-        here = position
-        for k in range(1, n + 1):
+        for k, here in enumerate(move.scans(), start=1):
             if done.scans >= max_scans:
-                return here, done
-            here = position + (waypoint - position) * (k * self.spacing / length)
+                return (*move.stopped(k - 1), done)
             sensing, mapping = self.sense(here, yaw_deg)
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
-            if stop_short and not self.world.segments_free(here.reshape(1, 3), waypoint.reshape(1, 3))[0]:
+            if stop_short and not self.world.segments_free(here.reshape(1, 3), move.end.reshape(1, 3))[0]:
                 done.stopped_short = True
-                return here, done
-        return waypoint, done
+                return (*move.stopped(k), done)
+        return move.end, move.duration, done

@@ -26,6 +26,7 @@ def summary_table(result, params) -> Table:
         *params.table(),
         ("Distance flown (m)", f"{result.distance_m:.2f}"),
         ("Distance / reference", "-" if result.distance_ratio is None else f"{result.distance_ratio:.3f}"),
+        (f"Flight time (s, simulated, {result.loop.get('motion', 'linear')})", f"{result.sim_time_s:.1f}"),
         ("Map", result.map_mode),
         ("Min clearance (m)", "-" if result.min_clearance_m == float("inf") else f"{result.min_clearance_m:.3f}"),
         *_sensing_rows(result),
@@ -77,6 +78,9 @@ def run(
     save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
     profile: Optional[str] = typer.Option(None, help="loop profile: default | thesis (fly to P(2), no turn, "
                                                      "iterations as the thesis counts them)"),
+    motion: Optional[str] = typer.Option(None, help="linear | stop: the thesis' ideal (cruise speed at once), or "
+                                                    "rest to rest under the vehicle's limits (default: the "
+                                                    "scene's loop.motion)"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
@@ -88,6 +92,8 @@ def run(
             loaded = loaded.replace(sensor={"type": sensor})
         if profile is not None:
             loaded = loaded.replace(loop=profile)
+        if motion is not None:
+            loaded = loaded.replace(loop={**loaded.loop.model_dump(), "motion": motion})
         if unknown is not None:
             loaded = loaded.replace(mapping={**loaded.mapping.model_dump(), "unknown": unknown})
         if clearance is not None:

@@ -156,7 +156,7 @@ class Grid(BaseModel):
 UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {
     ("grid", "clearance"): "centre",
     ("vehicle", "max_accel"): 3.0, ("vehicle", "max_jerk"): 4.0, ("vehicle", "max_yaw_rate"): 60.0,
-    ("vehicle", "max_speed"): None,
+    ("vehicle", "max_speed"): None, ("loop", "motion"): "linear",
 }
 
 
@@ -192,6 +192,11 @@ class LoopOptions(BaseModel):
     #: on a map that blocks unknown space, after a failed plan, hover for a
     #: second scanning while turning at 45 deg/s, before planning again
     look_around: bool = True
+    #: how the vehicle moves to P(2) (sarpath.motion): ``linear``, the
+    #: thesis' ideal (cruise speed from the first instant, stopping dead),
+    #: or ``stop``, rest to rest under the vehicle's limits (Ruckig), braking
+    #: under them where it stops short
+    motion: Literal["linear", "stop"] = "linear"
 
     @model_validator(mode="before")
     @classmethod
@@ -209,9 +214,9 @@ class LoopOptions(BaseModel):
 #: the options each profile sets
 LOOP_PROFILES: dict[str, dict[str, Any]] = {
     "default": {"stop_short": True, "turn_on_failure": True, "count_failed_iterations": True,
-                "guard_segment": True, "recover": True, "subgoal": True, "look_around": True},
+                "guard_segment": True, "recover": True, "subgoal": True, "look_around": True, "motion": "linear"},
     "thesis": {"stop_short": False, "turn_on_failure": False, "count_failed_iterations": False,
-               "guard_segment": True, "recover": False, "subgoal": False, "look_around": False},
+               "guard_segment": True, "recover": False, "subgoal": False, "look_around": False, "motion": "linear"},
 }
 
 

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sarpath.motion import Limits, StopMove
+from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError, load_scene, parse_scene
 
 coords = st.floats(-50, 50, allow_nan=False)
@@ -129,3 +130,30 @@ def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_move
     period = 1.0 / scene.sensor.params.rate_hz
     assert stop.sim_time_s == pytest.approx(flown + period * len(stop.log), rel=1e-12)
     assert stop.sim_time_s > linear.sim_time_s and stop.loop["motion"] == "stop"
+
+
+def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):
+    from typer.testing import CliRunner
+
+    from sarpath.bench import Store, expand
+    from sarpath.cli import app
+
+    from helpers import wall_scene
+
+    path = str(wall_scene().dump(tmp_path / "wall.yaml"))
+    plain, = expand([path], ["prm"], [], [1], "ground_truth")
+    linear, stop = expand([path], ["prm"], [], [1], "ground_truth", motion=["linear", "stop"])
+    # the default motion adds nothing to a run's identity: runs stored before it existed stay valid
+    assert linear.key == plain.key != stop.key and stop.loop["motion"] == "stop"
+    with pytest.raises(ParameterError, match="--motion must be one of linear, stop, got 'fast'"):
+        expand([path], ["prm"], [], [1], "ground_truth", motion=["fast"])
+    r = CliRunner().invoke(app, ["bench", "--scenes", path, "--planners", "prm", "--seeds", "1", "--map",
+                                 "ground_truth", "--motion", "linear,stop", "--out", str(tmp_path / "b")])
+    assert r.exit_code == 0, r.output
+    with Store(tmp_path / "b" / "bench.db") as store:
+        runs = {run.loop_dict()["motion"]: run for run in store.runs()}
+    assert runs["stop"].success and runs["linear"].success
+    assert runs["stop"].distance_m == runs["linear"].distance_m and runs["stop"].sim_time_s > runs["linear"].sim_time_s
+    assert "ground_truth, stop motion" in (tmp_path / "b" / "report.md").read_text()
+    r = CliRunner().invoke(app, ["bench", "--suite", "heldout", "--motion", "stop", "--out", str(tmp_path / "h")])
+    assert r.exit_code == 2 and "a --suite flies its own maps and loop: leave out --motion" in r.output

@@ -14,11 +14,13 @@ from pathlib import Path
 from typing import Any, get_args
 
 from sarpath.planners import ParameterError, planner_params
-from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Grid, Scene, load_scene
+from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Grid, LoopOptions, Scene, load_scene
 from sarpath.scenario.schema import OctoMapSettings
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
 UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unknown"].annotation)
+#: how the vehicle moves to P(2) (`loop.motion`)
+MOTIONS: tuple[str, ...] = get_args(LoopOptions.model_fields["motion"].annotation)
 #: when an obstacle blocks a voxel (`grid.clearance`)
 CLEARANCES: tuple[str, ...] = get_args(Grid.model_fields["clearance"].annotation)
 #: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, one that
@@ -205,7 +207,7 @@ def parse_config_label(label: str) -> tuple[str, dict[str, str]]:
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
            map_mode: str | list[str] | None = None, profile: str | None = None,
            unknown: list[str] | None = None, sensor: str | None = None,
-           clearance: list[str] | None = None) -> list[RunSpec]:
+           clearance: list[str] | None = None, motion: list[str] | None = None) -> list[RunSpec]:
     """Every run of the campaign, in a stable order (scene, configuration,
     map mode, seed). All scenes and parameters are validated here, before
     anything flies. `map_mode` is one mode or several; `profile` replaces
@@ -213,7 +215,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     in flight once per policy for unobserved space (ground-truth runs are
     not repeated); `sensor` replaces every scene's laser (`hokuyo`, the
     thesis' rigid level one; `spinning-hokuyo`; `lidar3d`); `clearance`
-    flies every map once per grid rule (`centre`, `exact`)."""
+    flies every map once per grid rule (`centre`, `exact`); `motion` flies
+    every run once per motion (`linear`, `stop`) instead of the scene's."""
     if sensor is not None and sensor not in SENSORS:
         raise ParameterError(f"--sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:
@@ -228,6 +231,9 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     for rule in clearance or ():
         if rule not in CLEARANCES:
             raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {rule!r}")
+    for m in motion or ():
+        if m not in MOTIONS:
+            raise ParameterError(f"--motion must be one of {', '.join(MOTIONS)}, got {m!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
     # a planner may come with its own overrides: planner[key=value,...]
@@ -247,6 +253,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         scene.octomap_path()  # a map file a worker cannot read would fail every run of the scene
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
+        loops = [{**loop, "motion": m} for m in motion] if motion else [loop]
         flights = []
         for m in modes:
             mode = m or scene.map.mode
@@ -270,8 +277,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
                     if params.obstacles == "clusters" and mode != "sensor":
                         raise ParameterError(f"{config_label(planner, overrides)}: obstacles=clusters needs --map "
                                              f"sensor")
-                    for seed in seeds:
+                    for flown, seed in itertools.product(loops, seeds):
                         specs.append(RunSpec(scene_reference(ref), scene.name, digest, planner,
                                              config_label(planner, overrides), overrides, dumped, identity, seed, mode,
-                                             loop, changes))
+                                             flown, changes))
     return specs

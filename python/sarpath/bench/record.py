@@ -117,6 +117,11 @@ class RunRow:
         parsed: dict[str, Any] = json.loads(self.changes) if self.changes else {}
         return parsed
 
+    def loop_dict(self) -> dict[str, Any]:
+        """The loop options flown, parsed; empty for a run stored before they were."""
+        parsed: dict[str, Any] = json.loads(self.loop or "{}")
+        return parsed
+
     def limits_dict(self) -> dict[str, Any]:
         """The loop's caps the campaign set, parsed; empty when none."""
         parsed: dict[str, Any] = json.loads(self.loop_limits or "{}")

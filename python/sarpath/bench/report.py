@@ -82,7 +82,7 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
 def map_label(run: RunRow) -> str:
     """How a run was flown: the map (`ground_truth`, `sensor`), what the
     campaign changed in the scene (`unknown occupied`, the laser) and the
-    loop profile when it is not the default."""
+    loop profile and the motion when they are not the default."""
     parts = [run.map_mode]
     changes = run.changes_dict()
     if "unknown" in changes.get("mapping", {}):
@@ -95,6 +95,9 @@ def map_label(run: RunRow) -> str:
         parts.append(f"{changes['grid']['clearance']} clearance")
     if run.profile not in (None, "default"):
         parts.append(f"{run.profile} profile")
+    motion = run.loop_dict().get("motion", "linear")
+    if motion != "linear":
+        parts.append(f"{motion} motion")
     return ", ".join(parts)
 
 
@@ -326,6 +329,9 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
         " are separate rows.",
         "- Every flown segment is judged by the exact checker against the true obstacles; a run that touches one"
         " is a failure (row *Collisions*).",
+        "- The vehicle's motion is `linear` (the thesis' ideal: the cruise speed at once, instant turns; the"
+        " default profile's) unless a section says otherwise (`stop`: rest to rest under the vehicle's limits;"
+        " docs/loop.md).",
         "- The thesis' columns are its single run per configuration (tables 6.3-6.5: Matlab on an Intel"
         " i7-4700HQ, MORSE simulator), not comparable in absolute time.", ""]
     for key, groups in groups.items():

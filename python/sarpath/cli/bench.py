@@ -70,6 +70,8 @@ def bench(
     figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
+    motion: Optional[str] = typer.Option(None, help="linear,stop: fly every run once per motion (default: each "
+                                                    "scene's loop.motion)"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
 ) -> None:
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
@@ -80,7 +82,7 @@ def bench(
 
     try:
         specs, unmade = _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile,
-                                  set_, out)
+                                  motion, set_, out)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
             if folder is not None:
@@ -103,17 +105,21 @@ def bench(
         _write_outputs(store, out, report, figures, ompl_log, suite, allow_mixed)
 
 
-def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, set_, out):
+def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, motion, set_, out):
     """The runs of the command line (a suite's, or scenes x planners x
     seeds x grids) and the suite's scenes that could not be made."""
     from sarpath.bench import expand, parse_grid, parse_seeds
 
     if suite is not None:
+        given = [name for name, v in (("--map", map_mode), ("--unknown", unknown), ("--clearance", clearance),
+                                      ("--sensor", sensor), ("--profile", profile), ("--motion", motion)) if v]
+        if given:
+            raise ValueError(f"a --suite flies its own maps and loop: leave out {', '.join(given)}")
         return _suite_specs(suite, scenes, planners, seeds, set_, out)
     modes = _split(map_mode) if map_mode else None
     specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"), parse_grid(set_),
                    parse_seeds(seeds or "30"), modes, profile, _split(unknown) if unknown else None, sensor,
-                   _split(clearance) if clearance else None)
+                   _split(clearance) if clearance else None, _split(motion) if motion else None)
     return specs, []
 
 

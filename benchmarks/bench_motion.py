@@ -1,0 +1,83 @@
+"""Timed motion (`loop.motion`): what one move costs, and what a whole blind
+flight costs per simulated second, under each motion.
+
+    .venv/bin/python benchmarks/bench_motion.py [--moves 2000] [--scene rescue]
+
+One move is what the loop does with it: the move made (Ruckig for `stop`),
+where it scans at the sensor's rate, where it would come to rest braking at
+its middle scan, and its scan points checked on the planning grid (one
+`segments_free` call over the polyline). The moves are random segments of
+0.2 to 4 m in the scene's volume (a `P(2)` is of that length). Medians of
+process CPU time, on one core, beside the same-run yardstick (one million
+batched grid point queries). The flights are `sarpath run SCENE --map
+sensor` with each motion, CPU time over simulated time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+os.environ.setdefault("RAYON_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from common import machine, yardstick  # noqa: E402
+from sarpath import fly  # noqa: E402
+from sarpath.mapping import ground_truth_grid  # noqa: E402
+from sarpath.motion import moves  # noqa: E402
+from sarpath.scenario import load_scene  # noqa: E402
+from sarpath.sim import GroundTruth  # noqa: E402
+
+
+def one_move_cpu(make, grid, starts, ends) -> np.ndarray:
+    out = np.empty(len(starts))
+    for i, (a, b) in enumerate(zip(starts, ends)):
+        t = time.process_time()
+        move = make(a, b)
+        scans = move.scans()
+        move.stopped(len(scans) // 2)
+        path = np.vstack([a, scans, b])
+        grid.segments_free(path[:-1], path[1:])
+        out[i] = time.process_time() - t
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--moves", type=int, default=2000)
+    ap.add_argument("--scene", default="rescue")
+    args = ap.parse_args()
+    scene = load_scene(args.scene)
+    grid = ground_truth_grid(GroundTruth.of(scene))
+    print(f"machine: {machine()}")
+    ref = yardstick(grid)
+    print(f"yardstick (1e6 grid point queries): median {statistics.median(ref) * 1e3:.1f} ms wall")
+
+    rng = np.random.default_rng(0)
+    lo, hi = np.asarray(scene.bounds.min), np.asarray(scene.bounds.max)
+    starts = lo + rng.random((args.moves, 3)) * (hi - lo)
+    steps = rng.normal(size=(args.moves, 3))
+    steps *= (rng.uniform(0.2, 4.0, args.moves) / np.linalg.norm(steps, axis=1))[:, None]
+    ends = starts + steps
+    rate = scene.sensor.params.rate_hz
+    print(f"{args.moves} moves of 0.2-4 m, scans at {rate:g} Hz, cruise {scene.vehicle.speed:g} m/s, "
+          f"{scene.vehicle.max_accel:g} m/s^2, {scene.vehicle.max_jerk:g} m/s^3")
+    for motion in ("linear", "stop"):
+        cpu = one_move_cpu(moves(motion, scene.vehicle, rate), grid, starts, ends)
+        print(f"  one move + its check, {motion:<6}: median {np.median(cpu) * 1e3:.3f} ms CPU, "
+              f"p95 {np.percentile(cpu, 95) * 1e3:.3f} ms")
+
+    for motion in ("linear", "stop"):
+        flown = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})
+        t = time.process_time()
+        r = fly(flown, seed=0, map_mode="sensor")
+        cpu = time.process_time() - t
+        print(f"  blind flight of {scene.name}, {motion:<6}: {'reached' if r.success else 'FAILED'}, "
+              f"{r.sim_time_s:.1f} s simulated, {cpu:.2f} s CPU, {cpu / r.sim_time_s:.4f} s CPU per simulated s")
+
+
+if __name__ == "__main__":
+    main()

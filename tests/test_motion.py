@@ -108,11 +108,37 @@ def test_braking_from_cruise_takes_the_textbook_distance_and_time():
     assert len(scans) == int(move.duration * 10) and scans[0][0] > 0
     k = 100  # at t = 10 s, in the cruise
     assert move.at([k / 10]).velocity[0, 0] == pytest.approx(1.0, rel=1e-12)
-    rest, t = move.stopped(k)
+    braked = move.stopped(k)
+    rest, t = braked.end, braked.duration
     assert rest[0] - scans[k - 1][0] == pytest.approx(0.5, rel=1e-9) and t == pytest.approx(k / 10 + 1.0, rel=1e-9)
+    # the braking is continuous with the move, ends at rest, and keeps the limits
+    s = braked.at(np.linspace(0, t, 4001))
+    assert np.abs(np.diff(s.position[:, 0])).max() < 1.01 * t / 4000
+    np.testing.assert_allclose(s.position[-1], rest, atol=1e-12)
+    assert abs(s.velocity[-1, 0]) < 1e-9 and (s.velocity[:, 0] >= -1e-12).all()
+    peaks = braked.peaks()
+    assert peaks.speed == pytest.approx(1.0) and peaks.accel <= 3.0 and peaks.jerk == pytest.approx(4.0)
     # braking while slowing down for the end never carries the vehicle past it
     last = len(scans)
-    assert move.stopped(last)[0][0] <= 20.0 and move.stopped(0) == (pytest.approx(move.start), 0.0)
+    assert move.stopped(last).end[0] <= 20.0
+    assert move.stopped(0).duration == 0.0 and (move.stopped(0).end == move.start).all()
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(0.05, 30), limits, st.floats(0, 1))
+def test_peaks_are_exact_and_braking_keeps_the_limits(length, lim, where):
+    move = StopMove([0, 0, 0], [length, 0, 0], lim, rate_hz=20.0)
+    fine = move.at(np.linspace(0, move.duration, 20001))
+    dt = move.duration / 20000
+    peaks = move.peaks()
+    # a fine sampling misses the exact peak by at most one step of its slope
+    assert -1e-12 <= peaks.speed - np.abs(fine.velocity).max() <= lim.accel * dt + 1e-12
+    assert -1e-12 <= peaks.accel - np.abs(fine.acceleration).max() <= lim.jerk * dt + 1e-12
+    assert peaks.speed <= lim.speed * (1 + 1e-6) and peaks.accel <= lim.accel * (1 + 1e-6)
+    braked = move.stopped(int(where * len(move.scans())))
+    b = braked.peaks()
+    assert b.speed <= lim.speed * (1 + 1e-6) and b.accel <= lim.accel * (1 + 1e-6) and b.jerk <= lim.jerk * (1 + 1e-6)
+    assert 0 <= braked.end[0] <= length + 1e-9
 
 
 def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_moves():
@@ -130,6 +156,24 @@ def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_move
     period = 1.0 / scene.sensor.params.rate_hz
     assert stop.sim_time_s == pytest.approx(flown + period * len(stop.log), rel=1e-12)
     assert stop.sim_time_s > linear.sim_time_s and stop.loop["motion"] == "stop"
+    # the samples: the flight time, continuous motion at rest where it stops, the peaks within the limits
+    for r in (linear, stop):
+        d = r.to_dict()["motion"]
+        assert d["flight_time_s"] == pytest.approx(r.sim_time_s, rel=1e-12) and d["rate_hz"] == 10.0
+        t, p = np.asarray(d["t"]), np.asarray(d["position"])
+        assert t[-1] == d["flight_time_s"] and np.allclose(np.diff(t[:-1]), 0.1)
+        np.testing.assert_allclose(p[0], scene.start) and np.testing.assert_allclose(p[-1], r.trajectory[-1])
+        # every sample lies on the flown polyline: the motion follows the path
+        a, b = r.trajectory[:-1], r.trajectory[1:]
+        ab = b - a
+        w = p[:, None, :] - a[None]
+        u = np.clip((w * ab[None]).sum(axis=2) / np.maximum((ab * ab).sum(axis=1), 1e-300)[None], 0, 1)
+        gap = np.linalg.norm(w - u[..., None] * ab[None], axis=2).min(axis=1)
+        assert gap.max() < 1e-9
+    lim = stop.to_dict()["motion"]
+    assert lim["peak_speed"] <= scene.vehicle.speed * (1 + 1e-9) and lim["peak_accel"] <= scene.vehicle.max_accel
+    assert lim["peak_jerk"] == pytest.approx(scene.vehicle.max_jerk)
+    assert linear.to_dict()["motion"]["peak_accel"] is None  # the ideal starts and turns at once
 
 
 def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):

@@ -24,11 +24,12 @@ import numpy as np
 import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, ground_truth_grid
-from sarpath.motion import moves
-from sarpath.onboard import KnownMap, Sensed, SensedMap, Sensing
+from sarpath.motion import Hover, Piece, moves
+from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
+from sarpath.timeline import Timeline
 
 if TYPE_CHECKING:
     from sarpath import _core
@@ -129,6 +130,8 @@ class FlightResult:
     guard_tripped: bool = False
     #: the map built in flight (sensor mode), for saving and figures
     mapper: FlightMap | None = field(default=None, repr=False, compare=False)
+    #: the flight in time: what the vehicle flew, hovered and turned, for its samples and peaks
+    motion: Timeline | None = field(default=None, repr=False, compare=False)
 
     @property
     def planning_failures(self) -> int:
@@ -172,8 +175,9 @@ class FlightResult:
         return float(np.sum(self.planning_times_s))
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(replace(self, mapper=None))
+        d = asdict(replace(self, mapper=None, motion=None))
         del d["mapper"]
+        d["motion"] = self.motion.to_dict() if self.motion is not None else None
         for it, logged in zip(self.log, d["log"]):
             logged["stats"] = it.stats.as_dict()
         d["trajectory"] = self.trajectory.tolist()
@@ -332,6 +336,7 @@ class _Flight:
         self.log: list[Iteration] = []
         self.times: list[float] = []
         self.distance, self.min_gap, self.sim_time = 0.0, np.inf, 0.0
+        self.timeline = Timeline()
         self.failures_in_a_row = 0
         self.started = time.perf_counter()
         self.success, self.reason, self.guard = False, "", False
@@ -343,13 +348,19 @@ class _Flight:
     def scans(self) -> int:
         return sum(i.scans for i in self.log)
 
-    def advance(self, to: _F64, it: Iteration, seconds: float) -> bool:
-        """Fly to `to` in `seconds` (judged against the truth); False on a
-        collision."""
+    def hover(self, seconds: float, yaw_rate: float = 0.0, yaw_deg: float | None = None) -> None:
+        """Stay in place `seconds` (scanning), turning at `yaw_rate` from `yaw_deg` (the heading)."""
+        self.timeline.add(Hover(self.position, seconds), self.heading if yaw_deg is None else yaw_deg, yaw_rate)
+        self.sim_time += seconds
+
+    def advance(self, piece: Piece, it: Iteration) -> bool:
+        """Fly `piece` (judged against the truth); False on a collision."""
+        to = piece.end
+        self.timeline.add(piece, self.heading)
         gap = _gap(self.truth, self.scene, self.position, to)
         self.min_gap = min(self.min_gap, gap)
         self.distance += float(np.linalg.norm(to - self.position))
-        self.sim_time += seconds
+        self.sim_time += piece.duration
         it.sim_time_s = self.sim_time
         self.trajectory.append(to)
         if not self.truth.segments_free(self.position, to)[0]:
@@ -423,9 +434,10 @@ class _Flight:
         looked = Sensing()
         if options.look_around and self.looks and self.failures_in_a_row < limits.max_consecutive_failures:
             assert isinstance(self.world, SensedMap)  # looks: the map is built in flight
+            before = self.heading
             looked, self.heading = self.world.look_around(self.position, self.heading,
                                                           limits.max_scans - self.scans() - sensed.scans)
-            self.sim_time += looked.scans * self.period
+            self.hover(looked.scans * self.period, LOOK_YAW_RATE, before)
         self.log.append(Iteration(self.position.tolist(), False, None, dt, None, plan.stats, plan.reason,
                                   details=plan.details, sensing_s=sensed.sensing_s + looked.sensing_s,
                                   mapping_s=sensed.mapping_s + looked.mapping_s, clustering_s=sensed.clustering_s,
@@ -442,7 +454,7 @@ class _Flight:
         world, options, limits = self.world, self.options, self.limits
         while not self.over():
             sensing_s, mapping_s = world.sense(self.position, self.heading)
-            self.sim_time += self.period
+            self.hover(self.period)
             planning_world, clustering_s = world.planning_world()
             sensed = Sensed(int(world.mode == "sensor"), sensing_s, mapping_s, clustering_s)
             if options.recover and not planning_world.points_free(self.position.reshape(1, 3))[0]:
@@ -453,7 +465,7 @@ class _Flight:
                                    mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed.scans,
                                    recovered=True)
                     self.log.append(it)
-                    if not all(self.advance(m, it, self.moves(self.position, m).duration) for m in moves):
+                    if not all(self.advance(self.moves(self.position, m), it) for m in moves):
                         break
                     continue
             plan, dt, subgoal = self.plan(planning_world)
@@ -465,15 +477,15 @@ class _Flight:
             assert waypoint is not None  # the plan is ok
             self.failures_in_a_row = 0
             self.heading = _heading(self.position, waypoint, self.heading)
-            reached, seconds, flown = world.fly(self.moves(self.position, waypoint), self.heading, options.stop_short,
-                                                limits.max_scans - self.scans() - sensed.scans)
-            it = Iteration(self.position.tolist(), True, reached.tolist(), dt, plan.length, plan.stats,
+            piece, flown = world.fly(self.moves(self.position, waypoint), self.heading, options.stop_short,
+                                     limits.max_scans - self.scans() - sensed.scans)
+            it = Iteration(self.position.tolist(), True, piece.end.tolist(), dt, plan.length, plan.stats,
                            details=plan.details, sensing_s=sensing_s + flown.sensing_s,
                            mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
                            scans=flown.scans + sensed.scans, stopped_short=flown.stopped_short, guarded=guarded,
                            subgoal=subgoal is not None)
             self.log.append(it)
-            if not self.advance(reached, it, seconds):
+            if not self.advance(piece, it):
                 break
         return self.result()
 
@@ -501,4 +513,5 @@ class _Flight:
             collision_point=self.collision,
             guard_tripped=self.guard,
             mapper=self.world.mapper,
+            motion=self.timeline,
         )

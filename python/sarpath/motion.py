@@ -57,26 +57,75 @@ class Samples:
     jerk: _F64
 
 
-class Move(Protocol):
-    """One move of the loop, from the vehicle to `P(2)`."""
+@dataclass(frozen=True)
+class Peaks:
+    """The largest speed (m/s), acceleration (m/s^2) and jerk (m/s^3) of a
+    motion; None where it is unbounded (the ideal's instant starts and turns)."""
 
-    #: where the move starts (the vehicle) and ends (`P(2)`)
-    start: _F64
+    speed: float
+    accel: float | None
+    jerk: float | None
+
+    @staticmethod
+    def of(parts: list[Peaks]) -> Peaks:
+        def most(values: list[float | None]) -> float | None:
+            return None if any(v is None for v in values) else max([0.0, *(v for v in values if v is not None)])
+
+        return Peaks(max([0.0, *(p.speed for p in parts)]), most([p.accel for p in parts]),
+                     most([p.jerk for p in parts]))
+
+
+class Hover:
+    """In place at `end` for `duration` seconds (a scan, a look round)."""
+
+    def __init__(self, at: _F64, duration: float):
+        self.end, self._duration = at, duration
+
+    @property
+    def duration(self) -> float:
+        return self._duration
+
+    def at(self, t: npt.ArrayLike) -> Samples:
+        times = np.clip(np.asarray(t, dtype=np.float64).reshape(-1), 0.0, self._duration)
+        zero = np.zeros((len(times), 3))
+        return Samples(times, np.broadcast_to(self.end, (len(times), 3)).copy(), zero, zero.copy(), zero.copy())
+
+    def peaks(self) -> Peaks:
+        return Peaks(0.0, 0.0, 0.0)
+
+
+class Piece(Protocol):
+    """A stretch of flight in time: from its start, `duration` seconds, to
+    rest or on at `end`."""
+
     end: _F64
 
     @property
     def duration(self) -> float:
-        """The move's time (s)."""
+        """Its time (s)."""
         ...
+
+    def at(self, t: npt.ArrayLike) -> Samples:
+        """The state at times `t` (s from its start; clamped to it)."""
+        ...
+
+    def peaks(self) -> Peaks:
+        ...
+
+
+class Move(Piece, Protocol):
+    """One move of the loop, from the vehicle to `P(2)`."""
+
+    start: _F64
 
     def scans(self) -> _F64:
         """Where the vehicle scans on the way, (N, 3), the start left out."""
         ...
 
-    def stopped(self, k: int) -> tuple[_F64, float]:
-        """Where the vehicle comes to rest when, at its `k`-th scan (from 1;
-        0 is the start), it sees the rest of the move blocked, and the time
-        (s) from the start of the move."""
+    def stopped(self, k: int) -> Piece:
+        """What the vehicle flies when, at its `k`-th scan (from 1; 0 is the
+        start), it sees the rest of the move blocked: to where it comes to
+        rest."""
         ...
 
 
@@ -97,9 +146,20 @@ class LinearMove:
         k = np.arange(1, int(self.length // spacing) + 1)
         return self.start + (self.end - self.start) * (k * spacing / self.length)[:, None]
 
-    def stopped(self, k: int) -> tuple[_F64, float]:
-        here = self.scans()[k - 1] if k else self.start
-        return here, float(np.linalg.norm(here - self.start)) / self.speed
+    def at(self, t: npt.ArrayLike) -> Samples:
+        times = np.clip(np.asarray(t, dtype=np.float64).reshape(-1), 0.0, self.duration)
+        d = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
+        zero = np.zeros((len(times), 3))
+        return Samples(times, self.start + (times * self.speed)[:, None] * d,
+                       np.broadcast_to(d * self.speed, (len(times), 3)).copy(), zero, zero.copy())
+
+    def peaks(self) -> Peaks:
+        # from rest to the cruise speed at once, and turning at once: no finite acceleration
+        return Peaks(self.speed, None, None) if self.length > 0 else Peaks(0.0, 0.0, 0.0)
+
+    def stopped(self, k: int) -> LinearMove:
+        """Stopping dead at the scan."""
+        return LinearMove(self.start, self.scans()[k - 1] if k else self.start, self.speed, self.rate_hz)
 
 
 class StopMove:
@@ -137,15 +197,44 @@ class StopMove:
             return np.empty((0, 3))
         return self.at(np.arange(1, int(self.duration * self.rate_hz) + 1) / self.rate_hz).position
 
-    def stopped(self, k: int) -> tuple[_F64, float]:
+    def peaks(self) -> Peaks:
+        return self._phases.peaks()
+
+    def stopped(self, k: int) -> Braked:
         """Braking from the state of the `k`-th scan to rest, under the same
         limits (Ruckig's velocity interface)."""
-        t = k / self.rate_hz if k else 0.0
-        s, v, a, _ = self._phases.at(np.array([t]))
-        braking = _brake(float(v[0]), float(a[0]), self.limits)
-        end = float(braking.ends[-1])
-        along = min(float(s[0]) + float(braking.at(np.array([end]))[0][0]), self.length)
-        return self.start + along * self.direction, t + end
+        return Braked(self, k / self.rate_hz if k else 0.0)
+
+
+class Braked:
+    """A `StopMove` flown until `t`, then braking to rest under its limits."""
+
+    def __init__(self, move: StopMove, t: float):
+        self.move, self.t = move, t
+        s, v, a, _ = move._phases.at(np.array([t]))
+        self.s0 = float(s[0])
+        self._braking = _brake(float(v[0]), float(a[0]), move.limits)
+        along = self.s0 + float(self._braking.at(self._braking.ends[-1:])[0][0])
+        # never past the move's end: its own profile stops there from any of its states
+        self.end = move.start + min(along, move.length) * move.direction
+
+    @property
+    def duration(self) -> float:
+        return self.t + float(self._braking.ends[-1])
+
+    def at(self, t: npt.ArrayLike) -> Samples:
+        times = np.clip(np.asarray(t, dtype=np.float64).reshape(-1), 0.0, self.duration)
+        flown = self.move.at(np.minimum(times, self.t))
+        s, v, a, j = self._braking.at(np.maximum(times - self.t, 0.0))
+        late = times > self.t
+        d = self.move.direction
+        for got, value in ((flown.position, self.move.start + (self.s0 + s)[:, None] * d), (flown.velocity, v[:, None] * d),
+                           (flown.acceleration, a[:, None] * d), (flown.jerk, j[:, None] * d)):
+            got[late] = value[late]
+        return Samples(times, flown.position, flown.velocity, flown.acceleration, flown.jerk)
+
+    def peaks(self) -> Peaks:
+        return Peaks.of([self.move._phases.peaks(until=self.t), self._braking.peaks()])
 
 
 def moves(motion: str, vehicle: Vehicle, rate_hz: float) -> Callable[[_F64, _F64], Move]:
@@ -180,6 +269,24 @@ class _Phases:
         p = p0 + v0 * dt + a0 * dt**2 / 2 + j * dt**3 / 6
         return p, v, a, j
 
+    def peaks(self, until: float = np.inf) -> Peaks:
+        """Exact: acceleration is linear in each phase, so its largest size
+        is at a phase's ends; speed is quadratic, so at an end or where the
+        acceleration crosses zero inside."""
+        span = np.clip(np.minimum(self.ends, until) - self.starts, 0.0, None)
+        live = span > 0
+        if not live.any():
+            return Peaks(float(abs(self.v[0])), float(abs(self.a[0])), 0.0)
+        T, j, a0, v0 = span[live], self.jerk[live], self.a[live], self.v[live]
+        a1 = a0 + j * T
+        v1 = v0 + a0 * T + j * T**2 / 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tz = np.where(j != 0, -a0 / j, -1.0)
+        inside = (tz > 0) & (tz < T)
+        vz = np.where(inside, v0 + a0 * tz + j * tz**2 / 2, 0.0)
+        return Peaks(float(np.abs(np.concatenate([v0, v1, vz])).max()), float(np.abs(np.concatenate([a0, a1])).max()),
+                     float(np.abs(j).max()))
+
 
 def _rest_to_rest(length: float, limits: Limits) -> _Phases:
     if length == 0.0:
@@ -207,9 +314,10 @@ def _solved(move: ruckig.InputParameter, limits: Limits, what: str) -> _Phases:
     if result != ruckig.Result.Working:
         raise RuntimeError(f"Ruckig found no motion for {what} under {limits}: {result}")
     profile = trajectory.profiles[0][0]
-    if profile.brake.duration > 0.0:
-        # a state beyond the limits gets a braking pre-phase first; the loop's states are within them
-        raise RuntimeError(f"{what} starts beyond {limits}")
-    ends = np.cumsum(profile.t)
-    return _Phases(np.concatenate([[0.0], ends[:-1]]), ends, np.asarray(profile.j), np.asarray(profile.p[:-1]),
-                   np.asarray(profile.v[:-1]), np.asarray(profile.a[:-1]))
+    # a state a hair beyond the limits (a sampled state's rounding) gets Ruckig's braking pre-phases first
+    brake = profile.brake
+    t = np.concatenate([brake.t, profile.t])
+    ends = np.cumsum(t)
+    return _Phases(np.concatenate([[0.0], ends[:-1]]), ends, np.concatenate([brake.j, profile.j]),
+                   np.concatenate([brake.p, profile.p[:-1]]), np.concatenate([brake.v, profile.v[:-1]]),
+                   np.concatenate([brake.a, profile.a[:-1]]))

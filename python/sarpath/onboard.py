@@ -21,7 +21,7 @@ from sarpath.sim import GroundTruth
 
 if TYPE_CHECKING:
     from sarpath import _core
-    from sarpath.motion import Move
+    from sarpath.motion import Move, Piece
 
     #: what the planners plan on
     _World = _core.VoxelGrid | _core.SensorMap
@@ -55,8 +55,8 @@ class KnownMap:
     def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
         return None  # everything is known
 
-    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[_F64, float, Sensing]:
-        return move.end, move.duration, Sensing()
+    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[Piece, Sensing]:
+        return move, Sensing()
 
 
 @dataclass
@@ -136,20 +136,19 @@ class SensedMap:
             done.mapping_s += mapping
         return done, yaw_deg
 
-    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[_F64, float, Sensing]:
+    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[Piece, Sensing]:
         """Fly `move`, scanning where it scans; stop short where the map shows
         the rest blocked (`stop_short`), or where the scan budget
-        `max_scans` runs out. Where the vehicle came to rest, the time it
-        took, and what it sensed."""
+        `max_scans` runs out. What the vehicle flew, and what it sensed."""
         done = Sensing()
         for k, here in enumerate(move.scans(), start=1):
             if done.scans >= max_scans:
-                return (*move.stopped(k - 1), done)
+                return move.stopped(k - 1), done
             sensing, mapping = self.sense(here, yaw_deg)
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
             if stop_short and not self.world.segments_free(here.reshape(1, 3), move.end.reshape(1, 3))[0]:
                 done.stopped_short = True
-                return (*move.stopped(k), done)
-        return move.end, move.duration, done
+                return move.stopped(k), done
+        return move, done

@@ -80,6 +80,7 @@ def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_
     times = np.asarray(result.planning_times_s, dtype=np.float64)
     plan = summarize(times)
     stats = [it.stats for it in result.log]
+    peaks = result.motion.peaks() if result.motion is not None else None
     run = replace(
         _base_row(spec, int(result.success and collisions == 0), result.reason),
         iterations=result.iterations,
@@ -104,6 +105,9 @@ def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_
         planning_failures=result.planning_failures,
         recoveries=result.recoveries,
         guarded_segments=result.guarded_segments,
+        peak_speed=peaks.speed if peaks else None,
+        peak_accel=peaks.accel if peaks else None,
+        peak_jerk=peaks.jerk if peaks else None,
     )
     return RunRecord(run, [_iteration_row(spec.key, i, it) for i, it in enumerate(result.log)])
 

@@ -106,6 +106,11 @@ class RunRow:
     changes: str | None = None
     #: the caps the campaign set on the loop, where it set any (JSON)
     loop_limits: str | None = None
+    #: the flight's largest speed (m/s), acceleration (m/s^2) and jerk (m/s^3); acceleration and
+    #: jerk empty under `linear` motion, which starts and turns at once
+    peak_speed: float | None = None
+    peak_accel: float | None = None
+    peak_jerk: float | None = None
 
     def params_dict(self) -> dict[str, Any]:
         """The planner parameters, parsed."""

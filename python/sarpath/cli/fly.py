@@ -27,6 +27,7 @@ def summary_table(result, params) -> Table:
         ("Distance flown (m)", f"{result.distance_m:.2f}"),
         ("Distance / reference", "-" if result.distance_ratio is None else f"{result.distance_ratio:.3f}"),
         (f"Flight time (s, simulated, {result.loop.get('motion', 'linear')})", f"{result.sim_time_s:.1f}"),
+        *_peak_rows(result),
         ("Map", result.map_mode),
         ("Min clearance (m)", "-" if result.min_clearance_m == float("inf") else f"{result.min_clearance_m:.3f}"),
         *_sensing_rows(result),
@@ -36,6 +37,16 @@ def summary_table(result, params) -> Table:
     for label, value in rows:
         table.add_row(label, value)
     return table
+
+
+def _peak_rows(result) -> list[tuple[str, str]]:
+    if result.motion is None:
+        return []
+    peaks = result.motion.peaks()
+    at_once = "unbounded (at once)"
+    return [("Peak speed (m/s)", f"{peaks.speed:.2f}"),
+            ("Peak acceleration (m/s^2)", at_once if peaks.accel is None else f"{peaks.accel:.2f}"),
+            ("Peak jerk (m/s^3)", at_once if peaks.jerk is None else f"{peaks.jerk:.2f}")]
 
 
 def _sensing_rows(result) -> list[tuple[str, str]]:

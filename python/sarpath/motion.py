@@ -226,12 +226,10 @@ class Braked:
         times = np.clip(np.asarray(t, dtype=np.float64).reshape(-1), 0.0, self.duration)
         flown = self.move.at(np.minimum(times, self.t))
         s, v, a, j = self._braking.at(np.maximum(times - self.t, 0.0))
-        late = times > self.t
-        d = self.move.direction
-        for got, value in ((flown.position, self.move.start + (self.s0 + s)[:, None] * d), (flown.velocity, v[:, None] * d),
-                           (flown.acceleration, a[:, None] * d), (flown.jerk, j[:, None] * d)):
-            got[late] = value[late]
-        return Samples(times, flown.position, flown.velocity, flown.acceleration, flown.jerk)
+        late, d = (times > self.t)[:, None], self.move.direction
+        return Samples(times, np.where(late, self.move.start + (self.s0 + s)[:, None] * d, flown.position),
+                       np.where(late, v[:, None] * d, flown.velocity), np.where(late, a[:, None] * d, flown.acceleration),
+                       np.where(late, j[:, None] * d, flown.jerk))
 
     def peaks(self) -> Peaks:
         return Peaks.of([self.move._phases.peaks(until=self.t), self._braking.peaks()])

@@ -154,7 +154,12 @@ def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_move
     move = moves("stop", scene.vehicle, scene.sensor.params.rate_hz)
     flown = sum(move(a, b).duration for a, b in zip(stop.trajectory[:-1], stop.trajectory[1:]))
     period = 1.0 / scene.sensor.params.rate_hz
-    assert stop.sim_time_s == pytest.approx(flown + period * len(stop.log), rel=1e-12)
+    # and the turns: from the start's heading (towards the goal) to each segment's, at max_yaw_rate
+    d = np.diff(stop.trajectory, axis=0)
+    goal = np.subtract(scene.goal, scene.start)
+    headings = np.degrees(np.arctan2(np.r_[goal[1], d[:, 1]], np.r_[goal[0], d[:, 0]]))
+    turning = (np.abs((np.diff(headings) + 180.0) % 360.0 - 180.0) / scene.vehicle.max_yaw_rate).sum()
+    assert stop.sim_time_s == pytest.approx(flown + period * len(stop.log) + turning, rel=1e-12)
     assert stop.sim_time_s > linear.sim_time_s and stop.loop["motion"] == "stop"
     # the samples: the flight time, continuous motion at rest where it stops, the peaks within the limits
     for r in (linear, stop):
@@ -174,6 +179,15 @@ def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_move
     assert lim["peak_speed"] <= scene.vehicle.speed * (1 + 1e-9) and lim["peak_accel"] <= scene.vehicle.max_accel
     assert lim["peak_jerk"] == pytest.approx(scene.vehicle.max_jerk)
     assert linear.to_dict()["motion"]["peak_accel"] is None  # the ideal starts and turns at once
+    # the heading turns at max_yaw_rate under stop (at once under linear)
+    for r, fastest in ((stop, scene.vehicle.max_yaw_rate), (linear, None)):
+        d = r.to_dict()["motion"]
+        turns = (np.diff(d["yaw_deg"]) + 180.0) % 360.0 - 180.0
+        rates = np.abs(turns) / np.diff(d["t"])
+        if fastest is None:
+            assert rates.max() > 1000  # a turn inside one sample step
+        else:
+            assert rates.max() <= fastest * (1 + 1e-9) and rates.max() > fastest / 2
 
 
 def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):

@@ -353,6 +353,21 @@ class _Flight:
         self.timeline.add(Hover(self.position, seconds), self.heading if yaw_deg is None else yaw_deg, yaw_rate)
         self.sim_time += seconds
 
+    def turn_to(self, heading: float, max_scans: int) -> Sensing:
+        """Face `heading` before a move: at once under `linear` motion (the
+        thesis' ideal), else at the vehicle's `max_yaw_rate`, hovering and
+        scanning each sensor period while it turns."""
+        if self.options.motion == "linear":
+            self.heading = heading
+            return Sensing()
+        turn = (heading - self.heading + 180.0) % 360.0 - 180.0
+        seconds = abs(turn) / self.scene.vehicle.max_yaw_rate
+        rate = float(np.copysign(self.scene.vehicle.max_yaw_rate, turn))
+        turned, _ = self.world.turn(self.position, self.heading, rate, int(seconds / self.period), max_scans)
+        self.hover(seconds, rate)
+        self.heading = heading
+        return turned
+
     def advance(self, piece: Piece, it: Iteration) -> bool:
         """Fly `piece` (judged against the truth); False on a collision."""
         to = piece.end
@@ -476,14 +491,15 @@ class _Flight:
                 continue
             assert waypoint is not None  # the plan is ok
             self.failures_in_a_row = 0
-            self.heading = _heading(self.position, waypoint, self.heading)
+            turned = self.turn_to(_heading(self.position, waypoint, self.heading),
+                                  limits.max_scans - self.scans() - sensed.scans)
             piece, flown = world.fly(self.moves(self.position, waypoint), self.heading, options.stop_short,
-                                     limits.max_scans - self.scans() - sensed.scans)
+                                     limits.max_scans - self.scans() - sensed.scans - turned.scans)
             it = Iteration(self.position.tolist(), True, piece.end.tolist(), dt, plan.length, plan.stats,
-                           details=plan.details, sensing_s=sensing_s + flown.sensing_s,
-                           mapping_s=mapping_s + flown.mapping_s, clustering_s=clustering_s,
-                           scans=flown.scans + sensed.scans, stopped_short=flown.stopped_short, guarded=guarded,
-                           subgoal=subgoal is not None)
+                           details=plan.details, sensing_s=sensing_s + turned.sensing_s + flown.sensing_s,
+                           mapping_s=mapping_s + turned.mapping_s + flown.mapping_s, clustering_s=clustering_s,
+                           scans=flown.scans + sensed.scans + turned.scans, stopped_short=flown.stopped_short,
+                           guarded=guarded, subgoal=subgoal is not None)
             self.log.append(it)
             if not self.advance(piece, it):
                 break

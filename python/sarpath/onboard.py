@@ -58,6 +58,10 @@ class KnownMap:
     def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[Piece, Sensing]:
         return move, Sensing()
 
+    def turn(self, position: _F64, yaw_deg: float, yaw_rate: float, periods: int,
+             max_scans: int) -> tuple[Sensing, float]:
+        return Sensing(), yaw_deg  # nothing to sense: the heading is the loop's
+
 
 @dataclass
 class Sensed:
@@ -126,9 +130,16 @@ class SensedMap:
         """Hover at `position` for LOOK_S seconds of scans (at most
         `max_scans`), turning at LOOK_YAW_RATE; what was sensed, and the
         heading at the end."""
+        return self.turn(position, yaw_deg, LOOK_YAW_RATE, round(LOOK_S * self.scanner.rate_hz), max_scans)
+
+    def turn(self, position: _F64, yaw_deg: float, yaw_rate: float, periods: int,
+             max_scans: int) -> tuple[Sensing, float]:
+        """Hover at `position` for `periods` sensor periods, turning at
+        `yaw_rate` (deg/s) and scanning at the end of each (at most
+        `max_scans`); what was sensed, and the heading at the end."""
         done = Sensing()
-        step = LOOK_YAW_RATE / self.scanner.rate_hz
-        for _ in range(min(round(LOOK_S * self.scanner.rate_hz), max_scans)):
+        step = yaw_rate / self.scanner.rate_hz
+        for _ in range(min(periods, max_scans)):
             yaw_deg += step
             sensing, mapping = self.sense(position, yaw_deg)
             done.scans += 1

@@ -80,21 +80,37 @@ def uninterrupted(tmp_path_factory) -> list[tuple]:
     return runs
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
-def test_interrupted_campaign_resumes_to_the_same_runs(sig, tmp_path, uninterrupted):
-    p = _bench(tmp_path)
+def _interrupt(out: Path, sig: signal.Signals) -> tuple[subprocess.Popen, str, set[int]]:
+    """A campaign in `out` signalled once it has stored two runs: (process, stderr, its workers)."""
+    p = _bench(out)
     deadline = time.time() + 120
     # polled without waiting on the campaign's write lock: a reader kept waiting
     # on a loaded machine saw the whole short campaign end before its signal
-    while len(_stored(tmp_path, wait_s=0)) < 2 and time.time() < deadline and p.poll() is None:
-        time.sleep(0.05)
+    while len(_stored(out, wait_s=0)) < 2 and time.time() < deadline and p.poll() is None:
+        time.sleep(0.01)
+    # frozen at once, so the runs it stores while the test looks for its workers
+    # cannot finish the short campaign; the signal waits for SIGCONT as a
+    # terminal's Ctrl-Z then `kill` would
+    p.send_signal(signal.SIGSTOP)
     workers = _children(p.pid)
-    assert workers, "the pool has workers"
-    assert p.poll() is None, "the campaign was still flying when signalled"
     p.send_signal(sig)
+    p.send_signal(signal.SIGCONT)
     _, err = p.communicate(timeout=60)
-    stored = _stored(tmp_path)
+    return p, err, workers
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
+def test_interrupted_campaign_resumes_to_the_same_runs(sig, tmp_path, uninterrupted):
+    # a machine too loaded for the test to see two runs stored before the
+    # campaign ends gets a fresh try; a bench that ignores signals fails every one
+    for attempt in range(3):
+        out = tmp_path / f"try{attempt}"
+        p, err, workers = _interrupt(out, sig)
+        stored = _stored(out)
+        if len(stored) < 24:
+            break
+    assert workers, "the pool has workers"
     assert 2 <= len(stored) < 24, "stopped mid-campaign"
     if sig != signal.SIGKILL:
         assert p.returncode in (130, 143)
@@ -103,11 +119,11 @@ def test_interrupted_campaign_resumes_to_the_same_runs(sig, tmp_path, uninterrup
     while _alive(workers) and time.time() < deadline:
         time.sleep(0.1)
     assert not _alive(workers), "no worker outlives the campaign"
-    again = _bench(tmp_path)
-    out, _ = again.communicate(timeout=300)
-    assert again.returncode == 0, out
-    assert f"{len(stored)} already stored" in out
-    assert _stored(tmp_path) == uninterrupted
+    again = _bench(out)
+    stdout, _ = again.communicate(timeout=300)
+    assert again.returncode == 0, stdout
+    assert f"{len(stored)} already stored" in stdout
+    assert _stored(out) == uninterrupted
 
 
 def test_a_second_bench_on_the_same_folder_is_refused(tmp_path):

@@ -3,11 +3,13 @@ flight costs per simulated second, under each motion.
 
     .venv/bin/python benchmarks/bench_motion.py [--moves 2000] [--scene rescue]
 
-One move is what the loop does with it: the move made (Ruckig for `stop`),
-where it scans at the sensor's rate, where it would come to rest braking at
-its middle scan, and its scan points checked on the planning grid (one
-`segments_free` call over the polyline). The moves are random segments of
-0.2 to 4 m in the scene's volume (a `P(2)` is of that length). Medians of
+One move is what the loop does with it: the move made (Ruckig for `stop`
+and `smooth`), where it scans at the sensor's rate, where it would come to
+rest braking at its middle scan, and its path checked on the planning grid
+(one `segments_free` call over its chords). The moves are random segments
+of 0.2 to 4 m in the scene's volume (a `P(2)` is of that length); a smooth
+one starts from the state a smooth move to its start arrived in, and
+arrives moving towards a next random point. Medians of
 process CPU time, on one core, beside the same-run yardstick (one million
 batched grid point queries). The flights are `sarpath run SCENE --map
 sensor` with each motion, CPU time over simulated time.
@@ -27,19 +29,20 @@ import numpy as np  # noqa: E402
 from common import machine, yardstick  # noqa: E402
 from sarpath import fly  # noqa: E402
 from sarpath.mapping import ground_truth_grid  # noqa: E402
-from sarpath.motion import moves  # noqa: E402
+from sarpath.motion import Motion, State  # noqa: E402
 from sarpath.scenario import load_scene  # noqa: E402
 from sarpath.sim import GroundTruth  # noqa: E402
 
 
-def one_move_cpu(make, grid, starts, ends) -> np.ndarray:
+def one_move_cpu(motion: Motion, grid, before, starts, ends, after) -> np.ndarray:
     out = np.empty(len(starts))
-    for i, (a, b) in enumerate(zip(starts, ends)):
+    for i, (z, a, b, c) in enumerate(zip(before, starts, ends, after)):
+        state = State.end_of(motion.toward(State(z), a, b)) if motion.name == "smooth" else State(a)
         t = time.process_time()
-        move = make(a, b)
+        move = motion.toward(state, b, c)
         scans = move.scans()
         move.stopped(len(scans) // 2)
-        path = np.vstack([a, scans, b])
+        path, _ = move.path()
         grid.segments_free(path[:-1], path[1:])
         out[i] = time.process_time() - t
     return out
@@ -59,18 +62,21 @@ def main() -> None:
     rng = np.random.default_rng(0)
     lo, hi = np.asarray(scene.bounds.min), np.asarray(scene.bounds.max)
     starts = lo + rng.random((args.moves, 3)) * (hi - lo)
-    steps = rng.normal(size=(args.moves, 3))
-    steps *= (rng.uniform(0.2, 4.0, args.moves) / np.linalg.norm(steps, axis=1))[:, None]
-    ends = starts + steps
+    def steps() -> np.ndarray:
+        s = rng.normal(size=(args.moves, 3))
+        return s * (rng.uniform(0.2, 4.0, args.moves) / np.linalg.norm(s, axis=1))[:, None]
+
+    ends = starts + steps()
+    before, after = starts - steps(), ends + steps()
     rate = scene.sensor.params.rate_hz
     print(f"{args.moves} moves of 0.2-4 m, scans at {rate:g} Hz, cruise {scene.vehicle.speed:g} m/s, "
           f"{scene.vehicle.max_accel:g} m/s^2, {scene.vehicle.max_jerk:g} m/s^3")
-    for motion in ("linear", "stop"):
-        cpu = one_move_cpu(moves(motion, scene.vehicle, rate), grid, starts, ends)
+    for motion in ("linear", "stop", "smooth"):
+        cpu = one_move_cpu(Motion(motion, scene.vehicle, rate), grid, before, starts, ends, after)
         print(f"  one move + its check, {motion:<6}: median {np.median(cpu) * 1e3:.3f} ms CPU, "
               f"p95 {np.percentile(cpu, 95) * 1e3:.3f} ms")
 
-    for motion in ("linear", "stop"):
+    for motion in ("linear", "stop", "smooth"):
         flown = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})
         t = time.process_time()
         r = fly(flown, seed=0, map_mode="sensor")

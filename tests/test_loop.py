@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sarpath import LoopLimits, fly
-from sarpath.loop import _way_out
+from sarpath.onboard import way_out
 from sarpath.mapping import ground_truth_grid
 from sarpath.planners import ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import SceneError, load_scene
@@ -240,7 +240,7 @@ def test_recovery_backs_off_along_the_flown_path_no_further_than_the_map_asks(co
     trajectory = [np.asarray(c, dtype=np.float64) for c in corners]
     flown, here = np.asarray(trajectory), trajectory[-1]
     world = _ClosedAround(here, reach)
-    moves = _way_out(world, trajectory, scene)
+    moves = way_out(world, trajectory, scene)
     if moves is None:
         # The last read is the flown path's far end: only blocked there can nothing be free.
         assert not world.points_free(flown[:1])[0]
@@ -276,7 +276,7 @@ def test_recovery_backs_off_a_few_centimetres_not_to_the_last_corner():
     0.2-0.25 m along its last leg, not the 5 m to the corner."""
     scene = wall_scene(map="sensor")
     trajectory = [np.array([1.0, 3.0, 2.0]), np.array([2.0, 3.0, 2.0]), np.array([7.0, 3.0, 2.0])]
-    moves = _way_out(_ClosedAround(trajectory[-1], 0.2), trajectory, scene)
+    moves = way_out(_ClosedAround(trajectory[-1], 0.2), trajectory, scene)
     assert len(moves) == 1
     assert 0.2 < 7.0 - moves[0][0] <= 0.25 and moves[0][1:].tolist() == [3.0, 2.0]
 

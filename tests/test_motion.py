@@ -143,7 +143,7 @@ def test_peaks_are_exact_and_braking_keeps_the_limits(length, lim, where):
 
 def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_moves():
     from sarpath import fly
-    from sarpath.motion import moves
+    from sarpath.motion import Motion
 
     from helpers import wall_scene
 
@@ -151,7 +151,7 @@ def test_the_loop_flies_the_same_path_under_stop_motion_and_its_time_is_the_move
     linear = fly(scene, "prm", seed=1)
     stop = fly(scene.replace(loop={**scene.loop.model_dump(), "motion": "stop"}), "prm", seed=1)
     np.testing.assert_array_equal(stop.trajectory, linear.trajectory)
-    move = moves("stop", scene.vehicle, scene.sensor.params.rate_hz)
+    move = Motion("stop", scene.vehicle, scene.sensor.params.rate_hz).straight
     flown = sum(move(a, b).duration for a, b in zip(stop.trajectory[:-1], stop.trajectory[1:]))
     period = 1.0 / scene.sensor.params.rate_hz
     # and the turns: from the start's heading (towards the goal) to each segment's, at max_yaw_rate
@@ -203,7 +203,7 @@ def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):
     linear, stop = expand([path], ["prm"], [], [1], "ground_truth", motion=["linear", "stop"])
     # the default motion adds nothing to a run's identity: runs stored before it existed stay valid
     assert linear.key == plain.key != stop.key and stop.loop["motion"] == "stop"
-    with pytest.raises(ParameterError, match="--motion must be one of linear, stop, got 'fast'"):
+    with pytest.raises(ParameterError, match="--motion must be one of linear, stop, smooth, got 'fast'"):
         expand([path], ["prm"], [], [1], "ground_truth", motion=["fast"])
     r = CliRunner().invoke(app, ["bench", "--scenes", path, "--planners", "prm", "--seeds", "1", "--map",
                                  "ground_truth", "--motion", "linear,stop", "--out", str(tmp_path / "b")])

@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: pyproject.toml, python/
-TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py", "python/sarpath/motion.py", "python/sarpath/timeline.py",
+TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py", "python/sarpath/motion", "python/sarpath/timeline.py",
            *(f"python/sarpath/bench/{name}.py" for name in (
                "__init__", "audit", "campaign", "execute", "ompl_log", "provenance", "record", "runner",
                "significance", "stats", "store", "thesis"))]

@@ -18,14 +18,14 @@ import json
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 import numpy.typing as npt
 
 from sarpath.mapping import FlightMap, ground_truth_grid
-from sarpath.motion import Hover, Piece, moves
-from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing
+from sarpath.motion import Hover, Motion, Move, Piece, State, stopping_distance
+from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing, planning_goal, way_out
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
@@ -99,6 +99,8 @@ class Iteration:
     subgoal: bool = False
     #: simulated time at the end of the iteration (s)
     sim_time_s: float = 0.0
+    #: under `smooth` motion, the curve left what the map shows free: the `stop` move (or braking) instead
+    fell_back: bool = False
 
 
 @dataclass
@@ -261,11 +263,6 @@ def _heading(a: _F64, b: _F64, default: float) -> float:
     return float(np.degrees(np.arctan2(d[1], d[0])))
 
 
-def _gap(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> float:
-    """Clearance between the vehicle's hull and the true obstacles along a-b."""
-    return float(truth.segments_distance(a, b)[0]) - scene.vehicle.radius
-
-
 def _collision_point(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> list[float]:
     """Where along a-b the hull first touches a true obstacle (to a
     hundredth of the segment)."""
@@ -275,39 +272,6 @@ def _collision_point(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> list
     hit = int(np.argmax(gaps <= 0)) if np.any(gaps <= 0) else len(points) - 1
     point: list[float] = points[hit].round(3).tolist()
     return point
-
-
-def _way_out(world: _World, trajectory: list[_F64], scene: Scene) -> list[_F64] | None:
-    """The moves out of a voxel the map has closed: back along the flown
-    path (flown once, so free in truth) to its nearest point the map shows
-    free, read every half voxel, or, with no such point, straight to the
-    nearest free voxel. Backing off no further than that matters: the map
-    mostly closes a voxel by a voxel's width, and the flown path's last
-    corner can lie metres back."""
-    flown = np.asarray(trajectory, dtype=np.float64)[::-1]
-    behind = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(flown, axis=0), axis=1))])
-    reads = np.arange(0.5 * scene.grid.resolution, behind[-1], 0.5 * scene.grid.resolution)
-    reads = np.append(reads, behind[-1]) if behind[-1] > 0 else reads
-    points = np.column_stack([np.interp(reads, behind, flown[:, a]) for a in range(3)])
-    free = world.points_free(np.ascontiguousarray(points)) if len(points) else np.zeros(0, dtype=bool)
-    if free.any():
-        k = int(np.argmax(free))
-        return [*flown[1:][behind[1:] < reads[k]], points[k]]
-    q = world.nearest_free(flown[0].tolist(), 2.0 * scene.vehicle.radius + 1.0)
-    return None if q is None else [np.asarray(q, dtype=np.float64)]
-
-
-def _aim(world: _World, goal: _F64, scene: Scene) -> _F64:
-    """Where to plan to: the goal, or, where the map has closed the goal's
-    own voxel (noise and inflation close it as they close the vehicle's),
-    the nearest voxel within the goal tolerance the map shows free, seen
-    free on a map built in flight. A flight that reaches it has reached the
-    goal."""
-    if world.points_free(goal.reshape(1, 3))[0]:
-        return goal
-    # Inside the tolerance by a hair: reaching the aim is reaching the goal.
-    q = world.nearest_free(goal.tolist(), scene.goal_tolerance * (1 - 1e-9))
-    return goal if q is None else np.asarray(q, dtype=np.float64)
 
 
 def _run(scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams, seed: int,
@@ -331,8 +295,11 @@ class _Flight:
         self.heading = _heading(self.position, self.goal, 0.0)
         # the sensors' parameter models are made at run time from the core's declaration: mypy knows no fields of them
         self.period = 1.0 / scene.sensor.params.rate_hz  # type: ignore[attr-defined]
-        self.moves = moves(self.options.motion, scene.vehicle, scene.sensor.params.rate_hz)  # type: ignore[attr-defined]
+        self.motion = Motion(self.options.motion, scene.vehicle, scene.sensor.params.rate_hz)  # type: ignore[attr-defined]
+        self.state = State(self.position)
         self.trajectory = [self.position]
+        #: the way the vehicle went, curves as their chords (the trajectory holds the moves' ends)
+        self.flown = [self.position]
         self.log: list[Iteration] = []
         self.times: list[float] = []
         self.distance, self.min_gap, self.sim_time = 0.0, np.inf, 0.0
@@ -353,38 +320,90 @@ class _Flight:
         self.timeline.add(Hover(self.position, seconds), self.heading if yaw_deg is None else yaw_deg, yaw_rate)
         self.sim_time += seconds
 
+    def turn(self, heading: float) -> tuple[float, float]:
+        """How to turn to `heading` at the vehicle's `max_yaw_rate`: the rate
+        (deg/s, signed) and the time it takes (s)."""
+        turn = (heading - self.heading + 180.0) % 360.0 - 180.0
+        return float(np.copysign(self.scene.vehicle.max_yaw_rate, turn)), abs(turn) / self.scene.vehicle.max_yaw_rate
+
     def turn_to(self, heading: float, max_scans: int) -> Sensing:
         """Face `heading` before a move: at once under `linear` motion (the
-        thesis' ideal), else at the vehicle's `max_yaw_rate`, hovering and
-        scanning each sensor period while it turns."""
+        thesis' ideal), as it flies under `smooth` (`advance`), else at the
+        vehicle's `max_yaw_rate`, hovering and scanning each sensor period
+        while it turns."""
         if self.options.motion == "linear":
             self.heading = heading
             return Sensing()
-        turn = (heading - self.heading + 180.0) % 360.0 - 180.0
-        seconds = abs(turn) / self.scene.vehicle.max_yaw_rate
-        rate = float(np.copysign(self.scene.vehicle.max_yaw_rate, turn))
+        if self.options.motion == "smooth":
+            return Sensing()
+        rate, seconds = self.turn(heading)
         turned, _ = self.world.turn(self.position, self.heading, rate, int(seconds / self.period), max_scans)
         self.hover(seconds, rate)
         self.heading = heading
         return turned
 
-    def advance(self, piece: Piece, it: Iteration) -> bool:
-        """Fly `piece` (judged against the truth); False on a collision."""
+    def facing(self, heading: float) -> tuple[float, float]:
+        """Under `smooth` motion, the yaw rate and turning time that face
+        `heading` while the vehicle flies; none otherwise (it faces its
+        move before it)."""
+        return self.turn(heading) if self.options.motion == "smooth" else (0.0, 0.0)
+
+    def advance(self, piece: Piece, it: Iteration, heading: float | None = None) -> bool:
+        """Fly `piece` (judged against the truth along it), turning to
+        `heading` on the way under `smooth` motion; False on a collision."""
         to = piece.end
-        self.timeline.add(piece, self.heading)
-        gap = _gap(self.truth, self.scene, self.position, to)
-        self.min_gap = min(self.min_gap, gap)
-        self.distance += float(np.linalg.norm(to - self.position))
+        rate, turn_s = self.facing(self.heading if heading is None else heading)
+        self.timeline.add(piece, self.heading, rate, turn_s)
+        self.heading += rate * min(turn_s, piece.duration)
+        path, chord = piece.path()
+        a, b = path[:-1], path[1:]
+        gaps = self.truth.segments_distance(a, b) - self.scene.vehicle.radius - chord
+        self.min_gap = min(self.min_gap, float(gaps.min()))
+        self.distance += float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         self.sim_time += piece.duration
         it.sim_time_s = self.sim_time
         self.trajectory.append(to)
-        if not self.truth.segments_free(self.position, to)[0]:
-            self.reason = (f"collision on the segment {np.round(self.position, 3).tolist()} -> "
-                           f"{np.round(to, 3).tolist()} (clearance {gap:.3f} m)")
-            self.collision = _collision_point(self.truth, self.scene, self.position, to)
+        self.flown.extend(path[1:])
+        hit = ~self.truth.segments_free(a, b) | (gaps <= 0 if chord > 0 else False)
+        if hit.any():
+            k = int(np.argmax(hit))
+            self.reason = (f"collision on the segment {np.round(a[k], 3).tolist()} -> "
+                           f"{np.round(b[k], 3).tolist()} (clearance {gaps[k]:.3f} m)")
+            self.collision = _collision_point(self.truth, self.scene, a[k], b[k])
             return False
-        self.position = to
+        self.position, self.state = to, State.end_of(piece)
         return True
+
+    def yaw(self, heading: float) -> Callable[[float], float]:
+        """The heading `t` s into the next move that turns to `heading`."""
+        rate, turn_s = self.facing(heading)
+        return lambda t: self.heading + rate * min(t, turn_s)
+
+    def room(self, planning_world: _World) -> Callable[[_F64, _F64], float]:
+        """How far the vehicle can brake from a point along a direction:
+        what the map shows free (and seen free) there, less a voxel."""
+        most = stopping_distance(self.motion.limits.speed, self.motion.limits) + 2 * self.scene.grid.resolution
+        return lambda at, d: max(self.world.room(planning_world, at, d, most) - self.scene.grid.resolution, 0.0)
+
+    def move_to(self, plan: PlanOutcome, waypoint: _F64, guarded: bool, planning_world: _World) -> tuple[Move, bool]:
+        """The move to `waypoint` (`P(2)`); under `smooth` motion a curve
+        that arrives moving towards `P(3)`, unless the curve leaves what the
+        planner's own map shows free: then the `stop` move (after braking
+        to rest when the vehicle is moving). True when it fell back."""
+        assert plan.path is not None  # an ok plan has its path
+        after = plan.path[2] if len(plan.path) > 2 and not guarded else None
+        if self.options.motion != "smooth":
+            return self.motion.toward(self.state, waypoint), False
+        try:
+            move = self.motion.toward(self.state, waypoint, after, self.room(planning_world))
+            path, _ = move.path()
+            if planning_world.segments_free(path[:-1], path[1:]).all():
+                return move, False
+        except RuntimeError:
+            pass  # no motion Ruckig can find: the stop move
+        if self.state.moving:
+            return self.motion.brake(self.state), True
+        return self.motion.straight(self.position, waypoint), True
 
     def over(self) -> bool:
         """Whether the flight ends here: the goal reached, or a cap."""
@@ -409,7 +428,7 @@ class _Flight:
         the goal is out of reach and the loop says so), its time, and the
         frontier it went to."""
         options, position = self.options, self.position
-        aim = _aim(planning_world, self.goal, self.scene) if options.recover else self.goal
+        aim = planning_goal(planning_world, self.goal, self.scene) if options.recover else self.goal
         t = time.perf_counter()
         plan = self.planner.plan(position.tolist(), aim.tolist(), planning_world)
         subgoal = None
@@ -469,18 +488,21 @@ class _Flight:
         world, options, limits = self.world, self.options, self.limits
         while not self.over():
             sensing_s, mapping_s = world.sense(self.position, self.heading)
-            self.hover(self.period)
+            if not self.state.moving:
+                self.hover(self.period)  # a smooth move's arrival scans on the way on
             planning_world, clustering_s = world.planning_world()
             sensed = Sensed(int(world.mode == "sensor"), sensing_s, mapping_s, clustering_s)
             if options.recover and not planning_world.points_free(self.position.reshape(1, 3))[0]:
-                moves = _way_out(planning_world, self.trajectory, self.scene)
+                moves = way_out(planning_world, self.flown, self.scene)
                 if moves is not None:
                     it = Iteration(self.position.tolist(), False, moves[-1].tolist(), 0.0, None, PlanStats(),
                                    "recovery: the map blocks the vehicle's own voxel", sensing_s=sensing_s,
                                    mapping_s=mapping_s, clustering_s=clustering_s, scans=sensed.scans,
                                    recovered=True)
                     self.log.append(it)
-                    if not all(self.advance(self.moves(self.position, m), it) for m in moves):
+                    # the way out starts from rest, and the recovery is rare: brake first
+                    braked = not self.state.moving or self.advance(self.motion.brake(self.state), it)
+                    if not (braked and all(self.advance(self.motion.straight(self.position, m), it) for m in moves)):
                         break
                     continue
             plan, dt, subgoal = self.plan(planning_world)
@@ -488,22 +510,42 @@ class _Flight:
             if not plan.ok:
                 if self.failed(plan, dt, sensed, guarded):
                     break
+                if self.state.moving and not self.advance(self.motion.brake(self.state), self.log[-1]):
+                    break
                 continue
             assert waypoint is not None  # the plan is ok
             self.failures_in_a_row = 0
-            turned = self.turn_to(_heading(self.position, waypoint, self.heading),
-                                  limits.max_scans - self.scans() - sensed.scans)
-            piece, flown = world.fly(self.moves(self.position, waypoint), self.heading, options.stop_short,
-                                     limits.max_scans - self.scans() - sensed.scans - turned.scans)
+            heading = _heading(self.position, waypoint, self.heading)
+            turned = self.turn_to(heading, limits.max_scans - self.scans() - sensed.scans)
+            move, fell_back = self.move_to(plan, waypoint, guarded, planning_world)
+            piece, flown = world.fly(move, self.yaw(heading), options.stop_short,
+                                     limits.max_scans - self.scans() - sensed.scans - turned.scans,
+                                     brakes=options.motion != "linear")
             it = Iteration(self.position.tolist(), True, piece.end.tolist(), dt, plan.length, plan.stats,
                            details=plan.details, sensing_s=sensing_s + turned.sensing_s + flown.sensing_s,
                            mapping_s=mapping_s + turned.mapping_s + flown.mapping_s, clustering_s=clustering_s,
                            scans=flown.scans + sensed.scans + turned.scans, stopped_short=flown.stopped_short,
-                           guarded=guarded, subgoal=subgoal is not None)
+                           guarded=guarded, subgoal=subgoal is not None, fell_back=fell_back)
             self.log.append(it)
-            if not self.advance(piece, it):
+            start = self.position
+            if not self.advance(piece, it, heading):
+                break
+            if flown.stopped_short and np.linalg.norm(self.position - start) < MIN_STEP and self.stuck():
                 break
         return self.result()
+
+    def stuck(self) -> bool:
+        """A move the vehicle stopped short of before it got anywhere (it
+        could not brake inside what it had seen free) counts as a failure in
+        a row; True when those end the flight."""
+        self.failures_in_a_row += 1
+        if self.failures_in_a_row >= self.limits.max_consecutive_failures:
+            self.reason = (f"no way on in {self.failures_in_a_row} consecutive iterations: each move stopped short "
+                           "before it got anywhere")
+            return True
+        if self.options.turn_on_failure:
+            self.heading += TURN_DEG
+        return False
 
     def result(self) -> FlightResult:
         log, options = self.log, self.options

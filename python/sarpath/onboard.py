@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -55,8 +55,13 @@ class KnownMap:
     def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
         return None  # everything is known
 
-    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[Piece, Sensing]:
+    def fly(self, move: Move, yaw: Callable[[float], float], stop_short: bool, max_scans: int,
+            brakes: bool = False) -> tuple[Piece, Sensing]:
         return move, Sensing()
+
+    def room(self, planning_world: _World, at: _F64, direction: _F64, most: float) -> float:
+        """How far (m, at most `most`) from `at` along `direction` the map shows free."""
+        return _reach(planning_world, at, direction, most)
 
     def turn(self, position: _F64, yaw_deg: float, yaw_rate: float, periods: int,
              max_scans: int) -> tuple[Sensing, float]:
@@ -147,19 +152,98 @@ class SensedMap:
             done.mapping_s += mapping
         return done, yaw_deg
 
-    def fly(self, move: Move, yaw_deg: float, stop_short: bool, max_scans: int) -> tuple[Piece, Sensing]:
-        """Fly `move`, scanning where it scans; stop short where the map shows
-        the rest blocked (`stop_short`), or where the scan budget
+    def fly(self, move: Move, yaw: Callable[[float], float], stop_short: bool, max_scans: int,
+            brakes: bool = False) -> tuple[Piece, Sensing]:
+        """Fly `move`, scanning where it scans (facing `yaw(t)`); stop short
+        where the map shows the rest blocked (`stop_short`), or, with
+        `brakes`, where the vehicle has no way to rest left in what the map
+        shows free and seen free (`can_stop`), or where the scan budget
         `max_scans` runs out. What the vehicle flew, and what it sensed."""
         done = Sensing()
+        rate = self.scanner.rate_hz
         for k, here in enumerate(move.scans(), start=1):
             if done.scans >= max_scans:
                 return move.stopped(k - 1), done
-            sensing, mapping = self.sense(here, yaw_deg)
+            sensing, mapping = self.sense(here, yaw(k / rate))
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
-            if stop_short and not self.world.segments_free(here.reshape(1, 3), move.end.reshape(1, 3))[0]:
+            rest = np.vstack([here, move.ahead(k / rate)[1:]])
+            if not self.can_stop(move, k, rest) if brakes else (
+                    stop_short and not self.world.segments_free(rest[:-1], rest[1:]).all()):
                 done.stopped_short = True
                 return move.stopped(k), done
         return move, done
+
+    def can_stop(self, move: Move, k: int, rest: _F64) -> bool:
+        """At the `k`-th scan of `move`, whether the vehicle keeps a way to
+        rest inside what the map shows free and seen free: the rest of the
+        move then braking (`rest`), or, at the edge of what it has seen,
+        braking from where it will be at the next scan."""
+        return self.seen_free(rest) or self.seen_free(move.stopped(k + 1).path(k / self.scanner.rate_hz)[0])
+
+    def seen_free(self, path: _F64) -> bool:
+        """Whether the polyline `path` runs where the map shows free, and,
+        where unknown space counts as free, through voxels seen (every half
+        voxel along it)."""
+        if not self.world.segments_free(path[:-1], path[1:]).all():
+            return False
+        if self.scene.mapping.unknown == "occupied":  # type: ignore[attr-defined]
+            return True  # free is seen free
+        points = _along(path, 0.5 * self.mapper.resolution)
+        return bool(self.world.known(np.floor(points / self.mapper.resolution).astype(np.int64)).all())
+
+    def room(self, planning_world: _World, at: _F64, direction: _F64, most: float) -> float:
+        """How far (m, at most `most`) from `at` along `direction` the map
+        shows free and, where unknown space counts as free, seen."""
+        reach = _reach(planning_world, at, direction, most)
+        if self.scene.mapping.unknown == "occupied" or reach == 0.0:  # type: ignore[attr-defined]
+            return reach
+        points = _along(np.stack([at, at + direction * reach]), 0.5 * self.mapper.resolution)
+        seen = self.world.known(np.floor(points / self.mapper.resolution).astype(np.int64))
+        return reach if seen.all() else float(np.linalg.norm(points[int(np.argmin(seen))] - at))
+
+
+def _reach(world: _World, at: _F64, direction: _F64, most: float) -> float:
+    far = at + direction * most
+    return most * float(world.segments_reach(at.reshape(1, 3), far.reshape(1, 3))[0])
+
+
+def _along(path: _F64, step: float) -> _F64:
+    """Points every `step` metres along the polyline `path`, its ends included."""
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    at = np.append(np.arange(0.0, run[-1], step), run[-1])
+    return np.column_stack([np.interp(at, run, path[:, a]) for a in range(3)])
+
+
+def way_out(world: _World, trajectory: list[_F64], scene: Scene) -> list[_F64] | None:
+    """The moves out of a voxel the map has closed: back along the flown
+    path (flown once, so free in truth) to its nearest point the map shows
+    free, read every half voxel, or, with no such point, straight to the
+    nearest free voxel. Backing off no further than that matters: the map
+    mostly closes a voxel by a voxel's width, and the flown path's last
+    corner can lie metres back."""
+    flown = np.asarray(trajectory, dtype=np.float64)[::-1]
+    behind = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(flown, axis=0), axis=1))])
+    reads = np.arange(0.5 * scene.grid.resolution, behind[-1], 0.5 * scene.grid.resolution)
+    reads = np.append(reads, behind[-1]) if behind[-1] > 0 else reads
+    points = np.column_stack([np.interp(reads, behind, flown[:, a]) for a in range(3)])
+    free = world.points_free(np.ascontiguousarray(points)) if len(points) else np.zeros(0, dtype=bool)
+    if free.any():
+        k = int(np.argmax(free))
+        return [*flown[1:][behind[1:] < reads[k]], points[k]]
+    q = world.nearest_free(flown[0].tolist(), 2.0 * scene.vehicle.radius + 1.0)
+    return None if q is None else [np.asarray(q, dtype=np.float64)]
+
+
+def planning_goal(world: _World, goal: _F64, scene: Scene) -> _F64:
+    """Where to plan to: the goal, or, where the map has closed the goal's
+    own voxel (noise and inflation close it as they close the vehicle's),
+    the nearest voxel within the goal tolerance the map shows free, seen
+    free on a map built in flight. A flight that reaches it has reached the
+    goal."""
+    if world.points_free(goal.reshape(1, 3))[0]:
+        return goal
+    # Inside the tolerance by a hair: reaching the aim is reaching the goal.
+    q = world.nearest_free(goal.tolist(), scene.goal_tolerance * (1 - 1e-9))
+    return goal if q is None else np.asarray(q, dtype=np.float64)

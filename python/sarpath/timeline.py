@@ -22,9 +22,13 @@ SAMPLE_HZ = 10.0
 class _Stretch:
     start_s: float
     piece: Piece
-    #: heading at its start (deg) and how fast it turns (deg/s)
+    #: heading at its start (deg), how fast it turns (deg/s) and for how long (s)
     yaw_deg: float
     yaw_rate: float
+    turn_s: float
+
+    def yaw_at(self, t: _F64) -> _F64:
+        return self.yaw_deg + self.yaw_rate * np.minimum(np.minimum(t, self.piece.duration), self.turn_s)
 
 
 @dataclass
@@ -36,9 +40,10 @@ class Timeline:
         last = self.stretches[-1] if self.stretches else None
         return last.start_s + last.piece.duration if last else 0.0
 
-    def add(self, piece: Piece, yaw_deg: float, yaw_rate: float = 0.0) -> None:
-        """`piece` flown next, from the end of the last one."""
-        self.stretches.append(_Stretch(self.duration, piece, yaw_deg, yaw_rate))
+    def add(self, piece: Piece, yaw_deg: float, yaw_rate: float = 0.0, turn_s: float = np.inf) -> None:
+        """`piece` flown next, from the end of the last one, turning at
+        `yaw_rate` from `yaw_deg` for its first `turn_s` seconds."""
+        self.stretches.append(_Stretch(self.duration, piece, yaw_deg, yaw_rate, turn_s))
 
     def peaks(self) -> Peaks:
         return Peaks.of([s.piece.peaks() for s in self.stretches])
@@ -59,7 +64,7 @@ class Timeline:
             state = s.piece.at(local)
             out["position"][mine], out["velocity"][mine] = state.position, state.velocity
             out["acceleration"][mine] = state.acceleration
-            out["yaw_deg"][mine] = s.yaw_deg + s.yaw_rate * np.minimum(local, s.piece.duration)
+            out["yaw_deg"][mine] = s.yaw_at(local)
         return out
 
     def to_dict(self, rate_hz: float = SAMPLE_HZ) -> dict[str, Any]:

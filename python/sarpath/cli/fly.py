@@ -89,9 +89,9 @@ def run(
     save_map: Optional[Path] = typer.Option(None, help="write the map built in flight as an OctoMap .bt file"),
     profile: Optional[str] = typer.Option(None, help="loop profile: default | thesis (fly to P(2), no turn, "
                                                      "iterations as the thesis counts them)"),
-    motion: Optional[str] = typer.Option(None, help="linear | stop: the thesis' ideal (cruise speed at once), or "
-                                                    "rest to rest under the vehicle's limits (default: the "
-                                                    "scene's loop.motion)"),
+    motion: Optional[str] = typer.Option(None, help="linear | stop | smooth: the thesis' ideal (cruise speed "
+                                                    "at once), rest to rest under the vehicle's limits, or not "
+                                                    "stopping at each P(2) (default: the scene's loop.motion)"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly

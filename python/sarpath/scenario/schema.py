@@ -194,9 +194,12 @@ class LoopOptions(BaseModel):
     look_around: bool = True
     #: how the vehicle moves to P(2) (sarpath.motion): ``linear``, the
     #: thesis' ideal (cruise speed from the first instant, stopping dead),
-    #: or ``stop``, rest to rest under the vehicle's limits (Ruckig), braking
-    #: under them where it stops short
-    motion: Literal["linear", "stop"] = "linear"
+    #: ``stop``, rest to rest under the vehicle's limits (Ruckig), braking
+    #: under them where it stops short, or ``smooth``, state to state,
+    #: arriving at P(2) moving towards P(3) (Ruckig, checked on the map,
+    #: else ``stop``); both never faster than the vehicle can stop inside
+    #: what it has seen free
+    motion: Literal["linear", "stop", "smooth"] = "linear"
 
     @model_validator(mode="before")
     @classmethod

@@ -1,0 +1,219 @@
+"""`smooth` motion: Ruckig's state-to-state moves chained across replans
+keep the vehicle's limits at every sample, are continuous from one move to
+the next, are judged along the curve within the stated chord error, fall
+back to `stop` where the curve leaves what the map shows free, and never
+fly faster than the vehicle can stop inside what it has seen free."""
+
+import numpy as np
+import pytest
+import ruckig
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sarpath import fly
+from sarpath.motion import CHORD_ERROR, Limits, Motion, State, stopping_distance, stopping_speed
+
+from helpers import wall_scene
+
+coords = st.floats(-20, 20, allow_nan=False)
+points = st.tuples(coords, coords, coords).map(np.array)
+vehicles = st.builds(lambda v, a, j: wall_scene(vehicle={"radius": 0.5, "speed": v, "max_accel": a,
+                                                         "max_jerk": j}).vehicle,
+                     st.floats(0.2, 10), st.floats(0.5, 10), st.floats(0.5, 50))
+
+
+def _within(samples, lim: Limits) -> None:
+    rel = 1 + 1e-6
+    assert np.linalg.norm(samples.velocity, axis=1).max() <= lim.speed * rel
+    assert np.linalg.norm(samples.acceleration, axis=1).max() <= lim.accel * rel
+    assert np.linalg.norm(samples.jerk, axis=1).max() <= lim.jerk * rel
+
+
+def _fine(piece, n: int = 4001):
+    return piece.at(np.linspace(0.0, piece.duration, n))
+
+
+@settings(max_examples=80, deadline=None)
+@given(vehicles, st.lists(points, min_size=3, max_size=6, unique_by=lambda p: tuple(np.round(p, 3))),
+       st.floats(0, 1))
+def test_chained_smooth_moves_keep_the_limits_and_are_continuous(vehicle, plan, where):
+    motion = Motion("smooth", vehicle, 10.0)
+    state = State(plan[0])
+    for end, after in zip(plan[1:], [*plan[2:], None]):
+        move = motion.toward(state, end, after)
+        s = _fine(move)
+        _within(s, motion.limits)
+        # from the state it was in, to `end` at the arrival velocity and no acceleration
+        np.testing.assert_allclose(s.position[0], state.position, atol=1e-9)
+        np.testing.assert_allclose(s.velocity[0], state.velocity, atol=1e-9)
+        np.testing.assert_allclose(s.acceleration[0], state.acceleration, atol=1e-9)
+        scale = max(1.0, float(np.linalg.norm(end - state.position)))
+        np.testing.assert_allclose(s.position[-1], end, atol=1e-8 * scale)
+        np.testing.assert_allclose(s.velocity[-1], move.end_velocity, atol=1e-8 * scale)
+        assert np.abs(s.acceleration[-1]).max() <= 1e-8 * scale
+        if after is None:
+            assert not move.end_velocity.any()  # the plan's last point is reached at rest
+        # braking from any scan keeps the limits too, and ends at rest
+        braked = move.stopped(int(where * len(move.scans())))
+        b = _fine(braked)
+        _within(b, motion.limits)
+        assert np.abs(b.velocity[-1]).max() <= 1e-8 * max(1.0, vehicle.speed)
+        state = State.end_of(move)
+
+
+@settings(max_examples=30, deadline=None)
+@given(vehicles, points, points, points, points)
+def test_peaks_are_exact_and_the_chords_stay_within_the_stated_error(vehicle, a, b, c, d):
+    motion = Motion("smooth", vehicle, 10.0)
+    move = motion.toward(State.end_of(motion.toward(State(a), b, c)), c, d)
+    n = 8001
+    fine = _fine(move, n)
+    dt = move.duration / (n - 1)
+    peaks = move.peaks()
+    lim = motion.limits
+    # a fine sampling misses the exact peak by at most one step of its slope
+    assert -1e-9 <= peaks.speed - np.linalg.norm(fine.velocity, axis=1).max() <= lim.accel * dt + 1e-9
+    assert -1e-9 <= peaks.accel - np.linalg.norm(fine.acceleration, axis=1).max() <= lim.jerk * dt + 1e-9
+    # the reference: every fine sample within CHORD_ERROR of the chords the judge checks
+    path, chord = move.path()
+    assert chord == CHORD_ERROR
+    p0, p1 = path[:-1], path[1:]
+    ab = p1 - p0
+    w = fine.position[:, None, :] - p0[None]
+    u = np.clip((w * ab[None]).sum(2) / np.maximum((ab * ab).sum(1), 1e-300)[None], 0, 1)
+    assert np.linalg.norm(w - u[..., None] * ab[None], axis=2).min(axis=1).max() <= CHORD_ERROR
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(0.01, 20), st.floats(0.5, 10), st.floats(0.5, 50))
+def test_the_stopping_distance_is_ruckigs_and_its_inverse(speed, accel, jerk):
+    lim = Limits(speed, accel, jerk)
+    brake = ruckig.InputParameter(1)
+    brake.control_interface = ruckig.ControlInterface.Velocity
+    brake.current_velocity, brake.target_velocity = [speed], [0.0]
+    brake.max_velocity, brake.max_acceleration, brake.max_jerk = [speed], [accel], [jerk]
+    trajectory = ruckig.Trajectory(1)
+    ruckig.Ruckig(1).calculate(brake, trajectory)
+    theirs = trajectory.at_time(trajectory.duration)[0][0]
+    assert stopping_distance(speed, lim) == pytest.approx(theirs, rel=1e-9)
+    assert stopping_speed(theirs, lim) == pytest.approx(speed, rel=1e-9)
+
+
+def test_the_loop_flies_smooth_motion_continuously_within_the_limits():
+    from sarpath.motion import Hover
+
+    scene = wall_scene(sensor={"type": "hokuyo", "mount": {"spin": {"axis": [1, 0, 0], "rate_hz": 1}}},
+                       mapping={"max_range": 6})
+    for mode in ("ground_truth", "sensor"):
+        r = fly(scene, "gprm_route", seed=2, map_mode=mode, loop={"motion": "smooth"})
+        assert r.success and r.min_clearance_m > 0
+        stretches = r.motion.stretches
+        assert any(type(s.piece).__name__ == "SmoothMove" and s.piece.end_velocity.any() for s in stretches)
+        # position, velocity and acceleration carry over from each piece to the next
+        for before, after in zip(stretches[:-1], stretches[1:]):
+            end, start = before.piece.at([before.piece.duration]), after.piece.at([0.0])
+            for k in ("position", "velocity", "acceleration"):
+                np.testing.assert_allclose(getattr(start, k), getattr(end, k), atol=1e-9)
+            if isinstance(after.piece, Hover):
+                assert np.abs(end.velocity).max() <= 1e-9  # it hovers only at rest
+        lim = Limits.cruise(scene.vehicle)
+        for s in stretches:
+            _within(_fine(s.piece, 501), lim)
+        d = r.to_dict()["motion"]
+        assert d["peak_speed"] <= lim.speed * (1 + 1e-6) and d["peak_accel"] <= lim.accel * (1 + 1e-6)
+        # smooth is not stopping at every P(2): quicker than stop on the same plans' scene
+        stop = fly(scene, "gprm_route", seed=2, map_mode=mode, loop={"motion": "stop"})
+        assert r.sim_time_s < stop.sim_time_s
+
+
+def test_the_curve_that_cuts_a_corner_the_segment_clears_falls_back_to_stop():
+    from sarpath.loop import LoopLimits, _Flight
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.onboard import KnownMap
+    from sarpath.planners import PlanOutcome, PlanStats, planner_params
+    from sarpath.sim import GroundTruth
+
+    # from rest at a, along x to the corner b, then up y to c: arriving at b moving along
+    # the corner's bisector, the curve swings out to -y first; a box just below the
+    # segment, clear of it, is in the way of the curve
+    a, b, c = np.array([2.0, 5.0, 2.0]), np.array([10.0, 5.0, 2.0]), np.array([10.0, 9.0, 2.0])
+    fast = {"radius": 0.5, "speed": 3.0, "max_accel": 1.0}
+    clear = wall_scene(obstacles=[], vehicle=fast, loop={"motion": "smooth"})
+    motion = Motion("smooth", clear.vehicle, 10.0)
+    swing = motion.toward(State(a), b, c).path()[0]
+    assert swing[:, 1].min() < 4.0  # it does swing out
+    # its face 0.4 m below the body flying the segment, which clears it
+    box = {"type": "box", "center": [7.0, 3.8, 2.0], "size": [6.0, 0.6, 3.0]}
+    scene = wall_scene(obstacles=[box], vehicle=fast, loop={"motion": "smooth"})
+    truth = GroundTruth.of(scene)
+    grid = ground_truth_grid(truth)
+    assert grid.segments_free(a.reshape(1, 3), b.reshape(1, 3))[0]
+    assert not grid.segments_free(swing[:-1], swing[1:]).all()
+    flight = _Flight(scene, truth, KnownMap(grid), planner_params("prm", scene.preset("prm")), 0, LoopLimits())
+    flight.position, flight.state = a, State(a)
+    plan = PlanOutcome.found(np.stack([a, b, c]), PlanStats())
+    move, fell_back = flight.move_to(plan, b, False, grid)
+    assert fell_back and type(move).__name__ == "StopMove" and (move.end == b).all()
+    # without the box the curve is flown
+    open_grid = ground_truth_grid(GroundTruth.of(clear))
+    move, fell_back = flight.move_to(plan, b, False, open_grid)
+    assert not fell_back and type(move).__name__ == "SmoothMove"
+    # moving, the fallback brakes to rest first
+    flight.state = State(a, np.array([0.5, 0.0, 0.0]))
+    move, fell_back = flight.move_to(plan, b, False, grid)
+    assert fell_back and type(move).__name__ == "Brake"
+
+
+def _corridor(motion: str, **vehicle):
+    """A 40 m corridor closed by a wall at x = 20 (its face at 19.9) the
+    laser sees from 5 m (mapping.max_range), the planning map taking unknown
+    space as free, so that the wall appears at the edge of the range."""
+    return wall_scene(
+        bounds={"min": [0, 0, 0.5], "max": [40, 6, 3.5]}, start=[1, 3, 2], goal=[38, 3, 2],
+        obstacles=[{"type": "box", "center": [20, 3, 2], "size": [0.2, 6, 3]}],
+        vehicle={"radius": 0.5, "speed": 5.0, **vehicle}, sensor={"type": "hokuyo"},
+        mapping={"max_range": 5.0, "unknown": "free"}, loop={"motion": motion})
+
+
+@pytest.mark.parametrize("motion", ["stop", "smooth"])
+def test_braking_stops_inside_what_was_seen_when_a_wall_appears_at_the_edge_of_range(motion):
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.onboard import SensedMap
+    from sarpath.planners import planner_params
+    from sarpath.sim import GroundTruth
+
+    scene = _corridor(motion)
+    lim = Limits.cruise(scene.vehicle)
+    # at 5 m/s under 3 m/s^2 and 4 m/s^3 the vehicle needs over 6 m to stop: more than it sees
+    assert stopping_distance(5.0, lim) > 6.0
+    truth = GroundTruth.of(scene)
+    ground_truth_grid(truth)
+    start, end = np.array(scene.start, dtype=float), np.array([30.0, 3.0, 2.0])
+    flown = {}
+    for brakes in (False, True):
+        world = SensedMap(scene, truth, 0, planner_params("prm", scene.preset("prm")))
+        world.sense(start, 0.0)
+        move = Motion(motion, scene.vehicle, scene.sensor.params.rate_hz).toward(State(start), end)
+        piece, sensing = world.fly(move, lambda t: 0.0, True, 10_000, brakes=brakes)
+        assert sensing.stopped_short
+        path, chord = piece.path()
+        clearance = float((truth.segments_distance(path[:-1], path[1:]) - scene.vehicle.radius - chord).min())
+        flown[brakes] = (piece, clearance)
+    # stopping short only once the wall is on the map, braking from cruise carries it into the wall
+    assert flown[False][1] < 0
+    # keeping a way to rest inside what it has seen, it stops in front of the wall, never faster
+    # than it can stop within the range
+    piece, clearance = flown[True]
+    assert clearance > 0 and piece.end[0] < 19.9 - scene.vehicle.radius
+    assert piece.peaks().speed <= stopping_speed(scene.mapping.max_range, lim) * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("motion", ["stop", "smooth"])
+def test_a_blind_flight_at_speed_towards_a_wall_at_the_edge_of_range_never_collides(motion):
+    scene = _corridor(motion)
+    gap = scene.to_yaml_dict() | {"obstacles": [{"type": "box", "center": [20, 2, 2], "size": [0.2, 4, 3]}]}
+    from sarpath.scenario import parse_scene
+
+    r = fly(parse_scene(gap, label="corridor"), "gprm_route", seed=0, map_mode="sensor")
+    assert "collision" not in r.reason and r.min_clearance_m > 0
+    assert r.motion.peaks().speed <= stopping_speed(scene.mapping.max_range, Limits.cruise(scene.vehicle)) * 1.000001

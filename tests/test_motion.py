@@ -206,12 +206,20 @@ def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):
     with pytest.raises(ParameterError, match="--motion must be one of linear, stop, smooth, got 'fast'"):
         expand([path], ["prm"], [], [1], "ground_truth", motion=["fast"])
     r = CliRunner().invoke(app, ["bench", "--scenes", path, "--planners", "prm", "--seeds", "1", "--map",
-                                 "ground_truth", "--motion", "linear,stop", "--out", str(tmp_path / "b")])
+                                 "ground_truth", "--motion", "linear,stop,smooth", "--out", str(tmp_path / "b")])
     assert r.exit_code == 0, r.output
     with Store(tmp_path / "b" / "bench.db") as store:
         runs = {run.loop_dict()["motion"]: run for run in store.runs()}
-    assert runs["stop"].success and runs["linear"].success
+    assert runs["stop"].success and runs["linear"].success and runs["smooth"].success
     assert runs["stop"].distance_m == runs["linear"].distance_m and runs["stop"].sim_time_s > runs["linear"].sim_time_s
-    assert "ground_truth, stop motion" in (tmp_path / "b" / "report.md").read_text()
+    # the timed motions are measured against the least time along the path they flew
+    assert runs["linear"].time_bound_s is None
+    for m in ("stop", "smooth"):
+        assert 0 < runs[m].time_bound_s < runs[m].sim_time_s
+    report = (tmp_path / "b" / "report.md").read_text()
+    assert "ground_truth, stop motion" in report and "ground_truth, smooth motion" in report
+    ratio = runs["smooth"].sim_time_s / runs["stop"].sim_time_s
+    assert "## Motions compared" in report and f"| {ratio:.3f} |" in report
+    assert f"smooth / stop **{ratio:.3f}**" in report
     r = CliRunner().invoke(app, ["bench", "--suite", "heldout", "--motion", "stop", "--out", str(tmp_path / "h")])
     assert r.exit_code == 2 and "a --suite flies its own maps and loop: leave out --motion" in r.output

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from sarpath.motion import Peaks, Piece
+from sarpath.motion import Hover, Peaks, Piece
 
 _F64 = npt.NDArray[np.float64]
 
@@ -47,6 +47,18 @@ class Timeline:
 
     def peaks(self) -> Peaks:
         return Peaks.of([s.piece.peaks() for s in self.stretches])
+
+    def moves(self) -> list[Piece]:
+        """The pieces that went somewhere (not hovering), in order."""
+        return [s.piece for s in self.stretches if not isinstance(s.piece, Hover)]
+
+    def path(self, start: npt.ArrayLike) -> tuple[_F64, float]:
+        """Where the vehicle went from `start`, as a polyline (each piece's
+        `path`, curves as chords), and the largest distance (m) a chord
+        strays from what was flown."""
+        parts = [piece.path() for piece in self.moves()]
+        points = np.vstack([np.asarray(start, dtype=np.float64).reshape(1, 3), *(p[1:] for p, _ in parts)])
+        return points, max([0.0, *(chord for _, chord in parts)])
 
     def samples(self, rate_hz: float = SAMPLE_HZ) -> dict[str, _F64]:
         """Every 1 / `rate_hz` s from 0 to the end (included): `t` (s),

@@ -73,10 +73,7 @@ def run_one(spec: RunSpec) -> RunRecord:
 
 
 def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_s: float) -> RunRecord:
-    traj = np.asarray(result.trajectory, dtype=np.float64).reshape(-1, 3)
-    # The bench re-judges the whole flown path with the exact checker: the loop
-    # stops at the first collision, this counts every colliding segment.
-    collisions = int((~truth.segments_free(traj[:-1], traj[1:])).sum()) if len(traj) > 1 else 0
+    collisions = _colliding_moves(result, truth)
     times = np.asarray(result.planning_times_s, dtype=np.float64)
     plan = summarize(times)
     stats = [it.stats for it in result.log]
@@ -108,8 +105,40 @@ def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_
         peak_speed=peaks.speed if peaks else None,
         peak_accel=peaks.accel if peaks else None,
         peak_jerk=peaks.jerk if peaks else None,
+        time_bound_s=_time_bound(result, truth),
     )
     return RunRecord(run, [_iteration_row(spec.key, i, it) for i, it in enumerate(result.log)])
+
+
+def _colliding_moves(result: FlightResult, truth: GroundTruth) -> int:
+    """The moves (straight segments, curves, braking) that touch a true
+    obstacle, judged again by the exact checker along each: the loop stops
+    at the first collision, this counts every one. A curve is judged by its
+    chords, the radius inflated by how far they stray from it."""
+    if result.motion is None:
+        traj = np.asarray(result.trajectory, dtype=np.float64).reshape(-1, 3)
+        return int((~truth.segments_free(traj[:-1], traj[1:])).sum()) if len(traj) > 1 else 0
+    radius, hits = truth.scene.vehicle.radius, 0
+    for piece in result.motion.moves():
+        path, chord = piece.path()
+        a, b = path[:-1], path[1:]
+        hit = ~truth.segments_free(a, b)
+        if chord > 0:
+            hit |= truth.segments_distance(a, b) <= radius + chord
+        hits += bool(hit.any())
+    return hits
+
+
+def _time_bound(result: FlightResult, truth: GroundTruth) -> float | None:
+    """Under a timed motion, the least time any motion under the vehicle's
+    limits takes along the path flown (`sarpath.motion.bound`, TOPP-RA)."""
+    if result.motion is None or result.loop.get("motion", "linear") == "linear":
+        return None
+    from sarpath.motion import Limits
+    from sarpath.motion.bound import time_optimal_s
+
+    path, _ = result.motion.path(result.trajectory[0])
+    return time_optimal_s(path, Limits.cruise(truth.scene.vehicle))
 
 
 def _iteration_row(run_key: str, idx: int, it: Iteration) -> IterationRow:

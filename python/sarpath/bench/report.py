@@ -191,6 +191,10 @@ def _table(groups: list[Group], scene: str) -> list[str]:
     lines.append(row("Distance flown (m, reached)", runs(lambda r: r.distance_m, reached=True),
                      lambda t, g: f"{t.distance_m:g}"))
     lines.append(row("Distance / reference (reached)", runs(lambda r: r.distance_ratio, reached=True)))
+    if any(r.time_bound_s for g in groups for r in g.runs):
+        lines.append(row("Flight time (s, simulated, reached)", runs(lambda r: r.sim_time_s, reached=True)))
+        lines.append(row("Flight time / time-optimal bound (reached)",
+                         runs(lambda r: r.sim_time_s / r.time_bound_s if r.time_bound_s else None, reached=True)))
     lines.append(row("Samples kept per iteration", runs(lambda r: r.samples_mean)))
     nodes, edges = runs(lambda r: r.nodes_mean), runs(lambda r: r.edges_mean)
     lines.append(row("Roadmap nodes / edges", lambda g: f"{nodes(g)} / {edges(g)}"))
@@ -304,7 +308,7 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
     out = Path(out)
     figures = Path(figures) if figures is not None else out.parent / "figures"
     out.parent.mkdir(parents=True, exist_ok=True)
-    groups = scene_groups(store)
+    groups = by_scene = scene_groups(store)
     runs = [r for gs in groups.values() for g in gs for r in g.runs]
     superseded = len(store.runs()) - len(runs)
     sessions = store.sessions()
@@ -331,7 +335,7 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
         " is a failure (row *Collisions*).",
         "- The vehicle's motion is `linear` (the thesis' ideal: the cruise speed at once, instant turns; the"
         " default profile's) unless a section says otherwise (`stop`: rest to rest under the vehicle's limits;"
-        " docs/loop.md).",
+        " `smooth`: not stopping at each P(2), under the same limits; docs/loop.md).",
         "- The thesis' columns are its single run per configuration (tables 6.3-6.5: Matlab on an Intel"
         " i7-4700HQ, MORSE simulator), not comparable in absolute time.", ""]
     for key, groups in groups.items():
@@ -351,8 +355,66 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
         for fig in _figures(store, groups, key, figures):
             rel = os.path.relpath(fig, out.parent)
             lines += [f"![{fig.stem}]({rel})", ""]
+    lines += _motions(by_scene)
     out.write_text("\n".join(lines))
     return out
+
+
+def _motions(groups: dict[tuple[str, str, str], list[Group]]) -> list[str]:
+    """Where a configuration was flown under several motions: per scene,
+    each motion's runs reached, colliding and median flight time, and the
+    ratios of the median times to `stop`'s and of `smooth`'s to its
+    time-optimal bound; then the median of those ratios over the scenes
+    (the scene, not the seed, is the unit)."""
+    from sarpath.bench.campaign import MOTIONS
+
+    by: dict[tuple[str, str, str], dict[str, Group]] = {}
+    for (scene, _, label), gs in groups.items():
+        for g in gs:
+            motion = g.runs[0].loop_dict().get("motion", "linear")
+            by.setdefault((scene, label.replace(f", {motion} motion", ""), g.config), {})[motion] = g
+    compared = {k: m for k, m in by.items() if len(m) > 1}
+    if not compared:
+        return []
+    motions = [m for m in MOTIONS if any(m in flown for flown in compared.values())]
+
+    def median_time(g: Group | None) -> float | None:
+        times = [r.sim_time_s for r in g.successes if r.sim_time_s is not None] if g else []
+        return float(np.median(times)) if times else None
+
+    def over_bound(g: Group | None) -> float | None:
+        ratios = [r.sim_time_s / r.time_bound_s for r in g.successes if r.sim_time_s and r.time_bound_s] if g else []
+        return float(np.median(ratios)) if ratios else None
+
+    lines = ["## Motions compared", "",
+             "Per scene, the runs that reached the goal, those that touched an obstacle, and the median flight "
+             "time (simulated, runs that reached); *smooth / stop* is the ratio of the medians, *smooth / bound* "
+             "the median over runs of the flight time over the least time any motion under the vehicle's limits "
+             "takes along the path flown (TOPP-RA, jerk left out).", "",
+             "| scene | configuration | map | " + " | ".join(motions) + " | smooth / stop | smooth / bound |",
+             "|---|---|---|" + "---|" * len(motions) + "---:|---:|"]
+    to_stop, to_bound = [], []
+    for (scene, label, config), flown in compared.items():
+        cells = []
+        for m in motions:
+            g = flown.get(m)
+            t = median_time(g)
+            cells.append("" if g is None else f"{len(g.successes)}/{len(g.runs)}, "
+                         f"{sum(r.collisions or 0 for r in g.runs)} coll., " + (f"{t:.1f} s" if t else "-"))
+        smooth, stop = median_time(flown.get("smooth")), median_time(flown.get("stop"))
+        ratio = smooth / stop if smooth and stop else None
+        bound = over_bound(flown.get("smooth"))
+        to_stop += [ratio] if ratio else []
+        to_bound += [bound] if bound else []
+        lines.append(f"| {scene} | {config} | {label} | " + " | ".join(cells) + " | "
+                     + (f"{ratio:.3f}" if ratio else "-") + " | " + (f"{bound:.3f}" if bound else "-") + " |")
+    lines.append("")
+    if to_stop or to_bound:
+        lines += [f"Median over the {len(to_stop)} scene rows: smooth / stop "
+                  + (f"**{np.median(to_stop):.3f}**" if to_stop else "-")
+                  + f"; over {len(to_bound)}: smooth / bound "
+                  + (f"**{np.median(to_bound):.3f}**" if to_bound else "-") + ".", ""]
+    return lines
 
 
 def _command(text: str) -> str:

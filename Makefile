@@ -42,7 +42,7 @@ test-python: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/sarpath bench --scenes $(SCENES) --planners prm,gprm,pprm --seeds $(SEEDS) \
-		--map sensor --jobs $(JOBS) --out out/bench --report docs/benchmark.md \
+		--map sensor --motion linear,stop,smooth --jobs $(JOBS) --out out/bench --report docs/benchmark.md \
 		--figures docs/figures/benchmark --ompl-log out/bench/thesis.log
 
 # the thesis' comparison like for like (three set-ups, parameter sweeps, its claims tested) -> docs/thesis-comparison.md

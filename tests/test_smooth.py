@@ -217,3 +217,37 @@ def test_a_blind_flight_at_speed_towards_a_wall_at_the_edge_of_range_never_colli
     r = fly(parse_scene(gap, label="corridor"), "gprm_route", seed=0, map_mode="sensor")
     assert "collision" not in r.reason and r.min_clearance_m > 0
     assert r.motion.peaks().speed <= stopping_speed(scene.mapping.max_range, Limits.cruise(scene.vehicle)) * 1.000001
+
+
+@settings(max_examples=20, deadline=None)
+@given(points, points, st.floats(0.2, 5), st.floats(0.5, 10), st.floats(0.5, 50))
+def test_the_time_optimal_bound_is_below_every_motion_and_tight_on_a_line(a, b, speed, accel, jerk):
+    from sarpath.motion import StopMove
+    from sarpath.motion.bound import WIDENING, time_optimal_s
+
+    length = float(np.linalg.norm(b - a))
+    if length < 0.1:
+        return
+    lim = Limits(speed, accel, jerk)
+    bound = time_optimal_s(np.linspace(a, b, 20), lim)
+    # TOPP-RA, a second method: below Ruckig's time (which keeps the jerk limit too), and
+    # between the jerk-free textbook times it relaxes to (speed up at the acceleration
+    # limit, cruise, slow down), at the limit and at the limit widened by the polytope
+    assert bound <= StopMove(a, b, lim).duration * (1 + 1e-6)
+
+    def textbook(a_max: float) -> float:
+        ramp = min(speed, np.sqrt(a_max * length))
+        return length / ramp + ramp / a_max
+
+    assert textbook(accel * WIDENING) * (1 - 1e-3) <= bound <= textbook(accel) * (1 + 1e-3)
+
+
+def test_the_bound_slows_for_a_turn_as_the_acceleration_limit_demands():
+    from sarpath.motion.bound import time_optimal_s
+
+    # half a circle of radius r: no faster than sqrt(a r) round it
+    r, lim = 0.2, Limits(1.0, 3.0, 4.0)
+    th = np.linspace(0, np.pi, 400)
+    arc = np.column_stack([r * np.cos(th), r * np.sin(th), np.zeros_like(th)])
+    assert time_optimal_s(arc, lim) >= np.pi * r / np.sqrt(lim.accel * r)
+    assert time_optimal_s(arc[:1], lim) == 0.0

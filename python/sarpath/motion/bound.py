@@ -3,9 +3,9 @@ from rest to rest, under the vehicle's speed and acceleration limits, by a
 second method, TOPP-RA (the `toppra` package), not by Ruckig.
 
 It is a bound, not a flight: the jerk limit is left out, and the limit on
-the acceleration's size is widened to the polytope round its ball (26
-faces, along the axes, their diagonals in pairs and in threes), so no
-motion that keeps the real limits along the same path is quicker. The
+the acceleration's size is widened to a polytope round its ball (128
+faces, at most 3 % wider), so no motion that keeps the real limits along
+the same path is quicker (to TOPP-RA's grid, finer towards the ends). The
 speed's size is bounded exactly (along the path, the speed is the path's
 rate of travel). The path is the flown one, as the cubic spline through
 its points by their distance along it.
@@ -13,7 +13,6 @@ its points by their distance along it.
 
 from __future__ import annotations
 
-import itertools
 import logging
 
 import numpy as np
@@ -26,15 +25,22 @@ from sarpath.motion.profile import Limits
 
 _F64 = npt.NDArray[np.float64]
 
-#: the spacing of TOPP-RA's grid along the path (m), and its most points
+#: the spacing of TOPP-RA's grid along the path (m), and its most points (less
+#: the finer steps towards either end)
 GRID_STEP = 0.05
 MOST_GRIDPOINTS = 4000
 
 # toppra logs each solve at INFO
 logging.getLogger("toppra").setLevel(logging.WARNING)
 
-_FACES = np.array([f for f in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(f)])
-_FACES /= np.linalg.norm(_FACES, axis=1)[:, None]
+#: the outward normals of the polytope round the acceleration's ball: a
+#: Fibonacci sphere of them, so the polytope widens the ball by at most WIDENING
+_N = 128
+_k = np.arange(_N) + 0.5
+_z = 1 - 2 * _k / _N
+_FACES = np.column_stack([np.sqrt(1 - _z**2) * np.cos(np.pi * (1 + 5**0.5) * _k),
+                          np.sqrt(1 - _z**2) * np.sin(np.pi * (1 + 5**0.5) * _k), _z])
+WIDENING = 1.03
 
 
 class _Speed(toppra.constraint.LinearConstraint):  # type: ignore[misc]
@@ -66,7 +72,11 @@ def time_optimal_s(points: npt.ArrayLike, limits: Limits) -> float:
     accel = toppra.constraint.SecondOrderConstraint(
         lambda q, qd, qdd: qdd, lambda q: _FACES, lambda q: np.full(len(_FACES), limits.accel), dof=3)
     n = int(np.clip(s[-1] / GRID_STEP, 100, MOST_GRIDPOINTS))
-    solver = toppra.algorithm.TOPPRA([_Speed(limits.speed), accel], path, gridpoints=np.linspace(0.0, s[-1], n + 1),
+    # finer towards the ends, where it starts and stops: a grid step longer than the way to
+    # speed up would make the bound slower than the motion it bounds
+    near = np.geomspace(1e-4, GRID_STEP, 24) * min(1.0, s[-1] / (4 * GRID_STEP))
+    grid = np.unique(np.concatenate([np.linspace(0.0, s[-1], n + 1), near, s[-1] - near]))
+    solver = toppra.algorithm.TOPPRA([_Speed(limits.speed), accel], path, gridpoints=grid,
                                      parametrizer="ParametrizeConstAccel")
     trajectory = solver.compute_trajectory(0.0, 0.0)
     if trajectory is None:

@@ -216,7 +216,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     not repeated); `sensor` replaces every scene's laser (`hokuyo`, the
     thesis' rigid level one; `spinning-hokuyo`; `lidar3d`); `clearance`
     flies every map once per grid rule (`centre`, `exact`); `motion` flies
-    every run once per motion (`linear`, `stop`) instead of the scene's."""
+    every run once per motion (`linear`, `stop`, `smooth`) instead of the scene's."""
     if sensor is not None and sensor not in SENSORS:
         raise ParameterError(f"--sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:

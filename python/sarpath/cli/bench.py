@@ -70,7 +70,7 @@ def bench(
     figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
-    motion: Optional[str] = typer.Option(None, help="linear,stop: fly every run once per motion (default: each "
+    motion: Optional[str] = typer.Option(None, help="linear,stop,smooth: fly every run once per motion (default: each "
                                                     "scene's loop.motion)"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
 ) -> None:

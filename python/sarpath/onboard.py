@@ -190,8 +190,7 @@ class SensedMap:
             return False
         if self.scene.mapping.unknown == "occupied":  # type: ignore[attr-defined]
             return True  # free is seen free
-        points = _along(path, 0.5 * self.mapper.resolution)
-        return bool(self.world.known(np.floor(points / self.mapper.resolution).astype(np.int64)).all())
+        return bool(self.seen(_along(path, 0.5 * self.mapper.resolution)).all())
 
     def room(self, planning_world: _World, at: _F64, direction: _F64, most: float) -> float:
         """How far (m, at most `most`) from `at` along `direction` the map
@@ -200,8 +199,14 @@ class SensedMap:
         if self.scene.mapping.unknown == "occupied" or reach == 0.0:  # type: ignore[attr-defined]
             return reach
         points = _along(np.stack([at, at + direction * reach]), 0.5 * self.mapper.resolution)
-        seen = self.world.known(np.floor(points / self.mapper.resolution).astype(np.int64))
+        seen = self.seen(points)
         return reach if seen.all() else float(np.linalg.norm(points[int(np.argmin(seen))] - at))
+
+    def seen(self, points: _F64) -> npt.NDArray[np.bool_]:
+        """Per point, whether a beam has updated its voxel (lattice index:
+        OctoMap's key less 32768, the floor of the coordinate over the
+        resolution)."""
+        return self.world.known(np.floor(points / self.mapper.resolution).astype(np.int64))
 
 
 def _reach(world: _World, at: _F64, direction: _F64, most: float) -> float:

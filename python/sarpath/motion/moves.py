@@ -21,8 +21,8 @@ import numpy as np
 import numpy.typing as npt
 import ruckig
 
-from sarpath.motion.profile import (EVEN, FLOOR, Limits, Peaks, Phases, Profile, Samples, brake_phases, frame_of,
-                                    rest_to_rest, shares, solved)
+from sarpath.motion.profile import (EVEN, FLOOR, AxisLimits, Limits, Peaks, Phases, Profile, Samples, brake_phases,
+                                    frame_of, rest_to_rest, shares, solved)
 
 _F64 = npt.NDArray[np.float64]
 
@@ -134,7 +134,32 @@ class LinearMove:
         return LinearMove(self.start, self.scans()[k - 1] if k else self.start, self.speed, self.rate_hz)
 
 
-class StopMove(Profile):
+class _Timed(Profile):
+    """A move from Ruckig, scanning every 1 / `rate_hz` s (no scans at 0),
+    with the per-axis limits it was solved under (`axis_limits`, in its
+    degrees of freedom), and braking under them where it stops short, at
+    most `reach` along them."""
+
+    limits: Limits
+    rate_hz: float
+    axis_limits: AxisLimits
+    reach: float = np.inf
+
+    def scans(self) -> _F64:
+        if self.rate_hz == 0.0:
+            return np.empty((0, 3))
+        return self.at(np.arange(1, int(self.duration * self.rate_hz) + 1) / self.rate_hz).position
+
+    def stopped(self, k: int) -> Piece:
+        """Braking from the state of the `k`-th scan (or the end) to rest
+        under the same axis limits (Ruckig's velocity interface, in phase
+        where the state allows it: on a straight line)."""
+        t = min(k / self.rate_hz, self.duration) if k else 0.0
+        s = self._phases.at(np.array([t]))
+        return Braked(self, t, brake_phases(s[1][0], s[2][0], self.axis_limits), self.reach)
+
+
+class StopMove(_Timed):
     """Rest to rest from `start` to `end` along the straight segment,
     scanning every 1 / `rate_hz` s on the way (no scans at 0)."""
 
@@ -144,15 +169,15 @@ class StopMove(Profile):
         self.length = float(np.linalg.norm(self.end - self.start))
         self.direction = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
         self.limits, self.rate_hz = limits, rate_hz
+        # one degree of freedom, the distance along the segment; its own profile stops at
+        # the end from any of its states
+        self.axis_limits, self.reach = ([limits.speed], [limits.accel], [limits.jerk]), self.length
         super().__init__(self.start, self.direction[None], rest_to_rest(self.length, limits))
 
     def sampled(self, rate_hz: float) -> Samples:
         """Samples every 1 / `rate_hz` s, the end of the move included."""
         n = int(np.ceil(self.duration * rate_hz - 1e-9))
         return self.at(np.append(np.arange(n) / rate_hz, self.duration))
-
-    def scans(self) -> _F64:
-        return _scans(self, self.rate_hz)
 
     def path(self, t0: float = 0.0) -> tuple[_F64, float]:
         # it runs along the segment and never back: the straight piece from where it is holds all of it
@@ -161,16 +186,8 @@ class StopMove(Profile):
     def ahead(self, t: float) -> _F64:
         return self.path(t)[0]  # at rest at the end
 
-    def stopped(self, k: int) -> Braked:
-        """Braking from the state of the `k`-th scan to rest, under the same
-        limits (Ruckig's velocity interface), along the segment."""
-        t = min(k / self.rate_hz, self.duration) if k else 0.0
-        s = self._phases.at(np.array([t]))
-        braking = brake_phases(s[1][0], s[2][0], ([self.limits.speed], [self.limits.accel], [self.limits.jerk]))
-        return Braked(self, t, braking, self.length)
 
-
-class SmoothMove(Profile):
+class SmoothMove(_Timed):
     """From the vehicle's state (`start`, `velocity`, `acceleration`) to
     `end`, arriving with `end_velocity` (towards the next point of the plan)
     at zero acceleration: Ruckig's time-synchronised state-to-state motion
@@ -211,9 +228,6 @@ class SmoothMove(Profile):
             phases = solved(move, self.axis_limits, what)
         super().__init__(self.start, frame, phases)
 
-    def scans(self) -> _F64:
-        return _scans(self, self.rate_hz)
-
     def path(self, t0: float = 0.0) -> tuple[_F64, float]:
         return _curve(self, t0, self.limits.accel)
 
@@ -223,21 +237,13 @@ class SmoothMove(Profile):
             self._arrival = Brake(State(self.end, self.end_velocity), self.limits).path()[0]
         return np.vstack([self.path(t)[0], self._arrival[1:]])
 
-    def stopped(self, k: int) -> Braked:
-        """Braking from the state of the `k`-th scan (or the end) to rest
-        under the same axis limits (Ruckig's velocity interface, in phase
-        where the state allows it: on a straight line)."""
-        t = min(k / self.rate_hz, self.duration) if k else 0.0
-        s = self._phases.at(np.array([t]))
-        return Braked(self, t, brake_phases(s[1][0], s[2][0], self.axis_limits))
-
 
 class Braked:
     """A move flown until `t`, then braking to rest (`braking`, in the
     move's degrees of freedom), carried at most `reach` along them (a stop
     move's own profile stops at its end from any of its states)."""
 
-    def __init__(self, move: StopMove | SmoothMove, t: float, braking: Phases, reach: float = np.inf):
+    def __init__(self, move: _Timed, t: float, braking: Phases, reach: float = np.inf):
         self.move, self.t = move, t
         here = move._phases.at(np.array([t]))[0][0]
         rest = braking.at(braking.ends[-1:])[0][0]
@@ -279,12 +285,6 @@ def _curve(piece: Piece, t0: float, accel: float) -> tuple[_F64, float]:
     return piece.at(np.linspace(t0, piece.duration, n + 1)).position, CHORD_ERROR
 
 
-def _scans(move: Profile, rate_hz: float) -> _F64:
-    if rate_hz == 0.0:
-        return np.empty((0, 3))
-    return move.at(np.arange(1, int(move.duration * rate_hz) + 1) / rate_hz).position
-
-
 def _point(p: npt.ArrayLike, what: str) -> _F64:
     q = np.asarray(p, dtype=np.float64).reshape(3)
     if not np.isfinite(q).all():
@@ -292,7 +292,7 @@ def _point(p: npt.ArrayLike, what: str) -> _F64:
     return q
 
 
-class Brake(Profile):
+class Brake(_Timed):
     """From a moving `state` to rest at once, under the limits shared out
     along its velocity (in phase: on a straight line when the acceleration
     lies along the velocity, as at the end of a move)."""
@@ -305,9 +305,6 @@ class Brake(Profile):
                             limits.jerk * shares([]))
         super().__init__(self.start, frame, brake_phases(v, a, self.axis_limits))
         self.end = self.at([self.duration]).position[0]
-
-    def scans(self) -> _F64:
-        return _scans(self, self.rate_hz)
 
     def path(self, t0: float = 0.0) -> tuple[_F64, float]:
         return _curve(self, t0, self.limits.accel)

@@ -2,7 +2,8 @@
 or on a Dask distributed cluster, gathered as run records.
 
 A record (:class:`sarpath.bench.record.RunRecord`) is what the store keeps:
-the run's summary row and one row per iteration. Workers compute it
+the run's summary row, one row per iteration and what the flight left in
+space. Workers compute it
 entirely, so the results do not depend on where a run was executed.
 """
 
@@ -28,7 +29,7 @@ import numpy as np
 
 from sarpath.bench.campaign import RunSpec, apply_changes, scene_hash
 from sarpath.bench.provenance import code_version
-from sarpath.bench.record import IterationRow, RunRecord, RunRow
+from sarpath.bench.record import FlightTrace, IterationRow, RunRecord, RunRow
 from sarpath.bench.stats import summarize
 
 if TYPE_CHECKING:
@@ -107,7 +108,17 @@ def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_
         peak_jerk=peaks.jerk if peaks else None,
         time_bound_s=_time_bound(result, truth),
     )
-    return RunRecord(run, [_iteration_row(spec.key, i, it) for i, it in enumerate(result.log)])
+    return RunRecord(run, [_iteration_row(spec.key, i, it) for i, it in enumerate(result.log)],
+                     flight=_trace(spec.key, result))
+
+
+def _trace(run_key: str, result: FlightResult) -> FlightTrace:
+    """The curve flown (a timed motion's, not only the waypoints) and, blind,
+    the map built in flight."""
+    path = result.motion.path(result.trajectory[0])[0] if result.motion is not None else result.trajectory
+    if result.mapper is None:
+        return FlightTrace.of(run_key, path)
+    return FlightTrace.of(run_key, path, result.mapper.grid.occupied_lattice(), result.mapper.resolution)
 
 
 def _colliding_moves(result: FlightResult, truth: GroundTruth) -> int:

@@ -1,6 +1,7 @@
 """A flown run as the benchmark keeps it: its summary row, one row per
-planning iteration, and the record that carries both from a worker to the
-store.
+planning iteration, what the flight left in space (the curve flown and the
+map built in flight), and the record that carries them from a worker to
+the store.
 
 The rows' fields are the columns of the store's `runs` and `iterations`
 tables, in their order (:mod:`sarpath.bench.store` makes the tables from
@@ -13,8 +14,12 @@ with are JSON text, as stored; the methods below parse them.
 from __future__ import annotations
 
 import json
+import zlib
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 
 # keyword-only: the fields keep the columns' order, which mixes required and optional ones
@@ -193,11 +198,51 @@ class IterationRow:
     reused: int | None = None
 
 
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FlightTrace:
+    """What one flight left in space, for drawing it in 3D: the curve flown
+    and the occupied cells of the map built in flight. Bytes, not rows: a
+    blind flight's map is tens of thousands of cells."""
+
+    #: the flight's `RunRow.run_key`
+    run_key: str
+    #: the points flown through, curves as chords: float32 little-endian, x y z per point
+    path: bytes
+    #: the map's voxel size (m); empty when the flight planned on the true obstacles
+    map_resolution: float | None = None
+    #: the map's occupied voxels as lattice indices (centre = (index + 0.5) * resolution):
+    #: int32 little-endian, every i, then every j, then every k, zlib-compressed (a run of
+    #: equal high bytes per axis: about 0.5 byte a cell)
+    map_cells: bytes | None = None
+
+    @classmethod
+    def of(cls, run_key: str, path: npt.ArrayLike, lattice: npt.ArrayLike | None = None,
+           resolution: float | None = None) -> "FlightTrace":
+        points = np.asarray(path, dtype="<f4").reshape(-1, 3)
+        if lattice is None:
+            return cls(run_key=run_key, path=points.tobytes())
+        cells = np.asarray(lattice, dtype="<i4").reshape(-1, 3)
+        return cls(run_key=run_key, path=points.tobytes(), map_resolution=resolution,
+                   map_cells=zlib.compress(np.ascontiguousarray(cells.T).tobytes(), 6))
+
+    def points(self) -> npt.NDArray[np.float32]:
+        """The curve flown, (N, 3)."""
+        return np.frombuffer(self.path, dtype="<f4").reshape(-1, 3)
+
+    def occupied(self) -> npt.NDArray[np.int32]:
+        """The map's occupied voxels as lattice indices, (N, 3); none without a map."""
+        if self.map_cells is None:
+            return np.zeros((0, 3), dtype=np.int32)
+        return np.frombuffer(zlib.decompress(self.map_cells), dtype="<i4").reshape(3, -1).T
+
+
 @dataclass(frozen=True, slots=True)
 class RunRecord:
-    """What a worker returns for one run: the summary and its iterations."""
+    """What a worker returns for one run: the summary, its iterations and
+    what it left in space (none for a run that raised)."""
 
     run: RunRow
     iterations: list[IterationRow]
     #: the wall-clock guard stopped it: not stored, flown again next time
     no_result: bool = False
+    flight: FlightTrace | None = None

@@ -1,7 +1,9 @@
 """The benchmark database: SQLite with a `runs` table (one row per flight),
-an `iterations` table (one row per planning iteration) and a `sessions`
-table (one row per `sarpath bench` invocation, for wall times), plus CSV
-export of the first two. The tables of rows are made from the rows'
+an `iterations` table (one row per planning iteration), a `flights` table
+(what each flight left in space: the curve flown and the map built in
+flight, absent from stores written before it) and a `sessions` table (one
+row per `sarpath bench` invocation, for wall times), plus CSV export of the
+first two. The tables of rows are made from the rows'
 dataclasses (:mod:`sarpath.bench.record`, and the sessions' and unmade
 worlds' here): a field is a column."""
 
@@ -16,7 +18,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Iterable, get_args, get_type_hints
 
-from sarpath.bench.record import IterationRow, RunRecord, RunRow
+from sarpath.bench.record import FlightTrace, IterationRow, RunRecord, RunRow
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -60,7 +62,7 @@ class UnmadeRow:
 
 
 #: SQLite's type of each type of a row's field (an optional field's is its type's)
-_SQL_TYPES: dict[type, str] = {str: "TEXT", int: "INTEGER", float: "REAL"}
+_SQL_TYPES: dict[type, str] = {str: "TEXT", int: "INTEGER", float: "REAL", bytes: "BLOB"}
 
 
 def table_columns(row: type[DataclassInstance]) -> dict[str, str]:
@@ -77,6 +79,7 @@ def table_columns(row: type[DataclassInstance]) -> dict[str, str]:
 #: the tables' columns: the rows' fields, with the keys that tie the tables together
 RUN_COLUMNS = {**table_columns(RunRow), "run_key": "TEXT PRIMARY KEY"}
 ITERATION_COLUMNS = {**table_columns(IterationRow), "run_key": "TEXT REFERENCES runs(run_key) ON DELETE CASCADE"}
+FLIGHT_COLUMNS = {**table_columns(FlightTrace), "run_key": "TEXT PRIMARY KEY REFERENCES runs(run_key) ON DELETE CASCADE"}
 SESSION_COLUMNS = {**table_columns(SessionRow), "id": "INTEGER PRIMARY KEY AUTOINCREMENT"}
 UNMADE_COLUMNS = {**table_columns(UnmadeRow), "name": "TEXT PRIMARY KEY"}
 #: each scene as it was flown, so the report can draw it from the database alone
@@ -147,6 +150,7 @@ class Store:
         with self.db:
             self.db.execute(_create("runs", RUN_COLUMNS))
             self.db.execute(_create("iterations", ITERATION_COLUMNS, ", PRIMARY KEY (run_key, idx)"))
+            self.db.execute(_create("flights", FLIGHT_COLUMNS))
             self.db.execute(_create("sessions", SESSION_COLUMNS))
             self.db.execute(_create("scenes", SCENE_COLUMNS))
             self.db.execute(_create("unmade", UNMADE_COLUMNS))
@@ -170,11 +174,13 @@ class Store:
         return {r[0] for r in self.db.execute("SELECT run_key FROM runs")}
 
     def add(self, record: RunRecord) -> None:
-        """Store one run with its iterations, atomically (a run is all there or absent)."""
+        """Store one run with its iterations and its trace, atomically (a run is all there or absent)."""
         with self.db:
             self.db.execute("DELETE FROM runs WHERE run_key = ?", (record.run.run_key,))
             self.db.execute(_insert("runs", RUN_COLUMNS), _values(record.run))
             self.db.executemany(_insert("iterations", ITERATION_COLUMNS), [_values(it) for it in record.iterations])
+            if record.flight is not None:
+                self.db.execute(_insert("flights", FLIGHT_COLUMNS), _values(record.flight))
 
     def add_scene(self, digest: str, scene: Scene, ref: str) -> None:
         with self.db:
@@ -206,6 +212,12 @@ class Store:
     def iterations(self, run_key: str) -> list[IterationRow]:
         q = f"SELECT {', '.join(ITERATION_COLUMNS)} FROM iterations WHERE run_key = ? ORDER BY idx"
         return [IterationRow(**dict(r)) for r in self.db.execute(q, (run_key,))]
+
+    def flight(self, run_key: str) -> FlightTrace | None:
+        """What the run left in space; none for a run that raised, or one stored before flights were."""
+        q = f"SELECT {', '.join(FLIGHT_COLUMNS)} FROM flights WHERE run_key = ?"
+        row = self.db.execute(q, (run_key,)).fetchone()
+        return FlightTrace(**dict(row)) if row is not None else None
 
     def add_unmade(self, name: str, reason: str) -> None:
         with self.db:

@@ -223,18 +223,11 @@ def _failures(groups: list[Group]) -> list[str]:
     return lines
 
 
-def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str], folder: Path) -> list[Path]:
-    from matplotlib.figure import Figure
+def _path_layers(store: Store, groups: list[Group], colours: dict[str, str]) -> list:
+    """The flown paths: every reached flight faint, the lowest seed's bold,
+    the failed ones dotted to an X where they ended."""
+    from sarpath.viz import PathLayer
 
-    from sarpath.viz import PathLayer, plot_paths
-
-    scene_name, digest, mode = scene_key
-    stem = f"{scene_name}_{re.sub(r'[^a-z0-9]+', '-', mode)}"
-    folder.mkdir(parents=True, exist_ok=True)
-    scene = store.scene(digest)
-    colours = {g.config: _COLOURS[i % len(_COLOURS)] for i, g in enumerate(groups)}
-
-    # 1. the flown paths: every reached flight faint, the lowest seed's bold
     layers = []
     for g in groups:
         reached = sorted(g.successes, key=lambda r: r.seed)
@@ -246,8 +239,34 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
         if reached:
             layers.append(PathLayer((_trajectory(store, reached[0].run_key),), f"{g.config} (seed {reached[0].seed})",
                                     colours[g.config], "-", 1.6, "o"))
-    paths = plot_paths(scene, layers, folder / f"{stem}_paths.png",
-                       title=f"{scene_name}: flown paths (bold: lowest seed; faint: the other reached seeds)")
+    for g in groups:
+        failed = sorted((r for r in g.runs if not r.success), key=lambda r: r.seed)
+        if failed:
+            layers.append(PathLayer(tuple(_trajectory(store, r.run_key) for r in failed), _failed_label(g.config, failed),
+                                    colours[g.config], ":", 1.2, None, 0.9, end="X"))
+    return layers
+
+
+def _failed_label(config: str, failed: list[RunRow]) -> str:
+    seeds = [str(r.seed) for r in failed]
+    named = ", ".join(seeds) if len(seeds) <= 6 else ", ".join(seeds[:5]) + ", ..."
+    return f"{config}: {len(failed)} failed (seed{'s' if len(seeds) > 1 else ''} {named}; X where it ended)"
+
+
+def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str], folder: Path) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    from sarpath.viz import plot_paths
+
+    scene_name, digest, mode = scene_key
+    stem = f"{scene_name}_{re.sub(r'[^a-z0-9]+', '-', mode)}"
+    folder.mkdir(parents=True, exist_ok=True)
+    scene = store.scene(digest)
+    colours = {g.config: _COLOURS[i % len(_COLOURS)] for i, g in enumerate(groups)}
+
+    paths = plot_paths(scene, _path_layers(store, groups, colours), folder / f"{stem}_paths.png",
+                       title=f"{scene_name}: flown paths (bold: lowest seed; faint: the other reached seeds; "
+                             f"dotted to an X: failed)")
 
     # 2. planning time per iteration of one seed, with its mean (thesis figs. 6.14, 6.17, 6.20)
     seeds = set.intersection(*({r.seed for r in g.runs} for g in groups))

@@ -199,6 +199,9 @@ def report(
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     suite: Optional[str] = typer.Option(None, help="generalization: write the suite's report instead"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
+    html: Optional[Path] = typer.Option(None, "--html", help="also write the report as one page that opens "
+                                                             "offline: every flight in 3D with the obstacles and "
+                                                             "the map built in flight, box plots, the tables"),
 ) -> None:
     """Regenerate the report, the CSV files and optionally OMPL logs from a benchmark database alone."""
     from sarpath.bench import Store
@@ -206,12 +209,24 @@ def report(
     db = folder if folder.suffix == ".db" else folder / "bench.db"
     if not db.is_file():
         fail(f"no benchmark database at {db}")
+    if html is not None:
+        _check_page_path(html)
     with Store(db) as store:
-        _write_outputs(store, db.parent, out, figures, ompl_log, suite, allow_mixed)
+        _write_outputs(store, db.parent, out, figures, ompl_log, suite, allow_mixed, html)
+
+
+def _check_page_path(page: Path) -> None:
+    """Refused before any report is written: a page into a folder that is
+    not there, or onto a folder."""
+    if page.is_dir():
+        fail(f"--html {page} is a folder: give the page's file name, e.g. {page / 'report.html'}")
+    if not page.parent.is_dir():
+        fail(f"--html {page}: there is no folder {page.parent}")
 
 
 def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optional[Path],
-                   ompl_log: Optional[Path], suite: Optional[str] = None, allow_mixed: bool = False) -> None:
+                   ompl_log: Optional[Path], suite: Optional[str] = None, allow_mixed: bool = False,
+                   html: Optional[Path] = None) -> None:
     from sarpath.bench.ompl_log import write_ompl_logs
     from sarpath.bench.provenance import provenance
     from sarpath.bench.report import write_report
@@ -242,9 +257,21 @@ def _write_outputs(store, folder: Path, report: Optional[Path], figures: Optiona
         path = write_report(store, report or folder / "report.md", figures)
     _stamp(path, made_from)
     console.print(f"wrote {path}", highlight=False)
+    if html is not None:
+        _write_page(store, path, html)
     if ompl_log is not None and suite is None:
         for log in write_ompl_logs(store, ompl_log):
             console.print(f"wrote {log}", highlight=False)
+
+
+def _write_page(store, report: Path, page: Path) -> None:
+    from sarpath.bench.html import write_html_report
+
+    try:
+        write_html_report(store, report, page)
+    except OSError as e:
+        fail(f"cannot write {page}: {e.strerror or e}")
+    console.print(f"wrote {page} ({page.stat().st_size / 1e6:.1f} MB)", highlight=False)
 
 
 def _stamp(report: Path, line: str) -> None:

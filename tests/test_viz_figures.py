@@ -102,6 +102,26 @@ def test_a_failed_flight_is_marked_where_it_ended_and_named_in_the_legend(tmp_pa
     assert [(ln.get_xdata()[0], ln.get_ydata()[0]) for ln in ends] == [(5.0, 4.0)]
 
 
+@pytest.mark.parametrize("collision", [None, [9.4, 3.0, 2.0]])
+def test_a_failed_flight_ends_at_its_x(monkeypatch, tmp_path, collision):
+    from types import SimpleNamespace
+
+    import sarpath.viz.paths
+
+    figures = []
+    monkeypatch.setattr(sarpath.viz.paths, "save", lambda fig, path: figures.append(fig) or path)
+    scene = load_scene("demo")
+    flight = SimpleNamespace(success=False, reason="collision" if collision else "no path", scene="demo",
+                             planner="prm", seed=0, trajectory=_line([2, 3, 2], [18, 3, 2], 5), collision_point=collision)
+    plot_trajectory(scene, flight, tmp_path / "f.png")
+    top = figures[0].axes[0]
+    (end,) = [ln for ln in top.get_lines() if ln.get_marker() == "X"]
+    flown = [ln for ln in top.get_lines() if ln.get_color() == "tab:purple" and ln.get_linestyle() == "-"]
+    assert flown[0].get_xdata()[-1] == end.get_xdata()[0] == (9.4 if collision else 18.0)
+    legend = [t.get_text() for t in figures[0].legends[0].get_texts()]
+    assert any(t.startswith("flown path, failed") for t in legend)
+
+
 def test_the_bench_figure_shows_its_failed_flights(tmp_path, monkeypatch):
     import sarpath.viz
     from sarpath.bench import Store, expand, parse_grid, parse_seeds, run_campaign

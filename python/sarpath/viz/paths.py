@@ -37,9 +37,10 @@ def plot_trajectory(
     """Save the figure of :func:`paths_figure` with one flight and return its path.
 
     ``trajectory`` is a flight (:class:`sarpath.FlightResult`: the title
-    then says whether it reached the goal or why it failed, a failed flight
-    is marked with an X where it ended, and a collision where the hull first
-    touched an obstacle) or the flown path as an (N, 3) array of waypoints
+    then says whether it reached the goal or why it failed, and a failed
+    flight is marked with an X where it ended: for a collision, where the
+    hull first touched an obstacle, the path cut there) or the flown path as
+    an (N, 3) array of waypoints
     in metres (extra columns, e.g. time, are ignored); ``planned`` an
     optional planned path (dashed); either may be ``None``.
     """
@@ -49,18 +50,31 @@ def plot_trajectory(
         trajectory = flight.trajectory
         outcome = f"FAILED: {flight.reason}" if failed else "reached the goal"
         title = f"{title or f'{flight.scene}: {flight.planner}, seed {flight.seed}'}\n{outcome}"
+    collision = None if flight is None or flight.collision_point is None else np.asarray(flight.collision_point)
     layers = []
     plan = as_path_array(planned, "planned")
     if plan is not None:
         layers.append(PathLayer((plan,), "planned path", "tab:orange", "--", 1.3))
     flown = as_path_array(trajectory, "trajectory")
-    if flown is not None:
+    if flown is not None and collision is not None:
+        layers.append(PathLayer((_cut_at(flown, collision),), "flown path, failed (ended in the collision)",
+                                "tab:purple", "-", 1.5, "o"))
+    elif flown is not None:
         layers.append(PathLayer((flown,), "flown path, failed (X: where it ended)" if failed else "flown path",
                                 "tab:purple" if failed else "tab:blue", "-", 1.5, "o", end="X" if failed else None))
-    marks = []
-    if flight is not None and flight.collision_point is not None:
-        marks.append((np.asarray(flight.collision_point), "collision"))
+    marks = [] if collision is None else [(collision, "collision")]
     return plot_paths(scene, layers, path, title, marks)
+
+
+def _cut_at(path: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """The path up to `point`, on the segment nearest to it: where the flight ended."""
+    if len(path) < 2:
+        return path
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", point - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18), 0.0, 1.0)
+    k = int(np.argmin(np.linalg.norm(a + t[:, None] * ab - point, axis=1)))
+    return np.vstack([path[: k + 1], point])
 
 
 def plot_scene(scene: "Scene", path: str | Path, title: str = "") -> Path:

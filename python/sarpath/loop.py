@@ -27,6 +27,7 @@ from sarpath.mapping import FlightMap, ground_truth_grid
 from sarpath.motion import Hover, Motion, Move, Piece, State, stopping_distance
 from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing, planning_goal, way_out
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
+from sarpath.recorder import FlightRecord, Recorder
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 from sarpath.timeline import Timeline
@@ -134,6 +135,8 @@ class FlightResult:
     mapper: FlightMap | None = field(default=None, repr=False, compare=False)
     #: the flight in time: what the vehicle flew, hovered and turned, for its samples and peaks
     motion: Timeline | None = field(default=None, repr=False, compare=False)
+    #: what the flight sensed, planned and changed in its map, when recorded (`fly(record=True)`)
+    record: FlightRecord | None = field(default=None, repr=False, compare=False)
 
     @property
     def planning_failures(self) -> int:
@@ -177,8 +180,8 @@ class FlightResult:
         return float(np.sum(self.planning_times_s))
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(replace(self, mapper=None, motion=None))
-        del d["mapper"]
+        d = asdict(replace(self, mapper=None, motion=None, record=None))
+        del d["mapper"], d["record"]
         d["motion"] = self.motion.to_dict() if self.motion is not None else None
         for it, logged in zip(self.log, d["log"]):
             logged["stats"] = it.stats.as_dict()
@@ -217,6 +220,7 @@ def fly(
     limits: LoopLimits = LoopLimits(),
     map_mode: str | None = None,
     loop: LoopOptions | dict[str, Any] | str | None = None,
+    record: bool = False,
 ) -> FlightResult:
     """Fly `scene` with `planner` (by default the one `sarpath run` flies,
     recommended for a site nobody tuned for). `params` may be a parameter object, or a
@@ -224,7 +228,8 @@ def fly(
     scene's `map.mode`: `ground_truth` plans on the true obstacles, `sensor`
     on the OctoMap the laser builds in flight. `loop` overrides the scene's
     loop options: a profile name (`thesis`), a dict of options or
-    :class:`LoopOptions`."""
+    :class:`LoopOptions`. `record` keeps what the flight sensed, planned
+    and changed in its map (`FlightResult.record`, for the replay)."""
     scene = load_scene(scene) if isinstance(scene, (str, Path)) else scene
     check_seed(seed)
     if loop is not None:
@@ -242,7 +247,7 @@ def fly(
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
     _check_flight_time(scene, limits)
     world: KnownMap | SensedMap = SensedMap(scene, truth, seed, params) if mode == "sensor" else KnownMap(known)
-    return _run(scene, truth, world, params, seed, limits)
+    return _Flight(scene, truth, world, params, seed, limits, record).run()
 
 
 def _check_flight_time(scene: Scene, limits: LoopLimits) -> None:
@@ -274,18 +279,13 @@ def _collision_point(truth: GroundTruth, scene: Scene, a: _F64, b: _F64) -> list
     return point
 
 
-def _run(scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams, seed: int,
-         limits: LoopLimits) -> FlightResult:
-    return _Flight(scene, truth, world, params, seed, limits).run()
-
-
 class _Flight:
     """One flight of the receding-horizon loop: sense, plan from the
     vehicle, fly to `P(2)`, until the goal or a cap; what it has flown so
     far, and the result."""
 
     def __init__(self, scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams,
-                 seed: int, limits: LoopLimits):
+                 seed: int, limits: LoopLimits, record: bool = False):
         self.scene, self.truth, self.world, self.params, self.seed, self.limits = (
             scene, truth, world, params, seed, limits)
         self.options: LoopOptions = scene.loop
@@ -311,6 +311,10 @@ class _Flight:
         # only where unknown space blocks does looking round open space to plan in
         # OctoMapSettings: its fields are made at run time from the core's declaration
         self.looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"  # type: ignore[attr-defined]
+        self.recorder = Recorder(scene.grid.resolution, lambda: self.sim_time) if record else None
+        if self.recorder is not None:
+            self.recorder.watch(self.planner)
+            world.record(self.recorder)
 
     def scans(self) -> int:
         return sum(i.scans for i in self.log)
@@ -441,6 +445,8 @@ class _Flight:
             subgoal = subgoal if plan.ok else None
         dt = time.perf_counter() - t
         self.times.append(dt)
+        if self.recorder is not None:
+            self.recorder.planned(plan.path, self.planner)
         return plan, dt, subgoal
 
     def first_step(self, plan: PlanOutcome, planning_world: _World) -> tuple[PlanOutcome, _F64 | None, bool]:
@@ -572,4 +578,5 @@ class _Flight:
             guard_tripped=self.guard,
             mapper=self.world.mapper,
             motion=self.timeline,
+            record=self.recorder.finish(log, self.timeline) if self.recorder is not None else None,
         )

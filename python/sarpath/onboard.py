@@ -22,6 +22,7 @@ from sarpath.sim import GroundTruth
 if TYPE_CHECKING:
     from sarpath import _core
     from sarpath.motion import Move, Piece
+    from sarpath.recorder import Recorder
 
     #: what the planners plan on
     _World = _core.VoxelGrid | _core.SensorMap
@@ -67,6 +68,9 @@ class KnownMap:
              max_scans: int) -> tuple[Sensing, float]:
         return Sensing(), yaw_deg  # nothing to sense: the heading is the loop's
 
+    def record(self, recorder: Recorder) -> None:
+        pass  # nothing is sensed, and the map never changes
+
 
 @dataclass
 class Sensed:
@@ -107,6 +111,12 @@ class SensedMap:
             # seen all round.
             self.mapper.seen_free_around(scene.start)
         self.params = params
+        self.recorder: Recorder | None = None
+
+    def record(self, recorder: Recorder) -> None:
+        """Hand every scan, and the cells it flips, to `recorder`."""
+        self.recorder = recorder
+        self.world.keep_changes(True)
 
     def planning_world(self) -> tuple[_World, float]:
         """What the planners check against, and the time it took to make."""
@@ -124,12 +134,17 @@ class SensedMap:
         cluster boxes, which keep no unknown space."""
         return self.world.frontier_toward(start, goal) if planning_world is self.world else None
 
-    def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
+    def sense(self, position: _F64, yaw_deg: float, after_s: float = 0.0) -> tuple[float, float]:
+        """Scan at `position` facing `yaw_deg`, `after_s` s after the loop's
+        present, and map it; the time each took (s)."""
         t = time.perf_counter()
         scan = self.scanner.scan(position, yaw_deg)
         t1 = time.perf_counter()
         self.mapper.insert(scan)
-        return t1 - t, time.perf_counter() - t1
+        mapping_s = time.perf_counter() - t1
+        if self.recorder is not None:
+            self.recorder.scan(after_s, scan.origin, scan.hit_points, self.world)
+        return t1 - t, mapping_s
 
     def look_around(self, position: _F64, yaw_deg: float, max_scans: int) -> tuple[Sensing, float]:
         """Hover at `position` for LOOK_S seconds of scans (at most
@@ -144,9 +159,9 @@ class SensedMap:
         `max_scans`); what was sensed, and the heading at the end."""
         done = Sensing()
         step = yaw_rate / self.scanner.rate_hz
-        for _ in range(min(periods, max_scans)):
+        for k in range(1, min(periods, max_scans) + 1):
             yaw_deg += step
-            sensing, mapping = self.sense(position, yaw_deg)
+            sensing, mapping = self.sense(position, yaw_deg, k / self.scanner.rate_hz)
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping
@@ -164,7 +179,7 @@ class SensedMap:
         for k, here in enumerate(move.scans(), start=1):
             if done.scans >= max_scans:
                 return move.stopped(k - 1), done
-            sensing, mapping = self.sense(here, yaw(k / rate))
+            sensing, mapping = self.sense(here, yaw(k / rate), k / rate)
             done.scans += 1
             done.sensing_s += sensing
             done.mapping_s += mapping

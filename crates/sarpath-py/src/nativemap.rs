@@ -8,6 +8,7 @@ use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use sarpath_core::Vec3;
 
+use sarpath_core::map::key::lattice;
 use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound, ScanUpdate};
 use sarpath_core::params::Parameters;
 
@@ -178,6 +179,21 @@ impl SensorMap {
         let inner = &self.inner;
         let keys = py.detach(|| inner.occupied_lattice()).ok_or_else(|| too_large("occupied cells"))?;
         Ok(lattice_array(py, keys))
+    }
+
+    /// From now on keep (`on`) or drop the journal of the cells whose
+    /// occupancy flips, for `take_changes` (a flight's recorder).
+    fn keep_changes(&mut self, on: bool) {
+        self.inner.keep_journal(on);
+    }
+
+    /// The cells whose occupancy flipped since the last call, oldest
+    /// first: lattice indices (N, 3) int64, and (N,) whether each became
+    /// occupied (else free). A cell may appear more than once.
+    fn take_changes<'py>(&mut self, py: Python<'py>) -> (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<bool>>) {
+        let (keys, occupied): (Vec<[i64; 3]>, Vec<bool>) =
+            self.inner.take_journal().into_iter().map(|(k, o)| (lattice(k), o)).unzip();
+        (lattice_array(py, keys), occupied.into_pyarray(py))
     }
 
     /// Every known full-depth cell of the map, inside the flight volume or

@@ -1,11 +1,13 @@
 //! Native planners behind one Python class, built by name.
 
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
 
 use sarpath_core::world::CollisionWorld;
 use sarpath_core::planner::{self, Planner as CorePlanner, REGISTRY};
 
-use crate::convert::{json_to_py, value_error, vec3};
+use crate::convert::{json_to_py, points_out, value_error, vec3};
 use crate::results::PlanOutcome;
 use crate::nativemap::SensorMap;
 use crate::world::VoxelGrid;
@@ -76,5 +78,30 @@ impl Planner {
         let outcome = py.detach(|| planner.plan(vec3(start), vec3(goal), world));
         let details = self.inner.details().map(|v| json_to_py(py, &v).map(Bound::unbind)).transpose()?;
         Ok(PlanOutcome::of(py, outcome, details))
+    }
+
+    /// From now on keep each plan's roadmap for `take_roadmap` (a flight's
+    /// recorder), or stop; planners without a roadmap keep none.
+    fn keep_roadmap(&mut self, on: bool) {
+        self.inner.keep_roadmap(on);
+    }
+
+    /// The last plan's roadmap, once: its nodes (N, 3) and its edges (M, 2)
+    /// as pairs of node indices, each edge once; None when none was kept.
+    #[allow(clippy::type_complexity)]
+    fn take_roadmap<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i64>>)> {
+        let roadmap = self.inner.take_roadmap()?;
+        let edges: Vec<i64> = roadmap
+            .adjacency
+            .iter()
+            .enumerate()
+            .flat_map(|(i, near)| near.iter().filter(move |(j, _)| i < *j as usize).flat_map(move |(j, _)| [i as i64, *j as i64]))
+            .collect();
+        let n = edges.len() / 2;
+        let edges = Array2::from_shape_vec((n, 2), edges).expect("n x 2").into_pyarray(py);
+        Some((points_out(py, &roadmap.nodes), edges))
     }
 }

@@ -16,6 +16,7 @@ from functools import cache
 from typing import TYPE_CHECKING, Annotated, Any, Literal, cast
 
 import numpy as np
+import numpy.typing as npt
 from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 
 from sarpath import _core
@@ -60,6 +61,12 @@ class NativePlanner:
     def plan(self, start: list[float], goal: list[float],
              world: _core.VoxelGrid | _core.SensorMap) -> PlanOutcome:
         return self.core.plan(list(start), list(goal), world)
+
+    def keep_roadmap(self, on: bool) -> None:
+        self.core.keep_roadmap(on)
+
+    def take_roadmap(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]] | None:
+        return self.core.take_roadmap()
 
 
 def _cells(v: Any) -> Any:

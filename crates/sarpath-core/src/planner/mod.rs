@@ -15,6 +15,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::path::polyline_length;
+use crate::roadmap::Roadmap;
 
 #[cfg(test)]
 pub(crate) mod testing;
@@ -80,7 +81,60 @@ pub trait Planner: Send + Sync {
     fn details(&self) -> Option<serde_json::Value> {
         None
     }
+
+    /// From now on keep (`on`) or not each iteration's roadmap, for
+    /// `take_roadmap`; a planner without a roadmap ignores it.
+    fn keep_roadmap(&mut self, _on: bool) {}
+
+    /// The last iteration's roadmap, once, when kept and the planner made one.
+    fn take_roadmap(&mut self) -> Option<Roadmap> {
+        None
+    }
 }
+
+/// A planner's last roadmap, kept only when asked: a flight's recorder
+/// wants it, a flight without one pays nothing.
+#[derive(Clone, Debug, Default)]
+pub struct KeptRoadmap {
+    on: bool,
+    last: Option<Roadmap>,
+}
+
+impl KeptRoadmap {
+    pub fn set(&mut self, on: bool) {
+        self.on = on;
+        self.last = None;
+    }
+
+    /// This iteration's roadmap (the one before is dropped, kept or not).
+    pub fn keep(&mut self, roadmap: Roadmap) {
+        self.last = self.on.then_some(roadmap);
+    }
+
+    /// A new iteration with no roadmap (yet): the last one is stale.
+    pub fn clear(&mut self) {
+        self.last = None;
+    }
+
+    pub fn take(&mut self) -> Option<Roadmap> {
+        self.last.take()
+    }
+}
+
+/// The two `Planner` methods of a planner that keeps its roadmap in a
+/// `KeptRoadmap` field named `kept`.
+macro_rules! keeps_roadmap {
+    () => {
+        fn keep_roadmap(&mut self, on: bool) {
+            self.kept.set(on);
+        }
+
+        fn take_roadmap(&mut self) -> Option<crate::roadmap::Roadmap> {
+            self.kept.take()
+        }
+    };
+}
+pub(crate) use keeps_roadmap;
 
 /// What a planner is, for `sarpath planners` and the reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -232,6 +232,9 @@ pub struct PlanningMap {
     /// With `Clearance::Exact`: the box of the returns in each cell.
     returns: Option<Returns>,
     changes: Vec<CellChange>,
+    /// While kept (`keep_journal`): the cells whose occupancy flipped, in
+    /// the order the scans flipped them, for a flight's recorder.
+    journal: Option<Vec<(Key, bool)>>,
 }
 
 impl PlanningMap {
@@ -287,7 +290,7 @@ impl PlanningMap {
             }
         }
         let returns = (clearance == Clearance::Exact).then(|| Returns::new(bound));
-        Ok(Self { map, inflation, returns, changes: Vec::new() })
+        Ok(Self { map, inflation, returns, changes: Vec::new(), journal: None })
     }
 
     pub fn map(&self) -> &OccupancyMap {
@@ -319,10 +322,26 @@ impl PlanningMap {
         update
     }
 
+    /// Start (or stop and drop) the journal of the cells whose occupancy
+    /// flips. Off, the scans pay nothing for it.
+    pub fn keep_journal(&mut self, on: bool) {
+        self.journal = on.then(Vec::new);
+    }
+
+    /// The cells whose occupancy flipped since the last call (their key,
+    /// and whether they became occupied), oldest first; empty when no
+    /// journal is kept.
+    pub fn take_journal(&mut self) -> Vec<(Key, bool)> {
+        self.journal.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
     /// Brings the grid up to date with the map's changed cells.
     fn follow(&mut self, changes: &[CellChange]) {
         for c in changes {
             if c.was_occupied != c.occupied {
+                if let Some(journal) = self.journal.as_mut() {
+                    journal.push((c.key, c.occupied));
+                }
                 let part = self.returns.as_ref().map_or(CellBox::WHOLE, |r| r.of(c.key));
                 self.inflation.apply(c.key, c.occupied, part);
                 if !c.occupied {

@@ -368,3 +368,35 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_journal_replays_to_the_occupied_cells() {
+    let mut m = map(Unknown::Free);
+    let origin = [1.0f32, 3.0, 1.5];
+    let wall: Vec<[f32; 3]> = (0..50).map(|i| [4.05f32, 2.0 + i as f32 * 0.04, 1.5]).collect();
+    m.insert(origin, &wall, 30.0, false);
+    assert!(m.take_journal().is_empty(), "no journal is kept until asked");
+    m.keep_journal(true);
+    m.insert(origin, &wall, 30.0, false);
+    let beyond: Vec<[f32; 3]> = wall.iter().map(|p| [5.25, p[1], p[2]]).collect();
+    let mut replayed: std::collections::BTreeSet<[i64; 3]> =
+        m.occupied_lattice().unwrap().into_iter().collect();
+    let mut flips = [0; 2];
+    for _ in 0..10 {
+        m.insert(origin, &beyond, 30.0, false);
+        for (key, occupied) in m.take_journal() {
+            flips[occupied as usize] += 1;
+            if occupied {
+                assert!(replayed.insert(lattice(key)), "a cell became occupied twice");
+            } else {
+                assert!(replayed.remove(&lattice(key)), "a cell not occupied became free");
+            }
+        }
+    }
+    let now: std::collections::BTreeSet<[i64; 3]> = m.occupied_lattice().unwrap().into_iter().collect();
+    assert_eq!(replayed, now);
+    assert!(flips[0] > 0 && flips[1] > 0, "cells both cleared and marked: {flips:?}");
+    m.keep_journal(false);
+    m.insert(origin, &wall, 30.0, false);
+    assert!(m.take_journal().is_empty());
+}

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
-use crate::planner::{environment_area, require, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::{
+    environment_area, keeps_roadmap, require, secs, FromParams, Kind, KeptRoadmap, PlanOutcome, PlanStats, Planner,
+};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
@@ -49,6 +51,7 @@ crate::parameters! {
 pub struct Gprm {
     pub params: GprmParams,
     rng: PlannerRng,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for Gprm {
@@ -67,7 +70,7 @@ impl FromParams for Gprm {
     ];
 
     fn with(params: GprmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed) }
+        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
     }
 }
 
@@ -129,8 +132,12 @@ impl Planner for Gprm {
             ..PlanStats::default()
         };
         let edge_free = |a, b| world.segment_free_within(a, b, &eg);
-        connect_and_search(nodes, p.k_neighbours, p.reach.radius, edge_free, stats, started).1
+        let (roadmap, outcome) = connect_and_search(nodes, p.k_neighbours, p.reach.radius, edge_free, stats, started);
+        self.kept.keep(roadmap);
+        outcome
     }
+
+    keeps_roadmap!();
 }
 
 #[cfg(test)]

@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 use rand_distr::{Distribution, Normal};
 
 use crate::planner::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
-use crate::planner::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{
+    environment_area, keeps_roadmap, secs, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;
@@ -86,6 +88,7 @@ pub struct Pprm {
     particles: Vec<Vec3>,
     /// The statistics of the last iteration.
     pub last: PprmStats,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for Pprm {
@@ -106,7 +109,7 @@ impl FromParams for Pprm {
     ];
 
     fn with(params: PprmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default() }
+        Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default(), kept: KeptRoadmap::default() }
     }
 }
 
@@ -188,6 +191,7 @@ impl Planner for Pprm {
                 found = Some((roadmap, paths));
                 break;
             }
+            self.kept.keep(roadmap);
             if resample {
                 break;
             }
@@ -215,7 +219,9 @@ impl Planner for Pprm {
                 info.particles_carried = self.particles.len();
                 let (best, length) = &paths[0];
                 stats.total_s = secs(started);
-                Ok(Plan { path: roadmap.points(best), length: *length, stats })
+                let plan = Plan { path: roadmap.points(best), length: *length, stats };
+                self.kept.keep(roadmap);
+                Ok(plan)
             }
         };
         self.last = info;
@@ -225,6 +231,8 @@ impl Planner for Pprm {
     fn details(&self) -> Option<serde_json::Value> {
         serde_json::to_value(&self.last).ok()
     }
+
+    keeps_roadmap!();
 }
 
 #[cfg(test)]

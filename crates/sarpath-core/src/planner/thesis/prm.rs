@@ -5,7 +5,9 @@
 use std::time::Instant;
 
 use crate::planner::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
-use crate::planner::{environment_area, secs, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{
+    environment_area, keeps_roadmap, secs, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::roadmap::Roadmap;
@@ -24,6 +26,7 @@ crate::parameters! {
 pub struct Prm {
     pub params: PrmParams,
     rng: PlannerRng,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for Prm {
@@ -37,7 +40,7 @@ impl FromParams for Prm {
         &[("Samples", "n_samples"), ("Neighbours", "k_neighbours"), ("Radius (m)", "radius"), ("Area margin (m)", "area_margin")];
 
     fn with(params: PrmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed) }
+        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
     }
 }
 
@@ -84,8 +87,13 @@ impl Planner for Prm {
             sampling_s: secs(started),
             ..PlanStats::default()
         };
-        connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started).1
+        let (roadmap, outcome) =
+            connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started);
+        self.kept.keep(roadmap);
+        outcome
     }
+
+    keeps_roadmap!();
 }
 
 #[cfg(test)]

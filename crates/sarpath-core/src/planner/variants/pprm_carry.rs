@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::planner::thesis::pprm::path_weights;
 use crate::planner::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+use crate::planner::{environment_area, keeps_roadmap, KeptRoadmap, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
@@ -72,6 +72,7 @@ pub struct PprmCarry {
     rng: PlannerRng,
     particles: Vec<Vec3>,
     last: CarryStats,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for PprmCarry {
@@ -94,7 +95,7 @@ impl FromParams for PprmCarry {
     ];
 
     fn with(params: PprmCarryParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default() }
+        Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default(), kept: KeptRoadmap::default() }
     }
 }
 
@@ -174,6 +175,7 @@ impl Planner for PprmCarry {
                 found = Some((roadmap, paths));
                 break;
             }
+            self.kept.keep(roadmap);
             if resample && uniform >= p.max_particles {
                 break;
             }
@@ -203,7 +205,9 @@ impl Planner for PprmCarry {
                 info.particles_carried = self.particles.len();
                 stats.total_s = secs(started);
                 let (best, length) = &paths[0];
-                Ok(Plan { path: roadmap.points(best), length: *length, stats })
+                let plan = Plan { path: roadmap.points(best), length: *length, stats };
+                self.kept.keep(roadmap);
+                Ok(plan)
             }
         };
         self.last = info;
@@ -213,6 +217,8 @@ impl Planner for PprmCarry {
     fn details(&self) -> Option<serde_json::Value> {
         serde_json::to_value(&self.last).ok()
     }
+
+    keeps_roadmap!();
 }
 
 #[cfg(test)]

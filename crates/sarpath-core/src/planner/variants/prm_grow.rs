@@ -13,7 +13,10 @@ use std::time::Instant;
 
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{
+    environment_area, keeps_roadmap, require, secs, shortened, FromParams, Kind, KeptRoadmap, PlanFailure, PlanOutcome,
+    PlanStats, Planner,
+};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::sampling::{free_samples_in, seeded, PlannerRng};
@@ -40,6 +43,7 @@ crate::parameters! {
 pub struct PrmGrow {
     params: PrmGrowParams,
     rng: PlannerRng,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for PrmGrow {
@@ -54,7 +58,7 @@ impl FromParams for PrmGrow {
         &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("Neighbours", "k_neighbours")];
 
     fn with(params: PrmGrowParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed) }
+        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
     }
 }
 
@@ -63,11 +67,18 @@ impl Planner for PrmGrow {
         let p = self.params.clone();
         let area = environment_area(start, goal, p.reach.area_margin, &world.bounds());
         let growth = Growth { first: p.n_samples, max: p.max_samples };
+        let kept = &mut self.kept;
+        kept.clear();
         let outcome = growth.run(&mut self.rng, &area, start, goal, world, |nodes, stats, started| {
-            connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started).1
+            let (roadmap, outcome) =
+                connect_and_search(nodes, p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b), stats, started);
+            kept.keep(roadmap);
+            outcome
         });
         shortened(outcome, world, &p.shortening)
     }
+
+    keeps_roadmap!();
 }
 
 /// A roadmap over `first` valid states, doubled until `search` finds a path

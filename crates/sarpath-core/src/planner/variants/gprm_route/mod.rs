@@ -49,7 +49,9 @@ use std::time::Instant;
 
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
-use crate::planner::{require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{
+    keeps_roadmap, require, secs, shortened, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::{CollisionWorld, VoxelGrid};
 use crate::search::{astar, astar_weighted, voxel_at};
@@ -131,6 +133,7 @@ pub struct GprmRoute {
     /// its path (the coarse map and its search are `stats.search_s`).
     seal_s: f64,
     shorten_s: f64,
+    kept: KeptRoadmap,
 }
 
 impl FromParams for GprmRoute {
@@ -151,7 +154,7 @@ impl FromParams for GprmRoute {
 
     fn with(params: GprmRouteParams, seed: u64) -> Self {
         Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
-               rounds: 0, seal_s: 0.0, shorten_s: 0.0 }
+               rounds: 0, seal_s: 0.0, shorten_s: 0.0, kept: KeptRoadmap::default() }
     }
 }
 
@@ -243,6 +246,7 @@ impl Planner for GprmRoute {
         };
         self.reused = kept.is_some();
         self.held = false;
+        self.kept.clear();
         (self.rounds, self.seal_s, self.shorten_s) = (0, 0.0, 0.0);
         let outcome = match kept {
             Some(path) => Ok(Plan { length: polyline_length(&path), path, stats: PlanStats::default() }),
@@ -258,6 +262,8 @@ impl Planner for GprmRoute {
         Some(serde_json::json!({ "reused": self.reused, "sealed": self.sealed, "held": self.held,
                                  "rounds": self.rounds, "seal_s": self.seal_s, "shorten_s": self.shorten_s }))
     }
+
+    keeps_roadmap!();
 }
 
 impl GprmRoute {
@@ -392,8 +398,9 @@ impl GprmRoute {
             }
             stats.samples_kept = nodes.len() - 2;
             stats.sampling_s += secs(t);
-            let (_, outcome) = connect_and_search(nodes.clone(), p.k_neighbours, f64::INFINITY,
-                                                  |a, b| world.segment_free(a, b), stats.clone(), started);
+            let (roadmap, outcome) = connect_and_search(nodes.clone(), p.k_neighbours, f64::INFINITY,
+                                                        |a, b| world.segment_free(a, b), stats.clone(), started);
+            self.kept.keep(roadmap);
             match outcome {
                 Ok(plan) => return Ok(plan),
                 Err(f) if per_cell >= p.max_per_cell => return Err(f),

@@ -25,6 +25,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 _WIDTH_IN = 9.0
 _LEGEND_COLUMNS = 4
+_DATA_SHARE = 0.88
 
 
 def plot_trajectory(
@@ -105,13 +106,14 @@ def _panels(scene: "Scene", solid: Solids, lo: np.ndarray, hi: np.ndarray, paths
 
 
 def _size(panels: list[Panel], view: np.ndarray, legend_rows: int) -> tuple[float, float]:
-    """Width and height (in) from the panels' aspect, the width cut so that
-    the figure is at most MAX_HEIGHT_PX tall."""
+    """Width and height (in) from the panels' aspect (their axes take about
+    _DATA_SHARE of the width; titles, ticks and labels the fixed rest), the
+    width cut so that the figure is at most MAX_HEIGHT_PX tall."""
     ratios = sum(float(view[p.v] / view[p.h]) for p in panels)
-    fixed = 0.9 + 0.55 * len(panels) + 0.2 * legend_rows
-    width = min(_WIDTH_IN, (MAX_HEIGHT_PX / DPI - fixed) / (0.78 * ratios))
+    fixed = 0.6 + 0.8 * len(panels) + 0.25 * legend_rows
+    width = min(_WIDTH_IN, (MAX_HEIGHT_PX / DPI - fixed) / (_DATA_SHARE * ratios))
     width = max(width, 4.0)
-    return width, min(MAX_HEIGHT_PX / DPI, fixed + 0.78 * width * ratios)
+    return width, min(MAX_HEIGHT_PX / DPI, fixed + _DATA_SHARE * width * ratios)
 
 
 def paths_figure(scene: "Scene", layers: list[PathLayer], title: str = "",

@@ -14,23 +14,24 @@ thesis' steps is `scene.loop` (:class:`sarpath.scenario.LoopOptions`,
 
 from __future__ import annotations
 
-import json
 import time
-from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 import numpy.typing as npt
 
-from sarpath.mapping import FlightMap, ground_truth_grid
+from sarpath.flight import FlightResult, Iteration, LoopLimits, Progress
+from sarpath.mapping import ground_truth_grid
 from sarpath.motion import Hover, Motion, Move, Piece, State, stopping_distance
 from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing, planning_goal, way_out
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
-from sarpath.recorder import FlightRecord, Recorder
+from sarpath.recorder import Recorder
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 from sarpath.timeline import Timeline
+
+__all__ = ["FlightResult", "Iteration", "LoopLimits", "Progress", "check_seed", "fly"]
 
 if TYPE_CHECKING:
     from sarpath import _core
@@ -49,163 +50,6 @@ MIN_STEP = 1e-3
 TURN_DEG = 90.0
 
 
-@dataclass(frozen=True)
-class LoopLimits:
-    max_iterations: int = 1000
-    #: planning failures in a row before the run is given up
-    max_consecutive_failures: int = 50
-    #: scans taken in flight (map built in flight)
-    max_scans: int = 100_000
-    #: simulated flight time: the moves' times (`loop.motion`) plus one
-    #: sensor period per iteration
-    max_flight_time_s: float = 3600.0
-    #: wall-clock safety net; a run it stops is recorded as no result
-    wall_guard_s: float = 3600.0
-
-    def __post_init__(self) -> None:
-        for name in ("max_iterations", "max_consecutive_failures", "max_scans"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{name} must be a whole number of at least 1, got {v!r}")
-        for name in ("max_flight_time_s", "wall_guard_s"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
-
-
-@dataclass
-class Iteration:
-    position: list[float]
-    planned: bool
-    waypoint: list[float] | None
-    planning_time_s: float
-    path_length: float | None
-    stats: PlanStats
-    reason: str | None = None
-    #: what the planner adds (PPRM: particles used, paths found, weights, resampled, carried)
-    details: dict[str, Any] | None = None
-    #: ray casting and map updates of this iteration's scans (0 on a known map)
-    sensing_s: float = 0.0
-    mapping_s: float = 0.0
-    #: turning the map into cluster boxes (obstacles=clusters)
-    clustering_s: float = 0.0
-    scans: int = 0
-    #: the vehicle stopped before `P(2)` because the map showed it blocked
-    stopped_short: bool = False
-    #: the segment to `P(2)` was cut where the planner's own map blocks it
-    guarded: bool = False
-    #: not a plan: the map had closed in on the vehicle and it moved out
-    recovered: bool = False
-    #: planned to a frontier nearer the goal, the goal being out of reach
-    subgoal: bool = False
-    #: simulated time at the end of the iteration (s)
-    sim_time_s: float = 0.0
-    #: under `smooth` motion, the curve left what the map shows free: the `stop` move (or braking) instead
-    fell_back: bool = False
-
-
-@dataclass
-class FlightResult:
-    scene: str
-    planner: str
-    params: dict[str, Any]
-    seed: int
-    map_mode: str
-    success: bool
-    reason: str
-    iterations: int
-    planning_times_s: list[float]
-    total_time_s: float
-    distance_m: float
-    #: the scene's near-optimal path length, when it has one
-    reference_length_m: float | None
-    #: gap between the vehicle's hull and the nearest obstacle over the flight
-    min_clearance_m: float
-    trajectory: _F64
-    log: list[Iteration] = field(default_factory=list)
-    #: the loop options flown (scene.loop, profile included)
-    loop: dict[str, Any] = field(default_factory=dict)
-    #: simulated flight time (s): the moves' times (`loop.motion`) plus a sensor period per iteration
-    sim_time_s: float = 0.0
-    #: where the vehicle's hull first touched a true obstacle, if it did
-    collision_point: list[float] | None = None
-    #: the wall-clock guard stopped the run: it is no result
-    guard_tripped: bool = False
-    #: the map built in flight (sensor mode), for saving and figures
-    mapper: FlightMap | None = field(default=None, repr=False, compare=False)
-    #: the flight in time: what the vehicle flew, hovered and turned, for its samples and peaks
-    motion: Timeline | None = field(default=None, repr=False, compare=False)
-    #: what the flight sensed, planned and changed in its map, when recorded (`fly(record=True)`)
-    record: FlightRecord | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def planning_failures(self) -> int:
-        return sum(1 for i in self.log if not i.planned and not i.recovered)
-
-    @property
-    def recoveries(self) -> int:
-        return sum(1 for i in self.log if i.recovered)
-
-    @property
-    def guarded_segments(self) -> int:
-        return sum(1 for i in self.log if i.guarded)
-
-    @property
-    def distance_ratio(self) -> float | None:
-        """Distance flown over the scene's reference length."""
-        return self.distance_m / self.reference_length_m if self.reference_length_m else None
-
-    @property
-    def sensing_time_s(self) -> float:
-        return float(sum(i.sensing_s for i in self.log))
-
-    @property
-    def mapping_time_s(self) -> float:
-        return float(sum(i.mapping_s for i in self.log))
-
-    @property
-    def clustering_time_s(self) -> float:
-        return float(sum(i.clustering_s for i in self.log))
-
-    @property
-    def scans(self) -> int:
-        return sum(i.scans for i in self.log)
-
-    @property
-    def mean_planning_time_s(self) -> float:
-        return float(np.mean(self.planning_times_s)) if self.planning_times_s else 0.0
-
-    @property
-    def total_planning_time_s(self) -> float:
-        return float(np.sum(self.planning_times_s))
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(replace(self, mapper=None, motion=None, record=None))
-        del d["mapper"], d["record"]
-        d["motion"] = self.motion.to_dict() if self.motion is not None else None
-        for it, logged in zip(self.log, d["log"]):
-            logged["stats"] = it.stats.as_dict()
-        d["trajectory"] = self.trajectory.tolist()
-        d["distance_ratio"] = self.distance_ratio
-        d["sensing_time_s"] = self.sensing_time_s
-        d["mapping_time_s"] = self.mapping_time_s
-        d["clustering_time_s"] = self.clustering_time_s
-        d["scans"] = self.scans
-        d["mean_planning_time_s"] = self.mean_planning_time_s
-        d["total_planning_time_s"] = self.total_planning_time_s
-        d["planning_failures"] = self.planning_failures
-        d["recoveries"] = self.recoveries
-        d["guarded_segments"] = self.guarded_segments
-        if not np.isfinite(self.min_clearance_m):
-            d["min_clearance_m"] = None
-        return d
-
-    def save_json(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict(), indent=1))
-        return path
-
-
 def check_seed(seed: int) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise ParameterError(f"seed must be an integer in [0, 2^64), got {seed!r}")
@@ -221,6 +65,7 @@ def fly(
     map_mode: str | None = None,
     loop: LoopOptions | dict[str, Any] | str | None = None,
     record: bool = False,
+    progress: Callable[[Progress], None] | None = None,
 ) -> FlightResult:
     """Fly `scene` with `planner` (by default the one `sarpath run` flies,
     recommended for a site nobody tuned for). `params` may be a parameter object, or a
@@ -229,7 +74,8 @@ def fly(
     on the OctoMap the laser builds in flight. `loop` overrides the scene's
     loop options: a profile name (`thesis`), a dict of options or
     :class:`LoopOptions`. `record` keeps what the flight sensed, planned
-    and changed in its map (`FlightResult.record`, for the replay)."""
+    and changed in its map (`FlightResult.record`, for the replay);
+    `progress` is told where the flight stands at each iteration."""
     scene = load_scene(scene) if isinstance(scene, (str, Path)) else scene
     check_seed(seed)
     if loop is not None:
@@ -247,7 +93,7 @@ def fly(
         raise ParameterError("obstacles=clusters clusters the map built in flight: use it with map mode sensor")
     _check_flight_time(scene, limits)
     world: KnownMap | SensedMap = SensedMap(scene, truth, seed, params) if mode == "sensor" else KnownMap(known)
-    return _Flight(scene, truth, world, params, seed, limits, record).run()
+    return _Flight(scene, truth, world, params, seed, limits, record, progress).run()
 
 
 def _check_flight_time(scene: Scene, limits: LoopLimits) -> None:
@@ -285,7 +131,8 @@ class _Flight:
     far, and the result."""
 
     def __init__(self, scene: Scene, truth: GroundTruth, world: KnownMap | SensedMap, params: PlannerParams,
-                 seed: int, limits: LoopLimits, record: bool = False):
+                 seed: int, limits: LoopLimits, record: bool = False,
+                 progress: Callable[[Progress], None] | None = None):
         self.scene, self.truth, self.world, self.params, self.seed, self.limits = (
             scene, truth, world, params, seed, limits)
         self.options: LoopOptions = scene.loop
@@ -312,6 +159,7 @@ class _Flight:
         # OctoMapSettings: its fields are made at run time from the core's declaration
         self.looks = world.mode == "sensor" and scene.mapping.unknown == "occupied"  # type: ignore[attr-defined]
         self.recorder = Recorder(scene.grid.resolution, lambda: self.sim_time) if record else None
+        self.progress = progress
         if self.recorder is not None:
             self.recorder.watch(self.planner)
             world.record(self.recorder)
@@ -493,6 +341,9 @@ class _Flight:
     def run(self) -> FlightResult:
         world, options, limits = self.world, self.options, self.limits
         while not self.over():
+            if self.progress is not None:
+                self.progress(Progress(len(self.log), float(np.linalg.norm(self.goal - self.position)), self.scans(),
+                                       self.sim_time, time.perf_counter() - self.started))
             sensing_s, mapping_s = world.sense(self.position, self.heading)
             if not self.state.moving:
                 self.hover(self.period)  # a smooth move's arrival scans on the way on

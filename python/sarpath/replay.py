@@ -30,7 +30,7 @@ from sarpath.recorder import FlightRecord, Step
 if TYPE_CHECKING:
     import rerun as rr
 
-    from sarpath.loop import FlightResult
+    from sarpath.flight import FlightResult
     from sarpath.scenario import Scene
 
 _F64 = npt.NDArray[np.float64]
@@ -55,7 +55,7 @@ def write_rrd(result: FlightResult, scene: Scene, path: str | Path) -> Path:
         raise ValueError("the flight kept no record: fly it with record=True (sarpath run --rerun FILE)")
     path = Path(path)
     rec = rr.RecordingStream("sarpath", recording_id=f"{result.scene}-{result.planner}-{result.seed}")
-    rec.save(path)
+    rec.save(path, default_blueprint=_layout())
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     _scene(rec, scene)
     record = result.record
@@ -68,6 +68,19 @@ def write_rrd(result: FlightResult, scene: Scene, path: str | Path) -> Path:
     rec.flush()
     rec.disconnect()
     return path
+
+
+def _layout() -> rr.blueprint.Blueprint:
+    """The viewer's layout: the flight in 3D, beside it speed, distance to
+    the goal and the events."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Spatial3DView(origin="world", name="flight"),
+        rrb.Vertical(rrb.TimeSeriesView(origin="plots/speed", name="speed (m/s)"),
+                     rrb.TimeSeriesView(origin="plots/distance_to_goal", name="distance to the goal (m)"),
+                     rrb.TextLogView(origin="events", name="events")),
+        column_shares=[3, 1]), collapse_panels=True)
 
 
 def _scene(rec: rr.RecordingStream, scene: Scene) -> None:
@@ -100,8 +113,9 @@ def _quaternions(rotations: _F64) -> _F64:
     x = np.copysign(0.5 * np.sqrt(np.maximum(0.0, 1 + d0 - d1 - d2)), m[:, 2, 1] - m[:, 1, 2])
     y = np.copysign(0.5 * np.sqrt(np.maximum(0.0, 1 - d0 + d1 - d2)), m[:, 0, 2] - m[:, 2, 0])
     z = np.copysign(0.5 * np.sqrt(np.maximum(0.0, 1 - d0 - d1 + d2)), m[:, 1, 0] - m[:, 0, 1])
-    q = np.column_stack([x, y, z, w])
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
+    q: _F64 = np.column_stack([x, y, z, w])
+    unit: _F64 = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return unit
 
 
 def _vehicle(rec: rr.RecordingStream, record: FlightRecord, scene: Scene) -> None:
@@ -195,7 +209,7 @@ def _step(rec: rr.RecordingStream, step: Step) -> None:
     if step.roadmap is not None:
         nodes, edges = step.roadmap
         rec.log("world/roadmap/nodes", rr.Points3D(nodes, radii=0.04, colors=(120, 120, 255)))
-        rec.log("world/roadmap/edges", rr.LineStrips3D(nodes[edges], radii=0.008, colors=(120, 120, 255, 120)))
+        rec.log("world/roadmap/edges", rr.LineStrips3D(nodes[edges].astype(np.float32), radii=0.008, colors=(120, 120, 255, 120)))
     else:
         rec.log("world/roadmap", rr.Clear(recursive=True))
     for what, level, text in _events(step):

@@ -33,7 +33,7 @@ from sarpath.bench.record import FlightTrace, IterationRow, RunRecord, RunRow
 from sarpath.bench.stats import summarize
 
 if TYPE_CHECKING:
-    from sarpath.loop import FlightResult, Iteration
+    from sarpath.flight import FlightResult, Iteration
     from sarpath.sim import GroundTruth
 
 
@@ -47,7 +47,8 @@ def sarpath_version() -> str:
 def run_one(spec: RunSpec) -> RunRecord:
     """Fly one run and return its record. A run that raises is recorded as
     failed with the error, so one broken run does not end a campaign."""
-    from sarpath.loop import LoopLimits, fly
+    from sarpath.flight import LoopLimits
+    from sarpath.loop import fly
     from sarpath.planners import planner_params
     from sarpath.scenario import load_scene
     from sarpath.sim import GroundTruth

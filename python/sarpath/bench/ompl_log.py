@@ -85,7 +85,7 @@ def _experiment(store: Store, key: tuple[str, str, str], groups: list[Group]) ->
     runs = [r for g in groups for r in g.runs]
     seeds = sorted({r.seed for r in runs})
     sessions = store.sessions()
-    from sarpath.loop import LoopLimits
+    from sarpath.flight import LoopLimits
 
     out = [f"sarpath version {runs[0].sarpath_version}", f"Experiment {scene_name}"]
     props = {"seeds INTEGER": len(seeds), "vehicle_radius REAL": scene.vehicle.radius,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from sarpath.cli import bench, fly, scene, tools
+from sarpath.cli import bench, fly, scene, tools, view
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Real-time 3D path planning for UAVs in search-and-rescue sites.")
@@ -16,5 +16,6 @@ app.command()(bench.bench)
 app.command()(bench.report)
 app.command()(tools.reference)
 app.command()(tools.clusters)
+app.command()(view.view)
 
 __all__ = ["app"]

@@ -92,9 +92,14 @@ def run(
     motion: Optional[str] = typer.Option(None, help="linear | stop | smooth: the thesis' ideal (cruise speed "
                                                     "at once), rest to rest under the vehicle's limits, or not "
                                                     "stopping at each P(2) (default: the scene's loop.motion)"),
+    rerun: Optional[Path] = typer.Option(None, help="write the flight as a Rerun recording (.rrd: the scene, the "
+                                                    "map as it grows, scans, plans, the vehicle in time); "
+                                                    "`sarpath view FILE` opens it"),
+    quiet: bool = typer.Option(False, "--quiet", help="no live line while the vehicle flies"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
+    from sarpath.replay import write_rrd
     from sarpath.viz import plot_map, plot_trajectory
 
     try:
@@ -112,11 +117,14 @@ def run(
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
             raise ValueError("--save-map needs a map built in flight: use --map sensor")
-        for folder in (out, save_map.parent if save_map is not None else None):
+        for folder in (out, *(f.parent for f in (save_map, rerun) if f is not None)):
             if folder is not None:
                 writable_folder(folder)
-        with console.status(f"flying {loaded.name} with {params.title}..."):
-            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode)
+        flying = f"flying {loaded.name} with {params.title}"
+        with console.status(f"{flying}...") as status:
+            live = not quiet and console.is_terminal
+            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode, record=rerun is not None,
+                         progress=(lambda p: status.update(f"{flying}: {p}")) if live else None)
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     console.print(summary_table(result, params))
@@ -130,6 +138,8 @@ def run(
                 loaded, result.mapper.occupied_centres(), result.trajectory, p)))
     if save_map is not None and result.mapper is not None:
         written.append(_write(save_map, result.mapper.save))
+    if rerun is not None:
+        written.append(_write(rerun, lambda p: write_rrd(result, loaded, p)))
     if not all(written):
         raise typer.Exit(2)
     if not result.success:

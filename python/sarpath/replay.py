@@ -10,7 +10,7 @@ of the same version or the next one.
 Entities, all under ``world`` (z up, metres) but the plots and the log:
 ``world/scene`` (boxes, meshes, an OctoMap's voxels; start, goal, the flight
 volume), ``world/map/<brick>`` (the occupied cells of the map built in
-flight, by bricks of BRICK cells a side, each logged again when a change
+flight, by bricks of 16 cells a side, each logged again when a change
 touches it), ``world/scan`` (each scan's returns), ``world/plan`` and
 ``world/waypoint`` (each iteration's plan and `P(2)`), ``world/roadmap``,
 ``world/vehicle`` (its sphere and heading), ``world/flown`` (the whole
@@ -19,6 +19,7 @@ timed trajectory), ``plots/speed``, ``plots/distance_to_goal``, ``events``.
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -37,9 +38,6 @@ _F64 = npt.NDArray[np.float64]
 
 #: the simulated-time timeline of every recording
 TIMELINE = "sim_time"
-#: the map is logged by bricks of this many cells a side, so that a change
-#: re-logs what it touched, not the whole map
-BRICK = 16
 #: changes are gathered over this much simulated time (s) before a brick is logged again
 MAP_PERIOD_S = 0.25
 #: obstacles are drawn translucent, so the map and the flight inside them show
@@ -158,39 +156,69 @@ def _map(rec: rr.RecordingStream, record: FlightRecord) -> None:
 
     if not record.changes:
         return
-    res = record.resolution
     times = np.array([c.t for c in record.changes])
-    windows = np.floor(times / MAP_PERIOD_S).astype(np.int64)
-    cells = np.concatenate([c.cells for c in record.changes])
+    sizes = [len(c.cells) for c in record.changes]
+    cells = _pack(np.concatenate([c.cells for c in record.changes]))
     occupied = np.concatenate([c.occupied for c in record.changes])
-    window_of = np.repeat(windows, [len(c.cells) for c in record.changes])
-    held: dict[tuple[int, ...], set[tuple[int, ...]]] = {}
-    for w in np.unique(windows):
-        mine = window_of == w
-        c, o = cells[mine], occupied[mine]
-        # the last change of each cell in the period: the first of the reversed list
-        _, last = np.unique(c[::-1], axis=0, return_index=True)
-        c, o = c[::-1][last], o[::-1][last]
-        bricks = np.floor_divide(c, BRICK)
-        rec.set_time(TIMELINE, duration=float(times[windows == w].max()))
-        for brick in np.unique(bricks, axis=0):
-            key = tuple(brick.tolist())
-            inside = (bricks == brick).all(axis=1)
-            now = held.setdefault(key, set())
-            now |= set(map(tuple, c[inside & o].tolist()))
-            now -= set(map(tuple, c[inside & ~o].tolist()))
-            entity = "world/map/" + "_".join(str(b + 10_000) for b in key)
-            centres = (np.array(sorted(now), dtype=np.float64).reshape(-1, 3) + 0.5) * res
-            rec.log(entity, rr.Boxes3D(centers=centres, half_sizes=[(res / 2,) * 3], colors=_height_colours(centres),
-                                       fill_mode="solid"))
+    window_of = np.repeat(np.floor(times / MAP_PERIOD_S).astype(np.int64), sizes)
+    time_of = np.repeat(times, sizes)
+    held: dict[int, npt.NDArray[np.int64]] = {}
+    # the changes come in time order: each period is one slice of them
+    for part in np.split(np.arange(len(cells)), np.flatnonzero(np.diff(window_of)) + 1):
+        c, o = cells[part][::-1], occupied[part][::-1]
+        c, first = np.unique(c, return_index=True)  # of the reversed slice: each cell's last change
+        o = o[first]
+        bricks = c >> (3 * BRICK_BITS)
+        rec.set_time(TIMELINE, duration=float(time_of[part[-1]]))
+        for brick in np.unique(bricks).tolist():
+            mine = bricks == brick
+            now = np.setdiff1d(np.union1d(held.get(brick, _NONE), c[mine & o]), c[mine & ~o])
+            held[brick] = now
+            centres = (_unpack(now) + 0.5) * record.resolution
+            rec.log(f"world/map/{brick}", rr.Boxes3D(centers=centres, half_sizes=[(record.resolution / 2,) * 3],
+                                                    colors=_height_colours(centres), fill_mode="solid"))
+
+
+#: a cell's lattice index packed in one int64, 21 bits an axis (offset to
+#: be positive); a brick is the index shifted right by BRICK_BITS on each axis
+_AXIS_BITS, _OFFSET = 21, 1 << 20
+BRICK_BITS = 4
+_NONE = np.zeros(0, dtype=np.int64)
+
+
+def _pack(cells: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """Cells (N, 3) as one int64 key each: the brick's index in the high
+    bits (key >> 3 * BRICK_BITS), the cell within it in the low ones."""
+    c = cells.astype(np.int64) + _OFFSET
+    brick = (c >> BRICK_BITS)
+    inner = c & ((1 << BRICK_BITS) - 1)
+    high = (brick[:, 2] << (2 * (_AXIS_BITS - BRICK_BITS))) | (brick[:, 1] << (_AXIS_BITS - BRICK_BITS)) | brick[:, 0]
+    low = (inner[:, 2] << (2 * BRICK_BITS)) | (inner[:, 1] << BRICK_BITS) | inner[:, 0]
+    packed: npt.NDArray[np.int64] = (high << (3 * BRICK_BITS)) | low
+    return packed
+
+
+def _unpack(keys: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    mask, brick_mask = (1 << BRICK_BITS) - 1, (1 << (_AXIS_BITS - BRICK_BITS)) - 1
+    high, low = keys >> (3 * BRICK_BITS), keys & ((1 << (3 * BRICK_BITS)) - 1)
+    axes = [((high >> (a * (_AXIS_BITS - BRICK_BITS))) & brick_mask) << BRICK_BITS
+            | ((low >> (a * BRICK_BITS)) & mask) for a in range(3)]
+    cells: npt.NDArray[np.int64] = np.column_stack(axes) - _OFFSET
+    return cells
+
+
+@cache
+def _viridis() -> npt.NDArray[np.uint8]:
+    """Viridis in 256 steps, 8-bit RGB."""
+    from matplotlib import colormaps
+
+    steps: npt.NDArray[np.uint8] = (colormaps["viridis"](np.linspace(0, 1, 256))[:, :3] * 255).astype(np.uint8)
+    return steps
 
 
 def _height_colours(centres: _F64) -> npt.NDArray[np.uint8]:
     """Cells coloured by height (viridis over 0-6 m), as the figures do."""
-    from matplotlib import colormaps
-
-    colours: npt.NDArray[np.uint8] = (colormaps["viridis"](np.clip(centres[:, 2] / 6.0, 0, 1))[:, :3] * 255).astype(
-        np.uint8)
+    colours: npt.NDArray[np.uint8] = _viridis()[np.clip(centres[:, 2] / 6.0 * 255, 0, 255).astype(np.int64)]
     return colours
 
 

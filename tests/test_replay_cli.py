@@ -86,3 +86,23 @@ def test_view_without_a_display_points_to_the_web_viewer(tmp_path, monkeypatch):
         monkeypatch.delenv(name, raising=False)
     r = runner.invoke(app, ["view", str(path)])
     assert r.exit_code == 2 and "--web" in r.output
+
+
+def test_bench_writes_a_recording_per_run_flown_and_keeps_the_runs_keys(tmp_path):
+    from dataclasses import replace
+
+    from sarpath.bench import expand
+
+    replays = tmp_path / "replays"
+    args = ["bench", "--scenes", "window", "--planners", "prm,astar", "--seeds", "2", "--map", "sensor",
+            "--out", str(tmp_path / "b")]
+    r = runner.invoke(app, [*args, "--rerun-dir", str(replays)])
+    assert r.exit_code == 0, r.output
+    files = sorted(replays.glob("*.rrd"))
+    assert len(files) == 4 and all(f.read_bytes()[:4] == RRD_MAGIC for f in files)
+    assert any(f.name.startswith("window-prm-sensor-seed1-") for f in files)
+    # the recordings are no part of a run's identity: the same runs, stored, are not flown again
+    r = runner.invoke(app, [*args, "--rerun-dir", str(replays)])
+    assert r.exit_code == 0 and "4 already stored, 0 to fly" in r.output
+    spec = expand(["window"], ["prm"], [], [0], "sensor")[0]
+    assert replace(spec, rerun_dir=str(replays)).key == spec.key

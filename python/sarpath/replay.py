@@ -174,7 +174,7 @@ def _map(rec: rr.RecordingStream, record: FlightRecord) -> None:
             mine = bricks == brick
             now = np.setdiff1d(np.union1d(held.get(brick, _NONE), c[mine & o]), c[mine & ~o])
             held[brick] = now
-            centres = (_unpack(now) + 0.5) * record.resolution
+            centres = (_unpack(now) + 0.5).astype(np.float64) * record.resolution
             rec.log(f"world/map/{brick}", rr.Boxes3D(centers=centres, half_sizes=[(record.resolution / 2,) * 3],
                                                     colors=_height_colours(centres), fill_mode="solid"))
 

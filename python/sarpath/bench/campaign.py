@@ -9,6 +9,7 @@ import hashlib
 import itertools
 import json
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, get_args
@@ -69,6 +70,14 @@ class RunSpec:
     changes: dict[str, Any] = field(hash=False, default_factory=dict)
     #: the loop's caps for this run (`LoopLimits` fields), when not its defaults
     limits: dict[str, Any] = field(hash=False, default_factory=dict)
+    #: a folder to write the flight's Rerun recording into (`--rerun-dir`); not the run's identity
+    rerun_dir: str | None = field(hash=False, compare=False, default=None)
+
+    @property
+    def replay_name(self) -> str:
+        """The recording's file name: what the run is, readable, and its key."""
+        label = re.sub(r"[^A-Za-z0-9_.=+-]+", "_", f"{self.scene}-{self.config}-{self.map_mode}-seed{self.seed}")
+        return f"{label}-{self.key[:8]}.rrd"
 
     @property
     def key(self) -> str:

@@ -19,6 +19,7 @@ import sys
 import threading
 import time
 import traceback
+from pathlib import Path
 from dataclasses import replace
 from datetime import datetime
 from importlib.metadata import PackageNotFoundError, version
@@ -34,6 +35,7 @@ from sarpath.bench.stats import summarize
 
 if TYPE_CHECKING:
     from sarpath.flight import FlightResult, Iteration
+    from sarpath.scenario import Scene
     from sarpath.sim import GroundTruth
 
 
@@ -63,15 +65,29 @@ def run_one(spec: RunSpec) -> RunRecord:
         if spec.changes:
             scene = scene.replace(**apply_changes(scene, spec.changes))
         result = fly(scene, spec.planner, params, seed=spec.seed, map_mode=spec.map_mode, loop=spec.loop or None,
-                     limits=LoopLimits(**spec.limits))
+                     limits=LoopLimits(**spec.limits), record=spec.rerun_dir is not None)
     except Exception as e:  # noqa: BLE001 - recorded, not swallowed: the run fails with the error
         return _failed_record(spec, f"error: {type(e).__name__}: {e}", time.perf_counter() - started,
                               traceback.format_exc())
+    if spec.rerun_dir is not None:
+        _write_replay(spec, result, scene)
     if result.guard_tripped:
         # Stopped by the wall clock, not by the run: no result, flown again next time.
         return RunRecord(_base_row(spec, 0, result.reason), [], no_result=True)
     truth = GroundTruth.of(scene)
     return flight_record(spec, result, truth, time.perf_counter() - started)
+
+
+def _write_replay(spec: RunSpec, result: FlightResult, scene: Scene) -> None:
+    """The run's Rerun recording in `spec.rerun_dir`. A recording that
+    cannot be written leaves the run as flown: the command line counts the
+    recordings missing at the end."""
+    from sarpath.replay import write_rrd
+
+    try:
+        write_rrd(result, scene, Path(spec.rerun_dir or ".") / spec.replay_name)
+    except OSError:
+        pass  # counted by `sarpath bench` after the campaign, not mistaken for a failed flight
 
 
 def flight_record(spec: RunSpec, result: FlightResult, truth: GroundTruth, wall_s: float) -> RunRecord:

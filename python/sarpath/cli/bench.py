@@ -4,6 +4,7 @@ benchmark (:mod:`sarpath.bench`)."""
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional
 
@@ -73,6 +74,9 @@ def bench(
     motion: Optional[str] = typer.Option(None, help="linear,stop,smooth: fly every run once per motion (default: each "
                                                     "scene's loop.motion)"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
+    rerun_dir: Optional[Path] = typer.Option(None, "--rerun-dir", help="write each run flown now as a Rerun "
+                                             "recording (.rrd) into this folder (runs already stored are not "
+                                             "flown again); `sarpath view FILE` opens one"),
 ) -> None:
     """Fly every scene x planner x seed, store the runs in OUT/bench.db
     (resumable: stored runs are skipped) and write the report."""
@@ -84,9 +88,12 @@ def bench(
         specs, unmade = _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile,
                                   motion, set_, out)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
-        for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None):
+        for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None,
+                       rerun_dir):
             if folder is not None:
                 writable_folder(folder)
+        if rerun_dir is not None:
+            specs = [replace(s, rerun_dir=str(rerun_dir.resolve())) for s in specs]
         lock = FolderLock(out).__enter__()
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
@@ -94,15 +101,28 @@ def bench(
         for m in unmade:
             console.print(f"[yellow]no scene of {m.name}:[/yellow] {m.reason}", highlight=False)
             store.add_unmade(m.name, m.reason)
-        todo = len([s for s in specs if s.key not in store.done_keys()])
+        flying = [s for s in specs if s.key not in store.done_keys()]
+        todo = len(flying)
         console.print(f"{len(specs)} runs: {len(specs) - todo} already stored, {todo} to fly", highlight=False)
         _warn_of_mixing(store, todo, allow_mixed)
         session = _fly(specs, store, executor, jobs, todo)
         console.print(f"flew {session.done} runs ({session.failed} failed) in {session.wall_s:.0f} s", highlight=False)
+        if rerun_dir is not None and flying:
+            _count_replays(rerun_dir, flying)
         if session.no_result:
             console.print(f"{session.no_result} runs stopped by the wall-clock guard are not stored: rerun the "
                           f"same command to fly them again", highlight=False)
         _write_outputs(store, out, report, figures, ompl_log, suite, allow_mixed)
+
+
+def _count_replays(folder: Path, flown) -> None:
+    """Say how many of the runs flown now left their recording in `folder`."""
+    written = sum((folder / s.replay_name).is_file() for s in flown)
+    console.print(f"wrote {written} Rerun recordings into {folder}", highlight=False)
+    if written < len(flown):
+        console.print(f"[yellow]warning:[/yellow] {len(flown) - written} runs flown have no recording: a run that "
+                      "raised, was stopped by the wall-clock guard, or whose file could not be written",
+                      highlight=False)
 
 
 def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, motion, set_, out):

@@ -1,6 +1,6 @@
-"""The page: one HTML file that opens offline (plotly.js inline, once),
-with every scene group's flights in 3D and its box plots, then the
-report's text and tables.
+"""The page: one HTML file that opens offline (plotly.js inline, once, at
+the end: the text shows before it is read), with every scene group's
+flights in 3D and its box plots, then the report's text and tables.
 
 A group's figures are drawn when its section is opened and dropped when it
 is closed: a browser keeps few WebGL contexts alive (Chromium 16), and a
@@ -103,12 +103,12 @@ def write_html_report(store: Store, report: Path, out: Path) -> Path:
     sections = [_section(store, key, groups, n) for n, (key, groups) in enumerate(scene_groups(store).items())]
     page = "\n".join([
         "<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-        f"<title>{html.escape(title)}</title>", f"<style>{_STYLE}</style>",
-        f'<script type="text/javascript">{get_plotlyjs()}</script>', "</head>", "<body>",
+        f"<title>{html.escape(title)}</title>", f"<style>{_STYLE}</style>", "</head>", "<body>",
         f"<h1>{html.escape(title)}</h1>",
         '<section id="flights">', "<h2>Flights in 3D</h2>", f'<p class="help">{_HELP.format(cells=MAP_CELLS)}</p>',
         *sections, "</section>",
         '<section id="report">', to_html(body, report, out), "</section>",
-        f"<script>{_SCRIPT}</script>", "</body>", "</html>"])
+        # last, so that the text and the tables show while plotly.js, 4.6 MB, is read
+        f'<script type="text/javascript">{get_plotlyjs()}</script>', f"<script>{_SCRIPT}</script>", "</body>", "</html>"])
     out.write_text(page, encoding="utf-8")
     return out

@@ -213,6 +213,8 @@ def test_the_page_draws_in_chromium_and_turns_when_dragged(bench_dir, browser):
     colours = len(np.unique(view.reshape(-1, 3), axis=0))
     # drawn by WebGL: the map's heights in thousands of colours (without WebGL, plotly's notice: some 250)
     assert colours > 1000 and view.std() > 20, (colours, view.std())
+    eye = "document.getElementById('view-0')._fullLayout.scene.camera.eye"
+    before = page.evaluate(eye)
     box = page.locator("#view-0 .gl-container > div").bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
@@ -223,8 +225,7 @@ def test_the_page_draws_in_chromium_and_turns_when_dragged(bench_dir, browser):
     turned = _pixels(page, "#view-0 .gl-container > div")
     changed = np.any(turned != view, axis=2).mean()
     assert changed > 0.05, changed
-    eye = page.evaluate("document.getElementById('view-0')._fullLayout.scene.camera.eye")
-    assert eye != {"x": 1.25, "y": 1.25, "z": 1.25}
+    assert page.evaluate(eye) != before
     assert page.locator("#boxes-0 .boxlayer path").count() >= 2
     assert not errors, errors
     page.close()

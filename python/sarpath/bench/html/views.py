@@ -5,7 +5,8 @@ in flight, and box plots across seeds. Plotly figures, from the store alone.
 What keeps the page small: numbers go as base64 typed arrays (plotly's JSON),
 every map built in flight is coarsened to at most `MAP_CELLS` cells, and a
 scene of more than `MAX_BOXES` boxes (an OctoMap site's leaves) is drawn as
-the same kind of coarsened cloud of its boxes' centres."""
+the same kind of coarsened cloud of its boxes' centres, `OBSTACLE_CELLS` at
+most."""
 
 from __future__ import annotations
 
@@ -26,8 +27,9 @@ if TYPE_CHECKING:
 
 #: the most cells of one flight's map the page draws; a map of more is coarsened by a whole factor
 MAP_CELLS = 5000
-#: the most boxes drawn as solids; beyond, their centres as a coarsened cloud
+#: the most boxes drawn as solids; beyond, their centres as a cloud of at most `OBSTACLE_CELLS`
 MAX_BOXES = 4000
+OBSTACLE_CELLS = 10_000
 #: plotly's qualitative colours, one per configuration
 COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#d62728",
            "#7f7f7f")
@@ -80,7 +82,7 @@ def obstacle_traces(scene: Scene) -> list[go.Mesh3d | go.Scatter3d]:
                                 name="obstacles", **style))
     elif geometry.n_boxes:
         step = float(np.min(geometry.box_half_extents)) * 2
-        cells, factor = coarsened(np.floor(geometry.box_centers / step), MAP_CELLS * 2)
+        cells, factor = coarsened(np.floor(geometry.box_centers / step), OBSTACLE_CELLS)
         traces.append(go.Scatter3d(**_xyz((cells + 0.5) * factor * step), mode="markers", name="obstacles",
                                    marker={"size": 2, "color": "#8a8f98", "symbol": "square"},
                                    hoverinfo="skip", legendgroup="obstacles"))
@@ -151,7 +153,10 @@ def flight_view(store: Store, scene: Scene, groups: list[Group], title: str) -> 
     axes = {name: {"range": [float(lo[k]), float(hi[k])], "title": f"{name} (m)"} for k, name in enumerate("xyz")}
     fig.update_layout(
         title={"text": title, "font": {"size": 14}}, height=640, margin={"l": 0, "r": 0, "t": 40, "b": 0},
-        scene={"xaxis": axes["x"], "yaxis": axes["y"], "zaxis": axes["z"], "aspectmode": "data"},
+        # true proportions, the longest side of a length that fills the frame from plotly's default eye:
+        # plotly's "data" keeps the volume of a unit cube instead, which blows a long flat site out of it
+        scene={"xaxis": axes["x"], "yaxis": axes["y"], "zaxis": axes["z"], "aspectmode": "manual",
+               "aspectratio": dict(zip("xyz", (float(v) for v in 1.8 * (hi - lo) / np.max(hi - lo))))},
         legend={"groupclick": "toggleitem", "itemsizing": "constant", "font": {"size": 10}},
         uirevision="keep")
     if maps:

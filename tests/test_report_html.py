@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 import shutil
 import sqlite3
-from dataclasses import replace
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -75,11 +75,18 @@ def test_the_store_keeps_each_flight_s_curve_and_map(bench_dir):
 
 
 def test_a_flight_on_the_true_map_keeps_its_curve_only(tmp_path):
+    from sarpath.bench.execute import run_one
+    from sarpath.bench.record import FlightTrace
+
     specs = expand([str(wall_scene().dump(tmp_path / "wall.yaml"))], ["gprm"], parse_grid([]), [0], "ground_truth")
+    record = run_one(specs[0])
     with Store(tmp_path / "bench.db") as store:
-        run_campaign(specs, store)
-        (run,) = store.runs()
-        trace = store.flight(run.run_key)
+        store.add(record)
+        store.add(record)  # stored again, it replaces itself
+        assert store.db.execute("SELECT COUNT(*) FROM flights").fetchone()[0] == 1
+        assert [c[1] for c in store.db.execute("PRAGMA table_info(flights)")] == [f.name for f in fields(FlightTrace)]
+        trace = store.flight(record.run.run_key)
+    assert trace == record.flight
     assert trace.map_resolution is None and trace.map_cells is None and len(trace.occupied()) == 0
     assert len(trace.points()) >= 2
 

@@ -56,7 +56,7 @@ def coarsened(cells: npt.NDArray[np.integer], most: int) -> tuple[npt.NDArray[np
 def _waypoints(store: Store, run: RunRow) -> _F32:
     """Where a run stored before its curve was flew: its waypoints."""
     its = store.iterations(run.run_key)
-    points = [(its[0].px, its[0].py, its[0].pz)] if its else []
+    points: list[tuple[float | None, ...]] = [(its[0].px, its[0].py, its[0].pz)] if its else []
     points += [(i.wx, i.wy, i.wz) for i in its if i.planned and i.wx is not None]
     return np.asarray(points, dtype=np.float32).reshape(-1, 3)
 

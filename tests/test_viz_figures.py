@@ -73,6 +73,19 @@ def test_many_storeys_and_many_layers_stay_under_the_limit(tmp_path):
     assert len(paths_figure(scene, layers).axes) == 6  # five storeys and the side view
 
 
+def test_long_legend_entries_are_not_cut_at_the_edges():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    scene = load_scene("window")
+    layers = [PathLayer((_line(scene.start, [5, 17, 3]),), f"pprm[n_samples={k}]: 5 failed (seeds 5, 6, 13, 17, 18)",
+                        f"C{k}", ":", end="X") for k in range(4)]
+    fig = paths_figure(scene, layers)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    box = fig.legends[0].get_window_extent(renderer)
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+
+
 def test_an_octomap_scene_is_drawn_with_its_occupied_voxels():
     scene = load_scene("fr079")
     try:

@@ -250,7 +250,7 @@ def _path_layers(store: Store, groups: list[Group], colours: dict[str, str]) -> 
 def _failed_label(config: str, failed: list[RunRow]) -> str:
     seeds = [str(r.seed) for r in failed]
     named = ", ".join(seeds) if len(seeds) <= 6 else ", ".join(seeds[:5]) + ", ..."
-    return f"{config}: {len(failed)} failed (seed{'s' if len(seeds) > 1 else ''} {named}; X where it ended)"
+    return f"{config}: {len(failed)} failed (seed{'s' if len(seeds) > 1 else ''} {named})"
 
 
 def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str], folder: Path) -> list[Path]:

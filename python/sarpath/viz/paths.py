@@ -105,6 +105,14 @@ def _panels(scene: "Scene", solid: Solids, lo: np.ndarray, hi: np.ndarray, paths
     return [*top_views(scene, solid.corners, along, across, along == 1), side]
 
 
+def _columns(handles: list, width: float) -> int:
+    """As many legend columns, up to _LEGEND_COLUMNS, as the longest label
+    fits across the width (about 17 characters of 8 pt text an inch, a
+    handle 7 more), so that no entry is cut at the figure's edge."""
+    longest = max(len(h.get_label()) for h in handles) + 7
+    return max(1, min(_LEGEND_COLUMNS, len(handles), int(17 * width) // longest))
+
+
 def _size(panels: list[Panel], view: np.ndarray, legend_rows: int) -> tuple[float, float]:
     """Width and height (in) from the panels' aspect (their axes take about
     _DATA_SHARE of the width; titles, ticks and labels the fixed rest), the
@@ -131,9 +139,11 @@ def paths_figure(scene: "Scene", layers: list[PathLayer], title: str = "",
     solid = solids(scene)
     panels = _panels(scene, solid, lo, hi, flat)
     handles = _legend(scene, layers, marks, solid, panels)
-    rows = math.ceil(len(handles) / _LEGEND_COLUMNS)
     view = view_hi - view_lo
-    fig = Figure(figsize=_size(panels, view, rows), layout="constrained")
+    columns = _columns(handles, _WIDTH_IN)
+    width, height = _size(panels, view, math.ceil(len(handles) / columns))
+    columns = min(columns, _columns(handles, width))
+    fig = Figure(figsize=(width, height), layout="constrained")
     axes = fig.subplots(len(panels), 1, squeeze=False,
                         gridspec_kw={"height_ratios": [float(view[p.v] / view[p.h]) for p in panels]})[:, 0]
     for ax, panel in zip(axes, panels):
@@ -146,8 +156,7 @@ def paths_figure(scene: "Scene", layers: list[PathLayer], title: str = "",
         for point, _ in marks:
             if _kept(panel, point):
                 ax.plot(point[panel.h], point[panel.v], "X", color="red", ms=13, mec="k", mew=0.8, zorder=7)
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(_LEGEND_COLUMNS, len(handles)), fontsize=8,
-               frameon=False)
+    fig.legend(handles=handles, loc="outside lower center", ncol=columns, fontsize=8, frameon=False)
     fig.suptitle(title or scene.name, fontsize=11)
     return fig
 

@@ -24,8 +24,13 @@ $(STAMP): $(PY) pyproject.toml $(RUST_SOURCES)
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
+# the recommended planner flying the demo scene blind: its summary, figures and Rerun replay, then a bench of
+# three seeds and its report as one HTML page
 demo: $(STAMP)
-	$(VENV)/bin/sarpath run demo --planner prm --seed 1 --out $(OUT)
+	$(VENV)/bin/sarpath run demo --map sensor --seed 1 --out $(OUT) --rerun $(OUT)/flight.rrd
+	$(VENV)/bin/sarpath bench --scenes demo --planners gprm_route --seeds 3 --map sensor --jobs $(JOBS) \
+		--out $(OUT)/bench
+	$(VENV)/bin/sarpath report $(OUT)/bench --html $(OUT)/report.html
 
 test: test-rust test-python
 

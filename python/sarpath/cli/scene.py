@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from sarpath.cli.common import console, fail
-from sarpath.scenario import Scene, SceneError, data_path
+from sarpath.scenario import Scene, SceneError, data_path, load_scene
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Make scene files: generated sites, crops of the Moving AI 3D maps, real OctoMaps, "
@@ -159,3 +159,34 @@ def scene_suite(
                   highlight=False)
     if failed:
         raise typer.Exit(1)
+
+
+EXPORT_FORMATS = ("sdf",)
+
+
+@app.command("export")
+def scene_export(
+    scene: str = typer.Argument(..., metavar="SCENE", help="a built-in scene's name or a scene file (.yaml)"),
+    fmt: str = typer.Option(..., "--format", help="sdf: a Gazebo world (SDF 1.9), its meshes as STL files in "
+                               "FILE's stem + _meshes/ beside it"),
+    output: Path = typer.Option(..., "-o", "--output", help="file to write, e.g. world.sdf; its stem names the "
+                                "world, as PX4_GZ_WORLD does"),
+) -> None:
+    """Write a scene's obstacles for another tool: as a Gazebo world, so that
+    a PX4 SITL flight meets the same obstacles."""
+    from sarpath.export.sdf import write_sdf
+
+    if fmt not in EXPORT_FORMATS:
+        fail(f"--format must be one of {', '.join(EXPORT_FORMATS)}, got {fmt!r}")
+    try:
+        loaded = load_scene(scene)
+    except SceneError as e:
+        fail(e)
+    try:
+        path = write_sdf(loaded, output)
+    except SceneError as e:
+        fail(e)
+    except OSError as e:
+        fail(f"-o {output}: cannot write {e.filename or output}: {e.strerror or e}")
+    console.print(f"wrote {path} ({loaded.name}: {len(loaded.obstacles)} obstacles"
+                  f"{', the OctoMap as one mesh' if loaded.octomap_path() is not None else ''})", highlight=False)

@@ -59,9 +59,9 @@ def write_sdf(scene: Scene, path: str | Path) -> Path:
         _write_stl(path.parent / uri, vertices, triangles)
         world.append(_mesh_model(name, uri, _OBSTACLE_COLOUR))
     leaves = geometry.box_obstacle_index < 0
-    if leaves.any():
-        octomap = scene.octomap_path()
-        name = f"octomap_{_slug(octomap.stem if octomap is not None else scene.name)}"
+    octomap = scene.octomap_path()
+    if octomap is not None and leaves.any():
+        name = f"octomap_{_slug(octomap.stem)}"
         uri = mesh_folder / f"{name}.stl"
         _write_stl(path.parent / uri, *box_mesh(geometry, leaves))
         world.append(_mesh_model(name, uri, _OCTOMAP_COLOUR))

@@ -20,11 +20,20 @@ from sarpath.export.sdf import write_sdf
 from sarpath.scenario import data_root, load_scene, parse_scene
 from sarpath.sim import scene_geometry
 
-from helpers import need_data
+from helpers import REQUIRE_DATA, need_data
 
 GZ = shutil.which("gz") or shutil.which("ign")
-pytestmark = pytest.mark.skipif(GZ is None, reason="no Gazebo SDF parser here (gz sdf or ign sdf: Debian's "
-                                "ignition-tools and libsdformat-dev)")
+
+
+@pytest.fixture(autouse=True)
+def _gazebo_parser() -> None:
+    """Gazebo's parser reads every world here: without it the tests skip,
+    or fail where SARPATH_REQUIRE_DATA says they must run (.ci/run installs it)."""
+    if GZ is None:
+        reason = "no Gazebo SDF parser here (gz sdf, or ign sdf: Debian's ignition-tools and libsdformat-dev)"
+        if REQUIRE_DATA:
+            pytest.fail(f"{reason}, and SARPATH_REQUIRE_DATA says the SDF tests must run")
+        pytest.skip(reason)
 runner = CliRunner()
 
 

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sarpath.loop import fly
 from sarpath.recorder import FlightRecord
@@ -159,3 +161,27 @@ def test_a_flight_without_a_record_is_refused_plainly(tmp_path):
     result = fly(scene, planner="astar", map_mode="ground_truth", seed=0)
     with pytest.raises(ValueError, match="record=True"):
         write_rrd(result, scene, tmp_path / "x.rrd")
+
+
+@given(st.lists(st.tuples(*[st.integers(-(1 << 19), (1 << 19) - 1)] * 3), min_size=1, max_size=50))
+def test_packed_cells_unpack_to_themselves_and_name_their_brick(cells):
+    from sarpath.recorder import BRICK_BITS, pack_cells, unpack_cells
+
+    c = np.array(cells, dtype=np.int64)
+    keys = pack_cells(c)
+    assert np.array_equal(unpack_cells(keys), c)
+    assert np.array_equal(keys >> (3 * BRICK_BITS), pack_cells((c >> BRICK_BITS) << BRICK_BITS) >> (3 * BRICK_BITS))
+
+
+def test_the_map_periods_replay_to_the_same_map(blind_prm):
+    from sarpath.recorder import unpack_cells
+
+    record = blind_prm[1].record
+    held: set = set()
+    periods = list(record.map_periods(1.0))
+    assert [p.index for p in periods] == sorted({p.index for p in periods})
+    for period in periods:
+        cells = map(tuple, unpack_cells(period.keys).tolist())
+        for cell, occupied in zip(cells, period.occupied.tolist()):
+            (held.add if occupied else held.discard)(cell)
+    assert held == set(map(tuple, record.occupied_at(np.inf).tolist()))

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Protocol, Sequence, runtime_checkable
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -99,6 +99,46 @@ class Step:
     roadmap: tuple[_F64, _I64] | None = None
 
 
+#: a cell's lattice index packed in one int64, 21 bits an axis (offset to be
+#: positive), its brick of 2^BRICK_BITS cells a side in the high bits
+_AXIS_BITS, _OFFSET = 21, 1 << 20
+BRICK_BITS = 4
+
+
+def pack_cells(cells: _I64) -> _I64:
+    """Cells (N, 3) as one int64 key each: the brick's index in the high
+    bits (`key >> 3 * BRICK_BITS`), the cell within it in the low ones."""
+    c = cells.astype(np.int64) + _OFFSET
+    brick, inner = c >> BRICK_BITS, c & ((1 << BRICK_BITS) - 1)
+    shift = _AXIS_BITS - BRICK_BITS
+    high = (brick[:, 2] << (2 * shift)) | (brick[:, 1] << shift) | brick[:, 0]
+    low = (inner[:, 2] << (2 * BRICK_BITS)) | (inner[:, 1] << BRICK_BITS) | inner[:, 0]
+    packed: _I64 = (high << (3 * BRICK_BITS)) | low
+    return packed
+
+
+def unpack_cells(keys: _I64) -> _I64:
+    shift = _AXIS_BITS - BRICK_BITS
+    mask, brick_mask = (1 << BRICK_BITS) - 1, (1 << shift) - 1
+    high, low = keys >> (3 * BRICK_BITS), keys & ((1 << (3 * BRICK_BITS)) - 1)
+    axes = [((high >> (a * shift)) & brick_mask) << BRICK_BITS | ((low >> (a * BRICK_BITS)) & mask) for a in range(3)]
+    cells: _I64 = np.column_stack(axes) - _OFFSET
+    return cells
+
+
+@dataclass(frozen=True)
+class MapPeriod:
+    """The map's changes over one period of simulated time: each cell they
+    touched once (packed keys, `pack_cells`), with its state at the end."""
+
+    #: the period's number (its start over its length)
+    index: int
+    #: the time of its last change (s)
+    last_t: float
+    keys: _I64
+    occupied: npt.NDArray[np.bool_]
+
+
 @dataclass
 class FlightRecord:
     #: the map's cell size (m)
@@ -121,6 +161,23 @@ class FlightRecord:
                 held[cell] = occupied
         cells = [c for c, occupied in held.items() if occupied]
         return np.array(cells, dtype=np.int64).reshape(-1, 3)
+
+    def map_periods(self, period_s: float) -> Iterator[MapPeriod]:
+        """The map's changes gathered by periods of `period_s` s, in order,
+        a cell's last change in a period winning; periods without a change
+        are left out."""
+        if not self.changes:
+            return
+        times = np.array([c.t for c in self.changes])
+        sizes = [len(c.cells) for c in self.changes]
+        keys = pack_cells(np.concatenate([c.cells for c in self.changes]))
+        occupied = np.concatenate([c.occupied for c in self.changes])
+        period_of = np.repeat(np.floor(times / period_s).astype(np.int64), sizes)
+        time_of = np.repeat(times, sizes)
+        # the changes come in time order: each period is one slice of them
+        for part in np.split(np.arange(len(keys)), np.flatnonzero(np.diff(period_of)) + 1):
+            k, last = np.unique(keys[part][::-1], return_index=True)  # of the reversed slice: each cell's last change
+            yield MapPeriod(int(period_of[part[0]]), float(time_of[part[-1]]), k, occupied[part][::-1][last])
 
     def save(self, path: str | Path) -> Path:
         """Write the record as one compressed `.npz` (numpy's format)."""

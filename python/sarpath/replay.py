@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from sarpath.recorder import FlightRecord, Step
+from sarpath.recorder import BRICK_BITS, FlightRecord, Step, unpack_cells
 
 if TYPE_CHECKING:
     import rerun as rr
@@ -149,62 +149,25 @@ def _scans(rec: rr.RecordingStream, record: FlightRecord) -> None:
 
 
 def _map(rec: rr.RecordingStream, record: FlightRecord) -> None:
-    """The occupied cells as they change, brick by brick: each period's
-    changes are applied in order (a cell's last change wins), and every
-    brick they touched is logged again whole."""
+    """The occupied cells as they change, brick by brick: every brick a
+    period's changes touched is logged again whole."""
     import rerun as rr
 
-    if not record.changes:
-        return
-    times = np.array([c.t for c in record.changes])
-    sizes = [len(c.cells) for c in record.changes]
-    cells = _pack(np.concatenate([c.cells for c in record.changes]))
-    occupied = np.concatenate([c.occupied for c in record.changes])
-    window_of = np.repeat(np.floor(times / MAP_PERIOD_S).astype(np.int64), sizes)
-    time_of = np.repeat(times, sizes)
     held: dict[int, npt.NDArray[np.int64]] = {}
-    # the changes come in time order: each period is one slice of them
-    for part in np.split(np.arange(len(cells)), np.flatnonzero(np.diff(window_of)) + 1):
-        c, o = cells[part][::-1], occupied[part][::-1]
-        c, first = np.unique(c, return_index=True)  # of the reversed slice: each cell's last change
-        o = o[first]
+    for period in record.map_periods(MAP_PERIOD_S):
+        c, o = period.keys, period.occupied
         bricks = c >> (3 * BRICK_BITS)
-        rec.set_time(TIMELINE, duration=float(time_of[part[-1]]))
+        rec.set_time(TIMELINE, duration=period.last_t)
         for brick in np.unique(bricks).tolist():
             mine = bricks == brick
             now = np.setdiff1d(np.union1d(held.get(brick, _NONE), c[mine & o]), c[mine & ~o])
             held[brick] = now
-            centres = (_unpack(now) + 0.5).astype(np.float64) * record.resolution
+            centres = (unpack_cells(now) + 0.5).astype(np.float64) * record.resolution
             rec.log(f"world/map/{brick}", rr.Boxes3D(centers=centres, half_sizes=[(record.resolution / 2,) * 3],
                                                     colors=_height_colours(centres), fill_mode="solid"))
 
 
-#: a cell's lattice index packed in one int64, 21 bits an axis (offset to
-#: be positive); a brick is the index shifted right by BRICK_BITS on each axis
-_AXIS_BITS, _OFFSET = 21, 1 << 20
-BRICK_BITS = 4
 _NONE = np.zeros(0, dtype=np.int64)
-
-
-def _pack(cells: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
-    """Cells (N, 3) as one int64 key each: the brick's index in the high
-    bits (key >> 3 * BRICK_BITS), the cell within it in the low ones."""
-    c = cells.astype(np.int64) + _OFFSET
-    brick = (c >> BRICK_BITS)
-    inner = c & ((1 << BRICK_BITS) - 1)
-    high = (brick[:, 2] << (2 * (_AXIS_BITS - BRICK_BITS))) | (brick[:, 1] << (_AXIS_BITS - BRICK_BITS)) | brick[:, 0]
-    low = (inner[:, 2] << (2 * BRICK_BITS)) | (inner[:, 1] << BRICK_BITS) | inner[:, 0]
-    packed: npt.NDArray[np.int64] = (high << (3 * BRICK_BITS)) | low
-    return packed
-
-
-def _unpack(keys: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
-    mask, brick_mask = (1 << BRICK_BITS) - 1, (1 << (_AXIS_BITS - BRICK_BITS)) - 1
-    high, low = keys >> (3 * BRICK_BITS), keys & ((1 << (3 * BRICK_BITS)) - 1)
-    axes = [((high >> (a * (_AXIS_BITS - BRICK_BITS))) & brick_mask) << BRICK_BITS
-            | ((low >> (a * BRICK_BITS)) & mask) for a in range(3)]
-    cells: npt.NDArray[np.int64] = np.column_stack(axes) - _OFFSET
-    return cells
 
 
 @cache

@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sarpath.export.ros2_msgs import msgdef
-from sarpath.recorder import FlightRecord
+from sarpath.recorder import FlightRecord, unpack_cells
 
 if TYPE_CHECKING:
     from mcap_ros2.writer import Writer
@@ -231,41 +231,16 @@ def _cloud(t: float, points: Any) -> dict[str, Any]:
 
 
 def _map_clouds(bag: _Bag, record: FlightRecord, end: float) -> None:
-    """`/map/points`: the occupied voxels' centres every MAP_CLOUD_PERIOD_S
-    of the flight and at its end, replayed from the map's changes (a cell's
-    last change before the time wins)."""
-    if not record.changes:
-        return
-    times = np.array([c.t for c in record.changes])
-    sizes = [len(c.cells) for c in record.changes]
-    keys = _pack(np.concatenate([c.cells for c in record.changes]))
-    occupied = np.concatenate([c.occupied for c in record.changes])
-    period_of = np.repeat(np.floor(times / MAP_CLOUD_PERIOD_S).astype(np.int64), sizes)
+    """`/map/points`: the occupied voxels' centres at the end of every
+    MAP_CLOUD_PERIOD_S of the flight that changed the map, and at its end,
+    replayed from the map's changes."""
     held = np.zeros(0, dtype=np.int64)
-    bounds = np.flatnonzero(np.diff(period_of)) + 1
-    for part, first in zip(np.split(np.arange(len(keys)), bounds), np.concatenate([[0], bounds]).tolist()):
-        k, last = np.unique(keys[part][::-1], return_index=True)  # of the reversed slice: each cell's last change
-        o = occupied[part][::-1][last]
+    periods = list(record.map_periods(MAP_CLOUD_PERIOD_S))
+    for i, period in enumerate(periods):
+        k, o = period.keys, period.occupied
         held = np.setdiff1d(np.union1d(held, k[o]), k[~o])
-        at = end if first + len(part) == len(keys) else (period_of[first] + 1) * MAP_CLOUD_PERIOD_S
-        bag.add(at, "/map/points", _cloud(at, (_unpack(held) + 0.5) * record.resolution))
-
-
-#: a lattice index packed in one int64: 21 bits an axis, offset to be positive
-_AXIS_BITS, _OFFSET = 21, 1 << 20
-
-
-def _pack(cells: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
-    c = cells.astype(np.int64) + _OFFSET
-    packed: npt.NDArray[np.int64] = (c[:, 0] << (2 * _AXIS_BITS)) | (c[:, 1] << _AXIS_BITS) | c[:, 2]
-    return packed
-
-
-def _unpack(keys: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
-    mask = (1 << _AXIS_BITS) - 1
-    cells: npt.NDArray[np.int64] = np.column_stack(
-        [(keys >> (2 * _AXIS_BITS)) & mask, (keys >> _AXIS_BITS) & mask, keys & mask]) - _OFFSET
-    return cells
+        at = end if i == len(periods) - 1 else (period.index + 1) * MAP_CLOUD_PERIOD_S
+        bag.add(at, "/map/points", _cloud(at, (unpack_cells(held) + 0.5) * record.resolution))
 
 
 def _octomap(t: float, mapper: FlightMap) -> dict[str, Any]:

@@ -106,3 +106,18 @@ def test_bench_writes_a_recording_per_run_flown_and_keeps_the_runs_keys(tmp_path
     assert r.exit_code == 0 and "4 already stored, 0 to fly" in r.output
     spec = expand(["window"], ["prm"], [], [0], "sensor")[0]
     assert replace(spec, rerun_dir=str(replays)).key == spec.key
+
+
+def test_run_exports_by_extension_and_refuses_what_it_cannot_write(tmp_path):
+    from rosbags.highlevel import AnyReader
+
+    bag, world = tmp_path / "out" / "window.mcap", tmp_path / "out" / "window.sdf"
+    r = runner.invoke(app, ["run", "window", "--map", "sensor", "--export", str(bag), "--export", str(world)])
+    assert r.exit_code == 0, r.output
+    with AnyReader([bag]) as reader:
+        assert {"/odom", "/points", "/plan", "/map"} <= {c.topic for c in reader.connections}
+    assert world.read_text().lstrip().startswith("<?xml") and "<world" in world.read_text()
+    r = runner.invoke(app, ["run", "window", "--export", str(tmp_path / "w.plan")])
+    assert r.exit_code == 2 and ".plan" in r.output and ".mcap" in r.output
+    r = runner.invoke(app, ["run", "window", "--map", "ground_truth", "--export", str(tmp_path / "g.mcap")])
+    assert r.exit_code == 2 and "--map sensor" in r.output and "Iterations" not in r.output

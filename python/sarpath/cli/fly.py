@@ -96,11 +96,12 @@ def run(
                                                     "map as it grows, scans, plans, the vehicle in time); "
                                                     "`sarpath view FILE` opens it"),
     quiet: bool = typer.Option(False, "--quiet", help="no live line while the vehicle flies"),
+    export: list[Path] = typer.Option([], "--export", help="also write FILE, by its extension (repeatable): .mcap "
+                                                           "the flight as a ROS 2 bag (docs/ros2.md), .sdf the scene "
+                                                           "as a Gazebo world"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
-    from sarpath.replay import write_rrd
-    from sarpath.viz import plot_map, plot_trajectory
 
     try:
         loaded = load_scene(scene)
@@ -117,33 +118,58 @@ def run(
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
             raise ValueError("--save-map needs a map built in flight: use --map sensor")
-        for folder in (out, *(f.parent for f in (save_map, rerun) if f is not None)):
+        files = [*(f for f in (save_map, rerun) if f is not None), *export]
+        for file in export:
+            if file.suffix not in EXPORTS:
+                raise ValueError(f"--export {file}: the extension must be one of {', '.join(EXPORTS)}")
+            if file.suffix == ".mcap" and (map_mode or loaded.map.mode) != "sensor":
+                raise ValueError(f"--export {file}: a ROS 2 bag holds a map built in flight: use --map sensor")
+        for folder in (out, *(f.parent for f in files)):
             if folder is not None:
                 writable_folder(folder)
         flying = f"flying {loaded.name} with {params.title}"
         with console.status(f"{flying}...") as status:
             live = not quiet and console.is_terminal
-            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode, record=rerun is not None,
+            recorded = rerun is not None or any(f.suffix == ".mcap" for f in export)
+            result = fly(loaded, planner, params, seed=seed, map_mode=map_mode, record=recorded,
                          progress=(lambda p: status.update(f"{flying}: {p}")) if live else None)
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     console.print(summary_table(result, params))
-    written = []
-    if out is not None:
-        written += [_write(out / "result.json", result.save_json),
-                    _write(out / "trajectory.png", lambda p: plot_trajectory(
-                        loaded, result, p, title=f"{loaded.name}: {params.title}, seed {seed}"))]
-        if result.mapper is not None:
-            written.append(_write(out / "map.png", lambda p: plot_map(
-                loaded, result.mapper.occupied_centres(), result.trajectory, p)))
-    if save_map is not None and result.mapper is not None:
-        written.append(_write(save_map, result.mapper.save))
-    if rerun is not None:
-        written.append(_write(rerun, lambda p: write_rrd(result, loaded, p)))
-    if not all(written):
+    if not all(_outputs(result, loaded, f"{loaded.name}: {params.title}, seed {seed}", out, save_map, rerun,
+                        export)):
         raise typer.Exit(2)
     if not result.success:
         raise typer.Exit(1)
+
+
+#: what `run --export` writes, by the file's extension
+EXPORTS = {".mcap": "the flight as a ROS 2 bag", ".sdf": "the scene as a Gazebo world"}
+
+
+def _outputs(result, scene, title: str, out: Optional[Path], save_map: Optional[Path], rerun: Optional[Path],
+             export: list[Path]) -> list[bool]:
+    """Write every output asked for; whether each was written."""
+    from sarpath.export.ros2 import write_mcap
+    from sarpath.export.sdf import write_sdf
+    from sarpath.replay import write_rrd
+    from sarpath.viz import plot_map, plot_trajectory
+
+    written = []
+    if out is not None:
+        written += [_write(out / "result.json", result.save_json),
+                    _write(out / "trajectory.png", lambda p: plot_trajectory(scene, result, p, title=title))]
+        if result.mapper is not None:
+            written.append(_write(out / "map.png", lambda p: plot_map(
+                scene, result.mapper.occupied_centres(), result.trajectory, p)))
+    if save_map is not None and result.mapper is not None:
+        written.append(_write(save_map, result.mapper.save))
+    if rerun is not None:
+        written.append(_write(rerun, lambda p: write_rrd(result, scene, p)))
+    for file in export:
+        write = (lambda p: write_sdf(scene, p)) if file.suffix == ".sdf" else (lambda p: write_mcap(result, scene, p))
+        written.append(_write(file, write))
+    return written
 
 
 def scenes() -> None:

@@ -125,7 +125,7 @@ def main() -> None:
     sarpath = str(Path(sys.executable).with_name("sarpath"))
     subprocess.run([sarpath, "bench", *BENCH, "--jobs", str(args.jobs), "--out", str(args.out)], check=True,
                    stdout=subprocess.DEVNULL)
-    page = args.out / "report.html"
+    page = (args.out / "report.html").resolve()  # a file URI needs an absolute path
     subprocess.run([sarpath, "report", str(args.out), "--html", str(page)], check=True, stdout=subprocess.DEVNULL)
     writes = []
     with Store(args.out / "bench.db") as store:

@@ -346,3 +346,26 @@ def test_a_recovery_s_move_is_no_iteration_s_planning_time(tmp_path):
                                               iteration(2, 0.001, 1, 0)]))
         (row,) = rows(store)
     assert row.plan_s == [0.02, 0.001] and row.fresh_s == [0.02]
+
+
+def test_the_suite_flies_each_motion_asked_for_and_reports_them_apart(tmp_path):
+    scenes = [str(wall_scene(name="rooms-s0", goal=[18, 8, 2]).dump(tmp_path / "a.yaml"))]
+    plain = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",))
+    both = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), motion=["linear", "stop"])
+    # the default motion's runs keep their keys: a store flown before resumes
+    assert {s.key for s in plain} < {s.key for s in both} and len(both) == 2 * len(plain)
+    assert {s.loop["motion"] for s in both} == {"linear", "stop"}
+    ground = [s for s in both if s.map_mode == "ground_truth"]
+    with Store(tmp_path / "m.db") as store:
+        run_campaign(ground, store)
+        text = write_generalization_report(store, tmp_path / "m.md", "gprm_route").read_text()
+    assert "## ground_truth map" in text and "## ground_truth, stop motion map" in text
+
+
+def test_only_the_generalization_and_held_out_suites_take_a_motion(tmp_path):
+    from typer.testing import CliRunner
+
+    from sarpath.cli import app
+
+    r = CliRunner().invoke(app, ["bench", "--suite", "audit", "--motion", "smooth", "--out", str(tmp_path)])
+    assert r.exit_code == 2 and "--motion" in r.output

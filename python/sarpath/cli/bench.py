@@ -71,8 +71,8 @@ def bench(
     figures: Optional[Path] = typer.Option(None, help="folder for the report's figures (default: beside it)"),
     ompl_log: Optional[Path] = typer.Option(None, "--ompl-log", help="also write OMPL benchmark log(s) here"),
     profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
-    motion: Optional[str] = typer.Option(None, help="linear,stop,smooth: fly every run once per motion (default: each "
-                                                    "scene's loop.motion)"),
+    motion: Optional[str] = typer.Option(None, help="linear,stop,smooth: fly every run (a suite's too) once per "
+                                                    "motion (default: each scene's loop.motion)"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
     rerun_dir: Optional[Path] = typer.Option(None, "--rerun-dir", help="write each run flown now as a Rerun "
                                              "recording (.rrd) into this folder (runs already stored are not "
@@ -132,10 +132,12 @@ def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sens
 
     if suite is not None:
         given = [name for name, v in (("--map", map_mode), ("--unknown", unknown), ("--clearance", clearance),
-                                      ("--sensor", sensor), ("--profile", profile), ("--motion", motion)) if v]
+                                      ("--sensor", sensor), ("--profile", profile)) if v]
+        if motion and suite not in ("generalization", "heldout"):
+            given.append("--motion")
         if given:
             raise ValueError(f"a --suite flies its own maps and loop: leave out {', '.join(given)}")
-        return _suite_specs(suite, scenes, planners, seeds, set_, out)
+        return _suite_specs(suite, scenes, planners, seeds, set_, out, _split(motion) if motion else None)
     modes = _split(map_mode) if map_mode else None
     specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"), parse_grid(set_),
                    parse_seeds(seeds or "30"), modes, profile, _split(unknown) if unknown else None, sensor,
@@ -179,9 +181,9 @@ def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:
 
 
 def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], seeds: Optional[str], set_: list[str],
-                 out: Path):
+                 out: Path, motion: Optional[list[str]] = None):
     from sarpath.bench import parse_seeds
-    from sarpath.bench.generalization import suite_scenes, suite_specs
+    from sarpath.bench.generalization import GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS, suite_scenes, suite_specs
 
     if suite not in SUITES:
         raise ValueError(f"--suite must be one of {', '.join(SUITES)}, got {suite!r}")
@@ -209,7 +211,8 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
 
         chosen = chosen or (RECOMMENDED, *PEERS)
         seeds = seeds or str(HELD_OUT_SEEDS)
-    return suite_specs(files, parse_seeds(seeds) if seeds else None, *((chosen, chosen) if chosen else ())), unmade
+    planned = (chosen, chosen) if chosen else (GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS)
+    return suite_specs(files, parse_seeds(seeds) if seeds else None, *planned, motion=motion), unmade
 
 
 def report(

@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -51,9 +52,10 @@ def screenshot(recording: Path, out: Path, port: int = 9877, web_port: int = 909
 
     from sarpath.bench.html.page import HEADLESS_CHROMIUM_ARGS
 
+    # its own process group: the `rerun` script starts the viewer's binary as a child, which must end with it
     viewer = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--serve-web", "--port", str(port),
                                "--web-viewer-port", str(web_port), str(recording)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         time.sleep(3)
         url = f"http://127.0.0.1:{web_port}?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A{port}%2Fproxy"
@@ -75,7 +77,7 @@ def screenshot(recording: Path, out: Path, port: int = 9877, web_port: int = 909
             out.write_bytes(last)
             browser.close()
     finally:
-        viewer.terminate()
+        os.killpg(viewer.pid, signal.SIGTERM)
         viewer.wait(timeout=30)
 
 

@@ -221,5 +221,6 @@ def test_a_benchmark_flies_each_motion_and_labels_it(tmp_path):
     ratio = runs["smooth"].sim_time_s / runs["stop"].sim_time_s
     assert "## Motions compared" in report and f"| {ratio:.3f} |" in report
     assert f"smooth / stop **{ratio:.3f}**" in report
-    r = CliRunner().invoke(app, ["bench", "--suite", "heldout", "--motion", "stop", "--out", str(tmp_path / "h")])
+    # the generalization and held-out suites take a motion (tests/test_bench_suites.py); the thesis' does not
+    r = CliRunner().invoke(app, ["bench", "--suite", "thesis", "--motion", "stop", "--out", str(tmp_path / "h")])
     assert r.exit_code == 2 and "a --suite flies its own maps and loop: leave out --motion" in r.output

@@ -151,16 +151,16 @@ class FlightRecord:
 
     def occupied_at(self, t: float) -> _I64:
         """The cells (lattice indices, (N, 3)) the map held occupied at
-        simulated time `t`, replayed from the changes; cells occupied
-        before the flight (a map read from a file) are not in it."""
-        held: dict[tuple[int, int, int], bool] = {}
-        for change in self.changes:
-            if change.t > t:
-                break
-            for cell, occupied in zip(map(tuple, change.cells.tolist()), change.occupied.tolist()):
-                held[cell] = occupied
-        cells = [c for c, occupied in held.items() if occupied]
-        return np.array(cells, dtype=np.int64).reshape(-1, 3)
+        simulated time `t`, replayed from the changes (each cell's last
+        change up to `t` wins); cells occupied before the flight (a map read
+        from a file) are not in it."""
+        upto = [c for c in self.changes if c.t <= t]
+        if not upto:
+            return np.zeros((0, 3), dtype=np.int64)
+        keys = pack_cells(np.concatenate([c.cells for c in upto]))[::-1]
+        occupied = np.concatenate([c.occupied for c in upto])[::-1]
+        held, last = np.unique(keys, return_index=True)  # of the reversed changes: each cell's last one
+        return unpack_cells(held[occupied[last]])
 
     def map_periods(self, period_s: float) -> Iterator[MapPeriod]:
         """The map's changes gathered by periods of `period_s` s, in order,

@@ -37,6 +37,7 @@ from sarpath.scenario.messages import translate
 from sarpath.scenario.fields import (
     err as _err,
     fmt as _fmt,
+    number as _finite,
     none_to as _none_to,
     optional,
     positive as _positive_float,
@@ -137,6 +138,20 @@ class Vehicle(BaseModel):
         return self.speed if self.max_speed is None else self.max_speed
 
 
+class GeoOrigin(BaseModel):
+    """Where the scene's origin lies on the Earth (WGS84): latitude and
+    longitude in degrees, `alt` the ellipsoid height in metres. The
+    geodetic exports (a mission) need it; the flight does not. ``indoor``
+    says whether GPS reaches the site; left out, a roof over the start
+    decides it (sarpath.export.mission)."""
+
+    model_config = _CONFIG
+    lat: Annotated[float, BeforeValidator(within(-90.0, 90.0, "deg"))]
+    lon: Annotated[float, BeforeValidator(within(-180.0, 180.0, "deg"))]
+    alt: Annotated[float, BeforeValidator(_finite)]
+    indoor: bool | None = None
+
+
 class Grid(BaseModel):
     """Collision voxel grid. ``clearance`` says when an obstacle blocks a
     voxel: ``centre`` (the thesis-era rule) when the voxel's centre lies
@@ -157,6 +172,7 @@ UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {
     ("grid", "clearance"): "centre",
     ("vehicle", "max_accel"): 3.0, ("vehicle", "max_jerk"): 4.0, ("vehicle", "max_yaw_rate"): 60.0,
     ("vehicle", "max_speed"): None, ("loop", "motion"): "linear",
+    ("origin",): None, ("origin", "indoor"): None,
 }
 
 
@@ -322,6 +338,8 @@ class Scene(BaseModel):
     sensor: Annotated[SensorSpec, BeforeValidator(_none_to(lambda: "hokuyo"))] = SensorSpec("hokuyo")
     mapping: Annotated[OctoMapSettings, BeforeValidator(_none_to(dict))] = OctoMapSettings()
     loop: Annotated[LoopOptions, BeforeValidator(_none_to(dict))] = LoopOptions()
+    #: where the scene lies on the Earth, for the geodetic exports
+    origin: GeoOrigin | None = None
 
     _source: Path | None = PrivateAttr(default=None)
     _base_dir: Path | None = PrivateAttr(default=None)
@@ -456,13 +474,20 @@ class Scene(BaseModel):
         scene._source = self._source
         return scene
 
-    def unwritten_defaults(self) -> dict[str, set[str]]:
+    def unwritten_defaults(self) -> dict[str, Any]:
         """The fields of :data:`UNWRITTEN_DEFAULTS` at their default, as
-        pydantic's ``exclude`` takes them."""
-        out: dict[str, set[str]] = {}
-        for (section, f), default in UNWRITTEN_DEFAULTS.items():
-            if getattr(getattr(self, section), f) == default:
-                out.setdefault(section, set()).add(f)
+        pydantic's ``exclude`` takes them: a section's set of fields, or
+        True for a whole top-level field."""
+        out: dict[str, Any] = {}
+        for (*section, f), default in UNWRITTEN_DEFAULTS.items():
+            owner = getattr(self, section[0]) if section else self
+            if owner is None:
+                continue
+            if getattr(owner, f) == default:
+                if section:
+                    out.setdefault(section[0], set()).add(f)
+                else:
+                    out[f] = True
         return out
 
     def to_yaml_dict(self, relative_to: str | Path | None = None) -> dict[str, Any]:
@@ -496,6 +521,9 @@ class Scene(BaseModel):
             if data.get(key) is None:
                 data.pop(key, None)
         for section, fields in self.unwritten_defaults().items():
+            if fields is True:
+                data.pop(section)
+                continue
             for f in fields:
                 data[section].pop(f)
         # the loop options as the file would say them: the profile and what differs from it

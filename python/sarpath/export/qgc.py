@@ -1,8 +1,7 @@
 """A mission as QGroundControl's `.plan` (JSON; QGC's "Plan File Format"):
 the mission's items as `SimpleItem`s, a geofence polygon from the scene's
 bounds, no rally points. An indoor scene's note rides in a top-level
-`sarpath` key: QGC and MAVSDK's importer read the keys they know and pass
-over the others."""
+`sarpath` key, which MAVSDK's importer passes over (test_export_mission)."""
 
 from __future__ import annotations
 

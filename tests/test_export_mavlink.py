@@ -88,6 +88,12 @@ class Vehicle:
                     self.react(self, msg)
 
 
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
 def answer_commands(result: int | None) -> Callable[[Vehicle, object], None]:
     def react(v: Vehicle, msg) -> None:
         if msg.get_type() == "COMMAND_LONG" and result is not None:
@@ -237,10 +243,7 @@ def test_bad_urls_are_refused(url):
 
 
 def test_upload_to_mavsdk_mission_server():
-    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    probe.bind(("127.0.0.1", 0))
-    port = probe.getsockname()[1]
-    probe.close()
+    port = free_port()
     sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
     try:
         assert sdk.add_any_connection(f"udpin://127.0.0.1:{port}").name == "SUCCESS"
@@ -325,3 +328,19 @@ def test_upload_refuses_bad_items():
         upload_mission([], "udpout:127.0.0.1:9")
     with pytest.raises(ValueError, match="seq must be 0, 1, ..."):
         upload_mission(ITEMS[1:], "udpout:127.0.0.1:9")
+
+
+def test_a_listening_link_waits_for_the_vehicle_to_speak():
+    # as with PX4 SITL's offboard link, the vehicle sends first, to where sarpath listens
+    port = free_port()
+    react, state = mission_vehicle()
+    with Vehicle(react, heartbeat=True) as v:
+        v.peer = ("127.0.0.1", port)
+        report = stream_setpoints(line(5, RATE), f"udpin:127.0.0.1:{port}", arm=False, warmup_s=0.0)
+        assert upload_mission(ITEMS, f"udpin:127.0.0.1:{port}", timeout_s=0.5).items == 4
+    assert report.setpoints == len(v.of("SET_POSITION_TARGET_LOCAL_NED")) == 5
+    assert sorted(state["items"]) == [0, 1, 2, 3]
+    began = time.monotonic()
+    with pytest.raises(MavlinkError, match=r"nothing arrived on udpin:127\.0\.0\.1:\d+ within 0\.3 s"):
+        stream_setpoints(line(5, RATE), f"udpin:127.0.0.1:{free_port()}", arm=False, timeout_s=0.3)
+    assert time.monotonic() - began < 1.0

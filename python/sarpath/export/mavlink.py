@@ -72,7 +72,7 @@ def stream_setpoints(
     *,
     rate_hz: float = 20.0,
     arm: bool = True,
-    warmup_s: float = 1.0,
+    warmup_s: float = 1.5,
     duration_s: float | None = None,
     origin_enu: npt.ArrayLike | None = None,
     target_system: int = 1,
@@ -95,16 +95,17 @@ def stream_setpoints(
     scene's heights from a vehicle armed on the ground there.
 
     A heartbeat goes out every second throughout, as an onboard controller.
-    The vehicle first holds the start for `warmup_s` (PX4 switches to offboard
-    only once setpoints are coming); then, with `arm`, the arm command and the
-    switch to PX4's OFFBOARD mode go out one after the other, each waiting up
-    to `timeout_s` for its COMMAND_ACK, still holding; then the trajectory
-    plays, at most `duration_s` of it. Every second, `progress` gets the
-    trajectory's time last sent and its total (s). A refused command raises
-    `MavlinkError`; a missing ack is only reported. Over `udpin:`/`tcpin:`
-    nothing can be sent before the vehicle has spoken, so the stream waits
-    up to `timeout_s` for it first. When the stream ends the vehicle gets no
-    more setpoints, and PX4 takes its offboard-loss failsafe."""
+    The vehicle first holds the start for `warmup_s` (PX4 takes offboard
+    control only after more than a second of setpoints at > 2 Hz); then,
+    with `arm`, the arm command and the switch to PX4's OFFBOARD mode go out
+    one after the other, each waiting up to `timeout_s` for its COMMAND_ACK,
+    still holding; then the trajectory plays, at most `duration_s` of it.
+    Every second, `progress` gets the trajectory's time last sent and its
+    total (s). A refused command raises `MavlinkError`; a missing ack is
+    only reported. Over `udpin:`/`tcpin:` nothing can be sent before the
+    vehicle has spoken, so the stream waits up to `timeout_s` for it first.
+    When the stream ends the vehicle gets no more setpoints, and PX4 takes
+    its offboard-loss failsafe."""
     if not (math.isfinite(rate_hz) and rate_hz > 0):
         raise ValueError(f"rate_hz must be a positive number, got {rate_hz!r}")
     for name, value in (("warmup_s", warmup_s), ("timeout_s", timeout_s)):

@@ -8,7 +8,7 @@ recommended planner. Printed per flight: whether it reached the goal, the
 flown path's points, the mission's waypoints (the reduced path, the start
 included), whether every leg of the mission (start, takeoff climb,
 waypoints, the move over the goal) is free on the true scene, and the time
-the reduction took.
+`mission_from_flight` took (the exact checker built, the path reduced).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def main() -> None:
     ap.add_argument("--scenes", default="rescue")
     ap.add_argument("--seeds", default="0,1,2")
     args = ap.parse_args()
-    print(f"{'scene':8} {'seed':>4} {'goal':>5} {'flown':>6} {'mission':>8} {'legs free':>9} {'reduce s':>9}")
+    print(f"{'scene':8} {'seed':>4} {'goal':>5} {'flown':>6} {'mission':>8} {'legs free':>9} {'mission s':>9}")
     for name in args.scenes.split(","):
         scene = load_scene(name).replace(origin=_ORIGIN)
         truth = GroundTruth.of(scene)

@@ -7,6 +7,7 @@ MAVSDK instance plays the autopilot over a local UDP port) and pymavlink's
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import socket
@@ -255,3 +256,12 @@ def test_an_indoor_wpl_says_so_in_a_comment(flown, roofed, tmp_path):
     assert path.read_text().splitlines()[1] == f"# {INDOOR_NOTE}"
     home, *items = _load_wpl(path)
     assert home.comment.strip() == INDOOR_NOTE and len(items) == len(indoor.items)
+
+
+def test_a_mission_whose_takeoff_or_landing_would_hit_is_refused(flown, roofed):
+    scene, result = flown
+    with pytest.raises(ValueError, match="the takeoff's climb, .* is not free on the true scene"):
+        mission_from_flight(result, roofed, takeoff_alt=3.0)  # into the roof
+    short = dataclasses.replace(result, trajectory=result.trajectory[:2])  # a flight stopped behind the wall
+    with pytest.raises(ValueError, match="the move over the goal, to land"):
+        mission_from_flight(short, scene)

@@ -8,7 +8,6 @@ and ellipsoid height) places its ENU frame on the Earth, tangent there."""
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np

@@ -90,7 +90,21 @@ def is_indoor(scene: Scene, origin: GeoOrigin | None = None, truth: GroundTruth 
     return not bool(truth.segments_free(start, top)[0])
 
 
-@dataclass(frozen=True)
+def _check_legs(points: _F64, truth: GroundTruth) -> None:
+    """Refuse (ValueError) a mission whose legs beyond the reduced path's,
+    the takeoff's climb and the moves onto and off the path, `truth` does
+    not clear."""
+    free = np.asarray(truth.segments_free(points[:-1], points[1:]), bool)
+    if free.all():
+        return
+    k = int(np.flatnonzero(~free)[0])
+    name = ("the takeoff's climb" if k == 0 else "the move over the goal, to land" if k == len(free) - 1
+            else "the leg from the takeoff to the first waypoint" if k == 1 else f"leg {k}")
+    raise ValueError(f"{name}, {np.round(points[k], 3).tolist()} -> {np.round(points[k + 1], 3).tolist()}, "
+                     "is not free on the true scene (a lower takeoff_alt, or a flight that reached the goal)")
+
+
+@dataclass(frozen=True, eq=False)
 class Mission:
     """A flight as a mission: a takeoff over the start, the flown path's
     reduced waypoints, a landing at the goal. Altitudes are above home, the
@@ -134,6 +148,7 @@ def mission_from_flight(result: FlightResult, scene: Scene, origin: GeoOrigin | 
     takeoff = np.array([start[0], start[1], start[2] + climb])
     land = np.array([scene.goal[0], scene.goal[1], path[-1, 2]])
     enu = np.vstack([takeoff, path[1:], land])
+    _check_legs(np.vstack([start, enu]), truth)
     lat, lon, height = enu_to_geodetic(enu, geo)
     home_lat, home_lon, home_alt = (float(v) for v in enu_to_geodetic(start, geo))
     # above home as the autopilot measures it, along the Earth's normal (a

@@ -12,7 +12,7 @@ SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: demo test test-fast test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
+.PHONY: plotly-bundle demo test test-fast test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
 
 install: $(STAMP)
 
@@ -33,6 +33,12 @@ demo: $(STAMP)
 	$(VENV)/bin/sarpath report $(OUT)/bench --html $(OUT)/report.html
 
 test: test-rust test-python
+
+# plotly.js with only the traces the HTML report draws, at the version plotly.py writes figures for, into
+# python/sarpath/bench/html/plotly-report.min.js (kept in the repository: building it needs Node.js and npm)
+plotly-bundle: $(STAMP)
+	cd tools/plotly-bundle && npm install --no-audit --no-fund --save-exact \
+		plotly.js@$$($(CURDIR)/$(PY) -c 'from plotly.offline import get_plotlyjs_version as v; print(v())') && node build.js
 
 # the tests without the slow ones and the campaigns (time in the README)
 test-fast: $(STAMP)

@@ -15,8 +15,8 @@ the longest flown curves the thesis' scenes give. Then:
    time, from navigation to the open section's figures drawn
    (`body[data-drawn]`), wall time and the CPU time of Chromium's
    processes (target <= 3 s);
-3. the same for a page of plotly.js alone, drawn in the same run: the
-   floor a page with plotly inline cannot go below (the ratio is the
+3. the same for a page of the plotly.js the page inlines, alone, drawn
+   in the same run: the floor a page with it cannot go below (the ratio is the
    steadier figure on a shared machine).
 
 `--screenshot FILE` also saves the page's first section as drawn (the
@@ -37,6 +37,7 @@ from pathlib import Path
 from common import machine
 from sarpath.bench import Store
 from sarpath.bench.html import HEADLESS_CHROMIUM_ARGS, write_html_report
+from sarpath.bench.html.page import plotly_js
 
 CHROMIUM = "/usr/bin/chromium"
 BENCH = ["--scenes", "window,maze,rescue", "--planners", "gprm", "--seeds", "10", "--map", "sensor",
@@ -105,11 +106,9 @@ def screenshot(page: Path, out: Path) -> None:
 
 
 def plotly_alone(folder: Path) -> Path:
-    from plotly.offline import get_plotlyjs
-
     page = folder / "plotly-alone.html"
     page.write_text(f"<!DOCTYPE html><html><head><meta charset='utf-8'></head><body><p>plotly.js alone</p>"
-                    f"<script>{get_plotlyjs()}</script>"
+                    f"<script>{plotly_js()}</script>"
                     "<script>requestAnimationFrame(() => { document.body.dataset.drawn = 'yes'; });</script>"
                     "</body></html>")
     return page

@@ -127,10 +127,10 @@ def test_the_report_s_markdown_becomes_html(tmp_path):
 
 
 def test_the_page_is_one_file_with_plotly_inline_once(bench_dir):
-    from plotly.offline import get_plotlyjs
+    from sarpath.bench.html.page import plotly_js
 
     text = _page(bench_dir).read_text()
-    assert text.count(get_plotlyjs()) == 1
+    assert text.count(plotly_js()) == 1
     assert not re.search(r"<(script|link|img)[^>]+(src|href)=", text)  # nothing fetched
     # every flight drawn, the failed one marked where it ended, each map one menu entry
     for seed in (0, 1, 2):
@@ -172,6 +172,22 @@ def test_the_suites_reports_make_pages(bench_dir, tmp_path):
     text = _page(bench_dir, "--suite", "thesis", name="thesis.html").read_text()
     assert "The thesis&#x27; conclusions, tested</h2>" in text and "<td>sarpath</td>" in text
     assert '"label":"map of prm, seed 0"' in text
+
+
+def test_the_page_inlines_the_report_bundle_made_for_plotly_pys_version():
+    from sarpath.bench.html.page import REPORT_BUNDLE, plotly_js
+
+    assert plotly_js() == REPORT_BUNDLE.read_text(encoding="utf-8"), \
+        "plotly.py writes figures for another plotly.js than the report's bundle: run `make plotly-bundle`"
+
+
+def test_another_plotly_py_gets_its_own_full_plotly_js(monkeypatch):
+    from plotly.offline import get_plotlyjs
+
+    from sarpath.bench.html import page
+
+    monkeypatch.setattr(page, "get_plotlyjs_version", lambda: "0.0.1")
+    assert page.plotly_js() == get_plotlyjs()
 
 
 # ---- in a real browser ----------------------------------------------------------------
@@ -234,6 +250,10 @@ def test_the_page_draws_in_chromium_and_turns_when_dragged(bench_dir, browser):
     assert changed > 0.05, changed
     assert page.evaluate(eye) != before
     assert page.locator("#boxes-0 .boxlayer path").count() >= 2
+    # the page inlines a plotly.js of a few traces (tools/plotly-bundle): it has every one the figures use
+    used = page.evaluate("[...document.querySelectorAll('script[id$=\"-figure\"]')]"
+                         ".flatMap(s => JSON.parse(s.textContent).data.map(t => t.type || 'scatter'))")
+    assert set(used) <= set(page.evaluate("Object.keys(Plotly.PlotSchema.get().traces)")), used
     assert not errors, errors
     page.close()
 

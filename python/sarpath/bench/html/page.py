@@ -10,10 +10,11 @@ flights as it loads; `body[data-drawn]` says when its figures are drawn."""
 from __future__ import annotations
 
 import html
+import re
 from pathlib import Path
 
 import plotly.io as pio
-from plotly.offline import get_plotlyjs
+from plotly.offline import get_plotlyjs, get_plotlyjs_version
 
 from sarpath.bench.html.markdown import to_html
 from sarpath.bench.html.views import box_plots, flight_view
@@ -22,8 +23,23 @@ from sarpath.bench.store import Store
 
 #: what makes the page's WebGL draw in a headless Chromium (the tests, the benchmark, the README's
 #: picture): SwiftShader, software GL through ANGLE, which current versions refuse for WebGL unless
-#: told that it is unsafe (it runs a page's shaders on the CPU, outside the GPU sandbox)
-HEADLESS_CHROMIUM_ARGS = ["--enable-unsafe-swiftshader", "--use-gl=angle", "--use-angle=swiftshader"]
+#: told that it is unsafe (it runs a page's shaders on the CPU, outside the GPU sandbox). With GL in
+#: software, a "GPU" 2D canvas is one too, and plotly's 3D text (each label drawn on a canvas, then
+#: read back) pays a readback through it per label: Skia's own CPU canvas draws them without one
+HEADLESS_CHROMIUM_ARGS = ["--enable-unsafe-swiftshader", "--use-gl=angle", "--use-angle=swiftshader",
+                          "--disable-accelerated-2d-canvas"]
+
+#: plotly.js with only the traces the page draws (`tools/plotly-bundle`, `make plotly-bundle`)
+REPORT_BUNDLE = Path(__file__).with_name("plotly-report.min.js")
+
+
+def plotly_js() -> str:
+    """plotly.js to inline: the report's bundle when it is the version
+    plotly.py writes figures for, else plotly.py's own full bundle."""
+    bundle = REPORT_BUNDLE.read_text(encoding="utf-8")
+    built = re.match(r"/\* plotly\.js v(\S+) ", bundle)
+    return bundle if built and built.group(1) == get_plotlyjs_version() else get_plotlyjs()
+
 
 _STYLE = """
 body { font: 14px/1.45 system-ui, sans-serif; margin: 0 auto; max-width: 1400px; padding: 0 16px 40px; color: #222; }
@@ -108,7 +124,7 @@ def write_html_report(store: Store, report: Path, out: Path) -> Path:
         '<section id="flights">', "<h2>Flights in 3D</h2>", f'<p class="help">{_HELP.format(cells=MAP_CELLS)}</p>',
         *sections, "</section>",
         '<section id="report">', to_html(body, report, out), "</section>",
-        # last, so that the text and the tables show while plotly.js, 4.6 MB, is read
-        f'<script type="text/javascript">{get_plotlyjs()}</script>', f"<script>{_SCRIPT}</script>", "</body>", "</html>"])
+        # last, so that the text and the tables show while plotly.js is read
+        f'<script type="text/javascript">{plotly_js()}</script>', f"<script>{_SCRIPT}</script>", "</body>", "</html>"])
     out.write_text(page, encoding="utf-8")
     return out

@@ -55,6 +55,15 @@ class StreamReport:
     #: when each setpoint left, from the stream's start (s)
     send_s: _F64 = field(repr=False)
 
+    @staticmethod
+    def of(times: _F64, period: float, heartbeats: int, acks: dict[str, str | None]) -> StreamReport:
+        """The report of setpoints sent at `times` (s), one every `period` s meant."""
+        span = float(times[-1] - times[0]) if len(times) > 1 else 0.0
+        return StreamReport(setpoints=len(times), heartbeats=heartbeats, duration_s=span,
+                            rate_hz=(len(times) - 1) / span if span > 0 else 0.0,
+                            max_jitter_s=float(np.max(np.abs(np.diff(times) - period), initial=0.0)),
+                            acks=acks, send_s=times)
+
 
 @dataclass(frozen=True)
 class UploadReport:
@@ -106,25 +115,9 @@ def stream_setpoints(
     vehicle has spoken, so the stream waits up to `timeout_s` for it first.
     When the stream ends the vehicle gets no more setpoints, and PX4 takes
     its offboard-loss failsafe."""
-    if not (math.isfinite(rate_hz) and rate_hz > 0):
-        raise ValueError(f"rate_hz must be a positive number, got {rate_hz!r}")
-    for name, value in (("warmup_s", warmup_s), ("timeout_s", timeout_s)):
-        if not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} must be a number >= 0, got {value!r}")
-    if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"duration_s must be a positive number or None, got {duration_s!r}")
-    track = _resample(_checked(samples), rate_hz, duration_s)
-    origin = track["position"][0] if origin_enu is None else np.asarray(origin_enu, dtype=np.float64)
-    if origin.shape != (3,) or not np.all(np.isfinite(origin)):
-        raise ValueError(f"origin_enu must be 3 finite numbers, got {origin_enu!r}")
-    position = enu_to_ned(track["position"] - origin)
-    velocity, acceleration = enu_to_ned(track["velocity"]), enu_to_ned(track["acceleration"])
-    yaw = np.radians(enu_yaw_to_ned(track["yaw_deg"]))
-    commands = [
-        (mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1.0, 0.0, 0.0)),
-        (mavlink.MAV_CMD_DO_SET_MODE,
-         (float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(mavutil.PX4_CUSTOM_MAIN_MODE_OFFBOARD), 0.0)),
-    ] if arm else []
+    _check_timing(rate_hz, warmup_s, timeout_s, duration_s)
+    position, velocity, acceleration, yaw = _setpoints(samples, rate_hz, duration_s, origin_enu)
+    commands = OFFBOARD_COMMANDS if arm else []
     period, total_s = 1.0 / rate_hz, (len(yaw) - 1) / rate_hz
 
     conn = _connect(url, source_system, source_component)
@@ -157,13 +150,37 @@ def stream_setpoints(
                     progress(max(played - 1, 0) / rate_hz, total_s)
     finally:
         conn.close()
-    times = np.asarray(send)
-    span = float(times[-1] - times[0]) if len(times) > 1 else 0.0
-    return StreamReport(
-        setpoints=len(times), heartbeats=heartbeats, duration_s=span,
-        rate_hz=(len(times) - 1) / span if span > 0 else 0.0,
-        max_jitter_s=float(np.max(np.abs(np.diff(times) - period), initial=0.0)),
-        acks=handshake.acks, send_s=times)
+    return StreamReport.of(np.asarray(send), period, heartbeats, handshake.acks)
+
+
+#: what PX4 needs to fly setpoints: armed, then in its OFFBOARD mode
+OFFBOARD_COMMANDS = [
+    (mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1.0, 0.0, 0.0)),
+    (mavlink.MAV_CMD_DO_SET_MODE,
+     (float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(mavutil.PX4_CUSTOM_MAIN_MODE_OFFBOARD), 0.0)),
+]
+
+
+def _check_timing(rate_hz: float, warmup_s: float, timeout_s: float, duration_s: float | None) -> None:
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise ValueError(f"rate_hz must be a positive number, got {rate_hz!r}")
+    for name, value in (("warmup_s", warmup_s), ("timeout_s", timeout_s)):
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+    if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"duration_s must be a positive number or None, got {duration_s!r}")
+
+
+def _setpoints(samples: Mapping[str, npt.ArrayLike], rate_hz: float, duration_s: float | None,
+               origin_enu: npt.ArrayLike | None) -> tuple[_F64, _F64, _F64, _F64]:
+    """The trajectory at `rate_hz`, at most `duration_s` of it, in NED about
+    `origin_enu`: positions, velocities, accelerations and yaws (rad)."""
+    track = _resample(_checked(samples), rate_hz, duration_s)
+    origin = track["position"][0] if origin_enu is None else np.asarray(origin_enu, dtype=np.float64)
+    if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+        raise ValueError(f"origin_enu must be 3 finite numbers, got {origin_enu!r}")
+    return (enu_to_ned(track["position"] - origin), enu_to_ned(track["velocity"]),
+            enu_to_ned(track["acceleration"]), np.radians(enu_yaw_to_ned(track["yaw_deg"])))
 
 
 class _Commands:

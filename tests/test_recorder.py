@@ -106,6 +106,7 @@ def test_a_planner_without_a_roadmap_is_recorded_without_one():
     assert result.success and result.record.steps
     assert all(s.roadmap is None for s in result.record.steps)
     assert not result.record.scans and not result.record.changes  # the true map: nothing sensed
+    assert result.record.map_bt is None
 
 
 def test_a_record_saves_and_loads_as_it_was(blind_prm, tmp_path):
@@ -120,6 +121,9 @@ def test_a_record_saves_and_loads_as_it_was(blind_prm, tmp_path):
         assert (a.kind, a.reason, a.t) == (b.kind, b.reason, b.t)
         assert (a.path is None) == (b.path is None) and (a.path is None or np.array_equal(a.path, b.path))
         assert (a.roadmap is None) == (b.roadmap is None)
+    # the map as the flight left it, OctoMap's own file
+    assert again.map_bt == record.map_bt == blind_prm[1].mapper.to_bt()
+    assert record.map_bt.startswith(b"# Octomap OcTree binary file")
 
 
 def _read_rrd(path: Path) -> tuple[dict[str, int], dict[str, list[float]]]:

@@ -26,7 +26,7 @@ from sarpath.mapping import ground_truth_grid
 from sarpath.motion import Hover, Motion, Move, Piece, State, stopping_distance
 from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing, planning_goal, way_out
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
-from sarpath.recorder import Recorder
+from sarpath.recorder import FlightRecord, Recorder
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
 from sarpath.sim import GroundTruth, check_endpoints
 from sarpath.timeline import Timeline
@@ -404,6 +404,12 @@ class _Flight:
             self.heading += TURN_DEG
         return False
 
+    def _record(self, log: list[Iteration]) -> FlightRecord | None:
+        if self.recorder is None:
+            return None
+        mapper = self.world.mapper
+        return self.recorder.finish(log, self.timeline, None if mapper is None else mapper.to_bt())
+
     def result(self) -> FlightResult:
         log, options = self.log, self.options
         counted = len(log) if options.count_failed_iterations else sum(1 for i in log if i.planned)
@@ -429,5 +435,5 @@ class _Flight:
             guard_tripped=self.guard,
             mapper=self.world.mapper,
             motion=self.timeline,
-            record=self.recorder.finish(log, self.timeline) if self.recorder is not None else None,
+            record=self._record(log),
         )

@@ -106,6 +106,13 @@ class FlightMap:
             self.grid.write_bt(str(path))
         return path
 
+    def to_bt(self) -> bytes:
+        """The map as the bytes of an OctoMap `.bt` file (`save`'s)."""
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            return self.save(Path(tmp) / "map.bt").read_bytes()
+
     def occupied_centres(self) -> np.ndarray:
         """Centres of the occupied map voxels inside the flight volume."""
         return (self.grid.occupied_lattice() + 0.5) * self.resolution

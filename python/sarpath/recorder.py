@@ -148,6 +148,8 @@ class FlightRecord:
     scans: list[ScanRecord] = field(default_factory=list)
     changes: list[MapChange] = field(default_factory=list)
     steps: list[Step] = field(default_factory=list)
+    #: the map as the flight left it, as an OctoMap `.bt` file's bytes (None on a known map)
+    map_bt: bytes | None = None
 
     def occupied_at(self, t: float) -> _I64:
         """The cells (lattice indices, (N, 3)) the map held occupied at
@@ -193,6 +195,8 @@ class FlightRecord:
         arrays["change_cells"] = _stack([c.cells for c in self.changes], np.int64, 3)
         arrays["change_occupied"] = _stack([c.occupied for c in self.changes], np.bool_)
         arrays["steps"] = np.array(_steps_json(self.steps))
+        if self.map_bt is not None:
+            arrays["map_bt"] = np.frombuffer(self.map_bt, dtype=np.uint8)
         for i, s in enumerate(self.steps):
             if s.path is not None:
                 arrays[f"step{i}_path"] = s.path
@@ -208,6 +212,7 @@ class FlightRecord:
 
         with np.load(Path(path)) as z:
             record = FlightRecord(float(z["resolution"]))
+            record.map_bt = z["map_bt"].tobytes() if "map_bt" in z.files else None
             record.poses = {k[len("pose_"):]: z[k] for k in z.files if k.startswith("pose_")}
             hits = np.split(z["scan_hits"], np.cumsum(z["scan_sizes"])[:-1]) if len(z["scan_sizes"]) else []
             record.scans = [ScanRecord(float(t), o, h) for t, o, h in zip(z["scan_t"], z["scan_origin"], hits)]
@@ -267,9 +272,10 @@ class Recorder:
         roadmap = planner.take_roadmap() if isinstance(planner, ShowsRoadmap) else None
         self._plans.append((self.now(), path, roadmap))
 
-    def finish(self, log: Sequence[Logged], timeline: Timeline) -> FlightRecord:
+    def finish(self, log: Sequence[Logged], timeline: Timeline, map_bt: bytes | None) -> FlightRecord:
         """The record, each iteration of `log` joined to the plan it made
-        (every iteration but a recovery made one, in order)."""
+        (every iteration but a recovery made one, in order), with the map
+        as the flight left it (`.bt` bytes)."""
         plans = iter(self._plans)
         for it in log:
             t, path, roadmap = (it.sim_time_s, None, None) if it.recovered else next(plans)
@@ -280,4 +286,5 @@ class Recorder:
                 reason=it.reason, guarded=it.guarded, stopped_short=it.stopped_short, fell_back=it.fell_back,
                 subgoal=it.subgoal, roadmap=roadmap))
         self.record.poses = timeline.samples(POSE_HZ)
+        self.record.map_bt = map_bt
         return self.record

@@ -20,7 +20,6 @@ flight with pose noise.
 from __future__ import annotations
 
 import array
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -35,7 +34,6 @@ if TYPE_CHECKING:
     from mcap_ros2.writer import Writer
 
     from sarpath.flight import FlightResult
-    from sarpath.mapping import FlightMap
     from sarpath.scenario import Scene
 
 _F64 = npt.NDArray[np.float64]
@@ -79,8 +77,8 @@ def write_mcap(result: FlightResult, scene: Scene, path: str | Path) -> Path:
     for s in record.scans:
         bag.add(s.t, "/points", _cloud(s.t, s.hits))
     _map_clouds(bag, record, end)
-    if result.mapper is not None:
-        bag.add(end, "/map", _octomap(end, result.mapper))
+    if record.map_bt is not None:
+        bag.add(end, "/map", _octomap(end, record.map_bt, record.resolution))
     with path.open("wb") as f:
         writer = Writer(f)
         bag.write(writer)
@@ -243,13 +241,11 @@ def _map_clouds(bag: _Bag, record: FlightRecord, end: float) -> None:
         bag.add(at, "/map/points", _cloud(at, (unpack_cells(held) + 0.5) * record.resolution))
 
 
-def _octomap(t: float, mapper: FlightMap) -> dict[str, Any]:
+def _octomap(t: float, bt: bytes, resolution: float) -> dict[str, Any]:
     """octomap_msgs/Octomap of the map built in flight: the tree's binary
     data as `octomap_msgs::binaryMapToMsg` fills it (`writeBinaryData`,
     the `.bt` file without its header)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        bt = mapper.save(Path(tmp) / "map.bt").read_bytes()
-    return {"header": _header(t, MAP_FRAME), "binary": True, "id": "OcTree", "resolution": mapper.resolution,
+    return {"header": _header(t, MAP_FRAME), "binary": True, "id": "OcTree", "resolution": resolution,
             "data": array.array("b", tree_data(bt))}
 
 

@@ -9,17 +9,14 @@ request, a lost item, a refusal, silence)."""
 from __future__ import annotations
 
 import math
-import socket
-import threading
 import time
-from collections.abc import Callable
 
 import numpy as np
 import pytest
-from mavsdk import ComponentType, Configuration, Mavsdk
-from mavsdk.plugins.mission_raw_server import MissionRawServer, MissionRawServerResult
+from mavsdk.plugins.mission_raw_server import MissionRawServerResult
 from pymavlink.dialects.v20 import common as mavlink
 
+from mavlink_ends import Vehicle, answer_commands, free_port, mission_server
 from sarpath.export.mavlink import MavlinkError, stream_setpoints, upload_mission
 from sarpath.export.mission import NAV_LAND, NAV_TAKEOFF, NAV_WAYPOINT, MissionItem
 from sarpath.loop import fly
@@ -35,70 +32,6 @@ ITEMS = [
     MissionItem(2, NAV_WAYPOINT, 411782000, -86079000, 12.5, param1=2.0, autocontinue=False),
     MissionItem(3, NAV_LAND, 411782000, -86079000, 0.0),
 ]
-
-
-class Vehicle:
-    """A scripted vehicle end on a free UDP port: keeps what arrives with its
-    arrival time, answers through `react(vehicle, message)`, and with
-    `heartbeat` sends an autopilot's heartbeat twice a second once it knows
-    whom to send to (the first sender)."""
-
-    def __init__(self, react: Callable[[Vehicle, object], None] | None = None, heartbeat: bool = False) -> None:
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.settimeout(0.02)
-        self.url = f"udpout:127.0.0.1:{self.sock.getsockname()[1]}"
-        self.mav = mavlink.MAVLink(self, srcSystem=1, srcComponent=1)
-        self.react, self.heartbeat = react, heartbeat
-        self.peer: tuple[str, int] | None = None
-        self.got: list[tuple[float, object]] = []
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self._run, daemon=True)
-
-    def write(self, buf: bytes) -> None:
-        if self.peer is not None:
-            self.sock.sendto(buf, self.peer)
-
-    def of(self, kind: str) -> list:
-        return [m for _, m in self.got if m.get_type() == kind]
-
-    def __enter__(self) -> Vehicle:
-        self.thread.start()
-        return self
-
-    def __exit__(self, *_: object) -> None:
-        self.stop.set()
-        self.thread.join()
-        self.sock.close()
-
-    def _run(self) -> None:
-        beat = 0.0
-        while not self.stop.is_set():
-            if self.heartbeat and self.peer is not None and time.monotonic() - beat >= 0.5:
-                self.mav.heartbeat_send(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4, 0, 0, 0)
-                beat = time.monotonic()
-            try:
-                data, self.peer = self.sock.recvfrom(65536)
-            except TimeoutError:
-                continue
-            now = time.monotonic()
-            for msg in self.mav.parse_buffer(data) or []:
-                self.got.append((now, msg))
-                if self.react is not None:
-                    self.react(self, msg)
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def answer_commands(result: int | None) -> Callable[[Vehicle, object], None]:
-    def react(v: Vehicle, msg) -> None:
-        if msg.get_type() == "COMMAND_LONG" and result is not None:
-            v.mav.command_ack_send(msg.command, result)
-    return react
 
 
 def ned(enu: np.ndarray) -> np.ndarray:
@@ -243,18 +176,9 @@ def test_bad_urls_are_refused(url):
 
 
 def test_upload_to_mavsdk_mission_server():
-    port = free_port()
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
-    try:
-        assert sdk.add_any_connection(f"udpin://127.0.0.1:{port}").name == "SUCCESS"
-        server = MissionRawServer(sdk.server_component())
-        incoming: list = []
-        arrived = threading.Event()
-        server.subscribe_incoming_mission(lambda result, plan, _: (incoming.append((result, plan)), arrived.set()))
-        report = upload_mission(ITEMS, f"udpout:127.0.0.1:{port}", timeout_s=1.0)
+    with mission_server() as (url, incoming, arrived):
+        report = upload_mission(ITEMS, url, timeout_s=1.0)
         assert arrived.wait(5.0)
-    finally:
-        sdk.destroy()
     assert (report.items, report.system, report.component, report.resends) == (4, 1, 1, 0)
     result, plan = incoming[0]
     assert result == MissionRawServerResult.SUCCESS

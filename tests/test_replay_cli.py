@@ -117,7 +117,7 @@ def test_run_exports_by_extension_and_refuses_what_it_cannot_write(tmp_path):
     with AnyReader([bag]) as reader:
         assert {"/odom", "/points", "/plan", "/map"} <= {c.topic for c in reader.connections}
     assert world.read_text().lstrip().startswith("<?xml") and "<world" in world.read_text()
-    r = runner.invoke(app, ["run", "window", "--export", str(tmp_path / "w.plan")])
+    r = runner.invoke(app, ["run", "window", "--export", str(tmp_path / "w.kml")])
     assert r.exit_code == 2 and ".plan" in r.output and ".mcap" in r.output
     r = runner.invoke(app, ["run", "window", "--map", "ground_truth", "--export", str(tmp_path / "g.mcap")])
     assert r.exit_code == 2 and "--map sensor" in r.output and "Iterations" not in r.output

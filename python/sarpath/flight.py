@@ -7,7 +7,7 @@ bench, the figures, the replay and the exports read them."""
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -193,3 +193,18 @@ class FlightResult:
         path = Path(path)
         path.write_text(json.dumps(self.to_dict(), indent=1))
         return path
+
+    @staticmethod
+    def load_json(path: str | Path) -> FlightResult:
+        """A result as `save_json` wrote it, without what the file does not
+        hold: the map, the motion and the record."""
+        d = json.loads(Path(path).read_text())
+        kept = {f.name: d[f.name] for f in fields(FlightResult) if f.name in d and f.name not in _NOT_IN_JSON}
+        kept["trajectory"] = np.asarray(d["trajectory"], dtype=np.float64).reshape(-1, 3)
+        kept["log"] = [Iteration(**{**it, "stats": PlanStats(**it["stats"])}) for it in d["log"]]
+        if kept["min_clearance_m"] is None:
+            kept["min_clearance_m"] = float("inf")
+        return FlightResult(**kept)
+
+
+_NOT_IN_JSON = {"mapper", "motion", "record"}

@@ -11,6 +11,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 app.command()(fly.run)
 app.command()(fly.scenes)
 app.command()(fly.planners)
+app.command()(fly.export)
 app.add_typer(scene.app, name="scene")
 app.command()(bench.bench)
 app.command()(bench.report)

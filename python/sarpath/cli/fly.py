@@ -9,7 +9,9 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import console, err_console, fail, writable_folder
+from sarpath.cli.common import console, fail, writable_folder
+from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_output
+from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import SceneError, builtin_scenes, load_scene
 
@@ -59,19 +61,6 @@ def _sensing_rows(result) -> list[tuple[str, str]]:
     ]
 
 
-def _write(path: Path, write) -> bool:
-    """Write one output with `write(path)`: `wrote PATH`, or one plain line
-    naming the path and why it could not be written, the others kept."""
-    try:
-        write(path)
-    except (OSError, ValueError) as e:
-        reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e).removeprefix(f"{path}: ")
-        err_console.print(f"[red]error:[/red] could not write {path}: {reason}", markup=True, highlight=False)
-        return False
-    console.print(f"wrote {path}")
-    return True
-
-
 def run(
     scene: str = typer.Argument(..., help="built-in scene name or path to a scene file"),
     planner: str = typer.Option(RECOMMENDED, help="planner name (`sarpath planners` lists them; the default is "
@@ -96,9 +85,16 @@ def run(
                                                     "map as it grows, scans, plans, the vehicle in time); "
                                                     "`sarpath view FILE` opens it"),
     quiet: bool = typer.Option(False, "--quiet", help="no live line while the vehicle flies"),
-    export: list[Path] = typer.Option([], "--export", help="also write FILE, by its extension (repeatable): .mcap "
-                                                           "the flight as a ROS 2 bag (docs/ros2.md), .sdf the scene "
-                                                           "as a Gazebo world"),
+    export: list[Path] = typer.Option([], "--export", help="also write FILE, by its extension (repeatable): " +
+                                      "; ".join(f"{k} {e.what}" for k, e in EXPORTS.items())),
+    origin: Optional[str] = typer.Option(None, help="LAT,LON,ALT: where the scene's origin lies on the Earth "
+                                                    "(WGS84 deg, deg, m), for the geodetic exports; default: the "
+                                                    "scene's origin (docs/frames.md)"),
+    mavlink: Optional[str] = typer.Option(None, help="after the flight, stream it in real time as PX4 offboard "
+                                                     "setpoints to URL (udpin:0.0.0.0:14540 for PX4 SITL; "
+                                                     "docs/px4.md)"),
+    mavlink_mission: Optional[str] = typer.Option(None, help="after the flight, upload it as a mission to the "
+                                                             "vehicle on URL (needs an origin; docs/px4.md)"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
@@ -115,61 +111,96 @@ def run(
             loaded = loaded.replace(mapping={**loaded.mapping.model_dump(), "unknown": unknown})
         if clearance is not None:
             loaded = loaded.replace(grid={**loaded.grid.model_dump(), "clearance": clearance})
+        if origin is not None:
+            loaded = loaded.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
-        if save_map is not None and (map_mode or loaded.map.mode) != "sensor":
+        built_in_flight = (map_mode or loaded.map.mode) == "sensor"
+        if save_map is not None and not built_in_flight:
             raise ValueError("--save-map needs a map built in flight: use --map sensor")
+        check_exports(export, loaded, built_in_flight)
+        if mavlink_mission is not None:
+            require_origin(loaded)
         files = [*(f for f in (save_map, rerun) if f is not None), *export]
-        for file in export:
-            if file.suffix not in EXPORTS:
-                raise ValueError(f"--export {file}: the extension must be one of {', '.join(EXPORTS)}")
-            if file.suffix == ".mcap" and (map_mode or loaded.map.mode) != "sensor":
-                raise ValueError(f"--export {file}: a ROS 2 bag holds a map built in flight: use --map sensor")
         for folder in (out, *(f.parent for f in files)):
             if folder is not None:
                 writable_folder(folder)
         flying = f"flying {loaded.name} with {params.title}"
         with console.status(f"{flying}...") as status:
             live = not quiet and console.is_terminal
-            recorded = rerun is not None or any(f.suffix == ".mcap" for f in export)
+            # the folder keeps the record of a flight that built its map, for `sarpath export`
+            recorded = rerun is not None or any(EXPORTS[f.suffix].recorded for f in export) or \
+                (out is not None and built_in_flight)
             result = fly(loaded, planner, params, seed=seed, map_mode=map_mode, record=recorded,
                          progress=(lambda p: status.update(f"{flying}: {p}")) if live else None)
     except (SceneError, ParameterError, ValueError) as e:
         fail(e)
     console.print(summary_table(result, params))
-    if not all(_outputs(result, loaded, f"{loaded.name}: {params.title}, seed {seed}", out, save_map, rerun,
-                        export)):
+    flown = Flown(result, loaded)
+    written = _outputs(flown, f"{loaded.name}: {params.title}, seed {seed}", out, save_map, rerun)
+    written += [flown.export(file) for file in export]
+    if mavlink_mission is not None:
+        written.append(flown.upload(mavlink_mission))
+    if mavlink is not None:
+        written.append(flown.stream(mavlink))
+    if not all(written):
         raise typer.Exit(2)
     if not result.success:
         raise typer.Exit(1)
 
 
-#: what `run --export` writes, by the file's extension
-EXPORTS = {".mcap": "the flight as a ROS 2 bag", ".sdf": "the scene as a Gazebo world"}
-
-
-def _outputs(result, scene, title: str, out: Optional[Path], save_map: Optional[Path], rerun: Optional[Path],
-             export: list[Path]) -> list[bool]:
-    """Write every output asked for; whether each was written."""
-    from sarpath.export.ros2 import write_mcap
-    from sarpath.export.sdf import write_sdf
+def _outputs(flown: Flown, title: str, out: Optional[Path], save_map: Optional[Path],
+             rerun: Optional[Path]) -> list[bool]:
+    """Write the flight's folder, map and replay where asked; whether each was written."""
+    from sarpath.export.folder import RECORD, RESULT, SCENE
     from sarpath.replay import write_rrd
     from sarpath.viz import plot_map, plot_trajectory
 
-    written = []
+    result, scene, written = flown.result, flown.scene, []
     if out is not None:
-        written += [_write(out / "result.json", result.save_json),
-                    _write(out / "trajectory.png", lambda p: plot_trajectory(scene, result, p, title=title))]
+        written += [write_output(out / RESULT, result.save_json), write_output(out / SCENE, scene.dump),
+                    write_output(out / "trajectory.png", lambda p: plot_trajectory(scene, result, p, title=title))]
+        if result.record is not None:
+            written.append(write_output(out / RECORD, result.record.save))
         if result.mapper is not None:
-            written.append(_write(out / "map.png", lambda p: plot_map(
+            written.append(write_output(out / "map.png", lambda p: plot_map(
                 scene, result.mapper.occupied_centres(), result.trajectory, p)))
     if save_map is not None and result.mapper is not None:
-        written.append(_write(save_map, result.mapper.save))
+        written.append(write_output(save_map, result.mapper.save))
     if rerun is not None:
-        written.append(_write(rerun, lambda p: write_rrd(result, scene, p)))
-    for file in export:
-        write = (lambda p: write_sdf(scene, p)) if file.suffix == ".sdf" else (lambda p: write_mcap(result, scene, p))
-        written.append(_write(file, write))
+        written.append(write_output(rerun, lambda p: write_rrd(result, scene, p)))
     return written
+
+
+def export(
+    folder: Path = typer.Argument(..., help="a flight's folder, as `sarpath run ... --out FOLDER` wrote it"),
+    format_: Optional[str] = typer.Option(None, "--format", help=" | ".join(FORMATS) + ": what to write (default: "
+                                                                 "by the extension of -o)"),
+    output: Path = typer.Option(..., "-o", "--output", help="the file to write"),
+    origin: Optional[str] = typer.Option(None, help="LAT,LON,ALT: the scene's origin on the Earth, for plan and "
+                                                    "wpl (default: the scene's)"),
+) -> None:
+    """Write a flown flight (its folder) as a mission, a ROS 2 bag or a Gazebo world."""
+    from sarpath.export.folder import load_flight
+
+    try:
+        if format_ is not None and format_ not in FORMATS:
+            raise ValueError(f"--format must be one of {', '.join(FORMATS)}, got {format_!r}")
+        suffix = FORMATS[format_] if format_ is not None else output.suffix
+        if suffix not in EXPORTS:
+            raise ValueError(f"-o {output}: give --format ({', '.join(FORMATS)}) or an extension of "
+                             f"{', '.join(EXPORTS)}")
+        result, scene = load_flight(folder)
+        if origin is not None:
+            scene = scene.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
+        if EXPORTS[suffix].recorded and result.record is None:
+            raise ValueError(f"{folder} holds no record of what was sensed (a flight on the true map): "
+                             f"{EXPORTS[suffix].what.split(' (')[0]} needs one")
+        check_exports([output.with_suffix(suffix)], scene, built_in_flight=True)
+        writable_folder(output.parent)
+    except (SceneError, ValueError) as e:
+        fail(e)
+    if not Flown(result, scene).export(output, suffix):
+        raise typer.Exit(2)
 
 
 def scenes() -> None:

@@ -124,3 +124,13 @@ def test_run_streams_its_flight_as_offboard_setpoints(tmp_path):
                                                           mavlink.MAV_CMD_DO_SET_MODE]
     r = runner.invoke(app, ["run", str(scene), "--map", "ground_truth", "--mavlink", "serial:/dev/ttyX"])
     assert r.exit_code == 2 and "--mavlink serial:/dev/ttyX" in r.output
+
+
+def test_an_indoor_mission_says_it_is_for_simulation_in_its_file_and_on_the_command_line(tmp_path):
+    scene = tmp_path / "hall.yaml"
+    scene.write_text(yaml.safe_dump({**SHORT, "origin": {"lat": 41.178, "lon": -8.608, "alt": 100, "indoor": True}}))
+    plan = tmp_path / "hall.plan"
+    r = runner.invoke(app, ["run", str(scene), "--map", "ground_truth", "--export", str(plan)])
+    assert r.exit_code == 0, r.output
+    assert "for simulation only" in r.output.replace("\n", " ")
+    assert "for simulation only" in json.loads(plan.read_text())["sarpath"]["note"]

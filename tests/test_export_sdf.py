@@ -111,6 +111,15 @@ def test_a_box_pitched_upright_keeps_its_orientation(tmp_path):
     assert rotation_of(model) == pytest.approx(scene.obstacles[0].rotation(), abs=1e-9)
 
 
+def test_the_world_lies_on_the_earth_where_the_scene_does(rescue, tmp_path):
+    _, _, world = rescue
+    home = world.find("spherical_coordinates")
+    assert float(home.find("latitude_deg").text) == pytest.approx(47.397971057728974)  # PX4's default world's
+    scene = load_scene("rescue").replace(origin={"lat": 41.178, "lon": -8.608, "alt": 100})
+    home = gazebo_world(write_sdf(scene, tmp_path / "placed.sdf")).find("spherical_coordinates")
+    assert [float(home.find(k).text) for k in ("latitude_deg", "longitude_deg", "elevation")] == [41.178, -8.608, 100]
+
+
 def test_a_mesh_is_a_file_beside_the_world_with_the_scenes_triangles(rescue):
     scene, path, world = rescue
     geometry = scene_geometry(scene)

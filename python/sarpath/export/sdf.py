@@ -31,7 +31,10 @@ from sarpath.sim import scene_geometry
 SDF_VERSION = "1.9"
 
 # PX4's default world's home (its GPS origin) and physics step: PX4 SITL
-# expects them, and a flight here then starts where PX4's own worlds do.
+# expects them, and a flight here then starts where PX4's own worlds do. A
+# scene with a geodetic `origin` puts the world's origin there instead, so
+# that a mission made from it (`sarpath run --export FILE.plan`) flies
+# among the same obstacles.
 _HOME_LATITUDE_DEG = 47.397971057728974
 _HOME_LONGITUDE_DEG = 8.546163739800146
 _PHYSICS_STEP_S = 0.004
@@ -153,9 +156,10 @@ def _world(name: str, scene: Scene) -> ET.Element:
     home = _sub(world, "spherical_coordinates")
     _sub(home, "surface_model", "EARTH_WGS84")
     _sub(home, "world_frame_orientation", "ENU")
-    _sub(home, "latitude_deg", _numbers(_HOME_LATITUDE_DEG))
-    _sub(home, "longitude_deg", _numbers(_HOME_LONGITUDE_DEG))
-    _sub(home, "elevation", "0")
+    origin = scene.origin
+    _sub(home, "latitude_deg", _numbers(_HOME_LATITUDE_DEG if origin is None else origin.lat))
+    _sub(home, "longitude_deg", _numbers(_HOME_LONGITUDE_DEG if origin is None else origin.lon))
+    _sub(home, "elevation", _numbers(0.0 if origin is None else origin.alt))
     return world
 
 

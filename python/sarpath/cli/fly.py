@@ -13,7 +13,7 @@ from sarpath.cli.common import console, fail, writable_folder
 from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_output
 from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
-from sarpath.scenario import SceneError, builtin_scenes, load_scene
+from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
 
 
 def summary_table(result, params) -> Table:
@@ -100,19 +100,7 @@ def run(
     from sarpath.loop import fly
 
     try:
-        loaded = load_scene(scene)
-        if sensor is not None:
-            loaded = loaded.replace(sensor={"type": sensor})
-        if profile is not None:
-            loaded = loaded.replace(loop=profile)
-        if motion is not None:
-            loaded = loaded.replace(loop={**loaded.loop.model_dump(), "motion": motion})
-        if unknown is not None:
-            loaded = loaded.replace(mapping={**loaded.mapping.model_dump(), "unknown": unknown})
-        if clearance is not None:
-            loaded = loaded.replace(grid={**loaded.grid.model_dump(), "clearance": clearance})
-        if origin is not None:
-            loaded = loaded.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
+        loaded = _as_asked(load_scene(scene), sensor, profile, motion, unknown, clearance, origin)
         params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
         built_in_flight = (map_mode or loaded.map.mode) == "sensor"
         if save_map is not None and not built_in_flight:
@@ -146,6 +134,24 @@ def run(
         raise typer.Exit(2)
     if not result.success:
         raise typer.Exit(1)
+
+
+def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], motion: Optional[str],
+              unknown: Optional[str], clearance: Optional[str], origin: Optional[str]) -> Scene:
+    """The scene with the command line's changes: the scene as flown."""
+    if sensor is not None:
+        scene = scene.replace(sensor={"type": sensor})
+    if profile is not None:
+        scene = scene.replace(loop=profile)
+    if motion is not None:
+        scene = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})
+    if unknown is not None:
+        scene = scene.replace(mapping={**scene.mapping.model_dump(), "unknown": unknown})
+    if clearance is not None:
+        scene = scene.replace(grid={**scene.grid.model_dump(), "clearance": clearance})
+    if origin is not None:
+        scene = scene.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
+    return scene
 
 
 def _outputs(flown: Flown, title: str, out: Optional[Path], save_map: Optional[Path],

@@ -86,7 +86,7 @@ def run(
                                                     "`sarpath view FILE` opens it"),
     quiet: bool = typer.Option(False, "--quiet", help="no live line while the vehicle flies"),
     export: list[Path] = typer.Option([], "--export", help="also write FILE, by its extension (repeatable): " +
-                                      "; ".join(f"{k} {e.what}" for k, e in EXPORTS.items())),
+                                      "; ".join(f"{k} {e.what} ({e.doc})" for k, e in EXPORTS.items())),
     origin: Optional[str] = typer.Option(None, help="LAT,LON,ALT: where the scene's origin lies on the Earth "
                                                     "(WGS84 deg, deg, m), for the geodetic exports; default: the "
                                                     "scene's origin (docs/frames.md)"),
@@ -200,7 +200,7 @@ def export(
             scene = scene.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
         if EXPORTS[suffix].recorded and result.record is None:
             raise ValueError(f"{folder} holds no record of what was sensed (a flight on the true map): "
-                             f"{EXPORTS[suffix].what.split(' (')[0]} needs one")
+                             f"{EXPORTS[suffix].what} needs one")
         check_exports([output.with_suffix(suffix)], scene, built_in_flight=True)
         writable_folder(output.parent)
     except (SceneError, ValueError) as e:

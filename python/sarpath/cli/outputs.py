@@ -23,6 +23,8 @@ class Export:
     what: str
     #: the `--format` of `sarpath export`
     format: str
+    #: where it is described
+    doc: str
     #: it places the flight on the Earth: the scene's `origin` or `--origin`
     geodetic: bool = False
     #: it holds the map built in flight and what was sensed: the flight's record
@@ -31,10 +33,10 @@ class Export:
 
 #: what `--export FILE` writes, by the file's extension
 EXPORTS = {
-    ".plan": Export("the flight as a QGroundControl mission (docs/px4.md)", "plan", geodetic=True),
-    ".waypoints": Export("the mission as QGC WPL 110 text (docs/px4.md)", "wpl", geodetic=True),
-    ".mcap": Export("the flight as a ROS 2 bag (docs/ros2.md)", "mcap", recorded=True),
-    ".sdf": Export("the scene as a Gazebo world (docs/scenes.md)", "sdf"),
+    ".plan": Export("the flight as a QGroundControl mission", "plan", "docs/px4.md", geodetic=True),
+    ".waypoints": Export("the mission as QGC WPL 110 text", "wpl", "docs/px4.md", geodetic=True),
+    ".mcap": Export("the flight as a ROS 2 bag", "mcap", "docs/ros2.md", recorded=True),
+    ".sdf": Export("the scene as a Gazebo world", "sdf", "docs/scenes.md"),
 }
 FORMATS = {e.format: suffix for suffix, e in EXPORTS.items()}
 
@@ -49,8 +51,7 @@ def check_exports(files: list[Path], scene: Scene, built_in_flight: bool) -> Non
         if export is None:
             raise ValueError(f"--export {file}: the extension must be one of {', '.join(EXPORTS)}")
         if export.recorded and not built_in_flight:
-            raise ValueError(f"--export {file}: {export.what.split(' (')[0]} holds a map built in flight: "
-                             "use --map sensor")
+            raise ValueError(f"--export {file}: {export.what} holds a map built in flight: use --map sensor")
         if export.geodetic:
             require_origin(scene)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from sarpath.cli import bench, fly, scene, tools, view
+from sarpath.cli import bench, fly, scene, tools, tune, view
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Real-time 3D path planning for UAVs in search-and-rescue sites.")
@@ -15,6 +15,7 @@ app.command()(fly.export)
 app.add_typer(scene.app, name="scene")
 app.command()(bench.bench)
 app.command()(bench.report)
+app.command()(tune.tune)
 app.command()(tools.reference)
 app.command()(tools.clusters)
 app.command()(view.view)

@@ -95,13 +95,16 @@ def run(
                                                      "docs/px4.md)"),
     mavlink_mission: Optional[str] = typer.Option(None, help="after the flight, upload it as a mission to the "
                                                              "vehicle on URL (needs an origin; docs/px4.md)"),
+    preset: Optional[Path] = typer.Option(None, help="a preset file (`sarpath tune --write-preset`): its planner "
+                                                     "and parameters over the scene's; --set still overrides"),
 ) -> None:
     """Fly SCENE with a planner in the receding-horizon loop and print a summary."""
     from sarpath.loop import fly
 
     try:
         loaded = _as_asked(load_scene(scene), sensor, profile, motion, unknown, clearance, origin)
-        params = planner_params(planner, loaded.preset(planner), parse_assignments(set_))
+        planner, tuned = _preset(preset, planner)
+        params = planner_params(planner, {**loaded.preset(planner), **tuned}, parse_assignments(set_))
         built_in_flight = (map_mode or loaded.map.mode) == "sensor"
         if save_map is not None and not built_in_flight:
             raise ValueError("--save-map needs a map built in flight: use --map sensor")
@@ -152,6 +155,18 @@ def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], motio
     if origin is not None:
         scene = scene.replace(origin=parse_origin(origin).model_dump(exclude_none=True))
     return scene
+
+
+def _preset(path: Optional[Path], planner: str) -> tuple[str, dict]:
+    """The planner and parameters of the preset at `path`; without one, `planner` and none."""
+    if path is None:
+        return planner, {}
+    from sarpath.tune.preset import read_preset
+
+    named, params = read_preset(path)
+    if planner not in (RECOMMENDED, named):
+        raise ValueError(f"--planner {planner} and --preset {path} (a preset for {named}): give one of them")
+    return named, params
 
 
 def _outputs(flown: Flown, title: str, out: Optional[Path], save_map: Optional[Path],

@@ -121,7 +121,8 @@ def test_a_killed_study_resumes_reusing_stored_flights(tmp_path):
     code = "import sys; from sarpath.cli import app; sys.argv[0] = 'sarpath'; app()"
     args = ["tune", "--scenes", "demo", "--planner", "prm", "--map", "ground_truth", "--seeds-per-trial", "2",
             "--trials", "200", "--space", str(_space(tmp_path)), "--out", str(out)]
-    child = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    child = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL)
     deadline = time.time() + 60
     while time.time() < deadline and child.poll() is None:
         time.sleep(0.1)
@@ -205,3 +206,13 @@ def test_no_preset_into_a_built_in_scene_or_suite_folder(tmp_path):
     (tmp_path / "suite.json").write_text("{}")
     with pytest.raises(PresetError, match="suite's folder"):
         write_preset(tmp_path / "p.yaml", "prm", {})
+
+
+def test_a_multi_objective_study_on_an_rdb_url_reports_its_pareto_front(tmp_path):
+    r = _tune(tmp_path, "m", "--multi", "--storage", f"sqlite:///{tmp_path}/study.db")
+    assert r.exit_code == 0, r.output
+    report = (tmp_path / "m" / "tune.md").read_text()
+    assert "multi-objective" in report and "### Pareto front" in report
+    assert (tmp_path / "m" / "tune_pareto.png").read_bytes()[:4] == b"\x89PNG"
+    (summary,) = optuna.get_all_study_summaries(f"sqlite:///{tmp_path}/study.db")
+    assert len(summary.directions) == 3 and summary.n_trials == 3

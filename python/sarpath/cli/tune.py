@@ -74,6 +74,8 @@ def tune(
             fail(e)
         except Interrupted as e:
             fail(f"{e}; rerun the same command to resume the study", 130 if e.signal_name == "SIGINT" else 143)
+        except KeyboardInterrupt:
+            fail("interrupted: rerun the same command to resume the study", 130)
 
 
 def _settings(scenes, suite, kind, planner, k, eval_seeds, eval_scenes, space, map_mode, multi, seed, out):

@@ -28,8 +28,8 @@ SUCCESS_WEIGHT = 1e4
 TIME_WEIGHT = 1e-6
 #: the multi-objective study's directions: success, distance, planning time
 DIRECTIONS = ("maximize", "minimize", "minimize")
-#: the distance a multi-objective trial gets when no flight reached
-WORST_DISTANCE = 1e6
+#: a multi-objective trial's distance when no flight reached, and its planning time when nothing flew
+WORST_VALUE = 1e6
 
 
 def distance(run: RunRow) -> float | None:
@@ -49,19 +49,24 @@ class Judged:
     @property
     def score(self) -> float:
         d_term = 1.0 if math.isinf(self.distance) else self.distance / (1.0 + self.distance)
-        return SUCCESS_WEIGHT * (1.0 - self.success) + d_term + TIME_WEIGHT * self.plan_s / (1.0 + self.plan_s)
+        t_term = 1.0 if math.isinf(self.plan_s) else self.plan_s / (1.0 + self.plan_s)
+        return SUCCESS_WEIGHT * (1.0 - self.success) + d_term + TIME_WEIGHT * t_term
 
     @property
     def values(self) -> tuple[float, float, float]:
-        """The multi-objective study's values; no reach counts as a large finite distance
+        """The multi-objective study's values, infinities as a large finite value
         (Optuna's Pareto front needs finite values to compare)."""
-        return self.success, min(self.distance, WORST_DISTANCE), self.plan_s
+        return self.success, min(self.distance, WORST_VALUE), min(self.plan_s, WORST_VALUE)
+
+
+#: what no flight (parameters the planner refuses together) scores: worse than any flown
+INVALID = Judged(0, 0.0, math.inf, math.inf)
 
 
 def judge(runs: Iterable[RunRow]) -> Judged:
     rows = list(runs)
     if not rows:
-        return Judged(0, 0.0, math.inf, 0.0)
+        return INVALID
     reached = [d for r in rows if r.success and (d := distance(r)) is not None]
     times = [r.plan_mean_s for r in rows if r.plan_mean_s is not None]
     return Judged(len(rows), sum(r.success for r in rows) / len(rows),
@@ -72,8 +77,4 @@ def judge(runs: Iterable[RunRow]) -> Judged:
 def score_of_values(values: tuple[float, float, float]) -> float:
     """The lexicographic score of a multi-objective trial's values, to pick one trial from its Pareto front."""
     s, d, t = values
-    return Judged(1, s, math.inf if d >= WORST_DISTANCE else d, t).score
-
-
-#: what an invalid trial (parameters the planner refuses together) scores: worse than any flown
-INVALID = Judged(0, 0.0, math.inf, 0.0)
+    return Judged(1, s, math.inf if d >= WORST_VALUE else d, math.inf if t >= WORST_VALUE else t).score

@@ -58,9 +58,12 @@ def _plots(study: optuna.Study, folder: Path) -> list[str]:
     def target(t: FrozenTrial) -> float:
         return score_of_values(tuple(t.values))  # type: ignore[arg-type]
 
-    kw = {"target": target, "target_name": "lexicographic score"} if multi else {}
-    lines = [_plot(lambda: ovm.plot_optimization_history(study, **kw), folder / "tune_history.png"),
-             _plot(lambda: ovm.plot_param_importances(study, **kw), folder / "tune_importances.png")]
+    # a multi-objective study is drawn by the lexicographic score of its three values
+    chosen, name = (target, "lexicographic score") if multi else (None, "Objective Value")
+    lines = [_plot(lambda: ovm.plot_optimization_history(study, target=chosen, target_name=name),
+                   folder / "tune_history.png"),
+             _plot(lambda: ovm.plot_param_importances(study, target=chosen, target_name=name),
+                   folder / "tune_importances.png")]
     if multi:
         lines.append(_plot(lambda: ovm.plot_pareto_front(study, target_names=["success", "distance", "plan s"]),
                            folder / "tune_pareto.png"))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Iterable, Literal
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from sarpath.bench.record import RunRow
 SUCCESS_WEIGHT = 1e4
 TIME_WEIGHT = 1e-6
 #: the multi-objective study's directions: success, distance, planning time
-DIRECTIONS = ("maximize", "minimize", "minimize")
+DIRECTIONS: tuple[Literal["maximize", "minimize"], ...] = ("maximize", "minimize", "minimize")
 #: a multi-objective trial's distance when no flight reached, and its planning time when nothing flew
 WORST_VALUE = 1e6
 

@@ -116,6 +116,16 @@ def test_the_score_is_success_then_distance_then_time():
     assert judge([_row(1, 1.1, 0.001)]).score < judge([_row(1, 1.1, 0.002)]).score
 
 
+def test_a_study_flies_the_planners_defaults_first(tmp_path):
+    r = _tune(tmp_path, "first", trials=2)
+    assert r.exit_code == 0, r.output
+    defaults = planner_class("prm")()
+    first = _study(tmp_path / "first").trials[0]
+    assert first.params == {"n_samples": defaults.n_samples, "k_neighbours": defaults.k_neighbours}
+    # so the best is never worse on the tuning flights than the defaults
+    assert _study(tmp_path / "first").best_value <= first.value
+
+
 def test_a_killed_study_resumes_reusing_stored_flights(tmp_path):
     out = tmp_path / "k"
     code = "import sys; from sarpath.cli import app; sys.argv[0] = 'sarpath'; app()"

@@ -171,6 +171,20 @@ def declared_space(cls: type[PlannerParams]) -> Space:
     return {name: d for name in own if (d := dimension(cls, name)) is not None}
 
 
+def default_values(cls: type[PlannerParams], space: Space) -> dict[str, Any]:
+    """The planner's declared defaults as a trial draws them, where the
+    space holds them: a study's first trial, so that its best is never
+    worse on the tuning flights than the defaults."""
+    values = {}
+    for name, d in space.items():
+        default = cls.model_fields[name].default
+        drawn = as_text(default) if isinstance(default, tuple) else default
+        if (d.kind == "choice" and drawn in d.choices) or \
+                (d.kind in ("int", "float") and d.low <= default <= d.high):
+            values[name] = drawn
+    return values
+
+
 def overrides(params: dict[str, Any]) -> dict[str, str]:
     """A trial's values as the bench's `--set` overrides."""
     return {k: as_text(v) for k, v in params.items()}

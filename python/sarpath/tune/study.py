@@ -16,10 +16,10 @@ from optuna.storages import BaseStorage, JournalStorage, RDBStorage, RetryHeartb
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import FrozenTrial, TrialState
 
-from sarpath.planners import ParameterError
+from sarpath.planners import ParameterError, planner_class
 from sarpath.tune.flights import Fleet
 from sarpath.tune.score import DIRECTIONS, INVALID, judge, score_of_values
-from sarpath.tune.space import Space, overrides
+from sarpath.tune.space import Space, default_values, overrides
 
 #: the default storage's file in the output folder
 JOURNAL = "study.journal"
@@ -87,6 +87,8 @@ def open_study(settings: Settings, storage: BaseStorage) -> optuna.Study:
         study = optuna.create_study(storage=storage, study_name=settings.name(), sampler=sampler,
                                     pruner=optuna.pruners.MedianPruner(n_startup_trials=3),
                                     direction="minimize", load_if_exists=True)
+    if not study.get_trials(deepcopy=False):
+        study.enqueue_trial(default_values(planner_class(settings.planner), settings.space))
     if isinstance(storage, JournalStorage):
         for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
             storage.set_trial_state_values(t._trial_id, TrialState.FAIL)

@@ -22,6 +22,7 @@ import yaml
 import sarpath
 from sarpath.planners import ParameterError, planner_params
 from sarpath.scenegen.suite import MANIFEST
+from sarpath.tune.yamlfile import read_yaml
 
 
 class PresetError(ParameterError):
@@ -68,12 +69,7 @@ def write_preset(path: Path, planner: str, overrides: dict[str, str]) -> Path:
 
 def read_preset(path: Path) -> tuple[str, dict[str, Any]]:
     """The planner and parameters of the preset at `path`."""
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise PresetError(f"cannot read the preset {path}: {e.strerror or e}") from None
-    except yaml.YAMLError as e:
-        raise PresetError(f"preset {path} is not valid YAML: {str(e).splitlines()[0]}") from None
+    data = read_yaml(path, "preset", PresetError)
     if not isinstance(data, dict) or not isinstance(data.get("planner"), str) or \
             not isinstance(data.get("params", {}), dict) or set(data) - {"planner", "params"}:
         raise PresetError(f"preset {path}: expected `planner: NAME` and `params: {{...}}`")

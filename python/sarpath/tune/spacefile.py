@@ -15,10 +15,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from sarpath.planners import ParameterError, PlannerParams
 from sarpath.tune.space import Dimension, Space, accepts, as_text, base_type, declared_bounds, declared_space
+from sarpath.tune.yamlfile import read_yaml
 
 #: the keys of a range entry
 RANGE_KEYS = {"low", "high", "log"}
@@ -30,12 +29,7 @@ class SpaceError(ParameterError):
 
 def read_space(path: Path, cls: type[PlannerParams]) -> Space:
     """The declared space of `cls`, narrowed by the file at `path`."""
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise SpaceError(f"cannot read the space file {path}: {e.strerror or e}") from None
-    except yaml.YAMLError as e:
-        raise SpaceError(f"space file {path} is not valid YAML: {str(e).splitlines()[0]}") from None
+    data = read_yaml(path, "space file", SpaceError)
     if data is None:
         data = {}
     if not isinstance(data, dict):

@@ -359,7 +359,7 @@ def test_the_suite_flies_each_motion_asked_for_and_reports_them_apart(tmp_path):
     with Store(tmp_path / "m.db") as store:
         run_campaign(ground, store)
         text = write_generalization_report(store, tmp_path / "m.md", "gprm_route").read_text()
-    assert "## ground_truth map" in text and "## ground_truth, stop motion map" in text
+    assert "## ground_truth map" in text and "## ground_truth map, stop motion" in text
 
 
 def test_only_the_generalization_and_held_out_suites_take_a_motion(tmp_path):

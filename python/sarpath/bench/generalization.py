@@ -17,7 +17,7 @@ import numpy as np
 
 from sarpath.bench.campaign import RunSpec, config_label, expand
 from sarpath.bench.record import RunRow
-from sarpath.bench.report import map_label
+from sarpath.bench.report import map_heading, map_label
 from sarpath.bench.significance import median_ci, sign_test
 from sarpath.bench.store import Store, UnmadeRow
 
@@ -228,7 +228,7 @@ def write_generalization_report(store: Store, out: Path, recommended: str, suite
     lines += _targets(all_rows, peers, recommended, HELD_OUT_TARGETS if suite == "heldout" else TARGETS,
                       [u for u in store.unmade() if u.name not in flown])
     for mode in dict.fromkeys(r.mode for r in all_rows):
-        lines += [f"## {mode} map", "",
+        lines += [f"## {map_heading(mode)}", "",
                   "| kind | planner | flights | success | collisions | stranded | distance / reference: median, "
                   "p95, worst | distance / best | planning ms, every iteration: median, p95, max | planning ms, "
                   "fresh plans: median, p95, max |",

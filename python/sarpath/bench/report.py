@@ -101,6 +101,12 @@ def map_label(run: RunRow) -> str:
     return ", ".join(parts)
 
 
+def map_heading(label: str) -> str:
+    """A `map_label` as a heading says it: "sensor map, smooth motion"."""
+    first, _, rest = label.partition(", ")
+    return f"{first} map" + (f", {rest}" if rest else "")
+
+
 def _trajectory(store: Store, run_key: str) -> np.ndarray:
     its = store.iterations(run_key)
     if not its:
@@ -315,7 +321,7 @@ def _figures(store: Store, groups: list[Group], scene_key: tuple[str, str, str],
             ax.set_yscale("log")
     if any(thesis_result(scene_name, g.planner) for g in groups):
         axes[0].legend(fontsize=8, loc="best")
-    fig.suptitle(f"{scene_name}: across seeds ({mode} map)", fontsize=10)
+    fig.suptitle(f"{scene_name}: across seeds ({map_heading(mode)})", fontsize=10)
     boxes = folder / f"{stem}_boxplots.png"
     fig.savefig(boxes, dpi=110)
     return [paths, per_iteration, boxes]
@@ -364,7 +370,7 @@ def write_report(store: Store, out: str | Path, figures: str | Path | None = Non
         flown = store.scene(digest)
         if changes:
             flown = flown.replace(**apply_changes(flown, changes))
-        lines += [f"## {scene} ({mode} map, {n_seeds} seeds, scene version {digest[:8]})", "",
+        lines += [f"## {scene} ({map_heading(mode)}, {n_seeds} seeds, scene version {digest[:8]})", "",
                   _setup(flown, mode), ""]
         lines += _table(groups, scene)
         lines.append("")

@@ -18,7 +18,7 @@ from plotly.offline import get_plotlyjs, get_plotlyjs_version
 
 from sarpath.bench.html.markdown import to_html
 from sarpath.bench.html.views import box_plots, flight_view
-from sarpath.bench.report import Group, scene_groups
+from sarpath.bench.report import Group, map_heading, scene_groups
 from sarpath.bench.store import Store
 
 #: what makes the page's WebGL draw in a headless Chromium (the tests, the benchmark, the README's
@@ -92,7 +92,7 @@ def _figure_script(element_id: str, figure_json: str) -> str:
 def _section(store: Store, key: tuple[str, str, str], groups: list[Group], n: int) -> str:
     scene_name, digest, mode = key
     runs = [r for g in groups for r in g.runs]
-    title = (f"{scene_name} ({mode} map): {len(runs)} flights, {sum(r.success for r in runs)} reached, "
+    title = (f"{scene_name} ({map_heading(mode)}): {len(runs)} flights, {sum(r.success for r in runs)} reached, "
              f"scene version {digest[:8]}")
     parts = [f'<details class="scene-group"{" open" if n == 0 else ""}>', f"<summary>{html.escape(title)}</summary>"]
     try:
@@ -103,7 +103,7 @@ def _section(store: Store, key: tuple[str, str, str], groups: list[Group], n: in
         view = flight_view(store, scene, groups, f"{scene_name}: every flight, the true obstacles and a map built "
                                                  f"in flight")
         parts += [f'<div class="plot view" id="view-{n}"></div>', _figure_script(f"view-{n}", pio.to_json(view))]
-    boxes = box_plots(groups, scene_name, f"{scene_name}: across seeds ({mode} map)")
+    boxes = box_plots(groups, scene_name, f"{scene_name}: across seeds ({map_heading(mode)})")
     parts += [f'<div class="plot boxes" id="boxes-{n}"></div>', _figure_script(f"boxes-{n}", pio.to_json(boxes)),
               "</details>"]
     return "\n".join(parts)

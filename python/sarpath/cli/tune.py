@@ -169,11 +169,11 @@ def _optimise(study: optuna.Study, settings: Settings, fleet: Fleet, trials: int
 
 def _finish(study: optuna.Study, settings: Settings, fleet: Fleet, eval_refs: list[str], held_out: list[int],
             out: Path, storage: Optional[str], preset: Optional[Path]) -> None:
+    from optuna.trial import TrialState
+
     from sarpath.tune.evaluate import evaluate
     from sarpath.tune.preset import write_preset
     from sarpath.tune.report import write_report
-    from optuna.trial import TrialState
-
     from sarpath.tune.study import JOURNAL, best_trial
 
     if not study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):

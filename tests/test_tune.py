@@ -226,3 +226,12 @@ def test_a_multi_objective_study_on_an_rdb_url_reports_its_pareto_front(tmp_path
     assert (tmp_path / "m" / "tune_pareto.png").read_bytes()[:4] == b"\x89PNG"
     (summary,) = optuna.get_all_study_summaries(f"sqlite:///{tmp_path}/study.db")
     assert len(summary.directions) == 3 and summary.n_trials == 3
+
+
+def test_a_study_leaves_matplotlibs_style_as_it_found_it(tmp_path):
+    import matplotlib
+
+    before = dict(matplotlib.rcParams)
+    assert _tune(tmp_path, "style", trials=2).exit_code == 0
+    assert (tmp_path / "style" / "tune_history.png").exists()
+    assert dict(matplotlib.rcParams) == before  # Optuna's plots set ggplot's style for the whole process

@@ -30,24 +30,27 @@ def _interval(est: tuple[float, float, float], scale: float = 1.0) -> str:
 
 
 def _plot(draw: Callable[[], object], path: Path) -> str:
-    """Save one of Optuna's figures, or say why it could not be drawn."""
+    """Save one of Optuna's figures, or say why it could not be drawn.
+    Optuna's plots set pyplot's style for the whole process (ggplot's grey):
+    the rc context puts the caller's back."""
     import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # Optuna marks its matplotlib backend experimental
-            ax = draw()
-        figure = ax.figure if hasattr(ax, "figure") else ax.flat[0].figure  # type: ignore[attr-defined]
-        figure.tight_layout()
-        figure.savefig(path, dpi=110)
-        return f"![{path.stem}]({path.name})"
-    except (ValueError, RuntimeError, ZeroDivisionError) as e:
-        return f"({path.stem} not drawn: {e})"
-    finally:
-        plt.close("all")
+    figure = None
+    with matplotlib.rc_context():
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # Optuna marks its matplotlib backend experimental
+                ax = draw()
+            figure = ax.figure if hasattr(ax, "figure") else ax.flat[0].figure  # type: ignore[attr-defined]
+            figure.tight_layout()
+            figure.savefig(path, dpi=110)
+            return f"![{path.stem}]({path.name})"
+        except (ValueError, RuntimeError, ZeroDivisionError) as e:
+            return f"({path.stem} not drawn: {e})"
+        finally:
+            if figure is not None:
+                plt.close(figure)
 
 
 def _plots(study: optuna.Study, folder: Path) -> list[str]:

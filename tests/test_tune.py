@@ -235,3 +235,22 @@ def test_a_study_leaves_matplotlibs_style_as_it_found_it(tmp_path):
     assert _tune(tmp_path, "style", trials=2).exit_code == 0
     assert (tmp_path / "style" / "tune_history.png").exists()
     assert dict(matplotlib.rcParams) == before  # Optuna's plots set ggplot's style for the whole process
+
+
+def test_a_scene_names_a_preset_and_its_parameters_are_written_in(tmp_path):
+    from sarpath.scenario import SceneError, load_scene
+
+    write_preset(tmp_path / "prm.yaml", "prm", {"n_samples": "40", "k_neighbours": "7"})
+    scene = {"name": "hop", "bounds": {"min": [0, 0, 0], "max": [6, 4, 3]}, "start": [1, 2, 1.5],
+             "goal": [4.5, 2, 1.5], "planners": {"prm": {"preset": "prm.yaml", "k_neighbours": 9}}}
+    (tmp_path / "hop.yaml").write_text(yaml.safe_dump(scene))
+    loaded = load_scene(tmp_path / "hop.yaml")
+    assert loaded.preset("prm") == {"n_samples": 40, "k_neighbours": 9}  # the scene's own keys over the file's
+    # what is flown is the scene's content (and hash), not a file beside it
+    again = load_scene(loaded.dump(tmp_path / "elsewhere" / "hop.yaml"))
+    assert again.preset("prm") == loaded.preset("prm")
+    for planners, says in (({"gprm": {"preset": "prm.yaml"}}, "prm.yaml is a preset of prm, not of gprm"),
+                           ({"prm": {"preset": "none.yaml"}}, "cannot read the preset")):
+        (tmp_path / "bad.yaml").write_text(yaml.safe_dump({**scene, "planners": planners}))
+        with pytest.raises(SceneError, match=says):
+            load_scene(tmp_path / "bad.yaml")

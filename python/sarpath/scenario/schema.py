@@ -53,6 +53,7 @@ from sarpath.scenario.obstacles import (
     build_geometry,
 )
 from sarpath.scenario.paths import DATA_PREFIX, data_path, data_root
+from sarpath.scenario.presets import read_preset
 from sarpath.scenario.sensors import SensorSpec
 from sarpath.scenario.yaml_io import dump_yaml
 
@@ -353,6 +354,31 @@ class Scene(BaseModel):
                 f"name must use only lower-case letters, digits, '_' and '-' (pattern [a-z0-9_-]+), got {_fmt(v)}"
             )
         return v
+
+    @field_validator("planners", mode="after")
+    @classmethod
+    def _inline_presets(cls, v: dict[str, dict[str, Any]], info: ValidationInfo) -> dict[str, dict[str, Any]]:
+        """A planner's `preset: FILE` (`sarpath tune --write-preset`'s, relative to the scene file) is
+        read now and its parameters written in, the entry's own keys over them: what is flown is then
+        the scene's content, which its hash covers, not a file beside it."""
+        base = Path((getattr(info, "context", None) or {}).get("base_dir") or os.getcwd())
+        out = {}
+        for name, entry in v.items():
+            if "preset" not in entry:
+                out[name] = entry
+                continue
+            file = entry["preset"]
+            if not isinstance(file, str):
+                raise _err(f"{name}.preset must be a preset file's name, got {_fmt(file)}")
+            path = Path(file) if Path(file).is_absolute() else base / file
+            try:
+                planner, params = read_preset(path)
+            except SceneError as e:
+                raise _err(f"{name}.preset: {e}") from None
+            if planner != name:
+                raise _err(f"{name}.preset: {file} is a preset of {planner}, not of {name}")
+            out[name] = {**params, **{k: x for k, x in entry.items() if k != "preset"}}
+        return out
 
     @model_validator(mode="after")
     def _remember_base_dir(self, info: ValidationInfo) -> "Scene":

@@ -22,7 +22,7 @@ import yaml
 import sarpath
 from sarpath.planners import ParameterError, planner_params
 from sarpath.scenegen.suite import MANIFEST
-from sarpath.tune.yamlfile import read_yaml
+from sarpath.scenario import SceneError, presets
 
 
 class PresetError(ParameterError):
@@ -68,9 +68,8 @@ def write_preset(path: Path, planner: str, overrides: dict[str, str]) -> Path:
 
 
 def read_preset(path: Path) -> tuple[str, dict[str, Any]]:
-    """The planner and parameters of the preset at `path`."""
-    data = read_yaml(path, "preset", PresetError)
-    if not isinstance(data, dict) or not isinstance(data.get("planner"), str) or \
-            not isinstance(data.get("params", {}), dict) or set(data) - {"planner", "params"}:
-        raise PresetError(f"preset {path}: expected `planner: NAME` and `params: {{...}}`")
-    return data["planner"], dict(data.get("params") or {})
+    """The planner and parameters of the preset at `path` (`sarpath.scenario.presets`)."""
+    try:
+        return presets.read_preset(path)
+    except SceneError as e:
+        raise PresetError(str(e)) from None

@@ -136,6 +136,58 @@ macro_rules! keeps_roadmap {
 }
 pub(crate) use keeps_roadmap;
 
+/// Declares a planner: its struct, whose first field is its parameters and
+/// whose others start at their `Default` unless given a value (which may
+/// use the seed, named between the bars), and its [`FromParams`] lines
+/// (name, title, kind, summary, summary rows), so that each is written once:
+///
+/// ```ignore
+/// planner! {
+///     pub struct Prm |seed| {
+///         pub params: PrmParams,
+///         rng: PlannerRng = seeded(seed),
+///         kept: KeptRoadmap,
+///     }
+///     "prm", "PRM", Thesis,
+///     "uniform samples in the start-goal area, ... (thesis alg. 4)",
+///     &[("Samples", "n_samples"), ("Neighbours", "k_neighbours")]
+/// }
+/// ```
+#[macro_export]
+macro_rules! planner {
+    (@start) => { Default::default() };
+    (@start $start:expr) => { $start };
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident |$seed:ident| {
+            $pvis:vis params: $params:ty,
+            $( $(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty $(= $start:expr)? ),* $(,)?
+        }
+        $nm:literal, $title:literal, $kind:ident,
+        $summary:literal,
+        $table:expr $(,)?
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $pvis params: $params,
+            $( $(#[$fmeta])* $fvis $field: $ty, )*
+        }
+
+        impl $crate::planner::FromParams for $name {
+            type Params = $params;
+            const NAME: &'static str = $nm;
+            const TITLE: &'static str = $title;
+            const KIND: $crate::planner::Kind = $crate::planner::Kind::$kind;
+            const SUMMARY: &'static str = $summary;
+            const TABLE: &'static [(&'static str, &'static str)] = $table;
+
+            fn with(params: $params, $seed: u64) -> Self {
+                Self { params, $( $field: $crate::planner!(@start $($start)?), )* }
+            }
+        }
+    };
+}
+
 /// What a planner is, for `sarpath planners` and the reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use crate::planner::params::{above, count, flag, real};
-use crate::planner::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -37,31 +37,22 @@ crate::parameters! {
     }
 }
 
-pub struct PotentialField {
-    pub params: PotentialFieldParams,
-    field: PerMap<DistanceField>,
-    /// Descent steps of the last plan.
-    steps: usize,
-}
-
-impl FromParams for PotentialField {
-    type Params = PotentialFieldParams;
-
-    const NAME: &'static str = "potential_field";
-    const TITLE: &'static str = "Potential field";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "steepest descent of attraction * dist(q, goal)^2 + repulsion / dist(q, obstacles) on \
-                                   the grid's distance field; a local minimum is a failure (thesis eqs. 3.1-3.3)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct PotentialField |_seed| {
+        pub params: PotentialFieldParams,
+        field: PerMap<DistanceField>,
+        /// Descent steps of the last plan.
+        steps: usize,
+    }
+    "potential_field", "Potential field", Baseline,
+    "steepest descent of attraction * dist(q, goal)^2 + repulsion / dist(q, obstacles) on \
+     the grid's distance field; a local minimum is a failure (thesis eqs. 3.1-3.3)",
+    &[
         ("Attraction (1/m2)", "attraction"),
         ("Repulsion (m)", "repulsion"),
         ("Max steps", "max_steps"),
         ("Shorten", "shorten"),
-    ];
-
-    fn with(params: PotentialFieldParams, _seed: u64) -> Self {
-        Self { params, field: PerMap::default(), steps: 0 }
-    }
+    ]
 }
 
 impl Planner for PotentialField {
@@ -127,6 +118,7 @@ impl Planner for PotentialField {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::testing::box_world;
 
     #[test]

@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure};
 use crate::planner::params::flag;
-use crate::planner::{checked, secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::{checked, secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::Lattice;
@@ -182,24 +182,15 @@ impl Decomposition {
     }
 }
 
-pub struct Trapezoidal {
-    pub params: TrapezoidalParams,
-    last: TrapezoidalStats,
-}
-
-impl FromParams for Trapezoidal {
-    type Params = TrapezoidalParams;
-
-    const NAME: &'static str = "trapezoidal";
-    const TITLE: &'static str = "Trapezoidal";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "cells of the horizontal slice at the vehicle's altitude swept along x, BFS over their \
-                                   adjacency, path through cell and boundary midpoints (thesis sec. 3.1.3)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[("Shorten", "shorten")];
-
-    fn with(params: TrapezoidalParams, _seed: u64) -> Self {
-        Self { params, last: TrapezoidalStats::default() }
+crate::planner! {
+    pub struct Trapezoidal |_seed| {
+        pub params: TrapezoidalParams,
+        last: TrapezoidalStats,
     }
+    "trapezoidal", "Trapezoidal", Baseline,
+    "cells of the horizontal slice at the vehicle's altitude swept along x, BFS over their \
+     adjacency, path through cell and boundary midpoints (thesis sec. 3.1.3)",
+    &[("Shorten", "shorten")]
 }
 
 /// The thesis' BFS over the adjacency graph from node 0 (the start) to
@@ -299,6 +290,7 @@ impl Planner for Trapezoidal {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::testing::box_world;
 
     #[test]

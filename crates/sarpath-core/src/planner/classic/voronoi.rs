@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use crate::planner::params::{flag, real};
-use crate::planner::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -102,27 +102,17 @@ pub struct VoronoiStats {
     pub goal_access: usize,
 }
 
-pub struct Voronoi {
-    pub params: VoronoiParams,
-    diagram: PerMap<Diagram>,
-    nodes: SearchNodes,
-    last: VoronoiStats,
-}
-
-impl FromParams for Voronoi {
-    type Params = VoronoiParams;
-
-    const NAME: &'static str = "voronoi";
-    const TITLE: &'static str = "Voronoi";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "Dijkstra on the ridge voxels of the grid's distance field (the generalised Voronoi \
-                                   diagram), start and goal joined by their fewest moves onto it (thesis sec. 3.1.4)";
-    const TABLE: &'static [(&'static str, &'static str)] =
-        &[("Min separation (voxels)", "min_separation"), ("Shorten", "shorten")];
-
-    fn with(params: VoronoiParams, _seed: u64) -> Self {
-        Self { params, diagram: PerMap::default(), nodes: SearchNodes::new(), last: VoronoiStats::default() }
+crate::planner! {
+    pub struct Voronoi |_seed| {
+        pub params: VoronoiParams,
+        diagram: PerMap<Diagram>,
+        nodes: SearchNodes,
+        last: VoronoiStats,
     }
+    "voronoi", "Voronoi", Baseline,
+    "Dijkstra on the ridge voxels of the grid's distance field (the generalised Voronoi \
+     diagram), start and goal joined by their fewest moves onto it (thesis sec. 3.1.4)",
+    &[("Min separation (voxels)", "min_separation"), ("Shorten", "shorten")]
 }
 
 impl Planner for Voronoi {
@@ -179,6 +169,7 @@ impl Planner for Voronoi {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::testing::box_world;
 
     #[test]

@@ -33,7 +33,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
 use crate::planner::params::flag;
-use crate::planner::{secs, FromParams, Kind, PlanOutcome, PlanStats, Planner};
+use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::{octile, Lattice, SearchError};
@@ -338,25 +338,16 @@ impl Search {
     }
 }
 
-pub struct DstarLite {
-    pub params: DstarLiteParams,
-    search: Option<Search>,
-    last: DstarLiteStats,
-}
-
-impl FromParams for DstarLite {
-    type Params = DstarLiteParams;
-
-    const NAME: &'static str = "dstar_lite";
-    const TITLE: &'static str = "D* Lite";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "backward incremental search kept across iterations: only the vertices the map's \
-                                   changes reach are repaired (Koenig & Likhachev 2002)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[("Shorten", "shorten")];
-
-    fn with(params: DstarLiteParams, _seed: u64) -> Self {
-        Self { params, search: None, last: DstarLiteStats::default() }
+crate::planner! {
+    pub struct DstarLite |_seed| {
+        pub params: DstarLiteParams,
+        search: Option<Search>,
+        last: DstarLiteStats,
     }
+    "dstar_lite", "D* Lite", Baseline,
+    "backward incremental search kept across iterations: only the vertices the map's \
+     changes reach are repaired (Koenig & Likhachev 2002)",
+    &[("Shorten", "shorten")]
 }
 
 impl DstarLite {
@@ -425,6 +416,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
+    use crate::planner::FromParams;
     use crate::search::astar;
     use crate::planner::testing::{box_world, boxes, check_outcome};
 

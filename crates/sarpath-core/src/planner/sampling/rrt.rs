@@ -20,7 +20,7 @@ use kiddo::{MutableKdTree, SquaredEuclidean};
 use rand::RngExt;
 
 use crate::planner::params::{above, count, flag, real, Param};
-use crate::planner::{checked, secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{checked, secs, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
 use crate::path::shorten;
@@ -128,25 +128,15 @@ pub(crate) fn finish(world: &dyn CollisionWorld, tree: &Tree, n: usize, goal: Ve
     checked(world, path, stats, started)
 }
 
-pub struct Rrt {
-    pub params: RrtParams,
-    rng: PlannerRng,
-}
-
-impl FromParams for Rrt {
-    type Params = RrtParams;
-
-    const NAME: &'static str = "rrt";
-    const TITLE: &'static str = "RRT";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "a tree extended by steps towards random samples (goal-biased) from its nearest node \
-                                   until it sees the goal (LaValle 1998)";
-    const TABLE: &'static [(&'static str, &'static str)] =
-        &[("Step (m)", "step_size"), ("Goal bias", "goal_bias"), ("Max samples", "max_samples"), ("Shorten", "shorten")];
-
-    fn with(params: RrtParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed) }
+crate::planner! {
+    pub struct Rrt |seed| {
+        pub params: RrtParams,
+        rng: PlannerRng = seeded(seed),
     }
+    "rrt", "RRT", Baseline,
+    "a tree extended by steps towards random samples (goal-biased) from its nearest node \
+     until it sees the goal (LaValle 1998)",
+    &[("Step (m)", "step_size"), ("Goal bias", "goal_bias"), ("Max samples", "max_samples"), ("Shorten", "shorten")]
 }
 
 impl Planner for Rrt {
@@ -198,6 +188,7 @@ impl Planner for Rrt {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::testing::box_world;
 
     #[test]

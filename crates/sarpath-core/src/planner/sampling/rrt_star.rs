@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::planner::params::{count, real};
 use crate::planner::sampling::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
-use crate::planner::{secs, FromParams, Kind, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{secs, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::sampling::{seeded, PlannerRng};
@@ -68,31 +68,22 @@ pub struct RrtStarStats {
 /// Redraws of `SampleFree` per iteration before it is given up.
 const MAX_REDRAWS: usize = 1000;
 
-pub struct RrtStar {
-    pub params: RrtStarParams,
-    rng: PlannerRng,
-    last: RrtStarStats,
-}
-
-impl FromParams for RrtStar {
-    type Params = RrtStarParams;
-
-    const NAME: &'static str = "rrt_star";
-    const TITLE: &'static str = "RRT*";
-    const KIND: Kind = Kind::Baseline;
-    const SUMMARY: &'static str = "RRT whose new nodes connect along the cheapest near node and rewire their neighbours, \
-                                   radius gamma (log n / n)^(1/3) (Karaman & Frazzoli 2011)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct RrtStar |seed| {
+        pub params: RrtStarParams,
+        rng: PlannerRng = seeded(seed),
+        last: RrtStarStats,
+    }
+    "rrt_star", "RRT*", Baseline,
+    "RRT whose new nodes connect along the cheapest near node and rewire their neighbours, \
+     radius gamma (log n / n)^(1/3) (Karaman & Frazzoli 2011)",
+    &[
         ("Step (m)", "step_size"),
         ("Goal bias", "goal_bias"),
         ("Gamma factor", "gamma_factor"),
         ("Max samples", "max_samples"),
         ("Shorten", "shorten"),
-    ];
-
-    fn with(params: RrtStarParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), last: RrtStarStats::default() }
-    }
+    ]
 }
 
 /// Costs and children kept with the tree, for rewiring.
@@ -264,6 +255,7 @@ impl Planner for RrtStar {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::sampling::rrt::{Rrt, RrtParams};
     use crate::planner::testing::box_world;
 

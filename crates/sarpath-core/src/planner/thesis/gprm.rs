@@ -8,7 +8,7 @@ use std::time::Instant;
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{above, block, cells, count, flag, roadmap_fits, Reach, NEIGHBOURS};
 use crate::planner::{
-    environment_area, keeps_roadmap, require, secs, FromParams, Kind, KeptRoadmap, PlanOutcome, PlanStats, Planner,
+    environment_area, keeps_roadmap, require, secs, KeptRoadmap, PlanOutcome, PlanStats, Planner,
 };
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
@@ -48,30 +48,20 @@ crate::parameters! {
     }
 }
 
-pub struct Gprm {
-    pub params: GprmParams,
-    rng: PlannerRng,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for Gprm {
-    type Params = GprmParams;
-
-    const NAME: &'static str = "gprm";
-    const TITLE: &'static str = "GPRM";
-    const KIND: Kind = Kind::Thesis;
-    const SUMMARY: &'static str =
-        "samples per cell of an n x m grid centred on the vehicle, obstacles counted inside the grid only (thesis alg. 5-6)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct Gprm |seed| {
+        pub params: GprmParams,
+        rng: PlannerRng = seeded(seed),
+        kept: KeptRoadmap,
+    }
+    "gprm", "GPRM", Thesis,
+    "samples per cell of an n x m grid centred on the vehicle, obstacles counted inside the grid only (thesis alg. 5-6)",
+    &[
         ("Samples per cell", "samples_per_cell"),
         ("Neighbours", "k_neighbours"),
         ("Grid (X*Y cells)", "grid_cells"),
         ("Cell size (m)", "cell_size"),
-    ];
-
-    fn with(params: GprmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
-    }
+    ]
 }
 
 impl Gprm {
@@ -143,6 +133,7 @@ impl Planner for Gprm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::world::VoxelGrid;
     use crate::world::obstacles::ObstacleSet;
 

@@ -15,7 +15,7 @@ use rand_distr::{Distribution, Normal};
 
 use crate::planner::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
 use crate::planner::{
-    environment_area, keeps_roadmap, secs, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+    environment_area, keeps_roadmap, secs, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
 };
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -81,36 +81,27 @@ pub fn path_weights(lengths: &[f64], dist_min: f64) -> Vec<f64> {
     err.iter().map(|e| 1.0 - e / total).collect()
 }
 
-pub struct Pprm {
-    pub params: PprmParams,
-    rng: PlannerRng,
-    /// Waypoints of the last iteration's accepted paths.
-    particles: Vec<Vec3>,
-    /// The statistics of the last iteration.
-    pub last: PprmStats,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for Pprm {
-    type Params = PprmParams;
-
-    const NAME: &'static str = "pprm";
-    const TITLE: &'static str = "PPRM";
-    const KIND: Kind = Kind::Thesis;
-    const SUMMARY: &'static str = "PRM whose n shortest paths are weighted (eq. 6.1) and whose accepted waypoints are the \
-                                   next iteration's particles (thesis alg. 7)";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct Pprm |seed| {
+        pub params: PprmParams,
+        rng: PlannerRng = seeded(seed),
+        /// Waypoints of the last iteration's accepted paths.
+        particles: Vec<Vec3>,
+        /// The statistics of the last iteration.
+        pub last: PprmStats,
+        kept: KeptRoadmap,
+    }
+    "pprm", "PPRM", Thesis,
+    "PRM whose n shortest paths are weighted (eq. 6.1) and whose accepted waypoints are the \
+     next iteration's particles (thesis alg. 7)",
+    &[
         ("Samples", "initial_samples"),
         ("Neighbours", "k_neighbours"),
         ("Paths", "n_paths"),
         ("Accept probability", "accept_probability"),
         ("Min particles", "min_particles"),
         ("Jitter (m)", "jitter"),
-    ];
-
-    fn with(params: PprmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), particles: Vec::new(), last: PprmStats::default(), kept: KeptRoadmap::default() }
-    }
+    ]
 }
 
 impl Pprm {
@@ -238,6 +229,7 @@ impl Planner for Pprm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::geometry::Aabb;
     use crate::world::VoxelGrid;
     use crate::world::obstacles::ObstacleSet;

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::planner::params::{block, count, roadmap_fits, Reach, NEIGHBOURS};
 use crate::planner::{
-    environment_area, keeps_roadmap, secs, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+    environment_area, keeps_roadmap, secs, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
 };
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -23,25 +23,15 @@ crate::parameters! {
     joint |p| { roadmap_fits(p.n_samples, p.k_neighbours, "n_samples", p.n_samples) }
 }
 
-pub struct Prm {
-    pub params: PrmParams,
-    rng: PlannerRng,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for Prm {
-    type Params = PrmParams;
-    const NAME: &'static str = "prm";
-    const TITLE: &'static str = "PRM";
-    const KIND: Kind = Kind::Thesis;
-    const SUMMARY: &'static str =
-        "uniform samples in the start-goal area, those in obstacles deleted, k nearest neighbours, Dijkstra (thesis alg. 4)";
-    const TABLE: &'static [(&'static str, &'static str)] =
-        &[("Samples", "n_samples"), ("Neighbours", "k_neighbours"), ("Radius (m)", "radius"), ("Area margin (m)", "area_margin")];
-
-    fn with(params: PrmParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
+crate::planner! {
+    pub struct Prm |seed| {
+        pub params: PrmParams,
+        rng: PlannerRng = seeded(seed),
+        kept: KeptRoadmap,
     }
+    "prm", "PRM", Thesis,
+    "uniform samples in the start-goal area, those in obstacles deleted, k nearest neighbours, Dijkstra (thesis alg. 4)",
+    &[("Samples", "n_samples"), ("Neighbours", "k_neighbours"), ("Radius (m)", "radius"), ("Area margin (m)", "area_margin")]
 }
 
 /// Roadmap from `nodes` (start at 0, goal at 1), then Dijkstra: the search
@@ -99,6 +89,7 @@ impl Planner for Prm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::geometry::Aabb;
     use crate::world::VoxelGrid;
     use crate::world::obstacles::ObstacleSet;

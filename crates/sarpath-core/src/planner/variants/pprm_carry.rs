@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::planner::thesis::pprm::path_weights;
 use crate::planner::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use crate::planner::{environment_area, keeps_roadmap, KeptRoadmap, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+use crate::planner::{environment_area, keeps_roadmap, KeptRoadmap, require, secs, shortened, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
@@ -67,24 +67,19 @@ pub struct CarryStats {
     pub particles_carried: usize,
 }
 
-pub struct PprmCarry {
-    params: PprmCarryParams,
-    rng: PlannerRng,
-    particles: Vec<Vec3>,
-    last: CarryStats,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for PprmCarry {
-    type Params = PprmCarryParams;
-
-    const NAME: &'static str = "pprm_carry";
-    const TITLE: &'static str = "PPRM (carry)";
-    const KIND: Kind = Kind::Variant;
-    const SUMMARY: &'static str = "PPRM resampling as a particle filter: the next particles drawn along the accepted paths \
-                                   by weight, roughened, with a uniform share; uniform particles doubled while they find \
-                                   no path; shortcut";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct PprmCarry |seed| {
+        params: PprmCarryParams,
+        rng: PlannerRng = seeded(seed),
+        particles: Vec<Vec3>,
+        last: CarryStats,
+        kept: KeptRoadmap,
+    }
+    "pprm_carry", "PPRM (carry)", Variant,
+    "PPRM resampling as a particle filter: the next particles drawn along the accepted paths \
+     by weight, roughened, with a uniform share; uniform particles doubled while they find \
+     no path; shortcut",
+    &[
         ("Samples", "initial_samples"),
         ("Samples at most", "max_particles"),
         ("Carried", "carried"),
@@ -92,11 +87,7 @@ impl FromParams for PprmCarry {
         ("Accept probability", "accept_probability"),
         ("Spread (m)", "spread"),
         ("Explore", "explore"),
-    ];
-
-    fn with(params: PprmCarryParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), particles: Vec::new(), last: CarryStats::default(), kept: KeptRoadmap::default() }
-    }
+    ]
 }
 
 impl PprmCarry {
@@ -224,6 +215,7 @@ impl Planner for PprmCarry {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::world::VoxelGrid;
     use crate::world::obstacles::ObstacleSet;
     use crate::planner::tests::narrow_passage;

@@ -14,7 +14,7 @@ use std::time::Instant;
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{block, count, roadmap_fits, Reach, Shortening, NEIGHBOURS};
 use crate::planner::{
-    environment_area, keeps_roadmap, require, secs, shortened, FromParams, Kind, KeptRoadmap, PlanFailure, PlanOutcome,
+    environment_area, keeps_roadmap, require, secs, shortened, KeptRoadmap, PlanFailure, PlanOutcome,
     PlanStats, Planner,
 };
 use crate::geometry::{Aabb, Vec3};
@@ -40,26 +40,16 @@ crate::parameters! {
     }
 }
 
-pub struct PrmGrow {
-    params: PrmGrowParams,
-    rng: PlannerRng,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for PrmGrow {
-    type Params = PrmGrowParams;
-
-    const NAME: &'static str = "prm_grow";
-    const TITLE: &'static str = "PRM (grow)";
-    const KIND: Kind = Kind::Variant;
-    const SUMMARY: &'static str = "PRM that keeps drawing until it holds n_samples valid states and doubles them until a \
-                                   path is found, then shortcuts it";
-    const TABLE: &'static [(&'static str, &'static str)] =
-        &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("Neighbours", "k_neighbours")];
-
-    fn with(params: PrmGrowParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), kept: KeptRoadmap::default() }
+crate::planner! {
+    pub struct PrmGrow |seed| {
+        params: PrmGrowParams,
+        rng: PlannerRng = seeded(seed),
+        kept: KeptRoadmap,
     }
+    "prm_grow", "PRM (grow)", Variant,
+    "PRM that keeps drawing until it holds n_samples valid states and doubles them until a \
+     path is found, then shortcuts it",
+    &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("Neighbours", "k_neighbours")]
 }
 
 impl Planner for PrmGrow {
@@ -126,6 +116,7 @@ impl Growth {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::tests::narrow_passage;
 
     #[test]

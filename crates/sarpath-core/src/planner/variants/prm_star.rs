@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use crate::planner::variants::prm_grow::Growth;
 use crate::planner::params::{above, block, count, Reach, Shortening};
-use crate::planner::{environment_area, require, secs, shortened, FromParams, Kind, Plan, PlanFailure, PlanOutcome, PlanStats,
+use crate::planner::{environment_area, require, secs, shortened, Plan, PlanFailure, PlanOutcome, PlanStats,
             Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -44,25 +44,15 @@ pub fn k_star(n: usize, factor: f64) -> usize {
     (k.ceil() as usize).max(1)
 }
 
-pub struct PrmStar {
-    params: PrmStarParams,
-    rng: PlannerRng,
-}
-
-impl FromParams for PrmStar {
-    type Params = PrmStarParams;
-
-    const NAME: &'static str = "prm_star";
-    const TITLE: &'static str = "Lazy PRM*";
-    const KIND: Kind = Kind::Variant;
-    const SUMMARY: &'static str = "PRM* neighbour rule k = e(1+1/d) ln n (Karaman & Frazzoli 2011) with lazy edge checks \
-                                   (Bohlin & Kavraki 2000), growing, shortcut";
-    const TABLE: &'static [(&'static str, &'static str)] =
-        &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("k factor", "k_factor")];
-
-    fn with(params: PrmStarParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed) }
+crate::planner! {
+    pub struct PrmStar |seed| {
+        params: PrmStarParams,
+        rng: PlannerRng = seeded(seed),
     }
+    "prm_star", "Lazy PRM*", Variant,
+    "PRM* neighbour rule k = e(1+1/d) ln n (Karaman & Frazzoli 2011) with lazy edge checks \
+     (Bohlin & Kavraki 2000), growing, shortcut",
+    &[("Valid samples (first)", "n_samples"), ("Samples at most", "max_samples"), ("k factor", "k_factor")]
 }
 
 /// The edges checked so far in one plan, by node ids: the growth keeps the
@@ -135,6 +125,7 @@ impl Planner for PrmStar {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::FromParams;
     use crate::planner::tests::narrow_passage;
 
     #[test]

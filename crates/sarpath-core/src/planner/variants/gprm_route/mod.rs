@@ -50,7 +50,7 @@ use std::time::Instant;
 use crate::planner::thesis::prm::connect_and_search;
 use crate::planner::params::{above, block, count, flag, real, Shortening, NEIGHBOURS};
 use crate::planner::{
-    keeps_roadmap, require, secs, shortened, FromParams, Kind, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+    keeps_roadmap, require, secs, shortened, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
 };
 use crate::geometry::{Aabb, Vec3};
 use crate::world::{CollisionWorld, VoxelGrid};
@@ -114,48 +114,38 @@ struct Coarse {
     sealed: Option<VoxelGrid>,
 }
 
-pub struct GprmRoute {
-    params: GprmRouteParams,
-    rng: PlannerRng,
-    /// The last coarse map, kept until the map changes.
-    coarse: Option<Coarse>,
-    /// The last plan's path and the stamp of the map it was made on.
-    last: Option<((u64, u64), Vec<Vec3>)>,
-    reused: bool,
-    /// The last plan anew was found on the map sealed (`seal`).
-    sealed: bool,
-    /// The last plan was the rest of the one before, flown on for want of
-    /// a plan at the first coarse size (`hold`).
-    held: bool,
-    /// Coarse sizes the last plan anew tried.
-    rounds: usize,
-    /// Seconds the last plan anew spent sealing the fine map and shortening
-    /// its path (the coarse map and its search are `stats.search_s`).
-    seal_s: f64,
-    shorten_s: f64,
-    kept: KeptRoadmap,
-}
-
-impl FromParams for GprmRoute {
-    type Params = GprmRouteParams;
-
-    const NAME: &'static str = "gprm_route";
-    const TITLE: &'static str = "GPRM (route)";
-    const KIND: Kind = Kind::Variant;
-    const SUMMARY: &'static str = "GPRM's cells laid along a coarse A* route to the goal on the current map instead of \
-                                   around the vehicle only; edges checked in full, shortcut";
-    const TABLE: &'static [(&'static str, &'static str)] = &[
+crate::planner! {
+    pub struct GprmRoute |seed| {
+        params: GprmRouteParams,
+        rng: PlannerRng = seeded(seed),
+        /// The last coarse map, kept until the map changes.
+        coarse: Option<Coarse>,
+        /// The last plan's path and the stamp of the map it was made on.
+        last: Option<((u64, u64), Vec<Vec3>)>,
+        reused: bool,
+        /// The last plan anew was found on the map sealed (`seal`).
+        sealed: bool,
+        /// The last plan was the rest of the one before, flown on for want of
+        /// a plan at the first coarse size (`hold`).
+        held: bool,
+        /// Coarse sizes the last plan anew tried.
+        rounds: usize,
+        /// Seconds the last plan anew spent sealing the fine map and shortening
+        /// its path (the coarse map and its search are `stats.search_s`).
+        seal_s: f64,
+        shorten_s: f64,
+        kept: KeptRoadmap,
+    }
+    "gprm_route", "GPRM (route)", Variant,
+    "GPRM's cells laid along a coarse A* route to the goal on the current map instead of \
+     around the vehicle only; edges checked in full, shortcut",
+    &[
         ("Cell size (m)", "cell_size"),
         ("Samples per cell", "samples_per_cell"),
         ("Corridor (cells)", "corridor"),
         ("Neighbours", "k_neighbours"),
         ("Coarse map (m)", "coarse"),
-    ];
-
-    fn with(params: GprmRouteParams, seed: u64) -> Self {
-        Self { params, rng: seeded(seed), coarse: None, last: None, reused: false, sealed: false, held: false,
-               rounds: 0, seal_s: 0.0, shorten_s: 0.0, kept: KeptRoadmap::default() }
-    }
+    ]
 }
 
 impl GprmRoute {

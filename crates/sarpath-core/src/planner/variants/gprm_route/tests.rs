@@ -1,4 +1,5 @@
 use super::*;
+use crate::planner::FromParams;
 use crate::planner::tests::narrow_passage;
 
 #[test]

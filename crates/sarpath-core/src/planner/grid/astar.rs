@@ -11,22 +11,15 @@
 //! consistent) no node is expanded twice and the goal's `g` is optimal when
 //! it is taken off the open list.
 
-use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
-use crate::search::{best_first, octile, GridPath, Lattice, SearchError, SearchNodes};
+use crate::planner::grid::gridplan::voxel_search;
+use crate::search::{best_first, octile};
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct AstarSearch;
-
-impl VoxelSearch for AstarSearch {
-    const NAME: &'static str = "astar";
-    const TITLE: &'static str = "A*";
-    const SUMMARY: &'static str = "A* on the 26-connected voxel lattice with the octile heuristic (Hart et al. 1968)";
-    const SHORTEN: bool = true;
-
-    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+voxel_search! {
+    pub type Astar = GridPlanner<AstarSearch>;
+    "astar", "A*", shorten true,
+    "A* on the 26-connected voxel lattice with the octile heuristic (Hart et al. 1968)";
+    fn search(lattice, s, t, nodes) {
         let goal = lattice.coords(t);
         best_first(lattice, s, t, |v| octile(v, goal), |_| 1.0, nodes)
     }
 }
-
-pub type Astar = GridPlanner<AstarSearch>;

@@ -9,22 +9,15 @@
 //! settled (taken off the open list) and its neighbours relaxed; the search
 //! stops when the goal is settled, its distance then being optimal.
 
-use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
-use crate::search::{best_first, GridPath, Lattice, SearchError, SearchNodes};
+use crate::planner::grid::gridplan::voxel_search;
+use crate::search::best_first;
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct DijkstraSearch;
-
-impl VoxelSearch for DijkstraSearch {
-    const NAME: &'static str = "dijkstra";
-    const TITLE: &'static str = "Dijkstra";
-    const SUMMARY: &'static str = "least-cost search of the 26-connected voxel lattice, settling nodes by distance (Dijkstra 1959)";
-    const SHORTEN: bool = true;
-
-    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+voxel_search! {
+    pub type Dijkstra = GridPlanner<DijkstraSearch>;
+    "dijkstra", "Dijkstra", shorten true,
+    "least-cost search of the 26-connected voxel lattice, settling nodes by distance (Dijkstra 1959)";
+    fn search(lattice, s, t, nodes) {
         // Settling in order of distance alone is best-first with h = 0.
         best_first(lattice, s, t, |_| 0.0, |_| 1.0, nodes)
     }
 }
-
-pub type Dijkstra = GridPlanner<DijkstraSearch>;

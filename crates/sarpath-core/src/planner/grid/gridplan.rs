@@ -78,6 +78,50 @@ pub trait VoxelSearch: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'stat
     fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError>;
 }
 
+/// Declares a grid planner: its type, the unit type of its search with the
+/// [`VoxelSearch`] lines (name, title, whether it shortens by default and,
+/// in brackets, what shortening does to its path when not
+/// [`VOXEL_PATH_SHORTEN`], summary), and the search's body over `(lattice,
+/// s, t, nodes)`:
+///
+/// ```ignore
+/// voxel_search! {
+///     pub type Astar = GridPlanner<AstarSearch>;
+///     "astar", "A*", shorten true,
+///     "A* on the voxel lattice with the octile heuristic (Hart et al. 1968)";
+///     fn search(lattice, s, t, nodes) { best_first(lattice, s, t, h, |_| 1.0, nodes) }
+/// }
+/// ```
+macro_rules! voxel_search {
+    (
+        pub type $planner:ident = GridPlanner<$search:ident>;
+        $nm:literal, $title:literal, shorten $shorten:literal $(($about:expr))?,
+        $summary:literal;
+        fn search($lattice:ident, $s:ident, $t:ident, $nodes:ident) $body:block
+    ) => {
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct $search;
+
+        impl $crate::planner::grid::gridplan::VoxelSearch for $search {
+            const NAME: &'static str = $nm;
+            const TITLE: &'static str = $title;
+            const SUMMARY: &'static str = $summary;
+            const SHORTEN: bool = $shorten;
+            $( const SHORTEN_ABOUT: &'static str = $about; )?
+
+            fn search(
+                $lattice: &$crate::search::Lattice,
+                $s: usize,
+                $t: usize,
+                $nodes: &mut $crate::search::SearchNodes,
+            ) -> Result<$crate::search::GridPath, $crate::search::SearchError> $body
+        }
+
+        pub type $planner = $crate::planner::grid::gridplan::GridPlanner<$search>;
+    };
+}
+pub(crate) use voxel_search;
+
 /// `shorten` of a search that steps from voxel to voxel.
 pub const VOXEL_PATH_SHORTEN: &str =
     "string-pull the voxel path before it is returned, so that P(2) is the first corner rather than the next voxel";

@@ -14,21 +14,15 @@
 //! expansion instead of one per successor. Line of sight and costs as in
 //! `theta_star`.
 
-use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, voxel_search};
 use crate::planner::grid::theta_star::{any_angle, line_of_sight};
-use crate::search::{euclidean, GridPath, Lattice, SearchError, SearchNodes};
+use crate::search::{euclidean, Lattice, SearchNodes};
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct LazyThetaStarSearch;
-
-impl VoxelSearch for LazyThetaStarSearch {
-    const NAME: &'static str = "lazy_theta_star";
-    const TITLE: &'static str = "Lazy Theta*";
-    const SUMMARY: &'static str = "Theta* checking line of sight once per expansion, when a node leaves the open list (Nash, Koenig, Tovey 2010; Faria et al. 2019 on OctoMap)";
-    const SHORTEN: bool = false;
-    const SHORTEN_ABOUT: &'static str = ANY_ANGLE_SHORTEN;
-
-    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+voxel_search! {
+    pub type LazyThetaStar = GridPlanner<LazyThetaStarSearch>;
+    "lazy_theta_star", "Lazy Theta*", shorten false (ANY_ANGLE_SHORTEN),
+    "Theta* checking line of sight once per expansion, when a node leaves the open list (Nash, Koenig, Tovey 2010; Faria et al. 2019 on OctoMap)";
+    fn search(lattice, s, t, nodes) {
         // SetVertex(s).
         let set = |lattice: &Lattice, nodes: &mut SearchNodes, i: usize| {
             let (v, p) = (lattice.coords(i), nodes.parent(i));
@@ -53,5 +47,3 @@ impl VoxelSearch for LazyThetaStarSearch {
         any_angle(lattice, s, t, nodes, set, update)
     }
 }
-
-pub type LazyThetaStar = GridPlanner<LazyThetaStarSearch>;

@@ -16,7 +16,7 @@
 //! consistent with the grid edges, so the goal is reached at a cost no
 //! greater than A*'s on the same lattice.
 
-use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, GridPlanner, VoxelSearch};
+use crate::planner::grid::gridplan::{ANY_ANGLE_SHORTEN, voxel_search};
 use crate::search::{euclidean, GridPath, Lattice, OpenList, SearchError, SearchNodes};
 
 /// Whether the straight segment between the centres of voxels `a` and `b`
@@ -64,17 +64,11 @@ pub(crate) fn any_angle(
     Err(SearchError::NoPath)
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct ThetaStarSearch;
-
-impl VoxelSearch for ThetaStarSearch {
-    const NAME: &'static str = "theta_star";
-    const TITLE: &'static str = "Theta*";
-    const SUMMARY: &'static str = "any-angle A*: a successor takes its parent's parent when in line of sight (Nash et al. 2007)";
-    const SHORTEN: bool = false;
-    const SHORTEN_ABOUT: &'static str = ANY_ANGLE_SHORTEN;
-
-    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+voxel_search! {
+    pub type ThetaStar = GridPlanner<ThetaStarSearch>;
+    "theta_star", "Theta*", shorten false (ANY_ANGLE_SHORTEN),
+    "any-angle A*: a successor takes its parent's parent when in line of sight (Nash et al. 2007)";
+    fn search(lattice, s, t, nodes) {
         // UpdateVertex(s, s').
         let update = |lattice: &Lattice, nodes: &SearchNodes, i: usize, j: usize, step: f64| {
             let p = nodes.parent(i);
@@ -92,5 +86,3 @@ impl VoxelSearch for ThetaStarSearch {
         any_angle(lattice, s, t, nodes, |_, _, _| {}, update)
     }
 }
-
-pub type ThetaStar = GridPlanner<ThetaStarSearch>;

@@ -13,19 +13,14 @@
 //! and 1 marking free and occupied cells). The path has the fewest moves,
 //! not the least length.
 
-use crate::planner::grid::gridplan::{GridPlanner, VoxelSearch};
-use crate::search::{breadth_first, GridPath, Lattice, SearchError, SearchNodes};
+use crate::planner::grid::gridplan::voxel_search;
+use crate::search::{breadth_first, GridPath, SearchError};
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct WavefrontSearch;
-
-impl VoxelSearch for WavefrontSearch {
-    const NAME: &'static str = "wavefront";
-    const TITLE: &'static str = "Wavefront";
-    const SUMMARY: &'static str = "a breadth-first wave of values from the goal to the start, then descent to the least neighbour (thesis sec. 3.1.5)";
-    const SHORTEN: bool = true;
-
-    fn search(lattice: &Lattice, s: usize, t: usize, nodes: &mut SearchNodes) -> Result<GridPath, SearchError> {
+voxel_search! {
+    pub type Wavefront = GridPlanner<WavefrontSearch>;
+    "wavefront", "Wavefront", shorten true,
+    "a breadth-first wave of values from the goal to the start, then descent to the least neighbour (thesis sec. 3.1.5)";
+    fn search(lattice, s, t, nodes) {
         // The wave: breadth first from the goal; a node's g is its value.
         let (reached, expanded) = breadth_first(lattice, t, |i| i == s, nodes);
         if reached.is_none() {
@@ -48,5 +43,3 @@ impl VoxelSearch for WavefrontSearch {
         Ok(GridPath { voxels, cost: cost * lattice.grid.resolution, expanded })
     }
 }
-
-pub type Wavefront = GridPlanner<WavefrontSearch>;

@@ -136,6 +136,17 @@ macro_rules! keeps_roadmap {
 }
 pub(crate) use keeps_roadmap;
 
+/// The `Planner::details` of a planner whose last iteration's own
+/// statistics are its field `last`.
+macro_rules! reports_last {
+    () => {
+        fn details(&self) -> Option<serde_json::Value> {
+            serde_json::to_value(&self.last).ok()
+        }
+    };
+}
+pub(crate) use reports_last;
+
 /// Declares a planner: its struct, whose first field is its parameters and
 /// whose others start at their `Default` unless given a value (which may
 /// use the seed, named between the bars), and its [`FromParams`] lines
@@ -369,22 +380,21 @@ pub(crate) fn secs(t: Instant) -> f64 {
 pub(crate) mod tests {
     use super::*;
     use crate::world::VoxelGrid;
-    use crate::world::obstacles::ObstacleSet;
 
     /// A 20 x 20 x 4 m volume cut at x = 10 by a wall with one 1.6 m gap (y
     /// 16.2-17.8, free for a 0.5 m vehicle centre over 0.6 m), and a closed
     /// box around (9.5, 9.5, 2): start and goal on either side of the wall.
     pub(crate) fn narrow_passage() -> (VoxelGrid, Vec3, Vec3) {
-        const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let mut set = ObstacleSet::new();
-        set.add_box(Vec3::new(10.0, 8.1, 2.0), Vec3::new(0.2, 8.1, 2.0), I).unwrap();
-        set.add_box(Vec3::new(10.0, 18.9, 2.0), Vec3::new(0.2, 1.1, 2.0), I).unwrap();
+        let mut boxes = vec![
+            (Vec3::new(10.0, 8.1, 2.0), Vec3::new(0.2, 8.1, 2.0)),
+            (Vec3::new(10.0, 18.9, 2.0), Vec3::new(0.2, 1.1, 2.0)),
+        ];
         for (c, h) in [((9.5, 9.5, 0.6), (1.5, 1.5, 0.2)), ((9.5, 9.5, 3.4), (1.5, 1.5, 0.2)),
                        ((8.2, 9.5, 2.0), (0.2, 1.5, 1.6)), ((10.8, 9.5, 2.0), (0.2, 1.5, 1.6)),
                        ((9.5, 8.2, 2.0), (1.5, 0.2, 1.6)), ((9.5, 10.8, 2.0), (1.5, 0.2, 1.6))] {
-            set.add_box(Vec3::new(c.0, c.1, c.2), Vec3::new(h.0, h.1, h.2), I).unwrap();
+            boxes.push((Vec3::new(c.0, c.1, c.2), Vec3::new(h.0, h.1, h.2)));
         }
-        let world = VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0)), 0.1, 0.5).unwrap();
+        let world = crate::planner::testing::obstacle_world(&boxes, Vec3::new(20.0, 20.0, 4.0), 0.5);
         (world, Vec3::new(3.0, 3.0, 2.0), Vec3::new(17.0, 3.0, 2.0))
     }
 

@@ -11,7 +11,20 @@ use proptest::prelude::*;
 
 use super::{PlanOutcome, Planner};
 use crate::geometry::Vec3;
+use crate::geometry::Aabb;
+use crate::world::obstacles::ObstacleSet;
 use crate::world::{CollisionWorld, VoxelGrid};
+
+/// The grid (0.1 m voxels, a vehicle of `radius`) of axis-aligned boxes,
+/// each (centre, half extents), in the volume from the origin to `max`.
+pub(crate) fn obstacle_world(boxes: &[(Vec3, Vec3)], max: Vec3, radius: f64) -> VoxelGrid {
+    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut set = ObstacleSet::new();
+    for &(c, h) in boxes {
+        set.add_box(c, h, I).unwrap();
+    }
+    VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, max), 0.1, radius).unwrap()
+}
 
 fn data_root() -> PathBuf {
     match std::env::var_os("SARPATH_DATA") {
@@ -97,6 +110,12 @@ pub(crate) fn box_world(boxes: &[([usize; 3], [usize; 3])]) -> VoxelGrid {
         }
     }
     VoxelGrid::from_voxels(dims, Vec3::ZERO, 1.0, &occ).unwrap()
+}
+
+/// `box_world` cut at x = 8 by a wall with a gap at y > 12, and a start
+/// and a goal on either side of it: the sampling planners' detour.
+pub(crate) fn gap_wall() -> (VoxelGrid, Vec3, Vec3) {
+    (box_world(&[([8, 0, 0], [1, 12, 8])]), Vec3::new(2.5, 2.5, 3.5), Vec3::new(13.5, 2.5, 3.5))
 }
 
 /// Random boxes for `box_world`.

@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure};
 use crate::planner::params::flag;
-use crate::planner::{checked, secs, PlanOutcome, PlanStats, Planner};
+use crate::planner::{checked, reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::Lattice;
@@ -282,9 +282,7 @@ impl Planner for Trapezoidal {
         checked(world, path, stats, started)
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 }
 
 #[cfg(test)]

@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use crate::planner::params::{flag, real};
-use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
+use crate::planner::{reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -161,9 +161,7 @@ impl Planner for Voronoi {
         voxel_plan(world, start, goal, &voxels, self.params.shorten, stats, started)
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 }
 
 #[cfg(test)]

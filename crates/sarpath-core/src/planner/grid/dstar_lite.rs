@@ -33,7 +33,7 @@ use serde::Serialize;
 
 use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
 use crate::planner::params::flag;
-use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
+use crate::planner::{reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::search::{octile, Lattice, SearchError};
@@ -406,9 +406,7 @@ impl Planner for DstarLite {
         }
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 }
 
 #[cfg(test)]

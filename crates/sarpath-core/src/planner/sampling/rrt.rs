@@ -189,12 +189,11 @@ impl Planner for Rrt {
 mod tests {
     use super::*;
     use crate::planner::FromParams;
-    use crate::planner::testing::box_world;
+    use crate::planner::testing::gap_wall;
 
     #[test]
     fn through_a_gap_and_reproducible() {
-        let world = box_world(&[([8, 0, 0], [1, 12, 8])]);
-        let (s, g) = (Vec3::new(2.5, 2.5, 3.5), Vec3::new(13.5, 2.5, 3.5));
+        let (world, s, g) = gap_wall();
         let params = RrtParams { shorten: false, ..Default::default() };
         let a = Rrt::new(params.clone(), 7).unwrap().plan(s, g, &world).unwrap();
         assert!(a.path.iter().any(|q| q.y > 12.0));

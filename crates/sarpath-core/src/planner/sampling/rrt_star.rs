@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::planner::params::{count, real};
 use crate::planner::sampling::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
-use crate::planner::{secs, PlanFailure, PlanOutcome, PlanStats, Planner};
+use crate::planner::{reports_last, secs, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
 use crate::sampling::{seeded, PlannerRng};
@@ -247,9 +247,7 @@ impl Planner for RrtStar {
         finish(world, &tree, n, goal, p.shorten, stats, started)
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 }
 
 #[cfg(test)]
@@ -257,12 +255,11 @@ mod tests {
     use super::*;
     use crate::planner::FromParams;
     use crate::planner::sampling::rrt::{Rrt, RrtParams};
-    use crate::planner::testing::box_world;
+    use crate::planner::testing::{box_world, gap_wall};
 
     #[test]
     fn more_samples_shorter_paths_and_shorter_than_rrt() {
-        let world = box_world(&[([8, 0, 0], [1, 12, 8])]);
-        let (s, g) = (Vec3::new(2.5, 2.5, 3.5), Vec3::new(13.5, 2.5, 3.5));
+        let (world, s, g) = gap_wall();
         let cost = |n: usize, seed: u64| {
             let params = RrtStarParams { max_samples: n, shorten: false, budget_ms: 60_000.0, ..Default::default() };
             let mut p = RrtStar::new(params, seed).unwrap();

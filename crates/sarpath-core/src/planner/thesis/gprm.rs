@@ -133,18 +133,12 @@ impl Planner for Gprm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::testing::obstacle_world;
     use crate::planner::FromParams;
     use crate::world::VoxelGrid;
-    use crate::world::obstacles::ObstacleSet;
-
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
     fn world(boxes: &[(Vec3, Vec3)]) -> VoxelGrid {
-        let mut set = ObstacleSet::new();
-        for &(c, h) in boxes {
-            set.add_box(c, h, I).unwrap();
-        }
-        VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(40.0, 40.0, 4.0)), 0.1, 0.5).unwrap()
+        obstacle_world(boxes, Vec3::new(40.0, 40.0, 4.0), 0.5)
     }
 
     #[test]

@@ -15,7 +15,7 @@ use rand_distr::{Distribution, Normal};
 
 use crate::planner::params::{block, choice, count, real, roadmap_fits, Reach, NEIGHBOURS};
 use crate::planner::{
-    environment_area, keeps_roadmap, secs, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
+    environment_area, keeps_roadmap, reports_last, secs, KeptRoadmap, Plan, PlanFailure, PlanOutcome, PlanStats, Planner,
 };
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -139,18 +139,44 @@ impl Pprm {
         stats.samples_kept = nodes.len() - 2;
         stats.nodes = nodes.len();
         stats.sampling_s += secs(t);
-        let t = Instant::now();
-        let roadmap = Roadmap::connect(nodes, self.params.k_neighbours, self.params.reach.radius, |a, b| {
-            world.segment_free(a, b)
-        });
-        stats.edges_tried += roadmap.edges_tried;
-        stats.edges_kept += roadmap.edges_kept;
-        stats.roadmap_s += secs(t);
-        let t = Instant::now();
-        let paths = roadmap.k_shortest_paths(0, 1, self.params.n_paths);
-        stats.search_s += secs(t);
-        (roadmap, paths)
+        let p = &self.params;
+        shortest_paths(nodes, p.k_neighbours, p.reach.radius, p.n_paths, world, stats)
     }
+}
+
+/// The roadmap of `nodes` (start at 0, goal at 1) and its `n` shortest
+/// paths, each phase timed into `stats`: the search of PPRM and its variant.
+pub(crate) fn shortest_paths(
+    nodes: Vec<Vec3>,
+    k: usize,
+    radius: f64,
+    n: usize,
+    world: &dyn CollisionWorld,
+    stats: &mut PlanStats,
+) -> (Roadmap, Vec<(Vec<u32>, f64)>) {
+    let t = Instant::now();
+    let roadmap = Roadmap::connect(nodes, k, radius, |a, b| world.segment_free(a, b));
+    stats.edges_tried += roadmap.edges_tried;
+    stats.edges_kept += roadmap.edges_kept;
+    stats.roadmap_s += secs(t);
+    let t = Instant::now();
+    let paths = roadmap.k_shortest_paths(0, 1, n);
+    stats.search_s += secs(t);
+    (roadmap, paths)
+}
+
+/// The weights (eq. 6.1) of `paths` from `start` to `goal`, shortest first.
+pub(crate) fn weights_of(paths: &[(Vec<u32>, f64)], start: Vec3, goal: Vec3) -> Vec<f64> {
+    let lengths: Vec<f64> = paths.iter().map(|(_, l)| *l).collect();
+    path_weights(&lengths, start.distance(goal))
+}
+
+/// The plan of the shortest of `paths` on `roadmap`, its statistics closed
+/// at `started`.
+pub(crate) fn best_plan(roadmap: &Roadmap, paths: &[(Vec<u32>, f64)], mut stats: PlanStats, started: Instant) -> Plan {
+    let (best, length) = &paths[0];
+    stats.total_s = secs(started);
+    Plan { path: roadmap.points(best), length: *length, stats }
 }
 
 impl Planner for Pprm {
@@ -195,9 +221,8 @@ impl Planner for Pprm {
                 Err(PlanFailure { reason: "no path in the roadmap".into(), stats })
             }
             Some((roadmap, paths)) => {
-                let lengths: Vec<f64> = paths.iter().map(|(_, l)| *l).collect();
                 info.paths_found = paths.len();
-                info.weights = path_weights(&lengths, start.distance(goal));
+                info.weights = weights_of(&paths, start, goal);
                 self.particles = paths
                     .iter()
                     .zip(&info.weights)
@@ -208,9 +233,7 @@ impl Planner for Pprm {
                     .map(|i| roadmap.nodes[i as usize])
                     .collect();
                 info.particles_carried = self.particles.len();
-                let (best, length) = &paths[0];
-                stats.total_s = secs(started);
-                let plan = Plan { path: roadmap.points(best), length: *length, stats };
+                let plan = best_plan(&roadmap, &paths, stats, started);
                 self.kept.keep(roadmap);
                 Ok(plan)
             }
@@ -219,9 +242,7 @@ impl Planner for Pprm {
         outcome
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 
     keeps_roadmap!();
 }
@@ -229,17 +250,12 @@ impl Planner for Pprm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::testing::obstacle_world;
     use crate::planner::FromParams;
-    use crate::geometry::Aabb;
     use crate::world::VoxelGrid;
-    use crate::world::obstacles::ObstacleSet;
-
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
     fn wall_world() -> VoxelGrid {
-        let mut set = ObstacleSet::new();
-        set.add_box(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0), I).unwrap();
-        VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(20.0, 10.0, 4.0)), 0.1, 0.5).unwrap()
+        obstacle_world(&[(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0))], Vec3::new(20.0, 10.0, 4.0), 0.5)
     }
 
     #[test]

@@ -89,18 +89,13 @@ impl Planner for Prm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::testing::obstacle_world;
     use crate::planner::FromParams;
-    use crate::geometry::Aabb;
     use crate::world::VoxelGrid;
-    use crate::world::obstacles::ObstacleSet;
 
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-
+    /// A wall across x = 5 with a gap at y in [7, 10].
     fn wall_world() -> VoxelGrid {
-        let mut set = ObstacleSet::new();
-        // A wall across x = 5 with a gap at y in [7, 10].
-        set.add_box(Vec3::new(5.0, 3.5, 2.0), Vec3::new(0.2, 3.5, 2.0), I).unwrap();
-        VoxelGrid::from_obstacles(&set, Aabb::new(Vec3::ZERO, Vec3::new(10.0, 10.0, 4.0)), 0.1, 0.5).unwrap()
+        obstacle_world(&[(Vec3::new(5.0, 3.5, 2.0), Vec3::new(0.2, 3.5, 2.0))], Vec3::new(10.0, 10.0, 4.0), 0.5)
     }
 
     #[test]

@@ -20,13 +20,13 @@ use rand::RngExt;
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
-use crate::planner::thesis::pprm::path_weights;
+use crate::planner::thesis::pprm::{best_plan, shortest_paths, weights_of};
 use crate::planner::params::{block, count, real, roadmap_fits, Reach, Shortening, NEIGHBOURS};
-use crate::planner::{environment_area, keeps_roadmap, KeptRoadmap, require, secs, shortened, Plan, PlanFailure, PlanOutcome, PlanStats,
-            Planner};
+use crate::planner::{
+    environment_area, keeps_roadmap, reports_last, require, secs, shortened, KeptRoadmap, PlanFailure, PlanOutcome, PlanStats, Planner,
+};
 use crate::geometry::{Aabb, Vec3};
 use crate::world::CollisionWorld;
-use crate::roadmap::Roadmap;
 use crate::sampling::{seeded, uniform_in, PlannerRng};
 
 crate::parameters! {
@@ -154,14 +154,8 @@ impl Planner for PprmCarry {
             stats.nodes = nodes.len();
             info.particles_used = stats.samples_kept;
             stats.sampling_s += secs(t);
-            let t = Instant::now();
-            let roadmap = Roadmap::connect(nodes.clone(), p.k_neighbours, p.reach.radius, |a, b| world.segment_free(a, b));
-            stats.edges_tried += roadmap.edges_tried;
-            stats.edges_kept += roadmap.edges_kept;
-            stats.roadmap_s += secs(t);
-            let t = Instant::now();
-            let paths = roadmap.k_shortest_paths(0, 1, p.n_paths);
-            stats.search_s += secs(t);
+            let (roadmap, paths) =
+                shortest_paths(nodes.clone(), p.k_neighbours, p.reach.radius, p.n_paths, world, &mut stats);
             if !paths.is_empty() {
                 found = Some((roadmap, paths));
                 break;
@@ -181,9 +175,8 @@ impl Planner for PprmCarry {
                 Err(PlanFailure { reason: "no path in the roadmap".into(), stats })
             }
             Some((roadmap, paths)) => {
-                let lengths: Vec<f64> = paths.iter().map(|(_, l)| *l).collect();
                 info.paths_found = paths.len();
-                info.weights = path_weights(&lengths, start.distance(goal));
+                info.weights = weights_of(&paths, start, goal);
                 // The best path always passes (its weight is the highest).
                 let accepted: Vec<(Vec<Vec3>, f64)> = paths
                     .iter()
@@ -194,9 +187,7 @@ impl Planner for PprmCarry {
                     .collect();
                 self.particles = self.resample(&accepted, &area);
                 info.particles_carried = self.particles.len();
-                stats.total_s = secs(started);
-                let (best, length) = &paths[0];
-                let plan = Plan { path: roadmap.points(best), length: *length, stats };
+                let plan = best_plan(&roadmap, &paths, stats, started);
                 self.kept.keep(roadmap);
                 Ok(plan)
             }
@@ -205,9 +196,7 @@ impl Planner for PprmCarry {
         shortened(outcome, world, &p.shortening)
     }
 
-    fn details(&self) -> Option<serde_json::Value> {
-        serde_json::to_value(&self.last).ok()
-    }
+    reports_last!();
 
     keeps_roadmap!();
 }

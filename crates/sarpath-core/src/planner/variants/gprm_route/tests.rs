@@ -1,5 +1,6 @@
 use super::*;
 use crate::planner::FromParams;
+use crate::planner::testing::obstacle_world;
 use crate::planner::tests::narrow_passage;
 
 #[test]
@@ -133,11 +134,7 @@ fn an_unseen_gap_is_taken_only_while_the_detour_costs_more() {
     // A wall at x = 10 with a gap at y < 4 (the short way from start to
     // goal, ~14 m) and one at y > 16 (~40 m round); the 4 m of the
     // short way through the wall's band were never seen.
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let mut set = crate::world::obstacles::ObstacleSet::new();
-    set.add_box(Vec3::new(10.0, 10.0, 2.0), Vec3::new(0.2, 6.0, 2.0), I).unwrap();
-    let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
-    let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.5).unwrap();
+    let grid = obstacle_world(&[(Vec3::new(10.0, 10.0, 2.0), Vec3::new(0.2, 6.0, 2.0))], Vec3::new(20.0, 20.0, 4.0), 0.5);
     let unseen = Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0));
     let world = PartlySeen { grid, unseen, reach: 0.0 };
     let (s, g) = (Vec3::new(3.0, 3.0, 2.0), Vec3::new(17.0, 3.0, 2.0));
@@ -160,14 +157,13 @@ fn a_sealed_slot_is_no_way_through_unless_it_is_the_only_one() {
     // A wall at x = 10 with an unseen 1 m slot at y 2-3 (the short way,
     // 14 m; 0.2 m of free voxels for a 0.3 m vehicle) and a seen gap at
     // y > 16 (~31 m round); `closed` also walls the gap off.
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let highest = |seal: f64, closed: bool| {
-        let mut set = crate::world::obstacles::ObstacleSet::new();
-        set.add_box(Vec3::new(10.0, 1.0, 2.0), Vec3::new(0.2, 1.0, 2.0), I).unwrap();
         let far = if closed { 20.0 } else { 16.0 };
-        set.add_box(Vec3::new(10.0, 0.5 * (3.0 + far), 2.0), Vec3::new(0.2, 0.5 * (far - 3.0), 2.0), I).unwrap();
-        let volume = Aabb::new(Vec3::ZERO, Vec3::new(20.0, 20.0, 4.0));
-        let grid = VoxelGrid::from_obstacles(&set, volume, 0.1, 0.3).unwrap();
+        let walls = [
+            (Vec3::new(10.0, 1.0, 2.0), Vec3::new(0.2, 1.0, 2.0)),
+            (Vec3::new(10.0, 0.5 * (3.0 + far), 2.0), Vec3::new(0.2, 0.5 * (far - 3.0), 2.0)),
+        ];
+        let grid = obstacle_world(&walls, Vec3::new(20.0, 20.0, 4.0), 0.3);
         let unseen = Aabb::new(Vec3::new(8.0, 0.0, 0.0), Vec3::new(12.0, 4.5, 4.0));
         let world = PartlySeen { reach: 0.3 + grid.half_diagonal(), grid, unseen };
         let params = GprmRouteParams { seal, ..GprmRouteParams::default() };

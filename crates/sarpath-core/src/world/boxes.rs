@@ -2,7 +2,8 @@
 //! OctoMap): merging unit cells into fewer boxes, and a fast rasteriser of
 //! box-heavy obstacle sets into the planners' inflated voxel grid.
 //!
-//! The rasteriser marks exactly what `VoxelGrid::from_obstacles` marks (a
+//! The rasteriser (`VoxelGrid::from_obstacles_with`) marks exactly what the
+//! plain rule of one obstacle at a time marks (under `Clearance::Centre`, a
 //! voxel whose centre is within `radius + half_diagonal` of an obstacle), so
 //! it is as conservative, but for axis-aligned boxes it uses the closed-form
 //! point-box distance and writes into per-slab bitmaps instead of collecting
@@ -63,89 +64,91 @@ fn box_distance_sq(b: &Aabb, p: Vec3) -> f64 {
     (b.min - p).max(p - b.max).max(Vec3::ZERO).length_squared()
 }
 
-/// Rasterise `obstacles` inflated by `radius` into a grid over `bounds`
-/// under the rule `clearance` (`VoxelGrid::from_obstacles_with` is this).
-/// It marks the voxels the plain rule of one obstacle at a time marks, fast
-/// for many axis-aligned boxes (`Obstacle::is_aabb`: an OctoMap's leaves
-/// are 10^4 of them); other obstacles take the general path (their exact
-/// distance per voxel).
-pub(crate) fn rasterise_with(
-    obstacles: &ObstacleSet,
-    bounds: Aabb,
-    resolution: f64,
-    radius: f64,
-    clearance: Clearance,
-) -> Result<VoxelGrid, GridError> {
-    let grid = VoxelGrid::empty(bounds, resolution)?;
-    let reach = grid.reach(radius, clearance);
-    let [nx, ny, nz] = grid.dims;
+impl VoxelGrid {
+    /// `from_obstacles` under the rule `clearance`: `obstacles` inflated by
+    /// `radius` rasterised into a grid over `bounds`. It marks the voxels the
+    /// plain rule of one obstacle at a time marks (`one_by_one`, in the tests),
+    /// fast for many axis-aligned boxes (`Obstacle::is_aabb`: an OctoMap's
+    /// leaves are 10^4 of them); other obstacles take the general path (their
+    /// exact distance per voxel).
+    pub fn from_obstacles_with(
+        obstacles: &ObstacleSet,
+        bounds: Aabb,
+        resolution: f64,
+        radius: f64,
+        clearance: Clearance,
+    ) -> Result<Self, GridError> {
+        let grid = Self::empty(bounds, resolution)?;
+        let reach = grid.reach(radius, clearance);
+        let [nx, ny, nz] = grid.dims;
 
-    // Boxes with their clamped voxel ranges.
-    let mut boxes: Vec<(&Obstacle, [usize; 3], [usize; 3])> = Vec::new();
-    let mut others = Vec::new();
-    for o in &obstacles.obstacles {
-        let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else { continue };
-        if o.is_aabb {
-            boxes.push((o, lo, hi));
-        } else {
-            others.push((o, lo, hi));
+        // Boxes with their clamped voxel ranges.
+        let mut boxes: Vec<(&Obstacle, [usize; 3], [usize; 3])> = Vec::new();
+        let mut others = Vec::new();
+        for o in &obstacles.obstacles {
+            let Some((lo, hi)) = grid.voxel_range(&o.aabb.grown(reach)) else { continue };
+            if o.is_aabb {
+                boxes.push((o, lo, hi));
+            } else {
+                others.push((o, lo, hi));
+            }
         }
+
+        // Slabs of z layers, each rasterised into its own byte map.
+        let threads = rayon::current_num_threads().max(1);
+        let slab = nz.div_ceil(threads * 4).max(1);
+        let slabs: Vec<(usize, usize)> = (0..nz).step_by(slab).map(|z0| (z0, (z0 + slab).min(nz))).collect();
+        let reach2 = reach * reach;
+        Ok(grid.mark_parallel(&slabs, |g, &(z0, z1)| {
+            // the centre rule compared in squares (no root per voxel); the exact rule is `blocks`
+            let box_blocks = |o: &Obstacle, v: [usize; 3]| match clearance {
+                Clearance::Centre => box_distance_sq(&o.aabb, g.center(v)) <= reach2,
+                Clearance::Exact => g.blocks(o, v, radius, clearance),
+            };
+            let mut map = vec![0u8; nx * ny * (z1 - z0)];
+            let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
+            for &(o, lo, hi) in &boxes {
+                let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
+                if za > zb {
+                    continue;
+                }
+                for z in za..=zb {
+                    for y in lo[1]..=hi[1] {
+                        for x in lo[0]..=hi[0] {
+                            let i = at(x, y, z);
+                            if map[i] == 0 && box_blocks(o, [x, y, z]) {
+                                map[i] = 1;
+                            }
+                        }
+                    }
+                }
+            }
+            for (o, lo, hi) in &others {
+                let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
+                for z in za..=zb {
+                    for y in lo[1]..=hi[1] {
+                        for x in lo[0]..=hi[0] {
+                            let i = at(x, y, z);
+                            if map[i] == 0 && g.blocks(o, [x, y, z], radius, clearance) {
+                                map[i] = 1;
+                            }
+                        }
+                    }
+                }
+            }
+            let mut hits = Vec::new();
+            for z in z0..z1 {
+                for y in 0..ny {
+                    for x in 0..nx {
+                        if map[at(x, y, z)] != 0 {
+                            hits.push([x, y, z]);
+                        }
+                    }
+                }
+            }
+            hits
+        }))
     }
-
-    // Slabs of z layers, each rasterised into its own byte map.
-    let threads = rayon::current_num_threads().max(1);
-    let slab = nz.div_ceil(threads * 4).max(1);
-    let slabs: Vec<(usize, usize)> = (0..nz).step_by(slab).map(|z0| (z0, (z0 + slab).min(nz))).collect();
-    let reach2 = reach * reach;
-    Ok(grid.mark_parallel(&slabs, |g, &(z0, z1)| {
-        // the centre rule compared in squares (no root per voxel); the exact rule is `blocks`
-        let box_blocks = |o: &Obstacle, v: [usize; 3]| match clearance {
-            Clearance::Centre => box_distance_sq(&o.aabb, g.center(v)) <= reach2,
-            Clearance::Exact => g.blocks(o, v, radius, clearance),
-        };
-        let mut map = vec![0u8; nx * ny * (z1 - z0)];
-        let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * (z - z0));
-        for &(o, lo, hi) in &boxes {
-            let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
-            if za > zb {
-                continue;
-            }
-            for z in za..=zb {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        let i = at(x, y, z);
-                        if map[i] == 0 && box_blocks(o, [x, y, z]) {
-                            map[i] = 1;
-                        }
-                    }
-                }
-            }
-        }
-        for (o, lo, hi) in &others {
-            let (za, zb) = (lo[2].max(z0), hi[2].min(z1 - 1));
-            for z in za..=zb {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        let i = at(x, y, z);
-                        if map[i] == 0 && g.blocks(o, [x, y, z], radius, clearance) {
-                            map[i] = 1;
-                        }
-                    }
-                }
-            }
-        }
-        let mut hits = Vec::new();
-        for z in z0..z1 {
-            for y in 0..ny {
-                for x in 0..nx {
-                    if map[at(x, y, z)] != 0 {
-                        hits.push([x, y, z]);
-                    }
-                }
-            }
-        }
-        hits
-    }))
 }
 
 #[cfg(test)]
@@ -207,12 +210,12 @@ mod tests {
             let (s, co) = yaw.sin_cos();
             set.add_box(Vec3::new(4.0, 4.0, 2.0), Vec3::new(1.0, 0.2, 0.5), [[co, -s, 0.0], [s, co, 0.0], [0.0, 0.0, 1.0]]).unwrap();
             let bounds = Aabb::new(Vec3::new(-0.5, 0.0, 0.2), Vec3::new(9.0, 8.5, 4.0));
-            let a = rasterise_with(&set, bounds, res, radius, Clearance::Centre).unwrap();
+            let a = VoxelGrid::from_obstacles_with(&set, bounds, res, radius, Clearance::Centre).unwrap();
             let b = VoxelGrid::one_by_one(&set, bounds, res, radius, Clearance::Centre).unwrap();
             prop_assert_eq!(a.dims, b.dims);
             prop_assert_eq!(a.occupancy_xyz(), b.occupancy_xyz());
             prop_assert!(a.point_free(Vec3::new(-0.4, 8.4, 0.21)) == b.point_free(Vec3::new(-0.4, 8.4, 0.21)));
-            let exact = rasterise_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
+            let exact = VoxelGrid::from_obstacles_with(&set, bounds, res, radius, Clearance::Exact).unwrap();
             let exact_b = VoxelGrid::one_by_one(&set, bounds, res, radius, Clearance::Exact).unwrap();
             prop_assert_eq!(exact.occupancy_xyz(), exact_b.occupancy_xyz());
             let [nx, ny, nz] = exact.dims;

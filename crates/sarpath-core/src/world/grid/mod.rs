@@ -134,7 +134,8 @@ impl VoxelGrid {
         })
     }
 
-    /// Rasterise `obstacles` inflated by the vehicle `radius`.
+    /// Rasterise `obstacles` inflated by the vehicle `radius` (the box
+    /// rasteriser, `from_obstacles_with` in `world::boxes`).
     pub fn from_obstacles(
         obstacles: &ObstacleSet,
         bounds: Aabb,
@@ -142,19 +143,6 @@ impl VoxelGrid {
         radius: f64,
     ) -> Result<Self, GridError> {
         Self::from_obstacles_with(obstacles, bounds, resolution, radius, Clearance::Centre)
-    }
-
-    /// `from_obstacles` under the rule `clearance`: the box rasteriser
-    /// ([`crate::world::boxes::rasterise_with`]), which marks the voxels
-    /// the plain rule (`one_by_one`, in the tests) marks.
-    pub fn from_obstacles_with(
-        obstacles: &ObstacleSet,
-        bounds: Aabb,
-        resolution: f64,
-        radius: f64,
-        clearance: Clearance,
-    ) -> Result<Self, GridError> {
-        crate::world::boxes::rasterise_with(obstacles, bounds, resolution, radius, clearance)
     }
 
     /// Each obstacle's voxels by their exact distance to it, one obstacle

@@ -59,10 +59,15 @@ impl OpenList {
             if !e.before(&self.items[p]) {
                 break;
             }
-            self.items[i] = self.items[p];
-            nodes.pos[self.items[i].idx as usize] = i as u32;
+            self.put(i, self.items[p], nodes);
             i = p;
         }
+        self.put(i, e, nodes);
+    }
+
+    /// `e` at slot `i`, where its node finds it.
+    #[inline]
+    fn put(&mut self, i: usize, e: Open, nodes: &mut SearchNodes) {
         self.items[i] = e;
         nodes.pos[e.idx as usize] = i as u32;
     }
@@ -90,12 +95,10 @@ impl OpenList {
             if !self.items[c].before(&last) {
                 break;
             }
-            self.items[i] = self.items[c];
-            nodes.pos[self.items[i].idx as usize] = i as u32;
+            self.put(i, self.items[c], nodes);
             i = c;
         }
-        self.items[i] = last;
-        nodes.pos[last.idx as usize] = i as u32;
+        self.put(i, last, nodes);
         Some(top.idx as usize)
     }
 }

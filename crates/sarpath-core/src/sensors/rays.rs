@@ -140,14 +140,21 @@ pub(crate) mod tests {
         let (c, sn) = (45f64.to_radians().cos(), 45f64.to_radians().sin());
         s.add_box(Vec3::new(7.0, 2.0, 1.0), Vec3::new(0.5, 0.3, 1.0), [[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
             .unwrap();
+        add_tetrahedron(&mut s, Vec3::new(2.0, 6.0, 0.0), 1.0, 2.0);
+        RayScene::new(Arc::new(s))
+    }
+
+    /// A closed mesh tetrahedron on the floor: base corners `corner`, `width`
+    /// along x, and `width` along y at half of it; apex `height` above the
+    /// base's middle.
+    fn add_tetrahedron(s: &mut ObstacleSet, corner: Vec3, width: f64, height: f64) {
         let v = vec![
-            Vec3::new(2.0, 6.0, 0.0),
-            Vec3::new(3.0, 6.0, 0.0),
-            Vec3::new(2.5, 7.0, 0.0),
-            Vec3::new(2.5, 6.5, 2.0),
+            corner,
+            corner + Vec3::new(width, 0.0, 0.0),
+            corner + Vec3::new(width / 2.0, width, 0.0),
+            corner + Vec3::new(width / 2.0, width / 2.0, height),
         ];
         s.add_mesh(v, vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]], true).unwrap();
-        RayScene::new(Arc::new(s))
     }
 
     fn random_scene(seed: u64, n: usize) -> RayScene {
@@ -169,14 +176,7 @@ pub(crate) mod tests {
                 s.add_box(c, h, r).unwrap();
             }
         }
-        // one mesh: a tetrahedron
-        let v = vec![
-            Vec3::new(10.0, 10.0, 0.0),
-            Vec3::new(12.0, 10.0, 0.0),
-            Vec3::new(11.0, 12.0, 0.0),
-            Vec3::new(11.0, 11.0, 3.0),
-        ];
-        s.add_mesh(v, vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]], true).unwrap();
+        add_tetrahedron(&mut s, Vec3::new(10.0, 10.0, 0.0), 2.0, 3.0);
         RayScene::new(Arc::new(s))
     }
 

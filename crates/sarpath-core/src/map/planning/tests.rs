@@ -94,12 +94,19 @@ fn room_view(m: &mut PlanningMap) {
     m.insert([1.0, 3.0, 1.5], &points, 30.0, false);
 }
 
-#[test]
-fn the_frontier_toward_the_goal_borders_unknown_space() {
+/// A map where unknown space blocks, cleared around a start and seen from
+/// it all round (`room_view`).
+fn seen_from_the_start() -> (PlanningMap, Vec3) {
     let mut m = map(Unknown::Occupied);
     let start = Vec3::new(1.05, 3.05, 1.55);
     m.seen_free_around(start);
     room_view(&mut m);
+    (m, start)
+}
+
+#[test]
+fn the_frontier_toward_the_goal_borders_unknown_space() {
+    let (m, start) = seen_from_the_start();
     let goal = Vec3::new(5.5, 5.5, 1.5);
     let q = m.frontier_toward(start, goal).expect("a frontier");
     assert!(m.point_free(q));
@@ -112,10 +119,7 @@ fn the_frontier_toward_the_goal_borders_unknown_space() {
 fn the_frontier_is_the_first_reachable_border_voxel_of_least_score() {
     // The rim of the unseen pyramid: many free voxels next to unseen
     // space, at many scores.
-    let mut m = map(Unknown::Occupied);
-    let start = Vec3::new(1.05, 3.05, 1.55);
-    m.seen_free_around(start);
-    room_view(&mut m);
+    let (m, start) = seen_from_the_start();
     // Goals all round, so that the way's length and the distance to
     // the goal trade against each other.
     for goal in (0..12).map(|k| {

@@ -17,7 +17,7 @@
 
 use std::time::Instant;
 
-use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
+use crate::planner::grid::gridplan::{endpoints_or_failure, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use crate::planner::params::{above, count, flag, real};
 use crate::planner::{secs, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
@@ -60,10 +60,7 @@ impl Planner for PotentialField {
         let started = Instant::now();
         let mut stats = PlanStats::default();
         self.steps = 0;
-        let (lattice, s, t) = match endpoints(world, start, goal) {
-            Ok(e) => e,
-            Err(e) => return Err(failure(e, stats, started)),
-        };
+        let (lattice, s, t) = endpoints_or_failure(world, start, goal, started)?;
         let (field, _) = self.field.get(&lattice, DistanceField::of);
         let grid = lattice.grid;
         let (zeta, eta) = (self.params.attraction, self.params.repulsion);

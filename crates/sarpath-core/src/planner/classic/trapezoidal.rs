@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::planner::grid::gridplan::{endpoints, failure};
+use crate::planner::grid::gridplan::{endpoints_or_failure, failure};
 use crate::planner::params::flag;
 use crate::planner::{checked, reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
@@ -227,10 +227,7 @@ impl Planner for Trapezoidal {
         let started = Instant::now();
         let mut stats = PlanStats::default();
         self.last = TrapezoidalStats::default();
-        let (lattice, s, t) = match endpoints(world, start, goal) {
-            Ok(e) => e,
-            Err(e) => return Err(failure(e, stats, started)),
-        };
+        let (lattice, s, t) = endpoints_or_failure(world, start, goal, started)?;
         let grid = lattice.grid;
         let (sv, tv) = (lattice.coords(s), lattice.coords(t));
         let z = sv[2];

@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
+use crate::planner::grid::gridplan::{endpoints_or_failure, failure, voxel_plan, PerMap, VOXEL_PATH_SHORTEN};
 use crate::planner::params::{flag, real};
 use crate::planner::{reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::world::edt::DistanceField;
@@ -120,10 +120,7 @@ impl Planner for Voronoi {
         let started = Instant::now();
         let mut stats = PlanStats::default();
         self.last = VoronoiStats::default();
-        let (lattice, s, t) = match endpoints(world, start, goal) {
-            Ok(e) => e,
-            Err(e) => return Err(failure(e, stats, started)),
-        };
+        let (lattice, s, t) = endpoints_or_failure(world, start, goal, started)?;
         let sep = self.params.min_separation;
         let (diagram, made) = self.diagram.get(&lattice, |l| Diagram::of(l, sep));
         self.last.diagram_voxels = diagram.voxels;

@@ -31,7 +31,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::planner::grid::gridplan::{endpoints, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
+use crate::planner::grid::gridplan::{endpoints_or_failure, failure, voxel_plan, Shape, VOXEL_PATH_SHORTEN};
 use crate::planner::params::flag;
 use crate::planner::{reports_last, secs, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
@@ -367,10 +367,7 @@ impl Planner for DstarLite {
         let started = Instant::now();
         self.last = DstarLiteStats::default();
         let mut stats = PlanStats::default();
-        let (lattice, s, t) = match endpoints(world, start, goal) {
-            Ok(e) => e,
-            Err(e) => return Err(failure(e, stats, started)),
-        };
+        let (lattice, s, t) = endpoints_or_failure(world, start, goal, started)?;
         let search = self.search_for(&lattice, s, t);
         // Step 1.
         if s != search.last_start {

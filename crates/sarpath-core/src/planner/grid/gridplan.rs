@@ -30,6 +30,17 @@ pub(crate) fn endpoints<'w>(
     Ok((lattice, s, t))
 }
 
+/// `endpoints`, or the failure of a plan that did nothing else since
+/// `started`.
+pub(crate) fn endpoints_or_failure<'w>(
+    world: &'w dyn CollisionWorld,
+    start: Vec3,
+    goal: Vec3,
+    started: Instant,
+) -> Result<(Lattice<'w>, usize, usize), PlanFailure> {
+    endpoints(world, start, goal).map_err(|e| failure(e, PlanStats::default(), started))
+}
+
 pub(crate) fn failure(e: impl ToString, mut stats: PlanStats, started: Instant) -> PlanFailure {
     stats.total_s = secs(started);
     PlanFailure { reason: e.to_string(), stats }

@@ -74,6 +74,23 @@ impl Tree {
         self.index.query(&p.to_array()).nearest_one::<SquaredEuclidean<f64>>().execute().item as usize
     }
 
+    /// The node nearest `x_rand` and the point a step of at most `step` from
+    /// it toward `x_rand`, when that point is new and the segment to it free
+    /// (each segment checked counted in `stats`): both RRTs' extension.
+    pub(crate) fn extension(&self, x_rand: Vec3, step: f64, world: &dyn CollisionWorld, stats: &mut PlanStats) -> Option<(usize, Vec3)> {
+        let x_nearest = self.nearest(x_rand);
+        let x_new = steer(self.points[x_nearest], x_rand, step);
+        if x_new == self.points[x_nearest] {
+            return None; // nothing new
+        }
+        stats.edges_tried += 1;
+        if !world.segment_free(self.points[x_nearest], x_new) {
+            return None; // Trapped
+        }
+        stats.edges_kept += 1;
+        Some((x_nearest, x_new))
+    }
+
     /// Nodes within `radius` of `p`, in no order.
     pub(crate) fn near(&self, p: Vec3, radius: f64) -> Vec<usize> {
         let found = self.index.query(&p.to_array()).within::<SquaredEuclidean<f64>>(radius * radius).unsorted().execute();
@@ -102,7 +119,7 @@ pub(crate) fn sample(rng: &mut PlannerRng, area: &Aabb, goal: Vec3, goal_bias: f
 }
 
 /// `NEW_STATE`: from `from` towards `to`, at most `step` away.
-pub(crate) fn steer(from: Vec3, to: Vec3, step: f64) -> Vec3 {
+fn steer(from: Vec3, to: Vec3, step: f64) -> Vec3 {
     let d = to - from;
     let len = d.length();
     if len <= step { to } else { from + d * (step / len) }
@@ -156,16 +173,9 @@ impl Planner for Rrt {
             stats.samples_drawn += 1;
             // EXTEND(T, x_rand).
             let x_rand = sample(&mut self.rng, &area, goal, p.goal_bias);
-            let x_near = tree.nearest(x_rand);
-            let x_new = steer(tree.points[x_near], x_rand, p.step_size);
-            if x_new == tree.points[x_near] {
-                continue; // nothing new
-            }
-            stats.edges_tried += 1;
-            if !world.segment_free(tree.points[x_near], x_new) {
-                continue; // Trapped
-            }
-            stats.edges_kept += 1;
+            let Some((x_near, x_new)) = tree.extension(x_rand, p.step_size, world, &mut stats) else {
+                continue;
+            };
             let n = tree.add(x_new, x_near);
             stats.samples_kept += 1;
             if reached_at(&tree, n) {

@@ -28,7 +28,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::planner::params::{count, real};
-use crate::planner::sampling::rrt::{blocked_endpoint, finish, sample, steer, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
+use crate::planner::sampling::rrt::{blocked_endpoint, finish, sample, Tree, BUDGET_MS, GOAL_BIAS, SHORTEN, STEP_SIZE};
 use crate::planner::{reports_last, secs, PlanFailure, PlanOutcome, PlanStats, Planner};
 use crate::geometry::Vec3;
 use crate::world::CollisionWorld;
@@ -206,16 +206,9 @@ impl Planner for RrtStar {
             }) else {
                 continue;
             };
-            let x_nearest = tree.nearest(x_rand);
-            let x_new = steer(tree.points[x_nearest], x_rand, p.step_size);
-            if x_new == tree.points[x_nearest] {
-                continue; // nothing new
-            }
-            stats.edges_tried += 1;
-            if !world.segment_free(tree.points[x_nearest], x_new) {
+            let Some((x_nearest, x_new)) = tree.extension(x_rand, p.step_size, world, &mut stats) else {
                 continue;
-            }
-            stats.edges_kept += 1;
+            };
             let n = tree.points.len() as f64;
             let radius = (gamma * (n.ln() / n).powf(1.0 / DIMENSIONS)).min(p.step_size);
             self.last.final_radius = radius;

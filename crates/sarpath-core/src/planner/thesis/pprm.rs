@@ -254,8 +254,11 @@ mod tests {
     use crate::planner::FromParams;
     use crate::world::VoxelGrid;
 
-    fn wall_world() -> VoxelGrid {
-        obstacle_world(&[(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0))], Vec3::new(20.0, 10.0, 4.0), 0.5)
+    /// PPRM of `params` and `seed`, a wall across x = 10 with a way round
+    /// at y > 6, and a start and a goal on either side of it.
+    fn across_the_wall(params: PprmParams, seed: u64) -> (Pprm, VoxelGrid, Vec3, Vec3) {
+        let w = obstacle_world(&[(Vec3::new(10.0, 3.0, 2.0), Vec3::new(0.2, 3.0, 2.0))], Vec3::new(20.0, 10.0, 4.0), 0.5);
+        (Pprm::new(params, seed).unwrap(), w, Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0))
     }
 
     #[test]
@@ -271,10 +274,8 @@ mod tests {
 
     #[test]
     fn carried_particles_are_the_waypoints_of_accepted_paths() {
-        let w = wall_world();
         let params = PprmParams { initial_samples: 200, n_paths: 3, accept_probability: 0.0, ..PprmParams::default() };
-        let mut p = Pprm::new(params, 4).unwrap();
-        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let (mut p, w, s, g) = across_the_wall(params, 4);
         let plan = p.plan(s, g, &w).unwrap();
         assert!(p.last.resampled && p.last.paths_found == 3);
         // With accept 0 every path with weight > 0 passes.
@@ -296,10 +297,8 @@ mod tests {
 
     #[test]
     fn resamples_when_too_few_particles_remain() {
-        let w = wall_world();
         let params = PprmParams { initial_samples: 200, n_paths: 2, accept_probability: 0.5, min_particles: 1000, ..PprmParams::default() };
-        let mut p = Pprm::new(params, 5).unwrap();
-        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let (mut p, w, s, g) = across_the_wall(params, 5);
         let plan = p.plan(s, g, &w).unwrap();
         assert!(p.particles().len() < 1000);
         let next = p.plan(plan.path[1], g, &w).unwrap();
@@ -309,10 +308,8 @@ mod tests {
 
     #[test]
     fn resamples_and_retries_when_reused_particles_find_no_path() {
-        let w = wall_world();
         let params = PprmParams { initial_samples: 200, n_paths: 2, accept_probability: 0.0, ..PprmParams::default() };
-        let mut p = Pprm::new(params, 6).unwrap();
-        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let (mut p, w, s, g) = across_the_wall(params, 6);
         p.plan(s, g, &w).unwrap();
         assert!(!p.particles().is_empty());
         // One carried particle that sees neither side's way round the wall:
@@ -325,11 +322,9 @@ mod tests {
 
     #[test]
     fn the_count_reading_draws_as_many_fresh_particles_as_were_accepted() {
-        let w = wall_world();
         let params = PprmParams { initial_samples: 200, n_paths: 3, accept_probability: 0.0, particles: Particles::Count,
                                   ..PprmParams::default() };
-        let mut p = Pprm::new(params, 4).unwrap();
-        let (s, g) = (Vec3::new(2.0, 3.0, 2.0), Vec3::new(18.0, 3.0, 2.0));
+        let (mut p, w, s, g) = across_the_wall(params, 4);
         let plan = p.plan(s, g, &w).unwrap();
         let carried = p.particles().len();
         let next = p.plan(plan.path[1], g, &w).unwrap();

@@ -1,6 +1,8 @@
-"""Small scenes built in memory for the tests, and the shared data they read."""
+"""Small scenes built in memory for the tests, the shared data they read, and
+how the agreement tests ask each language for its answer."""
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -32,6 +34,15 @@ def data_marker(*paths: Path):
     return pytest.mark.skipif(bool(missing) and not REQUIRE_DATA,
                               reason=f"{missing[0] if missing else ''} not found (set SARPATH_DATA to the shared "
                                      f"data folder)")
+
+
+def accepts(refusal: type[Exception], check: Callable[..., object], *args: object) -> bool:
+    """Whether `check(*args)` passes rather than raising `refusal`."""
+    try:
+        check(*args)
+    except refusal:
+        return False
+    return True
 
 
 def wall_scene(**changes):

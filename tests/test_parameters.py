@@ -16,24 +16,18 @@ from sarpath import _core
 from sarpath.planners import ParameterError, planner_params, planners
 from sarpath.planners.native import native_planners
 
+from helpers import accepts
+
 SCHEMAS = {e["name"]: e for e in json.loads(_core.Planner.schemas())}
 DECLARED = [(name, p) for name, e in SCHEMAS.items() for p in e["params"]]
 
 
 def core_accepts(name: str, params: dict) -> bool:
-    try:
-        _core.Planner.check(name, json.dumps(params, allow_nan=False))
-    except ValueError:
-        return False
-    return True
+    return accepts(ValueError, _core.Planner.check, name, json.dumps(params, allow_nan=False))
 
 
 def python_accepts(name: str, params: dict) -> bool:
-    try:
-        planner_params(name, None, params)
-    except ParameterError:
-        return False
-    return True
+    return accepts(ParameterError, planner_params, name, None, params)
 
 
 def test_every_core_planner_is_registered_once_with_its_declaration():

@@ -17,6 +17,8 @@ from sarpath import _core
 from sarpath.scenario import OctoMapSettings
 from sarpath.scenario.sensors import SENSOR_TYPES, SensorSpec
 
+from helpers import accepts
+
 SCHEMAS = json.loads(_core.Sensor.schemas())
 MAPPING = json.loads(_core.SensorMap.options())
 
@@ -40,19 +42,11 @@ def _nested(path: tuple[str, ...], value) -> dict:
 
 
 def core_accepts(kind: str, params: dict) -> bool:
-    try:
-        _core.Sensor.check(kind, json.dumps(params, allow_nan=False))
-    except ValueError:
-        return False
-    return True
+    return accepts(ValueError, _core.Sensor.check, kind, json.dumps(params, allow_nan=False))
 
 
 def python_accepts(kind: str, params: dict) -> bool:
-    try:
-        SensorSpec.model_validate({"type": kind, **params})
-    except ValidationError:
-        return False
-    return True
+    return accepts(ValidationError, SensorSpec.model_validate, {"type": kind, **params})
 
 
 def test_the_models_have_the_declared_fields_defaults_and_descriptions():
@@ -120,19 +114,11 @@ def test_the_checks_that_join_fields_agree(kind, rate_hz, beams, channels):
 
 
 def mapping_core_accepts(options: dict) -> bool:
-    try:
-        _core.SensorMap.check_options(json.dumps(options, allow_nan=False))
-    except ValueError:
-        return False
-    return True
+    return accepts(ValueError, _core.SensorMap.check_options, json.dumps(options, allow_nan=False))
 
 
 def mapping_python_accepts(options: dict) -> bool:
-    try:
-        OctoMapSettings.model_validate(options)
-    except ValidationError:
-        return False
-    return True
+    return accepts(ValidationError, OctoMapSettings.model_validate, options)
 
 
 @settings(max_examples=300, deadline=None)

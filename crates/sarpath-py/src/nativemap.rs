@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use sarpath_core::Vec3;
@@ -15,7 +15,6 @@ use sarpath_core::params::Parameters;
 use crate::convert::{aabb, clearance_of, lattice_array, value_error};
 use crate::results::BtCells;
 use crate::sensors::Scan;
-use crate::world;
 
 /// The mapping options of the JSON object `json` (the scene's `mapping`
 /// entry; left out ones take OctoMap's defaults).
@@ -32,7 +31,13 @@ pub struct SensorMap {
     pub inner: PlanningMap,
 }
 
-#[pymethods]
+impl crate::world::HoldsGrid for SensorMap {
+    fn planning_grid(&self) -> &sarpath_core::world::VoxelGrid {
+        self.inner.grid()
+    }
+}
+
+crate::world::planning_grid_pymethods! {
 impl SensorMap {
     /// An empty map at `resolution` and its planning grid over the bounds,
     /// built as `mapping` (JSON: OctoMap's sensor model and how unknown
@@ -219,54 +224,10 @@ impl SensorMap {
         (l.hit, l.miss, l.clamp_min, l.clamp_max, l.occupied)
     }
 
-    #[getter]
-    fn resolution(&self) -> f64 {
-        self.inner.grid().resolution
-    }
-
-    #[getter]
-    fn origin(&self) -> [f64; 3] {
-        self.inner.grid().origin.to_array()
-    }
-
-    #[getter]
-    fn dims(&self) -> [usize; 3] {
-        self.inner.grid().dims
-    }
-
-    /// The inflated planning occupancy as uint8 `[z, y, x]`.
-    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
-        world::occupancy(py, self.inner.grid())
-    }
-
-    fn points_free<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        world::points_free(py, self.inner.grid(), p)
-    }
-
-    fn segments_free<'py>(
-        &self,
-        py: Python<'py>,
-        a: PyReadonlyArray2<f64>,
-        b: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        world::segments_free(py, self.inner.grid(), a, b)
-    }
-
-    /// See `VoxelGrid.segments_reach`.
-    fn segments_reach<'py>(
-        &self,
-        py: Python<'py>,
-        a: PyReadonlyArray2<f64>,
-        b: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let grid = self.inner.grid();
-        world::per_segment(py, a, b, |a, b| grid.free_reach(a, b))
-    }
-
     /// See `VoxelGrid.nearest_free`; here only among voxels seen free.
     fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
         let map = &self.inner;
-        world::nearest_by(p, max_distance, map.grid().resolution, |p, d| map.nearest_seen_free(p, d))
+        crate::world::nearest_by(p, max_distance, map.grid().resolution, |p, d| map.nearest_seen_free(p, d))
     }
 
     /// Where unknown space blocks: the reachable free voxel bordering it
@@ -278,6 +239,7 @@ impl SensorMap {
         let map = &self.inner;
         py.detach(|| map.frontier_toward(Vec3::from_array(start), Vec3::from_array(goal)).map(|q| q.to_array()))
     }
+}
 }
 
 /// The occupied cells of a `.bt` file, read without building a map.

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use numpy::{Element, IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{Element, PyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -110,6 +110,85 @@ impl ExactChecker {
     }
 }
 
+/// A Python class that holds a planning grid.
+pub trait HoldsGrid {
+    fn planning_grid(&self) -> &CoreGrid;
+}
+
+/// The `#[pymethods]` of a class that holds a planning grid: its own
+/// methods, then the queries every such class answers alike on its grid.
+macro_rules! planning_grid_pymethods {
+    (impl $class:ident { $($own:tt)* }) => {
+        #[pymethods]
+        impl $class {
+            $($own)*
+
+            #[getter]
+            fn resolution(&self) -> f64 {
+                $crate::world::HoldsGrid::planning_grid(self).resolution
+            }
+
+            #[getter]
+            fn origin(&self) -> [f64; 3] {
+                $crate::world::HoldsGrid::planning_grid(self).origin.to_array()
+            }
+
+            /// Voxel counts along x, y, z.
+            #[getter]
+            fn dims(&self) -> [usize; 3] {
+                $crate::world::HoldsGrid::planning_grid(self).dims
+            }
+
+            /// The inflated planning occupancy as a uint8 array indexed `[z, y, x]`.
+            fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray3<u8>> {
+                use numpy::IntoPyArray;
+                let grid = $crate::world::HoldsGrid::planning_grid(self);
+                let [nx, ny, nz] = grid.dims;
+                numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), grid.occupancy_xyz())
+                    .expect("grid dims")
+                    .into_pyarray(py)
+            }
+
+            fn points_free<'py>(
+                &self,
+                py: Python<'py>,
+                p: numpy::PyReadonlyArray2<f64>,
+            ) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
+                use rayon::prelude::*;
+                use sarpath_core::world::CollisionWorld;
+                let grid = $crate::world::HoldsGrid::planning_grid(self);
+                let pts = $crate::convert::rows(&p.as_array(), "points")?;
+                let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| grid.point_free(p)).collect());
+                Ok(numpy::PyArray1::from_vec(py, out))
+            }
+
+            fn segments_free<'py>(
+                &self,
+                py: Python<'py>,
+                a: numpy::PyReadonlyArray2<f64>,
+                b: numpy::PyReadonlyArray2<f64>,
+            ) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
+                use sarpath_core::world::CollisionWorld;
+                let grid = $crate::world::HoldsGrid::planning_grid(self);
+                $crate::world::per_segment(py, a, b, |a, b| grid.segment_free(a, b))
+            }
+
+            /// Per segment, the fraction of it the vehicle can fly from its
+            /// start before the grid blocks it (see `VoxelGrid::free_reach`).
+            fn segments_reach<'py>(
+                &self,
+                py: Python<'py>,
+                a: numpy::PyReadonlyArray2<f64>,
+                b: numpy::PyReadonlyArray2<f64>,
+            ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+                let grid = $crate::world::HoldsGrid::planning_grid(self);
+                $crate::world::per_segment(py, a, b, |a, b| grid.free_reach(a, b))
+            }
+        }
+    };
+}
+pub(crate) use planning_grid_pymethods;
+
 /// The planners' collision world: an inflated voxel grid.
 #[pyclass(frozen, module = "sarpath._core")]
 pub struct VoxelGrid {
@@ -129,7 +208,13 @@ impl VoxelGrid {
     }
 }
 
-#[pymethods]
+impl HoldsGrid for VoxelGrid {
+    fn planning_grid(&self) -> &CoreGrid {
+        &self.inner
+    }
+}
+
+planning_grid_pymethods! {
 impl VoxelGrid {
     /// `clearance`: "centre" marks a voxel whose centre is within
     /// radius + half diagonal of an obstacle, "exact" one with a point
@@ -151,58 +236,13 @@ impl VoxelGrid {
         })
     }
 
-    #[getter]
-    fn resolution(&self) -> f64 {
-        self.inner.resolution
-    }
-
-    #[getter]
-    fn origin(&self) -> [f64; 3] {
-        self.inner.origin.to_array()
-    }
-
-    /// Voxel counts along x, y, z.
-    #[getter]
-    fn dims(&self) -> [usize; 3] {
-        self.inner.dims
-    }
-
     fn occupied_count(&self) -> usize {
         self.inner.occupied_count()
     }
 
-    /// Occupancy as a uint8 array indexed `[z, y, x]`.
-    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
-        occupancy(py, &self.inner)
-    }
-
-    fn points_free<'py>(&self, py: Python<'py>, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        points_free(py, &self.inner, p)
-    }
-
-    fn segments_free<'py>(
-        &self,
-        py: Python<'py>,
-        a: PyReadonlyArray2<f64>,
-        b: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        segments_free(py, &self.inner, a, b)
-    }
-
-    /// Per segment, the fraction of it the vehicle can fly from its start
-    /// before the grid blocks it (see `VoxelGrid::free_reach`).
-    fn segments_reach<'py>(
-        &self,
-        py: Python<'py>,
-        a: PyReadonlyArray2<f64>,
-        b: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        per_segment(py, a, b, |a, b| self.inner.free_reach(a, b))
-    }
-
     /// The centre of the free voxel nearest to `p` within `max_distance`, or None.
     fn nearest_free(&self, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
-        nearest_free(&self.inner, p, max_distance)
+        nearest_by(p, max_distance, self.inner.resolution, |p, d| self.inner.nearest_free(p, d))
     }
 
     /// Segments checked only over their part inside the box `area`.
@@ -218,33 +258,6 @@ impl VoxelGrid {
         per_segment(py, a, b, |a, b| self.inner.segment_free_within(a, b, &area))
     }
 }
-
-// Batched queries shared by every Python class that holds a planning grid.
-
-pub fn occupancy<'py>(py: Python<'py>, grid: &CoreGrid) -> Bound<'py, PyArray3<u8>> {
-    let [nx, ny, nz] = grid.dims;
-    numpy::ndarray::Array3::from_shape_vec((nz, ny, nx), grid.occupancy_xyz())
-        .expect("grid dims")
-        .into_pyarray(py)
-}
-
-pub fn points_free<'py>(py: Python<'py>, grid: &CoreGrid, p: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyArray1<bool>>> {
-    let pts = rows(&p.as_array(), "points")?;
-    let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| grid.point_free(p)).collect());
-    Ok(PyArray1::from_vec(py, out))
-}
-
-pub fn segments_free<'py>(
-    py: Python<'py>,
-    grid: &CoreGrid,
-    a: PyReadonlyArray2<f64>,
-    b: PyReadonlyArray2<f64>,
-) -> PyResult<Bound<'py, PyArray1<bool>>> {
-    per_segment(py, a, b, |a, b| grid.segment_free(a, b))
-}
-
-pub fn nearest_free(grid: &CoreGrid, p: [f64; 3], max_distance: f64) -> Option<[f64; 3]> {
-    nearest_by(p, max_distance, grid.resolution, |p, d| grid.nearest_free(p, d))
 }
 
 /// `find(p, max_distance)` for a point and distance from Python: `None` for

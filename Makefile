@@ -78,7 +78,7 @@ FUZZ_CASES ?= 10000
 fuzz: $(STAMP)
 	$(PY) tests/fuzz_scenes.py --cases $(FUZZ_CASES) --workers $(JOBS)
 
-# over 10,000 short flights (generated scenes x planners x seeds, both maps), every path judged again
+# 14,280 flights (generated scenes x planners x seeds, both maps, three lasers; short and whole blind flights), every path judged again
 audit: $(STAMP)
 	$(VENV)/bin/sarpath bench --suite audit --jobs $(JOBS) --out out/audit
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import socket
 
 import numpy as np
 import pytest
@@ -18,6 +17,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink import mavwp
 
+from mavlink_ends import free_port
 from sarpath.export.mission import (INDOOR_NOTE, NAV_LAND, NAV_TAKEOFF, NAV_WAYPOINT, is_indoor,
                                     mission_from_flight, reduce_path)
 from sarpath.export.qgc import write_plan
@@ -59,12 +59,10 @@ def roofed():
 def mission_raw():
     """MAVSDK's mission_raw plugin on a ground station connected to a
     second MAVSDK acting as the autopilot."""
-    mavsdk = pytest.importorskip("mavsdk")
+    import mavsdk
     from mavsdk.plugins.mission_raw import MissionRaw
 
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
+    port = free_port()
     config = mavsdk.Configuration.create_with_component_type
     with mavsdk.Mavsdk(config(mavsdk.ComponentType.AUTOPILOT)) as autopilot, \
             mavsdk.Mavsdk(config(mavsdk.ComponentType.GROUND_STATION)) as station:

@@ -3,7 +3,6 @@ benchmark (:mod:`sarpath.bench`)."""
 
 from __future__ import annotations
 
-import re
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional
@@ -11,7 +10,7 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from sarpath.cli.common import console, fail, writable_folder
+from sarpath.cli.common import console, fail, split_list, writable_folder
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
@@ -25,12 +24,6 @@ SUITES = ("generalization", "heldout", "thesis", "audit")
 
 ALLOW_MIXED = ("report a store flown by several versions of the code (the report says so); without it such a "
                "report is refused, as no single commit reproduces it")
-
-
-def _split(text: str) -> list[str]:
-    """Comma-separated items; a comma inside brackets (a planner's
-    overrides, `ompl:BITstar[max_checks=6000,time_limit=60]`) does not split."""
-    return [x.strip() for x in re.findall(r"(?:[^,\[]|\[[^\]]*\]?)+", text) if x.strip()]
 
 
 def bench(
@@ -137,11 +130,11 @@ def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sens
             given.append("--motion")
         if given:
             raise ValueError(f"a --suite flies its own maps and loop: leave out {', '.join(given)}")
-        return _suite_specs(suite, scenes, planners, seeds, set_, out, _split(motion) if motion else None)
-    modes = _split(map_mode) if map_mode else None
-    specs = expand(_split(scenes or "window,maze,rescue"), _split(planners or "prm,gprm,pprm"), parse_grid(set_),
-                   parse_seeds(seeds or "30"), modes, profile, _split(unknown) if unknown else None, sensor,
-                   _split(clearance) if clearance else None, _split(motion) if motion else None)
+        return _suite_specs(suite, scenes, planners, seeds, set_, out, split_list(motion) if motion else None)
+    modes = split_list(map_mode) if map_mode else None
+    specs = expand(split_list(scenes or "window,maze,rescue"), split_list(planners or "prm,gprm,pprm"), parse_grid(set_),
+                   parse_seeds(seeds or "30"), modes, profile, split_list(unknown) if unknown else None, sensor,
+                   split_list(clearance) if clearance else None, split_list(motion) if motion else None)
     return specs, []
 
 
@@ -194,7 +187,7 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
 
         with console.status("making the audit's scene files (once)..."):
             files = audit_scenes(out / "scenes")
-        return audit_specs(files, _split(planners) if planners else None, parse_seeds(seeds) if seeds else None), []
+        return audit_specs(files, split_list(planners) if planners else None, parse_seeds(seeds) if seeds else None), []
     if suite == "thesis":
         from sarpath.bench.thesis_comparison import thesis_specs
 
@@ -203,8 +196,8 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
         return thesis_specs(parse_seeds(seeds) if seeds else None), []
     held_out = suite == "heldout"
     with console.status("making the suite's scene files (once)..."):
-        files, unmade = suite_scenes(out / "scenes", _split(scenes) if scenes else None, held_out=held_out)
-    chosen = tuple(_split(planners)) if planners else None
+        files, unmade = suite_scenes(out / "scenes", split_list(scenes) if scenes else None, held_out=held_out)
+    chosen = tuple(split_list(planners)) if planners else None
     if held_out:
         from sarpath.bench.generalization import HELD_OUT_SEEDS, PEERS
         from sarpath.planners import RECOMMENDED

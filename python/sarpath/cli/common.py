@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import NoReturn
 
@@ -29,3 +30,9 @@ def writable_folder(folder: Path) -> Path:
     except OSError as e:
         raise ValueError(f"cannot write to {folder}: {e.strerror or e}") from None
     return folder
+
+
+def split_list(text: str) -> list[str]:
+    """Comma-separated items; a comma inside brackets (a planner's
+    overrides, `ompl:BITstar[max_checks=6000,time_limit=60]`) does not split."""
+    return [x.strip() for x in re.findall(r"(?:[^,\[]|\[[^\]]*\]?)+", text) if x.strip()]

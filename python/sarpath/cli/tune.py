@@ -8,8 +8,7 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from sarpath.cli.bench import _split
-from sarpath.cli.common import console, fail, writable_folder
+from sarpath.cli.common import console, fail, split_list, writable_folder
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
@@ -109,15 +108,15 @@ def _scenes(names: Optional[str], suite: Optional[str], kind: Optional[str], out
             raise ValueError("--kind filters a --suite's scenes: give --suite too")
         if not names:
             raise ValueError("give the scenes to tune on: --scenes a,b or --suite generalization --kind maze")
-        return _split(names)
+        return split_list(names)
     from sarpath.bench.generalization import suite_scenes
     from sarpath.scenegen.heldout import held_out_entries
     from sarpath.scenegen.suite import entries
 
     if suite not in TUNE_SUITES:
         raise ValueError(f"--suite must be one of {', '.join(TUNE_SUITES)}, got {suite!r}")
-    pool = entries(_split(names) if names else None, among=held_out_entries() if suite == "heldout" else None)
-    kinds = _split(kind) if kind else None
+    pool = entries(split_list(names) if names else None, among=held_out_entries() if suite == "heldout" else None)
+    kinds = split_list(kind) if kind else None
     chosen = [e.name for e in pool if kinds is None or getattr(e, "kind", None) in kinds]
     if not chosen:
         raise ValueError(f"--suite {suite} has no scene of kind {kind}")

@@ -28,6 +28,7 @@ from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing,
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.recorder import FlightRecord, Recorder
 from sarpath.scenario import MAP_MODES, LoopOptions, Scene, load_scene
+from sarpath.scenario.advice import never_left
 from sarpath.sim import GroundTruth, check_endpoints
 from sarpath.timeline import Timeline
 
@@ -389,7 +390,14 @@ class _Flight:
                 break
             if flown.stopped_short and np.linalg.norm(self.position - start) < MIN_STEP and self.stuck():
                 break
+        if not self.success and self.looks and self.reason and self.within_start():
+            self.reason += f"; {never_left(self.scene, self.world.mode)}"
         return self.result()
+
+    def within_start(self) -> bool:
+        """Whether the vehicle never got a body's radius from the start."""
+        flown = np.asarray(self.flown)
+        return bool(np.linalg.norm(flown - flown[0], axis=1).max() < self.scene.vehicle.radius)
 
     def stuck(self) -> bool:
         """A move the vehicle stopped short of before it got anywhere (it

@@ -9,11 +9,12 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import console, fail, writable_folder
+from sarpath.cli.common import console, err_console, fail, writable_folder
 from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_output
 from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
+from sarpath.scenario.advice import unseen_body
 
 
 def summary_table(result, params) -> Table:
@@ -115,6 +116,9 @@ def run(
         for folder in (out, *(f.parent for f in files)):
             if folder is not None:
                 writable_folder(folder)
+        blind_body = unseen_body(loaded, map_mode)
+        if blind_body is not None:
+            err_console.print(f"[yellow]warning:[/yellow] {blind_body}", markup=True, highlight=False)
         flying = f"flying {loaded.name} with {params.title}"
         with console.status(f"{flying}...") as status:
             live = not quiet and console.is_terminal

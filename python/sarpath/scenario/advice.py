@@ -1,0 +1,47 @@
+"""What a scene asks of its sensor that the sensor cannot give, in plain
+words: said before a flight (`sarpath run`) and in the reason a failed
+flight gives.
+
+With unknown space occupied a voxel is free to the planner only when the
+scans have shown every cell within the vehicle's radius free. A rigid 2D
+laser sees one plane of cells, never the room above and below it that the
+vehicle's body needs, so the vehicle cannot leave the start: the audit's
+rigid level Hokuyo flew 0.0 km that way (docs/reliability.md).
+"""
+
+from __future__ import annotations
+
+from sarpath.scenario.schema import Scene
+
+
+def blind_policy(scene: Scene, map_mode: str | None = None) -> bool:
+    """Whether the flight builds its map with unknown space occupied."""
+    # OctoMapSettings: its fields are made at run time from the core's declaration
+    unknown = scene.mapping.unknown  # type: ignore[attr-defined]
+    return (map_mode or scene.map.mode) == "sensor" and unknown == "occupied"
+
+
+def unseen_body(scene: Scene, map_mode: str | None = None) -> str | None:
+    """Why the vehicle cannot leave the start, when the scene's sensor can
+    never show the room its body needs free; None when it can."""
+    # the sensors' parameter models are made at run time from the core's declaration
+    sensor = scene.sensor.params  # type: ignore[attr-defined]
+    if not blind_policy(scene, map_mode) or sensor.type != "hokuyo" or sensor.mount.spin is not None:
+        return None
+    layers = 2 * scene.vehicle.radius / scene.grid.resolution
+    if layers < 2:
+        return None  # a body within a cell or two: the plane can cover it
+    return (f"with unknown space occupied, a voxel is free only once every cell within the vehicle's radius "
+            f"({scene.vehicle.radius:g} m) has been seen free, and a rigid 2D laser sees one plane of "
+            f"{scene.grid.resolution:g} m cells, never the {layers:.0f} layers the body spans: the vehicle will "
+            "not leave the start. Give the laser's mount a spin (sensor.mount.spin), use --sensor lidar3d, or fly "
+            "with --unknown free")
+
+
+def never_left(scene: Scene, map_mode: str | None = None) -> str:
+    """Said after a failed flight's reason when the vehicle never left the
+    start with unknown space occupied."""
+    why = ("which a rigid 2D laser's one plane never does (spin its mount, use a 3D lidar, or leave unknown space "
+           "free)" if unseen_body(scene, map_mode) else "and they never showed that room around it")
+    return ("the vehicle never left the start: with unknown space occupied, the scans must show every cell within "
+            f"its radius ({scene.vehicle.radius:g} m) free, {why}")

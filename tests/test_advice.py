@@ -1,0 +1,44 @@
+"""A sensor that can never show the room the vehicle's body needs, with
+unknown space occupied: said before the flight and in its reason."""
+
+from typer.testing import CliRunner
+
+from helpers import wall_scene
+from sarpath.cli import app
+from sarpath.loop import LoopLimits, fly
+from sarpath.scenario.advice import unseen_body
+
+RIGID = {"type": "hokuyo"}
+SPINNING = {"type": "hokuyo", "mount": {"rpy": [90, 0, 0], "spin": {"axis": [0, 0, 1], "rate_hz": 1}}}
+
+
+def blind(sensor, unknown="occupied"):
+    return wall_scene(sensor=sensor, map={"mode": "sensor"}, mapping={"unknown": unknown})
+
+
+def test_only_a_rigid_2d_laser_with_unknown_space_occupied_is_warned_of():
+    said = unseen_body(blind(RIGID))
+    assert said is not None and "rigid 2D laser" in said and "sensor.mount.spin" in said and "--unknown free" in said
+    assert unseen_body(blind(RIGID), map_mode="ground_truth") is None
+    assert unseen_body(blind(RIGID, unknown="free")) is None
+    assert unseen_body(blind(SPINNING)) is None
+    assert unseen_body(blind({"type": "lidar3d"})) is None
+    # a body within one cell's layer or two: the plane can cover it
+    assert unseen_body(blind(RIGID).replace(vehicle={"radius": 0.05})) is None
+
+
+def test_a_flight_that_never_left_the_start_says_why():
+    result = fly(blind(RIGID), "gprm_route", limits=LoopLimits(max_consecutive_failures=3))
+    assert not result.success
+    assert "never left the start" in result.reason and "rigid 2D laser" in result.reason
+    assert max(abs(p - q) for p, q in zip(result.trajectory[-1], result.trajectory[0])) < 0.5
+
+
+def test_run_warns_before_it_flies(tmp_path):
+    path = blind(RIGID).dump(tmp_path / "rigid.yaml")
+    r = CliRunner().invoke(app, ["run", str(path), "--quiet"])
+    assert r.exit_code == 1, r.output
+    assert "warning:" in r.output and "will not leave the start" in r.output
+    assert "FAILED" in r.output
+    quiet = CliRunner().invoke(app, ["run", str(path), "--quiet", "--unknown", "free"])
+    assert "warning:" not in quiet.output

@@ -263,3 +263,10 @@ def test_a_mission_whose_takeoff_or_landing_would_hit_is_refused(flown, roofed):
     short = dataclasses.replace(result, trajectory=result.trajectory[:2])  # a flight stopped behind the wall
     with pytest.raises(ValueError, match="the move over the goal, to land"):
         mission_from_flight(short, scene)
+
+
+def test_a_flight_that_did_not_reach_the_goal_is_refused_first_with_its_reason(flown):
+    scene, result = flown
+    failed = dataclasses.replace(result, success=False, reason="no path found in 50 consecutive iterations")
+    with pytest.raises(ValueError, match=r"the flight did not reach the goal \(no path found in 50 consecutive"):
+        mission_from_flight(failed, scene)

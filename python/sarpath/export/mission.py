@@ -136,8 +136,12 @@ def mission_from_flight(result: FlightResult, scene: Scene, origin: GeoOrigin | 
     the start to the first waypoint's altitude (or `takeoff_alt`, metres
     above home), the path reduced by :func:`reduce_path` on the true scene,
     and a landing at the goal. `origin` (else the scene's) places it on the
-    Earth; without one, a ValueError naming `origin`."""
+    Earth; without one, a ValueError naming `origin`. A flight that did not
+    reach the goal is refused (ValueError, with its reason)."""
     geo = require_origin(scene, origin)
+    if not result.success:
+        raise ValueError(f"the flight did not reach the goal ({result.reason}): a mission lands at the goal, so none "
+                         "is made of a flight that did not get there")
     truth = GroundTruth.of(scene)
     flown = np.asarray(result.trajectory, dtype=np.float64).reshape(-1, 3)
     path = flown[reduce_path(flown, truth)]

@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent  # the repository: pyproject.toml, python/
-TARGETS = ["python/sarpath/planners", "python/sarpath/loop.py", "python/sarpath/onboard.py", "python/sarpath/motion", "python/sarpath/timeline.py",
+TARGETS = ["python/sarpath/planners", "python/sarpath/tune", "python/sarpath/loop.py", "python/sarpath/onboard.py", "python/sarpath/motion", "python/sarpath/timeline.py",
            "python/sarpath/flight.py", "python/sarpath/recorder.py", "python/sarpath/replay.py",
            *(f"python/sarpath/export/{name}.py" for name in ("frames", "mission", "qgc", "wpl", "mavlink", "folder")),
            *(f"python/sarpath/bench/{name}.py" for name in (

@@ -59,7 +59,7 @@ def _plots(study: optuna.Study, folder: Path) -> list[str]:
     multi = len(study.directions) > 1
 
     def target(t: FrozenTrial) -> float:
-        return score_of_values(tuple(t.values))  # type: ignore[arg-type]
+        return score_of_values(tuple(t.values))
 
     # a multi-objective study is drawn by the lexicographic score of its three values
     chosen, name = (target, "lexicographic score") if multi else (None, "Objective Value")

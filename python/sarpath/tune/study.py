@@ -144,5 +144,5 @@ def best_trial(study: optuna.Study) -> FrozenTrial:
     """The best trial; of a multi-objective study, the one of its Pareto front with the best
     lexicographic score."""
     if len(study.directions) > 1:
-        return min(study.best_trials, key=lambda t: score_of_values(tuple(t.values)))  # type: ignore[arg-type]
+        return min(study.best_trials, key=lambda t: score_of_values(tuple(t.values)))
     return study.best_trial

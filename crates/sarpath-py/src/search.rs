@@ -14,8 +14,8 @@ use sarpath_core::world::VoxelGrid as CoreGrid;
 use sarpath_core::search::{self, SearchError};
 use sarpath_core::world::boxes;
 
-use crate::convert::{aabb, clearance_of, points_out, value_error, vec3};
-use crate::world::{Obstacles, VoxelGrid};
+use crate::convert::{points_out, value_error, vec3};
+use crate::world::VoxelGrid;
 
 fn voxels_in(a: &PyReadonlyArray2<i64>, what: &str) -> PyResult<Vec<[i64; 3]>> {
     let a = a.as_array();

@@ -8,6 +8,7 @@
 pub mod clustering;
 pub mod geometry;
 pub mod map;
+pub mod motion;
 pub mod params;
 pub mod path;
 pub mod planner;

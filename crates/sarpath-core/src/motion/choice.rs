@@ -1,0 +1,90 @@
+//! The smooth arrival: with what velocity a smooth move arrives at `P(2)`.
+
+use crate::Vec3;
+
+use super::frame::{frame_of, into_frame};
+use super::limits::{stopping_speed, Limits, FLOOR};
+use super::moves::Timed;
+use super::MotionError;
+
+/// Of the shares of the speed limit the axes get (their squares, of one),
+/// what a smooth move's arrival velocity leaves to the next move's turn.
+pub const TURN_ROOM: f64 = 0.25;
+
+/// The direction a move from `position` to `end` arrives along when the
+/// plan goes on to `after`: the bisector of the corner at `end` (None where
+/// there is no corner to take: no next point, no move, or straight back).
+pub fn bisector(position: Vec3, end: Vec3, after: Option<Vec3>) -> Option<(Vec3, Vec3)> {
+    let after = after?;
+    let chord = end - position;
+    let length = chord.length();
+    if (after - end).length() <= 0.0 || length <= 0.0 {
+        return None;
+    }
+    let out = (after - end) / (after - end).length();
+    let half = chord / length + out;
+    (half.length() > 1e-9).then(|| (half / half.length(), out))
+}
+
+/// The smooth move from (`position`, `velocity`, `acceleration`) to `end`:
+/// arriving moving along the bisector of the corner `end` makes towards
+/// `after`, no faster than the turn there allows (all of the speed limit
+/// straight on, none turning back), than the move's length lets it gain,
+/// than it can stop from within `room(end, direction)` metres, and than
+/// leaves the next move TURN_ROOM; at rest where there is no corner.
+pub fn toward(position: Vec3, velocity: Vec3, acceleration: Vec3, end: Vec3, after: Option<Vec3>,
+              room: Option<&mut dyn FnMut(Vec3, Vec3) -> f64>, limits: Limits, rate_hz: f64)
+    -> Result<Timed, MotionError> {
+    let chord = end - position;
+    let mut arrive = Vec3::ZERO;
+    if let Some((u, out)) = bisector(position, end, after) {
+        let length = chord.length();
+        let cos = chord.dot(out) / length;
+        let mut speed = limits.speed * (1.0 + cos) / 2.0;
+        // a short move gains no more than it could lose again on its length
+        speed = speed.min(velocity.length().max(stopping_speed(length, &limits)));
+        if let Some(room) = room {
+            speed = speed.min(stopping_speed(room(end, u), &limits.along()));
+        }
+        // in the frame the move will have: along the chord, then towards the arrival
+        let frame = frame_of(chord, u);
+        let fit = fitting(into_frame(&frame, velocity) / limits.speed, into_frame(&frame, u), speed / limits.speed);
+        arrive = fit * limits.speed * u;
+    }
+    Timed::smooth(position, velocity, acceleration, end, arrive, limits, rate_hz)
+}
+
+/// The largest c <= `most` for which the start's velocity `v0` and an
+/// arrival of c `u` (fractions of the speed limit) fit one limit with
+/// TURN_ROOM to spare: sum over the axes of max(v0^2, (c u)^2, floor) at
+/// most 1 - TURN_ROOM. It is piecewise linear in c^2 and rising, so it is
+/// solved between the axes' breakpoints.
+pub fn fitting(v0: Vec3, u: Vec3, most: f64) -> f64 {
+    let budget = 1.0 - TURN_ROOM;
+    let base = (v0 * v0).max(Vec3::splat(FLOOR));
+    let u2 = u * u;
+    let x = most * most;
+    if base.max(x * u2).element_sum() <= budget {
+        return most;
+    }
+    let mut breaks: Vec<f64> = (0..3).filter(|&i| u2[i] > 0.0).map(|i| base[i] / u2[i]).collect();
+    breaks.sort_by(f64::total_cmp);
+    let los = std::iter::once(0.0).chain(breaks.iter().copied());
+    let his = breaks.iter().copied().chain(std::iter::once(f64::INFINITY));
+    for (lo, hi) in los.zip(his) {
+        let (mut slope, mut fixed) = (0.0, 0.0);
+        for i in 0..3 {
+            let over = if hi.is_finite() { u2[i] * (lo + hi) / 2.0 > base[i] } else { u2[i] > 0.0 };
+            if over {
+                slope += u2[i];
+            } else {
+                fixed += base[i];
+            }
+        }
+        let c2 = if slope > 0.0 { (budget - fixed) / slope } else { f64::INFINITY };
+        if lo <= c2 && c2 <= hi {
+            return c2.max(0.0).min(x).sqrt();
+        }
+    }
+    0.0
+}

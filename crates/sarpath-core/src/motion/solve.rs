@@ -1,0 +1,67 @@
+//! Ruckig's motions sarpath asks for (the `ruckig` crate, Ruckig's own C++
+//! through its cxx bridge): rest to rest along a segment, state to state,
+//! and braking to rest; each as its stretches of constant jerk.
+
+use ruckig::{ControlInterface, InputParameter, Result as Outcome, Ruckig, Synchronization, Trajectory};
+
+use crate::Vec3;
+
+use super::limits::{AxisLimits, Limits};
+use super::phases::Phases;
+use super::recover::phases_of;
+use super::MotionError;
+
+fn dof_values(v: Vec3, dofs: usize) -> Vec<f64> {
+    v.to_array()[..dofs].to_vec()
+}
+
+/// Solve `input` under `limits`; `what` names the move in an error.
+fn solved(mut input: InputParameter, limits: &AxisLimits, what: &str) -> Result<Phases, MotionError> {
+    let dofs = input.degrees_of_freedom;
+    input.max_velocity.clone_from(&limits.speed);
+    input.max_acceleration.clone_from(&limits.accel);
+    input.max_jerk.clone_from(&limits.jerk);
+    let mut trajectory = Trajectory::new_direct(dofs);
+    match Ruckig::new_direct_and_offline(dofs).calculate(&mut input, &mut trajectory) {
+        Outcome::Working => Ok(phases_of(&trajectory, dofs)),
+        Outcome::ErrorInvalidInput => {
+            Err(MotionError::Refused(format!("Ruckig refused {what} under {limits}: the input is invalid")))
+        }
+        other => Err(MotionError::Refused(format!("Ruckig found no motion for {what} under {limits}: {other:?}"))),
+    }
+}
+
+/// From rest at 0 to rest at `length` in one degree of freedom.
+pub fn rest_to_rest(length: f64, limits: &Limits) -> Result<Phases, MotionError> {
+    if length == 0.0 {
+        return Ok(Phases::rest(1));
+    }
+    let mut input = InputParameter::new(1);
+    input.target_position = vec![length];
+    solved(input, &AxisLimits::single(limits), &format!("a move of {length} m"))
+}
+
+/// From the state (0, `v`, `a`) to `target` at `target_velocity` and no
+/// acceleration, time-synchronised, in three degrees of freedom.
+pub fn state_to_state(v: Vec3, a: Vec3, target: Vec3, target_velocity: Vec3, limits: &AxisLimits, what: &str)
+    -> Result<Phases, MotionError> {
+    let mut input = InputParameter::new(3);
+    input.current_velocity = v.to_array().to_vec();
+    input.current_acceleration = a.to_array().to_vec();
+    input.target_position = target.to_array().to_vec();
+    input.target_velocity = target_velocity.to_array().to_vec();
+    solved(input, limits, what)
+}
+
+/// From velocity `v` and acceleration `a` (the first `dofs` components) to
+/// rest, the distance left free (position 0 at the start): in phase, so on
+/// a straight line, where the state allows it.
+pub fn brake_phases(v: Vec3, a: Vec3, dofs: usize, limits: &AxisLimits) -> Result<Phases, MotionError> {
+    let mut input = InputParameter::new(dofs);
+    input.control_interface = ControlInterface::Velocity;
+    input.synchronization = Synchronization::Phase;
+    input.current_velocity = dof_values(v, dofs);
+    input.current_acceleration = dof_values(a, dofs);
+    let shown: Vec<f64> = dof_values(v, dofs).iter().map(|x| (x * 1e3).round() / 1e3).collect();
+    solved(input, limits, &format!("braking from {shown:?} m/s"))
+}

@@ -1,0 +1,188 @@
+//! The motion module against Ruckig's own states and the textbook: the
+//! limits hold on every sampled state, a stop move stays on its segment and
+//! ends where asked, braking comes to rest, the chords stay within
+//! CHORD_ERROR of the curve, and the peaks are the sampled ones' bound.
+
+use std::sync::Arc;
+
+use proptest::prelude::*;
+use ruckig::{InputParameter, Ruckig, Trajectory};
+
+use crate::Vec3;
+
+use super::chords::CHORD_ERROR;
+use super::limits::{stopping_distance, stopping_speed, Limits};
+use super::placed::Samples;
+use super::{toward, Timed};
+
+fn fine(duration: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| duration * i as f64 / (n - 1) as f64).collect()
+}
+
+fn most(v: &[Vec3]) -> f64 {
+    v.iter().map(|x| x.length()).fold(0.0, f64::max)
+}
+
+fn within(s: &Samples, lim: &Limits) {
+    let rel = 1.0 + 1e-6;
+    assert!(most(&s.velocity) <= lim.speed * rel + 1e-12, "speed {} over {}", most(&s.velocity), lim.speed);
+    assert!(most(&s.acceleration) <= lim.accel * rel + 1e-12, "accel {} over {}", most(&s.acceleration), lim.accel);
+    assert!(most(&s.jerk) <= lim.jerk * rel + 1e-12, "jerk {} over {}", most(&s.jerk), lim.jerk);
+}
+
+/// The largest distance from `points` to the polyline `path`.
+fn off_path(points: &[Vec3], path: &[Vec3]) -> f64 {
+    let gap = |p: Vec3| {
+        path.windows(2)
+            .map(|w| {
+                let ab = w[1] - w[0];
+                let u = ((p - w[0]).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
+                (p - w[0] - u * ab).length()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    points.iter().map(|&p| gap(p)).fold(0.0, f64::max)
+}
+
+fn ruckig_rest_to_rest(length: f64, lim: &Limits) -> Trajectory {
+    let mut input = InputParameter::new(1);
+    input.target_position = vec![length];
+    input.max_velocity = vec![lim.speed];
+    input.max_acceleration = vec![lim.accel];
+    input.max_jerk = vec![lim.jerk];
+    let mut traj = Trajectory::new_direct(1);
+    Ruckig::new_direct_and_offline(1).calculate(&mut input, &mut traj);
+    traj
+}
+
+#[test]
+fn a_long_move_takes_the_textbook_time_and_brakes_the_textbook_distance() {
+    // 20 m at 1 m/s, 3 m/s^2, 4 m/s^3: the acceleration limit is not reached
+    let lim = Limits::new(1.0, 3.0, 4.0);
+    let m = Arc::new(Timed::stop(Vec3::new(0.0, 0.0, 1.0), Vec3::new(12.0, 16.0, 1.0), lim, 10.0).unwrap());
+    assert!((m.duration() - (20.0 + 2.0 * 0.25f64.sqrt())).abs() < 1e-9);
+    let fast = Timed::stop(Vec3::ZERO, Vec3::new(100.0, 0.0, 0.0), Limits::new(10.0, 3.0, 4.0), 0.0).unwrap();
+    assert!((fast.duration() - (10.0 + 10.0 / 3.0 + 0.75)).abs() < 1e-9);
+    let p = m.peaks(f64::INFINITY);
+    assert!((p.speed - 1.0).abs() < 1e-12 && (p.jerk - 4.0).abs() < 1e-9 && p.accel <= 3.0);
+    // braking at 10 s, in the cruise: 0.5 m in 1 s
+    let braked = m.stopped(100).unwrap();
+    let scan = m.scans()[99];
+    assert!(((braked.end - scan).length() - 0.5).abs() < 1e-9);
+    assert!((braked.duration() - 11.0).abs() < 1e-9);
+    assert!((stopping_distance(1.0, &lim) - 0.5).abs() < 1e-12);
+    assert!((stopping_speed(0.5, &lim) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_zero_move_is_at_rest_and_a_smooth_move_without_a_corner_ends_at_rest() {
+    let here = Vec3::new(1.0, 2.0, 3.0);
+    let m = Timed::stop(here, here, Limits::new(1.0, 3.0, 4.0), 10.0).unwrap();
+    assert_eq!(m.duration(), 0.0);
+    assert_eq!(m.at(&[0.0, 1.0]).position, vec![here, here]);
+    let lim = Limits::new(2.0, 3.0, 4.0);
+    let s = toward(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), None, None, lim, 10.0).unwrap();
+    assert_eq!(s.end_velocity, Vec3::ZERO);
+}
+
+fn limits() -> impl Strategy<Value = Limits> {
+    (0.2..10.0f64, 0.5..10.0f64, 0.5..50.0f64).prop_map(|(v, a, j)| Limits::new(v, a, j))
+}
+
+fn point() -> impl Strategy<Value = Vec3> {
+    (-20.0..20.0f64, -20.0..20.0f64, -20.0..20.0f64).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn a_stop_move_keeps_the_limits_and_its_segment_and_its_states_are_ruckigs(
+        a in point(), b in point(), lim in limits(), frac in prop::collection::vec(0.0..1.0f64, 1..10)) {
+        let m = Timed::stop(a, b, lim, 10.0).unwrap();
+        let s = m.at(&fine(m.duration(), 2001));
+        within(&s, &lim);
+        let length = (b - a).length();
+        prop_assume!(length > 1e-6);
+        let d = (b - a) / length;
+        let mut last = -1e-9;
+        for p in &s.position {
+            let along = (*p - a).dot(d);
+            prop_assert!((*p - a - along * d).length() <= 1e-9);
+            prop_assert!(along >= last - 1e-9 && along <= length + 1e-9);
+            last = along;
+        }
+        prop_assert!((s.position[0] - a).length() <= 1e-12);
+        prop_assert!((s.position[s.position.len() - 1] - b).length() <= 1e-9 * length.max(1.0));
+        // the recovered stretches give Ruckig's own states
+        let traj = ruckig_rest_to_rest(length, &lim);
+        for f in frac {
+            let t = f * m.duration();
+            let (p, v, acc) = traj.at_time(t);
+            let mine = m.placed.phases.at(t);
+            prop_assert!((mine.p.x - p[0]).abs() <= 1e-9 * length.max(1.0));
+            prop_assert!((mine.v.x - v[0]).abs() <= 1e-9 * length.max(1.0));
+            prop_assert!((mine.a.x - acc[0]).abs() <= 1e-9 * length.max(1.0));
+        }
+    }
+
+    #[test]
+    fn smooth_moves_keep_the_limits_brake_to_rest_and_their_chords_hold_the_curve(
+        a in point(), b in point(), c in point(), d in point(), lim in limits(), where_ in 0.0..1.0f64) {
+        prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
+        let first = toward(a, Vec3::ZERO, Vec3::ZERO, b, Some(c), None, lim, 10.0).unwrap();
+        let m = Arc::new(toward(b, first.end_velocity, Vec3::ZERO, c, Some(d), None, lim, 10.0).unwrap());
+        let n = 4001;
+        let s = m.at(&fine(m.duration(), n));
+        within(&s, &lim);
+        let scale = (c - b).length().max(1.0);
+        prop_assert!((s.position[0] - b).length() <= 1e-9);
+        prop_assert!((s.velocity[0] - first.end_velocity).length() <= 1e-9);
+        prop_assert!((s.position[n - 1] - c).length() <= 1e-8 * scale);
+        prop_assert!((s.velocity[n - 1] - m.end_velocity).length() <= 1e-8 * scale);
+        // the peaks bound the samples, by at most a step of their slope
+        let p = m.peaks(f64::INFINITY);
+        let dt = m.duration() / (n - 1) as f64;
+        prop_assert!(p.speed - most(&s.velocity) >= -1e-9 && p.speed - most(&s.velocity) <= lim.accel * dt + 1e-9);
+        prop_assert!(p.accel - most(&s.acceleration) >= -1e-9);
+        prop_assert!(p.accel - most(&s.acceleration) <= lim.jerk * dt + 1e-9);
+        let (path, chord) = m.path(0.0);
+        prop_assert!(chord == CHORD_ERROR);
+        prop_assert!(off_path(&s.position[..], &path) <= CHORD_ERROR);
+        // braking from any scan keeps the limits and comes to rest
+        let k = (where_ * m.scans().len() as f64) as usize;
+        let braked = m.stopped(k).unwrap();
+        let bs = braked.at(&fine(braked.duration(), 2001));
+        within(&bs, &lim);
+        prop_assert!(bs.velocity[2000].length() <= 1e-8 * lim.speed.max(1.0));
+        prop_assert!((bs.position[2000] - braked.end).length() <= 1e-9 * scale);
+        let (bpath, _) = braked.path(0.0);
+        prop_assert!(off_path(&bs.position[..], &bpath) <= CHORD_ERROR);
+    }
+
+    #[test]
+    fn braking_from_any_state_comes_to_rest_within_the_limits(
+        v in point(), acc in point(), lim in limits()) {
+        // a state within the limits: the velocity and acceleration scaled into them
+        let v = v * (0.9 * lim.speed / v.length().max(1e-9)).min(1.0);
+        let acc = acc * (0.5 * lim.accel / acc.length().max(1e-9)).min(1.0);
+        let brake = Timed::brake(Vec3::ZERO, v, acc, lim, 0.0).unwrap();
+        let s = brake.at(&fine(brake.duration(), 2001));
+        // speeding up before it can slow down, it may pass the speed limit: not the others
+        within(&s, &Limits::new(f64::INFINITY, lim.accel, lim.jerk));
+        let calm = Timed::brake(Vec3::ZERO, v, Vec3::ZERO, lim, 0.0).unwrap();
+        within(&calm.at(&fine(calm.duration(), 2001)), &lim);
+        prop_assert!(s.velocity[2000].length() <= 1e-8 * lim.speed.max(1.0));
+        prop_assert!(s.acceleration[2000].length() <= 1e-8 * lim.accel.max(1.0));
+        prop_assert!((s.position[2000] - brake.end).length() <= 1e-12);
+    }
+
+    #[test]
+    fn the_stopping_distance_is_ruckigs(speed in 0.01..20.0f64, lim in limits()) {
+        let brake = Timed::brake(Vec3::ZERO, Vec3::new(speed, 0.0, 0.0), Vec3::ZERO,
+                                 Limits::new(2.0 * speed, lim.accel / 0.98f64.sqrt(),
+                                             lim.jerk / 0.98f64.sqrt()), 0.0).unwrap();
+        let want = stopping_distance(speed, &lim);
+        prop_assert!((brake.end.x - want).abs() <= 1e-9 * want.max(1.0));
+    }
+}

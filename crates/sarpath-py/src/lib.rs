@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 
 mod clustering;
 mod convert;
+mod motion;
 mod nativemap;
 mod planners;
 mod results;
@@ -27,6 +28,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sensors::RayScene>()?;
     m.add_class::<sensors::Sensor>()?;
     m.add_class::<sensors::Scan>()?;
+    m.add_class::<motion::TimedMove>()?;
+    m.add_class::<motion::BrakedMove>()?;
+    m.add_function(wrap_pyfunction!(motion::stopping_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(motion::stopping_speed, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_from_voxels, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_astar, m)?)?;
     m.add_function(wrap_pyfunction!(search::grid_plan, m)?)?;
@@ -39,6 +44,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(clustering::scanline_order, m)?)?;
     m.add_function(wrap_pyfunction!(clustering::face_rectangles, m)?)?;
     m.add_function(wrap_pyfunction!(nativemap::bt_occupied_cells, m)?)?;
+    m.add("CHORD_ERROR", sarpath_core::motion::CHORD_ERROR)?;
+    m.add("TURN_ROOM", sarpath_core::motion::TURN_ROOM)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -10,19 +10,21 @@ where they scan, the way they stop short, and the path the judge checks.
 - `SmoothMove`: from the vehicle's state to a point and a velocity there
   (Ruckig, three degrees of freedom, time-synchronised).
 - `Braked` and `Brake`: braking to rest under the same limits.
+
+Every move but the ideal is the core's (`sarpath._core.TimedMove`, Ruckig
+through the `ruckig` crate); these classes keep sarpath's names for it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, Self
 
 import numpy as np
 import numpy.typing as npt
-import ruckig
 
-from sarpath.motion.profile import (EVEN, FLOOR, AxisLimits, Limits, Peaks, Phases, Profile, Samples, brake_phases,
-                                    frame_of, rest_to_rest, shares, solved)
+from sarpath import _core
+from sarpath.motion.profile import Limits, Peaks, Samples, times
 
 _F64 = npt.NDArray[np.float64]
 
@@ -134,57 +136,88 @@ class LinearMove:
         return LinearMove(self.start, self.scans()[k - 1] if k else self.start, self.speed, self.rate_hz)
 
 
-class _Timed(Profile):
-    """A move from Ruckig, scanning every 1 / `rate_hz` s (no scans at 0),
-    with the per-axis limits it was solved under (`axis_limits`, in its
-    degrees of freedom), and braking under them where it stops short, at
-    most `reach` along them."""
+class _Timed:
+    """A move from Ruckig (the core's `TimedMove`), scanning every 1 /
+    `rate_hz` s (no scans at 0), braking under the per-axis limits it was
+    solved under where it stops short."""
 
+    start: _F64
+    end: _F64
     limits: Limits
     rate_hz: float
-    axis_limits: AxisLimits
-    reach: float = np.inf
+    _it: _core.TimedMove
+
+    def _wrap(self, core: _core.TimedMove, limits: Limits, rate_hz: float) -> None:
+        self._it, self.limits, self.rate_hz = core, limits, rate_hz
+        self.start, self.end = core.start, core.end
+
+    @classmethod
+    def _of(cls, core: _core.TimedMove, limits: Limits, rate_hz: float) -> Self:
+        out = cls.__new__(cls)
+        out._wrap(core, limits, rate_hz)
+        return out
+
+    @property
+    def duration(self) -> float:
+        return self._it.duration
+
+    @property
+    def basis(self) -> _F64:
+        """The orthonormal rows its degrees of freedom run along, from
+        `start` (one: along the segment; three: the frame it was solved in)."""
+        return self._it.basis
+
+    @property
+    def axis_limits(self) -> tuple[list[float], list[float], list[float]]:
+        """Speed, acceleration and jerk per degree of freedom (1 along a
+        segment, 3 in the move's frame)."""
+        return self._it.axis_limits
+
+    def at(self, t: npt.ArrayLike) -> Samples:
+        """The state at times `t` (s; clamped to the move)."""
+        return Samples(*self._it.at(times(t)))
+
+    def peaks(self, until: float = np.inf) -> Peaks:
+        return Peaks(*self._it.peaks(until))
 
     def scans(self) -> _F64:
-        if self.rate_hz == 0.0:
-            return np.empty((0, 3))
-        return self.at(np.arange(1, int(self.duration * self.rate_hz) + 1) / self.rate_hz).position
+        return self._it.scans()
+
+    def path(self, t0: float = 0.0) -> tuple[_F64, float]:
+        return self._it.path(t0)
+
+    def ahead(self, t: float) -> _F64:
+        return self._it.ahead(t)
 
     def stopped(self, k: int) -> Piece:
         """Braking from the state of the `k`-th scan (or the end) to rest
         under the same axis limits (Ruckig's velocity interface, in phase
         where the state allows it: on a straight line)."""
-        t = min(k / self.rate_hz, self.duration) if k else 0.0
-        s = self._phases.at(np.array([t]))
-        return Braked(self, t, brake_phases(s[1][0], s[2][0], self.axis_limits), self.reach)
+        return Braked(self, self._it.stopped(k))
 
 
 class StopMove(_Timed):
     """Rest to rest from `start` to `end` along the straight segment,
-    scanning every 1 / `rate_hz` s on the way (no scans at 0)."""
+    scanning every 1 / `rate_hz` s on the way (no scans at 0): one degree
+    of freedom, the distance along the segment, whose own profile stops at
+    the end from any of its states."""
 
     def __init__(self, start: npt.ArrayLike, end: npt.ArrayLike, limits: Limits, rate_hz: float = 0.0):
-        self.start = _point(start, "a move's start")
-        self.end = _point(end, "a move's end")
-        self.length = float(np.linalg.norm(self.end - self.start))
-        self.direction = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
-        self.limits, self.rate_hz = limits, rate_hz
-        # one degree of freedom, the distance along the segment; its own profile stops at
-        # the end from any of its states
-        self.axis_limits, self.reach = ([limits.speed], [limits.accel], [limits.jerk]), self.length
-        super().__init__(self.start, self.direction[None], rest_to_rest(self.length, limits))
+        self._wrap(_core.TimedMove.stop(_point(start), _point(end), limits.values(), rate_hz), limits, rate_hz)
+
+    @property
+    def length(self) -> float:
+        return self._it.length
+
+    @property
+    def direction(self) -> _F64:
+        d: _F64 = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
+        return d
 
     def sampled(self, rate_hz: float) -> Samples:
         """Samples every 1 / `rate_hz` s, the end of the move included."""
         n = int(np.ceil(self.duration * rate_hz - 1e-9))
         return self.at(np.append(np.arange(n) / rate_hz, self.duration))
-
-    def path(self, t0: float = 0.0) -> tuple[_F64, float]:
-        # it runs along the segment and never back: the straight piece from where it is holds all of it
-        return np.stack([self.at([t0]).position[0], self.end]), 0.0
-
-    def ahead(self, t: float) -> _F64:
-        return self.path(t)[0]  # at rest at the end
 
 
 class SmoothMove(_Timed):
@@ -196,100 +229,61 @@ class SmoothMove(_Timed):
     Ruckig limits each axis; the axes' limits are shares of the vehicle's
     whose squares sum to one, so the limits hold on the vehicle's speed,
     acceleration and jerk. The shares fit the start's and the end's states,
-    and what is left goes to the chord's axis."""
+    and what is left goes to the chord's axis (first the whole speed along
+    the chord; where that overshoots the vehicle's speed, shares that
+    cannot). `ahead` flies the rest, then brakes from the end velocity."""
+
+    end_velocity: _F64
 
     def __init__(self, start: npt.ArrayLike, velocity: npt.ArrayLike, acceleration: npt.ArrayLike,
                  end: npt.ArrayLike, end_velocity: npt.ArrayLike, limits: Limits, rate_hz: float = 0.0):
-        self.start = _point(start, "a move's start")
-        self.end = _point(end, "a move's end")
-        v0, a0 = _point(velocity, "the velocity"), _point(acceleration, "the acceleration")
-        self.end_velocity = _point(end_velocity, "the end velocity")
-        self.limits, self.rate_hz = limits, rate_hz
-        self._arrival: _F64 | None = None
-        chord = self.end - self.start
-        self.length = float(np.linalg.norm(chord))
-        frame = frame_of(chord, self.end_velocity)
-        v0, a0, vf = frame @ v0, frame @ a0, frame @ self.end_velocity
-        # acceleration and jerk alike to every axis, so that the velocity across the chord
-        # turns as fast as along it and the curve stays near the chord
-        accel, jerk = limits.accel * shares([a0 / limits.accel], EVEN), limits.jerk * shares([], EVEN)
-        move = ruckig.InputParameter(3)
-        move.current_position, move.current_velocity, move.current_acceleration = [0.0] * 3, v0, a0
-        move.target_position, move.target_velocity = frame @ chord, vf
-        what = f"a move to {self.end.round(3).tolist()}"
-        # First the whole speed along the chord and across it only what the ends need: the
-        # speed across is mostly at the ends, where the speed along is less. Where that
-        # overshoots the limit on the vehicle's speed, shares that cannot.
-        across = np.maximum(np.maximum(np.abs(v0), np.abs(vf)) * (1 + 1e-9), np.sqrt(FLOOR) * limits.speed)
-        self.axis_limits = (np.array([limits.speed, *across[1:]]), accel, jerk)
-        phases = solved(move, self.axis_limits, what)
-        if phases.peaks().speed > limits.speed * (1 + 1e-9):
-            self.axis_limits = (limits.speed * shares([v0 / limits.speed, vf / limits.speed]), accel, jerk)
-            phases = solved(move, self.axis_limits, what)
-        super().__init__(self.start, frame, phases)
+        core = _core.TimedMove.smooth(_point(start), _point(velocity), _point(acceleration), _point(end),
+                                      _point(end_velocity), limits.values(), rate_hz)
+        self._wrap(core, limits, rate_hz)
 
-    def path(self, t0: float = 0.0) -> tuple[_F64, float]:
-        return _curve(self, t0, self.limits.accel)
+    def _wrap(self, core: _core.TimedMove, limits: Limits, rate_hz: float) -> None:
+        super()._wrap(core, limits, rate_hz)
+        self.end_velocity = core.end_velocity
 
-    def ahead(self, t: float) -> _F64:
-        """The rest of the curve, then braking from the end velocity."""
-        if self._arrival is None:
-            self._arrival = Brake(State(self.end, self.end_velocity), self.limits).path()[0]
-        return np.vstack([self.path(t)[0], self._arrival[1:]])
+    @property
+    def length(self) -> float:
+        return self._it.length
 
 
 class Braked:
-    """A move flown until `t`, then braking to rest (`braking`, in the
-    move's degrees of freedom), carried at most `reach` along them (a stop
-    move's own profile stops at its end from any of its states)."""
+    """A move flown until `t`, then braking to rest in the move's degrees of
+    freedom (a stop move's carried at most to its end: its own profile stops
+    there from any of its states)."""
 
-    def __init__(self, move: _Timed, t: float, braking: Phases, reach: float = np.inf):
-        self.move, self.t = move, t
-        here = move._phases.at(np.array([t]))[0][0]
-        rest = braking.at(braking.ends[-1:])[0][0]
-        self._braking = Profile(move.origin + here @ move.basis, move.basis, braking)
-        self.end = move.origin + np.minimum(here + rest, reach) @ move.basis
+    def __init__(self, move: _Timed, core: _core.BrakedMove):
+        self.move, self._it = move, core
+        self.t, self.end = core.t, core.end
 
     @property
     def duration(self) -> float:
-        return self.t + self._braking.duration
+        return self._it.duration
 
     def at(self, t: npt.ArrayLike) -> Samples:
-        times = np.clip(np.asarray(t, dtype=np.float64).reshape(-1), 0.0, self.duration)
-        flown = self.move.at(np.minimum(times, self.t))
-        braking = self._braking.at(np.maximum(times - self.t, 0.0))
-        late = (times > self.t)[:, None]
-        return Samples(times, *(np.where(late, getattr(braking, k), getattr(flown, k))
-                                for k in ("position", "velocity", "acceleration", "jerk")))
+        return Samples(*self._it.at(times(t)))
 
     def path(self, t0: float = 0.0) -> tuple[_F64, float]:
-        if isinstance(self.move, StopMove):
-            return np.stack([self.at([t0]).position[0], self.end]), 0.0
-        return _curve(self, t0, self.move.limits.accel)
+        return self._it.path(t0)
 
     def peaks(self) -> Peaks:
-        return Peaks.of([self.move.peaks(until=self.t), self._braking.peaks()])
+        return Peaks(*self._it.peaks())
 
 
 #: the largest distance (m) between a curve and the chords the judge and
 #: the map check it by (`path`)
-CHORD_ERROR = 0.005
+CHORD_ERROR: float = _core.CHORD_ERROR
 
 
-def _curve(piece: Piece, t0: float, accel: float) -> tuple[_F64, float]:
-    """`piece` from `t0` as chords within CHORD_ERROR of it: a curve whose
-    acceleration is at most `accel` strays at most accel h^2 / 8 from the
-    chord of a step of h seconds."""
-    h = np.sqrt(8.0 * CHORD_ERROR / accel)
-    n = max(int(np.ceil((piece.duration - t0) / h)), 1)
-    return piece.at(np.linspace(t0, piece.duration, n + 1)).position, CHORD_ERROR
-
-
-def _point(p: npt.ArrayLike, what: str) -> _F64:
-    q = np.asarray(p, dtype=np.float64).reshape(3)
-    if not np.isfinite(q).all():
-        raise ValueError(f"{what} must be finite, got {q.tolist()}")
-    return q
+def _point(p: npt.ArrayLike) -> list[float] | _F64:
+    """A point as the core takes it (it checks it is finite): three numbers."""
+    if isinstance(p, list) and len(p) == 3:
+        return p
+    out: _F64 = np.asarray(p, dtype=np.float64).reshape(3)
+    return out
 
 
 class Brake(_Timed):
@@ -298,19 +292,9 @@ class Brake(_Timed):
     lies along the velocity, as at the end of a move)."""
 
     def __init__(self, state: State, limits: Limits, rate_hz: float = 0.0):
-        self.start, self.limits, self.rate_hz = state.position, limits, rate_hz
-        frame = frame_of(state.velocity, state.acceleration)
-        v, a = frame @ state.velocity, frame @ state.acceleration
-        self.axis_limits = (limits.speed * shares([v / limits.speed]), limits.accel * shares([a / limits.accel]),
-                            limits.jerk * shares([]))
-        super().__init__(self.start, frame, brake_phases(v, a, self.axis_limits))
-        self.end = self.at([self.duration]).position[0]
-
-    def path(self, t0: float = 0.0) -> tuple[_F64, float]:
-        return _curve(self, t0, self.limits.accel)
-
-    def ahead(self, t: float) -> _F64:
-        return self.path(t)[0]
+        core = _core.TimedMove.brake(_point(state.position), _point(state.velocity), _point(state.acceleration),
+                                     limits.values(), rate_hz)
+        self._wrap(core, limits, rate_hz)
 
     def stopped(self, k: int) -> Brake:
         return self  # braking already, from its start
@@ -341,17 +325,9 @@ def stopping_distance(speed: float, limits: Limits) -> float:
     """How far a vehicle at `speed` and no acceleration goes braking to rest
     in a straight line under `limits` (time-optimal: the jerk limit alone
     below accel^2 / jerk, then the acceleration limit as well)."""
-    A, J = limits.accel, limits.jerk
-    if speed <= A * A / J:
-        return float(speed * np.sqrt(speed / J))
-    return speed * speed / (2 * A) + speed * A / (2 * J)
+    return _core.stopping_distance(float(speed), limits.values())
 
 
 def stopping_speed(distance: float, limits: Limits) -> float:
     """The largest speed from which `stopping_distance` is at most `distance`."""
-    A, J = limits.accel, limits.jerk
-    if distance <= 0:
-        return 0.0
-    if distance <= A**3 / J**2:
-        return float((distance * distance * J) ** (1 / 3))
-    return float(-A * A / (2 * J) + np.sqrt(A**4 / (4 * J * J) + 2 * A * distance))
+    return _core.stopping_speed(float(distance), limits.values())

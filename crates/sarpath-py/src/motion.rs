@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-use sarpath_core::motion::{self as core, Braked, Kind, Limits, MotionError, Samples, Timed};
+use sarpath_core::motion::{self as core, Braked, Kind, Limits, MotionError, Moving, Samples, Timed};
 use sarpath_core::Vec3;
 
 use crate::convert::points_out;
@@ -80,7 +80,7 @@ impl TimedMove {
         let (a, b) = (point(start, "a move's start")?, point(end, "a move's end")?);
         let (v, acc) = (point(velocity, "the velocity")?, point(acceleration, "the acceleration")?);
         let vf = point(end_velocity, "the end velocity")?;
-        made(Timed::smooth(a, v, acc, b, vf, limits(limit), rate_hz))
+        made(Timed::smooth(Moving::new(a, v, acc), b, vf, limits(limit), rate_hz))
     }
 
     /// From a moving state to rest at once.
@@ -89,7 +89,7 @@ impl TimedMove {
              rate_hz: f64) -> PyResult<Self> {
         let (p, v, a) = (point(position, "a position")?, point(velocity, "the velocity")?,
                          point(acceleration, "the acceleration")?);
-        made(Timed::brake(p, v, a, limits(limit), rate_hz))
+        made(Timed::brake(Moving::new(p, v, a), limits(limit), rate_hz))
     }
 
     /// The smooth move to `end` arriving along the corner's bisector
@@ -116,7 +116,7 @@ impl TimedMove {
             }
         };
         let asked: Option<&mut dyn FnMut(Vec3, Vec3) -> f64> = if room.is_some() { Some(&mut ask) } else { None };
-        let out = core::toward(p, v, a, b, after, asked, limits(limit), rate_hz);
+        let out = core::toward(Moving::new(p, v, a), b, after, asked, limits(limit), rate_hz);
         if let Some(e) = failed.into_inner() {
             return Err(e);
         }

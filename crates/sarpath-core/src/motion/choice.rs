@@ -4,7 +4,7 @@ use crate::Vec3;
 
 use super::frame::{frame_of, into_frame};
 use super::limits::{stopping_speed, Limits, FLOOR};
-use super::moves::Timed;
+use super::moves::{Moving, Timed};
 use super::MotionError;
 
 /// Of the shares of the speed limit the axes get (their squares, of one),
@@ -26,15 +26,15 @@ pub fn bisector(position: Vec3, end: Vec3, after: Option<Vec3>) -> Option<(Vec3,
     (half.length() > 1e-9).then(|| (half / half.length(), out))
 }
 
-/// The smooth move from (`position`, `velocity`, `acceleration`) to `end`:
+/// The smooth move from the state `from` to `end`:
 /// arriving moving along the bisector of the corner `end` makes towards
 /// `after`, no faster than the turn there allows (all of the speed limit
 /// straight on, none turning back), than the move's length lets it gain,
 /// than it can stop from within `room(end, direction)` metres, and than
 /// leaves the next move TURN_ROOM; at rest where there is no corner.
-pub fn toward(position: Vec3, velocity: Vec3, acceleration: Vec3, end: Vec3, after: Option<Vec3>,
-              room: Option<&mut dyn FnMut(Vec3, Vec3) -> f64>, limits: Limits, rate_hz: f64)
-    -> Result<Timed, MotionError> {
+pub fn toward(from: Moving, end: Vec3, after: Option<Vec3>, room: Option<&mut dyn FnMut(Vec3, Vec3) -> f64>,
+              limits: Limits, rate_hz: f64) -> Result<Timed, MotionError> {
+    let (position, velocity) = (from.position, from.velocity);
     let chord = end - position;
     let mut arrive = Vec3::ZERO;
     if let Some((u, out)) = bisector(position, end, after) {
@@ -51,7 +51,7 @@ pub fn toward(position: Vec3, velocity: Vec3, acceleration: Vec3, end: Vec3, aft
         let fit = fitting(into_frame(&frame, velocity) / limits.speed, into_frame(&frame, u), speed / limits.speed);
         arrive = fit * limits.speed * u;
     }
-    Timed::smooth(position, velocity, acceleration, end, arrive, limits, rate_hz)
+    Timed::smooth(from, end, arrive, limits, rate_hz)
 }
 
 /// The largest c <= `most` for which the start's velocity `v0` and an

@@ -30,7 +30,7 @@ pub use braked::Braked;
 pub use choice::{toward, TURN_ROOM};
 pub use chords::CHORD_ERROR;
 pub use limits::{stopping_distance, stopping_speed, Limits, Peaks};
-pub use moves::{Kind, Timed};
+pub use moves::{Kind, Moving, Timed};
 pub use placed::Samples;
 
 /// Why a move could not be made.

@@ -15,6 +15,24 @@ use super::placed::{Placed, Samples};
 use super::solve::{brake_phases, rest_to_rest, state_to_state};
 use super::MotionError;
 
+/// Where the vehicle is and how it moves (m, m/s, m/s^2).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Moving {
+    pub position: Vec3,
+    pub velocity: Vec3,
+    pub acceleration: Vec3,
+}
+
+impl Moving {
+    pub fn new(position: Vec3, velocity: Vec3, acceleration: Vec3) -> Self {
+        Self { position, velocity, acceleration }
+    }
+
+    pub fn at_rest(position: Vec3) -> Self {
+        Self::new(position, Vec3::ZERO, Vec3::ZERO)
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     Stop,
@@ -64,15 +82,15 @@ impl Timed {
         Ok(out)
     }
 
-    /// From (`start`, `v0`, `a0`) to `end` arriving with `vf` at zero
+    /// From the state `from` to `end` arriving with `vf` at zero
     /// acceleration, in the frame along the chord and towards `vf`'s part
     /// across it. Acceleration and jerk are shared alike to every axis (the
     /// velocity across the chord turns as fast as along it and the curve
     /// stays near the chord). First the whole speed along the chord and
     /// across it only what the ends need; where that overshoots the limit on
     /// the vehicle's speed, shares that cannot.
-    pub fn smooth(start: Vec3, v0: Vec3, a0: Vec3, end: Vec3, vf: Vec3, limits: Limits, rate_hz: f64)
-        -> Result<Self, MotionError> {
+    pub fn smooth(from: Moving, end: Vec3, vf: Vec3, limits: Limits, rate_hz: f64) -> Result<Self, MotionError> {
+        let (start, v0, a0) = (from.position, from.velocity, from.acceleration);
         let chord = end - start;
         let frame = frame_of(chord, vf);
         let (v0, a0, vf_f) = (into_frame(&frame, v0), into_frame(&frame, a0), into_frame(&frame, vf));
@@ -98,8 +116,8 @@ impl Timed {
     /// From a moving state to rest at once, under the limits shared out
     /// along its velocity (in phase: on a straight line when the
     /// acceleration lies along the velocity, as at the end of a move).
-    pub fn brake(position: Vec3, velocity: Vec3, acceleration: Vec3, limits: Limits, rate_hz: f64)
-        -> Result<Self, MotionError> {
+    pub fn brake(from: Moving, limits: Limits, rate_hz: f64) -> Result<Self, MotionError> {
+        let (position, velocity, acceleration) = (from.position, from.velocity, from.acceleration);
         let frame = frame_of(velocity, acceleration);
         let (v, a) = (into_frame(&frame, velocity), into_frame(&frame, acceleration));
         let axis = AxisLimits::of(limits.speed * shares(&[v / limits.speed], FIRST)?,
@@ -161,7 +179,7 @@ impl Timed {
             let arrival = match self.arrival.get() {
                 Some(a) => a,
                 None => {
-                    let brake = Timed::brake(self.end, self.end_velocity, Vec3::ZERO, self.limits, 0.0)?;
+                    let brake = Timed::brake(Moving::new(self.end, self.end_velocity, Vec3::ZERO), self.limits, 0.0)?;
                     self.arrival.get_or_init(|| brake.path(0.0).0)
                 }
             };

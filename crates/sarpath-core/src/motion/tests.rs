@@ -13,7 +13,7 @@ use crate::Vec3;
 use super::chords::CHORD_ERROR;
 use super::limits::{stopping_distance, stopping_speed, Limits};
 use super::placed::Samples;
-use super::{toward, Timed};
+use super::{toward, Moving, Timed};
 
 fn fine(duration: f64, n: usize) -> Vec<f64> {
     (0..n).map(|i| duration * i as f64 / (n - 1) as f64).collect()
@@ -81,7 +81,7 @@ fn a_zero_move_is_at_rest_and_a_smooth_move_without_a_corner_ends_at_rest() {
     assert_eq!(m.duration(), 0.0);
     assert_eq!(m.at(&[0.0, 1.0]).position, vec![here, here]);
     let lim = Limits::new(2.0, 3.0, 4.0);
-    let s = toward(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), None, None, lim, 10.0).unwrap();
+    let s = toward(Moving::at_rest(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0), None, None, lim, 10.0).unwrap();
     assert_eq!(s.end_velocity, Vec3::ZERO);
 }
 
@@ -130,8 +130,8 @@ proptest! {
     fn smooth_moves_keep_the_limits_brake_to_rest_and_their_chords_hold_the_curve(
         a in point(), b in point(), c in point(), d in point(), lim in limits(), where_ in 0.0..1.0f64) {
         prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
-        let first = toward(a, Vec3::ZERO, Vec3::ZERO, b, Some(c), None, lim, 10.0).unwrap();
-        let m = Arc::new(toward(b, first.end_velocity, Vec3::ZERO, c, Some(d), None, lim, 10.0).unwrap());
+        let first = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
+        let m = Arc::new(toward(Moving::new(b, first.end_velocity, Vec3::ZERO), c, Some(d), None, lim, 10.0).unwrap());
         let n = 4001;
         let s = m.at(&fine(m.duration(), n));
         within(&s, &lim);
@@ -166,11 +166,11 @@ proptest! {
         // a state within the limits: the velocity and acceleration scaled into them
         let v = v * (0.9 * lim.speed / v.length().max(1e-9)).min(1.0);
         let acc = acc * (0.5 * lim.accel / acc.length().max(1e-9)).min(1.0);
-        let brake = Timed::brake(Vec3::ZERO, v, acc, lim, 0.0).unwrap();
+        let brake = Timed::brake(Moving::new(Vec3::ZERO, v, acc), lim, 0.0).unwrap();
         let s = brake.at(&fine(brake.duration(), 2001));
         // speeding up before it can slow down, it may pass the speed limit: not the others
         within(&s, &Limits::new(f64::INFINITY, lim.accel, lim.jerk));
-        let calm = Timed::brake(Vec3::ZERO, v, Vec3::ZERO, lim, 0.0).unwrap();
+        let calm = Timed::brake(Moving::new(Vec3::ZERO, v, Vec3::ZERO), lim, 0.0).unwrap();
         within(&calm.at(&fine(calm.duration(), 2001)), &lim);
         prop_assert!(s.velocity[2000].length() <= 1e-8 * lim.speed.max(1.0));
         prop_assert!(s.acceleration[2000].length() <= 1e-8 * lim.accel.max(1.0));
@@ -179,7 +179,7 @@ proptest! {
 
     #[test]
     fn the_stopping_distance_is_ruckigs(speed in 0.01..20.0f64, lim in limits()) {
-        let brake = Timed::brake(Vec3::ZERO, Vec3::new(speed, 0.0, 0.0), Vec3::ZERO,
+        let brake = Timed::brake(Moving::new(Vec3::ZERO, Vec3::new(speed, 0.0, 0.0), Vec3::ZERO),
                                  Limits::new(2.0 * speed, lim.accel / 0.98f64.sqrt(),
                                              lim.jerk / 0.98f64.sqrt()), 0.0).unwrap();
         let want = stopping_distance(speed, &lim);

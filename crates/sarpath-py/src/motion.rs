@@ -224,13 +224,14 @@ impl BrakedMove {
         self.inner.t
     }
 
+    fn at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Arrays<'py>> {
+        Ok(samples_out(py, self.inner.at(t.as_slice()?)))
+    }
+
+    /// Its time (s): the move's until `t`, then the braking's.
     #[getter]
     fn duration(&self) -> f64 {
         self.inner.duration()
-    }
-
-    fn at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Arrays<'py>> {
-        Ok(samples_out(py, self.inner.at(t.as_slice()?)))
     }
 
     #[pyo3(signature = (t0 = 0.0))]

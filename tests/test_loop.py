@@ -328,3 +328,12 @@ def test_a_failed_plan_blind_with_unknown_space_occupied_is_followed_by_a_look_r
     rate = scene.sensor.params.rate_hz
     assert len(looked) == len(still) == 3
     assert [a - b for a, b in zip(looked, still)] == [round(LOOK_S * rate)] * 2 + [0]
+
+
+def test_a_point_within_a_millimetre_over_the_vehicle_keeps_its_heading():
+    from sarpath.loop import _heading
+
+    a = np.array([1.0, 2.0, 1.5])
+    assert _heading(a, a + [1e-9, 0.0, 0.5], 30.0) == 30.0  # a rounding in where a move ended
+    assert _heading(a, a + [0.0, 5e-4, 0.0], -45.0) == -45.0
+    assert _heading(a, a + [0.0, 2e-3, 0.0], -45.0) == 90.0

@@ -109,8 +109,11 @@ def _check_flight_time(scene: Scene, limits: LoopLimits) -> None:
 
 
 def _heading(a: _F64, b: _F64, default: float) -> float:
+    """The heading from `a` to `b` (deg), or `default` where `b` lies over
+    `a`: within MIN_STEP, so that a rounding in where a move ended never
+    turns the vehicle to face a point a nanometre away."""
     d = b - a
-    if np.hypot(d[0], d[1]) < 1e-9:
+    if np.hypot(d[0], d[1]) < MIN_STEP:
         return default
     return float(np.degrees(np.arctan2(d[1], d[0])))
 

@@ -78,7 +78,8 @@ FUZZ_CASES ?= 10000
 fuzz: $(STAMP)
 	$(PY) tests/fuzz_scenes.py --cases $(FUZZ_CASES) --workers $(JOBS)
 
-# 14,280 flights (generated scenes x planners x seeds, both maps, three lasers; short and whole blind flights), every path judged again
+# 16,440 flights (generated scenes x planners x seeds, both maps, three lasers; short and whole blind flights, the whole
+# ones under each motion), every path judged again
 audit: $(STAMP)
 	$(VENV)/bin/sarpath bench --suite audit --jobs $(JOBS) --out out/audit
 

@@ -40,9 +40,11 @@ def test_specs_of_several_maps_policies_lasers_and_caps(tmp_path):
     assert [s.changes.get("sensor", {}).get("fov_deg") for s in capped[2:]] == [None, None, 90.0]
     assert capped[0].key != expand([str(scene)], ["prm"], [], [0], "ground_truth")[0].key
     whole = [s for s in audit_specs([str(scene)]) if not s.limits]
-    # whole blind flights of the recommended planner, 9 seeds x both policies: 60 scenes make 1,080
-    assert {s.planner for s in whole} == {"gprm_route"} and len(whole) == 18
+    # whole blind flights of the recommended planner, 9 seeds x both policies x the scene's motion and the two
+    # timed ones: 60 scenes make 3,240
+    assert {s.planner for s in whole} == {"gprm_route"} and len(whole) == 54 and len({s.key for s in whole}) == 54
     assert {s.changes["mapping"]["unknown"] for s in whole} == {"free", "occupied"}
+    assert sorted({s.loop.get("motion", "linear") for s in whole}) == ["linear", "smooth", "stop"]
 
 
 def test_thesis_suite_flies_every_setup_and_sweep():

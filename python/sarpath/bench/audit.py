@@ -9,7 +9,9 @@ exact checker; the count of collisions is the figure that matters
   knows, from the rigid level Hokuyo to one that sees little, which must
   keep the whole body in space seen free;
 * whole blind flights of the recommended planner, to the goal or the
-  loop's own caps, with both unknown-space policies (more than 1,000)."""
+  loop's own caps, with both unknown-space policies (more than 1,000),
+  under the scene's motion and again under each timed one (`stop`,
+  `smooth`), whose curves and braking short the judge must clear too."""
 
 from __future__ import annotations
 
@@ -37,8 +39,10 @@ PEERS = ("ompl:RRTConnect",)
 OCCUPIED_SENSORS = ("hokuyo", "spinning-hokuyo", "narrow-hokuyo")
 OCCUPIED_PLANNERS = ("gprm_route", "prm", "rrt", "astar", "ompl:RRTConnect")
 OCCUPIED_SEEDS = range(2)
-#: whole blind flights of the recommended planner: these seeds, each unknown-space policy
+#: whole blind flights of the recommended planner: these seeds, each unknown-space policy, the
+#: scene's motion and these
 WHOLE_SEEDS = range(9)
+WHOLE_MOTIONS = ("stop", "smooth")
 
 
 def audit_scenes(folder: Path) -> list[str]:
@@ -84,6 +88,8 @@ def audit_specs(scenes: list[str], planners: list[str] | None = None, seeds: lis
     whole_planners, whole_seeds = chosen([RECOMMENDED], WHOLE_SEEDS)
     if whole_planners and whole_seeds:
         specs += expand(scenes, whole_planners, [], whole_seeds, "sensor", unknown=["free", "occupied"])
+        specs += expand(scenes, whole_planners, [], whole_seeds, "sensor", unknown=["free", "occupied"],
+                        motion=list(WHOLE_MOTIONS))
     return specs
 
 

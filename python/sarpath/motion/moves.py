@@ -162,6 +162,11 @@ class _Timed:
         return self._it.duration
 
     @property
+    def length(self) -> float:
+        """The chord from `start` to `end` (m)."""
+        return self._it.length
+
+    @property
     def basis(self) -> _F64:
         """The orthonormal rows its degrees of freedom run along, from
         `start` (one: along the segment; three: the frame it was solved in)."""
@@ -206,10 +211,6 @@ class StopMove(_Timed):
         self._wrap(_core.TimedMove.stop(_point(start), _point(end), limits.values(), rate_hz), limits, rate_hz)
 
     @property
-    def length(self) -> float:
-        return self._it.length
-
-    @property
     def direction(self) -> _F64:
         d: _F64 = (self.end - self.start) / self.length if self.length > 0 else np.zeros(3)
         return d
@@ -244,10 +245,6 @@ class SmoothMove(_Timed):
     def _wrap(self, core: _core.TimedMove, limits: Limits, rate_hz: float) -> None:
         super()._wrap(core, limits, rate_hz)
         self.end_velocity = core.end_velocity
-
-    @property
-    def length(self) -> float:
-        return self._it.length
 
 
 class Braked:

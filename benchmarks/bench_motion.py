@@ -6,7 +6,9 @@ flight costs per simulated second, under each motion.
 One move is what the loop does with it: the move made (Ruckig for `stop`
 and `smooth`), where it scans at the sensor's rate, where it would come to
 rest braking at its middle scan, and its path checked on the planning grid
-(one `segments_free` call over its chords). The moves are random segments
+(one `segments_free` call over its chords), and, for a smooth one, its
+ways to rest from every scan checked the same way, as the loop does
+before it flies a curve. The moves are random segments
 of 0.2 to 4 m in the scene's volume (a `P(2)` is of that length); a smooth
 one starts from the state a smooth move to its start arrived in, and
 arrives moving towards a next random point. Medians of
@@ -44,6 +46,8 @@ def one_move_cpu(motion: Motion, grid, before, starts, ends, after) -> np.ndarra
         move.stopped(len(scans) // 2)
         path, _ = move.path()
         grid.segments_free(path[:-1], path[1:])
+        if motion.name == "smooth":
+            grid.segments_free(*move.brakes())
         out[i] = time.process_time() - t
     return out
 

@@ -39,11 +39,14 @@ def _theirs(move, current, target=None, velocity_interface=False):
 
 def _jerk(trajectory, t: float) -> np.ndarray | None:
     """The jerk of Ruckig's own phases at `t`, per degree of freedom (None
-    within 1e-9 s of a change: a phase may last a rounding)."""
+    within a millionth of the motion of a change: a phase may last a
+    rounding, and the core finds no stretch shorter than its recovery's
+    reach, recover.rs)."""
     out = []
+    near = max(1e-9, 1e-6 * trajectory.duration)
     for profile in trajectory.profiles[0]:
         ends = np.cumsum(np.concatenate([profile.brake.t, profile.t]))
-        if np.abs(ends - t).min() <= 1e-9 or t <= 1e-9:
+        if np.abs(ends - t).min() <= near or t <= near:
             return None
         jerks = np.concatenate([profile.brake.j, profile.j])
         out.append(jerks[min(int(np.searchsorted(ends, t, side="right")), len(jerks) - 1)])
@@ -59,7 +62,9 @@ def _agree(move, trajectory, fractions, scale: float, jerk: float) -> None:
         p, v, a = (np.asarray(x) for x in trajectory.at_time(t))
         np.testing.assert_allclose(basis @ (mine.position[i] - move.start), p, atol=1e-9 * scale)
         np.testing.assert_allclose(basis @ mine.velocity[i], v, atol=1e-9 * scale)
-        np.testing.assert_allclose(basis @ mine.acceleration[i], a, atol=1e-9 * scale)
+        # where an axis hardly moves (a target a rounding off zero), Ruckig may give it a jerk
+        # for a rounding's time: its acceleration may then differ by the jerk over that time
+        np.testing.assert_allclose(basis @ mine.acceleration[i], a, atol=1e-9 * (scale + jerk * max(move.duration, 1.0)))
         theirs = _jerk(trajectory, t)
         if theirs is not None:
             np.testing.assert_allclose(basis @ mine.jerk[i], theirs, atol=1e-6 * jerk)

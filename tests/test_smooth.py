@@ -164,6 +164,52 @@ def test_the_curve_that_cuts_a_corner_the_segment_clears_falls_back_to_stop():
     assert fell_back and type(move).__name__ == "Brake"
 
 
+def test_a_curve_whose_braking_would_leave_the_volume_falls_back_to_stop():
+    from sarpath.loop import LoopLimits, _Flight
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.onboard import KnownMap
+    from sarpath.planners import PlanOutcome, PlanStats, planner_params
+    from sarpath.sim import GroundTruth
+
+    # diving from a to level flight at b, 0.1 m over the volume's floor (z 0.5): the curve
+    # stays in the volume, but braking from a scan on the way down would not
+    a, b, c = np.array([2.0, 5.0, 2.5]), np.array([6.0, 5.0, 0.6]), np.array([10.0, 5.0, 0.6])
+    fast = {"radius": 0.5, "speed": 3.0, "max_accel": 1.0}
+    scene = wall_scene(obstacles=[], vehicle=fast, loop={"motion": "smooth"})
+    truth = GroundTruth.of(scene)
+    grid = ground_truth_grid(truth)
+    flight = _Flight(scene, truth, KnownMap(grid), planner_params("prm", scene.preset("prm")), 0, LoopLimits())
+    plan = PlanOutcome.found(np.stack([a, b, c]), PlanStats())
+    for state, fallback in ((State(a), "StopMove"), (State(a, np.array([1.0, 0.0, -1.0])), "Brake")):
+        flight.position, flight.state = a, state
+        curve = flight.motion.toward(state, b, c, flight.room(grid))
+        path, _ = curve.path()
+        starts, ends = curve.brakes()
+        assert grid.segments_free(path[:-1], path[1:]).all() and path[:, 2].min() >= 0.5
+        assert ends[:, 2].min() < 0.5 and not grid.segments_free(starts, ends).all()
+        move, fell_back = flight.move_to(plan, b, False, grid)
+        assert fell_back and type(move).__name__ == fallback
+    # level at b's height, braking stays in the volume: the curve is flown
+    high = np.array([2.0, 5.0, 0.6])
+    flight.position, flight.state = high, State(high)
+    move, fell_back = flight.move_to(PlanOutcome.found(np.stack([high, b, c]), PlanStats()), b, False, grid)
+    assert not fell_back and type(move).__name__ == "SmoothMove"
+
+
+def test_the_audit_flight_whose_braking_dipped_below_the_floor_now_stays_in_the_volume():
+    from sarpath.scenegen import generate
+
+    # the one colliding flight of the audit's timed part at 2251d8a (audit-forest-5, seed 6,
+    # blind, unknown space free): braked short from a scan of a curve diving to the floor,
+    # the vehicle's centre went 1 mm below it
+    scene = generate("forest", 5, (12.0, 20.0, 5.0)).replace(name="audit-forest-5")
+    scene = scene.model_copy(update={"mapping": scene.mapping.model_copy(update={"unknown": "free"})})
+    r = fly(scene, "gprm_route", seed=6, map_mode="sensor", loop={"motion": "smooth"})
+    assert r.success and r.collision_point is None and r.min_clearance_m > 0
+    flown, _ = r.motion.path(scene.start)
+    assert flown[:, 2].min() >= scene.bounds.min[2]
+
+
 def _corridor(motion: str, **vehicle):
     """A 40 m corridor closed by a wall at x = 20 (its face at 19.9) the
     laser sees from 5 m (mapping.max_range), the planning map taking unknown

@@ -243,17 +243,22 @@ class _Flight:
 
     def move_to(self, plan: PlanOutcome, waypoint: _F64, guarded: bool, planning_world: _World) -> tuple[Move, bool]:
         """The move to `waypoint` (`P(2)`); under `smooth` motion a curve
-        that arrives moving towards `P(3)`, unless the curve leaves what the
-        planner's own map shows free: then the `stop` move (after braking
-        to rest when the vehicle is moving). True when it fell back."""
+        that arrives moving towards `P(3)`, unless the curve, or a way to
+        rest from one of its scans, leaves what the planner's own map shows
+        free: then the `stop` move (after braking to rest when the vehicle
+        is moving). True when it fell back. The ways to rest count because
+        the vehicle brakes from the scan at which it stops short, and a
+        brake can leave the curve (down through the floor, say) where the
+        curve itself stays clear."""
         assert plan.path is not None  # an ok plan has its path
         after = plan.path[2] if len(plan.path) > 2 and not guarded else None
         if self.options.motion != "smooth":
             return self.motion.toward(self.state, waypoint), False
         try:
-            move = self.motion.toward(self.state, waypoint, after, self.room(planning_world))
+            move = self.motion.curve(self.state, waypoint, after, self.room(planning_world))
             path, _ = move.path()
-            if planning_world.segments_free(path[:-1], path[1:]).all():
+            if planning_world.segments_free(path[:-1], path[1:]).all() and planning_world.segments_free(
+                    *move.brakes()).all():
                 return move, False
         except RuntimeError:
             pass  # no motion Ruckig can find: the stop move

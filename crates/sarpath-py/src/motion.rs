@@ -197,6 +197,12 @@ impl TimedMove {
         Ok(BrakedMove { inner: self.inner.stopped(k).map_err(motion_error)? })
     }
 
+    /// The chords (starts, ends) of braking from each of its scans to rest.
+    fn brakes<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (starts, ends) = self.inner.brakes().map_err(motion_error)?;
+        Ok((points_out(py, &starts), points_out(py, &ends)))
+    }
+
     /// (speed, acceleration, jerk) peaks up to `until` s.
     #[pyo3(signature = (until = f64::INFINITY))]
     fn peaks(&self, until: f64) -> (f64, f64, f64) {

@@ -49,6 +49,11 @@ class Motion:
         leaves the next move TURN_ROOM; a straight move from rest otherwise."""
         if self.name != "smooth":
             return self.straight(state.position, end)
+        return self.curve(state, end, after, room)
+
+    def curve(self, state: State, end: _F64, after: _F64 | None = None,
+              room: Callable[[_F64, _F64], float] | None = None) -> SmoothMove:
+        """The smooth move `toward` makes (under any `loop.motion`)."""
         core = _core.TimedMove.toward(_point(state.position), _point(state.velocity), _point(state.acceleration),
                                       _point(end), None if after is None else _point(after), room,
                                       self.limits.values(), self.rate_hz)

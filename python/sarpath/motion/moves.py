@@ -200,6 +200,11 @@ class _Timed:
         where the state allows it: on a straight line)."""
         return Braked(self, self._it.stopped(k))
 
+    def brakes(self) -> tuple[_F64, _F64]:
+        """The chords (starts, ends) of braking to rest from each of its
+        scans: every way the vehicle can stop short once flying it."""
+        return self._it.brakes()
+
 
 class StopMove(_Timed):
     """Rest to rest from `start` to `end` along the straight segment,

@@ -4,7 +4,7 @@ use crate::Vec3;
 
 use super::frame::{frame_of, into_frame};
 use super::limits::{stopping_speed, Limits, FLOOR};
-use super::moves::{Moving, Timed};
+use super::moves::{curve_shares, Moving, Timed};
 use super::MotionError;
 
 /// Of the shares of the speed limit the axes get (their squares, of one),
@@ -41,13 +41,16 @@ pub fn toward(from: Moving, end: Vec3, after: Option<Vec3>, room: Option<&mut dy
         let length = chord.length();
         let cos = chord.dot(out) / length;
         let mut speed = limits.speed * (1.0 + cos) / 2.0;
-        // a short move gains no more than it could lose again on its length
-        speed = speed.min(velocity.length().max(stopping_speed(length, &limits)));
+        // in the frame the move will have: along the chord, then towards the arrival
+        let frame = frame_of(chord, u);
+        // a short move gains no more than it could lose again on its length under the
+        // share of the limits the chord's axis gets (more, and Ruckig backs up to gain it)
+        let (accel, jerk) = curve_shares(into_frame(&frame, from.acceleration), &limits)?;
+        let chord_axis = Limits::new(limits.speed, accel.x, jerk.x);
+        speed = speed.min(velocity.length().max(stopping_speed(length, &chord_axis)));
         if let Some(room) = room {
             speed = speed.min(stopping_speed(room(end, u), &limits.along()));
         }
-        // in the frame the move will have: along the chord, then towards the arrival
-        let frame = frame_of(chord, u);
         let fit = fitting(into_frame(&frame, velocity) / limits.speed, into_frame(&frame, u), speed / limits.speed);
         arrive = fit * limits.speed * u;
     }

@@ -5,6 +5,8 @@
 
 use std::sync::{Arc, OnceLock};
 
+use ruckig::Ruckig;
+
 use crate::Vec3;
 
 use super::braked::Braked;
@@ -12,7 +14,7 @@ use super::chords::curve;
 use super::frame::{frame_of, into_frame};
 use super::limits::{shares, AxisLimits, Limits, Peaks, EVEN, FIRST, FLOOR};
 use super::placed::{Placed, Samples};
-use super::solve::{brake_phases, rest_to_rest, state_to_state};
+use super::solve::{brake_phases, brake_phases_by, rest_to_rest, state_to_state};
 use super::MotionError;
 
 /// Where the vehicle is and how it moves (m, m/s, m/s^2).
@@ -38,6 +40,13 @@ pub enum Kind {
     Stop,
     Smooth,
     Brake,
+}
+
+/// The per-axis acceleration and jerk limits of a smooth move starting at
+/// the acceleration `a0` (in the move's frame): alike on every axis, each
+/// at least what `a0` needs.
+pub fn curve_shares(a0: Vec3, limits: &Limits) -> Result<(Vec3, Vec3), MotionError> {
+    Ok((limits.accel * shares(&[a0 / limits.accel], EVEN)?, limits.jerk * shares(&[], EVEN)?))
 }
 
 /// A move from Ruckig, scanning every 1 / `rate_hz` s (no scans at 0),
@@ -94,8 +103,7 @@ impl Timed {
         let chord = end - start;
         let frame = frame_of(chord, vf);
         let (v0, a0, vf_f) = (into_frame(&frame, v0), into_frame(&frame, a0), into_frame(&frame, vf));
-        let accel = limits.accel * shares(&[a0 / limits.accel], EVEN)?;
-        let jerk = limits.jerk * shares(&[], EVEN)?;
+        let (accel, jerk) = curve_shares(a0, &limits)?;
         let target = into_frame(&frame, chord);
         let e = |x: f64| (x * 1e3).round() / 1e3;
         let what = format!("a move to {:?}", end.to_array().map(e));
@@ -154,10 +162,31 @@ impl Timed {
     /// under the same axis limits (Ruckig's velocity interface, in phase
     /// where the state allows it: on a straight line).
     pub fn stopped(self: &Arc<Self>, k: usize) -> Result<Braked, MotionError> {
+        self.stopped_by(&mut Ruckig::new_direct_and_offline(self.placed.phases.dofs), k)
+    }
+
+    fn stopped_by(self: &Arc<Self>, solver: &mut Ruckig, k: usize) -> Result<Braked, MotionError> {
         let t = if k > 0 { (k as f64 / self.rate_hz).min(self.duration()) } else { 0.0 };
         let s = self.placed.phases.at(t);
-        let braking = brake_phases(s.v, s.a, self.placed.phases.dofs, &self.axis_limits)?;
+        let braking = brake_phases_by(solver, s.v, s.a, self.placed.phases.dofs, &self.axis_limits)?;
         Ok(Braked::new(self.clone(), t, braking))
+    }
+
+    /// Every way to rest it can take once flying: braking from each of its
+    /// scans, as the chords (starts, ends) of the braking paths, so that
+    /// one check tells whether the vehicle may stop short anywhere along it
+    /// inside what the map shows free.
+    pub fn brakes(self: &Arc<Self>) -> Result<(Vec<Vec3>, Vec<Vec3>), MotionError> {
+        let n = if self.rate_hz > 0.0 { (self.duration() * self.rate_hz) as usize } else { 0 };
+        let (mut starts, mut ends) = (Vec::new(), Vec::new());
+        let mut solver = Ruckig::new_direct_and_offline(self.placed.phases.dofs);
+        for k in 1..=n {
+            let braked = self.stopped_by(&mut solver, k)?;
+            let (points, _) = braked.path(braked.t);
+            starts.extend_from_slice(&points[..points.len() - 1]);
+            ends.extend_from_slice(&points[1..]);
+        }
+        Ok((starts, ends))
     }
 
     /// Where it goes from `t0` on: points whose chords stay within the

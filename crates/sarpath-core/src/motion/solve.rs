@@ -16,13 +16,24 @@ fn dof_values(v: Vec3, dofs: usize) -> Vec<f64> {
 }
 
 /// Solve `input` under `limits`; `what` names the move in an error.
-fn solved(mut input: InputParameter, limits: &AxisLimits, what: &str) -> Result<Phases, MotionError> {
+fn solved(input: InputParameter, limits: &AxisLimits, what: &str) -> Result<Phases, MotionError> {
+    let dofs = input.degrees_of_freedom;
+    solved_by(&mut Ruckig::new_direct_and_offline(dofs), input, limits, what)
+}
+
+/// `solved` by `solver`. A Ruckig is made for each move because making one
+/// builds its (never called) cloud client, which costs more than a solve,
+/// while a solver used again can differ from a fresh one in the last
+/// digits (a rounding on an axis that hardly moves): only a batch of
+/// brakes made for one check shares one.
+fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits, what: &str)
+    -> Result<Phases, MotionError> {
     let dofs = input.degrees_of_freedom;
     input.max_velocity.clone_from(&limits.speed);
     input.max_acceleration.clone_from(&limits.accel);
     input.max_jerk.clone_from(&limits.jerk);
     let mut trajectory = Trajectory::new_direct(dofs);
-    match Ruckig::new_direct_and_offline(dofs).calculate(&mut input, &mut trajectory) {
+    match solver.calculate(&mut input, &mut trajectory) {
         Outcome::Working => Ok(phases_of(&trajectory, dofs)),
         Outcome::ErrorInvalidInput => {
             Err(MotionError::Refused(format!("Ruckig refused {what} under {limits}: the input is invalid")))
@@ -57,11 +68,17 @@ pub fn state_to_state(v: Vec3, a: Vec3, target: Vec3, target_velocity: Vec3, lim
 /// rest, the distance left free (position 0 at the start): in phase, so on
 /// a straight line, where the state allows it.
 pub fn brake_phases(v: Vec3, a: Vec3, dofs: usize, limits: &AxisLimits) -> Result<Phases, MotionError> {
+    brake_phases_by(&mut Ruckig::new_direct_and_offline(dofs), v, a, dofs, limits)
+}
+
+/// `brake_phases` by `solver`.
+pub fn brake_phases_by(solver: &mut Ruckig, v: Vec3, a: Vec3, dofs: usize, limits: &AxisLimits)
+    -> Result<Phases, MotionError> {
     let mut input = InputParameter::new(dofs);
     input.control_interface = ControlInterface::Velocity;
     input.synchronization = Synchronization::Phase;
     input.current_velocity = dof_values(v, dofs);
     input.current_acceleration = dof_values(a, dofs);
     let shown: Vec<f64> = dof_values(v, dofs).iter().map(|x| (x * 1e3).round() / 1e3).collect();
-    solved(input, limits, &format!("braking from {shown:?} m/s"))
+    solved_by(solver, input, limits, &format!("braking from {shown:?} m/s"))
 }

@@ -85,6 +85,19 @@ fn a_zero_move_is_at_rest_and_a_smooth_move_without_a_corner_ends_at_rest() {
     assert_eq!(s.end_velocity, Vec3::ZERO);
 }
 
+#[test]
+fn a_short_move_from_rest_gains_its_arrival_speed_without_backing_up() {
+    // 3 m/s, 1 m/s^2, 4 m/s^3: from rest, 1 to 4 m cannot gain all of the speed
+    let lim = Limits::new(3.0, 1.0, 4.0);
+    for length in [0.5, 1.0, 2.0, 4.0] {
+        let end = Vec3::new(length, 0.0, 0.0);
+        let m = toward(Moving::at_rest(Vec3::ZERO), end, Some(2.0 * end), None, lim, 10.0).unwrap();
+        assert!(m.end_velocity.x > 0.0);
+        let behind = m.at(&fine(m.duration(), 2001)).position.iter().map(|p| p.x).fold(0.0, f64::min);
+        assert!(behind >= -1e-9, "a move of {length} m backs up {behind} m");
+    }
+}
+
 fn limits() -> impl Strategy<Value = Limits> {
     (0.2..10.0f64, 0.5..10.0f64, 0.5..50.0f64).prop_map(|(v, a, j)| Limits::new(v, a, j))
 }
@@ -132,6 +145,10 @@ proptest! {
         prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
         let first = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
         let m = Arc::new(toward(Moving::new(b, first.end_velocity, Vec3::ZERO), c, Some(d), None, lim, 10.0).unwrap());
+        // from rest, the curve never backs up behind its start to gain its arrival speed
+        let u = (b - a) / (b - a).length();
+        let behind = first.at(&fine(first.duration(), 2001)).position.iter().map(|p| (*p - a).dot(u)).fold(0.0, f64::min);
+        prop_assert!(behind >= -1e-9 * (b - a).length().max(1.0), "backs up {behind} m");
         let n = 4001;
         let s = m.at(&fine(m.duration(), n));
         within(&s, &lim);
@@ -158,6 +175,31 @@ proptest! {
         prop_assert!((bs.position[2000] - braked.end).length() <= 1e-9 * scale);
         let (bpath, _) = braked.path(0.0);
         prop_assert!(off_path(&bs.position[..], &bpath) <= CHORD_ERROR);
+    }
+
+    #[test]
+    fn the_ways_to_rest_hold_every_scans_braking(a in point(), b in point(), c in point(), lim in limits()) {
+        prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
+        let first = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
+        let m = Arc::new(toward(Moving::new(b, first.end_velocity, Vec3::ZERO), c, None, None, lim, 10.0).unwrap());
+        let (starts, ends) = m.brakes().unwrap();
+        prop_assert_eq!(starts.len(), ends.len());
+        let scans = m.scans();
+        // every scan's braking, sampled finely, lies on the chords given, from the scan to rest
+        let mut chords = 0;
+        for (k, at) in scans.iter().enumerate() {
+            let braked = m.stopped(k + 1).unwrap();
+            let (path, _) = braked.path(braked.t);
+            let n = path.len() - 1;
+            prop_assert!((starts[chords] - *at).length() <= 1e-9 * (c - b).length().max(1.0));
+            prop_assert!((ends[chords + n - 1] - braked.end).length() <= 1e-12);
+            let fine_t: Vec<f64> = fine(braked.duration() - braked.t, 401).iter().map(|x| x + braked.t).collect();
+            let mut own: Vec<Vec3> = starts[chords..chords + n].to_vec();
+            own.push(ends[chords + n - 1]);
+            prop_assert!(off_path(&braked.at(&fine_t).position, &own) <= CHORD_ERROR);
+            chords += n;
+        }
+        prop_assert_eq!(chords, starts.len());
     }
 
     #[test]

@@ -196,6 +196,40 @@ def test_a_curve_whose_braking_would_leave_the_volume_falls_back_to_stop():
     assert not fell_back and type(move).__name__ == "SmoothMove"
 
 
+def test_on_the_way_the_vehicle_keeps_braking_from_the_next_scan_where_the_map_shows_free():
+    from sarpath.mapping import ground_truth_grid
+    from sarpath.onboard import SensedMap
+    from sarpath.planners import planner_params
+    from sarpath.sim import GroundTruth
+
+    # the dive of the test above, flown on a map that shows the whole volume as it is (unknown
+    # space occupied, so free is seen free): the rest of the curve stays clear all the way, but
+    # from some scan on, braking from the next one would cross the floor, and the vehicle must
+    # not fly on into a stretch where a map that changed would leave it no way to rest
+    a, b, c = np.array([2.0, 5.0, 2.5]), np.array([6.0, 5.0, 0.6]), np.array([10.0, 5.0, 0.6])
+    fast = {"radius": 0.5, "speed": 3.0, "max_accel": 1.0}
+    scene = wall_scene(obstacles=[], vehicle=fast, start=a.tolist(), loop={"motion": "smooth"},
+                       mapping={"unknown": "occupied"})
+    truth = GroundTruth.of(scene)
+    world = SensedMap(scene, truth, 0, planner_params("prm", scene.preset("prm")))
+    world.world = grid = ground_truth_grid(truth)
+    room = lambda at, d: world.room(grid, at, d, 10.0) - scene.grid.resolution  # noqa: E731  (as the loop's)
+    curve = Motion("smooth", scene.vehicle, world.scanner.rate_hz).toward(State(a), b, c, room)
+    scans, rate = curve.scans(), world.scanner.rate_hz
+    verdicts = []
+    for k in range(1, len(scans) + 1):
+        rest = np.vstack([scans[k - 1], curve.ahead(k / rate)[1:]])
+        braking = curve.stopped(k + 1).path(k / rate)[0]
+        assert world.seen_free(rest)
+        assert world.can_stop(curve, k, rest) == world.free(braking)
+        verdicts.append(world.free(braking))
+    assert verdicts[0] and not all(verdicts)
+    # so flying it, the vehicle brakes at the last scan whose braking it checked, inside the volume
+    piece, done = world.fly(curve, lambda t: 0.0, True, 10**6, brakes=True)
+    assert done.stopped_short and world.free(piece.path()[0])
+    assert piece.path()[0][:, 2].min() >= scene.bounds.min[2]
+
+
 def test_the_audit_flight_whose_braking_dipped_below_the_floor_now_stays_in_the_volume():
     from sarpath.scenegen import generate
 

@@ -176,6 +176,8 @@ class SensedMap:
         `max_scans` runs out. What the vehicle flew, and what it sensed."""
         done = Sensing()
         rate = self.scanner.rate_hz
+        if brakes and not self.free(move.stopped(1).path(0.0)[0]):
+            return move.stopped(0), done  # not even braking from the first scan stays clear: brake at once
         for k, here in enumerate(move.scans(), start=1):
             if done.scans >= max_scans:
                 return move.stopped(k - 1), done
@@ -194,14 +196,24 @@ class SensedMap:
         """At the `k`-th scan of `move`, whether the vehicle keeps a way to
         rest inside what the map shows free and seen free: the rest of the
         move then braking (`rest`), or, at the edge of what it has seen,
-        braking from where it will be at the next scan."""
-        return self.seen_free(rest) or self.seen_free(move.stopped(k + 1).path(k / self.scanner.rate_hz)[0])
+        braking from where it will be at the next scan. Braking from the
+        next scan must run where the map shows free either way: it is where
+        the vehicle brakes if the next scan finds neither, and a brake runs
+        on along the velocity where a curve turns away (diving to level
+        flight just over the volume's floor, the curve stays in the volume
+        and braking on the way down does not)."""
+        braking = move.stopped(k + 1).path(k / self.scanner.rate_hz)[0]
+        return self.free(braking) and (self.seen_free(rest) or self.seen_free(braking))
+
+    def free(self, path: _F64) -> bool:
+        """Whether the polyline `path` runs where the map shows free."""
+        return bool(self.world.segments_free(path[:-1], path[1:]).all())
 
     def seen_free(self, path: _F64) -> bool:
         """Whether the polyline `path` runs where the map shows free, and,
         where unknown space counts as free, through voxels seen (every half
         voxel along it)."""
-        if not self.world.segments_free(path[:-1], path[1:]).all():
+        if not self.free(path):
             return False
         if self.scene.mapping.unknown == "occupied":  # type: ignore[attr-defined]
             return True  # free is seen free

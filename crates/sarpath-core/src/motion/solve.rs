@@ -21,11 +21,11 @@ fn solved(input: InputParameter, limits: &AxisLimits, what: &str) -> Result<Phas
     solved_by(&mut Ruckig::new_direct_and_offline(dofs), input, limits, what)
 }
 
-/// `solved` by `solver`. A Ruckig is made for each move because making one
-/// builds its (never called) cloud client, which costs more than a solve,
-/// while a solver used again can differ from a fresh one in the last
-/// digits (a rounding on an axis that hardly moves): only a batch of
-/// brakes made for one check shares one.
+/// `solved` by `solver`. Each move gets a fresh Ruckig, since one used
+/// again can differ from a fresh one in the last digits (a rounding on an
+/// axis that hardly moves); but making one costs more than a solve (it
+/// builds Ruckig's never-called cloud client), so the brakes made for one
+/// check share one.
 fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits, what: &str)
     -> Result<Phases, MotionError> {
     let dofs = input.degrees_of_freedom;

@@ -79,6 +79,18 @@ def test_grid_is_conservative_by_at_most_one_voxel(w, points):
     assert np.all(grid.points_free(p)[far & inside])
 
 
+@given(world(), st.integers(0, 2**32 - 1))
+def test_a_large_batch_answered_in_parallel_agrees_with_its_rows_asked_one_by_one(w, seed):
+    # batches of a few hundred go to rayon's pool, smaller ones stay on the calling thread
+    grid, exact = w
+    rng = np.random.default_rng(seed)
+    a, b = (rng.random((300, 3)) * np.array(BOUNDS_MAX) for _ in range(2))
+    for world_ in (grid, exact):
+        one_by_one = [world_.segments_free(a[i:i + 1], b[i:i + 1])[0] for i in range(len(a))]
+        assert (world_.segments_free(a, b) == np.array(one_by_one)).all()
+    assert (grid.points_free(a) == np.array([grid.points_free(a[i:i + 1])[0] for i in range(len(a))])).all()
+
+
 def test_grid_counts_and_segment_within_area():
     eye = np.eye(3)[None]
     obstacles = _core.Obstacles(np.array([[4.0, 4.0, 2.0]]), np.array([[0.2, 4.0, 2.0]]), eye, [], [], [])

@@ -197,9 +197,12 @@ impl TimedMove {
         Ok(BrakedMove { inner: self.inner.stopped(k).map_err(motion_error)? })
     }
 
-    /// The chords (starts, ends) of braking from each of its scans to rest.
-    fn brakes<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let (starts, ends) = self.inner.brakes().map_err(motion_error)?;
+    /// The chords (starts, ends) of braking to rest from its first scan,
+    /// every `every`-th after it and its last.
+    #[pyo3(signature = (every = 1))]
+    fn brakes<'py>(&self, py: Python<'py>, every: usize)
+        -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (starts, ends) = self.inner.brakes(every).map_err(motion_error)?;
         Ok((points_out(py, &starts), points_out(py, &ends)))
     }
 

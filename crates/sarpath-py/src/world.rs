@@ -154,11 +154,10 @@ macro_rules! planning_grid_pymethods {
                 py: Python<'py>,
                 p: numpy::PyReadonlyArray2<f64>,
             ) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
-                use rayon::prelude::*;
                 use sarpath_core::world::CollisionWorld;
                 let grid = $crate::world::HoldsGrid::planning_grid(self);
                 let pts = $crate::convert::rows(&p.as_array(), "points")?;
-                let out: Vec<bool> = py.detach(|| pts.par_iter().map(|&p| grid.point_free(p)).collect());
+                let out = $crate::world::batched(py, &pts, |&p| grid.point_free(p));
                 Ok(numpy::PyArray1::from_vec(py, out))
             }
 
@@ -270,8 +269,24 @@ pub fn nearest_by(p: [f64; 3], max_distance: f64, resolution: f64,
     find(Vec3::from_array(p), max_distance.min(1000.0 * resolution)).map(|q| q.to_array())
 }
 
-/// `f` of every segment from a row of `a` to the same row of `b`, in
-/// parallel with the GIL released.
+/// Below this many queries a batch is answered on the calling thread: a
+/// hand-off to rayon's pool wakes its workers, which costs 10-30 us on a
+/// shared two-core machine, the work of a few hundred short segments
+/// (about 0.15 us each), and the loop asks batches of a few dozen at every
+/// scan (docs/performance.md, "Motion").
+const PARALLEL_FROM: usize = 256;
+
+/// `f` of every item, in parallel with the GIL released when there are
+/// enough of them to pay for it.
+pub fn batched<I: Sync, T: Send>(py: Python<'_>, items: &[I], f: impl Fn(&I) -> T + Sync + Send) -> Vec<T> {
+    if items.len() < PARALLEL_FROM {
+        return items.iter().map(f).collect();
+    }
+    py.detach(|| items.par_iter().map(f).collect())
+}
+
+/// `f` of every segment from a row of `a` to the same row of `b`
+/// (`batched`).
 pub fn per_segment<'py, T: Element + Send>(
     py: Python<'py>,
     a: PyReadonlyArray2<f64>,
@@ -279,6 +294,5 @@ pub fn per_segment<'py, T: Element + Send>(
     f: impl Fn(Vec3, Vec3) -> T + Sync,
 ) -> PyResult<Bound<'py, PyArray1<T>>> {
     let segs = pairs(a, b)?;
-    let out: Vec<T> = py.detach(|| segs.par_iter().map(|&(a, b)| f(a, b)).collect());
-    Ok(PyArray1::from_vec(py, out))
+    Ok(PyArray1::from_vec(py, batched(py, &segs, |&(a, b)| f(a, b))))
 }

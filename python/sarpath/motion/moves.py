@@ -28,6 +28,14 @@ from sarpath.motion.profile import Limits, Peaks, Samples, times
 
 _F64 = npt.NDArray[np.float64]
 
+# How far apart in time (s) the scans are whose braking a curve is checked
+# for before it is flown. The fly loop checks the next scan's braking at
+# every scan (`SensedMap.can_stop`), which keeps the vehicle safe; this
+# check only foresees the stops a curve would force, and nearby scans'
+# brakes nearly coincide, so checking each of them cost a move five times
+# its curve and check (docs/performance.md, "Motion").
+FORESIGHT_S = 0.25
+
 
 class Hover:
     """In place at `end` for `duration` seconds (a scan, a look round)."""
@@ -200,10 +208,11 @@ class _Timed:
         where the state allows it: on a straight line)."""
         return Braked(self, self._it.stopped(k))
 
-    def brakes(self) -> tuple[_F64, _F64]:
-        """The chords (starts, ends) of braking to rest from each of its
-        scans: every way the vehicle can stop short once flying it."""
-        return self._it.brakes()
+    def brakes(self, every_s: float = FORESIGHT_S) -> tuple[_F64, _F64]:
+        """The chords (starts, ends) of braking to rest from its first scan,
+        a scan every `every_s` s after it and its last: the ways the vehicle
+        can stop short once flying it, foreseen (0: every scan's)."""
+        return self._it.brakes(max(1, round(every_s * self.rate_hz)))
 
 
 class StopMove(_Timed):

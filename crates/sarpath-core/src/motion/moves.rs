@@ -172,15 +172,19 @@ impl Timed {
         Ok(Braked::new(self.clone(), t, braking))
     }
 
-    /// Every way to rest it can take once flying: braking from each of its
-    /// scans, as the chords (starts, ends) of the braking paths, so that
-    /// one check tells whether the vehicle may stop short anywhere along it
-    /// inside what the map shows free.
-    pub fn brakes(self: &Arc<Self>) -> Result<(Vec<Vec3>, Vec<Vec3>), MotionError> {
+    /// Ways to rest it can take once flying: braking from its first scan,
+    /// every `every`-th scan after it and its last, as the chords (starts,
+    /// ends) of the braking paths, so that one check tells whether the
+    /// vehicle may stop short along it inside what the map shows free.
+    /// With `every` 1 that is every way; a sparser set costs less and
+    /// still foresees most stops, since the brakes of nearby scans nearly
+    /// coincide (the fly loop checks the next scan's braking at each scan
+    /// whatever was foreseen).
+    pub fn brakes(self: &Arc<Self>, every: usize) -> Result<(Vec<Vec3>, Vec<Vec3>), MotionError> {
         let n = if self.rate_hz > 0.0 { (self.duration() * self.rate_hz) as usize } else { 0 };
         let (mut starts, mut ends) = (Vec::new(), Vec::new());
         let mut solver = Ruckig::new_direct_and_offline(self.placed.phases.dofs);
-        for k in 1..=n {
+        for k in braking_scans(n, every) {
             let braked = self.stopped_by(&mut solver, k)?;
             let (points, _) = braked.path(braked.t);
             starts.extend_from_slice(&points[..points.len() - 1]);
@@ -216,4 +220,11 @@ impl Timed {
         }
         Ok(out)
     }
+}
+
+/// The scans 1..=`n` whose braking `Timed::brakes` gives: the first, every
+/// `every`-th after it (0 counts as 1) and the last.
+pub fn braking_scans(n: usize, every: usize) -> impl Iterator<Item = usize> {
+    let every = every.max(1);
+    (1..=n).filter(move |k| (k - 1) % every == 0 || *k == n)
 }

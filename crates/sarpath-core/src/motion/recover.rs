@@ -16,7 +16,7 @@
 //! `TOL` of the states' sizes (1e-11, about 10^5 roundings), and a change
 //! of jerk d hidden in it shifts the acceleration by at most d min(s, r),
 //! below 2 TOL (1 + |v|) / max(s, r): under 1e-9 m/s^2 for intervals over
-//! 0.05 s (the first grid's are D / 16).
+//! 0.05 s (a move's first grid's are D / 16, a brake's D / 4).
 
 use ruckig::Trajectory;
 
@@ -27,8 +27,15 @@ use super::phases::{Phase, Phases};
 /// The misses (relative to the states' sizes) below which an interval is one cubic.
 pub const TOL: f64 = 1e-11;
 
-/// The first grid: intervals of a sixteenth of the motion.
-const GRID: usize = 16;
+/// The first grid of a move: intervals of a sixteenth of it (a move
+/// synchronised in time can change jerk seven times on each axis, at
+/// other times on each).
+pub const GRID: usize = 16;
+
+/// The first grid of a brake: quarters (braking in phase changes jerk at
+/// most twice, at the same times on every axis; where it cannot be in
+/// phase the intervals that hold more than one change are halved).
+pub const BRAKE_GRID: usize = 4;
 
 /// How often an interval is halved at most (to 2^-40 of it).
 const DEPTH: u32 = 40;
@@ -122,8 +129,8 @@ fn one_break(s1: &Known, s2: &Known) -> Option<(f64, Vec3, Vec3)> {
 }
 
 /// The stretches of constant jerk of Ruckig's solution `traj` of `dofs`
-/// degrees of freedom.
-pub fn phases_of(traj: &Trajectory, dofs: usize) -> Phases {
+/// degrees of freedom, from a first grid of `grid` intervals.
+pub fn phases_of(traj: &Trajectory, dofs: usize, grid: usize) -> Phases {
     let duration = traj.get_duration();
     let mut finder = Finder { traj, dofs, out: Vec::with_capacity(32) };
     if duration <= 0.0 {
@@ -132,8 +139,8 @@ pub fn phases_of(traj: &Trajectory, dofs: usize) -> Phases {
         return Phases { dofs, phases: vec![Phase { start: 0.0, end: 0.0, jerk: zero, p: s.p, v: s.v, a: s.a }] };
     }
     let mut last = finder.state(0.0);
-    for k in 1..=GRID {
-        let t = if k == GRID { duration } else { duration * k as f64 / GRID as f64 };
+    for k in 1..=grid {
+        let t = if k == grid { duration } else { duration * k as f64 / grid as f64 };
         let next = finder.state(t);
         finder.between(last, next, 0);
         last = next;

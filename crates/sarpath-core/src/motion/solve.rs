@@ -8,7 +8,7 @@ use crate::Vec3;
 
 use super::limits::{AxisLimits, Limits};
 use super::phases::Phases;
-use super::recover::phases_of;
+use super::recover::{phases_of, BRAKE_GRID, GRID};
 use super::MotionError;
 
 fn dof_values(v: Vec3, dofs: usize) -> Vec<f64> {
@@ -18,15 +18,16 @@ fn dof_values(v: Vec3, dofs: usize) -> Vec<f64> {
 /// Solve `input` under `limits`; `what` names the move in an error.
 fn solved(input: InputParameter, limits: &AxisLimits, what: &str) -> Result<Phases, MotionError> {
     let dofs = input.degrees_of_freedom;
-    solved_by(&mut Ruckig::new_direct_and_offline(dofs), input, limits, what)
+    solved_by(&mut Ruckig::new_direct_and_offline(dofs), input, limits, what, GRID)
 }
 
 /// `solved` by `solver`. Each move gets a fresh Ruckig, since one used
 /// again can differ from a fresh one in the last digits (a rounding on an
 /// axis that hardly moves); but making one costs more than a solve (it
 /// builds Ruckig's never-called cloud client), so the brakes made for one
-/// check share one.
-fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits, what: &str)
+/// check share one. Its stretches are found from a first grid of `grid`
+/// intervals (`phases_of`).
+fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits, what: &str, grid: usize)
     -> Result<Phases, MotionError> {
     let dofs = input.degrees_of_freedom;
     input.max_velocity.clone_from(&limits.speed);
@@ -34,7 +35,7 @@ fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits
     input.max_jerk.clone_from(&limits.jerk);
     let mut trajectory = Trajectory::new_direct(dofs);
     match solver.calculate(&mut input, &mut trajectory) {
-        Outcome::Working => Ok(phases_of(&trajectory, dofs)),
+        Outcome::Working => Ok(phases_of(&trajectory, dofs, grid)),
         Outcome::ErrorInvalidInput => {
             Err(MotionError::Refused(format!("Ruckig refused {what} under {limits}: the input is invalid")))
         }
@@ -80,5 +81,5 @@ pub fn brake_phases_by(solver: &mut Ruckig, v: Vec3, a: Vec3, dofs: usize, limit
     input.current_velocity = dof_values(v, dofs);
     input.current_acceleration = dof_values(a, dofs);
     let shown: Vec<f64> = dof_values(v, dofs).iter().map(|x| (x * 1e3).round() / 1e3).collect();
-    solved_by(solver, input, limits, &format!("braking from {shown:?} m/s"))
+    solved_by(solver, input, limits, &format!("braking from {shown:?} m/s"), BRAKE_GRID)
 }

@@ -6,13 +6,15 @@
 use std::sync::Arc;
 
 use proptest::prelude::*;
-use ruckig::{InputParameter, Ruckig, Trajectory};
+use ruckig::{ControlInterface, InputParameter, Ruckig, Synchronization, Trajectory};
 
 use crate::Vec3;
 
 use super::chords::CHORD_ERROR;
-use super::limits::{stopping_distance, stopping_speed, Limits};
+use super::limits::{stopping_distance, stopping_speed, AxisLimits, Limits};
+use super::solve::brake_phases;
 use super::placed::Samples;
+use super::moves::braking_scans;
 use super::{toward, Moving, Timed};
 
 fn fine(duration: f64, n: usize) -> Vec<f64> {
@@ -182,7 +184,7 @@ proptest! {
         prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
         let first = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
         let m = Arc::new(toward(Moving::new(b, first.end_velocity, Vec3::ZERO), c, None, None, lim, 10.0).unwrap());
-        let (starts, ends) = m.brakes().unwrap();
+        let (starts, ends) = m.brakes(1).unwrap();
         prop_assert_eq!(starts.len(), ends.len());
         let scans = m.scans();
         // every scan's braking, sampled finely, lies on the chords given, from the scan to rest
@@ -200,6 +202,64 @@ proptest! {
             chords += n;
         }
         prop_assert_eq!(chords, starts.len());
+    }
+
+    #[test]
+    fn a_sparser_set_of_ways_to_rest_is_the_first_every_nth_and_last_scans_braking(
+        a in point(), b in point(), c in point(), lim in limits(), every in 2..12usize) {
+        prop_assume!((b - a).length() > 1e-3 && (c - b).length() > 1e-3);
+        let m = Arc::new(toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap());
+        let n = m.scans().len();
+        let kept: Vec<usize> = braking_scans(n, every).collect();
+        let want: Vec<usize> = (1..=n).filter(|k| (k - 1) % every == 0 || *k == n).collect();
+        prop_assert_eq!(&kept, &want);
+        prop_assert!(n == 0 || (kept[0] == 1 && *kept.last().unwrap() == n));
+        // the chords are those of the kept scans' brakes, in order
+        let (starts, ends) = m.brakes(every).unwrap();
+        let (mut want_starts, mut want_ends) = (Vec::new(), Vec::new());
+        for k in kept {
+            let braked = m.stopped(k).unwrap();
+            let (path, _) = braked.path(braked.t);
+            want_starts.extend_from_slice(&path[..path.len() - 1]);
+            want_ends.extend_from_slice(&path[1..]);
+        }
+        prop_assert_eq!(starts, want_starts);
+        prop_assert_eq!(ends, want_ends);
+    }
+
+    #[test]
+    fn a_brakes_stretches_found_from_its_coarse_grid_give_ruckigs_own_states(
+        v in point(), acc in point(), lim in limits(), frac in prop::collection::vec(0.0..1.0f64, 1..20)) {
+        // in phase (acceleration along the velocity) and not (across it: Ruckig synchronises in time)
+        let v = v * (0.9 * lim.speed / v.length().max(1e-9)).min(1.0);
+        let across = acc * (0.5 * lim.accel / acc.length().max(1e-9)).min(1.0);
+        let along = v * (0.5 * lim.accel / v.length().max(1e-9));
+        let axis = AxisLimits::of(Vec3::splat(lim.speed), Vec3::splat(lim.accel), Vec3::splat(lim.jerk));
+        for a in [along, across] {
+            let phases = brake_phases(v, a, 3, &axis).unwrap();
+            let mut input = InputParameter::new(3);
+            input.control_interface = ControlInterface::Velocity;
+            input.synchronization = Synchronization::Phase;
+            input.current_velocity = v.to_array().to_vec();
+            input.current_acceleration = a.to_array().to_vec();
+            input.max_velocity.clone_from(&axis.speed);
+            input.max_acceleration.clone_from(&axis.accel);
+            input.max_jerk.clone_from(&axis.jerk);
+            let mut traj = Trajectory::new_direct(3);
+            Ruckig::new_direct_and_offline(3).calculate(&mut input, &mut traj);
+            prop_assert!((phases.duration() - traj.get_duration()).abs() <= 1e-12 * traj.get_duration().max(1.0));
+            let scale = lim.speed.max(lim.accel).max(1.0) * traj.get_duration().max(1.0);
+            for &f in frac.iter().chain(&[0.0, 1.0]) {
+                let t = f * traj.get_duration();
+                let (p, vel, ac) = traj.at_time(t);
+                let mine = phases.at(t);
+                for i in 0..3 {
+                    prop_assert!((mine.p[i] - p[i]).abs() <= 1e-9 * scale);
+                    prop_assert!((mine.v[i] - vel[i]).abs() <= 1e-9 * scale);
+                    prop_assert!((mine.a[i] - ac[i]).abs() <= 1e-9 * scale);
+                }
+            }
+        }
     }
 
     #[test]

@@ -7,8 +7,10 @@ One move is what the loop does with it: the move made (Ruckig for `stop`
 and `smooth`), where it scans at the sensor's rate, where it would come to
 rest braking at its middle scan, and its path checked on the planning grid
 (one `segments_free` call over its chords), and, for a smooth one, its
-ways to rest from every scan checked the same way, as the loop does
-before it flies a curve. The moves are random segments
+ways to rest (braking from its first scan, one every FORESIGHT_S s and
+its last) checked the same way, as the loop does before it flies a
+curve; and how many of the ways to rest from every scan that leave the
+map that sparser set foresees. The moves are random segments
 of 0.2 to 4 m in the scene's volume (a `P(2)` is of that length); a smooth
 one starts from the state a smooth move to its start arrived in, and
 arrives moving towards a next random point. Medians of
@@ -32,6 +34,7 @@ from common import machine, yardstick  # noqa: E402
 from sarpath import fly  # noqa: E402
 from sarpath.mapping import ground_truth_grid  # noqa: E402
 from sarpath.motion import Motion, State  # noqa: E402
+from sarpath.motion.moves import FORESIGHT_S  # noqa: E402
 from sarpath.scenario import load_scene  # noqa: E402
 from sarpath.sim import GroundTruth  # noqa: E402
 
@@ -50,6 +53,23 @@ def one_move_cpu(motion: Motion, grid, before, starts, ends, after) -> np.ndarra
             grid.segments_free(*move.brakes())
         out[i] = time.process_time() - t
     return out
+
+
+def foresight(motion: Motion, grid, before, starts, ends, after) -> None:
+    """Of the smooth curves whose chords are clear, how many have a way to
+    rest that leaves the map, braking from every scan, and how many of
+    those a sparser set of scans foresees (the loop's is FORESIGHT_S)."""
+    curves = [motion.toward(State.end_of(motion.toward(State(z), a, b)), b, c)
+              for z, a, b, c in zip(before, starts, ends, after)]
+    clear = [m for m in curves if grid.segments_free(*(lambda p: (p[:-1], p[1:]))(m.path()[0])).all()]
+    blocked = [not grid.segments_free(*m.brakes(0.0)).all() for m in clear]
+    caught = []
+    for every_s in (0.1, FORESIGHT_S, 0.5, 1e9):
+        seen = sum(b and not grid.segments_free(*m.brakes(every_s)).all() for m, b in zip(clear, blocked))
+        name = "first and last scans only" if every_s == 1e9 else f"every {every_s:g} s"
+        caught.append(f"{name}: {seen}")
+    print(f"  ways to rest foreseen: of {len(clear)} clear curves, {sum(blocked)} have one that leaves the map "
+          f"braking from every scan; caught {', '.join(caught)}")
 
 
 def main() -> None:
@@ -79,6 +99,8 @@ def main() -> None:
         cpu = one_move_cpu(Motion(motion, scene.vehicle, rate), grid, before, starts, ends, after)
         print(f"  one move + its check, {motion:<6}: median {np.median(cpu) * 1e3:.3f} ms CPU, "
               f"p95 {np.percentile(cpu, 95) * 1e3:.3f} ms")
+
+    foresight(Motion("smooth", scene.vehicle, rate), grid, before, starts, ends, after)
 
     for motion in ("linear", "stop", "smooth"):
         flown = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})

@@ -10,7 +10,8 @@ rest braking at its middle scan, and its path checked on the planning grid
 ways to rest (braking from its first scan, one every FORESIGHT_S s and
 its last) checked the same way, as the loop does before it flies a
 curve; and how many of the ways to rest from every scan that leave the
-map that sparser set foresees. The moves are random segments
+map that sparser set foresees; and what a call on a small batch of
+segments costs. The moves are random segments
 of 0.2 to 4 m in the scene's volume (a `P(2)` is of that length); a smooth
 one starts from the state a smooth move to its start arrived in, and
 arrives moving towards a next random point. Medians of
@@ -72,6 +73,20 @@ def foresight(motion: Motion, grid, before, starts, ends, after) -> None:
           f"braking from every scan; caught {', '.join(caught)}")
 
 
+def small_batches(grid, lo, hi, rng) -> None:
+    """Wall time of one `segments_free` call on a few short segments (the
+    loop's size of batch at every scan) and on a thousand."""
+    for n in (4, 64, 1024):
+        a = lo + rng.random((n, 3)) * (hi - lo)
+        b = a + rng.normal(size=(n, 3)) * 0.1
+        wall = []
+        for _ in range(300):
+            t = time.perf_counter()
+            grid.segments_free(a, b)
+            wall.append(time.perf_counter() - t)
+        print(f"  segments_free of {n:>4} short segments: median {np.median(wall) * 1e6:.1f} us wall")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--moves", type=int, default=2000)
@@ -101,6 +116,7 @@ def main() -> None:
               f"p95 {np.percentile(cpu, 95) * 1e3:.3f} ms")
 
     foresight(Motion("smooth", scene.vehicle, rate), grid, before, starts, ends, after)
+    small_batches(grid, lo, hi, rng)
 
     for motion in ("linear", "stop", "smooth"):
         flown = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})

@@ -32,8 +32,9 @@ _F64 = npt.NDArray[np.float64]
 # for before it is flown. The fly loop checks the next scan's braking at
 # every scan (`SensedMap.can_stop`), which keeps the vehicle safe; this
 # check only foresees the stops a curve would force, and nearby scans'
-# brakes nearly coincide, so checking each of them cost a move five times
-# its curve and check (docs/performance.md, "Motion").
+# brakes nearly coincide, while checking every one of them cost a move
+# about sixteen times the move and its curve's check (docs/performance.md,
+# "Motion").
 FORESIGHT_S = 0.25
 
 

@@ -211,9 +211,13 @@ proptest! {
         let m = Arc::new(toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap());
         let n = m.scans().len();
         let kept: Vec<usize> = braking_scans(n, every).collect();
-        let want: Vec<usize> = (1..=n).filter(|k| (k - 1) % every == 0 || *k == n).collect();
-        prop_assert_eq!(&kept, &want);
+        // the first and the last scan, `every` apart in between, the last gap no longer
         prop_assert!(n == 0 || (kept[0] == 1 && *kept.last().unwrap() == n));
+        let gaps: Vec<usize> = kept.windows(2).map(|w| w[1] - w[0]).collect();
+        if let Some((last, between)) = gaps.split_last() {
+            prop_assert!(between.iter().all(|&g| g == every) && (1..=every).contains(last));
+        }
+        prop_assert_eq!(braking_scans(n, 1).count(), n);
         // the chords are those of the kept scans' brakes, in order
         let (starts, ends) = m.brakes(every).unwrap();
         let (mut want_starts, mut want_ends) = (Vec::new(), Vec::new());

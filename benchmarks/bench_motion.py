@@ -62,12 +62,12 @@ def foresight(motion: Motion, grid, before, starts, ends, after) -> None:
     those a sparser set of scans foresees (the loop's is FORESIGHT_S)."""
     curves = [motion.toward(State.end_of(motion.toward(State(z), a, b)), b, c)
               for z, a, b, c in zip(before, starts, ends, after)]
-    clear = [m for m in curves if grid.segments_free(*(lambda p: (p[:-1], p[1:]))(m.path()[0])).all()]
+    clear = [m for m in curves if grid.segments_free(m.path()[0][:-1], m.path()[0][1:]).all()]
     blocked = [not grid.segments_free(*m.brakes(0.0)).all() for m in clear]
+    sets = [(f"every {s:g} s", s) for s in (0.1, FORESIGHT_S, 0.5)] + [("first and last scans only", 1e9)]
     caught = []
-    for every_s in (0.1, FORESIGHT_S, 0.5, 1e9):
+    for name, every_s in sets:
         seen = sum(b and not grid.segments_free(*m.brakes(every_s)).all() for m, b in zip(clear, blocked))
-        name = "first and last scans only" if every_s == 1e9 else f"every {every_s:g} s"
         caught.append(f"{name}: {seen}")
     print(f"  ways to rest foreseen: of {len(clear)} clear curves, {sum(blocked)} have one that leaves the map "
           f"braking from every scan; caught {', '.join(caught)}")

@@ -218,7 +218,8 @@ proptest! {
             prop_assert!(between.iter().all(|&g| g == every) && (1..=every).contains(last));
         }
         prop_assert_eq!(braking_scans(n, 1).count(), n);
-        // the chords are those of the kept scans' brakes, in order
+        // the chords are those of the kept scans' brakes, in order (to rounding: the batch
+        // shares one Ruckig, which can differ from a fresh one in the last digits)
         let (starts, ends) = m.brakes(every).unwrap();
         let (mut want_starts, mut want_ends) = (Vec::new(), Vec::new());
         for k in kept {
@@ -227,8 +228,11 @@ proptest! {
             want_starts.extend_from_slice(&path[..path.len() - 1]);
             want_ends.extend_from_slice(&path[1..]);
         }
-        prop_assert_eq!(starts, want_starts);
-        prop_assert_eq!(ends, want_ends);
+        prop_assert_eq!(starts.len(), want_starts.len());
+        let tol = 1e-9 * (c - a).length().max(1.0);
+        for (got, want) in starts.iter().zip(&want_starts).chain(ends.iter().zip(&want_ends)) {
+            prop_assert!((*got - *want).length() <= tol);
+        }
     }
 
     #[test]

@@ -11,6 +11,9 @@ OUT    ?= out/demo
 SCENES ?= window,maze,rescue
 SEEDS  ?= 30
 JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
+# proptest draws its cases from one seed, as hypothesis' are derandomised (tests/conftest.py), so a test run is
+# the same on every machine; `PROPTEST_RNG_SEED=$$RANDOM make test-rust` explores new ones
+export PROPTEST_RNG_SEED ?= 20261225
 
 .PHONY: plotly-bundle demo test test-fast test-rust test-python bench bench-thesis bench-generalization bench-heldout bench-micro fuzz audit install clean
 

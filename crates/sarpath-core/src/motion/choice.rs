@@ -11,6 +11,11 @@ use super::MotionError;
 /// what a smooth move's arrival velocity leaves to the next move's turn.
 pub const TURN_ROOM: f64 = 0.25;
 
+/// How far behind its start a smooth move may reach along its chord, of its
+/// length (rounding), and the arrival speeds tried, in turn, where it does.
+const BACK_UP: f64 = 1e-9;
+const BACK_UP_RETRIES: [f64; 4] = [0.5, 0.25, 0.125, 0.0];
+
 /// The direction a move from `position` to `end` arrives along when the
 /// plan goes on to `after`: the bisector of the corner at `end` (None where
 /// there is no corner to take: no next point, no move, or straight back).
@@ -54,7 +59,17 @@ pub fn toward(from: Moving, end: Vec3, after: Option<Vec3>, room: Option<&mut dy
         let fit = fitting(into_frame(&frame, velocity) / limits.speed, into_frame(&frame, u), speed / limits.speed);
         arrive = fit * limits.speed * u;
     }
-    Timed::smooth(from, end, arrive, limits, rate_hz)
+    let mut out = Timed::smooth(from, end, arrive, limits, rate_hz)?;
+    // Synchronised to a long turn across the chord, Ruckig may reach its speed
+    // along it by first backing up; a move not already backing up arrives slower
+    let (along, length) = (chord.dot(velocity).min(chord.dot(from.acceleration)), chord.length());
+    for slower in BACK_UP_RETRIES {
+        if along < 0.0 || out.placed.phases.lowest(0) >= -BACK_UP * length.max(1.0) {
+            break;
+        }
+        out = Timed::smooth(from, end, slower * arrive, limits, rate_hz)?;
+    }
+    Ok(out)
 }
 
 /// The largest c <= `most` for which the start's velocity `v0` and an

@@ -68,6 +68,21 @@ impl Phases {
         phase.after(t - phase.start)
     }
 
+    /// Exact: the lowest position of degree of freedom `dof`, at a
+    /// stretch's end or where its velocity, a quadratic, is zero inside.
+    pub fn lowest(&self, dof: usize) -> f64 {
+        let mut out = self.phases[0].p[dof];
+        for ph in &self.phases {
+            let span = ph.end - ph.start;
+            let (j, a, v) = (ph.jerk[dof], ph.a[dof], ph.v[dof]);
+            let inside = real_roots([0.0, j / 2.0, a, v]).into_iter().flatten().filter(|&t| t > 0.0 && t < span);
+            for t in inside.chain(std::iter::once(span.max(0.0))) {
+                out = out.min(ph.after(t).p[dof]);
+            }
+        }
+        out
+    }
+
     /// Exact: the acceleration is linear in each stretch, so its largest
     /// size is at a stretch's ends; the speed's square is a quartic, largest
     /// at an end or where its slope, v . a, a cubic, is zero inside. Up to

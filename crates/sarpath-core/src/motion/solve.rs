@@ -35,12 +35,25 @@ fn solved_by(solver: &mut Ruckig, mut input: InputParameter, limits: &AxisLimits
     input.max_jerk.clone_from(&limits.jerk);
     let mut trajectory = Trajectory::new_direct(dofs);
     match solver.calculate(&mut input, &mut trajectory) {
-        Outcome::Working => Ok(phases_of(&trajectory, dofs, grid)),
+        Outcome::Working => Ok(within_jerk(phases_of(&trajectory, dofs, grid), limits)),
         Outcome::ErrorInvalidInput => {
             Err(MotionError::Refused(format!("Ruckig refused {what} under {limits}: the input is invalid")))
         }
         other => Err(MotionError::Refused(format!("Ruckig found no motion for {what} under {limits}: {other:?}"))),
     }
+}
+
+/// Ruckig keeps each axis' jerk within its limit; a stretch of a few
+/// microseconds, where Ruckig's states barely differ, can be found a few
+/// millionths over it. Its states are Ruckig's, so clamping moves it by
+/// the excess times its length cubed.
+fn within_jerk(mut phases: Phases, limits: &AxisLimits) -> Phases {
+    for phase in &mut phases.phases {
+        for (i, most) in limits.jerk.iter().enumerate() {
+            phase.jerk[i] = phase.jerk[i].clamp(-most, *most);
+        }
+    }
+    phases
 }
 
 /// From rest at 0 to rest at `length` in one degree of freedom.
@@ -72,14 +85,25 @@ pub fn brake_phases(v: Vec3, a: Vec3, dofs: usize, limits: &AxisLimits) -> Resul
     brake_phases_by(&mut Ruckig::new_direct_and_offline(dofs), v, a, dofs, limits)
 }
 
-/// `brake_phases` by `solver`.
+/// `brake_phases` by `solver`. Where Ruckig's synchronisation fails (it
+/// can, on an axis barely moving and not accelerating), the axes brake
+/// time-synchronised, else each on its own: any way to rest will do, since
+/// its path is checked as it comes.
 pub fn brake_phases_by(solver: &mut Ruckig, v: Vec3, a: Vec3, dofs: usize, limits: &AxisLimits)
     -> Result<Phases, MotionError> {
-    let mut input = InputParameter::new(dofs);
-    input.control_interface = ControlInterface::Velocity;
-    input.synchronization = Synchronization::Phase;
-    input.current_velocity = dof_values(v, dofs);
-    input.current_acceleration = dof_values(a, dofs);
     let shown: Vec<f64> = dof_values(v, dofs).iter().map(|x| (x * 1e3).round() / 1e3).collect();
-    solved_by(solver, input, limits, &format!("braking from {shown:?} m/s"), BRAKE_GRID)
+    let what = format!("braking from {shown:?} m/s");
+    let mut tried = Err(MotionError::Refused(String::new()));
+    for synchronization in [Synchronization::Phase, Synchronization::Time, Synchronization::None] {
+        let mut input = InputParameter::new(dofs);
+        input.control_interface = ControlInterface::Velocity;
+        input.synchronization = synchronization;
+        input.current_velocity = dof_values(v, dofs);
+        input.current_acceleration = dof_values(a, dofs);
+        tried = solved_by(solver, input, limits, &what, BRAKE_GRID);
+        if tried.is_ok() {
+            break;
+        }
+    }
+    tried
 }

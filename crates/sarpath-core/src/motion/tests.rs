@@ -100,6 +100,22 @@ fn a_short_move_from_rest_gains_its_arrival_speed_without_backing_up() {
     }
 }
 
+#[test]
+fn a_move_from_rest_synchronised_to_a_long_turn_arrives_slower_rather_than_back_up() {
+    // proptest's case: at the corner's speed, the chord's axis waits for the
+    // turn across it by first backing up 3.5 cm
+    let a = Vec3::new(11.319177815995067, 19.345007990715352, 0.0);
+    let b = Vec3::new(5.476811291312285, 7.822827470835283, 0.0);
+    let c = Vec3::new(-18.95799205384881, 0.0, 0.0);
+    let lim = Limits::new(9.613227905276602, 4.827251031091032, 3.9428988025409053);
+    let m = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
+    assert!(m.end_velocity.length() > 0.0);
+    let u = (b - a) / (b - a).length();
+    let behind = m.at(&fine(m.duration(), 4001)).position.iter().map(|p| (*p - a).dot(u)).fold(0.0, f64::min);
+    assert!(behind >= -1e-9 * (b - a).length(), "backs up {behind} m");
+    assert!(m.placed.phases.lowest(0) <= behind + 1e-12);
+}
+
 fn limits() -> impl Strategy<Value = Limits> {
     (0.2..10.0f64, 0.5..10.0f64, 0.5..50.0f64).prop_map(|(v, a, j)| Limits::new(v, a, j))
 }
@@ -295,4 +311,42 @@ proptest! {
         let want = stopping_distance(speed, &lim);
         prop_assert!((brake.end.x - want).abs() <= 1e-9 * want.max(1.0));
     }
+}
+
+
+#[test]
+fn braking_where_ruckigs_phase_synchronisation_fails_still_comes_to_rest() {
+    // a scan's state in proptest's case: the second axis barely moving, not accelerating
+    let v = Vec3::new(3.05265995437689, 0.005595826604441578, 1.689844531074099);
+    let a = Vec3::new(-0.5380139791807438, 0.0, 0.31362950006205814);
+    let axis = AxisLimits::of(Vec3::new(7.7793395689598395, 0.777933956895984, 2.8294230533021953),
+                              Vec3::splat(1.7591687275416206), Vec3::splat(0.8047404298929088));
+    let braking = brake_phases(v, a, 3, &axis).unwrap();
+    let end = braking.at(braking.duration());
+    assert!(end.v.length() <= 1e-9 && end.a.length() <= 1e-9, "ends at {:?}, {:?}", end.v, end.a);
+    let first = braking.at(0.0);
+    assert!((first.v - v).length() <= 1e-12 && (first.a - a).length() <= 1e-12);
+}
+
+#[test]
+fn a_brake_keeps_the_jerk_limit_in_its_stretches_of_a_few_microseconds() {
+    // proptest's case: braking begins and ends with stretches of microseconds
+    // where the jerk found from Ruckig's states was 8e-6 over the axis' limit
+    let a = Vec3::new(-12.292323064119039, 3.872789115825784, 4.280503752004793);
+    let b = Vec3::new(-19.430763939267745, 8.169221585799407, 10.870988331759305);
+    let c = Vec3::new(-0.34243968260314445, -1.484656988214213, -5.523197644598846);
+    let d = Vec3::new(8.429310104805113, 12.753502805526537, 18.656576697324567);
+    let lim = Limits::new(8.69201783295134, 0.8163217582219477, 35.077392112154804);
+    let first = toward(Moving::at_rest(a), b, Some(c), None, lim, 10.0).unwrap();
+    let m = Arc::new(toward(Moving::new(b, first.end_velocity, Vec3::ZERO), c, Some(d), None, lim, 10.0).unwrap());
+    let braked = m.stopped((0.7751501272061947 * m.scans().len() as f64) as usize).unwrap();
+    let short = braked.braking.phases.phases.iter().filter(|p| p.end - p.start < 1e-5).count();
+    assert!(short > 0, "the case no longer has stretches of microseconds");
+    for p in &braked.braking.phases.phases {
+        for (j, most) in p.jerk.to_array().iter().zip(&m.axis_limits.jerk) {
+            assert!(j.abs() <= *most, "jerk {j} over the axis' {most}");
+        }
+    }
+    let jerk = most(&braked.at(&fine(braked.duration(), 2001)).jerk);
+    assert!(jerk <= lim.jerk * (1.0 + 1e-12), "jerk {jerk} over {}", lim.jerk);
 }

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sarpath import fly
-from sarpath.motion import CHORD_ERROR, Limits, Motion, State, stopping_distance, stopping_speed
+from sarpath.motion import CHORD_ERROR, Limits, Motion, State, StopMove, stopping_distance, stopping_speed
 
 from helpers import wall_scene
 
@@ -61,6 +61,17 @@ def test_chained_smooth_moves_keep_the_limits_and_are_continuous(vehicle, plan, 
         state = State.end_of(move)
 
 
+def test_from_rest_to_rest_a_smooth_move_is_the_stop_move():
+    vehicle = wall_scene().vehicle
+    smooth, stop = Motion("smooth", vehicle, 10.0), Motion("stop", vehicle, 10.0)
+    a, b = np.zeros(3), np.array([3.0, 1.0, 0.5])
+    move, straight = smooth.toward(State(a), b), stop.toward(State(a), b)
+    assert isinstance(move, StopMove) and move.duration == straight.duration
+    # with a corner to take, and moving, it curves
+    assert not isinstance(smooth.toward(State(a), b, np.array([3.0, 5.0, 0.5])), StopMove)
+    assert not isinstance(smooth.toward(State(a, np.array([0.0, 0.5, 0.0])), b), StopMove)
+
+
 @settings(max_examples=30, deadline=None)
 @given(vehicles, points, points, points, points)
 def test_peaks_are_exact_and_the_chords_stay_within_the_stated_error(vehicle, a, b, c, d):
@@ -76,7 +87,8 @@ def test_peaks_are_exact_and_the_chords_stay_within_the_stated_error(vehicle, a,
     assert -1e-9 <= peaks.accel - np.linalg.norm(fine.acceleration, axis=1).max() <= lim.jerk * dt + 1e-9
     # the reference: every fine sample within CHORD_ERROR of the chords the judge checks
     path, chord = move.path()
-    assert chord == CHORD_ERROR
+    # from rest to rest the move is the stop move, whose segment is exact
+    assert chord == (0.0 if isinstance(move, StopMove) else CHORD_ERROR)
     p0, p1 = path[:-1], path[1:]
     ab = p1 - p0
     w = fine.position[:, None, :] - p0[None]

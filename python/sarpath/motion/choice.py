@@ -46,18 +46,22 @@ class Motion:
         next point of the plan), no faster than the turn there allows, than
         the move's length lets it gain, than it can stop from within
         `room(end, direction)` metres (asked once, by the core), and than
-        leaves the next move TURN_ROOM; a straight move from rest otherwise."""
+        leaves the next move TURN_ROOM; a straight move from rest otherwise
+        (from rest to rest, the `stop` move)."""
         if self.name != "smooth":
             return self.straight(state.position, end)
         return self.curve(state, end, after, room)
 
     def curve(self, state: State, end: _F64, after: _F64 | None = None,
-              room: Callable[[_F64, _F64], float] | None = None) -> SmoothMove:
-        """The smooth move `toward` makes (under any `loop.motion`)."""
+              room: Callable[[_F64, _F64], float] | None = None) -> SmoothMove | StopMove:
+        """The smooth move `toward` makes (under any `loop.motion`): from
+        rest to rest, the stop move (one degree of freedom under the whole
+        limits, not three under their shares)."""
         core = _core.TimedMove.toward(_point(state.position), _point(state.velocity), _point(state.acceleration),
                                       _point(end), None if after is None else _point(after), room,
                                       self.limits.values(), self.rate_hz)
-        return SmoothMove._of(core, self.limits, self.rate_hz)
+        kind = StopMove if core.kind == "stop" else SmoothMove
+        return kind._of(core, self.limits, self.rate_hz)
 
     def brake(self, state: State) -> Brake:
         return Brake(state, self.limits, self.rate_hz)

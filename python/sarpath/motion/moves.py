@@ -152,13 +152,15 @@ class _Timed:
 
     start: _F64
     end: _F64
+    #: the velocity it arrives with (zero but for a smooth move)
+    end_velocity: _F64
     limits: Limits
     rate_hz: float
     _it: _core.TimedMove
 
     def _wrap(self, core: _core.TimedMove, limits: Limits, rate_hz: float) -> None:
         self._it, self.limits, self.rate_hz = core, limits, rate_hz
-        self.start, self.end = core.start, core.end
+        self.start, self.end, self.end_velocity = core.start, core.end, core.end_velocity
 
     @classmethod
     def _of(cls, core: _core.TimedMove, limits: Limits, rate_hz: float) -> Self:
@@ -249,17 +251,11 @@ class SmoothMove(_Timed):
     the chord; where that overshoots the vehicle's speed, shares that
     cannot). `ahead` flies the rest, then brakes from the end velocity."""
 
-    end_velocity: _F64
-
     def __init__(self, start: npt.ArrayLike, velocity: npt.ArrayLike, acceleration: npt.ArrayLike,
                  end: npt.ArrayLike, end_velocity: npt.ArrayLike, limits: Limits, rate_hz: float = 0.0):
         core = _core.TimedMove.smooth(_point(start), _point(velocity), _point(acceleration), _point(end),
                                       _point(end_velocity), limits.values(), rate_hz)
         self._wrap(core, limits, rate_hz)
-
-    def _wrap(self, core: _core.TimedMove, limits: Limits, rate_hz: float) -> None:
-        super()._wrap(core, limits, rate_hz)
-        self.end_velocity = core.end_velocity
 
 
 class Braked:

@@ -36,7 +36,8 @@ pub fn bisector(position: Vec3, end: Vec3, after: Option<Vec3>) -> Option<(Vec3,
 /// `after`, no faster than the turn there allows (all of the speed limit
 /// straight on, none turning back), than the move's length lets it gain,
 /// than it can stop from within `room(end, direction)` metres, and than
-/// leaves the next move TURN_ROOM; at rest where there is no corner.
+/// leaves the next move TURN_ROOM; at rest where there is no corner (from
+/// rest, the `stop` move).
 pub fn toward(from: Moving, end: Vec3, after: Option<Vec3>, room: Option<&mut dyn FnMut(Vec3, Vec3) -> f64>,
               limits: Limits, rate_hz: f64) -> Result<Timed, MotionError> {
     let (position, velocity) = (from.position, from.velocity);
@@ -58,6 +59,11 @@ pub fn toward(from: Moving, end: Vec3, after: Option<Vec3>, room: Option<&mut dy
         }
         let fit = fitting(into_frame(&frame, velocity) / limits.speed, into_frame(&frame, u), speed / limits.speed);
         arrive = fit * limits.speed * u;
+    }
+    if arrive == Vec3::ZERO && velocity == Vec3::ZERO && from.acceleration == Vec3::ZERO {
+        // rest to rest is straight: one degree of freedom under the whole
+        // limits, where three under their shares would take a fifth longer
+        return Timed::stop(position, end, limits, rate_hz);
     }
     let mut out = Timed::smooth(from, end, arrive, limits, rate_hz)?;
     // Synchronised to a long turn across the chord, Ruckig may reach its speed

@@ -15,7 +15,7 @@ use super::limits::{stopping_distance, stopping_speed, AxisLimits, Limits};
 use super::solve::brake_phases;
 use super::placed::Samples;
 use super::moves::braking_scans;
-use super::{toward, Moving, Timed};
+use super::{toward, Kind, Moving, Timed};
 
 fn fine(duration: f64, n: usize) -> Vec<f64> {
     (0..n).map(|i| duration * i as f64 / (n - 1) as f64).collect()
@@ -85,6 +85,15 @@ fn a_zero_move_is_at_rest_and_a_smooth_move_without_a_corner_ends_at_rest() {
     let lim = Limits::new(2.0, 3.0, 4.0);
     let s = toward(Moving::at_rest(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0), None, None, lim, 10.0).unwrap();
     assert_eq!(s.end_velocity, Vec3::ZERO);
+    // from rest to rest: the stop move, under the whole limits along the chord
+    let stop = Timed::stop(Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), lim, 10.0).unwrap();
+    assert_eq!((s.kind, s.duration()), (Kind::Stop, stop.duration()));
+    let no_room = toward(Moving::at_rest(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0), Some(Vec3::new(3.0, 3.0, 0.0)),
+                         Some(&mut |_, _| 0.0), lim, 10.0).unwrap();
+    assert_eq!((no_room.kind, no_room.duration()), (Kind::Stop, stop.duration()));
+    // moving, it curves to rest
+    let moving = Moving::new(Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::ZERO);
+    assert_eq!(toward(moving, Vec3::new(3.0, 0.0, 0.0), None, None, lim, 10.0).unwrap().kind, Kind::Smooth);
 }
 
 #[test]

@@ -38,6 +38,13 @@ def test_run_flies_the_motion_asked_for_and_refuses_an_unknown_one(tmp_path):
     assert json.loads((tmp_path / "o" / "result.json").read_text())["loop"]["motion"] == "stop"
     r = runner.invoke(app, ["run", str(path), "--motion", "fast"])
     assert r.exit_code == 2 and "loop.motion" in r.output and "'fast'" in r.output
+    # planning again on the move: under smooth only, named where it is refused
+    r = runner.invoke(app, ["run", str(path), "--seed", "1", "--map", "sensor", "--motion", "smooth",
+                            "--replan-every", "0.5", "--out", str(tmp_path / "m")])
+    assert r.exit_code == 0, r.output
+    assert json.loads((tmp_path / "m" / "result.json").read_text())["loop"]["replan_every_s"] == 0.5
+    r = runner.invoke(app, ["run", str(path), "--motion", "stop", "--replan-every", "0.5"])
+    assert r.exit_code == 2 and "loop.replan_every_s" in " ".join(r.output.split()) and "smooth" in r.output
 
 
 def test_bad_input_exits_2_with_a_message():

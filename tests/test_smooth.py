@@ -138,6 +138,39 @@ def test_the_loop_flies_smooth_motion_continuously_within_the_limits():
         assert r.sim_time_s < stop.sim_time_s
 
 
+@pytest.mark.parametrize("unknown", ["free", "occupied"])
+def test_planning_again_on_the_move_leaves_moves_moving_continuously_and_safely(unknown):
+    from sarpath.motion import Braked
+
+    scene = wall_scene(sensor={"type": "hokuyo", "mount": {"spin": {"axis": [1, 0, 0], "rate_hz": 1}}},
+                       mapping={"max_range": 6, "unknown": unknown})
+    r = fly(scene, "gprm_route", seed=2, map_mode="sensor", loop={"motion": "smooth", "replan_every_s": 0.5})
+    assert r.success and r.min_clearance_m > 0
+    stretches = r.motion.stretches
+    left = [s for s in stretches if isinstance(s.piece, Braked) and s.piece.end_velocity.any()]
+    assert left, "no move was left on the move"
+    for before, after in zip(stretches[:-1], stretches[1:]):
+        end, start = before.piece.at([before.piece.duration]), after.piece.at([0.0])
+        for k in ("position", "velocity", "acceleration"):
+            np.testing.assert_allclose(getattr(start, k), getattr(end, k), atol=1e-9)
+    lim = Limits.cruise(scene.vehicle)
+    for s in stretches:
+        _within(_fine(s.piece, 501), lim)
+    # each plan made on the move is an iteration of its own
+    assert len(r.log) >= len(left) + 1
+
+
+@pytest.mark.parametrize("value, says", [(0.0, "positive"), (-1.0, "positive"), (float("nan"), "positive"),
+                                         (1.0, "needs loop.motion smooth")])
+def test_planning_again_on_the_move_refuses_a_bad_period_or_a_motion_that_stops(value, says):
+    from sarpath.scenario import LoopOptions, SceneError
+
+    with pytest.raises((SceneError, ValueError), match="replan_every_s"):
+        LoopOptions.model_validate({"motion": "stop" if value == 1.0 else "smooth", "replan_every_s": value})
+    with pytest.raises((SceneError, ValueError), match=says):
+        LoopOptions.model_validate({"motion": "stop" if value == 1.0 else "smooth", "replan_every_s": value})
+
+
 def test_the_curve_that_cuts_a_corner_the_segment_clears_falls_back_to_stop():
     from sarpath.loop import LoopLimits, _Flight
     from sarpath.mapping import ground_truth_grid

@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from sarpath.flight import FlightResult, Iteration, LoopLimits, Progress
 from sarpath.mapping import ground_truth_grid
-from sarpath.motion import Hover, Motion, Move, Piece, State, stopping_distance
+from sarpath.motion import Hover, Motion, Move, Piece, SmoothMove, State, StopMove, stopping_distance
 from sarpath.onboard import LOOK_YAW_RATE, KnownMap, Sensed, SensedMap, Sensing, planning_goal, way_out
 from sarpath.planners import RECOMMENDED, ParameterError, PlannerParams, PlanOutcome, PlanStats, planner_params
 from sarpath.recorder import FlightRecord, Recorder
@@ -49,6 +49,11 @@ WALL_GUARD = "wall-clock guard"
 MIN_STEP = 1e-3
 #: how far the vehicle turns after a failed plan (deg)
 TURN_DEG = 90.0
+#: planning again on the move (`loop.replan_every_s`) leaves a move only in
+#: a state within these shares of the speed and acceleration limits, which
+#: the next move's shares of the limits can start from (TURN_ROOM's margin)
+LEAVE_SPEED = 0.85
+LEAVE_ACCEL = 0.5
 
 
 def check_seed(seed: int) -> int:
@@ -260,11 +265,29 @@ class _Flight:
             if planning_world.segments_free(path[:-1], path[1:]).all() and planning_world.segments_free(
                     *move.brakes()).all():
                 return move, False
-        except RuntimeError:
+        except (RuntimeError, ValueError):
             pass  # no motion Ruckig can find: the stop move
         if self.state.moving:
             return self.motion.brake(self.state), True
         return self.motion.straight(self.position, waypoint), True
+
+    def replan(self, move: Move) -> tuple[float, Callable[[int], Piece | None]] | None:
+        """When and how the vehicle leaves `move` to plan again on the move
+        (`loop.replan_every_s`): a move to P(2), not a brake to rest."""
+        every = self.options.replan_every_s
+        if every is None or not isinstance(move, (StopMove, SmoothMove)):
+            return None
+        lim = self.motion.limits
+
+        def leave(k: int) -> Piece | None:
+            # a state the next move can start from within the limits: the
+            # speed it gains shedding its acceleration at a third of the jerk
+            # (the share each of a move's axes gets) leaves it under the limit
+            s = move.at([k * self.period])
+            v, a = float(np.linalg.norm(s.velocity[0])), float(np.linalg.norm(s.acceleration[0]))
+            gains = a * a / (2 * lim.jerk / np.sqrt(3))
+            return move.until(k) if v + gains <= LEAVE_SPEED * lim.speed and a <= LEAVE_ACCEL * lim.accel else None
+        return every, leave
 
     def over(self) -> bool:
         """Whether the flight ends here: the goal reached, or a cap."""
@@ -386,7 +409,7 @@ class _Flight:
             move, fell_back = self.move_to(plan, waypoint, guarded, planning_world)
             piece, flown = world.fly(move, self.yaw(heading), options.stop_short,
                                      limits.max_scans - self.scans() - sensed.scans - turned.scans,
-                                     brakes=options.motion != "linear")
+                                     brakes=options.motion != "linear", replan=self.replan(move))
             it = Iteration(self.position.tolist(), True, piece.end.tolist(), dt, plan.length, plan.stats,
                            details=plan.details, sensing_s=sensing_s + turned.sensing_s + flown.sensing_s,
                            mapping_s=mapping_s + turned.mapping_s + flown.mapping_s, clustering_s=clustering_s,

@@ -57,8 +57,9 @@ class KnownMap:
         return None  # everything is known
 
     def fly(self, move: Move, yaw: Callable[[float], float], stop_short: bool, max_scans: int,
-            brakes: bool = False) -> tuple[Piece, Sensing]:
-        return move, Sensing()
+            brakes: bool = False, replan: tuple[float, Callable[[int], Piece | None]] | None = None
+            ) -> tuple[Piece, Sensing]:
+        return move, Sensing()  # the map never changes: no plan to make again on the way
 
     def room(self, planning_world: _World, at: _F64, direction: _F64, most: float) -> float:
         """How far (m, at most `most`) from `at` along `direction` the map shows free."""
@@ -168,17 +169,27 @@ class SensedMap:
         return done, yaw_deg
 
     def fly(self, move: Move, yaw: Callable[[float], float], stop_short: bool, max_scans: int,
-            brakes: bool = False) -> tuple[Piece, Sensing]:
+            brakes: bool = False, replan: tuple[float, Callable[[int], Piece | None]] | None = None
+            ) -> tuple[Piece, Sensing]:
         """Fly `move`, scanning where it scans (facing `yaw(t)`); stop short
         where the map shows the rest blocked (`stop_short`), or, with
         `brakes`, where the vehicle has no way to rest left in what the map
         shows free and seen free (`can_stop`), or where the scan budget
-        `max_scans` runs out. What the vehicle flew, and what it sensed."""
+        `max_scans` runs out; with `replan` (s, `until`), leave the move,
+        moving, at the first scan that long into it with scans left, as
+        `until(k)` flies it, to plan again there. What the vehicle flew, and
+        what it sensed."""
         done = Sensing()
         rate = self.scanner.rate_hz
         if brakes and not self.free(move.stopped(1).path(0.0)[0]):
             return move.stopped(0), done  # not even braking from the first scan stays clear: brake at once
-        for k, here in enumerate(move.scans(), start=1):
+        if replan is not None and np.any(move.at([0.0]).velocity) and not self.can_stop(
+                move, 0, np.vstack([move.start, move.ahead(0.0)[1:]])):
+            # moving from where a move was left, the vehicle brakes, as it
+            # could from there in what it had seen free, unless this move keeps a way to rest too
+            return move.stopped(0), done
+        scans = move.scans()
+        for k, here in enumerate(scans, start=1):
             if done.scans >= max_scans:
                 return move.stopped(k - 1), done
             sensing, mapping = self.sense(here, yaw(k / rate), k / rate)
@@ -190,6 +201,12 @@ class SensedMap:
                     stop_short and not self.world.segments_free(rest[:-1], rest[1:]).all()):
                 done.stopped_short = True
                 return move.stopped(k), done
+            # a move is left only where braking at once stays in what was seen free
+            if replan is not None and k / rate >= replan[0] and k < len(scans) and self.seen_free(
+                    move.stopped(k).path(k / rate)[0]):
+                left = replan[1](k)
+                if left is not None:
+                    return left, done
         return move, done
 
     def can_stop(self, move: Move, k: int, rest: _F64) -> bool:

@@ -197,6 +197,11 @@ impl TimedMove {
         Ok(BrakedMove { inner: self.inner.stopped(k).map_err(motion_error)? })
     }
 
+    /// Flown until the `k`-th scan, not braking (its state there moving).
+    fn until(&self, k: usize) -> BrakedMove {
+        BrakedMove { inner: self.inner.until(k) }
+    }
+
     /// The chords (starts, ends) of braking to rest from its first scan,
     /// every `every`-th after it and its last.
     #[pyo3(signature = (every = 1))]

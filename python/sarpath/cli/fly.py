@@ -82,6 +82,7 @@ def run(
     motion: Optional[str] = typer.Option(None, help="linear | stop | smooth: the thesis' ideal (cruise speed "
                                                     "at once), rest to rest under the vehicle's limits, or not "
                                                     "stopping at each P(2) (default: the scene's loop.motion)"),
+    replan_every: Optional[float] = typer.Option(None, help="smooth: plan on the move every S s (docs/loop.md)"),
     rerun: Optional[Path] = typer.Option(None, help="write the flight as a Rerun recording (.rrd: the scene, the "
                                                     "map as it grows, scans, plans, the vehicle in time); "
                                                     "`sarpath view FILE` opens it"),
@@ -103,7 +104,7 @@ def run(
     from sarpath.loop import fly
 
     try:
-        loaded = _as_asked(load_scene(scene), sensor, profile, motion, unknown, clearance, origin)
+        loaded = _as_asked(load_scene(scene), sensor, profile, motion, unknown, clearance, origin, replan_every)
         planner, tuned = _preset(preset, planner)
         params = planner_params(planner, {**loaded.preset(planner), **tuned}, parse_assignments(set_))
         built_in_flight = (map_mode or loaded.map.mode) == "sensor"
@@ -144,14 +145,17 @@ def run(
 
 
 def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], motion: Optional[str],
-              unknown: Optional[str], clearance: Optional[str], origin: Optional[str]) -> Scene:
+              unknown: Optional[str], clearance: Optional[str], origin: Optional[str],
+              replan_every: Optional[float] = None) -> Scene:
     """The scene with the command line's changes: the scene as flown."""
     if sensor is not None:
         scene = scene.replace(sensor={"type": sensor})
     if profile is not None:
         scene = scene.replace(loop=profile)
-    if motion is not None:
-        scene = scene.replace(loop={**scene.loop.model_dump(), "motion": motion})
+    if motion is not None or replan_every is not None:
+        loop = scene.loop.model_dump()
+        scene = scene.replace(loop={**loop, "motion": motion or loop["motion"],
+                                    "replan_every_s": loop["replan_every_s"] if replan_every is None else replan_every})
     if unknown is not None:
         scene = scene.replace(mapping={**scene.mapping.model_dump(), "unknown": unknown})
     if clearance is not None:

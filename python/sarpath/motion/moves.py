@@ -211,6 +211,11 @@ class _Timed:
         where the state allows it: on a straight line)."""
         return Braked(self, self._it.stopped(k))
 
+    def until(self, k: int) -> Braked:
+        """Flown until the `k`-th scan, not braking: where the loop plans
+        again on the move. It ends moving, in the move's state there."""
+        return Braked(self, self._it.until(k), moving=True)
+
     def brakes(self, every_s: float = FORESIGHT_S) -> tuple[_F64, _F64]:
         """The chords (starts, ends) of braking to rest from its first scan,
         a scan every `every_s` s after it and its last: the ways the vehicle
@@ -261,11 +266,16 @@ class SmoothMove(_Timed):
 class Braked:
     """A move flown until `t`, then braking to rest in the move's degrees of
     freedom (a stop move's carried at most to its end: its own profile stops
-    there from any of its states)."""
+    there from any of its states); or, cut short on the move (`until`), not
+    braking."""
 
-    def __init__(self, move: _Timed, core: _core.BrakedMove):
+    def __init__(self, move: _Timed, core: _core.BrakedMove, moving: bool = False):
         self.move, self._it = move, core
         self.t, self.end = core.t, core.end
+        # cut short without braking (`until`), it ends in the move's state at `t`, exactly
+        end = move.at([self.t]) if moving else None
+        self.end_velocity = end.velocity[0] if end is not None else np.zeros(3)
+        self.end_acceleration = end.acceleration[0] if end is not None else np.zeros(3)
 
     @property
     def duration(self) -> float:
@@ -322,7 +332,8 @@ class State:
         stopping dead), but a smooth move, which ends at its end velocity;
         all at no acceleration. Exactly, not as sampled: Ruckig reaches a
         target to a rounding, and a rounding is not a state to start from."""
-        return cls(piece.end, np.array(getattr(piece, "end_velocity", np.zeros(3)), dtype=np.float64))
+        return cls(piece.end, np.array(getattr(piece, "end_velocity", np.zeros(3)), dtype=np.float64),
+                   np.array(getattr(piece, "end_acceleration", np.zeros(3)), dtype=np.float64))
 
     @property
     def moving(self) -> bool:

@@ -32,12 +32,11 @@ from sarpath.scenario.obstacles import (
     OrientedBoxObstacle,
     rpy_to_matrix,
 )
+from sarpath.scenario.loop_options import LOOP_PROFILES, LoopOptions
 from sarpath.scenario.schema import (
     MAP_MODES,
     Bounds,
     Grid,
-    LOOP_PROFILES,
-    LoopOptions,
     MapSpec,
     OctoMapSettings,
     Scene,

@@ -13,6 +13,7 @@ use super::braked::Braked;
 use super::chords::curve;
 use super::frame::{frame_of, into_frame};
 use super::limits::{shares, AxisLimits, Limits, Peaks, EVEN, FIRST, FLOOR};
+use super::phases::Phases;
 use super::placed::{Placed, Samples};
 use super::solve::{brake_phases, brake_phases_by, rest_to_rest, state_to_state};
 use super::MotionError;
@@ -128,9 +129,12 @@ impl Timed {
         let (position, velocity, acceleration) = (from.position, from.velocity, from.acceleration);
         let frame = frame_of(velocity, acceleration);
         let (v, a) = (into_frame(&frame, velocity), into_frame(&frame, acceleration));
+        // accelerating across the velocity (left on a curve), the axis across
+        // must shed it as fast as the one along: a floor's share would drift for seconds
+        let rest = if a.y.abs() > 1e-9 * (1.0 + a.length()) { EVEN } else { FIRST };
         let axis = AxisLimits::of(limits.speed * shares(&[v / limits.speed], FIRST)?,
-                                  limits.accel * shares(&[a / limits.accel], FIRST)?,
-                                  limits.jerk * shares(&[], FIRST)?);
+                                  limits.accel * shares(&[a / limits.accel], rest)?,
+                                  limits.jerk * shares(&[], rest)?);
         let placed = Placed::new(position, frame, brake_phases(v, a, 3, &axis)?);
         let end = placed.state(placed.duration()).p;
         Ok(Self::new(Kind::Brake, position, end, limits, rate_hz, axis, placed))
@@ -163,6 +167,13 @@ impl Timed {
     /// where the state allows it: on a straight line).
     pub fn stopped(self: &Arc<Self>, k: usize) -> Result<Braked, MotionError> {
         self.stopped_by(&mut Ruckig::new_direct_and_offline(self.placed.phases.dofs), k)
+    }
+
+    /// Flown until the `k`-th scan, not braking: where the loop plans
+    /// again on the move, the next move starting from the state there.
+    pub fn until(self: &Arc<Self>, k: usize) -> Braked {
+        let t = if k > 0 { (k as f64 / self.rate_hz).min(self.duration()) } else { 0.0 };
+        Braked::new(self.clone(), t, Phases::rest(self.placed.phases.dofs))
     }
 
     fn stopped_by(self: &Arc<Self>, solver: &mut Ruckig, k: usize) -> Result<Braked, MotionError> {

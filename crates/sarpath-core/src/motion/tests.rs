@@ -359,3 +359,34 @@ fn a_brake_keeps_the_jerk_limit_in_its_stretches_of_a_few_microseconds() {
     let jerk = most(&braked.at(&fine(braked.duration(), 2001)).jerk);
     assert!(jerk <= lim.jerk * (1.0 + 1e-12), "jerk {jerk} over {}", lim.jerk);
 }
+
+#[test]
+fn a_move_left_on_the_way_ends_in_its_state_there_and_a_brake_from_a_curve_sheds_its_turn() {
+    let lim = Limits::new(1.0, 3.0, 4.0);
+    let first = toward(Moving::at_rest(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0), Some(Vec3::new(3.0, 3.0, 0.0)), None,
+                       lim, 40.0).unwrap();
+    let m = Arc::new(toward(Moving::new(first.end, first.end_velocity, Vec3::ZERO), Vec3::new(3.0, 3.0, 0.0), None,
+                            None, lim, 40.0).unwrap());
+    // the scan where it turns hardest: its acceleration most across its velocity
+    let across = |k: usize| {
+        let s = m.placed.state(k as f64 / 40.0);
+        s.a.cross(s.v).length()
+    };
+    let k = (1..m.scans().len()).max_by(|&i, &j| across(i).total_cmp(&across(j))).unwrap();
+    let left = m.until(k);
+    let t = k as f64 / 40.0;
+    let (here, there) = (m.at(&[t]), left.at(&[left.duration()]));
+    assert_eq!(left.duration(), t);
+    assert!((here.position[0] - left.end).length() <= 1e-12 && (here.velocity[0] - there.velocity[0]).length() <= 1e-12);
+    assert!(there.velocity[0].length() > 0.1 && there.acceleration[0].length() > 0.1, "left while turning");
+    let (path, _) = left.path(0.0);
+    assert!(off_path(&left.at(&fine(t, 801)).position, &path) <= CHORD_ERROR);
+    // braking from that state, accelerating across its velocity: within the
+    // limits, to rest in about the time the speed alone takes (a floor's share
+    // of the jerk across would drift on for seconds)
+    let s = m.placed.state(t);
+    let brake = Timed::brake(Moving::new(s.p, s.v, s.a), lim, 40.0).unwrap();
+    within(&brake.at(&fine(brake.duration(), 2001)), &lim);
+    assert!(brake.at(&[brake.duration()]).velocity[0].length() <= 1e-9);
+    assert!(brake.duration() <= 2.0, "brakes for {} s", brake.duration());
+}

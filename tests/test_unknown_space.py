@@ -73,11 +73,11 @@ def _fly_witnessed(scene, planner, seed, monkeypatch, limits):
     witnesses = []
     original = SensedMap.fly
 
-    def fly_checked(self, move, yaw, stop_short, max_scans, brakes=False):
+    def fly_checked(self, move, yaw, stop_short, max_scans, **options):
         if not witnesses:
             witnesses.append(_Witness(self, scene.vehicle.radius))
         witnesses[0].check(move.start, move.end)
-        return original(self, move, yaw, stop_short, max_scans, brakes)
+        return original(self, move, yaw, stop_short, max_scans, **options)
 
     monkeypatch.setattr(SensedMap, "fly", fly_checked)
     r = fly(scene, planner, seed=seed, map_mode="sensor", limits=limits)

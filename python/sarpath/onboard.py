@@ -201,11 +201,10 @@ class SensedMap:
                     stop_short and not self.world.segments_free(rest[:-1], rest[1:]).all()):
                 done.stopped_short = True
                 return move.stopped(k), done
-            # a move is left only where braking at once stays in what was seen free
-            if replan is not None and k / rate >= replan[0] and k < len(scans) and self.seen_free(
-                    move.stopped(k).path(k / rate)[0]):
+            if replan is not None and k / rate >= replan[0] and k < len(scans):
                 left = replan[1](k)
-                if left is not None:
+                # a move is left only where braking at once stays in what was seen free
+                if left is not None and self.seen_free(move.stopped(k).path(k / rate)[0]):
                     return left, done
         return move, done
 

@@ -172,12 +172,16 @@ impl Timed {
     /// Flown until the `k`-th scan, not braking: where the loop plans
     /// again on the move, the next move starting from the state there.
     pub fn until(self: &Arc<Self>, k: usize) -> Braked {
-        let t = if k > 0 { (k as f64 / self.rate_hz).min(self.duration()) } else { 0.0 };
-        Braked::new(self.clone(), t, Phases::rest(self.placed.phases.dofs))
+        Braked::new(self.clone(), self.scan_time(k), Phases::rest(self.placed.phases.dofs))
+    }
+
+    /// When its `k`-th scan is (0: the start), at most its end.
+    fn scan_time(&self, k: usize) -> f64 {
+        if k > 0 { (k as f64 / self.rate_hz).min(self.duration()) } else { 0.0 }
     }
 
     fn stopped_by(self: &Arc<Self>, solver: &mut Ruckig, k: usize) -> Result<Braked, MotionError> {
-        let t = if k > 0 { (k as f64 / self.rate_hz).min(self.duration()) } else { 0.0 };
+        let t = self.scan_time(k);
         let s = self.placed.phases.at(t);
         let braking = brake_phases_by(solver, s.v, s.a, self.placed.phases.dofs, &self.axis_limits)?;
         Ok(Braked::new(self.clone(), t, braking))

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sarpath.bench import Store, expand, run_campaign
-from sarpath.bench.campaign import SENSORS
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 from sarpath.bench.report import map_label
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
 from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
@@ -221,7 +221,7 @@ def test_audit_report_counts_collisions(tmp_path):
         store.add(_record("audit-maze-0", "prm", 0, 10.0, 0.01, mode="ground_truth"))
         store.add(_record("audit-maze-0", "gprm", 0, 10.0, 0.01, mode="ground_truth", collisions=2))
         store.add(_record("audit-maze-0", "prm", 1, None, 0.01, success=0, profile="default",
-                          changes={"mapping": {"unknown": "occupied"}, "sensor": SENSORS["narrow-hokuyo"]},
+                          changes={"mapping": {"unknown": "occupied"}, "sensor": SENSOR_PRESETS["narrow-hokuyo"]},
                           loop_limits=json.dumps(LIMITS)))
         text = write_audit_report(store, tmp_path / "a.md").read_text()
     assert "**2 colliding segments** in 1 flights" in text and "audit-maze-0 gprm ground_truth seed 0" in text

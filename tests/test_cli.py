@@ -1,6 +1,7 @@
 import json
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from sarpath.cli import app
@@ -45,6 +46,22 @@ def test_run_flies_the_motion_asked_for_and_refuses_an_unknown_one(tmp_path):
     assert json.loads((tmp_path / "m" / "result.json").read_text())["loop"]["replan_every_s"] == 0.5
     r = runner.invoke(app, ["run", str(path), "--motion", "stop", "--replan-every", "0.5"])
     assert r.exit_code == 2 and "loop.replan_every_s" in " ".join(r.output.split()) and "smooth" in r.output
+
+
+def test_run_flies_the_laser_named_as_bench_names_it(tmp_path):
+    from helpers import wall_scene
+    from sarpath.scenario.sensors import PRESETS
+
+    path = wall_scene().dump(tmp_path / "wall.yaml")
+    r = runner.invoke(app, ["run", str(path), "--seed", "1", "--map", "sensor", "--sensor", "spinning-hokuyo",
+                            "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    flown = yaml.safe_load((tmp_path / "o" / "scene.yaml").read_text())["sensor"]
+    assert flown["type"] == "hokuyo" and flown["mount"]["spin"]["rate_hz"] == PRESETS["spinning-hokuyo"]["mount"]["spin"]["rate_hz"]
+    assert json.loads((tmp_path / "o" / "result.json").read_text())["scans"] > 0
+    r = runner.invoke(app, ["run", str(path), "--sensor", "sonar"])
+    text = " ".join(r.output.split())
+    assert r.exit_code == 2 and "--sensor must be one of hokuyo, spinning-hokuyo, narrow-hokuyo, lidar3d, got 'sonar'" in text
 
 
 def test_bad_input_exits_2_with_a_message():

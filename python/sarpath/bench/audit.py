@@ -35,7 +35,7 @@ FLIGHT_SEEDS = range(5)
 #: short flights: the caps of every audited run but the whole ones
 LIMITS = {"max_iterations": 25, "max_scans": 300}
 PEERS = ("ompl:RRTConnect",)
-#: blind with unknown space occupied: these lasers (bench.campaign.SENSORS), these planners, these seeds
+#: blind with unknown space occupied: these lasers (scenario.sensors.PRESETS), these planners, these seeds
 OCCUPIED_SENSORS = ("hokuyo", "spinning-hokuyo", "narrow-hokuyo")
 OCCUPIED_PLANNERS = ("gprm_route", "prm", "rrt", "astar", "ompl:RRTConnect")
 OCCUPIED_SEEDS = range(2)

@@ -17,6 +17,7 @@ from typing import Any, get_args
 from sarpath.planners import ParameterError, planner_params
 from sarpath.scenario import LOOP_PROFILES, MAP_MODES, Grid, LoopOptions, Scene, load_scene
 from sarpath.scenario.schema import OctoMapSettings
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 
 #: how a map built in flight may see unobserved space (`mapping.unknown`)
 UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unknown"].annotation)
@@ -24,17 +25,6 @@ UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unkno
 MOTIONS: tuple[str, ...] = get_args(LoopOptions.model_fields["motion"].annotation)
 #: when an obstacle blocks a voxel (`grid.clearance`)
 CLEARANCES: tuple[str, ...] = get_args(Grid.model_fields["clearance"].annotation)
-#: the lasers `--sensor` flies: the thesis' rigid level Hokuyo, the Hokuyo on a spinning mount, one that
-#: sees little (a quarter of the field, a tenth of the beams, 2.5 m), a 3D lidar
-SENSORS: dict[str, dict[str, Any]] = {
-    "hokuyo": {"type": "hokuyo"},
-    "spinning-hokuyo": {"type": "hokuyo", "mount": {"spin": {"rate_hz": 1.0}}},
-    "narrow-hokuyo": {"type": "hokuyo", "fov_deg": 90.0, "beams": 109, "max_range": 2.5,
-                      "mount": {"spin": {"rate_hz": 1.0}}},
-    "lidar3d": {"type": "lidar3d"},
-}
-
-
 def apply_changes(scene: Scene, changes: dict[str, Any]) -> dict[str, Any]:
     """`changes` as arguments of `Scene.replace`: mapping and grid fields
     merged into the scene's, other fields replaced."""
@@ -226,8 +216,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     thesis' rigid level one; `spinning-hokuyo`; `lidar3d`); `clearance`
     flies every map once per grid rule (`centre`, `exact`); `motion` flies
     every run once per motion (`linear`, `stop`, `smooth`) instead of the scene's."""
-    if sensor is not None and sensor not in SENSORS:
-        raise ParameterError(f"--sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
+    if sensor is not None and sensor not in SENSOR_PRESETS:
+        raise ParameterError(f"--sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:
         raise ParameterError(f"--profile must be one of {', '.join(LOOP_PROFILES)}, got {profile!r}")
     modes = [map_mode] if isinstance(map_mode, str) or map_mode is None else list(map_mode)
@@ -270,7 +260,7 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
                 for c in clearance or (None,):
                     changes: dict[str, Any] = {"mapping": {"unknown": u}} if u else {}
                     if sensor is not None and mode == "sensor":
-                        changes["sensor"] = SENSORS[sensor]
+                        changes["sensor"] = SENSOR_PRESETS[sensor]
                     if c is not None:
                         changes["grid"] = {"clearance": c}
                     flights.append((mode, changes))

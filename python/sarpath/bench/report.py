@@ -16,7 +16,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from sarpath.bench.campaign import SENSORS, apply_changes
+from sarpath.bench.campaign import apply_changes
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 from sarpath.bench.record import RunRow
 from sarpath.bench.stats import summarize
 from sarpath.bench.store import Store
@@ -89,7 +90,7 @@ def map_label(run: RunRow) -> str:
         parts.append(f"unknown {changes['mapping']['unknown']}")
     if "sensor" in changes:
         sensor = changes["sensor"]
-        named = next((name for name, spec in SENSORS.items() if spec == sensor), None)
+        named = next((name for name, spec in SENSOR_PRESETS.items() if spec == sensor), None)
         parts.append(named or (("spinning " if "spin" in str(sensor.get("mount", "")) else "rigid ") + sensor["type"]))
     if "clearance" in changes.get("grid", {}):
         parts.append(f"{changes['grid']['clearance']} clearance")

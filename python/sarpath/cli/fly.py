@@ -15,6 +15,7 @@ from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
 from sarpath.scenario.advice import unseen_body
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 
 
 def summary_table(result, params) -> Table:
@@ -70,7 +71,9 @@ def run(
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
     map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
-    sensor: Optional[str] = typer.Option(None, help="hokuyo | lidar3d: override the scene's laser"),
+    sensor: Optional[str] = typer.Option(None, help="override the scene's laser: hokuyo (the thesis' rigid level "
+                                                    "one), spinning-hokuyo, narrow-hokuyo (one that sees little), "
+                                                    "lidar3d"),
     unknown: Optional[str] = typer.Option(None, help="free | occupied: how the map built in flight takes space no "
                                                      "scan has reached (default: the scene's mapping.unknown)"),
     clearance: Optional[str] = typer.Option(None, help="centre | exact: when an obstacle blocks a voxel, its "
@@ -149,7 +152,9 @@ def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], motio
               replan_every: Optional[float] = None) -> Scene:
     """The scene with the command line's changes: the scene as flown."""
     if sensor is not None:
-        scene = scene.replace(sensor={"type": sensor})
+        if sensor not in SENSOR_PRESETS:
+            raise ParameterError(f"--sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")
+        scene = scene.replace(sensor=SENSOR_PRESETS[sensor])
     if profile is not None:
         scene = scene.replace(loop=profile)
     if motion is not None or replan_every is not None:

@@ -81,6 +81,15 @@ Mount, Spin, PoseNoise = _BLOCKS["Mount"], _BLOCKS["Spin"], _BLOCKS["PoseNoise"]
 
 SensorParams = Union[HokuyoParams, Lidar3dParams]
 SENSOR_TYPES: dict[str, type[_RangeSensor]] = {"hokuyo": HokuyoParams, "lidar3d": Lidar3dParams}
+#: the lasers `--sensor` names (`sarpath run`, `sarpath bench`): the thesis' rigid level Hokuyo, the Hokuyo
+#: on a spinning mount, one that sees little (a quarter of the field, a tenth of the beams, 2.5 m), a 3D lidar
+PRESETS: dict[str, dict[str, Any]] = {
+    "hokuyo": {"type": "hokuyo"},
+    "spinning-hokuyo": {"type": "hokuyo", "mount": {"spin": {"rate_hz": 1.0}}},
+    "narrow-hokuyo": {"type": "hokuyo", "fov_deg": 90.0, "beams": 109, "max_range": 2.5,
+                      "mount": {"spin": {"rate_hz": 1.0}}},
+    "lidar3d": {"type": "lidar3d"},
+}
 
 
 class SensorSpec(RootModel[Annotated[SensorParams, Field(discriminator="type")]]):

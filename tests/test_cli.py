@@ -62,6 +62,9 @@ def test_run_flies_the_laser_named_as_bench_names_it(tmp_path):
     r = runner.invoke(app, ["run", str(path), "--sensor", "sonar"])
     text = " ".join(r.output.split())
     assert r.exit_code == 2 and "--sensor must be one of hokuyo, spinning-hokuyo, narrow-hokuyo, lidar3d, got 'sonar'" in text
+    from sarpath.cli.common import LASERS
+
+    assert [name.split(" (")[0] for name in LASERS.split(", ")] == list(PRESETS)  # the help names every one
 
 
 def test_bad_input_exits_2_with_a_message():

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from sarpath.cli.common import console, fail, split_list, writable_folder
+from sarpath.cli.common import LASERS, console, fail, split_list, writable_folder
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
@@ -44,9 +44,7 @@ def bench(
                                                        "within radius + half a diagonal), exact (a point of it "
                                                        "within the radius), or both (centre,exact): one run per "
                                                        "rule (default: each scene's grid.clearance)"),
-    sensor: Optional[str] = typer.Option(None, help="replace every scene's laser on the map built in flight: "
-                                                    "hokuyo (the thesis' rigid level one), spinning-hokuyo, narrow-hokuyo (one "
-                                                    "that sees little), lidar3d"),
+    sensor: Optional[str] = typer.Option(None, help=f"replace every scene's laser on the map built in flight: {LASERS}"),
     suite: Optional[str] = typer.Option(None, help="generalization: the project's suite of scenes nobody tuned "
                                                    "for, every planner, the true map and the map built in flight "
                                                    "(report: OUT/generalization.md); heldout: the worlds held "

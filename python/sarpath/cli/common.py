@@ -13,6 +13,10 @@ console = Console()
 err_console = Console(stderr=True)
 
 
+#: the lasers `--sensor` names (scenario.sensors.PRESETS), for the commands' help
+LASERS = "hokuyo (the thesis' rigid level one), spinning-hokuyo, narrow-hokuyo (one that sees little), lidar3d"
+
+
 def fail(message: object, code: int = 2) -> NoReturn:
     """Print `error: message` on stderr and exit with `code` (2: bad input)."""
     err_console.print(f"[red]error:[/red] {message}", markup=True, highlight=False)

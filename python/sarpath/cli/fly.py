@@ -9,7 +9,7 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import console, err_console, fail, writable_folder
+from sarpath.cli.common import LASERS, console, err_console, fail, writable_folder
 from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_output
 from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
@@ -71,9 +71,7 @@ def run(
     set_: list[str] = typer.Option([], "--set", help="planner parameter override key=value (repeatable)"),
     out: Optional[Path] = typer.Option(None, help="folder for result.json, trajectory.png (and map.png)"),
     map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth (default: the scene's)"),
-    sensor: Optional[str] = typer.Option(None, help="override the scene's laser: hokuyo (the thesis' rigid level "
-                                                    "one), spinning-hokuyo, narrow-hokuyo (one that sees little), "
-                                                    "lidar3d"),
+    sensor: Optional[str] = typer.Option(None, help=f"override the scene's laser: {LASERS}"),
     unknown: Optional[str] = typer.Option(None, help="free | occupied: how the map built in flight takes space no "
                                                      "scan has reached (default: the scene's mapping.unknown)"),
     clearance: Optional[str] = typer.Option(None, help="centre | exact: when an obstacle blocks a voxel, its "

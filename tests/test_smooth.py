@@ -33,6 +33,24 @@ def _fine(piece, n: int = 4001):
     return piece.at(np.linspace(0.0, piece.duration, n))
 
 
+def _flown_continuously_within_limits(r, vehicle) -> None:
+    """Position, velocity and acceleration carry over from each piece of
+    flight `r` to the next, it hovers only at rest, and every piece keeps
+    the vehicle's limits."""
+    from sarpath.motion import Hover
+
+    stretches = r.motion.stretches
+    for before, after in zip(stretches[:-1], stretches[1:]):
+        end, start = before.piece.at([before.piece.duration]), after.piece.at([0.0])
+        for k in ("position", "velocity", "acceleration"):
+            np.testing.assert_allclose(getattr(start, k), getattr(end, k), atol=1e-9)
+        if isinstance(after.piece, Hover):
+            assert np.abs(end.velocity).max() <= 1e-9
+    lim = Limits.cruise(vehicle)
+    for s in stretches:
+        _within(_fine(s.piece, 501), lim)
+
+
 @settings(max_examples=80, deadline=None)
 @given(vehicles, st.lists(points, min_size=3, max_size=6, unique_by=lambda p: tuple(np.round(p, 3))),
        st.floats(0, 1))
@@ -112,25 +130,14 @@ def test_the_stopping_distance_is_ruckigs_and_its_inverse(speed, accel, jerk):
 
 
 def test_the_loop_flies_smooth_motion_continuously_within_the_limits():
-    from sarpath.motion import Hover
-
     scene = wall_scene(sensor={"type": "hokuyo", "mount": {"spin": {"axis": [1, 0, 0], "rate_hz": 1}}},
                        mapping={"max_range": 6})
     for mode in ("ground_truth", "sensor"):
         r = fly(scene, "gprm_route", seed=2, map_mode=mode, loop={"motion": "smooth"})
         assert r.success and r.min_clearance_m > 0
-        stretches = r.motion.stretches
-        assert any(type(s.piece).__name__ == "SmoothMove" and s.piece.end_velocity.any() for s in stretches)
-        # position, velocity and acceleration carry over from each piece to the next
-        for before, after in zip(stretches[:-1], stretches[1:]):
-            end, start = before.piece.at([before.piece.duration]), after.piece.at([0.0])
-            for k in ("position", "velocity", "acceleration"):
-                np.testing.assert_allclose(getattr(start, k), getattr(end, k), atol=1e-9)
-            if isinstance(after.piece, Hover):
-                assert np.abs(end.velocity).max() <= 1e-9  # it hovers only at rest
+        assert any(type(s.piece).__name__ == "SmoothMove" and s.piece.end_velocity.any() for s in r.motion.stretches)
+        _flown_continuously_within_limits(r, scene.vehicle)
         lim = Limits.cruise(scene.vehicle)
-        for s in stretches:
-            _within(_fine(s.piece, 501), lim)
         d = r.to_dict()["motion"]
         assert d["peak_speed"] <= lim.speed * (1 + 1e-6) and d["peak_accel"] <= lim.accel * (1 + 1e-6)
         # smooth is not stopping at every P(2): quicker than stop on the same plans' scene
@@ -146,16 +153,9 @@ def test_planning_again_on_the_move_leaves_moves_moving_continuously_and_safely(
                        mapping={"max_range": 6, "unknown": unknown})
     r = fly(scene, "gprm_route", seed=2, map_mode="sensor", loop={"motion": "smooth", "replan_every_s": 0.5})
     assert r.success and r.min_clearance_m > 0
-    stretches = r.motion.stretches
-    left = [s for s in stretches if isinstance(s.piece, Braked) and s.piece.end_velocity.any()]
+    left = [s for s in r.motion.stretches if isinstance(s.piece, Braked) and s.piece.end_velocity.any()]
     assert left, "no move was left on the move"
-    for before, after in zip(stretches[:-1], stretches[1:]):
-        end, start = before.piece.at([before.piece.duration]), after.piece.at([0.0])
-        for k in ("position", "velocity", "acceleration"):
-            np.testing.assert_allclose(getattr(start, k), getattr(end, k), atol=1e-9)
-    lim = Limits.cruise(scene.vehicle)
-    for s in stretches:
-        _within(_fine(s.piece, 501), lim)
+    _flown_continuously_within_limits(r, scene.vehicle)
     # each plan made on the move is an iteration of its own
     assert len(r.log) >= len(left) + 1
 

@@ -347,18 +347,18 @@ def test_a_blind_flight_at_speed_towards_a_wall_at_the_edge_of_range_never_colli
 @settings(max_examples=20, deadline=None)
 @given(points, points, st.floats(0.2, 5), st.floats(0.5, 10), st.floats(0.5, 50))
 def test_the_time_optimal_bound_is_below_every_motion_and_tight_on_a_line(a, b, speed, accel, jerk):
-    from sarpath.motion import StopMove
-    from sarpath.motion.bound import WIDENING, time_optimal_s
+    from sarpath.motion.bound import WIDENING, flight_bound_s
 
     length = float(np.linalg.norm(b - a))
     if length < 0.1:
         return
     lim = Limits(speed, accel, jerk)
-    bound = time_optimal_s(np.linspace(a, b, 20), lim)
+    move = StopMove(a, b, lim)
+    bound = flight_bound_s([move], lim)
     # TOPP-RA, a second method: below Ruckig's time (which keeps the jerk limit too), and
     # between the jerk-free textbook times it relaxes to (speed up at the acceleration
     # limit, cruise, slow down), at the limit and at the limit widened by the polytope
-    assert bound <= StopMove(a, b, lim).duration * (1 + 1e-6)
+    assert bound <= move.duration * (1 + 1e-6)
 
     def textbook(a_max: float) -> float:
         ramp = min(speed, np.sqrt(a_max * length))
@@ -368,11 +368,45 @@ def test_the_time_optimal_bound_is_below_every_motion_and_tight_on_a_line(a, b, 
 
 
 def test_the_bound_slows_for_a_turn_as_the_acceleration_limit_demands():
-    from sarpath.motion.bound import time_optimal_s
+    from sarpath.motion.bound import Curve, time_optimal_s
 
     # half a circle of radius r: no faster than sqrt(a r) round it
     r, lim = 0.2, Limits(1.0, 3.0, 4.0)
     th = np.linspace(0, np.pi, 400)
-    arc = np.column_stack([r * np.cos(th), r * np.sin(th), np.zeros_like(th)])
+    out = np.column_stack([np.cos(th), np.sin(th), np.zeros_like(th)])
+    tangent = np.column_stack([-np.sin(th), np.cos(th), np.zeros_like(th)])
+    arc = Curve(r * th, r * out, tangent, -out / r)
     assert time_optimal_s(arc, lim) >= np.pi * r / np.sqrt(lim.accel * r)
-    assert time_optimal_s(arc[:1], lim) == 0.0
+    assert time_optimal_s(Curve(np.zeros(1), out[:1], tangent[:1], out[:1]), lim) == 0.0
+
+
+def test_the_bound_stops_at_the_corners_a_flight_stopped_at_and_stays_below_it():
+    from sarpath.motion.bound import flight_bound_s, flown_curves
+
+    # stop moves round corners, two legs a millimetre long: a cubic spline through
+    # these points overshoots, and the bound it gave (15.48 s) was over the flight's
+    lim = Limits(1.0, 3.0, 4.0)
+    corners = np.array([[0, 0, 0], [4, 0, 0], [4, 0.001, 0], [4, 4, 0], [4, 4.0007, 0], [0, 4.0007, 0]], float)
+    moves = [StopMove(a, b, lim) for a, b in zip(corners[:-1], corners[1:])]
+    # it turned at rest twice; the three legs along y are one way on
+    assert len(flown_curves(moves, lim)) == 3
+    bound = flight_bound_s(moves, lim)
+    assert bound <= sum(m.duration for m in moves)
+    # three legs of 4 m, each from rest to rest: 4 / 1 + 1 / 3 s at least
+    assert bound >= 3 * (4.0 + 1.0 / 3.0) / 1.03
+
+
+@settings(max_examples=30, deadline=None)
+@given(vehicles, st.lists(points, min_size=3, max_size=6, unique_by=lambda p: tuple(np.round(p, 3))))
+def test_a_smooth_flight_takes_no_less_than_its_bound_nor_its_bound_than_its_length_at_top_speed(vehicle, plan):
+    from sarpath.motion.bound import flight_bound_s
+
+    motion = Motion("smooth", vehicle, 10.0)
+    state, moves = State(plan[0]), []
+    for end, after in zip(plan[1:], [*plan[2:], None]):
+        moves.append(motion.toward(state, end, after))
+        state = State.end_of(moves[-1])
+    bound = flight_bound_s(moves, motion.limits)
+    assert bound <= sum(m.duration for m in moves) * (1 + 1e-6)
+    length = sum(float(np.linalg.norm(np.diff(m.path()[0], axis=0), axis=1).sum()) for m in moves)
+    assert bound >= length / motion.limits.speed * (1 - 1e-3)

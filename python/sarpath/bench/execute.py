@@ -163,10 +163,9 @@ def _time_bound(result: FlightResult, truth: GroundTruth) -> float | None:
     if result.motion is None or result.loop.get("motion", "linear") == "linear":
         return None
     from sarpath.motion import Limits
-    from sarpath.motion.bound import time_optimal_s
+    from sarpath.motion.bound import flight_bound_s
 
-    path, _ = result.motion.path(result.trajectory[0])
-    return time_optimal_s(path, Limits.cruise(truth.scene.vehicle))
+    return flight_bound_s(result.motion.moves(), Limits.cruise(truth.scene.vehicle))
 
 
 def _iteration_row(run_key: str, idx: int, it: Iteration) -> IterationRow:

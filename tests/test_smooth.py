@@ -408,5 +408,7 @@ def test_a_smooth_flight_takes_no_less_than_its_bound_nor_its_bound_than_its_len
         state = State.end_of(moves[-1])
     bound = flight_bound_s(moves, motion.limits)
     assert bound <= sum(m.duration for m in moves) * (1 + 1e-6)
+    # a flight that ends moving (arriving towards the plan's last point) is bounded up to its speed there
+    assert flight_bound_s(moves[:-1], motion.limits) <= sum(m.duration for m in moves[:-1]) * (1 + 1e-6)
     length = sum(float(np.linalg.norm(np.diff(m.path()[0], axis=0), axis=1).sum()) for m in moves)
     assert bound >= length / motion.limits.speed * (1 - 1e-3)

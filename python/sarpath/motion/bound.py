@@ -135,7 +135,8 @@ def flight_bound_s(moves: Sequence[Piece], limits: Limits) -> float:
     last to the speed the flight ended at."""
     parts = flown_curves(moves, limits)
     end = moves[-1].at([moves[-1].duration]) if moves else None
-    end_speed = float(np.linalg.norm(end.velocity[0])) if end is not None else 0.0
+    # to the rounding, a flight's speed may pass the limit TOPP-RA holds at the end
+    end_speed = min(float(np.linalg.norm(end.velocity[0])), limits.speed) if end is not None else 0.0
     return sum(time_optimal_s(part, limits, end_speed if i == len(parts) - 1 else 0.0)
                for i, part in enumerate(parts))
 

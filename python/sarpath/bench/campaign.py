@@ -25,6 +25,8 @@ UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unkno
 MOTIONS: tuple[str, ...] = get_args(LoopOptions.model_fields["motion"].annotation)
 #: when an obstacle blocks a voxel (`grid.clearance`)
 CLEARANCES: tuple[str, ...] = get_args(Grid.model_fields["clearance"].annotation)
+
+
 def apply_changes(scene: Scene, changes: dict[str, Any]) -> dict[str, Any]:
     """`changes` as arguments of `Scene.replace`: mapping and grid fields
     merged into the scene's, other fields replaced."""

@@ -17,11 +17,11 @@ from typing import Any, Callable
 import numpy as np
 
 from sarpath.bench.campaign import apply_changes
-from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 from sarpath.bench.record import RunRow
 from sarpath.bench.stats import summarize
 from sarpath.bench.store import Store
 from sarpath.bench.thesis import ThesisRun, thesis_result
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 
 _THESIS_ORDER = ("prm", "gprm", "pprm")
 _SCENE_ORDER = ("window", "maze", "rescue")

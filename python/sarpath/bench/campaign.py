@@ -214,8 +214,9 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     anything flies. `map_mode` is one mode or several; `profile` replaces
     every scene's loop options by a profile's; `unknown` flies the map built
     in flight once per policy for unobserved space (ground-truth runs are
-    not repeated); `sensor` replaces every scene's laser (`hokuyo`, the
-    thesis' rigid level one; `spinning-hokuyo`; `lidar3d`); `clearance`
+    not repeated); `sensor` replaces every scene's laser by one of
+    `scenario.sensors.PRESETS` (`hokuyo`, the thesis' rigid level one;
+    `spinning-hokuyo`; `narrow-hokuyo`; `lidar3d`); `clearance`
     flies every map once per grid rule (`centre`, `exact`); `motion` flies
     every run once per motion (`linear`, `stop`, `smooth`) instead of the scene's."""
     if sensor is not None and sensor not in SENSOR_PRESETS:

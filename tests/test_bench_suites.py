@@ -364,6 +364,18 @@ def test_the_suite_flies_each_motion_asked_for_and_reports_them_apart(tmp_path):
     assert "## ground_truth map" in text and "## ground_truth map, stop motion" in text
 
 
+def test_the_suite_flies_only_the_maps_asked_for(tmp_path):
+    scenes = [str(wall_scene(name="rooms-s0", goal=[18, 8, 2]).dump(tmp_path / "a.yaml"))]
+    every = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), motion=["stop", "smooth"])
+    blind = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), motion=["stop", "smooth"],
+                        only=["sensor"])
+    # the blind part only, under both policies and both motions, the same runs as in the whole suite
+    assert {s.map_mode for s in blind} == {"sensor"} and len(blind) == 4
+    assert {s.key for s in blind} == {s.key for s in every if s.map_mode == "sensor"}
+    with pytest.raises(ValueError, match="--map must be among ground_truth, sensor, got 'blind'"):
+        suite_specs(scenes, [0], only=["blind"])
+
+
 def test_only_the_generalization_and_held_out_suites_take_a_motion(tmp_path):
     from typer.testing import CliRunner
 
@@ -371,3 +383,9 @@ def test_only_the_generalization_and_held_out_suites_take_a_motion(tmp_path):
 
     r = CliRunner().invoke(app, ["bench", "--suite", "audit", "--motion", "smooth", "--out", str(tmp_path)])
     assert r.exit_code == 2 and "--motion" in r.output
+    r = CliRunner().invoke(app, ["bench", "--suite", "thesis", "--map", "sensor", "--out", str(tmp_path)])
+    assert r.exit_code == 2 and "leave out --map" in r.output
+    # the generalization suite passes --map on to its runs (checked before anything flies)
+    r = CliRunner().invoke(app, ["bench", "--suite", "generalization", "--scenes", "rooms-s0", "--map", "blind",
+                                 "--out", str(tmp_path / "g")])
+    assert r.exit_code == 2 and "--map must be among ground_truth, sensor, got 'blind'" in r.output

@@ -70,16 +70,21 @@ def suite_scenes(folder: Path, names: list[str] | None = None,
 
 
 def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth: tuple[str, ...] = GROUND_TRUTH_PLANNERS,
-                sensor: tuple[str, ...] = SENSOR_PLANNERS, motion: list[str] | None = None) -> list[RunSpec]:
+                sensor: tuple[str, ...] = SENSOR_PLANNERS, motion: list[str] | None = None,
+                only: list[str] | None = None) -> list[RunSpec]:
     """The suite's runs: `ground_truth` planners on the true map, `sensor`
     planners blind with unknown space free and occupied, each scene on the
-    maps its entry names (a file not in the suite on both); each once per
-    `motion` when given (the report keeps the motions apart, in the map's
-    label)."""
+    maps its entry names (a file not in the suite on both), or on those of
+    them in `only`; each once per `motion` when given (the report keeps the
+    motions apart, in the map's label)."""
     from sarpath.scenegen.suite import BOTH_MAPS
 
+    for m in only or ():
+        if m not in BOTH_MAPS:
+            raise ValueError(f"--map must be among {', '.join(BOTH_MAPS)}, got {m!r}")
     maps = {name: e.maps for name, e in _suite_by_name().items()}
-    flown_on = {m: [s for s in scenes if m in maps.get(Path(s).stem, BOTH_MAPS)] for m in BOTH_MAPS}
+    flown_on = {m: [s for s in scenes if m in maps.get(Path(s).stem, BOTH_MAPS) and (only is None or m in only)]
+                for m in BOTH_MAPS}
     gt_seeds = seeds if seeds is not None else list(range(GROUND_TRUTH_SEEDS))
     blind_seeds = seeds if seeds is not None else list(range(SENSOR_SEEDS))
     specs = []

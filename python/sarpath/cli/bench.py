@@ -37,7 +37,8 @@ def bench(
     seeds: Optional[str] = typer.Option(None, help="a count (30 = seeds 0-29), a range (5-9) or a list (1,4,7) "
                                                    "(default 30; with --suite, its own)"),
     map_mode: Optional[str] = typer.Option(None, "--map", help="sensor | ground_truth, or both comma-separated "
-                                                               "(default: each scene's)"),
+                                                               "(default: each scene's; with a generalization "
+                                                               "suite, only those of its maps)"),
     unknown: Optional[str] = typer.Option(None, help="the map built in flight sees unknown space as free, "
                                                      "occupied, or both (free,occupied): one run per policy"),
     clearance: Optional[str] = typer.Option(None, help="when an obstacle blocks a voxel: centre (its centre "
@@ -122,13 +123,15 @@ def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sens
     from sarpath.bench import expand, parse_grid, parse_seeds
 
     if suite is not None:
-        given = [name for name, v in (("--map", map_mode), ("--unknown", unknown), ("--clearance", clearance),
-                                      ("--sensor", sensor), ("--profile", profile)) if v]
-        if motion and suite not in ("generalization", "heldout"):
-            given.append("--motion")
+        given = [name for name, v in (("--unknown", unknown), ("--clearance", clearance), ("--sensor", sensor),
+                                      ("--profile", profile)) if v]
+        # the generalization suites fly their maps once per motion, or only some of their maps
+        given += [name for name, v in (("--map", map_mode), ("--motion", motion))
+                  if v and suite not in ("generalization", "heldout")]
         if given:
             raise ValueError(f"a --suite flies its own maps and loop: leave out {', '.join(given)}")
-        return _suite_specs(suite, scenes, planners, seeds, set_, out, split_list(motion) if motion else None)
+        return _suite_specs(suite, scenes, planners, seeds, set_, out, split_list(motion) if motion else None,
+                            split_list(map_mode) if map_mode else None)
     modes = split_list(map_mode) if map_mode else None
     specs = expand(split_list(scenes or "window,maze,rescue"), split_list(planners or "prm,gprm,pprm"), parse_grid(set_),
                    parse_seeds(seeds or "30"), modes, profile, split_list(unknown) if unknown else None, sensor,
@@ -172,7 +175,7 @@ def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:
 
 
 def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], seeds: Optional[str], set_: list[str],
-                 out: Path, motion: Optional[list[str]] = None):
+                 out: Path, motion: Optional[list[str]] = None, maps: Optional[list[str]] = None):
     from sarpath.bench import parse_seeds
     from sarpath.bench.generalization import GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS, suite_scenes, suite_specs
 
@@ -203,7 +206,7 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
         chosen = chosen or (RECOMMENDED, *PEERS)
         seeds = seeds or str(HELD_OUT_SEEDS)
     planned = (chosen, chosen) if chosen else (GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS)
-    return suite_specs(files, parse_seeds(seeds) if seeds else None, *planned, motion=motion), unmade
+    return suite_specs(files, parse_seeds(seeds) if seeds else None, *planned, motion=motion, only=maps), unmade
 
 
 def report(

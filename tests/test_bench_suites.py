@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 
 from sarpath.bench import Store, expand, run_campaign
-from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 from sarpath.bench.report import map_label
 from sarpath.bench.audit import LIMITS, audit_specs, write_audit_report
 from sarpath.bench.generalization import BUDGETED_BITSTAR, suite_specs, write_generalization_report
 from sarpath.bench.record import IterationRow, RunRecord, RunRow
 from sarpath.bench.thesis_comparison import SETUPS, SWEEPS, claims, thesis_specs, write_thesis_comparison
 from sarpath.planners import ParameterError
+from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 
 from helpers import wall_scene
 

@@ -117,7 +117,7 @@ class RunRow:
     peak_accel: float | None = None
     peak_jerk: float | None = None
     #: under a timed motion, the least time (s) any motion under the vehicle's limits takes
-    #: along the path flown, from rest to rest (TOPP-RA, `sarpath.motion.bound`)
+    #: along the path flown, stopping where the flight turned at rest (TOPP-RA, `sarpath.motion.bound`)
     time_bound_s: float | None = None
 
     def params_dict(self) -> dict[str, Any]:

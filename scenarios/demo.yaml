@@ -14,6 +14,8 @@ goal: [18.0, 6.0, 1.5]
 goal_tolerance: 0.5
 reference_length: 18.64   # m, by `sarpath reference --write`
 grid: {resolution: 0.1}
+sensor: {type: hokuyo, mount: {spin: {axis: [1, 0, 0], rate_hz: 1}}}   # Hokuyo on a spinning mount (docs/scenes.md)
+# sensor: hokuyo   # the thesis' rigid level Hokuyo: sees only its own plane, not the lintel over doorway A
 obstacles:
   # wall A (x = 6): doorway y 1.5-5.0, z 0-3.2
   - {type: box, center: [6.0, 0.5, 2.75], size: [0.4, 2.0, 5.5]}

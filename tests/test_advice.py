@@ -1,12 +1,13 @@
-"""A sensor that can never show the room the vehicle's body needs, with
-unknown space occupied: said before the flight and in its reason."""
+"""A sensor that can never show the room the vehicle's body needs: with
+unknown space occupied, said before the flight and in its reason; with
+unknown space free, what the flight risks, said before it."""
 
 from typer.testing import CliRunner
 
 from helpers import wall_scene
 from sarpath.cli import app
 from sarpath.loop import LoopLimits, fly
-from sarpath.scenario.advice import unseen_body
+from sarpath.scenario.advice import unseen_body, unseen_reach
 
 RIGID = {"type": "hokuyo"}
 SPINNING = {"type": "hokuyo", "mount": {"rpy": [90, 0, 0], "spin": {"axis": [0, 0, 1], "rate_hz": 1}}}
@@ -27,6 +28,16 @@ def test_only_a_rigid_2d_laser_with_unknown_space_occupied_is_warned_of():
     assert unseen_body(blind(RIGID).replace(vehicle={"radius": 0.05})) is None
 
 
+def test_a_rigid_2d_laser_with_unknown_space_free_is_warned_of_what_its_body_reaches_unseen():
+    said = unseen_reach(blind(RIGID, unknown="free"))
+    assert said is not None and "ceiling" in said and "sensor.mount.spin" in said and "--sensor lidar3d" in said
+    assert unseen_reach(blind(RIGID)) is None  # kept out of unknown space: unseen_body says what that costs
+    assert unseen_reach(blind(RIGID, unknown="free"), map_mode="ground_truth") is None
+    assert unseen_reach(blind(SPINNING, unknown="free")) is None
+    assert unseen_reach(blind({"type": "lidar3d"}, unknown="free")) is None
+    assert unseen_reach(blind(RIGID, unknown="free").replace(vehicle={"radius": 0.05})) is None
+
+
 def test_a_flight_that_never_left_the_start_says_why():
     result = fly(blind(RIGID), "gprm_route", limits=LoopLimits(max_consecutive_failures=3))
     assert not result.success
@@ -40,5 +51,8 @@ def test_run_warns_before_it_flies(tmp_path):
     assert r.exit_code == 1, r.output
     assert "warning:" in r.output and "will not leave the start" in r.output
     assert "FAILED" in r.output
-    quiet = CliRunner().invoke(app, ["run", str(path), "--quiet", "--unknown", "free"])
-    assert "warning:" not in quiet.output
+    free = CliRunner().invoke(app, ["run", str(path), "--quiet", "--unknown", "free"])
+    assert "warning:" in free.output and "ceiling" in free.output and "will not leave the start" not in free.output
+    spinning = CliRunner().invoke(app, ["run", str(path), "--quiet", "--unknown", "free", "--sensor", "spinning-hokuyo"])
+    assert spinning.exit_code == 0, spinning.output
+    assert "warning:" not in spinning.output

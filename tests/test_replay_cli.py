@@ -76,7 +76,8 @@ def test_view_refuses_what_it_cannot_open_in_plain_words(tmp_path):
     other = tmp_path / "notes.rrd"
     other.write_text("not a recording")
     r = runner.invoke(app, ["view", str(other)])
-    assert r.exit_code == 2 and "is not a Rerun recording" in r.output
+    # the console wraps the line where the temporary path's length puts it
+    assert r.exit_code == 2 and "is not a Rerun recording" in " ".join(r.output.split())
 
 
 def test_view_without_a_display_points_to_the_web_viewer(tmp_path, monkeypatch):

@@ -6,7 +6,10 @@ With unknown space occupied a voxel is free to the planner only when the
 scans have shown every cell within the vehicle's radius free. A rigid 2D
 laser sees one plane of cells, never the room above and below it that the
 vehicle's body needs, so the vehicle cannot leave the start: the audit's
-rigid level Hokuyo flew 0.0 km that way (docs/reliability.md).
+rigid level Hokuyo flew 0.0 km that way (docs/reliability.md). With
+unknown space free the same laser lets the vehicle fly, but the planner
+takes what the plane never sees, above and below it, as free: a rigid level
+Hokuyo flying fr_079 blind climbed into a ceiling 0.3 m over its centre.
 """
 
 from __future__ import annotations
@@ -21,21 +24,43 @@ def blind_policy(scene: Scene, map_mode: str | None = None) -> bool:
     return (map_mode or scene.map.mode) == "sensor" and unknown == "occupied"
 
 
+def _planar_layers(scene: Scene, map_mode: str | None) -> float | None:
+    """The cell layers the vehicle's body spans when a flight builds its map
+    with a rigid 2D laser, which sees one of them; None when the sensor is
+    not one, or the body lies within a cell or two that the plane covers."""
+    # the sensors' parameter models are made at run time from the core's declaration
+    sensor = scene.sensor.params  # type: ignore[attr-defined]
+    if (map_mode or scene.map.mode) != "sensor" or sensor.type != "hokuyo" or sensor.mount.spin is not None:
+        return None
+    layers = 2 * scene.vehicle.radius / scene.grid.resolution
+    return layers if layers >= 2 else None
+
+
 def unseen_body(scene: Scene, map_mode: str | None = None) -> str | None:
     """Why the vehicle cannot leave the start, when the scene's sensor can
     never show the room its body needs free; None when it can."""
-    # the sensors' parameter models are made at run time from the core's declaration
-    sensor = scene.sensor.params  # type: ignore[attr-defined]
-    if not blind_policy(scene, map_mode) or sensor.type != "hokuyo" or sensor.mount.spin is not None:
+    layers = _planar_layers(scene, map_mode)
+    if layers is None or not blind_policy(scene, map_mode):
         return None
-    layers = 2 * scene.vehicle.radius / scene.grid.resolution
-    if layers < 2:
-        return None  # a body within a cell or two: the plane can cover it
     return (f"with unknown space occupied, a voxel is free only once every cell within the vehicle's radius "
             f"({scene.vehicle.radius:g} m) has been seen free, and a rigid 2D laser sees one plane of "
             f"{scene.grid.resolution:g} m cells, never the {layers:.0f} layers the body spans: the vehicle will "
-            "not leave the start. Give the laser's mount a spin (sensor.mount.spin), use --sensor lidar3d, or fly "
-            "with --unknown free")
+            "not leave the start. Give the laser's mount a spin (sensor.mount.spin) or use --sensor lidar3d; "
+            "--unknown free flies, but takes the space the plane never sees as free")
+
+
+def unseen_reach(scene: Scene, map_mode: str | None = None) -> str | None:
+    """What a flight risks when its rigid 2D laser never sees the space its
+    body reaches into and unknown space counts as free; None when it sees it
+    or unknown space is kept out of."""
+    layers = _planar_layers(scene, map_mode)
+    if layers is None or blind_policy(scene, map_mode):
+        return None
+    return (f"with unknown space free, the planner takes what a rigid 2D laser's one plane never sees as free, "
+            f"and the vehicle's body ({scene.vehicle.radius:g} m radius, {layers:.0f} layers of "
+            f"{scene.grid.resolution:g} m cells) reaches above and below that plane: a ceiling, lintel, beam or "
+            "floor no beam has reached can be hit, more so where the vehicle climbs or sinks. Give the laser's "
+            "mount a spin (sensor.mount.spin) or use --sensor lidar3d")
 
 
 def never_left(scene: Scene, map_mode: str | None = None) -> str:

@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 from sarpath.bench.record import RunRow
 from sarpath.cli import app
 from sarpath.planners import ParameterError, planner_class
+from sarpath.tune.evaluate import Comparison, SceneResult
 from sarpath.tune.preset import PresetError, check_target, read_preset, write_preset
 from sarpath.tune.score import judge
 from sarpath.tune.space import declared_space
@@ -176,6 +177,10 @@ def test_the_preset_round_trip_flies_the_best_parameters(tmp_path):
     assert (tmp_path / "p" / "tune_history.png").read_bytes()[:4] == b"\x89PNG"
     planner, params = read_preset(preset)
     assert planner == "prm" and set(params) == {"n_samples", "k_neighbours"}
+    summary = json.loads((tmp_path / "p" / "tune.json").read_text())
+    assert summary["best"]["parameters"] == {k: str(v) for k, v in params.items()}
+    assert summary["evaluation"]["verdict"] in ("ahead", "level", "behind")
+    assert [s["scene"] for s in summary["evaluation"]["scenes"]] == ["demo"]
     r = runner.invoke(app, ["run", "demo", "--preset", str(preset), "--map", "ground_truth",
                             "--out", str(tmp_path / "flown")])
     assert r.exit_code == 0, r.output
@@ -254,3 +259,24 @@ def test_a_scene_names_a_preset_and_its_parameters_are_written_in(tmp_path):
         (tmp_path / "bad.yaml").write_text(yaml.safe_dump({**scene, "planners": planners}))
         with pytest.raises(SceneError, match=says):
             load_scene(tmp_path / "bad.yaml")
+
+
+def _comparison(tuned, default):
+    """Scenes named a, b, ... with (success, distance) each way."""
+    names = "abcdefgh"
+    return Comparison([SceneResult(n, 5, *t) for n, t in zip(names, tuned)],
+                      [SceneResult(n, 5, *d) for n, d in zip(names, default)])
+
+
+def test_the_verdict_needs_the_scene_level_interval_clear_of_no_change():
+    reached = [(1.0, 1.2)] * 4
+    assert _comparison([(1.0, 1.1)] * 4, reached).verdict() == "ahead"  # shorter everywhere, success equal
+    assert _comparison([(1.0, 1.3)] * 4, reached).verdict() == "behind"
+    assert _comparison([(1.0, 1.1), (1.0, 1.3)] * 2, reached).verdict() == "level"  # shorter on half only
+    assert _comparison([(1.0, 1.3)] * 4, [(0.6, 1.2)] * 4).verdict() == "ahead"  # more success beats distance
+    # shorter where both reached, but one scene lost: not ahead at a lower success
+    assert _comparison([(1.0, 1.1)] * 3 + [(0.0, None)], reached).verdict() == "level"
+    cmp = _comparison([(1.0, 1.1), (0.8, 1.0)], [(0.8, 1.2), (0.8, 1.25)])
+    gain, low, high = cmp.success()
+    assert gain == pytest.approx(0.1) and low <= gain <= high  # paired: each scene's own difference
+    assert cmp.summary()["distance_ratio"]["scenes"] == 2

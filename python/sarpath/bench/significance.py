@@ -107,16 +107,18 @@ def bootstrap_ci(a: Sequence[float], b: Sequence[float], stat: Callable[[np.ndar
     return float(stat(x) - stat(y)), float(lo), float(hi)
 
 
-def median_ci(a: Sequence[float], n_boot: int = 2000, seed: int = 0, level: float = 0.95) -> tuple[float, float, float]:
-    """The median of `a` and its percentile bootstrap interval at `level`
-    (seeded), for one sample such as paired ratios."""
+def median_ci(a: Sequence[float], n_boot: int = 2000, seed: int = 0, level: float = 0.95,
+              stat: Callable[..., np.ndarray] = np.median) -> tuple[float, float, float]:
+    """The median (or `stat`, taking numpy's `axis`) of `a` and its
+    percentile bootstrap interval at `level` (seeded), for one sample such
+    as paired ratios or paired differences."""
     x = np.asarray(a, dtype=np.float64)
     if len(x) == 0:
         return math.nan, math.nan, math.nan
     rng = np.random.default_rng(seed)
-    medians = np.median(rng.choice(x, (n_boot, len(x))), axis=1)
-    lo, hi = np.percentile(medians, [50 * (1 - level), 50 * (1 + level)])
-    return float(np.median(x)), float(lo), float(hi)
+    values = stat(rng.choice(x, (n_boot, len(x))), axis=1)
+    lo, hi = np.percentile(values, [50 * (1 - level), 50 * (1 + level)])
+    return float(stat(x)), float(lo), float(hi)
 
 
 def kruskal_wallis(groups: Sequence[Sequence[float]], n_perm: int = 2000, seed: int = 0) -> TestResult:

@@ -172,7 +172,7 @@ def _finish(study: optuna.Study, settings: Settings, fleet: Fleet, eval_refs: li
 
     from sarpath.tune.evaluate import evaluate
     from sarpath.tune.preset import write_preset
-    from sarpath.tune.report import write_report
+    from sarpath.tune.report import write_report, write_summary
     from sarpath.tune.study import JOURNAL, best_trial
 
     if not study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
@@ -182,6 +182,7 @@ def _finish(study: optuna.Study, settings: Settings, fleet: Fleet, eval_refs: li
     with console.status("flying the held-out evaluation..."):
         comparison = evaluate(fleet, eval_refs, tuned, held_out)
     path = write_report(study, settings, comparison, held_out, out, storage or str(out / JOURNAL))
+    write_summary(study, settings, comparison, held_out, out)
     console.print(f"best trial {best.number}: " + ", ".join(f"{k}={v}" for k, v in tuned.items()), highlight=False)
     console.print(f"wrote {path}", highlight=False)
     if preset is not None:

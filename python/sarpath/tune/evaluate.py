@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sarpath.bench.record import RunRow
-from sarpath.bench.significance import bootstrap_ci, median_ci, sign_test
+from sarpath.bench.significance import median_ci, sign_test
 from sarpath.tune.flights import Fleet
 from sarpath.tune.score import distance
 
@@ -47,8 +47,10 @@ class Comparison:
     default: list[SceneResult]
 
     def success(self) -> tuple[float, float, float]:
-        """Mean success over scenes, tuned minus default, with its 95 % bootstrap interval."""
-        return bootstrap_ci([s.success for s in self.tuned], [s.success for s in self.default], stat=np.mean)
+        """Tuned minus default success, the mean over scenes of each scene's difference (the same scenes
+        flown both ways: paired), with its 95 % bootstrap interval."""
+        default = {s.scene: s.success for s in self.default}
+        return median_ci([s.success - default[s.scene] for s in self.tuned if s.scene in default], stat=np.mean)
 
     def ratios(self) -> list[float]:
         """Per scene where both reached: tuned distance / default distance (below 1: tuned is shorter)."""
@@ -61,6 +63,31 @@ class Comparison:
 
     def sign_p(self) -> float:
         return sign_test(self.ratios()).p
+
+    def verdict(self) -> str:
+        """`ahead` when the tuned parameters beat the defaults by the scene-level intervals: in success
+        (its interval above 0), or in distance at a success not lower (the ratio's interval below 1);
+        `behind` the mirror image; `level` otherwise."""
+        gain, low, high = self.success()
+        _, ratio_low, ratio_high = self.distance()
+        if low > 0 or (gain >= 0 and ratio_high < 1):
+            return "ahead"
+        if high < 0 or (gain <= 0 and ratio_low > 1):
+            return "behind"
+        return "level"
+
+    def summary(self) -> dict[str, object]:
+        """The comparison as plain data (`tune.json`)."""
+        default = {s.scene: s for s in self.default}
+        return {"verdict": self.verdict(),
+                "success": {"tuned": mean_success(self.tuned), "default": mean_success(self.default),
+                            "difference": self.success()},
+                "distance_ratio": {"median": self.distance(), "scenes": len(self.ratios()),
+                                   "sign_p": self.sign_p()},
+                "scenes": [{"scene": s.scene, "flights": s.flights,
+                            "tuned": {"success": s.success, "distance": s.distance},
+                            "default": {"success": default[s.scene].success, "distance": default[s.scene].distance}}
+                           for s in self.tuned if s.scene in default]}
 
 
 def evaluate(fleet: Fleet, scenes: list[str], tuned: dict[str, str], seeds: list[int]) -> Comparison:

@@ -4,6 +4,7 @@ importance plots (its matplotlib backend) as PNGs beside it."""
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from pathlib import Path
@@ -112,8 +113,35 @@ def _evaluation(cmp: Comparison, seeds: list[int]) -> list[str]:
               f"- median distance / reference over scenes: tuned {_show(median_distance(cmp.tuned))}, default "
               f"{_show(median_distance(cmp.default))}",
               f"- tuned distance / default distance, median over the {len(ratios)} scenes both reached: "
-              f"{_interval(cmp.distance())} (sign test p = {_show(cmp.sign_p())})"]
+              f"{_interval(cmp.distance())} (sign test p = {_show(cmp.sign_p())})",
+              f"- verdict: tuned **{cmp.verdict()}** of the defaults (ahead: the success interval above 0, or "
+              "the distance ratio's below 1 at a success not lower)"]
     return lines
+
+
+def _plain(value: object) -> object:
+    """JSON has no NaN: a missing figure is null."""
+    if isinstance(value, float):
+        return None if math.isnan(value) else value
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def write_summary(study: optuna.Study, settings: Settings, cmp: Comparison, eval_seeds: list[int],
+                  folder: Path) -> Path:
+    """`DIR/tune.json`: the best parameters and the held-out evaluation as data, for scripts that gather
+    many studies (benchmarks/tune_example.py)."""
+    best = best_trial(study)
+    data = {"planner": settings.planner, "study": study.study_name, "map": settings.map_mode,
+            "scenes": [Path(s).stem for s in settings.scenes], "seeds_per_trial": settings.seeds_per_trial,
+            "best": {"trial": best.number, "parameters": best.user_attrs.get("overrides", {})},
+            "eval_seeds": eval_seeds, "evaluation": cmp.summary()}
+    path = folder / "tune.json"
+    path.write_text(json.dumps(_plain(data), indent=1) + "\n")
+    return path
 
 
 def write_report(study: optuna.Study, settings: Settings, cmp: Comparison, eval_seeds: list[int],

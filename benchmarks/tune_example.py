@@ -1,0 +1,131 @@
+"""The honest example of docs/tuning.md: each thesis planner tuned to each
+generated kind of the generalization suite, then judged on seeds and on
+scenes the study never saw.
+
+    .venv/bin/python benchmarks/tune_example.py [--planners prm,gprm,pprm] [--kinds maze,building,...]
+        [--trials 60] [--seeds-per-trial 4] [--map ground_truth] [--jobs 2] [--out out/tune-example]
+
+For every planner x kind, one `sarpath tune` study on the suite's scenes of
+that kind (seeds 0..K-1, the space file `benchmarks/tune_spaces/PLANNER.yaml`),
+whose best trial is evaluated twice against the planner's defaults: on
+seeds K..K+4 of the tuning scenes (`P-KIND/tune-seeds.json`), and on the same
+seeds of the held-out suite's scenes of that kind (`P-KIND/tune.json`, its
+preset `P-KIND.yaml`). The second run of the command only evaluates: the
+study and its flights are stored. Writes `OUT/tune-example.md`, a table of
+both verdicts per planner and kind, and the issue's target (ahead of the
+defaults on held-out scenes on at least 3 kinds) per planner.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from sarpath.bench.generalization import suite_scenes
+from sarpath.scenegen.heldout import held_out_entries
+from sarpath.scenegen.suite import SUITE, Generated
+
+SPACES = Path(__file__).parent / "tune_spaces"
+KINDS = ("maze", "building", "cave", "forest", "rubble", "rooms")
+#: kinds on which the target asks each planner to be ahead on held-out scenes
+TARGET_KINDS = 3
+
+
+def scene_files(folder: Path, kinds: list[str], held_out: bool) -> dict[str, list[str]]:
+    """The suite's (or the held-out suite's) generated scene files of each kind, made once in `folder`."""
+    pool = held_out_entries(with_crops=False) if held_out else SUITE
+    chosen = [e for e in pool if isinstance(e, Generated) and e.kind in kinds]
+    files, failed = suite_scenes(folder, [e.name for e in chosen], held_out=held_out)
+    made = {Path(f).stem: f for f in files}
+    for m in failed:
+        print(f"  not made: {m.name}: {m.reason}")
+    return {k: [made[e.name] for e in chosen if e.kind == k and e.name in made] for k in kinds}
+
+
+def study(planner: str, kind: str, tuning: list[str], held: list[str], args: argparse.Namespace) -> None:
+    """One study, evaluated on held-out seeds of its scenes, then on the held-out scenes."""
+    out = args.out / f"{planner}-{kind}"
+    k = args.seeds_per_trial
+    common = [str(Path(sys.executable).parent / "sarpath"), "tune", "--scenes", ",".join(tuning), "--planner", planner,
+              "--space", str(SPACES / f"{planner}.yaml"), "--map", args.map, "--trials", str(args.trials),
+              "--seeds-per-trial", str(k), "--eval-seeds", f"{k}-{k + 4}", "--jobs", str(args.jobs),
+              "--out", str(out)]
+    subprocess.run([*common, "--eval-scenes", ",".join(tuning)], check=True)
+    for ext in ("md", "json"):
+        shutil.copyfile(out / f"tune.{ext}", out / f"tune-seeds.{ext}")
+    preset = args.out / f"{planner}-{kind}.yaml"
+    subprocess.run([*common, "--eval-scenes", ",".join(held), "--write-preset", str(preset)], check=True)
+
+
+def _interval(x: list[float | None], points: bool = False) -> str:
+    """An estimate and its interval: a share as signed points, a ratio as it is (null: none measured)."""
+    if x[0] is None:
+        return "-"
+    if points:
+        est, lo, hi = (100 * v for v in x)
+        return f"{est:+.0f} [{lo:+.0f}, {hi:+.0f}]"
+    return f"{x[0]:.3f} [{x[1]:.3f}, {x[2]:.3f}]"
+
+
+def row(planner: str, kind: str, folder: Path) -> tuple[str, str]:
+    seeds = json.loads((folder / "tune-seeds.json").read_text())["evaluation"]
+    held = json.loads((folder / "tune.json").read_text())
+    e = held["evaluation"]
+    s = e["success"]
+    params = ", ".join(f"{k}={v}" for k, v in held["best"]["parameters"].items()) or "the defaults"
+    line = (f"| {planner} | {kind} | {seeds['verdict']} | {e['verdict']} | {len(e['scenes'])} | "
+            f"{s['tuned']:.2f} / {s['default']:.2f} | {_interval(s['difference'], points=True)} | "
+            f"{_interval(e['distance_ratio']['median'])} ({e['distance_ratio']['scenes']}) | {params} |")
+    return line, e["verdict"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--planners", default="prm,gprm,pprm")
+    parser.add_argument("--kinds", default=",".join(KINDS))
+    parser.add_argument("--trials", type=int, default=60)
+    parser.add_argument("--seeds-per-trial", type=int, default=4)
+    parser.add_argument("--map", default="ground_truth")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("out/tune-example"))
+    args = parser.parse_args()
+    planners, kinds = args.planners.split(","), args.kinds.split(",")
+    for kind in kinds:
+        if kind not in KINDS:
+            raise SystemExit(f"--kinds: {kind!r} is not a generated kind of the suite ({', '.join(KINDS)})")
+    args.out.mkdir(parents=True, exist_ok=True)
+    print("making the scenes (once)...")
+    tuning = scene_files(args.out / "suite", kinds, held_out=False)
+    held = scene_files(args.out / "heldout", kinds, held_out=True)
+    for planner in planners:
+        for kind in kinds:
+            print(f"== {planner} on {kind}: {len(tuning[kind])} scenes to tune on, {len(held[kind])} held out")
+            study(planner, kind, tuning[kind], held[kind], args)
+    lines = ["# Tuned against the defaults, per planner and kind", "",
+             f"`{' '.join(sys.argv)}`: {args.trials} trials of {args.seeds_per_trial} seeds a scene, map "
+             f"{args.map}; evaluated on seeds {args.seeds_per_trial}-{args.seeds_per_trial + 4}. Success "
+             "difference in points (tuned minus default, mean over scenes), distance as tuned / default "
+             "(median over the scenes both reached), 95 % bootstrap intervals over scenes.", "",
+             "| planner | kind | held-out seeds | held-out scenes | scenes | success tuned / default | "
+             "difference | distance ratio (scenes) | best parameters |", "|---|---|---|---|---|---|---|---|---|"]
+    ahead: dict[str, int] = {}
+    for planner in planners:
+        for kind in kinds:
+            line, verdict = row(planner, kind, args.out / f"{planner}-{kind}")
+            lines.append(line)
+            ahead[planner] = ahead.get(planner, 0) + (verdict == "ahead")
+    lines += ["", "Target: ahead on held-out scenes on at least 3 kinds per planner."] + [
+        f"- {p}: ahead on {n} of {len(kinds)} kinds ({'met' if n >= TARGET_KINDS else 'missed'})"
+        for p, n in ahead.items()]
+    report = args.out / "tune-example.md"
+    report.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"wrote {report}")
+
+
+if __name__ == "__main__":
+    main()

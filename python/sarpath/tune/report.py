@@ -96,6 +96,9 @@ def _best(study: optuna.Study, best: FrozenTrial) -> list[str]:
     return lines
 
 
+VERDICTS = {"ahead": "ahead of", "behind": "behind", "level": "level with"}
+
+
 def _evaluation(cmp: Comparison, seeds: list[int]) -> list[str]:
     default = {s.scene: s for s in cmp.default}
     lines = ["## Held-out evaluation", "",
@@ -114,8 +117,8 @@ def _evaluation(cmp: Comparison, seeds: list[int]) -> list[str]:
               f"{_show(median_distance(cmp.default))}",
               f"- tuned distance / default distance, median over the {len(ratios)} scenes both reached: "
               f"{_interval(cmp.distance())} (sign test p = {_show(cmp.sign_p())})",
-              f"- verdict: tuned **{cmp.verdict()}** of the defaults (ahead: the success interval above 0, or "
-              "the distance ratio's below 1 at a success not lower)"]
+              f"- verdict: the tuned parameters are **{VERDICTS[cmp.verdict()]}** the defaults (ahead: the "
+              "success interval above 0, or the distance ratio's below 1 at a success not lower)"]
     return lines
 
 

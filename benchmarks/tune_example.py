@@ -3,7 +3,7 @@ generated kind of the generalization suite, then judged on seeds and on
 scenes the study never saw.
 
     .venv/bin/python benchmarks/tune_example.py [--planners prm,gprm,pprm] [--kinds maze,building,...]
-        [--trials 30] [--seeds-per-trial 3] [--scenes-per-kind 4] [--held-out-per-kind 8] [--eval-seeds 3]
+        [--trials 40] [--seeds-per-trial 3] [--scenes-per-kind 4] [--held-out-per-kind 10] [--eval-seeds 3]
         [--map ground_truth] [--jobs 2] [--out out/tune-example]
 
 For every planner x kind, one `sarpath tune` study on the suite's scenes of
@@ -101,10 +101,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planners", default="prm,gprm,pprm")
     parser.add_argument("--kinds", default=",".join(KINDS))
-    parser.add_argument("--trials", type=int, default=30)
+    parser.add_argument("--trials", type=int, default=40)
     parser.add_argument("--seeds-per-trial", type=int, default=3)
     parser.add_argument("--scenes-per-kind", type=int, default=4, help="suite scenes a study tunes on")
-    parser.add_argument("--held-out-per-kind", type=int, default=8, help="held-out scenes it is judged on")
+    parser.add_argument("--held-out-per-kind", type=int, default=10, help="held-out scenes it is judged on")
     parser.add_argument("--eval-seeds", type=int, default=3, help="held-out seeds K..K+N-1 of the evaluation")
     parser.add_argument("--map", default="ground_truth")
     parser.add_argument("--jobs", type=int, default=2)

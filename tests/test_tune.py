@@ -280,3 +280,4 @@ def test_the_verdict_needs_the_scene_level_interval_clear_of_no_change():
     gain, low, high = cmp.success()
     assert gain == pytest.approx(0.1) and low <= gain <= high  # paired: each scene's own difference
     assert cmp.summary()["distance_ratio"]["scenes"] == 2
+    assert cmp.verdict() == "level"  # two scenes, both better: too few for an interval

@@ -39,6 +39,10 @@ def by_scene(rows: list[RunRow]) -> list[SceneResult]:
     return out
 
 
+#: scenes a verdict reads an interval over, at the least
+MIN_SCENES = 3
+
+
 @dataclass(frozen=True)
 class Comparison:
     """The tuned parameters against the defaults, scene by scene."""
@@ -67,9 +71,10 @@ class Comparison:
     def verdict(self) -> str:
         """`ahead` when the tuned parameters beat the defaults by the scene-level intervals: in success
         (its interval above 0), or in distance at a success not lower (the ratio's interval below 1);
-        `behind` the mirror image; `level` otherwise."""
-        gain, low, high = self.success()
-        _, ratio_low, ratio_high = self.distance()
+        `behind` the mirror image; `level` otherwise. Each reading needs `MIN_SCENES` scenes: a bootstrap
+        over one or two is no interval."""
+        gain, low, high = self.success() if len(self.tuned) >= MIN_SCENES else (math.nan,) * 3
+        _, ratio_low, ratio_high = self.distance() if len(self.ratios()) >= MIN_SCENES else (math.nan,) * 3
         if low > 0 or (gain >= 0 and ratio_high < 1):
             return "ahead"
         if high < 0 or (gain <= 0 and ratio_low > 1):

@@ -14,7 +14,7 @@ import optuna
 from optuna.trial import FrozenTrial, TrialState
 
 from sarpath.bench.stats import fmt
-from sarpath.tune.evaluate import Comparison, mean_success, median_distance
+from sarpath.tune.evaluate import MIN_SCENES, Comparison, mean_success, median_distance
 from sarpath.tune.score import score_of_values
 from sarpath.tune.study import Settings, best_trial
 
@@ -118,7 +118,8 @@ def _evaluation(cmp: Comparison, seeds: list[int]) -> list[str]:
               f"- tuned distance / default distance, median over the {len(ratios)} scenes both reached: "
               f"{_interval(cmp.distance())} (sign test p = {_show(cmp.sign_p())})",
               f"- verdict: the tuned parameters are **{VERDICTS[cmp.verdict()]}** the defaults (ahead: the "
-              "success interval above 0, or the distance ratio's below 1 at a success not lower)"]
+              "success interval above 0, or the distance ratio's below 1 at a success not lower; each over at least "
+              f"{MIN_SCENES} scenes)"]
     return lines
 
 

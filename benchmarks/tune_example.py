@@ -27,11 +27,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import optuna
+
 from sarpath.bench.generalization import suite_scenes
 from sarpath.planners import planner_class
 from sarpath.scenegen.heldout import held_out_entries
 from sarpath.scenegen.suite import SUITE, Generated
 from sarpath.tune.space import as_text
+from sarpath.tune.study import open_storage
 
 SPACES = Path(__file__).parent / "tune_spaces"
 KINDS = ("maze", "building", "cave", "forest", "rubble", "rooms")
@@ -83,9 +86,17 @@ def _interval(x: list[float | None], points: bool = False) -> str:
     return f"{x[0]:.3f} [{x[1]:.3f}, {x[2]:.3f}]"
 
 
+def planning_ms(folder: Path, study_name: str, best: int) -> str:
+    """Median planning per iteration over the tuning flights, best trial / the defaults' (trial 0)."""
+    trials = optuna.load_study(study_name=study_name, storage=open_storage(None, folder)).trials
+    best_s, default_s = trials[best].user_attrs.get("plan_s"), trials[0].user_attrs.get("plan_s")
+    return "-" if best_s is None or default_s is None else f"{1e3 * best_s:.2f} / {1e3 * default_s:.2f}"
+
+
 def row(planner: str, kind: str, folder: Path) -> tuple[str, str]:
     seeds = json.loads((folder / "tune-seeds.json").read_text())["evaluation"]
     held = json.loads((folder / "tune.json").read_text())
+    plan = planning_ms(folder, held["study"], held["best"]["trial"])
     e = held["evaluation"]
     s = e["success"]
     defaults = planner_class(planner).model_fields
@@ -93,7 +104,7 @@ def row(planner: str, kind: str, folder: Path) -> tuple[str, str]:
     params = ", ".join(f"{k}={v}" for k, v in changed.items()) or "the defaults"
     line = (f"| {planner} | {kind} | {seeds['verdict']} | {e['verdict']} | {len(e['scenes'])} | "
             f"{s['tuned']:.2f} / {s['default']:.2f} | {_interval(s['difference'], points=True)} | "
-            f"{_interval(e['distance_ratio']['median'])} ({e['distance_ratio']['scenes']}) | {params} |")
+            f"{_interval(e['distance_ratio']['median'])} ({e['distance_ratio']['scenes']}) | {plan} | {params} |")
     return line, e["verdict"]
 
 
@@ -127,9 +138,12 @@ def main() -> None:
              f"`{' '.join(sys.argv)}`: {args.trials} trials of {args.seeds_per_trial} seeds a scene, map "
              f"{args.map}; evaluated on seeds {k}-{k + args.eval_seeds - 1}. Success "
              "difference in points (tuned minus default, mean over scenes), distance as tuned / default "
-             "(median over the scenes both reached), 95 % bootstrap intervals over scenes.", "",
+             "(median over the scenes both reached), 95 % bootstrap intervals over scenes; the verdicts as "
+             "`tune.md` gives them. Planning: the median over the tuning flights of the mean time per "
+             "iteration, the best trial's and the defaults' (the study's first trial).", "",
              "| planner | kind | held-out seeds | held-out scenes | scenes | success tuned / default | "
-             "difference | distance ratio (scenes) | best parameters |", "|---|---|---|---|---|---|---|---|---|"]
+             "difference | distance ratio (scenes) | planning ms, tuned / default | best parameters |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     ahead: dict[str, int] = {}
     for planner in planners:
         for kind in kinds:

@@ -86,6 +86,14 @@ def _interval(x: list[float | None], points: bool = False) -> str:
     return f"{x[0]:.3f} [{x[1]:.3f}, {x[2]:.3f}]"
 
 
+def _short(value: str) -> str:
+    """A drawn real to 3 figures (the preset keeps it whole)."""
+    try:
+        return f"{float(value):.3g}" if "." in value else value
+    except ValueError:
+        return value
+
+
 def planning_ms(folder: Path, study_name: str, best: int) -> str:
     """Median planning per iteration over the tuning flights, best trial / the defaults' (trial 0)."""
     trials = optuna.load_study(study_name=study_name, storage=open_storage(None, folder)).trials
@@ -101,7 +109,7 @@ def row(planner: str, kind: str, folder: Path) -> tuple[str, str]:
     s = e["success"]
     defaults = planner_class(planner).model_fields
     changed = {k: v for k, v in held["best"]["parameters"].items() if as_text(defaults[k].default) != v}
-    params = ", ".join(f"{k}={v}" for k, v in changed.items()) or "the defaults"
+    params = ", ".join(f"{k}={_short(v)}" for k, v in changed.items()) or "the defaults"
     line = (f"| {planner} | {kind} | {seeds['verdict']} | {e['verdict']} | {len(e['scenes'])} | "
             f"{s['tuned']:.2f} / {s['default']:.2f} | {_interval(s['difference'], points=True)} | "
             f"{_interval(e['distance_ratio']['median'])} ({e['distance_ratio']['scenes']}) | {plan} | {params} |")

@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 from helpers import wall_scene
 from sarpath.cli import app
 from sarpath.loop import LoopLimits, fly
-from sarpath.scenario.advice import unseen_body, unseen_reach
+from sarpath.scenario.advice import narrow_view, unseen_body, unseen_reach
 
 RIGID = {"type": "hokuyo"}
 SPINNING = {"type": "hokuyo", "mount": {"rpy": [90, 0, 0], "spin": {"axis": [0, 0, 1], "rate_hz": 1}}}
@@ -36,6 +36,17 @@ def test_a_rigid_2d_laser_with_unknown_space_free_is_warned_of_what_its_body_rea
     assert unseen_reach(blind(SPINNING, unknown="free")) is None
     assert unseen_reach(blind({"type": "lidar3d"}, unknown="free")) is None
     assert unseen_reach(blind(RIGID, unknown="free").replace(vehicle={"radius": 0.05})) is None
+
+
+def test_a_narrow_laser_with_unknown_space_free_is_warned_of_what_it_leaves_unseen():
+    narrow = {**SPINNING, "fov_deg": 60, "max_range": 4}
+    said = narrow_view(blind(narrow, unknown="free"))
+    assert said is not None and "60 deg" in said and "sensor.fov_deg" in said and "--unknown occupied" in said
+    assert narrow_view(blind(narrow)) is None  # kept out of unknown space
+    assert narrow_view(blind(narrow, unknown="free"), map_mode="ground_truth") is None
+    assert narrow_view(blind(SPINNING, unknown="free")) is None  # the Hokuyo's 270 deg
+    assert narrow_view(blind({**SPINNING, "fov_deg": 180}, unknown="free")) is None
+    assert narrow_view(blind({"type": "lidar3d"}, unknown="free")) is None
 
 
 def test_a_flight_that_never_left_the_start_says_why():

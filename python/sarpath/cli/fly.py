@@ -14,7 +14,7 @@ from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_ou
 from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
 from sarpath.scenario import Scene, SceneError, builtin_scenes, load_scene
-from sarpath.scenario.advice import unseen_body, unseen_reach
+from sarpath.scenario.advice import narrow_view, unseen_body, unseen_reach
 from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 
 
@@ -118,7 +118,7 @@ def run(
         for folder in (out, *(f.parent for f in files)):
             if folder is not None:
                 writable_folder(folder)
-        for risk in (unseen_body(loaded, map_mode), unseen_reach(loaded, map_mode)):
+        for risk in (unseen_body(loaded, map_mode), unseen_reach(loaded, map_mode), narrow_view(loaded, map_mode)):
             if risk is not None:
                 err_console.print(f"[yellow]warning:[/yellow] {risk}", markup=True, highlight=False)
         flying = f"flying {loaded.name} with {params.title}"

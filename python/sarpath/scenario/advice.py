@@ -10,6 +10,9 @@ rigid level Hokuyo flew 0.0 km that way (docs/reliability.md). With
 unknown space free the same laser lets the vehicle fly, but the planner
 takes what the plane never sees, above and below it, as free: a rigid level
 Hokuyo flying fr_079 blind climbed into a ceiling 0.3 m over its centre.
+A laser of a narrow field of view leaves the sides unseen in the same way:
+a spinning Hokuyo of 60 deg and 4 m flying a generated rooms site (seed 77)
+blind with unknown space free hit a wall it had not seen (-0.026 m).
 """
 
 from __future__ import annotations
@@ -61,6 +64,23 @@ def unseen_reach(scene: Scene, map_mode: str | None = None) -> str | None:
             f"{scene.grid.resolution:g} m cells) reaches above and below that plane: a ceiling, lintel, beam or "
             "floor no beam has reached can be hit, more so where the vehicle climbs or sinks. Give the laser's "
             "mount a spin (sensor.mount.spin) or use --sensor lidar3d")
+
+
+#: a 2D laser seeing less of the circle around it than this leaves the sides unseen
+NARROW_FOV_DEG = 180.0
+
+
+def narrow_view(scene: Scene, map_mode: str | None = None) -> str | None:
+    """What a flight risks when its 2D laser sees less than half the circle
+    around it and unknown space counts as free; None otherwise."""
+    sensor = scene.sensor.params  # type: ignore[attr-defined]
+    if (map_mode or scene.map.mode) != "sensor" or blind_policy(scene, map_mode) or sensor.type != "hokuyo" or \
+            sensor.fov_deg >= NARROW_FOV_DEG:
+        return None
+    return (f"with unknown space free and a laser that sees {sensor.fov_deg:g} deg of the circle around it, the "
+            "planner routes through space beside and behind the vehicle that no beam has reached: an obstacle "
+            "there can be hit where the path turns into it. Widen sensor.fov_deg or keep unknown space out "
+            "(--unknown occupied)")
 
 
 def never_left(scene: Scene, map_mode: str | None = None) -> str:

@@ -20,11 +20,16 @@ from __future__ import annotations
 from sarpath.scenario.schema import Scene
 
 
+def builds_map(scene: Scene, map_mode: str | None = None) -> bool:
+    """Whether the flight builds its map from its scans (not the true map)."""
+    return (map_mode or scene.map.mode) == "sensor"
+
+
 def blind_policy(scene: Scene, map_mode: str | None = None) -> bool:
     """Whether the flight builds its map with unknown space occupied."""
     # OctoMapSettings: its fields are made at run time from the core's declaration
     unknown = scene.mapping.unknown  # type: ignore[attr-defined]
-    return (map_mode or scene.map.mode) == "sensor" and unknown == "occupied"
+    return builds_map(scene, map_mode) and unknown == "occupied"
 
 
 def _planar_layers(scene: Scene, map_mode: str | None) -> float | None:
@@ -33,7 +38,7 @@ def _planar_layers(scene: Scene, map_mode: str | None) -> float | None:
     not one, or the body lies within a cell or two that the plane covers."""
     # the sensors' parameter models are made at run time from the core's declaration
     sensor = scene.sensor.params  # type: ignore[attr-defined]
-    if (map_mode or scene.map.mode) != "sensor" or sensor.type != "hokuyo" or sensor.mount.spin is not None:
+    if not builds_map(scene, map_mode) or sensor.type != "hokuyo" or sensor.mount.spin is not None:
         return None
     layers = 2 * scene.vehicle.radius / scene.grid.resolution
     return layers if layers >= 2 else None
@@ -74,7 +79,7 @@ def narrow_view(scene: Scene, map_mode: str | None = None) -> str | None:
     """What a flight risks when its 2D laser sees less than half the circle
     around it and unknown space counts as free; None otherwise."""
     sensor = scene.sensor.params  # type: ignore[attr-defined]
-    if (map_mode or scene.map.mode) != "sensor" or blind_policy(scene, map_mode) or sensor.type != "hokuyo" or \
+    if not builds_map(scene, map_mode) or blind_policy(scene, map_mode) or sensor.type != "hokuyo" or \
             sensor.fov_deg >= NARROW_FOV_DEG:
         return None
     return (f"with unknown space free and a laser that sees {sensor.fov_deg:g} deg of the circle around it, the "

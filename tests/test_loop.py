@@ -290,14 +290,17 @@ def test_thesis_profile_flies_to_p2_without_turning_and_counts_flown_iterations(
 
 
 @pytest.mark.slow
-def test_where_unknown_space_blocks_the_vehicle_explores_towards_the_goal():
+@pytest.mark.parametrize("frontier", ["straight", "round"])
+def test_where_unknown_space_blocks_the_vehicle_explores_towards_the_goal(frontier):
     """With `unknown: occupied` no plan reaches a goal nobody has seen; the
-    loop flies to the frontier nearest it, and the goal comes into view."""
+    loop flies to the frontier nearest it (by either rule), and the goal
+    comes into view."""
     scene = wall_scene(map="sensor", mapping={"max_range": 6.0, "unknown": "occupied"},
                        sensor={"type": "hokuyo", "mount": {"spin": {"rate_hz": 1}}}, vehicle={"speed": 2.0})
     stuck = fly(scene, "gprm_route", seed=0, loop={"subgoal": False}, limits=LoopLimits(max_consecutive_failures=5))
     assert not stuck.success and stuck.distance_m < 1e-9
-    r = fly(scene, "gprm_route", seed=0)
+    r = fly(scene, "gprm_route", seed=0, loop={"frontier": frontier})
+    assert r.loop["frontier"] == frontier
     assert r.success, r.reason
     assert sum(i.subgoal for i in r.log) >= 1
     assert GroundTruth.of(scene).segments_free(r.trajectory[:-1], r.trajectory[1:]).all()
@@ -337,3 +340,18 @@ def test_a_point_within_a_millimetre_over_the_vehicle_keeps_its_heading():
     assert _heading(a, a + [1e-9, 0.0, 0.5], 30.0) == 30.0  # a rounding in where a move ended
     assert _heading(a, a + [0.0, 5e-4, 0.0], -45.0) == -45.0
     assert _heading(a, a + [0.0, 2e-3, 0.0], -45.0) == 90.0
+
+
+def test_the_frontier_rule_is_a_loop_option_named_in_its_error_and_left_out_of_files_at_its_default():
+    from sarpath.bench.campaign import scene_hash
+    from sarpath.scenario import parse_scene
+
+    scene = load_scene("demo")
+    data = scene.to_yaml_dict()
+    assert "frontier" not in data.get("loop", {})  # the default is not written: stored runs keep their keys
+    here = scene.base_dir
+    with pytest.raises(SceneError, match="loop.frontier"):
+        parse_scene({**data, "loop": {"frontier": "nearest"}}, base_dir=here)
+    rounded = parse_scene({**data, "loop": {"frontier": "round"}}, base_dir=here)
+    assert rounded.loop.frontier == "round" and rounded.to_yaml_dict()["loop"]["frontier"] == "round"
+    assert scene_hash(rounded) != scene_hash(scene) == scene_hash(parse_scene(data, base_dir=here))

@@ -317,7 +317,7 @@ class _Flight:
         plan = self.planner.plan(position.tolist(), aim.tolist(), planning_world)
         subgoal = None
         if not plan.ok and options.subgoal:
-            subgoal = self.world.frontier_toward(planning_world, position.tolist(), aim.tolist())
+            subgoal = self.world.frontier_toward(planning_world, position.tolist(), aim.tolist(), options.frontier)
             if subgoal is not None and np.linalg.norm(np.subtract(subgoal, position)) > MIN_STEP:
                 toward = self.planner.plan(position.tolist(), list(subgoal), planning_world)
                 plan = toward if toward.ok else PlanOutcome.failed(

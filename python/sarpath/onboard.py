@@ -53,7 +53,8 @@ class KnownMap:
     def sense(self, position: _F64, yaw_deg: float) -> tuple[float, float]:
         return 0.0, 0.0
 
-    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> None:
+    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float],
+                        to_go: str = "straight") -> None:
         return None  # everything is known
 
     def fly(self, move: Move, yaw: Callable[[float], float], stop_short: bool, max_scans: int,
@@ -129,11 +130,13 @@ class SensedMap:
                             p.cluster_order)
         return grid, time.perf_counter() - t
 
-    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float]) -> list[float] | None:
+    def frontier_toward(self, planning_world: _World, start: list[float], goal: list[float],
+                        to_go: str = "straight") -> list[float] | None:
         """Where unknown space blocks, the reachable free voxel bordering it
-        nearest to `goal`, on the map built in flight; None when planning on
-        cluster boxes, which keep no unknown space."""
-        return self.world.frontier_toward(start, goal) if planning_world is self.world else None
+        nearest to `goal` (`loop.frontier`: by the straight line or the way
+        round), on the map built in flight; None when planning on cluster
+        boxes, which keep no unknown space."""
+        return self.world.frontier_toward(start, goal, to_go) if planning_world is self.world else None
 
     def sense(self, position: _F64, yaw_deg: float, after_s: float = 0.0) -> tuple[float, float]:
         """Scan at `position` facing `yaw_deg`, `after_s` s after the loop's

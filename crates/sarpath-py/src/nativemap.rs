@@ -4,12 +4,12 @@
 use std::path::PathBuf;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyMemoryError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 use sarpath_core::Vec3;
 
 use sarpath_core::map::key::lattice;
-use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound, ScanUpdate};
+use sarpath_core::map::{self, Mapping, PlanningMap, ReturnBound, ScanUpdate, ToGoal};
 use sarpath_core::params::Parameters;
 
 use crate::convert::{aabb, clearance_of, lattice_array, value_error};
@@ -231,13 +231,21 @@ impl SensorMap {
     }
 
     /// Where unknown space blocks: the reachable free voxel bordering it
-    /// nearest to `goal`, or None.
-    fn frontier_toward(&self, py: Python<'_>, start: [f64; 3], goal: [f64; 3]) -> Option<[f64; 3]> {
+    /// nearest to `goal` (`to_go`: by the straight line, or by the way
+    /// round what the map has seen occupied), or None.
+    #[pyo3(signature = (start, goal, to_go = "straight"))]
+    fn frontier_toward(&self, py: Python<'_>, start: [f64; 3], goal: [f64; 3], to_go: &str)
+                       -> PyResult<Option<[f64; 3]>> {
+        let to_go = match to_go {
+            "straight" => ToGoal::Straight,
+            "round" => ToGoal::Round,
+            other => return Err(PyValueError::new_err(format!("to_go must be straight or round, got {other:?}"))),
+        };
         if !start.iter().chain(&goal).all(|v| v.is_finite()) {
-            return None;
+            return Ok(None);
         }
         let map = &self.inner;
-        py.detach(|| map.frontier_toward(Vec3::from_array(start), Vec3::from_array(goal)).map(|q| q.to_array()))
+        Ok(py.detach(|| map.frontier_toward(Vec3::from_array(start), Vec3::from_array(goal), to_go).map(|q| q.to_array())))
     }
 }
 }

@@ -46,6 +46,11 @@ class LoopOptions(BaseModel):
     #: on a map that blocks unknown space, after a failed plan, hover for a
     #: second scanning while turning at 45 deg/s, before planning again
     look_around: bool = True
+    #: with ``subgoal``, how far a frontier still is from the goal:
+    #: ``straight``, the straight line (through walls the map has seen), or
+    #: ``round``, the way round what the map has seen occupied, through
+    #: unknown space as though it were free (docs/loop.md)
+    frontier: Literal["straight", "round"] = "straight"
     #: how the vehicle moves to P(2) (sarpath.motion): ``linear``, the
     #: thesis' ideal (cruise speed from the first instant, stopping dead),
     #: ``stop``, rest to rest under the vehicle's limits (Ruckig), braking
@@ -85,9 +90,9 @@ class LoopOptions(BaseModel):
 #: the options each profile sets
 LOOP_PROFILES: dict[str, dict[str, Any]] = {
     "default": {"stop_short": True, "turn_on_failure": True, "count_failed_iterations": True,
-                "guard_segment": True, "recover": True, "subgoal": True, "look_around": True, "motion": "linear",
-                "replan_every_s": None},
+                "guard_segment": True, "recover": True, "subgoal": True, "look_around": True, "frontier": "straight",
+                "motion": "linear", "replan_every_s": None},
     "thesis": {"stop_short": False, "turn_on_failure": False, "count_failed_iterations": False,
-               "guard_segment": True, "recover": False, "subgoal": False, "look_around": False, "motion": "linear",
-               "replan_every_s": None},
+               "guard_segment": True, "recover": False, "subgoal": False, "look_around": False, "frontier": "straight",
+               "motion": "linear", "replan_every_s": None},
 }

@@ -174,6 +174,7 @@ UNWRITTEN_DEFAULTS: dict[tuple[str, str], Any] = {
     ("grid", "clearance"): "centre",
     ("vehicle", "max_accel"): 3.0, ("vehicle", "max_jerk"): 4.0, ("vehicle", "max_yaw_rate"): 60.0,
     ("vehicle", "max_speed"): None, ("loop", "motion"): "linear", ("loop", "replan_every_s"): None,
+    ("loop", "frontier"): "straight",
     ("origin",): None, ("origin", "indoor"): None,
 }
 

@@ -22,7 +22,7 @@ pub use file::{read_tree, write_bt, MapFileError};
 pub use key::{Key, TREE_DEPTH, TREE_MAX_VAL};
 pub use occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 pub use options::{Backend, Mapping, Unknown};
-pub use planning::PlanningMap;
+pub use planning::{PlanningMap, ToGoal};
 pub use returns::ReturnBound;
 
 use crate::world::GridError;

@@ -45,9 +45,8 @@ use crate::path::{polyline_length, shorten};
 pub(crate) use lattice::{best_first, breadth_first};
 pub use lattice::{Lattice, SearchNodes};
 pub(crate) use open::OpenList;
-#[cfg(test)]
 pub(crate) use searches::distances;
-pub use searches::{astar, astar_weighted, component, component_size, connected, least_score};
+pub use searches::{astar, astar_weighted, component, component_size, connected, least_score, straight};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const SQRT3: f64 = 1.732_050_807_568_877_2;

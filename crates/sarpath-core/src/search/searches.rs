@@ -87,8 +87,8 @@ pub fn component(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<bool>, Searc
 /// moves with their costs rounded to 10, 14 and 17 (1, sqrt 2, sqrt 3; at
 /// most 2 % short), so that a circular queue of 18 buckets (Dial 1969)
 /// replaces the heap and the whole component costs about a flood fill.
-/// The tests' exhaustive oracle of [`least_score`].
-#[cfg(test)]
+/// The tests' exhaustive oracle of [`least_score`], and the way round to a
+/// target (`PlanningMap::frontier_toward`).
 pub(crate) fn distances(grid: &VoxelGrid, start: [usize; 3]) -> Result<Vec<u32>, SearchError> {
     const BUCKETS: usize = 18;
     let lattice = Lattice::new(grid)?;
@@ -150,24 +150,29 @@ fn tenths(step: f64) -> u32 {
     [0, 10, 14, 17][(step * step + 0.5) as usize]
 }
 
-/// The reached voxel of least score `weight * travel + |centre - target|`
+/// The reached voxel of least score `weight * travel + to_go(voxel)`
 /// among those `accept` takes (of equal scores, the one of least index),
 /// `travel` being [`distances`]' cost from `start` in metres: the same
 /// voxel as scoring every entry of `distances`, found without reaching the
-/// whole component. The search is A* with [`distances`]' integer costs and
-/// the integer heuristic `floor(r * |centre - target|)` in tenths of a voxel,
-/// `r` the lesser of 0.9 and `1 / weight`. It is consistent (a move's
-/// rounded cost is at least 0.9 of its length plus the tenth a floor can
-/// lose), so a voxel is taken with its final cost, in order of keys, from
-/// a circular queue of buckets as in `distances`; and a key, in metres and
-/// times `weight`, never exceeds the voxel's score. Once it exceeds the
-/// best score found, nothing left can beat that. `accept` is asked only of
-/// a voxel that would be the best so far.
+/// whole component. `to_go` is how far the voxel still is from `target`:
+/// the straight line (`straight`), or a longer way round, never shorter
+/// than `min(0.9 weight, 1)` of the straight line less `slack` m
+/// (`f64::INFINITY`: not a candidate). The search is A* with
+/// [`distances`]' integer costs and the integer heuristic
+/// `floor(r * |centre - target|)` in tenths of a voxel, `r` the lesser of
+/// 0.9 and `1 / weight`. It is consistent (a move's rounded cost is at
+/// least 0.9 of its length plus the tenth a floor can lose), so a voxel is
+/// taken with its final cost, in order of keys, from a circular queue of
+/// buckets as in `distances`; and a key, in metres and times `weight`, less
+/// `slack`, never exceeds the score of a voxel reached through it. Once it
+/// exceeds the best score found, nothing left can beat that. `accept` is
+/// asked only of a voxel that would be the best so far.
 pub fn least_score(
     grid: &VoxelGrid,
     start: [usize; 3],
     target: Vec3,
     weight: f64,
+    (to_go, slack): (impl Fn([usize; 3]) -> f64, f64),
     mut accept: impl FnMut([usize; 3]) -> bool,
 ) -> Result<Option<[usize; 3]>, SearchError> {
     // A move raises the key by at most 17 plus 0.9 of its 17.3 tenths plus 1.
@@ -184,7 +189,7 @@ pub fn least_score(
     buckets[key as usize % BUCKETS].push((s as u32, 0));
     let mut queued = 1usize;
     let mut best: Option<(f64, usize)> = None;
-    while queued > 0 && best.is_none_or(|(b, _)| key as f64 * tenth * weight <= b + 1e-9) {
+    while queued > 0 && best.is_none_or(|(b, _)| key as f64 * tenth * weight <= b + slack + 1e-9) {
         while let Some((idx, w)) = buckets[key as usize % BUCKETS].pop() {
             queued -= 1;
             let i = idx as usize;
@@ -192,8 +197,8 @@ pub fn least_score(
                 continue; // reached more cheaply since it was queued
             }
             let v = lattice.coords(i);
-            let score = weight * (w as f64 * 0.1 * grid.resolution) + grid.center(v).distance(target);
-            if best.is_none_or(|(b, bi)| score < b || (score == b && i < bi)) && accept(v) {
+            let score = weight * (w as f64 * 0.1 * grid.resolution) + to_go(v);
+            if score.is_finite() && best.is_none_or(|(b, bi)| score < b || (score == b && i < bi)) && accept(v) {
                 best = Some((score, i));
             }
             for (j, step) in lattice.successors(v, i) {
@@ -208,5 +213,10 @@ pub fn least_score(
         key += 1;
     }
     Ok(best.map(|(_, i)| lattice.coords(i)))
+}
+
+/// `least_score`'s `to_go` of the straight line to `target`.
+pub fn straight(grid: &VoxelGrid, target: Vec3) -> (impl Fn([usize; 3]) -> f64 + '_, f64) {
+    (move |v| grid.center(v).distance(target), 0.0)
 }
 

@@ -177,6 +177,8 @@ proptest! {
         target in prop::array::uniform3(-4.0f64..20.0),
         weight in prop::sample::select(vec![0.25f64, 0.5, 1.0, 2.0]),
         taken in 1u64..u64::MAX,
+        detours in any::<u64>(),
+        slack in prop::sample::select(vec![0.0f64, 0.3, 2.0]),
     ) {
         let g = box_world(&b);
         let s = [s[0], s[1], s[2] % 8];
@@ -184,17 +186,29 @@ proptest! {
         let target = Vec3::from_array(target);
         // A scattered set of acceptable voxels, many of them not reached.
         let accept = |v: [usize; 3]| (taken >> ((v[0] * 7 + v[1] * 3 + v[2] * 5) % 64)) & 1 == 1;
+        // A way round to the target: the straight line, a detour from it,
+        // one as short as the rule allows, or none (not a candidate).
+        let least = (0.9 * weight).min(1.0);
+        let to_go = |v: [usize; 3]| {
+            let line = g.center(v).distance(target);
+            match (detours >> ((v[0] * 5 + v[1] * 11 + v[2] * 3) % 62)) & 3 {
+                0 => line,
+                1 => 1.5 * line + 0.7,
+                2 => (least * line - slack).max(0.0),
+                _ => f64::INFINITY,
+            }
+        };
         let way = distances(&g, s).unwrap();
         let mut best: Option<(f64, usize)> = None;
         for (i, &w) in way.iter().enumerate().filter(|(_, &w)| w != u32::MAX) {
             let v = coords(i, g.dims);
-            let score = weight * (w as f64 * 0.1 * g.resolution) + g.center(v).distance(target);
-            if accept(v) && best.is_none_or(|(b, _)| score < b) {
+            let score = weight * (w as f64 * 0.1 * g.resolution) + to_go(v);
+            if score.is_finite() && accept(v) && best.is_none_or(|(b, _)| score < b) {
                 best = Some((score, i));
             }
         }
         let mut asked = 0;
-        let found = least_score(&g, s, target, weight, |v| { asked += 1; accept(v) }).unwrap();
+        let found = least_score(&g, s, target, weight, (to_go, slack), |v| { asked += 1; accept(v) }).unwrap();
         prop_assert_eq!(found, best.map(|(_, i)| coords(i, g.dims)));
         prop_assert!(asked <= way.iter().filter(|&&w| w != u32::MAX).count());
     }

@@ -13,7 +13,7 @@ use crate::geometry::{Aabb, Vec3};
 use crate::search;
 use crate::world::{Clearance, CollisionWorld, VoxelGrid};
 
-use super::bricks::{brick_of, BrickTable, Cursor, CELLS, SIDE};
+use super::bricks::{brick_of, brick_origin, BrickTable, Cursor, CELLS, SIDE};
 use super::key::{lattice, Key, TREE_MAX_VAL};
 use super::occupancy::{CellChange, Leaf, LogOdds, OccupancyMap, ScanUpdate};
 use super::returns::{CellBox, ReturnBound, Returns};
@@ -51,6 +51,8 @@ struct Inflation {
     /// How far (m) from an occupied cell a voxel centre is blocked (along
     /// an axis, with `Clearance::Exact`).
     reach: f64,
+    /// The vehicle's radius (m).
+    radius: f64,
     /// Map keys of planning voxel (0, 0, 0) and one past the last.
     key_lo: [i32; 3],
     key_hi: [i32; 3],
@@ -93,10 +95,37 @@ impl Inflation {
             known_cursor: Cursor::default(),
             stencil,
             reach,
+            radius,
             key_lo: key_lo.map(|k| k as i32),
             key_hi: key_hi.map(|k| k as i32),
             unknown,
         })
+    }
+
+    /// The grid as it would be were unknown space free: a voxel blocked
+    /// only where an occupied cell lies within reach (or outside the
+    /// volume). Only the bricks of counts are read, not every voxel.
+    fn seen_occupied(&self) -> VoxelGrid {
+        let mut grid = self.grid.cleared();
+        let dims = grid.dims;
+        for (brick, counts) in self.counts.iter() {
+            let o = brick_origin(brick).map(usize::from);
+            if o[0] >= dims[0] {
+                continue;
+            }
+            let len = SIDE.min(dims[0] - o[0]);
+            for z in o[2]..(o[2] + SIDE).min(dims[2]) {
+                for y in o[1]..(o[1] + SIDE).min(dims[1]) {
+                    let v = [o[0], y, z];
+                    let first = count_cell(v);
+                    let mask = counts[first..first + len].iter().enumerate().fold(0, |m, (i, &n)| m | ((n > 0) as u64) << i);
+                    if mask != 0 {
+                        grid.set_occupied_mask(v, mask, true);
+                    }
+                }
+            }
+        }
+        grid
     }
 
     fn count(&self, v: [usize; 3]) -> u16 {
@@ -402,34 +431,53 @@ impl PlanningMap {
 
     /// On a grid where unknown space blocks: the free voxel reachable from
     /// `start` that borders unknown space (a frontier) with the least
-    /// straight-line distance to `goal` plus half the way there from
-    /// `start`, as a point: flying there shows more of the way to a goal no
-    /// path reaches yet. Counting the way there keeps the vehicle on the
-    /// frontier it is exploring instead of crossing the site to one a little
-    /// nearer the goal each time the map grows; counting it in full would
-    /// make the frontier nearest the vehicle win whenever it lies towards
-    /// the goal (way plus distance left is least at the start itself).
-    /// `None` without one (or where unknown space is free).
-    pub fn frontier_toward(&self, start: Vec3, goal: Vec3) -> Option<Vec3> {
+    /// distance still to go to `goal` (`to_go`) plus half the way there
+    /// from `start`, as a point: flying there shows more of the way to a
+    /// goal no path reaches yet. Counting the way there keeps the vehicle on
+    /// the frontier it is exploring instead of crossing the site to one a
+    /// little nearer the goal each time the map grows; counting it in full
+    /// would make the frontier nearest the vehicle win whenever it lies
+    /// towards the goal (way plus distance left is least at the start
+    /// itself). `None` without one (or where unknown space is free).
+    pub fn frontier_toward(&self, start: Vec3, goal: Vec3, to_go: ToGoal) -> Option<Vec3> {
         if self.inflation.unknown != Unknown::Occupied {
             return None;
         }
         let grid = self.grid();
         let s = search::voxel_at(grid, start, "start").ok()?;
-        let unseen = |v: [usize; 3]| self.inflation.unseen(v);
-        let borders = |v: [usize; 3]| {
-            (0..3).any(|a| {
-                [-1i64, 1].iter().any(|&d| {
-                    let mut n = v.map(|c| c as i64);
-                    n[a] += d;
-                    grid.in_grid(n) && unseen(n.map(|c| c as usize))
-                })
-            })
+        let borders = |v| self.borders_unseen(v);
+        let v = match to_go.eq(&ToGoal::Round).then(|| self.way_round(goal)).flatten() {
+            Some(way) => search::least_score(grid, s, goal, 0.5, way.to_go(grid), borders),
+            None => search::least_score(grid, s, goal, 0.5, search::straight(grid, goal), borders),
         };
-        let v = search::least_score(grid, s, goal, 0.5, borders).ok()??;
-        Some(grid.center(v))
+        Some(grid.center(v.ok()??))
     }
 
+    /// Whether a face neighbour of voxel `v` is unseen.
+    fn borders_unseen(&self, v: [usize; 3]) -> bool {
+        let grid = self.grid();
+        (0..3).any(|a| {
+            [-1i64, 1].iter().any(|&d| {
+                let mut n = v.map(|c| c as i64);
+                n[a] += d;
+                grid.in_grid(n) && self.inflation.unseen(n.map(|c| c as usize))
+            })
+        })
+    }
+
+    /// The ways to `goal` round what the map has seen occupied, through
+    /// unknown space as though it were free, on that grid coarsened to at
+    /// most the vehicle's radius (`VoxelGrid::coarsened`, which never closes
+    /// a passage, and keeps an inflated wall closed); None where the goal's
+    /// coarse voxel is blocked.
+    fn way_round(&self, goal: Vec3) -> Option<WayRound> {
+        let fine = self.grid();
+        let factor = ((self.inflation.radius / fine.resolution + 1e-9).floor() as usize).max(1);
+        let coarse = self.inflation.seen_occupied().coarsened(factor);
+        let g = search::voxel_at(&coarse, goal, "goal").ok()?;
+        let tenths = search::distances(&coarse, g).ok()?;
+        Some(WayRound { coarse, factor, tenths })
+    }
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
     /// inside the planning grid, z slowest then y then x.
     /// `None` when the allocator refuses the room (a map read from a file
@@ -447,6 +495,45 @@ impl PlanningMap {
         }
         out.sort_unstable_by_key(|k| [k[2], k[1], k[0]]);
         Some(out)
+    }
+}
+
+/// How far a frontier still is from the goal (`PlanningMap::frontier_toward`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ToGoal {
+    /// The straight line, through walls the map has seen.
+    #[default]
+    Straight,
+    /// The way round what the map has seen occupied (`PlanningMap::way_round`):
+    /// a frontier behind a seen wall from the goal is as far as the way
+    /// round it; where the goal's coarse voxel is blocked, the straight line.
+    Round,
+}
+
+/// The coarse ways to a goal (`PlanningMap::way_round`).
+struct WayRound {
+    coarse: VoxelGrid,
+    factor: usize,
+    /// Per coarse voxel, the way to the goal in tenths of a coarse voxel.
+    tenths: Vec<u32>,
+}
+
+impl WayRound {
+    /// `least_score`'s `to_go` of a voxel of `fine`: the way from its coarse
+    /// voxel's centre, plus the step to that centre, infinite where no way
+    /// leads. The coarse way is at least 0.98 of the straight line between
+    /// the centres, so a coarse voxel's half diagonal is the slack.
+    fn to_go<'a>(&'a self, fine: &'a VoxelGrid) -> (impl Fn([usize; 3]) -> f64 + 'a, f64) {
+        let coarse = &self.coarse;
+        let [nx, ny, _] = coarse.dims;
+        let to_go = move |v: [usize; 3]| {
+            let c = v.map(|a| a / self.factor);
+            match self.tenths[c[0] + nx * (c[1] + ny * c[2])] {
+                u32::MAX => f64::INFINITY,
+                t => t as f64 * 0.1 * coarse.resolution + fine.center(v).distance(coarse.center(c)),
+            }
+        };
+        (to_go, coarse.half_diagonal())
     }
 }
 

@@ -108,11 +108,48 @@ fn seen_from_the_start() -> (PlanningMap, Vec3) {
 fn the_frontier_toward_the_goal_borders_unknown_space() {
     let (m, start) = seen_from_the_start();
     let goal = Vec3::new(5.5, 5.5, 1.5);
-    let q = m.frontier_toward(start, goal).expect("a frontier");
+    let q = m.frontier_toward(start, goal, ToGoal::Straight).expect("a frontier");
     assert!(m.point_free(q));
     // a voxel on the rim of the unseen pyramid, towards the goal
     assert!(q.y > 3.5 && q.x > 1.5, "{q:?}");
-    assert_eq!(map(Unknown::Free).frontier_toward(Vec3::new(1.0, 3.0, 1.5), goal), None);
+    assert_eq!(map(Unknown::Free).frontier_toward(Vec3::new(1.0, 3.0, 1.5), goal, ToGoal::Round), None);
+}
+
+#[test]
+fn the_frontier_by_the_way_round_seen_walls_is_not_a_dead_end_near_the_goal() {
+    // The half x < 3 of the room seen from (1, 3, 1.5): its walls, floor
+    // and ceiling, and a wall across x = 3 but for a gap at y > 4.5, with
+    // beams through the gap to the far wall; the goal behind the wall. A
+    // patch of floor by the wall (x 1.6-2.4, y < 1) is left unseen: by the
+    // straight line the frontier above it is the nearest to the goal, but
+    // it leads nowhere, and the way round the walls goes through the gap.
+    let mut m = map(Unknown::Occupied);
+    let start = Vec3::new(1.05, 3.05, 1.55);
+    m.seen_free_around(start);
+    let grid = |n: usize, k: usize| (0..n).flat_map(move |i| (0..k).map(move |j| (0.05 + i as f32 * 0.05, 0.05 + j as f32 * 0.05)));
+    let pocket = |x: f32, y: f32| (1.6..2.4).contains(&x) && y < 1.0;
+    let mut points: Vec<[f32; 3]> = Vec::new();
+    for z in [0.05f32, 2.95] {
+        points.extend(grid(60, 119).filter(|&(x, y)| z > 1.0 || !pocket(x, y)).map(|(x, y)| [x, y, z]));
+    }
+    points.extend(grid(119, 59).map(|(y, z)| [0.05, y, z]));
+    points.extend(grid(60, 59).flat_map(|(x, z)| [[x, 0.05, z], [x, 5.95, z]]));
+    points.extend(grid(90, 59).map(|(y, z)| [3.05, y, z]));
+    points.extend(grid(28, 59).map(|(y, z)| [5.95, 4.6 + y, z]));
+    m.insert([1.05, 3.05, 1.55], &points, 30.0, false);
+    let goal = Vec3::new(5.0, 1.0, 1.5);
+    let straight = m.frontier_toward(start, goal, ToGoal::Straight).expect("a frontier");
+    let round = m.frontier_toward(start, goal, ToGoal::Round).expect("a frontier");
+    // by the patch (voxels within a body's reach of it are blocked)
+    assert!((1.2..2.8).contains(&straight.x) && straight.y < 2.0 && straight.z < 1.2, "{straight:?}");
+    assert!(round.y > 4.0, "{round:?}");
+    for q in [straight, round] {
+        assert!(m.point_free(q) && m.borders_unseen(m.grid().voxel_of(q).map(|c| c as usize)), "{q:?}");
+    }
+    // Where the goal's own coarse voxel is blocked there is no way round:
+    // the straight line decides.
+    let walled = Vec3::new(3.05, 2.0, 1.5);
+    assert_eq!(m.frontier_toward(start, walled, ToGoal::Round), m.frontier_toward(start, walled, ToGoal::Straight));
 }
 
 #[test]
@@ -126,7 +163,7 @@ fn the_frontier_is_the_first_reachable_border_voxel_of_least_score() {
         let a = k as f64 * std::f64::consts::PI / 6.0;
         Vec3::new(1.0 + 6.0 * a.cos(), 3.0 + 2.5 * a.sin(), 1.5)
     }) {
-        assert_eq!(m.frontier_toward(start, goal), best_frontier(&m, start, goal), "goal {goal:?}");
+        assert_eq!(m.frontier_toward(start, goal, ToGoal::Straight), best_frontier(&m, start, goal), "goal {goal:?}");
     }
 }
 

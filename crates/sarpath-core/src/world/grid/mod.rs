@@ -88,6 +88,11 @@ impl VoxelGrid {
         Ok(grid)
     }
 
+    /// A grid over the same voxels and volume with every voxel free.
+    pub fn cleared(&self) -> Self {
+        Self { cells: vec![0; self.cells.len()], stamp: new_stamp(), ..*self }
+    }
+
     /// An all-free grid covering `bounds`, voxel (0, 0, 0) at `bounds.min`.
     pub fn empty(bounds: Aabb, resolution: f64) -> Result<Self, GridError> {
         Self::with_origin(bounds, resolution, bounds.min)

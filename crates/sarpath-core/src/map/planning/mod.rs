@@ -468,11 +468,15 @@ impl PlanningMap {
     /// The ways to `goal` round what the map has seen occupied, through
     /// unknown space as though it were free, on that grid coarsened to at
     /// most the vehicle's radius (`VoxelGrid::coarsened`, which never closes
-    /// a passage, and keeps an inflated wall closed); None where the goal's
-    /// coarse voxel is blocked.
+    /// a passage, and keeps an inflated wall closed), or coarser, to at most
+    /// `WAY_ROUND_VOXELS` (a vehicle small against its grid: a wall thinner
+    /// than a coarse voxel may then let the way through, towards the
+    /// straight line); None where the goal's coarse voxel is blocked.
     fn way_round(&self, goal: Vec3) -> Option<WayRound> {
         let fine = self.grid();
+        let fits = |f: usize| fine.dims.iter().map(|d| d.div_ceil(f)).product::<usize>() <= WAY_ROUND_VOXELS;
         let factor = ((self.inflation.radius / fine.resolution + 1e-9).floor() as usize).max(1);
+        let factor = (factor..).find(|&f| fits(f)).expect("a factor as large as the grid fits");
         let coarse = self.inflation.seen_occupied().coarsened(factor);
         let g = search::voxel_at(&coarse, goal, "goal").ok()?;
         let tenths = search::distances(&coarse, g).ok()?;
@@ -497,6 +501,10 @@ impl PlanningMap {
         Some(out)
     }
 }
+
+/// The most voxels of the coarse grid the way round is found on: its
+/// Dijkstra then costs a few milliseconds.
+const WAY_ROUND_VOXELS: usize = 1 << 16;
 
 /// How far a frontier still is from the goal (`PlanningMap::frontier_toward`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -9,6 +9,8 @@
 //! memory, and a stencil row within a brick is one run of counts and one
 //! word of the grid's bits.
 
+use std::sync::{Arc, Mutex};
+
 use crate::geometry::{Aabb, Vec3};
 use crate::search;
 use crate::world::{Clearance, CollisionWorld, VoxelGrid};
@@ -264,6 +266,9 @@ pub struct PlanningMap {
     /// While kept (`keep_journal`): the cells whose occupancy flipped, in
     /// the order the scans flipped them, for a flight's recorder.
     journal: Option<Vec<(Key, bool)>>,
+    /// The last ways round to a goal (`way_round`), kept while the coarse
+    /// grid they were found on holds: most scans change no coarse voxel.
+    ways: WaysKept,
 }
 
 impl PlanningMap {
@@ -319,7 +324,7 @@ impl PlanningMap {
             }
         }
         let returns = (clearance == Clearance::Exact).then(|| Returns::new(bound));
-        Ok(Self { map, inflation, returns, changes: Vec::new(), journal: None })
+        Ok(Self { map, inflation, returns, changes: Vec::new(), journal: None, ways: WaysKept::default() })
     }
 
     pub fn map(&self) -> &OccupancyMap {
@@ -472,15 +477,23 @@ impl PlanningMap {
     /// `WAY_ROUND_VOXELS` (a vehicle small against its grid: a wall thinner
     /// than a coarse voxel may then let the way through, towards the
     /// straight line); None where the goal's coarse voxel is blocked.
-    fn way_round(&self, goal: Vec3) -> Option<WayRound> {
+    fn way_round(&self, goal: Vec3) -> Option<Arc<WayRound>> {
         let fine = self.grid();
         let fits = |f: usize| fine.dims.iter().map(|d| d.div_ceil(f)).product::<usize>() <= WAY_ROUND_VOXELS;
         let factor = ((self.inflation.radius / fine.resolution + 1e-9).floor() as usize).max(1);
         let factor = (factor..).find(|&f| fits(f)).expect("a factor as large as the grid fits");
         let coarse = self.inflation.seen_occupied().coarsened(factor);
+        let mut kept = self.ways.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((g, way)) = kept.as_ref() {
+            if *g == goal && way.coarse.same_voxels(&coarse) {
+                return Some(Arc::clone(way));
+            }
+        }
         let g = search::voxel_at(&coarse, goal, "goal").ok()?;
         let tenths = search::distances(&coarse, g).ok()?;
-        Some(WayRound { coarse, factor, tenths })
+        let way = Arc::new(WayRound { coarse, factor, tenths });
+        *kept = Some((goal, Arc::clone(&way)));
+        Some(way)
     }
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
     /// inside the planning grid, z slowest then y then x.
@@ -503,8 +516,9 @@ impl PlanningMap {
 }
 
 /// The most voxels of the coarse grid the way round is found on: its
-/// Dijkstra then costs a few milliseconds.
-const WAY_ROUND_VOXELS: usize = 1 << 16;
+/// Dijkstra then costs some 20 ms, paid again only when a scan changes a
+/// coarse voxel or the goal moves.
+const WAY_ROUND_VOXELS: usize = 1 << 18;
 
 /// How far a frontier still is from the goal (`PlanningMap::frontier_toward`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -518,7 +532,18 @@ pub enum ToGoal {
     Round,
 }
 
+/// The last ways round kept by a map; a copy of the map starts without.
+#[derive(Debug, Default)]
+struct WaysKept(Mutex<Option<(Vec3, Arc<WayRound>)>>);
+
+impl Clone for WaysKept {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
 /// The coarse ways to a goal (`PlanningMap::way_round`).
+#[derive(Debug)]
 struct WayRound {
     coarse: VoxelGrid,
     factor: usize,

@@ -143,9 +143,20 @@ fn the_frontier_by_the_way_round_seen_walls_is_not_a_dead_end_near_the_goal() {
     // by the patch (voxels within a body's reach of it are blocked)
     assert!((1.2..2.8).contains(&straight.x) && straight.y < 2.0 && straight.z < 1.2, "{straight:?}");
     assert!(round.y > 4.0, "{round:?}");
+    // the ways kept for the unchanged coarse grid, and those of a copy
+    // found anew, give the same frontier
+    assert_eq!(m.frontier_toward(start, goal, ToGoal::Round), Some(round));
+    assert_eq!(m.clone().frontier_toward(start, goal, ToGoal::Round), Some(round));
     for q in [straight, round] {
         assert!(m.point_free(q) && m.borders_unseen(m.grid().voxel_of(q).map(|c| c as usize)), "{q:?}");
     }
+    // a scan that closes the gap changes the coarse grid: the ways are
+    // found again (as a copy, which keeps none, finds them)
+    let gap: Vec<[f32; 3]> = grid(30, 59).map(|(y, z)| [3.05, 4.5 + y, z]).collect();
+    m.insert([1.05, 3.05, 1.55], &gap, 30.0, false);
+    let closed = m.frontier_toward(start, goal, ToGoal::Round);
+    assert_ne!(closed, Some(round));
+    assert_eq!(closed, m.clone().frontier_toward(start, goal, ToGoal::Round));
     // Where the goal's own coarse voxel is blocked there is no way round:
     // the straight line decides.
     let walled = Vec3::new(3.05, 2.0, 1.5);

@@ -88,6 +88,13 @@ impl VoxelGrid {
         Ok(grid)
     }
 
+    /// Whether `other` lies over the same voxels and blocks the same ones
+    /// (whatever their stamps).
+    pub fn same_voxels(&self, other: &Self) -> bool {
+        (self.origin, self.resolution, self.dims, self.bounds) == (other.origin, other.resolution, other.dims, other.bounds)
+            && self.cells == other.cells
+    }
+
     /// A grid over the same voxels and volume with every voxel free.
     pub fn cleared(&self) -> Self {
         Self { cells: vec![0; self.cells.len()], stamp: new_stamp(), ..*self }

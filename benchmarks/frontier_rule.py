@@ -4,7 +4,7 @@ over scenes the median of each scene's distance ratio round / straight
 (seeds' geometric mean) with its bootstrap interval.
 
     .venv/bin/python benchmarks/frontier_rule.py SCENE [SCENE ...] [--seeds 0]
-        [--jobs 2] [--planner gprm_route]
+        [--jobs 2] [--planner gprm_route] [--rules straight,round]
 
 Each flight is judged against the true obstacles by the loop's exact
 checker; CPU time is the flight's own process time.
@@ -47,10 +47,12 @@ def main() -> None:
     ap.add_argument("--seeds", default="0", help="comma-separated")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--planner", default="gprm_route")
+    ap.add_argument("--rules", default=",".join(RULES), help="comma-separated: the frontier rules to fly")
     args = ap.parse_args()
     print(machine())
     seeds = [int(s) for s in args.seeds.split(",")]
-    jobs = [(str(Path(p)), args.planner, rule, seed) for p in args.scenes for seed in seeds for rule in RULES]
+    rules = args.rules.split(",")
+    jobs = [(str(Path(p)), args.planner, rule, seed) for p in args.scenes for seed in seeds for rule in rules]
     rows = []
     with ProcessPoolExecutor(args.jobs) as pool:
         for row in pool.map(flight, jobs):

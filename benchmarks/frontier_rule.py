@@ -66,7 +66,7 @@ def main() -> None:
 
 def summarise(rows: list[dict]) -> None:
     print()
-    for rule in RULES:
+    for rule in dict.fromkeys(r["rule"] for r in rows):
         mine = [r for r in rows if r["rule"] == rule]
         print(f"{rule:8s}: {sum(r['success'] for r in mine)} of {len(mine)} reached, "
               f"{sum(r['collided'] for r in mine)} collided, CPU {sum(r['cpu'] for r in mine):.0f} s, "

@@ -142,3 +142,11 @@ def test_a_failed_write_is_one_line_naming_the_path_and_the_other_outputs_are_ke
     assert "error: could not write /dev/full: cannot write it: No space left on device (os error 28)" in text
     assert "Traceback" not in r.output
     assert all((tmp_path / "out" / f).stat().st_size > 0 for f in ("result.json", "trajectory.png", "map.png"))
+
+
+def test_run_takes_the_frontier_rule_and_names_it_when_refused(tmp_path):
+    r = runner.invoke(app, ["run", "demo", "--frontier", "round", "--out", str(tmp_path / "f"), "--quiet"])
+    assert r.exit_code == 0, r.output
+    assert json.loads((tmp_path / "f" / "result.json").read_text())["loop"]["frontier"] == "round"
+    r = runner.invoke(app, ["run", "demo", "--frontier", "nearest"])
+    assert r.exit_code == 2 and "loop.frontier" in " ".join(r.output.split())

@@ -4,7 +4,7 @@ what can be flown."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import typer
 from rich.table import Table
@@ -84,6 +84,10 @@ def run(
                                                     "at once), rest to rest under the vehicle's limits, or not "
                                                     "stopping at each P(2) (default: the scene's loop.motion)"),
     replan_every: Optional[float] = typer.Option(None, help="smooth: plan on the move every S s (docs/loop.md)"),
+    frontier: Optional[str] = typer.Option(None, help="straight | round: with unknown space occupied, the frontier "
+                                                      "flown to is the nearest the goal by the straight line or by "
+                                                      "the way round the walls seen (default: the scene's "
+                                                      "loop.frontier; docs/loop.md)"),
     rerun: Optional[Path] = typer.Option(None, help="write the flight as a Rerun recording (.rrd: the scene, the "
                                                     "map as it grows, scans, plans, the vehicle in time); "
                                                     "`sarpath view FILE` opens it"),
@@ -105,7 +109,9 @@ def run(
     from sarpath.loop import fly
 
     try:
-        loaded = _as_asked(load_scene(scene), sensor, profile, motion, unknown, clearance, origin, replan_every)
+        loop = {"motion": motion, "replan_every_s": replan_every, "frontier": frontier}
+        loaded = _as_asked(load_scene(scene), sensor, profile, unknown, clearance, origin,
+                           {k: v for k, v in loop.items() if v is not None})
         planner, tuned = _preset(preset, planner)
         params = planner_params(planner, {**loaded.preset(planner), **tuned}, parse_assignments(set_))
         built_in_flight = (map_mode or loaded.map.mode) == "sensor"
@@ -145,20 +151,18 @@ def run(
         raise typer.Exit(1)
 
 
-def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], motion: Optional[str],
-              unknown: Optional[str], clearance: Optional[str], origin: Optional[str],
-              replan_every: Optional[float] = None) -> Scene:
-    """The scene with the command line's changes: the scene as flown."""
+def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], unknown: Optional[str],
+              clearance: Optional[str], origin: Optional[str], loop: dict[str, Any]) -> Scene:
+    """The scene with the command line's changes (`loop`: the loop options
+    given): the scene as flown."""
     if sensor is not None:
         if sensor not in SENSOR_PRESETS:
             raise ParameterError(f"--sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")
         scene = scene.replace(sensor=SENSOR_PRESETS[sensor])
     if profile is not None:
         scene = scene.replace(loop=profile)
-    if motion is not None or replan_every is not None:
-        loop = scene.loop.model_dump()
-        scene = scene.replace(loop={**loop, "motion": motion or loop["motion"],
-                                    "replan_every_s": loop["replan_every_s"] if replan_every is None else replan_every})
+    if loop:
+        scene = scene.replace(loop={**scene.loop.model_dump(), **loop})
     if unknown is not None:
         scene = scene.replace(mapping={**scene.mapping.model_dump(), "unknown": unknown})
     if clearance is not None:

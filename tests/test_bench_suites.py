@@ -364,6 +364,26 @@ def test_the_suite_flies_each_motion_asked_for_and_reports_them_apart(tmp_path):
     assert "## ground_truth map" in text and "## ground_truth map, stop motion" in text
 
 
+def test_the_suite_flies_each_frontier_rule_asked_for_and_reports_them_apart(tmp_path):
+    from sarpath.bench.report import map_label
+    from sarpath.planners import ParameterError
+
+    scenes = [str(wall_scene(name="rooms-s0", goal=[18, 8, 2]).dump(tmp_path / "a.yaml"))]
+    plain = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), only=["sensor"])
+    both = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), only=["sensor"],
+                       frontier=["straight", "round"], motion=["linear"])
+    # the default rule's runs keep their keys: a store flown before resumes
+    assert {s.key for s in plain} < {s.key for s in both} and len(both) == 2 * len(plain)
+    assert {(s.loop["frontier"], s.loop["motion"]) for s in both} == {("straight", "linear"), ("round", "linear")}
+    occupied = [s for s in both if s.changes == {"mapping": {"unknown": "occupied"}}]
+    with Store(tmp_path / "f.db") as store:
+        run_campaign(occupied, store)
+        labels = {map_label(r) for r in store.runs()}
+    assert labels == {"sensor, unknown occupied", "sensor, unknown occupied, round frontier"}
+    with pytest.raises(ParameterError, match="--frontier must be one of straight, round, got 'nearest'"):
+        suite_specs(scenes, [0], frontier=["nearest"])
+
+
 def test_the_suite_flies_only_the_maps_asked_for(tmp_path):
     scenes = [str(wall_scene(name="rooms-s0", goal=[18, 8, 2]).dump(tmp_path / "a.yaml"))]
     every = suite_specs(scenes, [0], ground_truth=("gprm_route",), sensor=("gprm_route",), motion=["stop", "smooth"])

@@ -23,6 +23,8 @@ from sarpath.scenario.sensors import PRESETS as SENSOR_PRESETS
 UNKNOWN_POLICIES: tuple[str, ...] = get_args(OctoMapSettings.model_fields["unknown"].annotation)
 #: how the vehicle moves to P(2) (`loop.motion`)
 MOTIONS: tuple[str, ...] = get_args(LoopOptions.model_fields["motion"].annotation)
+#: how far a frontier is from the goal (`loop.frontier`)
+FRONTIERS: tuple[str, ...] = get_args(LoopOptions.model_fields["frontier"].annotation)
 #: when an obstacle blocks a voxel (`grid.clearance`)
 CLEARANCES: tuple[str, ...] = get_args(Grid.model_fields["clearance"].annotation)
 
@@ -208,7 +210,8 @@ def parse_config_label(label: str) -> tuple[str, dict[str, str]]:
 def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds: list[int],
            map_mode: str | list[str] | None = None, profile: str | None = None,
            unknown: list[str] | None = None, sensor: str | None = None,
-           clearance: list[str] | None = None, motion: list[str] | None = None) -> list[RunSpec]:
+           clearance: list[str] | None = None, motion: list[str] | None = None,
+           frontier: list[str] | None = None) -> list[RunSpec]:
     """Every run of the campaign, in a stable order (scene, configuration,
     map mode, seed). All scenes and parameters are validated here, before
     anything flies. `map_mode` is one mode or several; `profile` replaces
@@ -218,7 +221,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     `scenario.sensors.PRESETS` (`hokuyo`, the thesis' rigid level one;
     `spinning-hokuyo`; `narrow-hokuyo`; `lidar3d`); `clearance`
     flies every map once per grid rule (`centre`, `exact`); `motion` flies
-    every run once per motion (`linear`, `stop`, `smooth`) instead of the scene's."""
+    every run once per motion (`linear`, `stop`, `smooth`) instead of the scene's, and
+    `frontier` once per frontier rule (`straight`, `round`)."""
     if sensor is not None and sensor not in SENSOR_PRESETS:
         raise ParameterError(f"--sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")
     if profile is not None and profile not in LOOP_PROFILES:
@@ -233,9 +237,10 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     for rule in clearance or ():
         if rule not in CLEARANCES:
             raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {rule!r}")
-    for m in motion or ():
-        if m not in MOTIONS:
-            raise ParameterError(f"--motion must be one of {', '.join(MOTIONS)}, got {m!r}")
+    for option, values, allowed in (("--motion", motion, MOTIONS), ("--frontier", frontier, FRONTIERS)):
+        for v in values or ():
+            if v not in allowed:
+                raise ParameterError(f"{option} must be one of {', '.join(allowed)}, got {v!r}")
     if not scenes or not planners:
         raise ParameterError("a benchmark needs at least one scene and one planner")
     # a planner may come with its own overrides: planner[key=value,...]
@@ -255,7 +260,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         scene.octomap_path()  # a map file a worker cannot read would fail every run of the scene
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
-        loops = [{**loop, "motion": m} for m in motion] if motion else [loop]
+        loops = [{**loop, **({"motion": m} if m else {}), **({"frontier": f} if f else {})}
+                 for m in motion or [None] for f in frontier or [None]]
         flights = []
         for m in modes:
             mode = m or scene.map.mode

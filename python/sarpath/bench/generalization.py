@@ -71,12 +71,12 @@ def suite_scenes(folder: Path, names: list[str] | None = None,
 
 def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth: tuple[str, ...] = GROUND_TRUTH_PLANNERS,
                 sensor: tuple[str, ...] = SENSOR_PLANNERS, motion: list[str] | None = None,
-                only: list[str] | None = None) -> list[RunSpec]:
+                only: list[str] | None = None, frontier: list[str] | None = None) -> list[RunSpec]:
     """The suite's runs: `ground_truth` planners on the true map, `sensor`
     planners blind with unknown space free and occupied, each scene on the
     maps its entry names (a file not in the suite on both), or on those of
-    them in `only`; each once per `motion` when given (the report keeps the
-    motions apart, in the map's label)."""
+    them in `only`; each once per `motion` and per `frontier` rule when
+    given (the report keeps them apart, in the map's label)."""
     from sarpath.scenegen.suite import BOTH_MAPS
 
     for m in only or ():
@@ -89,10 +89,11 @@ def suite_specs(scenes: list[str], seeds: list[int] | None = None, ground_truth:
     blind_seeds = seeds if seeds is not None else list(range(SENSOR_SEEDS))
     specs = []
     if ground_truth and flown_on["ground_truth"]:
-        specs += expand(flown_on["ground_truth"], list(ground_truth), [], gt_seeds, "ground_truth", motion=motion)
+        specs += expand(flown_on["ground_truth"], list(ground_truth), [], gt_seeds, "ground_truth", motion=motion,
+                        frontier=frontier)
     if sensor and flown_on["sensor"]:
         specs += expand(flown_on["sensor"], list(sensor), [], blind_seeds, "sensor", unknown=["free", "occupied"],
-                        motion=motion)
+                        motion=motion, frontier=frontier)
     return specs
 
 

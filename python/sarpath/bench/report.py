@@ -83,7 +83,8 @@ def scene_groups(store: Store) -> dict[tuple[str, str, str], list[Group]]:
 def map_label(run: RunRow) -> str:
     """How a run was flown: the map (`ground_truth`, `sensor`), what the
     campaign changed in the scene (`unknown occupied`, the laser) and the
-    loop profile and the motion when they are not the default."""
+    loop profile, the motion and the frontier rule when they are not the
+    default."""
     parts = [run.map_mode]
     changes = run.changes_dict()
     if "unknown" in changes.get("mapping", {}):
@@ -99,6 +100,9 @@ def map_label(run: RunRow) -> str:
     motion = run.loop_dict().get("motion", "linear")
     if motion != "linear":
         parts.append(f"{motion} motion")
+    frontier = run.loop_dict().get("frontier", "straight")
+    if frontier != "straight":
+        parts.append(f"{frontier} frontier")
     return ", ".join(parts)
 
 

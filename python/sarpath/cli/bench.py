@@ -65,6 +65,8 @@ def bench(
     profile: Optional[str] = typer.Option(None, help="loop profile for every scene: default | thesis"),
     motion: Optional[str] = typer.Option(None, help="linear,stop,smooth: fly every run (a suite's too) once per "
                                                     "motion (default: each scene's loop.motion)"),
+    frontier: Optional[str] = typer.Option(None, help="straight,round: fly every run (a suite's too) once per "
+                                                      "frontier rule (default: each scene's loop.frontier)"),
     allow_mixed: bool = typer.Option(False, "--allow-mixed", help=ALLOW_MIXED),
     rerun_dir: Optional[Path] = typer.Option(None, "--rerun-dir", help="write each run flown now as a Rerun "
                                              "recording (.rrd) into this folder (runs already stored are not "
@@ -77,8 +79,10 @@ def bench(
     from sarpath.bench.store import FolderLock
 
     try:
+        loops = {"motion": split_list(motion) if motion else None,
+                 "frontier": split_list(frontier) if frontier else None}
         specs, unmade = _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile,
-                                  motion, set_, out)
+                                  loops, set_, out)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
         for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None,
                        rerun_dir):
@@ -117,25 +121,27 @@ def _count_replays(folder: Path, flown) -> None:
                       highlight=False)
 
 
-def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, motion, set_, out):
+def _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile, loops, set_, out):
     """The runs of the command line (a suite's, or scenes x planners x
-    seeds x grids) and the suite's scenes that could not be made."""
+    seeds x grids, each once per value of the loop options in `loops`) and
+    the suite's scenes that could not be made."""
     from sarpath.bench import expand, parse_grid, parse_seeds
 
     if suite is not None:
         given = [name for name, v in (("--unknown", unknown), ("--clearance", clearance), ("--sensor", sensor),
                                       ("--profile", profile)) if v]
-        # the generalization suites fly their maps once per motion, or only some of their maps
-        given += [name for name, v in (("--map", map_mode), ("--motion", motion))
+        # the generalization suites fly their maps once per motion and frontier rule, or only some of their maps
+        given += [name for name, v in (("--map", map_mode), ("--motion", loops["motion"]),
+                                       ("--frontier", loops["frontier"]))
                   if v and suite not in ("generalization", "heldout")]
         if given:
             raise ValueError(f"a --suite flies its own maps and loop: leave out {', '.join(given)}")
-        return _suite_specs(suite, scenes, planners, seeds, set_, out, split_list(motion) if motion else None,
+        return _suite_specs(suite, scenes, planners, seeds, set_, out, loops,
                             split_list(map_mode) if map_mode else None)
     modes = split_list(map_mode) if map_mode else None
     specs = expand(split_list(scenes or "window,maze,rescue"), split_list(planners or "prm,gprm,pprm"), parse_grid(set_),
                    parse_seeds(seeds or "30"), modes, profile, split_list(unknown) if unknown else None, sensor,
-                   split_list(clearance) if clearance else None, split_list(motion) if motion else None)
+                   split_list(clearance) if clearance else None, **loops)
     return specs, []
 
 
@@ -175,7 +181,7 @@ def _warn_of_mixing(store, todo: int, allow_mixed: bool) -> None:
 
 
 def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], seeds: Optional[str], set_: list[str],
-                 out: Path, motion: Optional[list[str]] = None, maps: Optional[list[str]] = None):
+                 out: Path, loops: dict[str, Optional[list[str]]], maps: Optional[list[str]] = None):
     from sarpath.bench import parse_seeds
     from sarpath.bench.generalization import GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS, suite_scenes, suite_specs
 
@@ -206,7 +212,7 @@ def _suite_specs(suite: str, scenes: Optional[str], planners: Optional[str], see
         chosen = chosen or (RECOMMENDED, *PEERS)
         seeds = seeds or str(HELD_OUT_SEEDS)
     planned = (chosen, chosen) if chosen else (GROUND_TRUTH_PLANNERS, SENSOR_PLANNERS)
-    return suite_specs(files, parse_seeds(seeds) if seeds else None, *planned, motion=motion, only=maps), unmade
+    return suite_specs(files, parse_seeds(seeds) if seeds else None, *planned, only=maps, **loops), unmade
 
 
 def report(

@@ -120,7 +120,8 @@ impl Inflation {
                 for y in o[1]..(o[1] + SIDE).min(dims[1]) {
                     let v = [o[0], y, z];
                     let first = count_cell(v);
-                    let mask = counts[first..first + len].iter().enumerate().fold(0, |m, (i, &n)| m | ((n > 0) as u64) << i);
+                    let row = &counts[first..first + len];
+                    let mask = row.iter().enumerate().fold(0, |m, (i, &n)| m | ((n > 0) as u64) << i);
                     if mask != 0 {
                         grid.set_occupied_mask(v, mask, true);
                     }
@@ -451,11 +452,14 @@ impl PlanningMap {
         let grid = self.grid();
         let s = search::voxel_at(grid, start, "start").ok()?;
         let borders = |v| self.borders_unseen(v);
-        let v = match to_go.eq(&ToGoal::Round).then(|| self.way_round(goal)).flatten() {
-            Some(way) => search::least_score(grid, s, goal, 0.5, way.to_go(grid), borders),
-            None => search::least_score(grid, s, goal, 0.5, search::straight(grid, goal), borders),
+        // by the way round where one leads, else by the straight line
+        let round = (to_go == ToGoal::Round).then(|| self.way_round(goal)).flatten()
+            .and_then(|way| search::least_score(grid, s, goal, 0.5, way.to_go(grid), borders).ok().flatten());
+        let v = match round {
+            Some(v) => v,
+            None => search::least_score(grid, s, goal, 0.5, search::straight(grid, goal), borders).ok()??,
         };
-        Some(grid.center(v.ok()??))
+        Some(grid.center(v))
     }
 
     /// Whether a face neighbour of voxel `v` is unseen.
@@ -495,6 +499,7 @@ impl PlanningMap {
         *kept = Some((goal, Arc::clone(&way)));
         Some(way)
     }
+
     /// Lattice indices (OctoMap key minus 32768) of the occupied map cells
     /// inside the planning grid, z slowest then y then x.
     /// `None` when the allocator refuses the room (a map read from a file
@@ -528,7 +533,9 @@ pub enum ToGoal {
     Straight,
     /// The way round what the map has seen occupied (`PlanningMap::way_round`):
     /// a frontier behind a seen wall from the goal is as far as the way
-    /// round it; where the goal's coarse voxel is blocked, the straight line.
+    /// round it. Where the goal's coarse voxel is blocked, or no frontier
+    /// has a way round (seen walls shut the goal off, or so the map says),
+    /// the straight line.
     Round,
 }
 

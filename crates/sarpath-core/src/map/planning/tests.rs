@@ -157,6 +157,10 @@ fn the_frontier_by_the_way_round_seen_walls_is_not_a_dead_end_near_the_goal() {
     let closed = m.frontier_toward(start, goal, ToGoal::Round);
     assert_ne!(closed, Some(round));
     assert_eq!(closed, m.clone().frontier_toward(start, goal, ToGoal::Round));
+    // the walls now shut the goal off: no frontier has a way round, and
+    // the straight line decides
+    assert!(closed.is_some());
+    assert_eq!(closed, m.frontier_toward(start, goal, ToGoal::Straight));
     // Where the goal's own coarse voxel is blocked there is no way round:
     // the straight line decides.
     let walled = Vec3::new(3.05, 2.0, 1.5);

@@ -228,16 +228,9 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
     if profile is not None and profile not in LOOP_PROFILES:
         raise ParameterError(f"--profile must be one of {', '.join(LOOP_PROFILES)}, got {profile!r}")
     modes = [map_mode] if isinstance(map_mode, str) or map_mode is None else list(map_mode)
-    for m in modes:
-        if m is not None and m not in MAP_MODES:
-            raise ParameterError(f"--map must be one of {', '.join(MAP_MODES)}, got {m!r}")
-    for policy in unknown or ():
-        if policy not in UNKNOWN_POLICIES:
-            raise ParameterError(f"--unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {policy!r}")
-    for rule in clearance or ():
-        if rule not in CLEARANCES:
-            raise ParameterError(f"--clearance must be one of {', '.join(CLEARANCES)}, got {rule!r}")
-    for option, values, allowed in (("--motion", motion, MOTIONS), ("--frontier", frontier, FRONTIERS)):
+    for option, values, allowed in (("--map", [m for m in modes if m is not None], MAP_MODES),
+                                    ("--unknown", unknown, UNKNOWN_POLICIES), ("--clearance", clearance, CLEARANCES),
+                                    ("--motion", motion, MOTIONS), ("--frontier", frontier, FRONTIERS)):
         for v in values or ():
             if v not in allowed:
                 raise ParameterError(f"{option} must be one of {', '.join(allowed)}, got {v!r}")
@@ -260,8 +253,8 @@ def expand(scenes: list[str], planners: list[str], grid: list[Assignment], seeds
         scene.octomap_path()  # a map file a worker cannot read would fail every run of the scene
         digest = scene_hash(scene)
         loop = (scene.replace(loop=profile) if profile is not None else scene).loop.model_dump()
-        loops = [{**loop, **({"motion": m} if m else {}), **({"frontier": f} if f else {})}
-                 for m in motion or [None] for f in frontier or [None]]
+        loops = [{**loop, "motion": m, "frontier": f} for m in motion or [loop["motion"]]
+                 for f in frontier or [loop["frontier"]]]
         flights = []
         for m in modes:
             mode = m or scene.map.mode

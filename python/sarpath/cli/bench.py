@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from sarpath.cli.common import LASERS, console, fail, split_list, writable_folder
+from sarpath.cli.common import LASERS, console, fail, split_list, writable_folders
 from sarpath.planners import ParameterError
 from sarpath.scenario import SceneError
 
@@ -79,15 +79,12 @@ def bench(
     from sarpath.bench.store import FolderLock
 
     try:
-        loops = {"motion": split_list(motion) if motion else None,
-                 "frontier": split_list(frontier) if frontier else None}
+        loops = {k: split_list(v) if v else None for k, v in (("motion", motion), ("frontier", frontier))}
         specs, unmade = _campaign(suite, scenes, planners, seeds, map_mode, unknown, clearance, sensor, profile,
                                   loops, set_, out)
         executor_for(executor, jobs)  # a bad --jobs or --executor fails before anything is stored
-        for folder in (out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None,
-                       rerun_dir):
-            if folder is not None:
-                writable_folder(folder)
+        writable_folders(out, report.parent if report else None, figures, ompl_log.parent if ompl_log else None,
+                         rerun_dir)
         if rerun_dir is not None:
             specs = [replace(s, rerun_dir=str(rerun_dir.resolve())) for s in specs]
         lock = FolderLock(out).__enter__()

@@ -36,6 +36,13 @@ def writable_folder(folder: Path) -> Path:
     return folder
 
 
+def writable_folders(*folders: Path | None) -> None:
+    """`writable_folder` of each folder given (None: no such output)."""
+    for folder in folders:
+        if folder is not None:
+            writable_folder(folder)
+
+
 def split_list(text: str) -> list[str]:
     """Comma-separated items; a comma inside brackets (a planner's
     overrides, `ompl:BITstar[max_checks=6000,time_limit=60]`) does not split."""

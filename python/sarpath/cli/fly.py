@@ -9,7 +9,7 @@ from typing import Any, Optional
 import typer
 from rich.table import Table
 
-from sarpath.cli.common import LASERS, console, err_console, fail, writable_folder
+from sarpath.cli.common import LASERS, console, err_console, fail, writable_folder, writable_folders
 from sarpath.cli.outputs import EXPORTS, FORMATS, Flown, check_exports, write_output
 from sarpath.export.frames import parse_origin, require_origin
 from sarpath.planners import RECOMMENDED, ParameterError, parse_assignments, planner_params
@@ -84,10 +84,8 @@ def run(
                                                     "at once), rest to rest under the vehicle's limits, or not "
                                                     "stopping at each P(2) (default: the scene's loop.motion)"),
     replan_every: Optional[float] = typer.Option(None, help="smooth: plan on the move every S s (docs/loop.md)"),
-    frontier: Optional[str] = typer.Option(None, help="straight | round: with unknown space occupied, the frontier "
-                                                      "flown to is the nearest the goal by the straight line or by "
-                                                      "the way round the walls seen (default: the scene's "
-                                                      "loop.frontier; docs/loop.md)"),
+    frontier: Optional[str] = typer.Option(None, help="straight | round: the frontier flown to, by the straight "
+                                                      "line to the goal or the way round (default: loop.frontier)"),
     rerun: Optional[Path] = typer.Option(None, help="write the flight as a Rerun recording (.rrd: the scene, the "
                                                     "map as it grows, scans, plans, the vehicle in time); "
                                                     "`sarpath view FILE` opens it"),
@@ -109,9 +107,8 @@ def run(
     from sarpath.loop import fly
 
     try:
-        loop = {"motion": motion, "replan_every_s": replan_every, "frontier": frontier}
         loaded = _as_asked(load_scene(scene), sensor, profile, unknown, clearance, origin,
-                           {k: v for k, v in loop.items() if v is not None})
+                           {"motion": motion, "replan_every_s": replan_every, "frontier": frontier})
         planner, tuned = _preset(preset, planner)
         params = planner_params(planner, {**loaded.preset(planner), **tuned}, parse_assignments(set_))
         built_in_flight = (map_mode or loaded.map.mode) == "sensor"
@@ -120,10 +117,7 @@ def run(
         check_exports(export, loaded, built_in_flight)
         if mavlink_mission is not None:
             require_origin(loaded)
-        files = [*(f for f in (save_map, rerun) if f is not None), *export]
-        for folder in (out, *(f.parent for f in files)):
-            if folder is not None:
-                writable_folder(folder)
+        writable_folders(out, *(f.parent for f in (save_map, rerun, *export) if f is not None))
         for risk in (unseen_body(loaded, map_mode), unseen_reach(loaded, map_mode), narrow_view(loaded, map_mode)):
             if risk is not None:
                 err_console.print(f"[yellow]warning:[/yellow] {risk}", markup=True, highlight=False)
@@ -153,8 +147,9 @@ def run(
 
 def _as_asked(scene: Scene, sensor: Optional[str], profile: Optional[str], unknown: Optional[str],
               clearance: Optional[str], origin: Optional[str], loop: dict[str, Any]) -> Scene:
-    """The scene with the command line's changes (`loop`: the loop options
-    given): the scene as flown."""
+    """The scene with the command line's changes (`loop`: the loop options,
+    None where not given): the scene as flown."""
+    loop = {k: v for k, v in loop.items() if v is not None}
     if sensor is not None:
         if sensor not in SENSOR_PRESETS:
             raise ParameterError(f"--sensor must be one of {', '.join(SENSOR_PRESETS)}, got {sensor!r}")

@@ -1,4 +1,5 @@
 use super::*;
+use crate::search;
 use crate::map::key::point_key;
 use proptest::prelude::*;
 

@@ -113,10 +113,9 @@ impl PlanningMap {
 const WAY_ROUND_VOXELS: usize = 1 << 18;
 
 /// How far a frontier still is from the goal (`PlanningMap::frontier_toward`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ToGoal {
     /// The straight line, through walls the map has seen.
-    #[default]
     Straight,
     /// The way round what the map has seen occupied (`PlanningMap::way_round`):
     /// a frontier behind a seen wall from the goal is as far as the way
